@@ -1,0 +1,122 @@
+"""Named designs, bounds and the paper's reported values, read from ``data/``.
+
+The human-facing design vector is (l1..l9 [mm], theta1, theta2, alpha, beta, gamma [deg]); the core
+takes radians. ``to_core`` and ``from_core`` are the only two places that convert.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .kinematics import ANGLE_INDEX, DESIGN_VARIABLES, N_VARIABLES
+
+#: Column names of the design at every human-facing edge (CLI, Parquet, tables).
+DESIGN_COLUMNS: tuple[str, ...] = tuple(
+    f"{name}_mm" if k < 9 else f"{name}_deg" for k, name in enumerate(DESIGN_VARIABLES)
+)
+
+
+class InputError(ValueError):
+    """Bad user input: the message names the bad value; the CLI prints it and exits 2."""
+
+
+def data_dir() -> Path:
+    """The folder of input data: ``$STUDY_DATA`` or ``data/`` beside the package. [-]"""
+    return Path(os.environ.get("STUDY_DATA", Path(__file__).resolve().parents[1] / "data"))
+
+
+def to_core(x_deg: np.ndarray) -> np.ndarray:
+    """Design(s) with angles in degrees -> the core's units (angles in radians)."""
+    x = np.array(x_deg, dtype=np.float64)
+    x[..., ANGLE_INDEX] = np.radians(x[..., ANGLE_INDEX])
+    return x
+
+
+def from_core(x: np.ndarray) -> np.ndarray:
+    """Design(s) in the core's units -> angles in degrees."""
+    out = np.array(x, dtype=np.float64)
+    out[..., ANGLE_INDEX] = np.degrees(out[..., ANGLE_INDEX])
+    return out
+
+
+def _entry_to_deg(name: str, entry: dict) -> np.ndarray:
+    values = []
+    for var in DESIGN_VARIABLES:
+        if f"{var}_mm" in entry:
+            values.append(float(entry[f"{var}_mm"]))
+        elif f"{var}_deg" in entry:
+            values.append(float(entry[f"{var}_deg"]))
+        elif f"{var}_rad" in entry:
+            values.append(math.degrees(float(entry[f"{var}_rad"])))
+        else:
+            raise InputError(f"design {name!r} in designs.toml has no value for {var}")
+    return np.array(values)
+
+
+@lru_cache(maxsize=1)
+def _designs() -> dict[str, dict]:
+    with open(data_dir() / "designs.toml", "rb") as fh:
+        return tomllib.load(fh)
+
+
+def design_names() -> list[str]:
+    """Names of the designs in ``data/designs.toml`` (bounds excluded)."""
+    return [k for k in _designs() if k not in ("lb", "ub")]
+
+
+def named_design_deg(name: str) -> np.ndarray:
+    """A named design, (14,) with angles in degrees. [mm, deg]"""
+    table = _designs()
+    if name not in table or name in ("lb", "ub"):
+        raise InputError(f"unknown design {name!r}; known: {', '.join(design_names())}")
+    return _entry_to_deg(name, table[name])
+
+
+def design_source(name: str) -> str:
+    """Where the named design comes from in the paper."""
+    return str(_designs()[name].get("source", ""))
+
+
+def bounds_deg() -> tuple[np.ndarray, np.ndarray]:
+    """The paper's bounds lb, ub (section 3.4), (14,) each, angles in degrees. [mm, deg]"""
+    t = _designs()
+    return _entry_to_deg("lb", t["lb"]), _entry_to_deg("ub", t["ub"])
+
+
+def parse_design_deg(text: str) -> np.ndarray:
+    """Parse "l1,...,l9,theta1,theta2,alpha,beta,gamma" (angles in degrees) into (14,).
+
+    Raises InputError naming the bad value: wrong count, not a number, NaN or infinity, or a
+    non-positive length.
+    """
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) != N_VARIABLES:
+        raise InputError(
+            f"--x {text!r}: expected {N_VARIABLES} comma-separated values "
+            f"({','.join(DESIGN_COLUMNS)}), got {len(parts)}"
+        )
+    values = []
+    for col, p in zip(DESIGN_COLUMNS, parts):
+        try:
+            v = float(p)
+        except ValueError:
+            raise InputError(f"--x: {col} = {p!r} is not a number") from None
+        if not math.isfinite(v):
+            raise InputError(f"--x: {col} = {p!r} is not finite")
+        if col.endswith("_mm") and v <= 0:
+            raise InputError(f"--x: {col} = {p} must be a positive length")
+        values.append(v)
+    return np.array(values)
+
+
+@lru_cache(maxsize=1)
+def paper_reported() -> dict:
+    """Every figure the paper reports about its design (``data/paper_reported.toml``)."""
+    with open(data_dir() / "paper_reported.toml", "rb") as fh:
+        return tomllib.load(fh)

@@ -1,0 +1,87 @@
+"""Human-facing view of an evaluation: one flat record per design, units in every name.
+
+This is the edge between the core (mm, rad, mm/s) and users (mm, deg, m/s, m/s^2). The CLI,
+the Parquet writers and the report all take their columns from :func:`records`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .designs import DESIGN_COLUMNS, from_core
+from .metrics import OBJECTIVES, Evaluation, failure
+
+#: metric key in the core -> (column name, factor from core units to the column's unit)
+_COLUMNS: dict[str, tuple[str, float]] = {
+    "H": ("height_mm", 1.0),
+    "d1": ("lower_width_mm", 1.0),
+    "d2": ("top_width_mm", 1.0),
+    "theta10_min": ("theta10_min_deg", 180.0 / np.pi),
+    "theta10_max": ("theta10_max_deg", 180.0 / np.pi),
+    "theta3_lowest": ("crank_at_lowest_deg", 180.0 / np.pi),
+    "theta3_highest": ("crank_at_highest_deg", 180.0 / np.pi),
+    "psi_lowest": ("swing_at_lowest_deg", 180.0 / np.pi),
+    "psi_highest": ("swing_at_highest_deg", 180.0 / np.pi),
+    "psi_planting_min": ("swing_planting_min_deg", 180.0 / np.pi),
+    "psi_planting_max": ("swing_planting_max_deg", 180.0 / np.pi),
+    "psi_receiving_min": ("swing_receiving_min_deg", 180.0 / np.pi),
+    "psi_receiving_max": ("swing_receiving_max_deg", 180.0 / np.pi),
+    "VX_lowest": ("vx_at_lowest_m_s", 1e-3),
+    "VY_lowest": ("vy_at_lowest_m_s", 1e-3),
+    "AX_lowest": ("ax_at_lowest_m_s2", 1e-3),
+    "AY_lowest": ("ay_at_lowest_m_s2", 1e-3),
+    "mu_DEF_min": ("mu_DEF_min_deg", 180.0 / np.pi),
+    "mu_DEF_max": ("mu_DEF_max_deg", 180.0 / np.pi),
+    "mu_GHC_min": ("mu_GHC_min_deg", 180.0 / np.pi),
+    "mu_GHC_max": ("mu_GHC_max_deg", 180.0 / np.pi),
+}
+
+
+def columns(ev: Evaluation) -> dict[str, np.ndarray]:
+    """Flat columns (N,) of an evaluation: design, f1..f5, g, metrics, flags. [units in names]"""
+    out: dict[str, np.ndarray] = {}
+    x_deg = from_core(ev.x)
+    for k, name in enumerate(DESIGN_COLUMNS):
+        out[name] = x_deg[:, k]
+    for k, name in enumerate(OBJECTIVES):
+        out[name] = ev.F[:, k]
+    for k in range(ev.G.shape[1]):
+        out[f"g{k + 1}"] = ev.G[:, k]
+    for key, (name, factor) in _COLUMNS.items():
+        if key in ev.metrics:
+            out[name] = ev.metrics[key] * factor
+    out["theta10_range_deg"] = out["theta10_max_deg"] - out["theta10_min_deg"]
+    if "mu_DEF_min" in ev.metrics:
+        for dyad in ("DEF", "GHC"):
+            lo, hi = out[f"mu_{dyad}_min_deg"], out[f"mu_{dyad}_max_deg"]
+            out[f"min_transmission_{dyad}_deg"] = np.minimum(lo, 180.0 - hi)
+    out["assemblable"] = ev.assemblable
+    return out
+
+
+def records(ev: Evaluation) -> list[dict]:
+    """One JSON-ready dict per design, with the keys the CLI promises."""
+    cols = columns(ev)
+    fails = failure(ev.kinematics, ev.G)
+    out = []
+    for n in range(ev.F.shape[0]):
+        rec = {
+            "design": {name: float(cols[name][n]) for name in DESIGN_COLUMNS},
+            "assemblable": bool(cols["assemblable"][n]),
+            "failure": fails[n],
+        }
+        for name, values in cols.items():
+            if name in DESIGN_COLUMNS or name == "assemblable":
+                continue
+            if name in OBJECTIVES or (name.startswith("g") and name[1:].isdigit()):
+                continue
+            rec[name] = float(values[n])
+        rec["f"] = [float(v) for v in ev.F[n]]
+        rec["g"] = [float(v) for v in ev.G[n]]
+        if "min_transmission_DEF_deg" in cols:
+            rec["min_transmission_angle_deg"] = [
+                float(cols["min_transmission_DEF_deg"][n]),
+                float(cols["min_transmission_GHC_deg"][n]),
+            ]
+        out.append(rec)
+    return out

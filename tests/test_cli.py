@@ -1,0 +1,82 @@
+"""The command line: good and bad inputs (issue: evaluate, --json, exit codes)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from study.cli import main
+
+PAPER_X = "198.2,50.7,29.5,196.2,106.5,52,391.1,410,97,45.206,241.1,3.38,8.308,172.575"
+
+
+def run(*args):
+    p = subprocess.run(
+        [sys.executable, "-m", "study", *args], capture_output=True, text=True, timeout=120
+    )
+    return p.returncode, p.stdout, p.stderr
+
+
+def test_evaluate_json_paper_x():
+    code, out, err = run("evaluate", "--design", "paper-x", "--json")
+    assert code == 0, err
+    rec = json.loads(out)
+    for key in (
+        "assemblable", "failure", "height_mm", "lower_width_mm", "top_width_mm",
+        "theta10_min_deg", "theta10_max_deg", "crank_at_lowest_deg", "crank_at_highest_deg",
+        "f", "g", "min_transmission_angle_deg",
+    ):  # fmt: skip
+        assert key in rec
+    assert rec["assemblable"] is True and rec["failure"] is None
+    # section 4: height 300, d1 12.8, d2 217, lowest at 111 deg, highest at 267 deg
+    assert abs(rec["height_mm"] - 300) < 0.5
+    assert abs(rec["lower_width_mm"] - 12.8) < 0.1
+    assert abs(rec["top_width_mm"] - 217) < 0.5
+    assert rec["crank_at_lowest_deg"] == 111 and rec["crank_at_highest_deg"] == 267
+    assert len(rec["f"]) == 5 and len(rec["g"]) == 4
+    assert len(rec["min_transmission_angle_deg"]) == 2
+
+
+def test_several_designs_give_a_list(capsys):
+    assert main(["evaluate", "--design", "paper", "--x", PAPER_X, "--json"]) == 0
+    recs = json.loads(capsys.readouterr().out)
+    assert isinstance(recs, list) and len(recs) == 2
+    assert abs(recs[1]["lower_width_mm"] - 12.8) < 0.2
+
+
+def test_unassemblable_design_is_answered(capsys):
+    assert main(["evaluate", "--design", "x0", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["assemblable"] is False
+    assert rec["failure"]["dyad"] == "GHC"
+    assert 0 <= rec["failure"]["crank_deg"] < 360
+
+
+def test_table_output(capsys):
+    assert main(["evaluate", "--design", "paper-x", "--samples", "720"]) == 0
+    out = capsys.readouterr().out
+    assert "lower_width_mm" in out and "paper-x" in out
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["evaluate", "--x", "1,2,3"], "expected 14"),
+        (["evaluate", "--x", PAPER_X.replace("198.2", "abc")], "'abc'"),
+        (["evaluate", "--x", PAPER_X.replace("198.2", "nan")], "l1_mm"),
+        (["evaluate", "--x", PAPER_X.replace("50.7", "inf")], "l2_mm"),
+        (["evaluate", "--x", PAPER_X.replace("29.5", "-29.5")], "l3_mm"),
+        (["evaluate", "--x", PAPER_X.replace("29.5", "0")], "positive"),
+        (["evaluate", "--design", "nope"], "'nope'"),
+        (["evaluate"], "--design"),
+        (["evaluate", "--design", "paper", "--samples", "3"], "--samples"),
+        (["frobnicate"], "frobnicate"),
+    ],
+)
+def test_bad_input_one_line_exit_2(args, needle):
+    code, out, err = run(*args)
+    assert code == 2
+    assert needle in err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1

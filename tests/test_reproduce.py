@@ -1,0 +1,39 @@
+"""The reproduction table (issue: make reproduce)."""
+
+import numpy as np
+
+from study.designs import paper_reported
+from study.reproduce import TOLERANCE, reproduction, write_reproduction
+
+
+def test_every_reported_figure_has_a_row_and_every_large_difference_a_note():
+    rows, notes = reproduction()
+    assert [r["key"] for r in rows] == [f["key"] for f in paper_reported()["figure"]]
+    for r in rows:
+        for design in ("paper", "paper-x"):
+            rel = r[f"{design}_rel"]
+            if np.isfinite(rel) and abs(rel) > TOLERANCE:
+                assert r["key"] in notes, r["key"]
+
+
+def test_time_scale_explanation_holds():
+    """The paper's accelerations are those of the same path at 120 r/min: within 6 %."""
+    rows, _ = reproduction()
+    by_key = {r["key"]: r for r in rows}
+    for key in ("ax_at_99_m_s2", "ax_at_117_m_s2", "ay_at_lowest_m_s2", "vy_receiving_min_m_s"):
+        r = by_key[key]
+        assert abs(r["paper-x_fast"] - r["reported"]) / abs(r["reported"]) < 0.06
+
+
+def test_photo_height_slip():
+    """Section 5: 420 mm * 3070 / 4340 = 297.1 mm, not the printed 291.1 mm."""
+    rows, _ = reproduction()
+    r = {r["key"]: r for r in rows}["photo_height_mm"]
+    assert abs(r["paper-x"] - 297.1) < 0.05
+
+
+def test_write_is_atomic(tmp_path):
+    out = write_reproduction(tmp_path / "r" / "reproduction.md")
+    text = out.read_text()
+    assert "lower_width_mm" in text and "see below" in text
+    assert not list(out.parent.glob("*.tmp"))
