@@ -1,0 +1,46 @@
+"""The compiled kernel agrees with the readable reference (issue 3)."""
+
+import numpy as np
+import pytest
+from conftest import random_designs
+
+from study.kernel import evaluate_fg
+from study.metrics import DEG, Goals, evaluate
+
+RTOL = 1e-9
+
+
+def _agree(x, samples, goals=Goals()):
+    ev = evaluate(x, samples=samples, goals=goals, stages=None)
+    F, G = evaluate_fg(x, goals=goals, samples=samples)
+    np.testing.assert_allclose(F, ev.F, rtol=RTOL, atol=RTOL)
+    np.testing.assert_allclose(G, ev.G, rtol=RTOL, atol=RTOL)
+    return ev
+
+
+@pytest.mark.parametrize("samples", [90, 360, 1000])
+def test_kernel_matches_reference_on_random_designs(samples):
+    x = random_designs(1500, seed=samples)
+    ev = _agree(x, samples)
+    assert 0.1 < ev.assemblable.mean() < 0.9  # both kinds were checked
+
+
+def test_kernel_matches_reference_on_paper_designs(paper, paper_x):
+    from study.designs import named_design_deg, to_core
+
+    x = np.vstack([paper, paper_x, to_core(named_design_deg("x0"))])
+    _agree(x, 360)
+
+
+def test_kernel_matches_reference_across_the_wrap():
+    x = random_designs(6000, seed=21)
+    ev = evaluate(x, stages=None)
+    lo = np.degrees(ev.metrics["theta3_lowest"])
+    th_hi = np.degrees(ev.metrics["theta10_max"])
+    wrap = ((lo < 10) | (lo > 350)) | ((th_hi > 360) & (np.degrees(ev.metrics["theta10_min"]) < 360))
+    assert wrap.sum() > 50
+    _agree(x[wrap], 360)
+
+
+def test_kernel_transmission_constraint():
+    _agree(random_designs(500, seed=4), 360, Goals(min_transmission=40 * DEG))
