@@ -13,12 +13,14 @@ export MPLBACKEND := Agg
 CORE := $(wildcard study/*.py)
 DATA := data/designs.toml data/paper_reported.toml
 
-.PHONY: help all venv test test-fast lint format reproduce clean
+PARETO := data/recommended.parquet
+
+.PHONY: help all venv test test-fast lint format reproduce pareto sensitivity report bench clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
 
-all: reproduce ## the main job end to end
+all: report ## the main job end to end: reproduce, pareto, sensitivity, report
 
 $(STAMP): pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
@@ -47,5 +49,28 @@ reports/reproduction.md: $(STAMP) $(CORE) $(DATA)
 
 reproduce: reports/reproduction.md ## the paper's figures beside this model's
 
+$(PARETO): $(STAMP) $(CORE) $(DATA) data/study.toml
+	$(PY) -m study pareto
+
+pareto: $(PARETO) ## the NSGA-II/III campaign: data/pareto, data/history, data/archive, baseline
+
+SENS := data/sensitivity/rounding.parquet
+$(SENS): $(PARETO) $(CORE) $(DATA)
+	$(PY) -m study sensitivity --design paper --design recommended
+
+sensitivity: $(SENS) ## sweeps, tolerances and Sobol indices: paper and recommended designs
+
+REPORT := reports/report.md
+$(REPORT): $(PARETO) $(SENS) reports/reproduction.md $(CORE)
+	$(PY) -m study report
+
+report: $(REPORT) ## reports/report.md and reports/figures (runs what is missing first)
+
+data/bench/bench.md: $(STAMP) $(CORE) data/study.toml
+	$(PY) -m study bench --out data/bench
+
+bench: data/bench/bench.md ## designs per second of kernel, reference and loop; generation split
+
 clean: ## remove generated results (keeps the virtual environment)
-	rm -rf reports/*.md reports/figures data/pareto data/history data/archive data/sensitivity data/bench
+	rm -rf reports/*.md reports/figures data/pareto data/history data/archive data/snapshots \
+		data/baseline data/recommended.parquet data/sensitivity data/bench

@@ -22,7 +22,7 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(f"{self.prog}: {message}")
 
 
-def _designs_from_args(args) -> tuple[list[str], np.ndarray]:
+def _designs_from_args(args, allow_empty: bool = False) -> tuple[list[str], np.ndarray]:
     labels, rows = [], []
     for name in args.design or []:
         rows.append(named_design_deg(name))
@@ -31,6 +31,8 @@ def _designs_from_args(args) -> tuple[list[str], np.ndarray]:
         rows.append(parse_design_deg(text))
         labels.append(f"x[{k}]")
     if not rows:
+        if allow_empty:
+            return [], np.empty((0, 14))
         raise InputError("give at least one design: --design NAME or --x VALUES")
     return labels, np.stack(rows)
 
@@ -100,6 +102,129 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+def cmd_pareto(args) -> int:
+    from pathlib import Path
+
+    from .campaign import load_config, run_campaign
+
+    cfg = load_config(args.config)
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers {args.workers} must be at least 1")
+    metas = run_campaign(
+        cfg, Path(args.out), scheduler=args.scheduler, workers=args.workers,
+        progress=not args.no_progress,
+    )  # fmt: skip
+    from .campaign import read_meta
+
+    rec = read_meta(Path(args.out) / "recommended.parquet")
+    print(
+        f"{len(metas)} new runs; combined front: {rec['front_designs']} designs,"
+        f" {rec['dominating_paper']} dominate the paper's, {rec['meeting_all_goals']} meet all goals"
+    )
+    print(f"recommended: {rec['recommended']}")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import as_json, write_bench
+
+    summary = write_bench(args.out, quick=args.quick)
+    if args.json:
+        print(as_json(summary))
+    else:
+        print(f"wrote {args.out}/bench.md and {args.out}/bench.parquet")
+        print(
+            f"kernel {summary['kernel_designs_per_s']:,.0f} designs/s, reference"
+            f" {summary['reference_designs_per_s']:,.0f} designs/s"
+            f" ({summary['kernel_over_reference']:.1f}x); evaluation is"
+            f" {summary['evaluation_share']:.0%} of an NSGA-III generation"
+        )
+    return 0
+
+
+def cmd_report(args) -> int:
+    from pathlib import Path
+
+    if args.design or args.x or args.row:
+        from .report import single_design_report
+
+        if args.out is None:
+            raise InputError("give --out DIR for a single design's figures")
+        labels, x_deg = _designs_from_args(args, allow_empty=bool(args.row))
+        if args.row:
+            labels, x_deg = _row_design(args.row)
+        from .designs import to_core
+
+        names = single_design_report(to_core(x_deg[0]), Path(args.out), labels[0])
+        print(f"wrote {len(names)} figures of {labels[0]} into {args.out}")
+        return 0
+    from .report import build_report
+
+    root = Path(args.data)
+    if not (root / "recommended.parquet").exists():
+        raise InputError(f"no study results under {root}: run `make pareto` first")
+    path = build_report(root, Path(args.out or "reports"))
+    print(f"wrote {path}")
+    return 0
+
+
+def _row_design(spec: str):
+    """FILE.parquet:INDEX -> the design of that row (angles in degrees)."""
+    import pandas as pd
+
+    path, _, index = spec.rpartition(":")
+    if not path or not index.isdigit():
+        raise InputError(f"--row {spec!r}: expected FILE.parquet:INDEX")
+    try:
+        df = pd.read_parquet(path)
+    except Exception:
+        raise InputError(f"--row: cannot read {path!r} as Parquet") from None
+    k = int(index)
+    if k >= len(df):
+        raise InputError(f"--row: {path} has {len(df)} rows, no row {k}")
+    missing = [c for c in DESIGN_COLUMNS if c not in df.columns]
+    if missing:
+        raise InputError(f"--row: {path} lacks design columns {', '.join(missing)}")
+    return [f"{path}:{k}"], df[list(DESIGN_COLUMNS)].iloc[[k]].to_numpy(dtype=float)
+
+
+def cmd_sensitivity(args) -> int:
+    from pathlib import Path
+
+    from .sensitivity import Settings, run_sensitivity
+
+    params = tuple(p.strip() for p in args.parameters.split(",")) if args.parameters else None
+    s = Settings(
+        span=args.span, points=args.points, tol_mm=args.tol_mm, tol_deg=args.tol_deg,
+        distribution=args.distribution, mc_samples=args.mc_samples, sobol_n=args.sobol_n,
+        seed=args.seed, samples=args.samples, **({"parameters": params} if params else {}),
+    )  # fmt: skip
+    s.validate()  # every option is checked before any work
+    targets = []
+    for name in args.design or []:
+        if name == "recommended":
+            targets.append((name, _recommended_deg(Path(args.data))))
+        else:
+            targets.append((name, named_design_deg(name)))
+    for k, text in enumerate(args.x or []):
+        targets.append((f"x{k}", parse_design_deg(text)))
+    if not targets:
+        raise InputError("give at least one design: --design NAME (or recommended) or --x VALUES")
+    for name, x in targets:
+        out = run_sensitivity(x, name, s, Path(args.data), progress=not args.no_progress)
+        print(f"{name}: wrote " + ", ".join(str(p) for p in out.values()))
+    return 0
+
+
+def _recommended_deg(root) -> np.ndarray:
+    import pandas as pd
+
+    path = root / "recommended.parquet"
+    if not path.exists():
+        raise InputError(f"{path} does not exist: run `make pareto` first")
+    return pd.read_parquet(path)[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m study", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -116,6 +241,45 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("reproduce", help="write the reproduction table of the paper")
     r.add_argument("--out", default="reports/reproduction.md", help="output Markdown file")
     r.set_defaults(func=cmd_reproduce)
+
+    c = sub.add_parser("pareto", help="run the NSGA-II/III campaign (Dask) into DIR/pareto ...")
+    c.add_argument("--config", default=None, help="study configuration (default data/study.toml)")
+    c.add_argument("--out", default="data", help="root folder of the results")
+    c.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    c.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+    c.add_argument("--no-progress", action="store_true", help="no progress bar")
+    c.set_defaults(func=cmd_pareto)
+
+    b = sub.add_parser("bench", help="benchmark kernel, reference and loop; NSGA-III split")
+    b.add_argument("--quick", action="store_true", help="smaller grid, under a minute")
+    b.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    b.add_argument("--out", default="data/bench", help="output folder")
+    b.set_defaults(func=cmd_bench)
+
+    rp = sub.add_parser("report", help="build reports/report.md, or one design's figures")
+    rp.add_argument("--data", default="data", help="root folder of the stored results")
+    rp.add_argument("--out", default=None, help="output folder (default reports)")
+    rp.add_argument("--design", action="append", help="a named design: its figure set only")
+    rp.add_argument("--x", action="append", help="a design l1,...,gamma (mm, deg): its figures")
+    rp.add_argument("--row", default=None, help="FILE.parquet:INDEX, a row of a front")
+    rp.set_defaults(func=cmd_report)
+
+    se = sub.add_parser("sensitivity", help="sweeps, tolerances and Sobol indices of a design")
+    se.add_argument("--design", action="append", help="a named design, or 'recommended'")
+    se.add_argument("--x", action="append", help="a design l1,...,gamma (mm, deg)")
+    se.add_argument("--data", default="data", help="root folder (writes DATA/sensitivity)")
+    se.add_argument("--span", type=float, default=0.10, help="sweep half-width, share of bounds")
+    se.add_argument("--points", type=int, default=41, help="points per sweep (odd)")
+    se.add_argument("--tol-mm", type=float, default=0.1, help="length tolerance [mm]")
+    se.add_argument("--tol-deg", type=float, default=0.1, help="angle tolerance [deg]")
+    se.add_argument("--distribution", default="uniform", help="uniform or normal (tol = 3 sigma)")
+    se.add_argument("--mc-samples", type=int, default=2000, help="Monte Carlo samples")
+    se.add_argument("--sobol-n", type=int, default=256, help="Sobol base sample size (power of 2)")
+    se.add_argument("--seed", type=int, default=0, help="seed of every random draw")
+    se.add_argument("--samples", type=_samples, default=360, help="crank samples per revolution")
+    se.add_argument("--parameters", default=None, help="comma-separated subset, e.g. l1_mm,gamma_deg")
+    se.add_argument("--no-progress", action="store_true", help="no progress bar")
+    se.set_defaults(func=cmd_sensitivity)
 
     return p
 

@@ -1,0 +1,208 @@
+"""Benchmark: where the time goes (``make bench`` -> data/bench/, ``python -m study bench``).
+
+Measures, in one run on one machine:
+- designs per second of the compiled kernel (``study.kernel``), the numpy reference
+  (``study.metrics.evaluate``) and a plain per-design Python loop over the reference, for
+  populations 10..100,000 and 90, 360, 3,600 crank samples (full evaluation: f1..f5 and g);
+- peak memory per design of the kernel and of the reference (tracemalloc);
+- for one NSGA-III run of the default configuration, the wall time per generation split into
+  evaluation and everything else (pymoo's own bookkeeping).
+
+The slower paths are measured on as many designs as fit a time budget and say so in the column
+``n_measured``; a rate is designs / best-of-repeats wall time. Nothing here asserts a time.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+import tracemalloc
+
+import numpy as np
+import pandas as pd
+
+from .designs import bounds_deg, to_core
+from .kernel import evaluate_fg
+from .metrics import evaluate
+
+POPULATIONS = (10, 100, 1_000, 10_000, 100_000)
+SAMPLES = (90, 360, 3_600)
+
+
+def _designs(n: int, seed: int = 0) -> np.ndarray:
+    lb, ub = bounds_deg()
+    rng = np.random.default_rng(seed)
+    return to_core(lb + rng.random((n, lb.size)) * (ub - lb))
+
+
+def _rate(fn, n: int, repeats: int) -> float:
+    best = np.inf
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return n / best
+
+
+def _reference(x, samples):
+    for start in range(0, len(x), 2_000):  # chunks bound the (N, M) complex arrays' memory
+        evaluate(x[start : start + 2_000], samples=samples, stages=None)
+
+
+def _loop(x, samples):
+    for row in x:
+        evaluate(row, samples=samples, stages=None)
+
+
+def _peak_bytes(fn) -> int:
+    tracemalloc.start()
+    fn()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak
+
+
+def throughput(quick: bool) -> pd.DataFrame:
+    """Designs per second per method, population and sample count."""
+    budget = {"kernel": 10**9, "reference": 4e5 if quick else 4e6, "loop": 2e4 if quick else 1e5}
+    pops = POPULATIONS[:4] if quick else POPULATIONS
+    samples_list = (90, 360) if quick else SAMPLES
+    rows = []
+    evaluate_fg(_designs(4), samples=90)  # compile (or load the cache) outside the timings
+    for samples in samples_list:
+        for n in pops:
+            x = _designs(n, seed=n)
+            for method, fn in (("kernel", evaluate_fg), ("reference", _reference), ("loop", _loop)):
+                m = int(max(1, min(n, budget[method] // samples)))
+                xm = x[:m]
+                call = (lambda xm=xm, fn=fn: fn(xm, samples=samples)) if method == "kernel" else (
+                    lambda xm=xm, fn=fn: fn(xm, samples)
+                )
+                rate = _rate(call, m, repeats=3 if m * samples < 4e6 else 1)
+                rows.append({"method": method, "population": n, "samples": samples,
+                             "n_measured": m, "designs_per_s": rate})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def memory(n: int = 1_000, samples: int = 360) -> dict[str, float]:
+    """Peak traced memory per design [bytes] of kernel and reference, population n."""
+    x = _designs(n, seed=3)
+    evaluate_fg(x[:4], samples=samples)
+    return {
+        "kernel_bytes_per_design": _peak_bytes(lambda: evaluate_fg(x, samples=samples)) / n,
+        "reference_bytes_per_design": _peak_bytes(lambda: evaluate(x, samples=samples, stages=None)) / n,
+    }
+
+
+def generation_split(n_gen: int) -> dict[str, float]:
+    """Wall time per generation of one NSGA-III run (default configuration, random start),
+    split into evaluation and the rest. [s]"""
+    from pymoo.optimize import minimize
+
+    from .campaign import load_config
+    from .problem import MechanismProblem
+    from .search import make_algorithm
+
+    cfg = load_config()
+
+    class Timed(MechanismProblem):
+        eval_s = 0.0
+
+        def _evaluate(self, x, out, *args, **kwargs):
+            t = time.perf_counter()
+            super()._evaluate(x, out, *args, **kwargs)
+            Timed.eval_s += time.perf_counter() - t
+
+    problem = Timed(samples=cfg["problem"]["samples"], compress=cfg["problem"].get("compress"))
+    rng = np.random.default_rng(0)
+    initial = problem.xl + rng.random((cfg["nsga3"]["pop_size"], 14)) * (problem.xu - problem.xl)
+    alg = make_algorithm("nsga3", cfg, initial, problem)
+    t = time.perf_counter()
+    minimize(problem, alg, ("n_gen", n_gen), seed=0)
+    total = time.perf_counter() - t
+    return {
+        "nsga3_generations": n_gen,
+        "nsga3_pop_size": cfg["nsga3"]["pop_size"],
+        "generation_s": total / n_gen,
+        "generation_eval_s": Timed.eval_s / n_gen,
+        "generation_other_s": (total - Timed.eval_s) / n_gen,
+        "evaluation_share": Timed.eval_s / total,
+    }
+
+
+def machine() -> dict:
+    from .campaign import versions
+
+    return {"cpu_count": os.cpu_count(), "machine": platform.machine(),
+            "processor": platform.processor(), "versions": versions()}  # fmt: skip
+
+
+def run_bench(quick: bool = False) -> tuple[pd.DataFrame, dict]:
+    """All measurements: the throughput table and a summary dict."""
+    table = throughput(quick)
+    pick = lambda m: float(  # noqa: E731
+        table.query("method == @m and population == 10000 and samples == 360")["designs_per_s"].iloc[0]
+    )
+    summary = {
+        "kernel_designs_per_s": pick("kernel"),
+        "reference_designs_per_s": pick("reference"),
+        "loop_designs_per_s": pick("loop"),
+        **memory(),
+        **generation_split(10 if quick else 60),
+        **machine(),
+        "quick": quick,
+    }
+    summary["kernel_over_reference"] = summary["kernel_designs_per_s"] / summary["reference_designs_per_s"]
+    return table, summary
+
+
+def markdown(table: pd.DataFrame, summary: dict) -> str:
+    """The benchmark as a Markdown report."""
+    wide = table.pivot_table(index=["samples", "population"], columns="method", values="designs_per_s")
+    lines = [
+        "# Benchmark",
+        "",
+        f"Machine: {summary['cpu_count']} CPUs ({summary['machine']}), versions "
+        + ", ".join(f"{k} {v}" for k, v in summary["versions"].items()) + ".",
+        "",
+        f"- kernel / reference at population 10,000, 360 samples: {summary['kernel_over_reference']:.1f}x"
+        f" ({summary['kernel_designs_per_s']:,.0f} vs {summary['reference_designs_per_s']:,.0f} designs/s;"
+        f" per-design loop {summary['loop_designs_per_s']:,.0f} designs/s)",
+        f"- peak memory per design (population 1,000, 360 samples): kernel"
+        f" {summary['kernel_bytes_per_design']:,.0f} B, reference {summary['reference_bytes_per_design']:,.0f} B",
+        f"- NSGA-III (population {summary['nsga3_pop_size']}), per generation: {summary['generation_s'] * 1e3:.1f} ms,"
+        f" of which evaluation {summary['generation_eval_s'] * 1e3:.1f} ms"
+        f" ({summary['evaluation_share']:.0%}) and pymoo's bookkeeping {summary['generation_other_s'] * 1e3:.1f} ms",
+        "",
+        "Designs per second (full evaluation of f1..f5 and g):",
+        "",
+        "| samples | population | kernel | reference | loop |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    for (samples, pop), row in wide.iterrows():
+        lines.append(
+            f"| {samples} | {pop:,} | {row.get('kernel', np.nan):,.0f} | {row.get('reference', np.nan):,.0f}"
+            f" | {row.get('loop', np.nan):,.0f} |"
+        )
+    lines.append("")
+    return "\n".join(lines)
+
+
+def write_bench(out_dir, quick: bool = False) -> dict:
+    """Run the benchmark and write bench.md and bench.parquet into ``out_dir``."""
+    from pathlib import Path
+
+    from .campaign import write_parquet
+    from .reproduce import write_text_atomic
+
+    table, summary = run_bench(quick)
+    out = Path(out_dir)
+    write_parquet(table, out / "bench.parquet", summary)
+    write_text_atomic(out / "bench.md", markdown(table, summary))
+    return summary
+
+
+def as_json(summary: dict) -> str:
+    return json.dumps(summary, indent=2, default=str)

@@ -1,0 +1,417 @@
+"""Figures like the paper's, and views of the study. They draw; they compute nothing expensive.
+
+Every function takes data that is already computed (an :class:`~study.metrics.Evaluation` of
+one design, or a DataFrame read from Parquet), accepts an optional matplotlib ``Axes`` and returns
+the figure. Units on every axis: mm, degrees, m/s, m/s^2. Call :func:`use_style` once for the
+project's look (the report does).
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless by default; pymoo no longer forces a backend
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from .metrics import Evaluation, Stages  # noqa: E402
+
+STYLE = {
+    "figure.dpi": 110, "savefig.dpi": 130, "font.size": 9, "axes.grid": True,
+    "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
+    "legend.frameon": False, "figure.constrained_layout.use": True, "font.family": "DejaVu Sans",
+}  # fmt: skip
+OBJ_LABELS = {
+    "f1": "f1 = 300 - H [mm]", "f2": "f2 = d1 - 20 [mm]", "f3": "f3 = 200 - d2 [mm]",
+    "f4": "f4 = max θ10 - 315 [deg]", "f5": "f5 = 285 - min θ10 [deg]",
+}  # fmt: skip
+
+
+def use_style() -> None:
+    """The project's one matplotlib style (fonts shipped with matplotlib: machine-independent)."""
+    plt.rcParams.update(STYLE)
+
+
+def _axes(ax, size=(5.5, 4.0)):
+    if ax is None:
+        fig, ax = plt.subplots(figsize=size)
+        return fig, ax
+    return ax.figure, ax
+
+
+def _cycle(ev: Evaluation, n: int = 0):
+    """One design's sampled cycle: crank [deg], X, Y [mm] (absolute), and its indices."""
+    k = ev.kinematics
+    return np.degrees(k.theta3[n]), k.X_P[n], k.Y_P[n]
+
+
+def _not_assemblable(ax, ev: Evaluation, n: int = 0) -> bool:
+    if ev.assemblable[n]:
+        return False
+    ax.text(0.5, 0.5, "this design cannot be assembled over the whole cycle\n(a dyad reaches a dead point)",
+            ha="center", va="center", transform=ax.transAxes, color="firebrick")  # fmt: skip
+    return True
+
+
+def locus(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, goals=None):
+    """One revolution of the absolute path with the rectangles W1 (lower 200 mm) and W2 (top
+    25 mm) and their widths d1, d2 (paper Fig. 3)."""
+    from .metrics import Goals, band_window
+
+    goals = goals or Goals()
+    fig, ax = _axes(ax, (3.6, 4.2))
+    _, X, Y = _cycle(ev, n)
+    ax.plot(X, Y, color="k", lw=1.2)
+    m = ev.metrics
+    M = len(Y)
+    for extreme, band, sign, color, name in (
+        (m["i_lowest"][n], goals.lower_band, +1, "tab:blue", "d1"),
+        (m["i_highest"][n], goals.upper_band, -1, "tab:red", "d2"),
+    ):
+        y0 = Y[extreme]
+        inside = (Y <= y0 + band) if sign > 0 else (Y >= y0 - band)
+        idx, win = band_window(np.array([extreme]), inside[None, :])
+        xs = (X[idx[0] % M] - _spacing(ev) * (idx[0] // M))[win[0]]
+        lo, hi = xs.min(), xs.max()
+        ylo, yhi = sorted((y0, y0 + sign * band))
+        ax.add_patch(plt.Rectangle((lo, ylo), hi - lo, yhi - ylo, fill=False, ec=color, lw=1.0, ls="--"))
+        ax.annotate(f"{name} = {hi - lo:.1f} mm", (hi, yhi if sign > 0 else ylo), color=color,
+                    xytext=(4, -10 if sign < 0 else 2), textcoords="offset points", fontsize=8)  # fmt: skip
+    ax.set_xlabel("X_P [mm]")
+    ax.set_ylabel("Y_P [mm]")
+    ax.set_aspect("equal", adjustable="datalim")
+    if title:
+        ax.set_title(title, fontsize=9)
+    _not_assemblable(ax, ev, n)
+    return fig
+
+
+def _spacing(ev: Evaluation) -> float:
+    k = ev.kinematics
+    M = k.theta3.shape[1]
+    dt = k.t[0, 1] - k.t[0, 0]
+    return k.v * dt * M
+
+
+def absolute_path(ev: Evaluation, n: int = 0, cycles: int = 2, ax=None, title: str | None = None,
+                  stages: Stages = Stages()):  # fmt: skip
+    """The absolute path of P over several cycles with a, b, c marked; height and spacing
+    dimensioned (paper Fig. 5)."""
+    fig, ax = _axes(ax, (7.0, 3.6))
+    crank, X, Y = _cycle(ev, n)
+    s = _spacing(ev)
+    for c in range(cycles):
+        ax.plot(X - c * s, Y, color="k", lw=1.1, label="path of P" if c == 0 else None)
+    m = ev.metrics
+    i_a, i_b = int(m["i_lowest"][n]), int(m["i_highest"][n])
+    i_c = int(np.argmin(np.abs(((crank - np.degrees(stages.receiving_point)) + 180) % 360 - 180)))
+    for i, name, color in ((i_a, "a", "tab:blue"), (i_b, "b", "tab:red"), (i_c, "c", "tab:green")):
+        ax.plot(X[i], Y[i], "o", color=color, ms=5)
+        ax.annotate(f"{name} ({crank[i]:.1f}°)", (X[i], Y[i]), xytext=(5, 5), textcoords="offset points",
+                    color=color)  # fmt: skip
+    # height and spacing
+    x_dim = X.max() + 0.08 * s
+    arrow = {"arrowstyle": "<->", "lw": 0.8}
+    ax.plot([x_dim], [Y[i_a]], alpha=0)  # keep the dimension lines inside the data limits
+    ax.annotate("", (x_dim, Y[i_a]), (x_dim, Y[i_b]), arrowprops=arrow, annotation_clip=False)
+    ax.text(x_dim + 5, 0.5 * (Y[i_a] + Y[i_b]), f"H = {Y[i_b] - Y[i_a]:.1f} mm", va="center", rotation=90)
+    y_dim = Y.min() - 25
+    ax.plot([X[i_a]], [y_dim - 20], alpha=0)
+    ax.annotate("", (X[i_a], y_dim), (X[i_a] - s, y_dim), arrowprops=arrow, annotation_clip=False)
+    ax.text(X[i_a] - 0.5 * s, y_dim - 4, f"spacing = {s:.0f} mm", ha="center", va="top")
+    ax.set_xlabel("X_P [mm] (machine travels towards -x)")
+    ax.set_ylabel("Y_P [mm]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(loc="upper left")
+    if title:
+        ax.set_title(title, fontsize=9)
+    _not_assemblable(ax, ev, n)
+    return fig
+
+
+def cycle_diagram(ev: Evaluation, n: int = 0, positions: int = 8, ax=None, title: str | None = None):
+    """The skeleton (frame A, B, C; cranks AD, BF; links DE-DG, EF, GH, rocker CH; duckbill GP)
+    at ``positions`` crank angles of one cycle, points labelled (paper Fig. 6). Relative to the
+    machine frame."""
+    fig, ax = _axes(ax, (5.5, 6.0))
+    k = ev.kinematics
+    M = k.theta3.shape[1]
+    ax.plot(k.P[n].real, k.P[n].imag, color="0.6", lw=0.8, label="path of P (machine frame)")
+    cmap = plt.get_cmap("viridis")
+    picks = np.linspace(0, M, positions, endpoint=False).astype(int)
+    A, B, C = 0j, k.B[n, 0], k.C[n, 0]
+    for j, i in enumerate(picks):
+        col = cmap(j / max(positions - 1, 1))
+        D, E, F, G, H, P = (getattr(k, p)[n, i] for p in "DEFGHP")
+        for p, q in ((A, D), (B, F), (D, E), (D, G), (E, F), (G, H), (C, H), (G, P)):
+            ax.plot([p.real, q.real], [p.imag, q.imag], color=col, lw=0.8, alpha=0.8)
+        ax.plot([D.real, E.real, F.real, G.real, H.real, P.real],
+                [D.imag, E.imag, F.imag, G.imag, H.imag, P.imag], "o", color=col, ms=2.5)  # fmt: skip
+        ax.annotate(f"{np.degrees(k.theta3[n, i]):.0f}°", (P.real, P.imag), xytext=(3, -8),
+                    textcoords="offset points", fontsize=7, color=col)  # fmt: skip
+    i0 = picks[0]
+    for name in "DEFGHP":
+        z = getattr(k, name)[n, i0]
+        ax.annotate(name, (z.real, z.imag), xytext=(4, 4), textcoords="offset points", fontsize=9,
+                    weight="bold")  # fmt: skip
+    for name, z in (("A", A), ("B", B), ("C", C)):
+        ax.plot(z.real, z.imag, "k^", ms=6)
+        ax.annotate(name, (z.real, z.imag), xytext=(4, -10), textcoords="offset points", weight="bold")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(loc="lower right", fontsize=7)
+    if title:
+        ax.set_title(title, fontsize=9)
+    _not_assemblable(ax, ev, n)
+    return fig
+
+
+def _shade_stages(ax, stages: Stages):
+    for (lo, hi), name, color in ((stages.planting, "planting", "tab:blue"),
+                                  (stages.receiving, "receiving", "tab:green")):  # fmt: skip
+        ax.axvspan(np.degrees(lo), np.degrees(hi), color=color, alpha=0.12, label=f"{name} stage")
+
+
+def swing_angle(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, stages: Stages = Stages()):
+    """The duckbill's swing angle psi = theta10 - theta10(c) against the crank angle, planting
+    and receiving stages shaded (paper Fig. 7)."""
+    from .metrics import periodic_interp
+
+    fig, ax = _axes(ax, (5.5, 3.4))
+    crank = np.degrees(ev.kinematics.theta3[n])
+    th = np.unwrap(ev.kinematics.theta10[n : n + 1], axis=1)
+    psi = np.degrees(th - periodic_interp(th, stages.receiving_point)[:, None])[0]
+    _shade_stages(ax, stages)
+    ax.plot(crank, psi, color="k", lw=1.2, label="swing angle ψ")
+    ax.set_xlabel("crank angle θ3 [deg]")
+    ax.set_ylabel("swing angle ψ [deg]")
+    ax.set_xlim(0, 360)
+    ax.legend(loc="best", fontsize=7)
+    if title:
+        ax.set_title(title, fontsize=9)
+    _not_assemblable(ax, ev, n)
+    return fig
+
+
+def velocity_acceleration(ev: Evaluation, direction: str = "horizontal", n: int = 0, ax=None,
+                          title: str | None = None, stages: Stages = Stages()):  # fmt: skip
+    """Velocity and acceleration of P on the absolute path against the crank angle
+    (paper Fig. 8 horizontal, Fig. 9 vertical)."""
+    if direction not in ("horizontal", "vertical"):
+        raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
+    fig, ax = _axes(ax, (5.5, 3.4))
+    k = ev.kinematics
+    crank = np.degrees(k.theta3[n])
+    v = (k.VX_P if direction == "horizontal" else k.VY_P)[n] * 1e-3
+    a = (k.aP.real if direction == "horizontal" else k.aP.imag)[n] * 1e-3
+    _shade_stages(ax, stages)
+    ax.plot(crank, v, color="tab:blue", lw=1.2, label=f"{direction} velocity")
+    ax.set_ylabel(f"{direction} velocity [m/s]", color="tab:blue")
+    ax2 = ax.twinx()
+    ax2.grid(False)
+    la = ax2.plot(crank, a, color="tab:red", lw=1.0, ls="--", label=f"{direction} acceleration")
+    ax2.set_ylabel(f"{direction} acceleration [m/s²]", color="tab:red")
+    ax.set_xlabel("crank angle θ3 [deg]")
+    ax.set_xlim(0, 360)
+    handles = ax.get_legend_handles_labels()[0] + la
+    ax.legend(handles, [h.get_label() for h in handles], loc="upper right", fontsize=7)
+    if title:
+        ax.set_title(title, fontsize=9)
+    _not_assemblable(ax, ev, n)
+    return fig
+
+
+def animation(ev: Evaluation, path, n: int = 0, frames: int = 36, fps: int = 12) -> None:
+    """A GIF of the mechanism running through one cycle while the path of P is drawn."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    k = ev.kinematics
+    M = k.theta3.shape[1]
+    picks = np.linspace(0, M, frames, endpoint=False).astype(int)
+    fig, ax = plt.subplots(figsize=(4.2, 5.0))
+    pts = np.concatenate([k.P[n], k.D[n], k.E[n], k.F[n], k.G[n], k.H[n], k.B[n], k.C[n], [0j]])
+    ax.set_xlim(pts.real.min() - 20, pts.real.max() + 20)
+    ax.set_ylim(pts.imag.min() - 20, pts.imag.max() + 20)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    links = [ax.plot([], [], "o-", color=c, lw=1.5, ms=3)[0] for c in ["k"] * 8]
+    trace = ax.plot([], [], color="tab:red", lw=1.0, label="path of P")[0]
+    ax.legend(loc="lower right", fontsize=7)
+    A, B, C = 0j, k.B[n, 0], k.C[n, 0]
+
+    def draw(j):
+        i = picks[j]
+        D, E, F, G, H, P = (getattr(k, p)[n, i] for p in "DEFGHP")
+        for line, (p, q) in zip(links, ((A, D), (B, F), (D, E), (D, G), (E, F), (G, H), (C, H), (G, P))):
+            line.set_data([p.real, q.real], [p.imag, q.imag])
+        trace.set_data(k.P[n, : i + 1].real, k.P[n, : i + 1].imag)
+        ax.set_title(f"crank angle {np.degrees(k.theta3[n, i]):.0f}°", fontsize=9)
+        return [*links, trace]
+
+    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
+    anim.save(str(path), writer=PillowWriter(fps=fps))
+    plt.close(fig)
+
+
+def pair_plot(front: pd.DataFrame, marks: pd.DataFrame | None = None):
+    """f1..f5 over the combined front, coloured by algorithm; ``marks`` (rows with a ``label``
+    column and f1..f5) drawn on top: the paper's design, the baseline, the recommended design."""
+    import seaborn as sns
+
+    cols = ["f1", "f2", "f3", "f4", "f5"]
+    g = sns.pairplot(front, vars=cols, hue="algorithm", corner=True, plot_kws={"s": 8, "alpha": 0.5},
+                     diag_kind="hist", height=1.7)  # fmt: skip
+    if marks is not None:
+        styles = ["*", "X", "P", "D"]
+        for (_, row), marker in zip(marks.iterrows(), styles):
+            for i, yi in enumerate(cols):
+                for j, xj in enumerate(cols[:i]):
+                    g.axes[i, j].scatter(row[xj], row[yi], marker=marker, s=70, color="k",
+                                         label=row["label"] if (i, j) == (1, 0) else None)  # fmt: skip
+        g.axes[1, 0].legend(loc="upper left", bbox_to_anchor=(1.6, 1.9), fontsize=7)
+    for i, yi in enumerate(cols):
+        for j, xj in enumerate(cols[: i + 1]):
+            ax = g.axes[i, j]
+            if ax is not None:
+                ax.set_xlabel(OBJ_LABELS[xj] if i == len(cols) - 1 else "")
+                ax.set_ylabel(OBJ_LABELS[yi] if j == 0 else "")
+    return g.figure
+
+
+def parallel_coordinates(front: pd.DataFrame, columns: list[str], goals: dict[str, float] | None = None,
+                         ax=None):  # fmt: skip
+    """Parallel coordinates of the front, each axis scaled to its own range (labels give it);
+    goals drawn as black marks."""
+    fig, ax = _axes(ax, (10.0, 4.0))
+    data = front[columns].to_numpy(dtype=float)
+    lo, hi = np.nanmin(data, axis=0), np.nanmax(data, axis=0)
+    span = np.where(hi > lo, hi - lo, 1.0)
+    norm = (data - lo) / span
+    colors = {a: c for a, c in zip(sorted(front["algorithm"].unique()), ["tab:blue", "tab:orange", "tab:green"])}
+    for algo, rows in front.groupby("algorithm"):
+        idx = rows.index.to_numpy()
+        pos = front.index.get_indexer(idx)
+        ax.plot(np.arange(len(columns)), norm[pos].T, color=colors[algo], alpha=0.25, lw=0.6)
+        ax.plot([], [], color=colors[algo], label=str(algo))
+    if goals:
+        for j, c in enumerate(columns):
+            if c in goals:
+                ax.plot(j, (goals[c] - lo[j]) / span[j], "k_", ms=18, mew=2)
+        ax.plot([], [], "k_", ms=10, mew=2, label="goal (f = 0)")
+    ax.set_xticks(np.arange(len(columns)))
+    ax.set_xticklabels([f"{c}\n[{lo[j]:.3g}, {hi[j]:.3g}]" for j, c in enumerate(columns)], fontsize=7, rotation=0)
+    ax.set_ylabel("position within each column's range [-]")
+    ax.legend(loc="upper right", fontsize=7)
+    return fig
+
+
+def convergence(history: pd.DataFrame, ax=None):
+    """Hypervolume (fixed normalisation) against evaluations per algorithm: median and the
+    spread (min..max) over seeds."""
+    fig, ax = _axes(ax, (5.5, 3.6))
+    for algo, h in history.groupby("algorithm"):
+        grid = np.linspace(h["evaluations"].min(), h["evaluations"].max(), 100)
+        curves = []
+        for _, r in h.groupby("seed"):
+            r = r.sort_values("evaluations")
+            curves.append(np.interp(grid, r["evaluations"], r["hypervolume"]))
+        curves = np.array(curves)
+        line = ax.plot(grid, np.median(curves, axis=0), label=f"{algo} (median of {len(curves)} seeds)")
+        ax.fill_between(grid, curves.min(axis=0), curves.max(axis=0), color=line[0].get_color(), alpha=0.2)
+    ax.set_xlabel("evaluations [-]")
+    ax.set_ylabel("hypervolume, fixed normalisation [-]")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def evaluations_to_first(runs: pd.DataFrame, ax=None):
+    """Evaluations each run needed to find its first design better than the paper's in all five
+    objectives and its first meeting all goals (missing: never found)."""
+    fig, ax = _axes(ax, (5.5, 3.2))
+    labels = [f"{a} {s}" for a, s in zip(runs["algorithm"], runs["seed"])]
+    x = np.arange(len(runs))
+    for off, col, name in ((-0.2, "evaluations_to_first_dominating_paper", "first better than the paper"),
+                           (0.2, "evaluations_to_first_meeting_all_goals", "first meeting all goals")):  # fmt: skip
+        vals = runs[col].astype(float).to_numpy()
+        ax.bar(x + off, np.nan_to_num(vals, nan=0.0), width=0.4, label=name)
+        for xi, v in zip(x, vals):
+            if not np.isfinite(v):
+                ax.text(xi + off, 0, "never", rotation=90, ha="center", va="bottom", fontsize=7)
+    ax.set_xticks(x)
+    ax.set_xticklabels(labels, rotation=45, ha="right", fontsize=7)
+    ax.set_ylabel("evaluations [-]")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def tornado(local: pd.DataFrame, objectives: list[str], ax=None):
+    """Normalised local sensitivities: the linearised change of each objective across each
+    parameter's whole bound range, divided by the largest for that objective. [-]"""
+    fig, ax = _axes(ax, (7.0, 4.6))
+    params = local["parameter"].tolist()
+    y = np.arange(len(params))
+    h = 0.8 / len(objectives)
+    for k, f in enumerate(objectives):
+        v = local[f"range_{f}"].to_numpy(dtype=float)
+        scale = np.nanmax(np.abs(v)) or 1.0
+        ax.barh(y + (k - len(objectives) / 2) * h, v / scale, height=h, label=f)
+    ax.set_yticks(y)
+    ax.set_yticklabels(params, fontsize=7)
+    ax.axvline(0, color="k", lw=0.6)
+    ax.set_xlabel("change across the bound range, normalised per objective [-]")
+    ax.legend(fontsize=7, ncol=5, loc="lower right")
+    return fig
+
+
+def sweep_curves(sweeps: pd.DataFrame, objectives: list[str]):
+    """f1..f5 against each swept parameter (one panel per parameter); goals (f = 0) dashed."""
+    params = list(dict.fromkeys(sweeps["parameter"]))
+    ncol = 5
+    nrow = int(np.ceil(len(params) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(12, 2.3 * nrow), squeeze=False)
+    for ax, p in zip(axes.flat, params):
+        g = sweeps[sweeps["parameter"] == p]
+        for f in objectives:
+            ax.plot(g["value"], g[f], lw=1.0, label=f)
+        ax.axhline(0, color="k", lw=0.6, ls="--")
+        bad = g[~g["assemblable"]]
+        if len(bad):
+            ax.plot(bad["value"], np.zeros(len(bad)), "x", color="firebrick", ms=4, label="not assemblable")
+        ax.set_xlabel(p, fontsize=7)
+        ax.tick_params(labelsize=6)
+    for ax in list(axes.flat)[len(params):]:
+        ax.axis("off")
+    axes.flat[0].set_ylabel("f [mm or deg]", fontsize=7)
+    axes.flat[0].legend(fontsize=6)
+    return fig
+
+
+def tolerance_histograms(mc: pd.DataFrame, metrics: list[str]):
+    """Histograms of metrics over the tolerance samples."""
+    fig, axes = plt.subplots(1, len(metrics), figsize=(3 * len(metrics), 2.6), squeeze=False)
+    for ax, m in zip(axes.flat, metrics):
+        ax.hist(mc[m], bins=30, color="tab:blue", alpha=0.8)
+        ax.set_xlabel(m, fontsize=8)
+        ax.set_ylabel("samples [-]", fontsize=8)
+    return fig
+
+
+def sobol_bars(sb: pd.DataFrame):
+    """Sobol first- and total-order indices with confidence intervals, one panel per output."""
+    outs = list(dict.fromkeys(sb["output"]))
+    fig, axes = plt.subplots(1, len(outs), figsize=(2.4 * len(outs), 4.2), sharey=True, squeeze=False)
+    for ax, o in zip(axes.flat, outs):
+        g = sb[sb["output"] == o]
+        y = np.arange(len(g))
+        ax.barh(y - 0.2, g["S1"], height=0.4, xerr=g["S1_conf"], label="first order", color="tab:blue")
+        ax.barh(y + 0.2, g["ST"], height=0.4, xerr=g["ST_conf"], label="total order", color="tab:orange")
+        ax.set_yticks(y)
+        ax.set_yticklabels(g["parameter"], fontsize=7)
+        ax.set_title(o, fontsize=8)
+        ax.set_xlabel("index [-]", fontsize=7)
+    axes.flat[0].legend(fontsize=6)
+    return fig

@@ -1,0 +1,231 @@
+"""The report (``make report`` -> reports/report.md and reports/figures/).
+
+Reads only stored results (data/pareto, data/history, data/baseline, data/recommended.parquet,
+data/sensitivity when present); the kinematics of a handful of designs are computed here to
+draw them, nothing is optimised. Every number in the text and tables comes from those files
+or from the model evaluated on a stored design.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from . import plots
+from .campaign import load_fronts, read_meta
+from .designs import DESIGN_COLUMNS, named_design_deg, to_core
+from .metrics import Evaluation, evaluate
+from .problem import paper_objectives
+from .reproduce import write_text_atomic
+
+FIGURE_SAMPLES = 720  # crank samples for the drawings [-]
+F_COLS = ["f1", "f2", "f3", "f4", "f5"]
+
+
+def design_from_row(row: pd.Series) -> np.ndarray:
+    """A design (core units) from a row with the design columns l1_mm .. gamma_deg."""
+    return to_core(row[list(DESIGN_COLUMNS)].to_numpy(dtype=float))
+
+
+def _save(fig, path: Path) -> str:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    fig.savefig(tmp, metadata={"Software": None} if path.suffix == ".png" else None)
+    tmp.replace(path)
+    plt.close(fig)
+    return path.name
+
+
+def design_figures(ev: Evaluation, out: Path, stem: str, label: str, gif: bool = True) -> dict[str, str]:
+    """The paper's figure set (its Figs. 5-9 and an animation) for one evaluated design."""
+    plots.use_style()
+    names = {
+        "path": _save(plots.absolute_path(ev, title=f"Absolute path of P: {label}"), out / f"{stem}_path.png"),
+        "cycle": _save(plots.cycle_diagram(ev, title=f"Cycle diagram: {label}"), out / f"{stem}_cycle.png"),
+        "swing": _save(plots.swing_angle(ev, title=f"Swing angle: {label}"), out / f"{stem}_swing.png"),
+        "horizontal": _save(plots.velocity_acceleration(ev, "horizontal", title=f"Horizontal motion of P: {label}"),
+                            out / f"{stem}_horizontal.png"),  # fmt: skip
+        "vertical": _save(plots.velocity_acceleration(ev, "vertical", title=f"Vertical motion of P: {label}"),
+                          out / f"{stem}_vertical.png"),  # fmt: skip
+    }
+    if gif:
+        path = out / f"{stem}_animation.gif"
+        tmp = path.with_name(f".{path.stem}.tmp.gif")
+        plots.animation(ev, tmp)
+        tmp.replace(path)
+        names["animation"] = path.name
+    return names
+
+
+def _table(df: pd.DataFrame, floatfmt: str = "{:.4g}") -> str:
+    cols = list(df.columns)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
+    for _, r in df.iterrows():
+        cells = [floatfmt.format(v) if isinstance(v, (float, np.floating)) else str(v) for v in r]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path:
+    """Build reports/report.md and its figures from the stored results."""
+    from .summary import columns
+
+    plots.use_style()
+    fig_dir = out / "figures"
+    fronts = load_fronts(root)
+    rec = pd.read_parquet(root / "recommended.parquet")
+    rec_meta = read_meta(root / "recommended.parquet")
+    base = pd.read_parquet(root / "baseline" / "goal_attainment.parquet")
+    history = pd.read_parquet(root / "history")
+    history["algorithm"] = history["algorithm"].astype(str)
+    runs = pd.DataFrame([read_meta(p) for p in sorted((root / "pareto").glob("algorithm=*/seed=*/front.parquet"))])
+    samples = int(runs["config"].iloc[0]["problem"]["samples"])
+    f_paper = paper_objectives(samples)
+
+    # designs to draw: the paper's vector X and the recommended design
+    x_paper = to_core(named_design_deg("paper-x"))
+    x_rec = design_from_row(rec.iloc[0])
+    ev_paper = evaluate(x_paper, samples=FIGURE_SAMPLES)
+    ev_rec = evaluate(x_rec, samples=FIGURE_SAMPLES)
+    figs = {"paper": design_figures(ev_paper, fig_dir, "paper", "paper-x"),
+            "recommended": design_figures(ev_rec, fig_dir, "recommended", "recommended design")}  # fmt: skip
+
+    # three loci of different quality (paper Fig. 3): worst, middle and best d1 of the front
+    order = fronts.sort_values("f2")
+    picks = [order.iloc[-1], order.iloc[len(order) // 2], order.iloc[0]]
+    fig, axes = plt.subplots(1, 3, figsize=(10, 4.2))
+    for ax, row, name in zip(axes, picks, ("I", "II", "III")):
+        ev = evaluate(design_from_row(row), samples=FIGURE_SAMPLES)
+        plots.locus(ev, ax=ax, title=f"locus {name} ({row['algorithm']} seed {row['seed']})")
+    loci = _save(fig, fig_dir / "loci.png")
+
+    # views of the study
+    marks = pd.DataFrame(
+        [dict(zip(F_COLS, f_paper), label="paper-x"),
+         dict(zip(F_COLS, base.loc[base["attain_factor"].idxmin(), F_COLS]), label="goal attainment (scipy)"),
+         dict(zip(F_COLS, rec.iloc[0][F_COLS]), label="recommended")]
+    )  # fmt: skip
+    pair = _save(plots.pair_plot(fronts, marks), fig_dir / "pairs.png")
+    par = _save(plots.parallel_coordinates(fronts, F_COLS + list(DESIGN_COLUMNS), goals=dict.fromkeys(F_COLS, 0.0)),
+                fig_dir / "parallel.png")  # fmt: skip
+    conv = _save(plots.convergence(history), fig_dir / "convergence.png")
+    first = _save(plots.evaluations_to_first(runs), fig_dir / "evaluations_to_first.png")
+
+    # comparison table
+    rows = [("paper (rounded)", to_core(named_design_deg("paper"))), ("paper-x", x_paper)]
+    best_base = base.loc[base["attain_factor"].idxmin()]
+    rows.append((f"goal attainment ({best_base['method']})", design_from_row(best_base)))
+    for algo in sorted(fronts["algorithm"].unique()):
+        sub = fronts[fronts["algorithm"] == algo]
+        pool = sub[sub["meets_all_goals"]] if sub["meets_all_goals"].any() else sub
+        k = (pool[F_COLS] / np.maximum(np.ptp(pool[F_COLS].to_numpy(), axis=0), 1e-9)).max(axis=1).idxmin()
+        rows.append((f"best {algo}", design_from_row(fronts.loc[k])))
+    rows.append(("recommended", x_rec))
+    ev_all = evaluate(np.array([x for _, x in rows]), samples=samples)
+    cols = columns(ev_all)
+    keep = list(DESIGN_COLUMNS) + F_COLS + ["height_mm", "lower_width_mm", "top_width_mm", "theta10_min_deg",
+                                            "theta10_max_deg", "crank_at_lowest_deg", "assemblable"]  # fmt: skip
+    comp = pd.DataFrame({"design": [n for n, _ in rows], **{c: cols[c] for c in keep}})
+    comp_t = comp.set_index("design").T.reset_index().rename(columns={"index": "quantity"})
+
+    n_runs = len(runs)
+    dom = int(fronts["dominates_paper"].sum())
+    meet = int(fronts["meets_all_goals"].sum())
+    archive_dom = int(runs["archive_dominating_paper"].sum())
+    archive_meet = int(runs["archive_meeting_all_goals"].sum())
+    per_run = runs[["algorithm", "seed", "evaluations", "wall_time_s", "front_size", "front_dominating_paper",
+                    "front_meeting_all_goals", "archive_size", "evaluations_to_first_dominating_paper",
+                    "evaluations_to_first_meeting_all_goals"]].sort_values(["algorithm", "seed"])  # fmt: skip
+
+    reproduction = out / "reproduction.md"
+    if not reproduction.exists():
+        from .reproduce import write_reproduction
+
+        write_reproduction(reproduction)
+    repro_text = reproduction.read_text().split("\n", 1)[1]
+
+    def img(name, alt):
+        return f"![{alt}](figures/{name})"
+
+    no_goal_note = "" if meet else (
+        "\n**No design of the combined front meets all five goals**; the recommended design is the"
+        " best compromise by the rule below.\n"
+    )
+    rec_unassemblable = "" if bool(rec["assemblable"].iloc[0]) else "\n**The recommended design cannot be assembled.**\n"
+    md = [
+        "# Double five-bar planting mechanism: study report",
+        "",
+        "Generated by `make report` from the stored results in `data/`; every number is read from"
+        " those files or computed by the model from a stored design.",
+        "",
+        "## The study in numbers",
+        "",
+        f"- {n_runs} runs ({', '.join(sorted(runs['algorithm'].unique()))} x seeds"
+        f" {sorted(runs['seed'].unique().tolist())}), {int(runs['evaluations'].sum()):,} evaluations in all.",
+        f"- Combined final fronts: {len(fronts)} designs; {dom} are better than the paper's design in all five"
+        f" objectives; {meet} meet all five goals (every f <= 0).",
+        f"- Archives (every non-dominated feasible design a run saw): {int(runs['archive_size'].sum()):,} designs,"
+        f" {archive_dom} better than the paper's, {archive_meet} meeting all goals.",
+        f"- The paper's design (paper-x) in this model: f = ({', '.join(f'{v:.2f}' for v in f_paper)}).",
+        f"- Recommended design: {rec_meta['recommended']}.",
+        no_goal_note + rec_unassemblable,
+        "## The paper's figures, for the paper's design and the recommended design",
+        "",
+        "### Loci of different quality (Fig. 3)",
+        "",
+        img(loci, "three loci with W1 and W2"),
+        "",
+    ]
+    for key, title in (("path", "Absolute path (Fig. 5)"), ("cycle", "Cycle diagram (Fig. 6)"),
+                       ("swing", "Swing angle (Fig. 7)"), ("horizontal", "Horizontal velocity and acceleration (Fig. 8)"),
+                       ("vertical", "Vertical velocity and acceleration (Fig. 9)"), ("animation", "Animation")):  # fmt: skip
+        md += [f"### {title}", "", "| paper-x | recommended |", "|---|---|",
+               f"| {img(figs['paper'][key], 'paper-x ' + key)} | {img(figs['recommended'][key], 'recommended ' + key)} |", ""]  # fmt: skip
+    md += [
+        "## The front",
+        "",
+        img(pair, "pair plot of f1..f5"),
+        "",
+        img(par, "parallel coordinates"),
+        "",
+        "## Convergence",
+        "",
+        img(conv, "hypervolume against evaluations"),
+        "",
+        img(first, "evaluations to the first design better than the paper's"),
+        "",
+        _table(per_run.astype(object).where(per_run.notna(), "never")),
+        "",
+        "## Designs compared",
+        "",
+        _table(comp_t),
+        "",
+        "Goal attainment (the paper's method from x0, solved again with scipy):",
+        "",
+        _table(base[["method", "attain_factor", "evaluations", "message", *F_COLS, "assemblable"]]),
+        "",
+    ]
+    sens = sensitivity_section(root, fig_dir)
+    md += sens
+    md += ["## Reproduction of the paper", "", repro_text]
+    path = out / "report.md"
+    write_text_atomic(path, "\n".join(md))
+    return path
+
+
+def sensitivity_section(root: Path, fig_dir: Path) -> list[str]:
+    """Sweep and tolerance tables when data/sensitivity exists (``make sensitivity``)."""
+    if not (root / "sensitivity").exists():
+        return ["## Sensitivity", "", "Not built yet: run `make sensitivity`.", ""]
+    from .sensitivity import report_section
+
+    return report_section(root, fig_dir)
+
+
+def single_design_report(x: np.ndarray, out: Path, label: str) -> dict[str, str]:
+    """The paper's figure set (items 2-7) for any single design into ``out``."""
+    ev = evaluate(x, samples=FIGURE_SAMPLES)
+    return design_figures(ev, Path(out), "design", label)

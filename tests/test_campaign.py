@@ -1,0 +1,162 @@
+"""The NSGA-II/III study (issue 4): a tiny campaign end to end, reproducibility, resume."""
+
+import copy
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from study.campaign import (
+    front_path,
+    load_config,
+    read_meta,
+    run_campaign,
+    validate_config,
+)
+from study.designs import DESIGN_COLUMNS, InputError
+from study.search import run
+
+TINY = Path(__file__).with_name("tiny_study.toml")
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return load_config(TINY)
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory, cfg):
+    root = tmp_path_factory.mktemp("campaign")
+    metas = run_campaign(cfg, root, workers=2, progress=False)
+    return root, metas
+
+
+REQUIRED = [
+    "algorithm", "seed", *DESIGN_COLUMNS, "f1", "f2", "f3", "f4", "f5", "height_mm",
+    "lower_width_mm", "top_width_mm", "theta10_range_deg", "min_transmission_DEF_deg",
+    "min_transmission_GHC_deg", "g1", "g2", "g3", "g4", "dominates_paper", "meets_all_goals",
+]  # fmt: skip
+
+
+@pytest.mark.slow
+def test_tiny_campaign_writes_a_loadable_dataset(campaign, cfg):
+    root, metas = campaign
+    assert len(metas) == 4
+    df = pd.read_parquet(root / "pareto")
+    for col in REQUIRED:
+        assert col in df.columns, col
+    assert set(df["algorithm"].astype(str)) == {"nsga2", "nsga3"}
+    assert set(df["seed"].astype(int)) == {1, 2}
+    assert df[["f1", "f2", "f3", "f4", "f5"]].notna().all().all()
+    assert (df[["g1", "g2", "g3", "g4"]] <= 0).all().all()  # fronts hold feasible designs only
+    meta = read_meta(front_path(root, "nsga2", 1))
+    for key in ("config", "versions", "evaluations", "wall_time_s", "config_hash",
+                "evaluations_to_first_dominating_paper", "evaluations_to_first_meeting_all_goals"):
+        assert key in meta
+    assert meta["versions"]["pymoo"] == "0.6.2"
+    assert meta["evaluations"] > 0
+    hist = pd.read_parquet(root / "history")
+    for col in ("evaluations", "hypervolume", "igd_plus", "n_nondominated"):
+        assert col in hist.columns
+    assert hist["igd_plus"].notna().any()
+    archive = pd.read_parquet(root / "archive")
+    assert len(archive) >= 1
+
+
+@pytest.mark.slow
+def test_baseline_and_recommended(campaign):
+    root, _ = campaign
+    base = pd.read_parquet(root / "baseline" / "goal_attainment.parquet")
+    assert list(base["method"]) == ["SLSQP", "COBYLA"]
+    rec = pd.read_parquet(root / "recommended.parquet")
+    assert len(rec) == 1 and "reason" in rec.columns and rec["reason"].iloc[0]
+    front = pd.read_parquet(root / "pareto")
+    f = ["f1", "f2", "f3", "f4", "f5"]
+    assert (np.abs(front[f].to_numpy() - rec[f].to_numpy()).max(axis=1) < 1e-12).any()
+
+
+@pytest.mark.slow
+def test_resume_runs_only_what_is_missing(campaign, cfg):
+    root, _ = campaign
+    missing = front_path(root, "nsga3", 2)
+    kept = front_path(root, "nsga2", 1)
+    before = kept.stat().st_mtime_ns
+    missing.unlink()  # as if the campaign had been killed before this run finished
+    metas = run_campaign(cfg, root, workers=1, progress=False)
+    assert [(m["algorithm"], m["seed"]) for m in metas] == [("nsga3", 2)]
+    assert missing.exists() and kept.stat().st_mtime_ns == before
+
+
+@pytest.mark.slow
+def test_changed_configuration_is_noticed(campaign, cfg):
+    root, _ = campaign
+    other = copy.deepcopy(cfg)
+    other["nsga2"]["n_gen"] += 1
+    with pytest.raises(InputError, match="another configuration"):
+        run_campaign(other, root, workers=1, progress=False)
+
+
+@pytest.mark.parametrize("algorithm", ["nsga2", "nsga3"])
+def test_same_seed_same_result(cfg, algorithm):
+    """Reproducible from the seed alone, whatever numpy's global random state: the graded
+    constraints never tie, so pymoo 0.6.2's NSGA-III tournament (upstream issue 794) never
+    falls back to the global generator."""
+    np.random.seed(1)
+    a = run(cfg, algorithm, 7)
+    np.random.seed(999)
+    np.random.random(1234)
+    b = run(cfg, algorithm, 7)
+    np.testing.assert_array_equal(a.X, b.X)
+    np.testing.assert_array_equal(a.archive_X, b.archive_X)
+    assert a.n_evals == b.n_evals
+    c = run(cfg, algorithm, 8)
+    assert not np.array_equal(a.archive_X, c.archive_X)
+
+
+@pytest.mark.parametrize(
+    "edit, needle",
+    [
+        (lambda c: c["campaign"].update(algorithms=["moead"]), "unknown algorithm 'moead'"),
+        (lambda c: c["nsga3"].update(variant="plain", pop_size=2), "reference directions"),
+        (lambda c: c["nsga2"].update(n_gen=-1), "n_gen = -1"),
+        (lambda c: c["campaign"].update(seeds=[-3]), "seeds"),
+        (lambda c: c["nsga2"].update(variant="fancy"), "variant"),
+        (lambda c: c["history"].update(nadir=[0, 0, 0, 0, 0]), "nadir"),
+    ],
+)
+def test_bad_configuration_stops_before_any_run(cfg, edit, needle):
+    bad = copy.deepcopy(cfg)
+    edit(bad)
+    with pytest.raises(InputError, match=needle):
+        validate_config(bad)
+
+
+def test_bounds_lb_above_ub_is_refused(tmp_path, monkeypatch, cfg):
+    import study.designs as designs
+
+    text = (designs.data_dir() / "designs.toml").read_text()
+    text = text.replace("[lb]\n", "[lb]\n").replace("l1_mm = 150.0", "l1_mm = 260.0", 1)
+    (tmp_path / "designs.toml").write_text(text)
+    monkeypatch.setenv("STUDY_DATA", str(tmp_path))
+    designs._designs.cache_clear()
+    try:
+        with pytest.raises(InputError, match="lb > ub"):
+            validate_config(cfg)
+    finally:
+        monkeypatch.undo()
+        designs._designs.cache_clear()
+
+
+def test_cli_bad_config_exit_2(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(TINY.read_text().replace('algorithms = ["nsga2", "nsga3"]', 'algorithms = ["nsga9"]'))
+    p = subprocess.run(
+        [sys.executable, "-m", "study", "pareto", "--config", str(bad), "--out", str(tmp_path)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert p.returncode == 2
+    assert "nsga9" in p.stderr and "Traceback" not in p.stderr
+    assert not (tmp_path / "pareto").exists()
