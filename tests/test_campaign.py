@@ -124,7 +124,7 @@ def test_same_seed_same_result(cfg, algorithm):
         (lambda c: c["nsga2"].update(n_gen=-1), "n_gen = -1"),
         (lambda c: c["campaign"].update(seeds=[-3]), "seeds"),
         (lambda c: c["nsga2"].update(variant="fancy"), "variant"),
-        (lambda c: c["history"].update(nadir=[0, 0, 0, 0, 0]), "nadir"),
+        (lambda c: c["history"].update(nadir=[-200.0] * 5), "nadir"),
     ],
 )
 def test_bad_configuration_stops_before_any_run(cfg, edit, needle):
