@@ -55,6 +55,37 @@ def _band_width(Y, X, i0, level, below, spacing):
     return hi - lo
 
 
+# Cephes atan: rational approximation on |t| <= 0.66 (relative error ~1e-16), see below.
+_P = (-8.750608600031904122785e-1, -1.615753718733365076637e1, -7.500855792314704667340e1,
+      -1.228866684490136173410e2, -6.485021904942025371773e1)  # fmt: skip
+_Q = (2.485846490142306297962e1, 1.650270098316988542046e2, 4.328810604912902668951e2,
+      4.853903996359136964868e2, 1.945506571482613964425e2)  # fmt: skip
+_MOREBITS = 6.123233995736765886130e-17
+
+
+@nb.njit(cache=True, inline="always")
+def _atan2(y, x):
+    """atan2 without a libm call, branch-light so that loops over it vectorise.
+
+    The octant reduction keeps t = min/max of |x|, |y| in [0, 1]; t > 0.66 is mapped to
+    (t - 1) / (t + 1) about pi/4 (Cephes ``atan``). Agrees with math.atan2 to a few ulp.
+    """
+    ax = abs(x)
+    ay = abs(y)
+    big = max(ax, ay)
+    t = min(ax, ay) / big if big > 0.0 else 0.0
+    mid = t > 0.66
+    u = (t - 1.0) / (t + 1.0) if mid else t
+    z = u * u
+    p = (((_P[0] * z + _P[1]) * z + _P[2]) * z + _P[3]) * z + _P[4]
+    q = ((((z + _Q[0]) * z + _Q[1]) * z + _Q[2]) * z + _Q[3]) * z + _Q[4]
+    r = u + u * (z * p / q)
+    r = r + (0.25 * math.pi + 0.5 * _MOREBITS) if mid else r
+    r = 0.5 * math.pi - r if ay > ax else r
+    r = math.pi - r if x < 0.0 else r
+    return -r if y < 0.0 else r
+
+
 @nb.njit(cache=True, inline="always")
 def _parabolic(ym, y0, yp, sign):
     curv = ym - 2.0 * y0 + yp
@@ -88,6 +119,7 @@ def _evaluate(x, c3, s3, l10, v, omega, sE, sH, goals, with_mu, F, G):
         X = np.empty(M)
         Y = np.empty(M)
         TH = np.empty(M)
+        PX = np.empty(M)
         GC = np.empty(M)
         mu_min = math.inf
         for i in range(M):
@@ -123,7 +155,8 @@ def _evaluate(x, c3, s3, l10, v, omega, sE, sH, goals, with_mu, F, G):
             py = k10 * (sb * hx + cb * hy)
             X[i] = Gx + px - v * (i * dt)
             Y[i] = Gy + py
-            TH[i] = math.atan2(py, px)
+            PX[i] = px
+            TH[i] = py
             GC[i] = dist2
             if with_mu:
                 # min(mu, pi - mu) = atan2(|cross|, |dot|) for both dyads
@@ -132,6 +165,8 @@ def _evaluate(x, c3, s3, l10, v, omega, sE, sH, goals, with_mu, F, G):
                 m2 = math.atan2(abs((Gx - Hx) * (Cy - Hy) - (Gy - Hy) * (Cx - Hx)),
                                 abs((Gx - Hx) * (Cx - Hx) + (Gy - Hy) * (Cy - Hy)))  # fmt: skip
                 mu_min = min(mu_min, m1, m2)
+        for i in range(M):  # a separate, branch-light loop: it vectorises
+            TH[i] = _atan2(TH[i], PX[i])
         # extremes (first occurrence, as numpy's argmin/argmax)
         i_lo = 0
         i_hi = 0
