@@ -77,12 +77,21 @@ def throughput(quick: bool) -> pd.DataFrame:
             for method, fn in (("kernel", evaluate_fg), ("reference", _reference), ("loop", _loop)):
                 m = int(max(1, min(n, budget[method] // samples)))
                 xm = x[:m]
-                call = (lambda xm=xm, fn=fn: fn(xm, samples=samples)) if method == "kernel" else (
-                    lambda xm=xm, fn=fn: fn(xm, samples)
+                call = (
+                    (lambda xm=xm, fn=fn, s=samples: fn(xm, samples=s))
+                    if method == "kernel"
+                    else (lambda xm=xm, fn=fn, s=samples: fn(xm, s))
                 )
                 rate = _rate(call, m, repeats=3 if m * samples < 4e6 else 1)
-                rows.append({"method": method, "population": n, "samples": samples,
-                             "n_measured": m, "designs_per_s": rate})  # fmt: skip
+                rows.append(
+                    {
+                        "method": method,
+                        "population": n,
+                        "samples": samples,
+                        "n_measured": m,
+                        "designs_per_s": rate,
+                    }
+                )
     return pd.DataFrame(rows)
 
 
@@ -135,8 +144,12 @@ def generation_split(n_gen: int) -> dict[str, float]:
 def machine() -> dict:
     from .campaign import versions
 
-    return {"cpu_count": os.cpu_count(), "machine": platform.machine(),
-            "processor": platform.processor(), "versions": versions()}  # fmt: skip
+    return {
+        "cpu_count": os.cpu_count(),
+        "machine": platform.machine(),
+        "processor": platform.processor(),
+        "versions": versions(),
+    }
 
 
 def run_bench(quick: bool = False) -> tuple[pd.DataFrame, dict]:
@@ -165,16 +178,19 @@ def markdown(table: pd.DataFrame, summary: dict) -> str:
         "# Benchmark",
         "",
         f"Machine: {summary['cpu_count']} CPUs ({summary['machine']}), versions "
-        + ", ".join(f"{k} {v}" for k, v in summary["versions"].items()) + ".",
+        + ", ".join(f"{k} {v}" for k, v in summary["versions"].items())
+        + ".",
         "",
         f"- kernel / reference at population 10,000, 360 samples: {summary['kernel_over_reference']:.1f}x"
         f" ({summary['kernel_designs_per_s']:,.0f} vs {summary['reference_designs_per_s']:,.0f} designs/s;"
         f" per-design loop {summary['loop_designs_per_s']:,.0f} designs/s)",
         f"- peak memory per design (population 1,000, 360 samples): kernel"
-        f" {summary['kernel_bytes_per_design']:,.0f} B, reference {summary['reference_bytes_per_design']:,.0f} B",
-        f"- NSGA-III (population {summary['nsga3_pop_size']}), per generation: {summary['generation_s'] * 1e3:.1f} ms,"
-        f" of which evaluation {summary['generation_eval_s'] * 1e3:.1f} ms"
-        f" ({summary['evaluation_share']:.0%}) and pymoo's bookkeeping {summary['generation_other_s'] * 1e3:.1f} ms",
+        f" {summary['kernel_bytes_per_design']:,.0f} B,"
+        f" reference {summary['reference_bytes_per_design']:,.0f} B",
+        f"- NSGA-III (population {summary['nsga3_pop_size']}), per generation:"
+        f" {summary['generation_s'] * 1e3:.1f} ms, of which evaluation"
+        f" {summary['generation_eval_s'] * 1e3:.1f} ms ({summary['evaluation_share']:.0%}) and pymoo's"
+        f" bookkeeping {summary['generation_other_s'] * 1e3:.1f} ms",
         "",
         "Designs per second (full evaluation of f1..f5 and g):",
         "",

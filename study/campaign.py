@@ -17,12 +17,11 @@ campaign with a message.
 from __future__ import annotations
 
 import hashlib
-import logging
 import json
+import logging
 import os
 import platform
 import tempfile
-import time
 import tomllib
 from pathlib import Path
 
@@ -109,7 +108,9 @@ def validate_config(cfg: dict) -> None:
     if ideal.shape != (5,) or nadir.shape != (5,) or np.any(nadir <= ideal):
         raise InputError("configuration: [history] ideal and nadir need 5 values each, nadir > ideal")
     if len(need("hybrid", "scales")) != 5 or min(cfg["hybrid"]["scales"]) <= 0:
-        raise InputError(f"configuration: [hybrid] scales = {cfg['hybrid']['scales']!r} need 5 positive values")
+        raise InputError(
+            f"configuration: [hybrid] scales = {cfg['hybrid']['scales']!r} need 5 positive values"
+        )
     samples = need("problem", "samples")
     if not isinstance(samples, int) or samples < 8:
         raise InputError(f"configuration: [problem] samples = {samples!r} must be an integer >= 8")
@@ -145,7 +146,10 @@ def write_parquet(df: pd.DataFrame, path: Path, meta: dict) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     table = pa.Table.from_pandas(df, preserve_index=False)
     table = table.replace_schema_metadata(
-        {**(table.schema.metadata or {}), META_KEY: json.dumps(meta, default=_json_default).encode()}
+        {
+            **(table.schema.metadata or {}),
+            META_KEY: json.dumps(meta, default=_json_default).encode(),
+        }
     )
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
@@ -179,8 +183,10 @@ def design_frame(x: np.ndarray, samples: int, f_paper: np.ndarray) -> pd.DataFra
         x = np.empty((0, 14))
     ev = evaluate(x, samples=samples) if len(x) else None
     if ev is None:
-        return pd.DataFrame(columns=list(columns(evaluate(np.ones((1, 14)), samples=16)).keys())
-                            + ["dominates_paper", "meets_all_goals"])
+        return pd.DataFrame(
+            columns=list(columns(evaluate(np.ones((1, 14)), samples=16)).keys())
+            + ["dominates_paper", "meets_all_goals"]
+        )
     df = pd.DataFrame(columns(ev))
     feasible = ev.assemblable
     df["dominates_paper"] = feasible & dominates(ev.F, f_paper)
@@ -281,7 +287,9 @@ def run_campaign(
 
     chash = config_hash(cfg)
     done = done_runs(root, cfg, chash)
-    todo = [(a, s) for a in cfg["campaign"]["algorithms"] for s in cfg["campaign"]["seeds"] if (a, s) not in done]
+    todo = [
+        (a, s) for a in cfg["campaign"]["algorithms"] for s in cfg["campaign"]["seeds"] if (a, s) not in done
+    ]
     metas = []
     if todo:
         cluster = None
@@ -295,7 +303,9 @@ def run_campaign(
         else:
             client = Client(scheduler)
         try:
-            futures = [client.submit(run_task, cfg, a, s, key=f"run-{a}-{s}-{chash}", pure=False) for a, s in todo]
+            futures = [
+                client.submit(run_task, cfg, a, s, key=f"run-{a}-{s}-{chash}", pure=False) for a, s in todo
+            ]
             bar = tqdm(total=len(todo), desc="runs", unit="run", disable=not progress)
             for fut in as_completed(futures):
                 r = fut.result()
@@ -354,12 +364,15 @@ def finalise(cfg: dict, root: Path, chash: str) -> dict:
         hist["igd_plus"] = values
         write_parquet(hist, path, {**meta, "igd_plus_reference_size": int(len(union))})
     rec = recommend(fronts)
-    summary = {"config_hash": chash, "runs": int(fronts.groupby(["algorithm", "seed"], observed=True).ngroups) if len(fronts) else 0,
+    n_runs = int(fronts.groupby(["algorithm", "seed"], observed=True).ngroups) if len(fronts) else 0
+    summary = {"config_hash": chash, "runs": n_runs,
                "front_designs": int(len(fronts)),
                "dominating_paper": int(fronts["dominates_paper"].sum()) if len(fronts) else 0,
                "meeting_all_goals": int(fronts["meets_all_goals"].sum()) if len(fronts) else 0,
                "recommended": rec["reason"]}  # fmt: skip
-    write_parquet(rec["row"], root / "recommended.parquet", {**summary, "config": cfg, "versions": versions()})
+    write_parquet(
+        rec["row"], root / "recommended.parquet", {**summary, "config": cfg, "versions": versions()}
+    )
     return summary
 
 
@@ -389,11 +402,15 @@ def recommend(fronts: pd.DataFrame) -> dict:
     asf = np.max(F / spread, axis=1)
     k = int(np.argmin(asf))
     row = pool.iloc[[k]].copy()
-    reason = (
-        ("among the %d front designs that meet all five goals" % len(pool))
+    among = (
+        f"among the {len(pool)} front designs that meet all five goals"
         if meets
-        else ("no front design meets all five goals; among all %d front designs" % len(pool))
-    ) + ", the smallest achievement-scalarising value max_i f_i / s_i = %.4g (s = spread of each f over them)" % asf[k]
+        else f"no front design meets all five goals; among all {len(pool)} front designs"
+    )
+    reason = (
+        f"{among}, the smallest achievement-scalarising value max_i f_i / s_i = {asf[k]:.4g}"
+        " (s = spread of each f over them)"
+    )
     row["asf"] = asf[k]
     row["reason"] = reason
     return {"row": row.reset_index(drop=True), "reason": reason}

@@ -231,9 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("evaluate", help="metrics, f1..f5 and g of one or more designs")
     e.add_argument("--design", action="append", help="a named design from data/designs.toml")
-    e.add_argument(
-        "--x", action="append", help="l1,...,l9,theta1,theta2,alpha,beta,gamma (mm, deg)"
-    )
+    e.add_argument("--x", action="append", help="l1,...,l9,theta1,theta2,alpha,beta,gamma (mm, deg)")
     e.add_argument("--samples", type=_samples, default=360, help="crank samples per revolution")
     e.add_argument("--json", action="store_true", help="print JSON")
     e.set_defaults(func=cmd_evaluate)

@@ -258,9 +258,7 @@ def crank_grid(samples: int) -> np.ndarray:
     return np.arange(int(samples)) * (2.0 * np.pi / int(samples))
 
 
-def solve(
-    x: np.ndarray, theta3: np.ndarray, mechanism: Mechanism = Mechanism()
-) -> Kinematics:
+def solve(x: np.ndarray, theta3: np.ndarray, mechanism: Mechanism = Mechanism()) -> Kinematics:
     """Solve both loop closures (equations 8 and 12) for N designs at M crank angles.
 
     Parameters

@@ -126,9 +126,7 @@ def absolute_x(kin: Kinematics, idx: np.ndarray, spacing: float) -> np.ndarray:
     return np.take_along_axis(kin.X_P, idx % M, axis=1) - spacing * (idx // M)
 
 
-def band_width(
-    kin: Kinematics, extreme: np.ndarray, inside: np.ndarray, spacing: float
-) -> np.ndarray:
+def band_width(kin: Kinematics, extreme: np.ndarray, inside: np.ndarray, spacing: float) -> np.ndarray:
     """Horizontal width of the absolute path over the run of ``inside`` around ``extreme``. [mm]"""
     idx, window = band_window(extreme, inside)
     X = absolute_x(kin, idx, spacing)

@@ -19,14 +19,24 @@ import pandas as pd  # noqa: E402
 from .metrics import Evaluation, Stages  # noqa: E402
 
 STYLE = {
-    "figure.dpi": 110, "savefig.dpi": 130, "font.size": 9, "axes.grid": True,
-    "grid.alpha": 0.3, "axes.spines.top": False, "axes.spines.right": False,
-    "legend.frameon": False, "figure.constrained_layout.use": True, "font.family": "DejaVu Sans",
-}  # fmt: skip
+    "figure.dpi": 110,
+    "savefig.dpi": 130,
+    "font.size": 9,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "legend.frameon": False,
+    "figure.constrained_layout.use": True,
+    "font.family": "DejaVu Sans",
+}
 OBJ_LABELS = {
-    "f1": "f1 = 300 - H [mm]", "f2": "f2 = d1 - 20 [mm]", "f3": "f3 = 200 - d2 [mm]",
-    "f4": "f4 = max θ10 - 315 [deg]", "f5": "f5 = 285 - min θ10 [deg]",
-}  # fmt: skip
+    "f1": "f1 = 300 - H [mm]",
+    "f2": "f2 = d1 - 20 [mm]",
+    "f3": "f3 = 200 - d2 [mm]",
+    "f4": "f4 = max θ10 - 315 [deg]",
+    "f5": "f5 = 285 - min θ10 [deg]",
+}
 
 
 def use_style() -> None:
@@ -50,8 +60,15 @@ def _cycle(ev: Evaluation, n: int = 0):
 def _not_assemblable(ax, ev: Evaluation, n: int = 0) -> bool:
     if ev.assemblable[n]:
         return False
-    ax.text(0.5, 0.5, "this design cannot be assembled over the whole cycle\n(a dyad reaches a dead point)",
-            ha="center", va="center", transform=ax.transAxes, color="firebrick")  # fmt: skip
+    ax.text(
+        0.5,
+        0.5,
+        "this design cannot be assembled over the whole cycle\n(a dyad reaches a dead point)",
+        ha="center",
+        va="center",
+        transform=ax.transAxes,
+        color="firebrick",
+    )
     return True
 
 
@@ -77,8 +94,14 @@ def locus(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, goals=N
         lo, hi = xs.min(), xs.max()
         ylo, yhi = sorted((y0, y0 + sign * band))
         ax.add_patch(plt.Rectangle((lo, ylo), hi - lo, yhi - ylo, fill=False, ec=color, lw=1.0, ls="--"))
-        ax.annotate(f"{name} = {hi - lo:.1f} mm", (hi, yhi if sign > 0 else ylo), color=color,
-                    xytext=(4, -10 if sign < 0 else 2), textcoords="offset points", fontsize=8)  # fmt: skip
+        ax.annotate(
+            f"{name} = {hi - lo:.1f} mm",
+            (hi, yhi if sign > 0 else ylo),
+            color=color,
+            xytext=(4, -10 if sign < 0 else 2),
+            textcoords="offset points",
+            fontsize=8,
+        )
     ax.set_xlabel("X_P [mm]")
     ax.set_ylabel("Y_P [mm]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -95,8 +118,9 @@ def _spacing(ev: Evaluation) -> float:
     return k.v * dt * M
 
 
-def absolute_path(ev: Evaluation, n: int = 0, cycles: int = 2, ax=None, title: str | None = None,
-                  stages: Stages = Stages()):  # fmt: skip
+def absolute_path(
+    ev: Evaluation, n: int = 0, cycles: int = 2, ax=None, title: str | None = None, stages: Stages = Stages()
+):
     """The absolute path of P over several cycles with a, b, c marked; height and spacing
     dimensioned (paper Fig. 5)."""
     fig, ax = _axes(ax, (7.0, 3.6))
@@ -109,14 +133,21 @@ def absolute_path(ev: Evaluation, n: int = 0, cycles: int = 2, ax=None, title: s
     i_c = int(np.argmin(np.abs(((crank - np.degrees(stages.receiving_point)) + 180) % 360 - 180)))
     for i, name, color in ((i_a, "a", "tab:blue"), (i_b, "b", "tab:red"), (i_c, "c", "tab:green")):
         ax.plot(X[i], Y[i], "o", color=color, ms=5)
-        ax.annotate(f"{name} ({crank[i]:.1f}°)", (X[i], Y[i]), xytext=(5, 5), textcoords="offset points",
-                    color=color)  # fmt: skip
+        ax.annotate(
+            f"{name} ({crank[i]:.1f}°)", (X[i], Y[i]), xytext=(5, 5), textcoords="offset points", color=color
+        )
     # height and spacing
     x_dim = X.max() + 0.08 * s
     arrow = {"arrowstyle": "<->", "lw": 0.8}
     ax.plot([x_dim], [Y[i_a]], alpha=0)  # keep the dimension lines inside the data limits
     ax.annotate("", (x_dim, Y[i_a]), (x_dim, Y[i_b]), arrowprops=arrow, annotation_clip=False)
-    ax.text(x_dim + 5, 0.5 * (Y[i_a] + Y[i_b]), f"H = {Y[i_b] - Y[i_a]:.1f} mm", va="center", rotation=90)
+    ax.text(
+        x_dim + 5,
+        0.5 * (Y[i_a] + Y[i_b]),
+        f"H = {Y[i_b] - Y[i_a]:.1f} mm",
+        va="center",
+        rotation=90,
+    )
     y_dim = Y.min() - 25
     ax.plot([X[i_a]], [y_dim - 20], alpha=0)
     ax.annotate("", (X[i_a], y_dim), (X[i_a] - s, y_dim), arrowprops=arrow, annotation_clip=False)
@@ -147,15 +178,27 @@ def cycle_diagram(ev: Evaluation, n: int = 0, positions: int = 8, ax=None, title
         D, E, F, G, H, P = (getattr(k, p)[n, i] for p in "DEFGHP")
         for p, q in ((A, D), (B, F), (D, E), (D, G), (E, F), (G, H), (C, H), (G, P)):
             ax.plot([p.real, q.real], [p.imag, q.imag], color=col, lw=0.8, alpha=0.8)
-        ax.plot([D.real, E.real, F.real, G.real, H.real, P.real],
-                [D.imag, E.imag, F.imag, G.imag, H.imag, P.imag], "o", color=col, ms=2.5)  # fmt: skip
-        ax.annotate(f"{np.degrees(k.theta3[n, i]):.0f}°", (P.real, P.imag), xytext=(3, -8),
-                    textcoords="offset points", fontsize=7, color=col)  # fmt: skip
+        ax.plot(
+            [D.real, E.real, F.real, G.real, H.real, P.real],
+            [D.imag, E.imag, F.imag, G.imag, H.imag, P.imag],
+            "o",
+            color=col,
+            ms=2.5,
+        )
+        ax.annotate(
+            f"{np.degrees(k.theta3[n, i]):.0f}°",
+            (P.real, P.imag),
+            xytext=(3, -8),
+            textcoords="offset points",
+            fontsize=7,
+            color=col,
+        )
     i0 = picks[0]
     for name in "DEFGHP":
         z = getattr(k, name)[n, i0]
-        ax.annotate(name, (z.real, z.imag), xytext=(4, 4), textcoords="offset points", fontsize=9,
-                    weight="bold")  # fmt: skip
+        ax.annotate(
+            name, (z.real, z.imag), xytext=(4, 4), textcoords="offset points", fontsize=9, weight="bold"
+        )
     for name, z in (("A", A), ("B", B), ("C", C)):
         ax.plot(z.real, z.imag, "k^", ms=6)
         ax.annotate(name, (z.real, z.imag), xytext=(4, -10), textcoords="offset points", weight="bold")
@@ -170,8 +213,10 @@ def cycle_diagram(ev: Evaluation, n: int = 0, positions: int = 8, ax=None, title
 
 
 def _shade_stages(ax, stages: Stages):
-    for (lo, hi), name, color in ((stages.planting, "planting", "tab:blue"),
-                                  (stages.receiving, "receiving", "tab:green")):  # fmt: skip
+    for (lo, hi), name, color in (
+        (stages.planting, "planting", "tab:blue"),
+        (stages.receiving, "receiving", "tab:green"),
+    ):
         ax.axvspan(np.degrees(lo), np.degrees(hi), color=color, alpha=0.12, label=f"{name} stage")
 
 
@@ -196,8 +241,14 @@ def swing_angle(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, s
     return fig
 
 
-def velocity_acceleration(ev: Evaluation, direction: str = "horizontal", n: int = 0, ax=None,
-                          title: str | None = None, stages: Stages = Stages()):  # fmt: skip
+def velocity_acceleration(
+    ev: Evaluation,
+    direction: str = "horizontal",
+    n: int = 0,
+    ax=None,
+    title: str | None = None,
+    stages: Stages = Stages(),
+):
     """Velocity and acceleration of P on the absolute path against the crank angle
     (paper Fig. 8 horizontal, Fig. 9 vertical)."""
     if direction not in ("horizontal", "vertical"):
@@ -263,15 +314,28 @@ def pair_plot(front: pd.DataFrame, marks: pd.DataFrame | None = None):
     import seaborn as sns
 
     cols = ["f1", "f2", "f3", "f4", "f5"]
-    g = sns.pairplot(front, vars=cols, hue="algorithm", corner=True, plot_kws={"s": 8, "alpha": 0.5},
-                     diag_kind="hist", height=1.7)  # fmt: skip
+    g = sns.pairplot(
+        front,
+        vars=cols,
+        hue="algorithm",
+        corner=True,
+        plot_kws={"s": 8, "alpha": 0.5},
+        diag_kind="hist",
+        height=1.7,
+    )
     if marks is not None:
         styles = ["*", "X", "P", "D"]
         for (_, row), marker in zip(marks.iterrows(), styles):
             for i, yi in enumerate(cols):
                 for j, xj in enumerate(cols[:i]):
-                    g.axes[i, j].scatter(row[xj], row[yi], marker=marker, s=70, color="k",
-                                         label=row["label"] if (i, j) == (1, 0) else None)  # fmt: skip
+                    g.axes[i, j].scatter(
+                        row[xj],
+                        row[yi],
+                        marker=marker,
+                        s=70,
+                        color="k",
+                        label=row["label"] if (i, j) == (1, 0) else None,
+                    )
         g.axes[1, 0].legend(loc="upper left", bbox_to_anchor=(1.6, 1.9), fontsize=7)
     for i, yi in enumerate(cols):
         for j, xj in enumerate(cols[: i + 1]):
@@ -282,8 +346,9 @@ def pair_plot(front: pd.DataFrame, marks: pd.DataFrame | None = None):
     return g.figure
 
 
-def parallel_coordinates(front: pd.DataFrame, columns: list[str], goals: dict[str, float] | None = None,
-                         ax=None):  # fmt: skip
+def parallel_coordinates(
+    front: pd.DataFrame, columns: list[str], goals: dict[str, float] | None = None, ax=None
+):
     """Parallel coordinates of the front, each axis scaled to its own range (labels give it);
     goals drawn as black marks."""
     fig, ax = _axes(ax, (10.0, 4.0))
@@ -291,7 +356,9 @@ def parallel_coordinates(front: pd.DataFrame, columns: list[str], goals: dict[st
     lo, hi = np.nanmin(data, axis=0), np.nanmax(data, axis=0)
     span = np.where(hi > lo, hi - lo, 1.0)
     norm = (data - lo) / span
-    colors = {a: c for a, c in zip(sorted(front["algorithm"].unique()), ["tab:blue", "tab:orange", "tab:green"])}
+    colors = {
+        a: c for a, c in zip(sorted(front["algorithm"].unique()), ["tab:blue", "tab:orange", "tab:green"])
+    }
     for algo, rows in front.groupby("algorithm"):
         idx = rows.index.to_numpy()
         pos = front.index.get_indexer(idx)
@@ -303,7 +370,9 @@ def parallel_coordinates(front: pd.DataFrame, columns: list[str], goals: dict[st
                 ax.plot(j, (goals[c] - lo[j]) / span[j], "k_", ms=18, mew=2)
         ax.plot([], [], "k_", ms=10, mew=2, label="goal (f = 0)")
     ax.set_xticks(np.arange(len(columns)))
-    ax.set_xticklabels([f"{c}\n[{lo[j]:.3g}, {hi[j]:.3g}]" for j, c in enumerate(columns)], fontsize=7, rotation=0)
+    ax.set_xticklabels(
+        [f"{c}\n[{lo[j]:.3g}, {hi[j]:.3g}]" for j, c in enumerate(columns)], fontsize=7, rotation=0
+    )
     ax.set_ylabel("position within each column's range [-]")
     ax.legend(loc="upper right", fontsize=7)
     return fig
@@ -334,8 +403,11 @@ def evaluations_to_first(runs: pd.DataFrame, ax=None):
     fig, ax = _axes(ax, (5.5, 3.2))
     labels = [f"{a} {s}" for a, s in zip(runs["algorithm"], runs["seed"])]
     x = np.arange(len(runs))
-    for off, col, name in ((-0.2, "evaluations_to_first_dominating_paper", "first better than the paper"),
-                           (0.2, "evaluations_to_first_meeting_all_goals", "first meeting all goals")):  # fmt: skip
+    bars = (
+        (-0.2, "evaluations_to_first_dominating_paper", "first better than the paper"),
+        (0.2, "evaluations_to_first_meeting_all_goals", "first meeting all goals"),
+    )
+    for off, col, name in bars:
         vals = runs[col].astype(float).to_numpy()
         ax.bar(x + off, np.nan_to_num(vals, nan=0.0), width=0.4, label=name)
         for xi, v in zip(x, vals):
@@ -380,10 +452,17 @@ def sweep_curves(sweeps: pd.DataFrame, objectives: list[str]):
         ax.axhline(0, color="k", lw=0.6, ls="--")
         bad = g[~g["assemblable"]]
         if len(bad):
-            ax.plot(bad["value"], np.zeros(len(bad)), "x", color="firebrick", ms=4, label="not assemblable")
+            ax.plot(
+                bad["value"],
+                np.zeros(len(bad)),
+                "x",
+                color="firebrick",
+                ms=4,
+                label="not assemblable",
+            )
         ax.set_xlabel(p, fontsize=7)
         ax.tick_params(labelsize=6)
-    for ax in list(axes.flat)[len(params):]:
+    for ax in list(axes.flat)[len(params) :]:
         ax.axis("off")
     axes.flat[0].set_ylabel("f [mm or deg]", fontsize=7)
     axes.flat[0].legend(fontsize=6)

@@ -43,13 +43,19 @@ def design_figures(ev: Evaluation, out: Path, stem: str, label: str, gif: bool =
     """The paper's figure set (its Figs. 5-9 and an animation) for one evaluated design."""
     plots.use_style()
     names = {
-        "path": _save(plots.absolute_path(ev, title=f"Absolute path of P: {label}"), out / f"{stem}_path.png"),
+        "path": _save(
+            plots.absolute_path(ev, title=f"Absolute path of P: {label}"), out / f"{stem}_path.png"
+        ),
         "cycle": _save(plots.cycle_diagram(ev, title=f"Cycle diagram: {label}"), out / f"{stem}_cycle.png"),
         "swing": _save(plots.swing_angle(ev, title=f"Swing angle: {label}"), out / f"{stem}_swing.png"),
-        "horizontal": _save(plots.velocity_acceleration(ev, "horizontal", title=f"Horizontal motion of P: {label}"),
-                            out / f"{stem}_horizontal.png"),  # fmt: skip
-        "vertical": _save(plots.velocity_acceleration(ev, "vertical", title=f"Vertical motion of P: {label}"),
-                          out / f"{stem}_vertical.png"),  # fmt: skip
+        "horizontal": _save(
+            plots.velocity_acceleration(ev, "horizontal", title=f"Horizontal motion of P: {label}"),
+            out / f"{stem}_horizontal.png",
+        ),
+        "vertical": _save(
+            plots.velocity_acceleration(ev, "vertical", title=f"Vertical motion of P: {label}"),
+            out / f"{stem}_vertical.png",
+        ),
     }
     if gif:
         path = out / f"{stem}_animation.gif"
@@ -81,7 +87,9 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
     base = pd.read_parquet(root / "baseline" / "goal_attainment.parquet")
     history = pd.read_parquet(root / "history")
     history["algorithm"] = history["algorithm"].astype(str)
-    runs = pd.DataFrame([read_meta(p) for p in sorted((root / "pareto").glob("algorithm=*/seed=*/front.parquet"))])
+    runs = pd.DataFrame(
+        [read_meta(p) for p in sorted((root / "pareto").glob("algorithm=*/seed=*/front.parquet"))]
+    )
     samples = int(runs["config"].iloc[0]["problem"]["samples"])
     f_paper = paper_objectives(samples)
 
@@ -90,8 +98,10 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
     x_rec = design_from_row(rec.iloc[0])
     ev_paper = evaluate(x_paper, samples=FIGURE_SAMPLES)
     ev_rec = evaluate(x_rec, samples=FIGURE_SAMPLES)
-    figs = {"paper": design_figures(ev_paper, fig_dir, "paper", "paper-x"),
-            "recommended": design_figures(ev_rec, fig_dir, "recommended", "recommended design")}  # fmt: skip
+    figs = {
+        "paper": design_figures(ev_paper, fig_dir, "paper", "paper-x"),
+        "recommended": design_figures(ev_rec, fig_dir, "recommended", "recommended design"),
+    }
 
     # three loci of different quality (paper Fig. 3): worst, middle and best d1 of the front
     order = fronts.sort_values("f2")
@@ -104,13 +114,19 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
 
     # views of the study
     marks = pd.DataFrame(
-        [dict(zip(F_COLS, f_paper), label="paper-x"),
-         dict(zip(F_COLS, base.loc[base["attain_factor"].idxmin(), F_COLS]), label="goal attainment (scipy)"),
-         dict(zip(F_COLS, rec.iloc[0][F_COLS]), label="recommended")]
-    )  # fmt: skip
+        [
+            dict(zip(F_COLS, f_paper), label="paper-x"),
+            dict(
+                zip(F_COLS, base.loc[base["attain_factor"].idxmin(), F_COLS]), label="goal attainment (scipy)"
+            ),
+            dict(zip(F_COLS, rec.iloc[0][F_COLS]), label="recommended"),
+        ]
+    )
     pair = _save(plots.pair_plot(fronts, marks), fig_dir / "pairs.png")
-    par = _save(plots.parallel_coordinates(fronts, F_COLS + list(DESIGN_COLUMNS), goals=dict.fromkeys(F_COLS, 0.0)),
-                fig_dir / "parallel.png")  # fmt: skip
+    par = _save(
+        plots.parallel_coordinates(fronts, F_COLS + list(DESIGN_COLUMNS), goals=dict.fromkeys(F_COLS, 0.0)),
+        fig_dir / "parallel.png",
+    )
     conv = _save(plots.convergence(history), fig_dir / "convergence.png")
     first = _save(plots.evaluations_to_first(runs), fig_dir / "evaluations_to_first.png")
 
@@ -126,8 +142,19 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
     rows.append(("recommended", x_rec))
     ev_all = evaluate(np.array([x for _, x in rows]), samples=samples)
     cols = columns(ev_all)
-    keep = list(DESIGN_COLUMNS) + F_COLS + ["height_mm", "lower_width_mm", "top_width_mm", "theta10_min_deg",
-                                            "theta10_max_deg", "crank_at_lowest_deg", "assemblable"]  # fmt: skip
+    keep = (
+        list(DESIGN_COLUMNS)
+        + F_COLS
+        + [
+            "height_mm",
+            "lower_width_mm",
+            "top_width_mm",
+            "theta10_min_deg",
+            "theta10_max_deg",
+            "crank_at_lowest_deg",
+            "assemblable",
+        ]
+    )
     comp = pd.DataFrame({"design": [n for n, _ in rows], **{c: cols[c] for c in keep}})
     comp_t = comp.set_index("design").T.reset_index().rename(columns={"index": "quantity"})
 
@@ -136,9 +163,20 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
     meet = int(fronts["meets_all_goals"].sum())
     archive_dom = int(runs["archive_dominating_paper"].sum())
     archive_meet = int(runs["archive_meeting_all_goals"].sum())
-    per_run = runs[["algorithm", "seed", "evaluations", "wall_time_s", "front_size", "front_dominating_paper",
-                    "front_meeting_all_goals", "archive_size", "evaluations_to_first_dominating_paper",
-                    "evaluations_to_first_meeting_all_goals"]].sort_values(["algorithm", "seed"])  # fmt: skip
+    per_run = runs[
+        [
+            "algorithm",
+            "seed",
+            "evaluations",
+            "wall_time_s",
+            "front_size",
+            "front_dominating_paper",
+            "front_meeting_all_goals",
+            "archive_size",
+            "evaluations_to_first_dominating_paper",
+            "evaluations_to_first_meeting_all_goals",
+        ]
+    ].sort_values(["algorithm", "seed"])
 
     reproduction = out / "reproduction.md"
     if not reproduction.exists():
@@ -150,11 +188,17 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
     def img(name, alt):
         return f"![{alt}](figures/{name})"
 
-    no_goal_note = "" if meet else (
-        "\n**No design of the combined front meets all five goals**; the recommended design is the"
-        " best compromise by the rule below.\n"
+    no_goal_note = (
+        ""
+        if meet
+        else (
+            "\n**No design of the combined front meets all five goals**; the recommended design is the"
+            " best compromise by the rule below.\n"
+        )
     )
-    rec_unassemblable = "" if bool(rec["assemblable"].iloc[0]) else "\n**The recommended design cannot be assembled.**\n"
+    rec_unassemblable = (
+        "" if bool(rec["assemblable"].iloc[0]) else "\n**The recommended design cannot be assembled.**\n"
+    )
     md = [
         "# Double five-bar planting mechanism: study report",
         "",
@@ -165,9 +209,11 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
         "",
         f"- {n_runs} runs ({', '.join(sorted(runs['algorithm'].unique()))} x seeds"
         f" {sorted(runs['seed'].unique().tolist())}), {int(runs['evaluations'].sum()):,} evaluations in all.",
-        f"- Combined final fronts: {len(fronts)} designs; {dom} are better than the paper's design in all five"
+        f"- Combined final fronts: {len(fronts)} designs; {dom} are better than the paper's design"
+        " in all five"
         f" objectives; {meet} meet all five goals (every f <= 0).",
-        f"- Archives (every non-dominated feasible design a run saw): {int(runs['archive_size'].sum()):,} designs,"
+        "- Archives (every non-dominated feasible design a run saw):"
+        f" {int(runs['archive_size'].sum()):,} designs,"
         f" {archive_dom} better than the paper's, {archive_meet} meeting all goals.",
         f"- The paper's design (paper-x) in this model: f = ({', '.join(f'{v:.2f}' for v in f_paper)}).",
         f"- Recommended design: {rec_meta['recommended']}.",
@@ -179,11 +225,23 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
         img(loci, "three loci with W1 and W2"),
         "",
     ]
-    for key, title in (("path", "Absolute path (Fig. 5)"), ("cycle", "Cycle diagram (Fig. 6)"),
-                       ("swing", "Swing angle (Fig. 7)"), ("horizontal", "Horizontal velocity and acceleration (Fig. 8)"),
-                       ("vertical", "Vertical velocity and acceleration (Fig. 9)"), ("animation", "Animation")):  # fmt: skip
-        md += [f"### {title}", "", "| paper-x | recommended |", "|---|---|",
-               f"| {img(figs['paper'][key], 'paper-x ' + key)} | {img(figs['recommended'][key], 'recommended ' + key)} |", ""]  # fmt: skip
+    for key, title in (
+        ("path", "Absolute path (Fig. 5)"),
+        ("cycle", "Cycle diagram (Fig. 6)"),
+        ("swing", "Swing angle (Fig. 7)"),
+        ("horizontal", "Horizontal velocity and acceleration (Fig. 8)"),
+        ("vertical", "Vertical velocity and acceleration (Fig. 9)"),
+        ("animation", "Animation"),
+    ):
+        md += [
+            f"### {title}",
+            "",
+            "| paper-x | recommended |",
+            "|---|---|",
+            f"| {img(figs['paper'][key], 'paper-x ' + key)}"
+            f" | {img(figs['recommended'][key], 'recommended ' + key)} |",
+            "",
+        ]
     md += [
         "## The front",
         "",

@@ -148,7 +148,8 @@ def _explanations(rows: list[dict], values: dict) -> dict[str, str]:
                 + " mm: the paper's 0.15..0.91 mm looks like such a coarse set of depths. Both are"
                 " sub-millimetre differences of two nearly equal positions, sensitive to the"
                 " design's rounding (rounded design: "
-                f"{_fmt(values['paper']['hole_width_min_mm'])}..{_fmt(values['paper']['hole_width_max_mm'])} mm)."
+                f"{_fmt(values['paper']['hole_width_min_mm'])}.."
+                f"{_fmt(values['paper']['hole_width_max_mm'])} mm)."
             )
         elif key == "swing_receiving_min_deg":
             span = px["swing_receiving_max_deg"] - px["swing_receiving_min_deg"]

@@ -123,9 +123,7 @@ def make_algorithm(name: str, cfg: dict, initial: np.ndarray, problem: Mechanism
     if name == "nsga3":
         ref_dirs = get_reference_directions("das-dennis", 5, n_partitions=c["n_partitions"])
         if c.get("variant", "plain") == "reference-point":
-            return RNSGA3(
-                ref_points=goal, pop_per_ref_point=len(ref_dirs), mu=c["mu"], sampling=initial
-            )
+            return RNSGA3(ref_points=goal, pop_per_ref_point=len(ref_dirs), mu=c["mu"], sampling=initial)
         return NSGA3(ref_dirs=ref_dirs, pop_size=c["pop_size"], sampling=initial)
     raise ValueError(f"unknown algorithm {name!r}; known: {', '.join(ALGORITHMS)}")
 
@@ -157,7 +155,9 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     t0 = time.perf_counter()
     problem = MechanismProblem(samples=cfg["problem"]["samples"], compress=cfg["problem"].get("compress"))
     result = RunResult(algorithm=algorithm, seed=seed, X=np.empty((0, 14)), archive_X=np.empty((0, 14)))
-    hist = _History(problem, cfg["history"]["every"], cfg["history"]["ideal"], cfg["history"]["nadir"], result)
+    hist = _History(
+        problem, cfg["history"]["every"], cfg["history"]["ideal"], cfg["history"]["nadir"], result
+    )
     rng = np.random.default_rng(seed)
     pop_size = cfg[algorithm]["pop_size"]
     lb, ub = problem.xl, problem.xu
@@ -166,7 +166,7 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     h = cfg["hybrid"]
     scales = np.asarray(h["scales"], dtype=float)
     winners = []
-    for k, w in enumerate(hybrid_directions(cfg)):
+    for w in hybrid_directions(cfg):
         start = lb + rng.random((h["pop_size"], 14)) * (ub - lb)
         de = DE(pop_size=h["pop_size"], sampling=start, variant="DE/rand/1/bin", CR=0.9)
         res = minimize(_ASF(problem, w * scales), de, ("n_gen", h["n_gen"]), seed=int(rng.integers(2**31)))

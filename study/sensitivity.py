@@ -72,6 +72,7 @@ class Settings:
 def _frame(x_deg: np.ndarray, samples: int) -> pd.DataFrame:
     ev = evaluate(to_core(x_deg), samples=samples, stages=None)
     df = pd.DataFrame(columns(ev))
+    df[list(DESIGN_COLUMNS)] = x_deg  # as given, not through the deg -> rad -> deg round trip
     for k, name in enumerate(OBJECTIVES):
         df[f"meets_{name}"] = df["assemblable"] & (ev.F[:, k] <= 0)
     return df
@@ -93,6 +94,8 @@ def sweeps(x0_deg: np.ndarray, name: str, s: Settings, progress: bool = False) -
         ):
             X = np.repeat(x0_deg[None, :], s.points, axis=0)
             X[:, j] = values
+            if span_name == "local":
+                X[s.points // 2, j] = x0_deg[j]  # the centre point is the baseline, exactly
             if DESIGN_COLUMNS[j].endswith("_mm"):
                 X[:, j] = np.maximum(X[:, j], 1e-6)  # lengths stay positive
             df = _frame(X, s.samples)
@@ -187,8 +190,11 @@ def sobol(x0_deg: np.ndarray, name: str, s: Settings) -> pd.DataFrame:
 
     lb, ub = bounds_deg()
     half = s.span * (ub - lb)
-    problem = {"num_vars": 14, "names": list(DESIGN_COLUMNS),
-               "bounds": [[x0_deg[j] - half[j], x0_deg[j] + half[j]] for j in range(14)]}  # fmt: skip
+    problem = {
+        "num_vars": 14,
+        "names": list(DESIGN_COLUMNS),
+        "bounds": [[x0_deg[j] - half[j], x0_deg[j] + half[j]] for j in range(14)],
+    }
     X = sobol_sample.sample(problem, s.sobol_n, calc_second_order=False, seed=s.seed)
     X[:, :9] = np.maximum(X[:, :9], 1e-6)
     F, G = evaluate_fg(to_core(X), samples=s.samples)
@@ -202,10 +208,19 @@ def sobol(x0_deg: np.ndarray, name: str, s: Settings) -> pd.DataFrame:
         else:
             res = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=s.seed)
         for j, p in enumerate(DESIGN_COLUMNS):
-            rows.append({"baseline": name, "output": out_name, "parameter": p,
-                         "S1": res["S1"][j], "S1_conf": res["S1_conf"][j],
-                         "ST": res["ST"][j], "ST_conf": res["ST_conf"][j],
-                         "n_samples": len(X), "non_assemblable_share": 1.0 - ok.mean()})  # fmt: skip
+            rows.append(
+                {
+                    "baseline": name,
+                    "output": out_name,
+                    "parameter": p,
+                    "S1": res["S1"][j],
+                    "S1_conf": res["S1_conf"][j],
+                    "ST": res["ST"][j],
+                    "ST_conf": res["ST_conf"][j],
+                    "n_samples": len(X),
+                    "non_assemblable_share": 1.0 - ok.mean(),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -231,7 +246,9 @@ def run_sensitivity(x0_deg: np.ndarray, name: str, s: Settings, root: Path, prog
     sw = sweeps(x0_deg, name, s, progress)
     out["sweeps"] = write_parquet(sw, base / "sweeps" / f"baseline={name}" / "sweeps.parquet", meta)
     mc = monte_carlo(x0_deg, name, s)
-    out["montecarlo"] = write_parquet(mc, base / "montecarlo" / f"baseline={name}" / "montecarlo.parquet", meta)
+    out["montecarlo"] = write_parquet(
+        mc, base / "montecarlo" / f"baseline={name}" / "montecarlo.parquet", meta
+    )
     sb = sobol(x0_deg, name, s)
     out["sobol"] = write_parquet(sb, base / "sobol" / f"baseline={name}" / "sobol.parquet", meta)
     out["rounding"] = write_parquet(rounding(s.samples), base / "rounding.parquet", {"samples": s.samples})
@@ -249,8 +266,12 @@ def report_section(root: Path, fig_dir: Path) -> list[str]:
     base = root / "sensitivity"
     md = ["## Sensitivity and tolerances", ""]
     rnd = pd.read_parquet(base / "rounding.parquet")
-    md += ["### Rounding: the paper's published design against its vector X", "",
-           _table(rnd[rnd["quantity"].isin(METRICS + ["lower_width_mm"])].drop_duplicates("quantity")), ""]  # fmt: skip
+    md += [
+        "### Rounding: the paper's published design against its vector X",
+        "",
+        _table(rnd[rnd["quantity"].isin(METRICS + ["lower_width_mm"])].drop_duplicates("quantity")),
+        "",
+    ]
     for path in sorted((base / "sweeps").glob("baseline=*/sweeps.parquet")):
         name = path.parent.name.split("=", 1)[1]
         meta = read_meta(path)
@@ -262,14 +283,21 @@ def report_section(root: Path, fig_dir: Path) -> list[str]:
             base_row[p] = meta["design_deg"][DESIGN_COLUMNS.index(p)]
         loc = local_table(sw, s["points"])
         itv = intervals(sw, base_row)
-        md += [f"### Baseline `{name}`", "",
-               f"One-at-a-time sweeps over +-{s['span']:.0%} of each bound range ({s['points']} points);"
-               " `d_` columns are derivatives at the baseline per mm or per deg, `range_` columns the"
-               " linearised change across the parameter's whole bound range (for ranking).", "",
-               _table(loc[["parameter"] + [f"d_{m}" for m in OBJECTIVES] + [f"range_{m}" for m in OBJECTIVES]]), "",
-               "Intervals (over the whole bound range) in which the design stays assemblable and keeps"
-               " each goal it meets at the baseline (NaN: not met at the baseline value):", "",
-               _table(itv), ""]  # fmt: skip
+        md += [
+            f"### Baseline `{name}`",
+            "",
+            f"One-at-a-time sweeps over +-{s['span']:.0%} of each bound range ({s['points']} points);"
+            " `d_` columns are derivatives at the baseline per mm or per deg, `range_` columns the"
+            " linearised change across the parameter's whole bound range (for ranking).",
+            "",
+            _table(loc[["parameter"] + [f"d_{m}" for m in OBJECTIVES] + [f"range_{m}" for m in OBJECTIVES]]),
+            "",
+            "Intervals (over the whole bound range) in which the design stays assemblable and keeps"
+            " each goal it meets at the baseline (NaN: not met at the baseline value):",
+            "",
+            _table(itv),
+            "",
+        ]
         fig = plots.tornado(loc, OBJECTIVES)
         md += [f"![tornado {name}](figures/{_save(fig, fig_dir / f'tornado_{name}.png')})", ""]
         fig = plots.sweep_curves(sw[sw["span"] == "local"], OBJECTIVES)
@@ -277,21 +305,40 @@ def report_section(root: Path, fig_dir: Path) -> list[str]:
         mc_path = base / "montecarlo" / f"baseline={name}" / "montecarlo.parquet"
         mc = pd.read_parquet(mc_path)
         mmeta = read_meta(mc_path)["settings"]
-        share = {"assemblable": mc["assemblable"].mean(), **{f"meets {f}": mc[f"meets_{f}"].mean() for f in OBJECTIVES}}
-        stats = mc[["height_mm", "lower_width_mm", "top_width_mm", "theta10_range_deg"]].describe(percentiles=[0.05, 0.5, 0.95]).T
-        md += [f"Monte Carlo over tolerances ({mmeta['distribution']}, +-{mmeta['tol_mm']} mm,"
-               f" +-{mmeta['tol_deg']} deg, {len(mc)} samples, seed {mmeta['seed']}):", "",
-               _table(stats.reset_index().rename(columns={"index": "metric"})), "",
-               _table(pd.DataFrame([share])), ""]  # fmt: skip
-        fig = plots.tolerance_histograms(mc, ["height_mm", "lower_width_mm", "top_width_mm", "theta10_range_deg"])
+        share = {
+            "assemblable": mc["assemblable"].mean(),
+            **{f"meets {f}": mc[f"meets_{f}"].mean() for f in OBJECTIVES},
+        }
+        stats = (
+            mc[["height_mm", "lower_width_mm", "top_width_mm", "theta10_range_deg"]]
+            .describe(percentiles=[0.05, 0.5, 0.95])
+            .T
+        )
+        md += [
+            f"Monte Carlo over tolerances ({mmeta['distribution']}, +-{mmeta['tol_mm']} mm,"
+            f" +-{mmeta['tol_deg']} deg, {len(mc)} samples, seed {mmeta['seed']}):",
+            "",
+            _table(stats.reset_index().rename(columns={"index": "metric"})),
+            "",
+            _table(pd.DataFrame([share])),
+            "",
+        ]
+        fig = plots.tolerance_histograms(
+            mc, ["height_mm", "lower_width_mm", "top_width_mm", "theta10_range_deg"]
+        )
         md += [f"![tolerances {name}](figures/{_save(fig, fig_dir / f'tolerance_{name}.png')})", ""]
         sb = pd.read_parquet(base / "sobol" / f"baseline={name}" / "sobol.parquet")
         na = sb["non_assemblable_share"].iloc[0]
         wide = sb.pivot_table(index="parameter", columns="output", values="ST", sort=False).reset_index()
-        md += [f"Sobol total-order indices over the +-{s['span']:.0%} box ({int(sb['n_samples'].iloc[0])} samples;"
-               f" {na:.1%} of them cannot be assembled: their f are the continued model's, and the"
-               " column `assemblable` gives the indices of the assemblability indicator):", "",
-               _table(wide), ""]  # fmt: skip
+        md += [
+            f"Sobol total-order indices over the +-{s['span']:.0%} box"
+            f" ({int(sb['n_samples'].iloc[0])} samples;"
+            f" {na:.1%} of them cannot be assembled: their f are the continued model's, and the"
+            " column `assemblable` gives the indices of the assemblability indicator):",
+            "",
+            _table(wide),
+            "",
+        ]
         fig = plots.sobol_bars(sb)
         md += [f"![sobol {name}](figures/{_save(fig, fig_dir / f'sobol_{name}.png')})", ""]
         plt.close("all")

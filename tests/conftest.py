@@ -1,5 +1,7 @@
 """Shared fixtures: the paper's designs and random designs within the paper's bounds."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -23,3 +25,27 @@ def random_designs(n: int, seed: int) -> np.ndarray:
     lb, ub = bounds_deg()
     rng = np.random.default_rng(seed)
     return to_core(lb + rng.random((n, lb.size)) * (ub - lb))
+
+
+TINY = Path(__file__).with_name("tiny_study.toml")
+
+
+@pytest.fixture(scope="session")
+def cfg():
+    """The tiny study configuration of the tests."""
+    from study.campaign import load_config
+
+    return load_config(TINY)
+
+
+@pytest.fixture(scope="session")
+def tiny_results(tmp_path_factory, cfg):
+    """A tiny campaign and a small sensitivity study, shared read-only by the report tests."""
+    from study.campaign import run_campaign
+    from study.sensitivity import Settings, run_sensitivity
+
+    root = tmp_path_factory.mktemp("tiny")
+    run_campaign(cfg, root, workers=1, progress=False)
+    s = Settings(points=5, mc_samples=20, sobol_n=8, samples=90)
+    run_sensitivity(named_design_deg("paper"), "paper", s, root, progress=False)
+    return root

@@ -11,7 +11,6 @@ import pytest
 
 from study.campaign import (
     front_path,
-    load_config,
     read_meta,
     run_campaign,
     validate_config,
@@ -23,12 +22,8 @@ TINY = Path(__file__).with_name("tiny_study.toml")
 
 
 @pytest.fixture(scope="module")
-def cfg():
-    return load_config(TINY)
-
-
-@pytest.fixture(scope="module")
 def campaign(tmp_path_factory, cfg):
+    """A private tiny campaign (this module deletes and re-runs parts of it)."""
     root = tmp_path_factory.mktemp("campaign")
     metas = run_campaign(cfg, root, workers=2, progress=False)
     return root, metas
@@ -53,8 +48,15 @@ def test_tiny_campaign_writes_a_loadable_dataset(campaign, cfg):
     assert df[["f1", "f2", "f3", "f4", "f5"]].notna().all().all()
     assert (df[["g1", "g2", "g3", "g4"]] <= 0).all().all()  # fronts hold feasible designs only
     meta = read_meta(front_path(root, "nsga2", 1))
-    for key in ("config", "versions", "evaluations", "wall_time_s", "config_hash",
-                "evaluations_to_first_dominating_paper", "evaluations_to_first_meeting_all_goals"):
+    for key in (
+        "config",
+        "versions",
+        "evaluations",
+        "wall_time_s",
+        "config_hash",
+        "evaluations_to_first_dominating_paper",
+        "evaluations_to_first_meeting_all_goals",
+    ):
         assert key in meta
     assert meta["versions"]["pymoo"] == "0.6.2"
     assert meta["evaluations"] > 0
@@ -104,10 +106,10 @@ def test_same_seed_same_result(cfg, algorithm):
     """Reproducible from the seed alone, whatever numpy's global random state: the graded
     constraints never tie, so pymoo 0.6.2's NSGA-III tournament (upstream issue 794) never
     falls back to the global generator."""
-    np.random.seed(1)
+    np.random.seed(1)  # noqa: NPY002 -- the global state is perturbed on purpose
     a = run(cfg, algorithm, 7)
-    np.random.seed(999)
-    np.random.random(1234)
+    np.random.seed(999)  # noqa: NPY002
+    np.random.random(1234)  # noqa: NPY002
     b = run(cfg, algorithm, 7)
     np.testing.assert_array_equal(a.X, b.X)
     np.testing.assert_array_equal(a.archive_X, b.archive_X)

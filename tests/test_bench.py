@@ -1,0 +1,32 @@
+"""The benchmark runs in quick mode and writes its files (issue 3); no time is asserted."""
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+
+@pytest.mark.slow
+def test_bench_quick_json(tmp_path):
+    p = subprocess.run(
+        [sys.executable, "-m", "study", "bench", "--quick", "--json", "--out", str(tmp_path)],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    summary = json.loads(p.stdout)
+    for key in (
+        "kernel_designs_per_s",
+        "reference_designs_per_s",
+        "loop_designs_per_s",
+        "generation_eval_s",
+        "generation_other_s",
+        "cpu_count",
+        "versions",
+    ):
+        assert key in summary
+    assert summary["kernel_designs_per_s"] > 0 and summary["reference_designs_per_s"] > 0
+    table = pd.read_parquet(tmp_path / "bench.parquet")
+    assert set(table["method"]) == {"kernel", "reference", "loop"}
+    assert "Designs per second" in (tmp_path / "bench.md").read_text()

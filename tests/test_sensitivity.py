@@ -1,0 +1,93 @@
+"""Sensitivity sweeps, tolerances, Sobol indices (issue 6)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from study.designs import DESIGN_COLUMNS, InputError, named_design_deg, to_core
+from study.metrics import evaluate
+from study.sensitivity import Settings, intervals, local_table, monte_carlo, sobol, sweeps
+
+S = Settings(points=9, mc_samples=50, sobol_n=8, samples=360)
+F = ["f1", "f2", "f3", "f4", "f5"]
+
+
+@pytest.fixture(scope="module")
+def sw():
+    return sweeps(named_design_deg("paper"), "paper", S)
+
+
+def test_sweep_centre_is_the_baseline_exactly(sw):
+    base = evaluate(to_core(named_design_deg("paper")), samples=S.samples)
+    centre = sw[sw["span"] == "local"].groupby("parameter").nth(S.points // 2)
+    assert len(centre) == 14
+    for _, row in centre.iterrows():
+        np.testing.assert_array_equal(row[list(DESIGN_COLUMNS)].to_numpy(float), named_design_deg("paper"))
+        np.testing.assert_array_equal(row[F].to_numpy(float), base.F[0])
+
+
+def test_local_sensitivity_is_a_finite_difference_of_the_model(sw):
+    loc = local_table(sw, S.points).set_index("parameter")
+    x0 = named_design_deg("paper")
+    for p in ("l1_mm", "gamma_deg"):
+        j = DESIGN_COLUMNS.index(p)
+        g = sw[(sw["span"] == "local") & (sw["parameter"] == p)].reset_index(drop=True)
+        c = S.points // 2
+        lo, hi = x0.copy(), x0.copy()
+        lo[j], hi[j] = g.loc[c - 1, "value"], g.loc[c + 1, "value"]
+        Flo, Fhi = (evaluate(to_core(v), samples=S.samples).F[0] for v in (lo, hi))
+        np.testing.assert_allclose(loc.loc[p, [f"d_{f}" for f in F]].to_numpy(float),
+                                   (Fhi - Flo) / (hi[j] - lo[j]), rtol=1e-12)  # fmt: skip
+
+
+def test_intervals_contain_the_baseline(sw):
+    base = sw[sw["span"] == "local"].groupby("parameter").nth(S.points // 2).iloc[0].copy()
+    for p in DESIGN_COLUMNS:
+        base[p] = named_design_deg("paper")[DESIGN_COLUMNS.index(p)]
+    itv = intervals(sw, base)
+    ok = itv["assemblable_from"].notna()
+    assert ok.all()  # the paper's design is assemblable, so every interval exists
+    assert (itv["assemblable_from"] <= itv["baseline_value"] + 1e-9).all()
+    assert (itv["assemblable_to"] >= itv["baseline_value"] - 1e-9).all()
+
+
+def test_monte_carlo_is_reproducible_from_its_seed():
+    x = named_design_deg("paper")
+    a, b = monte_carlo(x, "p", S), monte_carlo(x, "p", S)
+    pd.testing.assert_frame_equal(a, b)
+    c = monte_carlo(x, "p", Settings(**{**S.__dict__, "seed": 1}))
+    assert not np.array_equal(a["height_mm"], c["height_mm"])
+    lengths = a[[c for c in DESIGN_COLUMNS if c.endswith("_mm")]].to_numpy() - x[:9]
+    assert np.abs(lengths).max() <= S.tol_mm + 1e-12
+
+
+def test_sobol_reports_non_assemblable_share():
+    sb = sobol(named_design_deg("paper"), "paper", S)
+    assert set(sb["output"]) == {*F, "assemblable"}
+    share = sb["non_assemblable_share"].iloc[0]
+    assert 0.0 <= share <= 1.0
+    assert sb[["S1", "ST"]].notna().all().all()
+
+
+@pytest.mark.parametrize(
+    "kw, needle",
+    [({"span": -0.1}, "--span"), ({"points": 0}, "--points"), ({"points": 4}, "odd"),
+     ({"parameters": ("l11_mm",)}, "unknown parameter 'l11_mm'"), ({"tol_mm": -1.0}, "--tol-mm"),
+     ({"sobol_n": 10}, "power of 2"), ({"distribution": "cauchy"}, "cauchy")],
+)  # fmt: skip
+def test_bad_options(kw, needle):
+    with pytest.raises(InputError, match=needle):
+        Settings(**kw).validate()
+
+
+def test_cli_bad_option_fails_before_work(tmp_path):
+    p = subprocess.run(
+        [sys.executable, "-m", "study", "sensitivity", "--design", "paper", "--points", "0",
+         "--data", str(tmp_path)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert p.returncode == 2 and "--points" in p.stderr and "Traceback" not in p.stderr
+    assert not (tmp_path / "sensitivity").exists()
