@@ -31,7 +31,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from . import __version__
-from .designs import InputError, bounds_deg, data_dir
+from .designs import InputError, bounds_deg, data_dir, to_core
 from .metrics import evaluate
 from .problem import dominates, nondominated, paper_objectives
 from .search import ALGORITHMS, VARIANTS, RunResult, hv_normalise
@@ -179,19 +179,14 @@ def _json_default(o):
 
 def design_frame(x: np.ndarray, samples: int, f_paper: np.ndarray) -> pd.DataFrame:
     """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name."""
-    if len(x) == 0:
-        x = np.empty((0, 14))
-    ev = evaluate(x, samples=samples) if len(x) else None
-    if ev is None:
-        return pd.DataFrame(
-            columns=list(columns(evaluate(np.ones((1, 14)), samples=16)).keys())
-            + ["dominates_paper", "meets_all_goals"]
-        )
+    empty = len(x) == 0
+    if empty:  # the same columns, no rows: evaluate one placeholder design and drop it
+        x = to_core(bounds_deg()[0])[None, :]
+    ev = evaluate(x, samples=samples)
     df = pd.DataFrame(columns(ev))
-    feasible = ev.assemblable
-    df["dominates_paper"] = feasible & dominates(ev.F, f_paper)
-    df["meets_all_goals"] = feasible & np.all(ev.F <= 0, axis=1)
-    return df
+    df["dominates_paper"] = ev.assemblable & dominates(ev.F, f_paper)
+    df["meets_all_goals"] = ev.assemblable & np.all(ev.F <= 0, axis=1)
+    return df.iloc[:0] if empty else df
 
 
 # ---------------------------------------------------------------- paths
