@@ -87,6 +87,20 @@ def _atan2(y, x):
 
 
 @nb.njit(cache=True, inline="always")
+def _dyad(x0, y0, x1, y1, r0sq, r1sq, sigma):
+    """Joint of a dyad (as ``kinematics._dyad``): |Q - P0| = r0, |Q - P1| = r1, on side sigma
+    of the line P0->P1, continued collinear where the triangle does not exist. -> Qx, Qy, |P0P1|"""
+    dx, dy = x1 - x0, y1 - y0
+    d2 = dx * dx + dy * dy
+    dist = math.sqrt(d2)
+    inv = 1.0 / dist
+    a = (r0sq - r1sq + d2) * (0.5 * inv)
+    h = math.sqrt(max(r0sq - a * a, 0.0))
+    ux, uy = dx * inv, dy * inv
+    return x0 + a * ux - sigma * h * uy, y0 + a * uy + sigma * h * ux, dist
+
+
+@nb.njit(cache=True, inline="always")
 def _parabolic(ym, y0, yp, sign):
     curv = ym - 2.0 * y0 + yp
     if sign * curv > 0:
@@ -126,29 +140,12 @@ def _evaluate(x, c3, s3, l10, v, omega, sE, sH, goals, with_mu, F, G):
             Dx, Dy = l3 * c3[i], l3 * s3[i]
             Fx = Bx + l6 * (c3[i] * cg - s3[i] * sg)
             Fy = By + l6 * (s3[i] * cg + c3[i] * sg)
-            # dyad 1: E from D (l4) and F (l5)
-            dx, dy = Fx - Dx, Fy - Dy
-            d2 = dx * dx + dy * dy
-            inv = 1.0 / math.sqrt(d2)
-            a = (l44 - l55 + d2) * (0.5 * inv)
-            h = math.sqrt(max(l44 - a * a, 0.0))
-            ux, uy = dx * inv, dy * inv
-            Ex = Dx + a * ux - sE * h * uy
-            Ey = Dy + a * uy + sE * h * ux
+            Ex, Ey, _ = _dyad(Dx, Dy, Fx, Fy, l44, l55, sE)  # E from D (l4) and F (l5)
             # G = D + (l7/l4) e^{i alpha} (E - D)
             ex, ey = Ex - Dx, Ey - Dy
             Gx = Dx + k7 * (ca * ex - sa * ey)
             Gy = Dy + k7 * (sa * ex + ca * ey)
-            # dyad 2: H from G (l9) and C (l8)
-            dx, dy = Cx - Gx, Cy - Gy
-            d2 = dx * dx + dy * dy
-            dist2 = math.sqrt(d2)
-            inv = 1.0 / dist2
-            a = (l99 - l88 + d2) * (0.5 * inv)
-            h = math.sqrt(max(l99 - a * a, 0.0))
-            ux, uy = dx * inv, dy * inv
-            Hx = Gx + a * ux - sH * h * uy
-            Hy = Gy + a * uy + sH * h * ux
+            Hx, Hy, dist2 = _dyad(Gx, Gy, Cx, Cy, l99, l88, sH)  # H from G (l9) and C (l8)
             # P = G + (l10/l9) e^{i beta} (H - G)
             hx, hy = Hx - Gx, Hy - Gy
             px = k10 * (cb * hx - sb * hy)
