@@ -111,6 +111,9 @@ def validate_config(cfg: dict) -> None:
         raise InputError(
             f"configuration: [hybrid] scales = {cfg['hybrid']['scales']!r} need 5 positive values"
         )
+    compress = cfg["problem"].get("compress")
+    if compress is not None and (len(compress) != 5 or min(compress) <= 0):
+        raise InputError(f"configuration: [problem] compress = {compress!r} needs 5 positive values")
     samples = need("problem", "samples")
     if not isinstance(samples, int) or samples < 8:
         raise InputError(f"configuration: [problem] samples = {samples!r} must be an integer >= 8")

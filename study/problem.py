@@ -117,7 +117,8 @@ class MechanismProblem(Problem):
     def seen_by_algorithm(self, F: np.ndarray) -> np.ndarray:
         """The objectives as the algorithm sees them: f, or c asinh(f / c) with ``compress``.
 
-        asinh is strictly increasing, so dominance (and the Pareto set) is unchanged; it only
+        asinh is strictly increasing, so dominance (and the Pareto set) is unchanged (in floating
+        point up to values a few ulp apart, which may round to one); it only
         changes distances: within about c of the goals f stays as it is, far from them it is
         compressed logarithmically, so crowding and normalisation are not ruled by the huge
         range of the far side (f2 alone spans hundreds of mm within the bounds).

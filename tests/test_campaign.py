@@ -127,6 +127,7 @@ def test_same_seed_same_result(cfg, algorithm):
         (lambda c: c["campaign"].update(seeds=[-3]), "seeds"),
         (lambda c: c["nsga2"].update(variant="fancy"), "variant"),
         (lambda c: c["history"].update(nadir=[-200.0] * 5), "nadir"),
+        (lambda c: c["problem"].update(compress=[5.0, 0.0, 5.0, 5.0, 5.0]), "compress"),
     ],
 )
 def test_bad_configuration_stops_before_any_run(cfg, edit, needle):
