@@ -115,16 +115,7 @@ def generation_split(n_gen: int) -> dict[str, float]:
     from .search import make_algorithm
 
     cfg = load_config()
-
-    class Timed(MechanismProblem):
-        eval_s = 0.0
-
-        def _evaluate(self, x, out, *args, **kwargs):
-            t = time.perf_counter()
-            super()._evaluate(x, out, *args, **kwargs)
-            Timed.eval_s += time.perf_counter() - t
-
-    problem = Timed(samples=cfg["problem"]["samples"], compress=cfg["problem"].get("compress"))
+    problem = MechanismProblem(samples=cfg["problem"]["samples"], compress=cfg["problem"].get("compress"))
     rng = np.random.default_rng(0)
     initial = problem.xl + rng.random((cfg["nsga3"]["pop_size"], 14)) * (problem.xu - problem.xl)
     alg = make_algorithm("nsga3", cfg, initial, problem)
@@ -135,9 +126,10 @@ def generation_split(n_gen: int) -> dict[str, float]:
         "nsga3_generations": n_gen,
         "nsga3_pop_size": cfg["nsga3"]["pop_size"],
         "generation_s": total / n_gen,
-        "generation_eval_s": Timed.eval_s / n_gen,
-        "generation_other_s": (total - Timed.eval_s) / n_gen,
-        "evaluation_share": Timed.eval_s / total,
+        "generation_eval_s": problem.model_s / n_gen,
+        "generation_archive_s": problem.bookkeeping_s / n_gen,
+        "generation_other_s": (total - problem.model_s - problem.bookkeeping_s) / n_gen,
+        "evaluation_share": problem.model_s / total,
     }
 
 
@@ -187,10 +179,11 @@ def markdown(table: pd.DataFrame, summary: dict) -> str:
         f"- peak memory per design (population 1,000, 360 samples): kernel"
         f" {summary['kernel_bytes_per_design']:,.0f} B,"
         f" reference {summary['reference_bytes_per_design']:,.0f} B",
-        f"- NSGA-III (population {summary['nsga3_pop_size']}), per generation:"
-        f" {summary['generation_s'] * 1e3:.1f} ms, of which evaluation"
-        f" {summary['generation_eval_s'] * 1e3:.1f} ms ({summary['evaluation_share']:.0%}) and pymoo's"
-        f" bookkeeping {summary['generation_other_s'] * 1e3:.1f} ms",
+        f"- NSGA-III (population {summary['nsga3_pop_size']}, {summary['nsga3_generations']} generations"
+        f" from a random start), per generation: {summary['generation_s'] * 1e3:.1f} ms, of which"
+        f" evaluation {summary['generation_eval_s'] * 1e3:.1f} ms ({summary['evaluation_share']:.0%}),"
+        f" the run's archive {summary['generation_archive_s'] * 1e3:.1f} ms and pymoo's bookkeeping"
+        f" {summary['generation_other_s'] * 1e3:.1f} ms",
         "",
         "Designs per second (full evaluation of f1..f5 and g):",
         "",

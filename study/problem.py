@@ -8,6 +8,8 @@ One call evaluates the whole population through the compiled kernel.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from pymoo.core.problem import Problem
 
@@ -97,12 +99,16 @@ class MechanismProblem(Problem):
         self.f_paper = paper_objectives(samples)
         self.archive = Archive()
         self.n_evals = 0
+        self.model_s = 0.0  #: wall time in the model (kernel) [s]
+        self.bookkeeping_s = 0.0  #: wall time in the archive and first-found checks [s]
         self.first_dominating: int | None = None
         self.first_meeting_goals: int | None = None
 
     def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Evaluate and book-keep a batch (any caller: pymoo or the hybrid phase)."""
+        t0 = time.perf_counter()
         F, G = evaluate_fg(x, self.mechanism, self.goals, self.samples)
+        t1 = time.perf_counter()
         feasible = np.all(G <= 0, axis=1)
         k_dom = np.flatnonzero(feasible & dominates(F, self.f_paper))
         k_goal = np.flatnonzero(feasible & np.all(F <= 0, axis=1))
@@ -112,6 +118,8 @@ class MechanismProblem(Problem):
             self.first_meeting_goals = self.n_evals + int(k_goal[0]) + 1
         self.n_evals += x.shape[0]
         self.archive.add(x, F, G)
+        self.model_s += t1 - t0
+        self.bookkeeping_s += time.perf_counter() - t1
         return F, G
 
     def seen_by_algorithm(self, F: np.ndarray) -> np.ndarray:

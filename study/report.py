@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from . import plots
-from .campaign import load_fronts, read_meta
+from .campaign import load_fronts, read_meta, recommend
 from .designs import DESIGN_COLUMNS, named_design_deg, to_core
 from .metrics import Evaluation, evaluate
 from .problem import paper_objectives
@@ -134,11 +134,9 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
     rows = [("paper (rounded)", to_core(named_design_deg("paper"))), ("paper-x", x_paper)]
     best_base = base.loc[base["attain_factor"].idxmin()]
     rows.append((f"goal attainment ({best_base['method']})", design_from_row(best_base)))
-    for algo in sorted(fronts["algorithm"].unique()):
-        sub = fronts[fronts["algorithm"] == algo]
-        pool = sub[sub["meets_all_goals"]] if sub["meets_all_goals"].any() else sub
-        k = (pool[F_COLS] / np.maximum(np.ptp(pool[F_COLS].to_numpy(), axis=0), 1e-9)).max(axis=1).idxmin()
-        rows.append((f"best {algo}", design_from_row(fronts.loc[k])))
+    for algo in sorted(fronts["algorithm"].unique()):  # the recommendation rule, per algorithm
+        best = recommend(fronts[fronts["algorithm"] == algo])["row"].iloc[0]
+        rows.append((f"best {algo}", design_from_row(best)))
     rows.append(("recommended", x_rec))
     ev_all = evaluate(np.array([x for _, x in rows]), samples=samples)
     cols = columns(ev_all)
@@ -152,6 +150,10 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
             "theta10_min_deg",
             "theta10_max_deg",
             "crank_at_lowest_deg",
+            "swing_planting_min_deg",
+            "swing_planting_max_deg",
+            "swing_receiving_min_deg",
+            "swing_receiving_max_deg",
             "assemblable",
         ]
     )
