@@ -123,10 +123,17 @@ def validate_config(cfg: dict) -> None:
         raise InputError(f"bounds: lb > ub for variable {k + 1} ({lb[k]} > {ub[k]})")
 
 
+#: the modules whose code defines a run's results: a change to any of them makes old results stale
+MODEL_MODULES = ("kinematics.py", "metrics.py", "kernel.py", "problem.py", "search.py")
+
+
 def config_hash(cfg: dict) -> str:
-    """Short hash of the configuration and the bounds: what makes results comparable."""
+    """Short hash of what makes results comparable: the configuration, the bounds and the code
+    of the model and the search (``MODEL_MODULES``)."""
     lb, ub = bounds_deg()
-    text = json.dumps({"cfg": cfg, "lb": lb.tolist(), "ub": ub.tolist()}, sort_keys=True)
+    here = Path(__file__).parent
+    code = hashlib.sha256(b"".join((here / m).read_bytes() for m in MODEL_MODULES)).hexdigest()
+    text = json.dumps({"cfg": cfg, "lb": lb.tolist(), "ub": ub.tolist(), "code": code}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -210,8 +217,9 @@ def done_runs(root: Path, cfg: dict, chash: str) -> set[tuple[str, int]]:
         meta = read_meta(path)
         if meta.get("config_hash") != chash:
             raise InputError(
-                f"{path} was made with another configuration (hash {meta.get('config_hash')},"
-                f" now {chash}); remove data/pareto (make clean) or pass --out DIR"
+                f"{path} was made with another configuration or model code (hash"
+                f" {meta.get('config_hash')}, now {chash}); remove the old results (make clean)"
+                " or pass --out DIR"
             )
         done.add((meta["algorithm"], int(meta["seed"])))
     return done

@@ -121,7 +121,7 @@ def _explanations(rows: list[dict], values: dict) -> dict[str, str]:
                     " The vertical velocity at the lowest point is near zero and changes sign"
                     " there, so it depends on which sample is called lowest: the model's values"
                     " one sample either side are"
-                    f" {_fmt(values_fast_neighbour(-1))} and {_fmt(values_fast_neighbour(+1))} m/s"
+                    f" {_fmt(_vy_fast_neighbour(-1))} and {_fmt(_vy_fast_neighbour(+1))} m/s"
                     " at 120 r/min."
                 )
         elif key == "swing_at_lowest_deg":
@@ -186,7 +186,7 @@ def _explanations(rows: list[dict], values: dict) -> dict[str, str]:
     return out
 
 
-def values_fast_neighbour(offset: int) -> float:
+def _vy_fast_neighbour(offset: int) -> float:
     """Vertical velocity of paper-x one sample from its lowest point, at 120 r/min. [m/s]"""
     fast = Mechanism(omega=4.0 * np.pi, v=600.0)
     ev = evaluate(to_core(named_design_deg("paper-x"))[None, :], fast, samples=SAMPLES)

@@ -97,7 +97,7 @@ def test_changed_configuration_is_noticed(campaign, cfg):
     root, _ = campaign
     other = copy.deepcopy(cfg)
     other["nsga2"]["n_gen"] += 1
-    with pytest.raises(InputError, match="another configuration"):
+    with pytest.raises(InputError, match="another configuration or model code"):
         run_campaign(other, root, workers=1, progress=False)
 
 
