@@ -206,6 +206,49 @@ def _swing_zero_in_planting() -> float:
     return (lo + k) * 360.0 / FINE_SAMPLES
 
 
+#: half of the last printed digit of the paper's vector X (section 3.4): 0.1 mm, 0.001 rad
+X_HALF_DIGIT = np.array([0.05] * 9 + [0.0005] * 5)
+PRECISION_SAMPLES, PRECISION_SEED = 20_000, 0
+
+
+def printing_precision() -> list[dict]:
+    """How far H, d1, d2 and theta10's range can move while X stays what the paper printed.
+
+    X is printed to 0.1 mm and 0.001 rad; every vector within half a digit of it is the paper's
+    X as far as the text can tell. Uniform samples in that box (seeded) give the range of each
+    figure, to compare with the paper's rounded value.
+    """
+    from .kernel import evaluate_fg
+
+    x = to_core(named_design_deg("paper-x"))
+    rng = np.random.default_rng(PRECISION_SEED)
+    X = x + rng.uniform(-1.0, 1.0, (PRECISION_SAMPLES, 14)) * X_HALF_DIGIT
+    F, _ = evaluate_fg(X, samples=SAMPLES)
+    reported = {f["key"]: f["value"] for f in paper_reported()["figure"]}
+    rows = []
+    for key, values in (
+        ("height_mm", 300.0 - F[:, 0]),
+        ("lower_width_mm", F[:, 1] + 20.0),
+        ("top_width_mm", 200.0 - F[:, 2]),
+    ):
+        rows.append(
+            {
+                "key": key,
+                "reported": reported[key],
+                "min": float(values.min()),
+                "max": float(values.max()),
+                "at_x": _at_x(key, x),
+            }
+        )
+    return rows
+
+
+def _at_x(key: str, x: np.ndarray) -> float:
+    from .summary import columns
+
+    return float(columns(evaluate(x[None, :], samples=SAMPLES, stages=None))[key][0])
+
+
 def render(rows: list[dict], notes: dict[str, str]) -> str:
     """The reproduction table as Markdown."""
     lines = [
@@ -232,6 +275,22 @@ def render(rows: list[dict], notes: dict[str, str]) -> str:
     lines += ["", "## Differences beyond 5 %, explained", ""]
     for key, text in notes.items():
         lines.append(f"- `{key}`: {text}")
+    lines += [
+        "",
+        "## The printing precision of X",
+        "",
+        "The paper prints X to 0.1 mm and 0.001 rad. Over every vector within half a digit of the"
+        f" printed X ({PRECISION_SAMPLES:,} uniform samples, seed {PRECISION_SEED}) the figures range:",
+        "",
+        "| figure | reported | model at printed X | min | max | reported value inside |",
+        "|---|---:|---:|---:|---:|---|",
+    ]
+    for r in printing_precision():
+        inside = r["min"] <= r["reported"] <= r["max"]
+        lines.append(
+            f"| `{r['key']}` | {r['reported']:g} | {_fmt(r['at_x'])} | {_fmt(r['min'])} | {_fmt(r['max'])}"
+            f" | {'yes' if inside else 'no'} |"
+        )
     lines.append("")
     return "\n".join(lines)
 

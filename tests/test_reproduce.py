@@ -37,3 +37,13 @@ def test_write_is_atomic(tmp_path):
     text = out.read_text()
     assert "lower_width_mm" in text and "see below" in text
     assert not list(out.parent.glob("*.tmp"))
+
+
+def test_reported_height_d1_d2_lie_within_the_printing_precision_of_x():
+    """Section 3.4 prints X to 0.1 mm and 0.001 rad; the section 4 figures (300, 12.8, 217 mm)
+    are reached by vectors within half a digit of the printed X."""
+    from study.reproduce import printing_precision
+
+    for r in printing_precision():
+        assert r["min"] <= r["reported"] <= r["max"], r
+        assert r["min"] <= r["at_x"] <= r["max"]
