@@ -287,10 +287,11 @@ def report_section(root: Path, fig_dir: Path) -> list[str]:
             f"### Baseline `{name}`",
             "",
             f"One-at-a-time sweeps over +-{s['span']:.0%} of each bound range ({s['points']} points);"
-            " `d_` columns are derivatives at the baseline per mm or per deg, `range_` columns the"
+            " `d_` columns are derivatives of each objective and main metric at the baseline per mm"
+            " or per deg, `range_` columns the"
             " linearised change across the parameter's whole bound range (for ranking).",
             "",
-            _table(loc[["parameter"] + [f"d_{m}" for m in OBJECTIVES] + [f"range_{m}" for m in OBJECTIVES]]),
+            _table(loc[["parameter"] + [f"d_{m}" for m in METRICS] + [f"range_{m}" for m in OBJECTIVES]]),
             "",
             "Intervals (over the whole bound range) in which the design stays assemblable and keeps"
             " each goal it meets at the baseline (NaN: not met at the baseline value):",

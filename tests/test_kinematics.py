@@ -79,19 +79,26 @@ def test_assembly_mode_sides(x):
 @PROPS
 @given(designs(), st.floats(0.0, 2 * np.pi))
 def test_analytic_velocity_and_acceleration_match_finite_differences(x, th):
+    """Central differences in time, Richardson-extrapolated: positions against the analytic
+    velocity, the analytic velocity against the analytic acceleration."""
     assume(assemblable_design(x))
     m = Mechanism()
-    h = 1e-5  # crank step [rad]
-    dt = h / m.omega
-    ths = np.array([th - h, th, th + h])
-    k = solve(x, ths, m)
-    X = k.X_P + 1j * k.Y_P
-    v_fd = (X[0, 2] - X[0, 0]) / (2 * dt)
-    a_fd = (k.P[0, 2] - 2 * k.P[0, 1] + k.P[0, 0]) / dt**2
-    v = k.VX_P[0, 1] + 1j * k.VY_P[0, 1]
-    scale_v = max(abs(v), 1.0)
-    assert abs(v - v_fd) < 1e-5 * scale_v + 1e-6 * np.abs(k.vP[0, 1])
-    assert abs(k.aP[0, 1] - a_fd) < 1e-3 * max(abs(k.aP[0, 1]), 100.0)
+    k0 = solve(x, np.array([th]), m)
+    # near a dead point the derivatives blow up and differences say nothing: stay clear of it
+    assume(min(k0.margin_DEF.min(), k0.margin_GHC.min()) > 1e-3)
+
+    def central(h):
+        k = solve(x, np.array([th - h, th + h]), m)
+        dt = 2 * h / m.omega
+        X = k.X_P + 1j * k.Y_P
+        return (X[0, 1] - X[0, 0]) / dt, (k.vP[0, 1] - k.vP[0, 0]) / dt
+
+    (v1, a1), (v2, a2) = central(1e-4), central(5e-5)
+    v_fd, a_fd = (4 * v2 - v1) / 3, (4 * a2 - a1) / 3
+    v = k0.VX_P[0, 0] + 1j * k0.VY_P[0, 0]
+    a = k0.aP[0, 0]
+    assert abs(v - v_fd) <= 1e-6 * max(abs(k0.vP[0, 0]), 1.0)
+    assert abs(a - a_fd) <= 1e-5 * max(abs(a), 100.0)
 
 
 def test_paper_x_velocity_at_lowest_point_by_finite_difference(paper_x):
