@@ -126,11 +126,20 @@ def absolute_x(kin: Kinematics, idx: np.ndarray, spacing: float) -> np.ndarray:
     return np.take_along_axis(kin.X_P, idx % M, axis=1) - spacing * (idx // M)
 
 
-def band_width(kin: Kinematics, extreme: np.ndarray, inside: np.ndarray, spacing: float) -> np.ndarray:
-    """Horizontal width of the absolute path over the run of ``inside`` around ``extreme``. [mm]"""
+def band_limits(
+    kin: Kinematics, extreme: np.ndarray, inside: np.ndarray, spacing: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest and largest X_P over the run of ``inside`` around ``extreme``: the horizontal
+    sides of the rectangle W1 (or W2). [mm] (N,) each"""
     idx, window = band_window(extreme, inside)
     X = absolute_x(kin, idx, spacing)
-    return np.where(window, X, -np.inf).max(axis=1) - np.where(window, X, np.inf).min(axis=1)
+    return np.where(window, X, np.inf).min(axis=1), np.where(window, X, -np.inf).max(axis=1)
+
+
+def band_width(kin: Kinematics, extreme: np.ndarray, inside: np.ndarray, spacing: float) -> np.ndarray:
+    """Horizontal width of the absolute path over the run of ``inside`` around ``extreme``. [mm]"""
+    lo, hi = band_limits(kin, extreme, inside, spacing)
+    return hi - lo
 
 
 def theta10_unwrapped(kin: Kinematics, centre: float = 300.0 * DEG) -> np.ndarray:
@@ -266,7 +275,8 @@ def path_metrics(
     """The metrics the goal functions need: H, d1, d2, theta10 range, extreme points.
 
     Returns a dict of (N,) arrays: ``H`` [mm], ``d1`` [mm] (width over j1..j2), ``d2`` [mm]
-    (width over k1..k2), ``theta10_min``, ``theta10_max`` [rad], ``i_lowest``, ``i_highest``
+    (width over k1..k2), ``W1_x``, ``W2_x`` (N, 2) the horizontal sides of the rectangles W1 and
+    W2 on the absolute path [mm], ``theta10_min``, ``theta10_max`` [rad], ``i_lowest``, ``i_highest``
     (sample index of a and b) [-], ``theta3_lowest``, ``theta3_highest`` [rad].
     """
     Y = kin.Y_P
@@ -277,10 +287,14 @@ def path_metrics(
     s = mechanism.spacing
     th10 = theta10_unwrapped(kin, 0.5 * (goals.theta10_min + goals.theta10_max))
     rows = np.arange(Y.shape[0])
+    w1_lo, w1_hi = band_limits(kin, i_lo, Y <= (y_lo + goals.lower_band)[:, None], s)
+    w2_lo, w2_hi = band_limits(kin, i_hi, Y >= (y_hi - goals.upper_band)[:, None], s)
     return {
         "H": y_hi - y_lo,
-        "d1": band_width(kin, i_lo, Y <= (y_lo + goals.lower_band)[:, None], s),
-        "d2": band_width(kin, i_hi, Y >= (y_hi - goals.upper_band)[:, None], s),
+        "d1": w1_hi - w1_lo,
+        "d2": w2_hi - w2_lo,
+        "W1_x": np.stack([w1_lo, w1_hi], axis=1),
+        "W2_x": np.stack([w2_lo, w2_hi], axis=1),
         "theta10_min": th10.min(axis=1),
         "theta10_max": th10.max(axis=1),
         "i_lowest": i_lo,

@@ -75,23 +75,19 @@ def _not_assemblable(ax, ev: Evaluation, n: int = 0) -> bool:
 def locus(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, goals=None):
     """One revolution of the absolute path with the rectangles W1 (lower 200 mm) and W2 (top
     25 mm) and their widths d1, d2 (paper Fig. 3)."""
-    from .metrics import Goals, band_window
+    from .metrics import Goals
 
     goals = goals or Goals()
     fig, ax = _axes(ax, (3.6, 4.2))
     _, X, Y = _cycle(ev, n)
     ax.plot(X, Y, color="k", lw=1.2)
     m = ev.metrics
-    M = len(Y)
-    for extreme, band, sign, color, name in (
-        (m["i_lowest"][n], goals.lower_band, +1, "tab:blue", "d1"),
-        (m["i_highest"][n], goals.upper_band, -1, "tab:red", "d2"),
+    for key, rect, band, sign, color, name in (
+        ("i_lowest", "W1_x", goals.lower_band, +1, "tab:blue", "d1"),
+        ("i_highest", "W2_x", goals.upper_band, -1, "tab:red", "d2"),
     ):
-        y0 = Y[extreme]
-        inside = (Y <= y0 + band) if sign > 0 else (Y >= y0 - band)
-        idx, win = band_window(np.array([extreme]), inside[None, :])
-        xs = (X[idx[0] % M] - _spacing(ev) * (idx[0] // M))[win[0]]
-        lo, hi = xs.min(), xs.max()
+        y0 = Y[m[key][n]]
+        lo, hi = m[rect][n]
         ylo, yhi = sorted((y0, y0 + sign * band))
         ax.add_patch(plt.Rectangle((lo, ylo), hi - lo, yhi - ylo, fill=False, ec=color, lw=1.0, ls="--"))
         ax.annotate(
