@@ -175,8 +175,6 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     result.hybrid_evals = problem.n_evals
     if winners:
         initial[: len(winners)] = np.array(winners)[:pop_size]
-    F0, G0 = problem.evaluate_fg(initial)
-    hist.record(0, F0, G0)
 
     alg = make_algorithm(algorithm, cfg, initial, problem)
     res = minimize(problem, alg, ("n_gen", cfg[algorithm]["n_gen"]), seed=seed, callback=hist)
