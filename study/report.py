@@ -30,11 +30,23 @@ def design_from_row(row: pd.Series) -> np.ndarray:
     return to_core(row[list(DESIGN_COLUMNS)].to_numpy(dtype=float))
 
 
+#: line drawings that also get a vector copy (same name, .svg) for print
+VECTOR_COPIES = ("_path", "_cycle", "loci")
+
+
 def _save(fig, path: Path) -> str:
+    """Save a figure atomically (PNG, and SVG for the line drawings); return the PNG's name.
+
+    No software or date stamps and a fixed SVG id salt, so the files depend on the data only."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, metadata={"Software": None} if path.suffix == ".png" else None)
-    tmp.replace(path)
+    targets = [(path, {"Software": None})]
+    if path.stem.endswith(VECTOR_COPIES):
+        targets.append((path.with_suffix(".svg"), {"Date": None, "Creator": None}))
+    with plt.rc_context({"svg.hashsalt": "study"}):
+        for target, meta in targets:
+            tmp = target.with_name(f".{target.stem}.tmp{target.suffix}")
+            fig.savefig(tmp, metadata=meta)
+            tmp.replace(target)
     plt.close(fig)
     return path.name
 

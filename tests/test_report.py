@@ -75,3 +75,14 @@ def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path)
     f1 = float(rec["f1"].iloc[0])
     row = next(line for line in text.splitlines() if line.startswith("| f1 |"))
     assert np.isclose(float(row.strip("|").split("|")[-1]), f1, rtol=1e-3, atol=1e-3)
+
+
+def test_line_drawings_get_identical_vector_copies(tmp_path):
+    """The path and the cycle diagram are also written as SVG, byte for byte the same when built
+    twice (no dates, fixed ids): the output depends on the data, not on when it was made."""
+    x = to_core(named_design_deg("paper-x"))
+    a, b = tmp_path / "a", tmp_path / "b"
+    single_design_report(x, a, "paper-x")
+    single_design_report(x, b, "paper-x")
+    for name in ("design_path.svg", "design_cycle.svg", "design_path.png", "design_swing.png"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
