@@ -126,11 +126,17 @@ class Kinematics:
     margin_DEF: np.ndarray  #: (h/l4)^2 of dyad 1; < 0 where DEF cannot be formed [-]
     margin_GHC: np.ndarray  #: (h/l9)^2 of dyad 2; < 0 where GHC cannot be formed [-]
     v: float  #: forward speed [mm/s]
+    omega: float  #: crank speed [rad/s]
 
     @property
     def A(self) -> np.ndarray:
         """Frame point A, the origin. [mm]"""
         return np.zeros_like(self.B)
+
+    @property
+    def spacing(self) -> float:
+        """Plant spacing, the distance the machine travels in one crank revolution. [mm]"""
+        return self.v * 2.0 * np.pi / self.omega
 
     @property
     def assembled(self) -> np.ndarray:
@@ -314,7 +320,7 @@ def solve(x: np.ndarray, theta3: np.ndarray, mechanism: Mechanism = Mechanism())
 
     return Kinematics(
         theta3=th3, t=th3 / w, B=B, C=C, D=D, E=E, F=F, G=G, H=H, P=P, vP=vP, aP=aP,
-        omega9=w9, margin_DEF=margin_DEF, margin_GHC=margin_GHC, v=m.v,
+        omega9=w9, margin_DEF=margin_DEF, margin_GHC=margin_GHC, v=m.v, omega=m.omega,
     )  # fmt: skip
 
 

@@ -120,26 +120,18 @@ def band_window(extreme: np.ndarray, inside: np.ndarray) -> tuple[np.ndarray, np
     return idx, window
 
 
-def absolute_x(kin: Kinematics, idx: np.ndarray, spacing: float) -> np.ndarray:
-    """X_P at unwrapped sample indices, continued across revolutions. [mm]"""
+def absolute_x(kin: Kinematics, idx: np.ndarray) -> np.ndarray:
+    """X_P at unwrapped sample indices, continued across revolutions (one plant spacing each). [mm]"""
     M = kin.P.shape[1]
-    return np.take_along_axis(kin.X_P, idx % M, axis=1) - spacing * (idx // M)
+    return np.take_along_axis(kin.X_P, idx % M, axis=1) - kin.spacing * (idx // M)
 
 
-def band_limits(
-    kin: Kinematics, extreme: np.ndarray, inside: np.ndarray, spacing: float
-) -> tuple[np.ndarray, np.ndarray]:
+def band_limits(kin: Kinematics, extreme: np.ndarray, inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Smallest and largest X_P over the run of ``inside`` around ``extreme``: the horizontal
     sides of the rectangle W1 (or W2). [mm] (N,) each"""
     idx, window = band_window(extreme, inside)
-    X = absolute_x(kin, idx, spacing)
+    X = absolute_x(kin, idx)
     return np.where(window, X, np.inf).min(axis=1), np.where(window, X, -np.inf).max(axis=1)
-
-
-def band_width(kin: Kinematics, extreme: np.ndarray, inside: np.ndarray, spacing: float) -> np.ndarray:
-    """Horizontal width of the absolute path over the run of ``inside`` around ``extreme``. [mm]"""
-    lo, hi = band_limits(kin, extreme, inside, spacing)
-    return hi - lo
 
 
 def theta10_unwrapped(kin: Kinematics, centre: float = 300.0 * DEG) -> np.ndarray:
@@ -269,9 +261,7 @@ def objectives(m: dict[str, np.ndarray], goals: Goals = Goals()) -> np.ndarray:
     )
 
 
-def path_metrics(
-    kin: Kinematics, mechanism: Mechanism = Mechanism(), goals: Goals = Goals()
-) -> dict[str, np.ndarray]:
+def path_metrics(kin: Kinematics, goals: Goals = Goals()) -> dict[str, np.ndarray]:
     """The metrics the goal functions need: H, d1, d2, theta10 range, extreme points.
 
     Returns a dict of (N,) arrays: ``H`` [mm], ``d1`` [mm] (width over j1..j2), ``d2`` [mm]
@@ -284,11 +274,10 @@ def path_metrics(
     i_hi = Y.argmax(axis=1)
     y_lo = Y.min(axis=1)
     y_hi = Y.max(axis=1)
-    s = mechanism.spacing
     th10 = theta10_unwrapped(kin, 0.5 * (goals.theta10_min + goals.theta10_max))
     rows = np.arange(Y.shape[0])
-    w1_lo, w1_hi = band_limits(kin, i_lo, Y <= (y_lo + goals.lower_band)[:, None], s)
-    w2_lo, w2_hi = band_limits(kin, i_hi, Y >= (y_hi - goals.upper_band)[:, None], s)
+    w1_lo, w1_hi = band_limits(kin, i_lo, Y <= (y_lo + goals.lower_band)[:, None])
+    w2_lo, w2_hi = band_limits(kin, i_hi, Y >= (y_hi - goals.upper_band)[:, None])
     return {
         "H": y_hi - y_lo,
         "d1": w1_hi - w1_lo,
@@ -304,7 +293,7 @@ def path_metrics(
     }
 
 
-def hole_width(kin: Kinematics, depth: float, mechanism: Mechanism = Mechanism()) -> np.ndarray:
+def hole_width(kin: Kinematics, depth: float) -> np.ndarray:
     """Horizontal distance between the entry and exit crossings of the line ``depth`` above
     the lowest point (the hole the duckbill opens at that planting depth).
 
@@ -326,7 +315,7 @@ def hole_width(kin: Kinematics, depth: float, mechanism: Mechanism = Mechanism()
     i_lo = Y.argmin(axis=1)
     level = Y.min(axis=1) + depth
     idx, window = band_window(i_lo, Y <= level[:, None])
-    X = absolute_x(kin, idx, mechanism.spacing)
+    X = absolute_x(kin, idx)
     Yw = np.take_along_axis(Y, idx % M, axis=1)
     L = window.shape[1]
     first = window.argmax(axis=1)
@@ -345,6 +334,13 @@ def hole_width(kin: Kinematics, depth: float, mechanism: Mechanism = Mechanism()
     return np.where(closed, width, np.nan)
 
 
+def swing_angle(kin: Kinematics, stages: Stages = Stages()) -> np.ndarray:
+    """The duckbill's swing angle psi = theta10 - theta10(c) over the cycle, c the best receiving
+    point (``stages.receiving_point``), theta10 continued along the cycle. [rad] (N, M)"""
+    th10 = np.unwrap(kin.theta10, axis=1)
+    return th10 - periodic_interp(th10, stages.receiving_point)[:, None]
+
+
 def stage_metrics(
     kin: Kinematics, path: dict[str, np.ndarray], stages: Stages = Stages()
 ) -> dict[str, np.ndarray]:
@@ -361,8 +357,7 @@ def stage_metrics(
     ``AX_lowest``, ``AY_lowest``, ``mu_DEF_min``/``max``, ``mu_GHC_min``/``max``,
     ``mu_min`` (min(mu, pi - mu) over both dyads).
     """
-    th10 = np.unwrap(kin.theta10, axis=1)
-    psi = th10 - periodic_interp(th10, stages.receiving_point)[:, None]
+    psi = swing_angle(kin, stages)
     rows = np.arange(psi.shape[0])
     i_lo, i_hi = path["i_lowest"], path["i_highest"]
     out = {"psi_lowest": psi[rows, i_lo], "psi_highest": psi[rows, i_hi]}
@@ -446,7 +441,7 @@ def evaluate(
     """
     x = as_design_array(x)
     kin = solve(x, crank_grid(samples), mechanism)
-    m = path_metrics(kin, mechanism, goals)
+    m = path_metrics(kin, goals)
     if stages is not None:
         m.update(stage_metrics(kin, m, stages))
     return Evaluation(x=x, F=objectives(m, goals), G=constraints(x, kin, goals), metrics=m, kinematics=kin)

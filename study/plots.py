@@ -107,13 +107,6 @@ def locus(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, goals=N
     return fig
 
 
-def _spacing(ev: Evaluation) -> float:
-    k = ev.kinematics
-    M = k.theta3.shape[1]
-    dt = k.t[0, 1] - k.t[0, 0]
-    return k.v * dt * M
-
-
 def absolute_path(
     ev: Evaluation, n: int = 0, cycles: int = 2, ax=None, title: str | None = None, stages: Stages = Stages()
 ):
@@ -121,7 +114,7 @@ def absolute_path(
     dimensioned (paper Fig. 5)."""
     fig, ax = _axes(ax, (7.0, 3.6))
     crank, X, Y = _cycle(ev, n)
-    s = _spacing(ev)
+    s = ev.kinematics.spacing
     for c in range(cycles):
         ax.plot(X - c * s, Y, color="k", lw=1.1, label="path of P" if c == 0 else None)
     m = ev.metrics
@@ -219,12 +212,11 @@ def _shade_stages(ax, stages: Stages):
 def swing_angle(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, stages: Stages = Stages()):
     """The duckbill's swing angle psi = theta10 - theta10(c) against the crank angle, planting
     and receiving stages shaded (paper Fig. 7)."""
-    from .metrics import periodic_interp
+    from .metrics import swing_angle as psi_of
 
     fig, ax = _axes(ax, (5.5, 3.4))
     crank = np.degrees(ev.kinematics.theta3[n])
-    th = np.unwrap(ev.kinematics.theta10[n : n + 1], axis=1)
-    psi = np.degrees(th - periodic_interp(th, stages.receiving_point)[:, None])[0]
+    psi = np.degrees(psi_of(ev.kinematics, stages)[n])
     _shade_stages(ax, stages)
     ax.plot(crank, psi, color="k", lw=1.2, label="swing angle ψ")
     ax.set_xlabel("crank angle θ3 [deg]")

@@ -15,7 +15,7 @@ import numpy as np
 
 from .designs import named_design_deg, paper_reported, to_core
 from .kinematics import Mechanism, crank_grid, solve
-from .metrics import DEG, crank_window, evaluate, hole_width
+from .metrics import DEG, Stages, crank_window, evaluate, hole_width, swing_angle
 from .summary import columns
 
 DESIGNS = ("paper", "paper-x")
@@ -67,7 +67,7 @@ def hole_widths(x, mechanism, depth_min, depth_max, samples=FINE_SAMPLES, step=0
     """Entry-exit distance over planting depths depth_min..depth_max. [mm] -> (depths, widths)"""
     kin = solve(x, crank_grid(samples), mechanism)
     depths = np.arange(depth_min, depth_max + 1e-9, step)
-    return depths, np.array([hole_width(kin, h, mechanism)[0] for h in depths])
+    return depths, np.array([hole_width(kin, h)[0] for h in depths])
 
 
 def _rel(model: float, paper: float) -> float:
@@ -196,14 +196,11 @@ def _vy_fast_neighbour(offset: int) -> float:
 
 def _swing_zero_in_planting() -> float:
     """Crank angle in the planting stage where paper-x's swing angle crosses 0. [deg]"""
-    ev = evaluate(to_core(named_design_deg("paper-x"))[None, :], samples=FINE_SAMPLES)
-    th = np.unwrap(ev.kinematics.theta10[0])
-    i_c = int(round(9.0 * FINE_SAMPLES / 360.0))
-    psi = th - th[i_c]
-    lo, hi = (int(round(a * FINE_SAMPLES / 360.0)) for a in (99, 117))
-    seg = psi[lo : hi + 1]
-    k = int(np.argmin(np.abs(seg)))
-    return (lo + k) * 360.0 / FINE_SAMPLES
+    kin = solve(to_core(named_design_deg("paper-x")), crank_grid(FINE_SAMPLES))
+    psi = swing_angle(kin)[0]
+    planting = crank_window(kin.theta3, Stages().planting)[0]
+    k = int(np.argmin(np.where(planting, np.abs(psi), np.inf)))
+    return float(np.degrees(kin.theta3[0, k]))
 
 
 #: half of the last printed digit of the paper's vector X (section 3.4): 0.1 mm, 0.001 rad

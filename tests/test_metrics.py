@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from conftest import random_designs
 
-from study.kinematics import Mechanism, solve
+from study.kinematics import solve
 from study.metrics import DEG, Goals, constraints, evaluate, hole_width, path_metrics
 
 # Reported by the paper for its optimiser's vector X (section 4).
@@ -159,7 +159,7 @@ def test_transmission_angle_constraint_optional(paper_x):
 
 
 def test_resolution_is_a_parameter(paper_x):
-    m90 = path_metrics(solve(paper_x, np.arange(90) * (2 * np.pi / 90)), Mechanism())
+    m90 = path_metrics(solve(paper_x, np.arange(90) * (2 * np.pi / 90)))
     m3600 = evaluate(paper_x, samples=3600, stages=None).metrics
     assert m90["H"][0] == pytest.approx(m3600["H"][0], abs=2.0)
     assert m3600["d1"][0] == pytest.approx(12.8, abs=0.2)
