@@ -203,8 +203,7 @@ def write_bench(out_dir, quick: bool = False) -> dict:
     """Run the benchmark and write bench.md and bench.parquet into ``out_dir``."""
     from pathlib import Path
 
-    from .campaign import write_parquet
-    from .reproduce import write_text_atomic
+    from .files import write_parquet, write_text_atomic
 
     table, summary = run_bench(quick)
     out = Path(out_dir)

@@ -5,6 +5,7 @@ Layout (generated, never committed)::
     data/pareto/algorithm=A/seed=S/front.parquet      final non-dominated feasible designs
     data/archive/algorithm=A/seed=S/archive.parquet   every non-dominated feasible design seen
     data/history/algorithm=A/seed=S/history.parquet   convergence per recorded generation
+    data/snapshots/algorithm=A/seed=S/snapshots.parquet  the front at each record (for IGD+)
     data/baseline/goal_attainment.parquet             the paper's method, solved again
     data/recommended.parquet                          the recommended design and its reason
 
@@ -21,24 +22,20 @@ import json
 import logging
 import os
 import platform
-import tempfile
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pyarrow as pa
-import pyarrow.parquet as pq
 
 from . import __version__
 from .designs import InputError, bounds_deg, data_dir, to_core
+from .files import read_meta, write_parquet
 from .metrics import evaluate
 from .problem import dominates, nondominated, paper_objectives
 from .search import ALGORITHMS, VARIANTS, RunResult, hv_normalise
 from .summary import columns
-
-META_KEY = b"study"
-
 
 # ---------------------------------------------------------------- configuration
 
@@ -149,42 +146,6 @@ def versions() -> dict[str, str]:
 
 
 # ---------------------------------------------------------------- Parquet
-
-
-def write_parquet(df: pd.DataFrame, path: Path, meta: dict) -> Path:
-    """Write ``df`` with ``meta`` (JSON) in the file metadata, atomically."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    table = pa.Table.from_pandas(df, preserve_index=False)
-    table = table.replace_schema_metadata(
-        {
-            **(table.schema.metadata or {}),
-            META_KEY: json.dumps(meta, default=_json_default).encode(),
-        }
-    )
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        pq.write_table(table, tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
-def read_meta(path: Path) -> dict:
-    """The study metadata stored in a Parquet file."""
-    return json.loads(pq.read_schema(path).metadata[META_KEY])
-
-
-def _json_default(o):
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.floating):
-        return float(o)
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(type(o))
 
 
 def design_frame(x: np.ndarray, samples: int, f_paper: np.ndarray) -> pd.DataFrame:

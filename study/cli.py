@@ -22,7 +22,7 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(f"{self.prog}: {message}")
 
 
-def _designs_from_args(args, allow_empty: bool = False) -> tuple[list[str], np.ndarray]:
+def _designs_from_args(args) -> tuple[list[str], np.ndarray]:
     labels, rows = [], []
     for name in args.design or []:
         rows.append(named_design_deg(name))
@@ -31,8 +31,6 @@ def _designs_from_args(args, allow_empty: bool = False) -> tuple[list[str], np.n
         rows.append(parse_design_deg(text))
         labels.append(f"x[{k}]")
     if not rows:
-        if allow_empty:
-            return [], np.empty((0, 14))
         raise InputError("give at least one design: --design NAME or --x VALUES")
     return labels, np.stack(rows)
 
@@ -106,6 +104,7 @@ def cmd_pareto(args) -> int:
     from pathlib import Path
 
     from .campaign import load_config, run_campaign
+    from .files import read_meta
 
     cfg = load_config(args.config)
     if args.workers is not None and args.workers < 1:
@@ -114,7 +113,6 @@ def cmd_pareto(args) -> int:
         cfg, Path(args.out), scheduler=args.scheduler, workers=args.workers,
         progress=not args.no_progress,
     )  # fmt: skip
-    from .campaign import read_meta
 
     rec = read_meta(Path(args.out) / "recommended.parquet")
     print(
@@ -150,10 +148,7 @@ def cmd_report(args) -> int:
 
         if args.out is None:
             raise InputError("give --out DIR for a single design's figures")
-        labels, x_deg = _designs_from_args(args, allow_empty=bool(args.row))
-        if args.row:
-            labels, x_deg = _row_design(args.row)
-        from .designs import to_core
+        labels, x_deg = _row_design(args.row) if args.row else _designs_from_args(args)
 
         names = single_design_report(to_core(x_deg[0]), Path(args.out), labels[0])
         print(f"wrote {len(names)} figures of {labels[0]} into {args.out}")

@@ -15,11 +15,11 @@ import numpy as np
 import pandas as pd
 
 from . import plots
-from .campaign import load_fronts, read_meta, recommend
+from .campaign import load_fronts, recommend
 from .designs import DESIGN_COLUMNS, named_design_deg, to_core
-from .metrics import Evaluation, evaluate
+from .files import read_meta, write_text_atomic
+from .metrics import OBJECTIVES, Evaluation, evaluate
 from .problem import paper_objectives
-from .reproduce import write_text_atomic
 
 FIGURE_SAMPLES = 720  # crank samples for the drawings [-]
 F_COLS = ["f1", "f2", "f3", "f4", "f5"]
@@ -289,12 +289,93 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports")) -> Path
 
 
 def sensitivity_section(root: Path, fig_dir: Path) -> list[str]:
-    """Sweep and tolerance tables when data/sensitivity exists (``make sensitivity``)."""
+    """Sweep, rounding, tolerance and Sobol tables and figures of every stored baseline
+    (``make sensitivity``); a pointer to that target when none is stored."""
     if not (root / "sensitivity").exists():
         return ["## Sensitivity", "", "Not built yet: run `make sensitivity`.", ""]
-    from .sensitivity import report_section
+    from .sensitivity import METRICS, intervals, local_table
 
-    return report_section(root, fig_dir)
+    base = root / "sensitivity"
+    md = ["## Sensitivity and tolerances", ""]
+    rnd = pd.read_parquet(base / "rounding.parquet")
+    md += [
+        "### Rounding: the paper's published design against its vector X",
+        "",
+        _table(rnd[rnd["quantity"].isin(METRICS + ["lower_width_mm"])].drop_duplicates("quantity")),
+        "",
+    ]
+    for path in sorted((base / "sweeps").glob("baseline=*/sweeps.parquet")):
+        name = path.parent.name.split("=", 1)[1]
+        meta = read_meta(path)
+        s = meta["settings"]
+        sw = pd.read_parquet(path)
+        center = sw[(sw["span"] == "local")].groupby("parameter", sort=False).nth(s["points"] // 2)
+        base_row = center.iloc[0].copy()
+        for p in DESIGN_COLUMNS:
+            base_row[p] = meta["design_deg"][DESIGN_COLUMNS.index(p)]
+        loc = local_table(sw, s["points"])
+        itv = intervals(sw, base_row)
+        md += [
+            f"### Baseline `{name}`",
+            "",
+            f"One-at-a-time sweeps over +-{s['span']:.0%} of each bound range ({s['points']} points);"
+            " `d_` columns are derivatives of each objective and main metric at the baseline per mm"
+            " or per deg, `range_` columns the"
+            " linearised change across the parameter's whole bound range (for ranking).",
+            "",
+            _table(loc[["parameter"] + [f"d_{m}" for m in METRICS] + [f"range_{m}" for m in OBJECTIVES]]),
+            "",
+            "Intervals (over the whole bound range) in which the design stays assemblable and keeps"
+            " each goal it meets at the baseline (NaN: not met at the baseline value):",
+            "",
+            _table(itv),
+            "",
+        ]
+        fig = plots.tornado(loc, OBJECTIVES)
+        md += [f"![tornado {name}](figures/{_save(fig, fig_dir / f'tornado_{name}.png')})", ""]
+        fig = plots.sweep_curves(sw[sw["span"] == "local"], OBJECTIVES)
+        md += [f"![sweeps {name}](figures/{_save(fig, fig_dir / f'sweeps_{name}.png')})", ""]
+        mc_path = base / "montecarlo" / f"baseline={name}" / "montecarlo.parquet"
+        mc = pd.read_parquet(mc_path)
+        mmeta = read_meta(mc_path)["settings"]
+        share = {
+            "assemblable": mc["assemblable"].mean(),
+            **{f"meets {f}": mc[f"meets_{f}"].mean() for f in OBJECTIVES},
+        }
+        stats = (
+            mc[["height_mm", "lower_width_mm", "top_width_mm", "theta10_range_deg"]]
+            .describe(percentiles=[0.05, 0.5, 0.95])
+            .T
+        )
+        md += [
+            f"Monte Carlo over tolerances ({mmeta['distribution']}, +-{mmeta['tol_mm']} mm,"
+            f" +-{mmeta['tol_deg']} deg, {len(mc)} samples, seed {mmeta['seed']}):",
+            "",
+            _table(stats.reset_index().rename(columns={"index": "metric"})),
+            "",
+            _table(pd.DataFrame([share])),
+            "",
+        ]
+        fig = plots.tolerance_histograms(
+            mc, ["height_mm", "lower_width_mm", "top_width_mm", "theta10_range_deg"]
+        )
+        md += [f"![tolerances {name}](figures/{_save(fig, fig_dir / f'tolerance_{name}.png')})", ""]
+        sb = pd.read_parquet(base / "sobol" / f"baseline={name}" / "sobol.parquet")
+        na = sb["non_assemblable_share"].iloc[0]
+        wide = sb.pivot_table(index="parameter", columns="output", values="ST", sort=False).reset_index()
+        md += [
+            f"Sobol total-order indices over the +-{s['span']:.0%} box"
+            f" ({int(sb['n_samples'].iloc[0])} samples;"
+            f" {na:.1%} of them cannot be assembled: their f are the continued model's, and the"
+            " column `assemblable` gives the indices of the assemblability indicator):",
+            "",
+            _table(wide),
+            "",
+        ]
+        fig = plots.sobol_bars(sb)
+        md += [f"![sobol {name}](figures/{_save(fig, fig_dir / f'sobol_{name}.png')})", ""]
+        plt.close("all")
+    return md
 
 
 def single_design_report(x: np.ndarray, out: Path, label: str) -> dict[str, str]:

@@ -8,12 +8,12 @@ disagreement beyond 5 % gets an explanation whose numbers are computed here, nev
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from .designs import named_design_deg, paper_reported, to_core
+from .files import write_text_atomic
 from .kinematics import Mechanism, crank_grid, solve
 from .metrics import DEG, Stages, crank_window, evaluate, hole_width, swing_angle
 from .summary import columns
@@ -300,17 +300,3 @@ def write_reproduction(path: str | os.PathLike = "reports/reproduction.md") -> P
     """Compute the reproduction table and write it atomically. Returns the path."""
     rows, notes = reproduction()
     return write_text_atomic(Path(path), render(rows, notes))
-
-
-def write_text_atomic(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file and a rename: whole or not at all."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
