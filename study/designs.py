@@ -89,6 +89,16 @@ def bounds_deg() -> tuple[np.ndarray, np.ndarray]:
     return _entry_to_deg("lb", t["lb"]), _entry_to_deg("ub", t["ub"])
 
 
+def random_designs(n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` designs drawn uniformly within the paper's bounds lb, ub, core units. (n, 14) [mm, rad]
+
+    The one definition of a random design: tests, the benchmark and the search's random starts
+    all draw through it, from a generator the caller seeds.
+    """
+    lb, ub = (to_core(b) for b in bounds_deg())
+    return lb + rng.random((n, lb.size)) * (ub - lb)
+
+
 def parse_design_deg(text: str) -> np.ndarray:
     """Parse "l1,...,l9,theta1,theta2,alpha,beta,gamma" (angles in degrees) into (14,).
 
