@@ -15,7 +15,7 @@ DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
 
-.PHONY: help all venv test test-fast lint format reproduce pareto sensitivity report bench clean
+.PHONY: FORCE help all venv test test-fast lint format reproduce pareto sensitivity report bench clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -49,10 +49,15 @@ reports/reproduction.md: $(STAMP) $(CORE) $(DATA)
 
 reproduce: reports/reproduction.md ## the paper's figures beside this model's
 
-$(PARETO): $(STAMP) $(CORE) $(DATA) data/study.toml
+# The campaign itself knows what is missing (a deleted or damaged run, a new seed): it always runs,
+# and touches $(PARETO) only when a run or a derived product changed, so what depends on it is
+# rebuilt only then (make re-reads the file's time after the recipe).
+$(PARETO): $(STAMP) FORCE
 	$(PY) -m study pareto
 
 pareto: $(PARETO) ## the NSGA-II/III campaign: data/pareto, data/history, data/archive, baseline
+
+FORCE:
 
 SENS := data/sensitivity/rounding.parquet
 $(SENS): $(PARETO) $(CORE) $(DATA)

@@ -15,10 +15,17 @@ from scipy.optimize import minimize
 
 from .designs import bounds_deg, named_design_deg, to_core
 from .kernel import evaluate_fg
+from .kinematics import Mechanism
+from .metrics import Goals
 
 
 def goal_attainment(
-    weights=(0.2,) * 5, goal=(0.0,) * 5, maxiter: int = 400, samples: int = 360
+    weights=(0.2,) * 5,
+    goal=(0.0,) * 5,
+    maxiter: int = 400,
+    samples: int = 360,
+    mechanism: Mechanism = Mechanism(),
+    goals: Goals = Goals(),
 ) -> list[dict]:
     """Solve the paper's goal-attainment problem from x0; one result per method.
 
@@ -35,7 +42,7 @@ def goal_attainment(
 
     def fg(z):
         count["n"] += 1
-        F, G = evaluate_fg((lb + np.clip(z[:14], 0.0, 1.0) * span)[None, :], samples=samples)
+        F, G = evaluate_fg((lb + np.clip(z[:14], 0.0, 1.0) * span)[None, :], mechanism, goals, samples)
         return F[0], G[0]
 
     z0 = (to_core(named_design_deg("x0")) - lb) / span

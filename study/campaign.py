@@ -17,12 +17,10 @@ campaign with a message.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import logging
 import os
 import platform
-import tomllib
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -30,108 +28,16 @@ import pandas as pd
 import pyarrow as pa
 
 from . import __version__
-from .designs import InputError, bounds_deg, data_dir, to_core
+from .config import Config, baseline_hash, config_hash, load_config, run_hash, validate_config  # noqa: F401
+from .designs import InputError, bounds_deg, to_core
 from .files import read_meta, write_parquet
 from .metrics import evaluate
 from .problem import dominates, nondominated, paper_objectives
-from .search import ALGORITHMS, VARIANTS, RunResult, hv_normalise
+from .search import RunResult, hv_normalise
 from .summary import columns
 
 # ---------------------------------------------------------------- configuration
-
-
-def load_config(path: str | os.PathLike | None = None) -> dict:
-    """Read and validate the study configuration (``data/study.toml`` by default)."""
-    path = Path(path) if path else data_dir() / "study.toml"
-    try:
-        with open(path, "rb") as fh:
-            cfg = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(f"configuration file {str(path)!r} does not exist") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"configuration file {str(path)!r} is not valid TOML: {exc}") from None
-    validate_config(cfg)
-    return cfg
-
-
-def validate_config(cfg: dict) -> None:
-    """Raise InputError naming the first bad setting, before any run starts."""
-    from pymoo.util.ref_dirs import get_reference_directions
-
-    def need(section, key):
-        try:
-            return cfg[section][key]
-        except KeyError:
-            raise InputError(f"configuration: missing [{section}] {key}") from None
-
-    algorithms = need("campaign", "algorithms")
-    for a in algorithms:
-        if a not in ALGORITHMS:
-            raise InputError(f"configuration: unknown algorithm {a!r}; known: {', '.join(ALGORITHMS)}")
-    seeds = need("campaign", "seeds")
-    if not seeds or any(not isinstance(s, int) or s < 0 for s in seeds):
-        raise InputError(f"configuration: seeds must be non-negative integers, got {seeds!r}")
-    for section in [*algorithms, "hybrid"]:
-        for key in ("pop_size", "n_gen"):
-            v = need(section, key)
-            if not isinstance(v, int) or v < (1 if key == "pop_size" else 0):
-                raise InputError(f"configuration: [{section}] {key} = {v!r} must be a non-negative integer")
-    for a in algorithms:
-        variant = cfg[a].get("variant", "plain")
-        if variant not in VARIANTS:
-            raise InputError(f"configuration: [{a}] variant = {variant!r}; known: {', '.join(VARIANTS)}")
-    n_points = 1 + ("beyond_paper" in cfg["campaign"])
-    for key in ("aspiration", "beyond_paper"):
-        if key in cfg["campaign"] and len(cfg["campaign"][key]) != 5:
-            raise InputError(f"configuration: [campaign] {key} needs 5 values (f1..f5)")
-    if "nsga3" in algorithms:
-        c = cfg["nsga3"]
-        n_dirs = len(get_reference_directions("das-dennis", 5, n_partitions=need("nsga3", "n_partitions")))
-        if c.get("variant", "plain") == "reference-point":
-            expected = n_points * n_dirs + 5
-            if c["pop_size"] != expected:
-                raise InputError(
-                    f"configuration: [nsga3] pop_size = {c['pop_size']}, but R-NSGA-III with"
-                    f" {n_points} reference points x {n_dirs} directions + 5 has {expected}"
-                )
-        elif c["pop_size"] < n_dirs:
-            raise InputError(
-                f"configuration: [nsga3] pop_size = {c['pop_size']} is smaller than its"
-                f" {n_dirs} reference directions"
-            )
-    if need("history", "every") < 1:
-        raise InputError(f"configuration: [history] every = {cfg['history']['every']!r} must be >= 1")
-    ideal, nadir = np.asarray(need("history", "ideal")), np.asarray(need("history", "nadir"))
-    if ideal.shape != (5,) or nadir.shape != (5,) or np.any(nadir <= ideal):
-        raise InputError("configuration: [history] ideal and nadir need 5 values each, nadir > ideal")
-    if len(need("hybrid", "scales")) != 5 or min(cfg["hybrid"]["scales"]) <= 0:
-        raise InputError(
-            f"configuration: [hybrid] scales = {cfg['hybrid']['scales']!r} need 5 positive values"
-        )
-    compress = cfg["problem"].get("compress")
-    if compress is not None and (len(compress) != 5 or min(compress) <= 0):
-        raise InputError(f"configuration: [problem] compress = {compress!r} needs 5 positive values")
-    samples = need("problem", "samples")
-    if not isinstance(samples, int) or samples < 8:
-        raise InputError(f"configuration: [problem] samples = {samples!r} must be an integer >= 8")
-    lb, ub = bounds_deg()
-    if np.any(lb > ub):
-        k = int(np.argmax(lb > ub))
-        raise InputError(f"bounds: lb > ub for variable {k + 1} ({lb[k]} > {ub[k]})")
-
-
-#: the modules whose code defines a run's results: a change to any of them makes old results stale
-MODEL_MODULES = ("kinematics.py", "metrics.py", "kernel.py", "problem.py", "search.py")
-
-
-def config_hash(cfg: dict) -> str:
-    """Short hash of what makes results comparable: the configuration, the bounds and the code
-    of the model and the search (``MODEL_MODULES``)."""
-    lb, ub = bounds_deg()
-    here = Path(__file__).parent
-    code = hashlib.sha256(b"".join((here / m).read_bytes() for m in MODEL_MODULES)).hexdigest()
-    text = json.dumps({"cfg": cfg, "lb": lb.tolist(), "ub": ub.tolist(), "code": code}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+# load_config, validate_config, config_hash live in study.config (imported above).
 
 
 def versions() -> dict[str, str]:
@@ -148,12 +54,12 @@ def versions() -> dict[str, str]:
 # ---------------------------------------------------------------- Parquet
 
 
-def design_frame(x: np.ndarray, samples: int, f_paper: np.ndarray) -> pd.DataFrame:
+def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray) -> pd.DataFrame:
     """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name."""
     empty = len(x) == 0
     if empty:  # the same columns, no rows: evaluate one placeholder design and drop it
         x = to_core(bounds_deg()[0])[None, :]
-    ev = evaluate(x, samples=samples)
+    ev = evaluate(x, cfg.mechanism, cfg.goals, samples=cfg.samples)
     df = pd.DataFrame(columns(ev))
     df["dominates_paper"] = ev.assemblable & dominates(ev.F, f_paper)
     df["meets_all_goals"] = ev.assemblable & np.all(ev.F <= 0, axis=1)
@@ -171,25 +77,40 @@ def front_path(root: Path, algorithm: str, seed: int) -> Path:
     return run_dir(root, "pareto", algorithm, seed) / "front.parquet"
 
 
-def done_runs(root: Path, cfg: dict, chash: str) -> set[tuple[str, int]]:
-    """Runs already finished with this configuration; stop on results of another one."""
+def done_runs(root: Path, cfg: Config) -> set[tuple[str, int]]:
+    """Runs already finished with this configuration; stop on results of another one.
+
+    A run is done when its front file (written last) is readable and carries the run hash of
+    ``cfg`` for its algorithm (``study.config.run_hash``: the seeds are not part of it, so adding
+    a seed keeps the finished runs). A front file that cannot be read (truncated, not Parquet) is
+    named and its run is run again. A front of another configuration or model code stops the
+    campaign: results are never mixed.
+    """
+    from .files import UnreadableResult
+
     done = set()
     for path in sorted((root / "pareto").glob("algorithm=*/seed=*/front.parquet")):
-        meta = read_meta(path)
-        if meta.get("config_hash") != chash:
+        try:
+            meta = read_meta(path)
+        except UnreadableResult as exc:
+            print(f"warning: {exc}; that run is run again", file=sys.stderr)
+            continue
+        algorithm = meta.get("algorithm")
+        expected = run_hash(cfg, algorithm) if algorithm in cfg.settings else None
+        if meta.get("config_hash") != expected:
             raise InputError(
                 f"{path} was made with another configuration or model code (hash"
-                f" {meta.get('config_hash')}, now {chash}); remove the old results (make clean)"
+                f" {meta.get('config_hash')}, now {expected}); remove the old results (make clean)"
                 " or pass --out DIR"
             )
-        done.add((meta["algorithm"], int(meta["seed"])))
+        done.add((algorithm, int(meta["seed"])))
     return done
 
 
 # ---------------------------------------------------------------- one task
 
 
-def run_task(cfg: dict, algorithm: str, seed: int) -> RunResult:
+def run_task(cfg: Config, algorithm: str, seed: int) -> RunResult:
     """A Dask task: one run on one core (numba kept to one thread in the worker)."""
     import numba
 
@@ -199,14 +120,14 @@ def run_task(cfg: dict, algorithm: str, seed: int) -> RunResult:
     return run(cfg, algorithm, seed)
 
 
-def store_run(root: Path, cfg: dict, chash: str, r: RunResult) -> dict:
+def store_run(root: Path, cfg: Config, r: RunResult) -> dict:
     """Write a run's archive, history and front (the front last: it marks the run done)."""
-    samples = cfg["problem"]["samples"]
-    f_paper = paper_objectives(samples)
-    front = design_frame(r.X, samples, f_paper)
-    archive = design_frame(r.archive_X, samples, f_paper)
+    f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
+    front = design_frame(r.X, cfg, f_paper)
+    archive = design_frame(r.archive_X, cfg, f_paper)
     meta = {
-        "algorithm": r.algorithm, "seed": r.seed, "config": cfg, "config_hash": chash,
+        "algorithm": r.algorithm, "seed": r.seed, "config": cfg.as_dict(),
+        "config_hash": run_hash(cfg, r.algorithm),
         "versions": versions(), "evaluations": r.n_evals, "hybrid_evaluations": r.hybrid_evals,
         "wall_time_s": r.wall_s,
         "evaluations_to_first_dominating_paper": r.first_dominating,
@@ -235,7 +156,7 @@ def store_run(root: Path, cfg: dict, chash: str, r: RunResult) -> dict:
 
 
 def run_campaign(
-    cfg: dict,
+    cfg: Config,
     root: Path,
     scheduler: str | None = None,
     workers: int | None = None,
@@ -243,17 +164,27 @@ def run_campaign(
 ) -> list[dict]:
     """Run every missing (algorithm, seed) of ``cfg`` through Dask and store them under ``root``.
 
+    Holds the results folder's lock (:func:`study.files.results_lock`) for the whole campaign: a
+    second campaign on the same folder stops at once and names the holder.
+
     Parameters
     ----------
     scheduler : str or None
         Address of an existing Dask scheduler; None starts a local cluster on the loopback
         interface (no dashboard), sized to the machine, and stops it at the end.
     """
+    from .files import results_lock
+
+    with results_lock(root):
+        return _run_campaign(cfg, root, scheduler, workers, progress)
+
+
+def _run_campaign(cfg: Config, root: Path, scheduler, workers, progress) -> list[dict]:
     from dask.distributed import Client, LocalCluster, as_completed
     from tqdm import tqdm
 
     chash = config_hash(cfg)
-    done = done_runs(root, cfg, chash)
+    done = done_runs(root, cfg)
     todo = [
         (a, s) for a in cfg["campaign"]["algorithms"] for s in cfg["campaign"]["seeds"] if (a, s) not in done
     ]
@@ -271,12 +202,13 @@ def run_campaign(
             client = Client(scheduler)
         try:
             futures = [
-                client.submit(run_task, cfg, a, s, key=f"run-{a}-{s}-{chash}", pure=False) for a, s in todo
+                client.submit(run_task, cfg, a, s, key=f"run-{a}-{s}-{run_hash(cfg, a)}", pure=False)
+                for a, s in todo
             ]
             bar = tqdm(total=len(todo), desc="runs", unit="run", disable=not progress)
             for fut in as_completed(futures):
                 r = fut.result()
-                metas.append(store_run(root, cfg, chash, r))
+                metas.append(store_run(root, cfg, r))
                 bar.update(1)
                 bar.set_postfix_str(f"{r.algorithm} seed {r.seed}: {r.wall_s:.0f}s")
             bar.close()
@@ -284,35 +216,64 @@ def run_campaign(
             client.close()
             if cluster is not None:
                 cluster.close()
-    ensure_baseline(cfg, root, chash)
-    finalise(cfg, root, chash)
+    ensure_baseline(cfg, root)
+    if metas or not _up_to_date(cfg, root):
+        finalise(cfg, root, chash)
     return metas
+
+
+def _inputs_of_summary(cfg: Config, root: Path) -> list:
+    """What the derived products (IGD+, recommended design, global front) are computed from."""
+    runs = sorted(done_runs(root, cfg))
+    return [[a, s, run_hash(cfg, a)] for a, s in runs] + [baseline_hash(cfg)]
+
+
+def _up_to_date(cfg: Config, root: Path) -> bool:
+    """True when the derived products exist and were made from exactly the stored runs: then a
+    `make pareto` with nothing to run touches no file (and `make report` rebuilds nothing)."""
+    from .files import UnreadableResult
+
+    path = root / "recommended.parquet"
+    try:
+        return path.exists() and read_meta(path).get("inputs") == _inputs_of_summary(cfg, root)
+    except UnreadableResult:
+        return False
 
 
 def baseline_path(root: Path) -> Path:
     return root / "baseline" / "goal_attainment.parquet"
 
 
-def ensure_baseline(cfg: dict, root: Path, chash: str) -> pd.DataFrame:
+def ensure_baseline(cfg: Config, root: Path) -> pd.DataFrame:
     """The paper's goal attainment solved again (``study.baseline``), stored once per config."""
     from .baseline import goal_attainment
+    from .files import UnreadableResult
 
     path = baseline_path(root)
-    if path.exists() and read_meta(path).get("config_hash") == chash:
-        return pd.read_parquet(path)
+    bhash = baseline_hash(cfg)
+    try:
+        if path.exists() and read_meta(path).get("config_hash") == bhash:
+            return pd.read_parquet(path)
+    except UnreadableResult as exc:
+        print(f"warning: {exc}; the baseline is computed again", file=sys.stderr)
     b = cfg["baseline"]
-    samples = cfg["problem"]["samples"]
-    results = goal_attainment(weights=b["weights"], maxiter=b["maxiter"], samples=samples)
-    df = design_frame(np.array([r["x"] for r in results]), samples, paper_objectives(samples))
+    results = goal_attainment(
+        weights=b["weights"], maxiter=b["maxiter"], samples=cfg.samples,
+        mechanism=cfg.mechanism, goals=cfg.goals,
+    )  # fmt: skip
+    f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
+    df = design_frame(np.array([r["x"] for r in results]), cfg, f_paper)
     for key in ("method", "attain_factor", "message", "evaluations"):
         df[key] = [r[key] for r in results]
-    write_parquet(df, path, {"config_hash": chash, "config": cfg, "versions": versions()})
+    write_parquet(df, path, {"config_hash": bhash, "config": cfg.as_dict(), "versions": versions()})
     return df
 
 
-def finalise(cfg: dict, root: Path, chash: str) -> dict:
+def finalise(cfg: Config, root: Path, chash: str) -> dict:
     """IGD+ against the union of all fronts; the recommended design; a campaign summary."""
     from pymoo.indicators.igd_plus import IGDPlus
+
+    from .files import read_table
 
     fronts = load_fronts(root)
     F_all = fronts[[f"f{i}" for i in range(1, 6)]].to_numpy()
@@ -320,10 +281,10 @@ def finalise(cfg: dict, root: Path, chash: str) -> dict:
     union = F_all[nondominated(F_all)] if len(F_all) else F_all
     igd = IGDPlus(hv_normalise(union, ideal, nadir)) if len(union) else None
     for path in sorted((root / "history").glob("algorithm=*/seed=*/history.parquet")):
-        hist = pd.read_parquet(path)
+        hist = read_table(path)
         meta = read_meta(path)
         snap_path = run_dir(root, "snapshots", meta["algorithm"], meta["seed"]) / "snapshots.parquet"
-        snap = pd.read_parquet(snap_path)
+        snap = read_table(snap_path)
         values = []
         for k in range(len(hist)):
             s = snap.loc[snap["record"] == k, [f"f{i}" for i in range(1, 6)]].to_numpy()
@@ -332,20 +293,22 @@ def finalise(cfg: dict, root: Path, chash: str) -> dict:
         write_parquet(hist, path, {**meta, "igd_plus_reference_size": int(len(union))})
     rec = recommend(fronts)
     n_runs = int(fronts.groupby(["algorithm", "seed"], observed=True).ngroups) if len(fronts) else 0
-    summary = {"config_hash": chash, "runs": n_runs,
+    summary = {"config_hash": chash, "runs": n_runs, "inputs": _inputs_of_summary(cfg, root),
                "front_designs": int(len(fronts)),
                "dominating_paper": int(fronts["dominates_paper"].sum()) if len(fronts) else 0,
                "meeting_all_goals": int(fronts["meets_all_goals"].sum()) if len(fronts) else 0,
                "recommended": rec["reason"]}  # fmt: skip
     write_parquet(
-        rec["row"], root / "recommended.parquet", {**summary, "config": cfg, "versions": versions()}
+        rec["row"], root / "recommended.parquet", {**summary, "config": cfg.as_dict(), "versions": versions()}
     )
     return summary
 
 
 def load_fronts(root: Path) -> pd.DataFrame:
     """Every run's front as one DataFrame (``algorithm`` and ``seed`` from the partitions)."""
-    df = pd.read_parquet(root / "pareto")
+    from .files import read_table
+
+    df = read_table(root / "pareto")
     df["algorithm"] = df["algorithm"].astype(str)
     df["seed"] = df["seed"].astype(int)
     return df

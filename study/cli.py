@@ -45,12 +45,21 @@ def _samples(text: str) -> int:
     return n
 
 
+def _config(args):
+    """The study configuration of ``--config`` (default: study.toml in the data folder)."""
+    from .config import load_config
+
+    return load_config(args.config)
+
+
 def cmd_evaluate(args) -> int:
     from .metrics import evaluate
     from .summary import records
 
+    cfg = _config(args)
     labels, x_deg = _designs_from_args(args)
-    recs = records(evaluate(to_core(x_deg), samples=args.samples))
+    samples = args.samples or cfg.samples
+    recs = records(evaluate(to_core(x_deg), **cfg.model, samples=samples))
     for label, rec in zip(labels, recs):
         rec["name"] = label
     if args.json:
@@ -103,18 +112,18 @@ def cmd_reproduce(args) -> int:
 def cmd_pareto(args) -> int:
     from pathlib import Path
 
-    from .campaign import load_config, run_campaign
+    from .campaign import run_campaign
     from .files import read_meta
 
-    cfg = load_config(args.config)
+    cfg = _config(args)
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers {args.workers} must be at least 1")
     metas = run_campaign(
-        cfg, Path(args.out), scheduler=args.scheduler, workers=args.workers,
+        cfg, Path(args.data), scheduler=args.scheduler, workers=args.workers,
         progress=not args.no_progress,
     )  # fmt: skip
 
-    rec = read_meta(Path(args.out) / "recommended.parquet")
+    rec = read_meta(Path(args.data) / "recommended.parquet")
     print(
         f"{len(metas)} new runs; combined front: {rec['front_designs']} designs,"
         f" {rec['dominating_paper']} dominate the paper's, {rec['meeting_all_goals']} meet all goals"
@@ -143,6 +152,7 @@ def cmd_bench(args) -> int:
 def cmd_report(args) -> int:
     from pathlib import Path
 
+    _config(args)  # validated before anything is read or written
     if args.design or args.x or args.row:
         from .report import single_design_report
 
@@ -188,6 +198,7 @@ def cmd_sensitivity(args) -> int:
 
     from .sensitivity import Settings, run_sensitivity
 
+    _config(args)  # validated before any work
     params = tuple(p.strip() for p in args.parameters.split(",")) if args.parameters else None
     s = Settings(
         span=args.span, points=args.points, tol_mm=args.tol_mm, tol_deg=args.tol_deg,
@@ -220,6 +231,9 @@ def _recommended_deg(root) -> np.ndarray:
     return pd.read_parquet(path)[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
 
 
+CONFIG_HELP = "study configuration (default: study.toml in the data folder, see README)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m study", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -227,7 +241,13 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("evaluate", help="metrics, f1..f5 and g of one or more designs")
     e.add_argument("--design", action="append", help="a named design from data/designs.toml")
     e.add_argument("--x", action="append", help="l1,...,l9,theta1,theta2,alpha,beta,gamma (mm, deg)")
-    e.add_argument("--samples", type=_samples, default=360, help="crank samples per revolution")
+    e.add_argument("--config", default=None, help=CONFIG_HELP)
+    e.add_argument(
+        "--samples",
+        type=_samples,
+        default=None,
+        help="crank samples per revolution (default: the configuration's)",
+    )
     e.add_argument("--json", action="store_true", help="print JSON")
     e.set_defaults(func=cmd_evaluate)
 
@@ -236,8 +256,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func=cmd_reproduce)
 
     c = sub.add_parser("pareto", help="run the NSGA-II/III campaign (Dask) into DIR/pareto ...")
-    c.add_argument("--config", default=None, help="study configuration (default data/study.toml)")
-    c.add_argument("--out", default="data", help="root folder of the results")
+    c.add_argument("--config", default=None, help=CONFIG_HELP)
+    c.add_argument("--data", "--out", dest="data", default="data", help="root folder of the results")
     c.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     c.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -250,6 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=cmd_bench)
 
     rp = sub.add_parser("report", help="build reports/report.md, or one design's figures")
+    rp.add_argument("--config", default=None, help=CONFIG_HELP)
     rp.add_argument("--data", default="data", help="root folder of the stored results")
     rp.add_argument("--out", default=None, help="output folder (default reports)")
     rp.add_argument("--design", action="append", help="a named design: its figure set only")
@@ -260,6 +281,7 @@ def build_parser() -> argparse.ArgumentParser:
     se = sub.add_parser("sensitivity", help="sweeps, tolerances and Sobol indices of a design")
     se.add_argument("--design", action="append", help="a named design, or 'recommended'")
     se.add_argument("--x", action="append", help="a design l1,...,gamma (mm, deg)")
+    se.add_argument("--config", default=None, help=CONFIG_HELP)
     se.add_argument("--data", default="data", help="root folder (writes DATA/sensitivity)")
     se.add_argument("--span", type=float, default=0.10, help="sweep half-width, share of bounds")
     se.add_argument("--points", type=int, default=41, help="points per sweep (odd)")

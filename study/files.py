@@ -5,6 +5,7 @@ Every product is written to a temporary file beside its target and renamed: whol
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
@@ -14,6 +15,8 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
+
+from .designs import InputError
 
 META_KEY = b"study"
 
@@ -39,9 +42,37 @@ def write_parquet(df: pd.DataFrame, path: Path, meta: dict) -> Path:
     return path
 
 
+class UnreadableResult(InputError):
+    """A result file that exists but cannot be read (truncated, not Parquet, no study metadata)."""
+
+
 def read_meta(path: Path) -> dict:
-    """The study metadata stored in a Parquet file."""
-    return json.loads(pq.read_schema(path).metadata[META_KEY])
+    """The study metadata stored in a Parquet file; UnreadableResult naming the file if it has none."""
+    try:
+        return json.loads(pq.read_schema(path).metadata[META_KEY])
+    except FileNotFoundError:
+        raise
+    except Exception as exc:  # pyarrow raises several kinds for a damaged file
+        raise UnreadableResult(f"result file {str(path)!r} cannot be read ({_short(exc)})") from None
+
+
+def read_table(path: Path) -> pd.DataFrame:
+    """A Parquet file or folder of files as one DataFrame; UnreadableResult naming the first file
+    that cannot be read, never a pyarrow traceback."""
+    path = Path(path)
+    files = sorted(path.rglob("*.parquet")) if path.is_dir() else [path]
+    for f in files:
+        read_meta(f)
+    try:
+        return pd.read_parquet(path)
+    except FileNotFoundError:
+        raise InputError(f"result {str(path)!r} does not exist: run `make pareto` first") from None
+    except Exception as exc:
+        raise UnreadableResult(f"result {str(path)!r} cannot be read ({_short(exc)})") from None
+
+
+def _short(exc: Exception) -> str:
+    return str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__
 
 
 def _json_default(o):
@@ -66,3 +97,36 @@ def write_text_atomic(path: Path, text: str) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+@contextlib.contextmanager
+def results_lock(root: Path):
+    """Hold the lock of a results folder while a campaign writes into it.
+
+    An advisory ``fcntl`` lock on ``root/.lock``: released by the system when the holder ends,
+    however it ends, so a killed campaign leaves no stale lock. A second campaign on the same
+    folder gets InputError at once, naming the holder (process id, host, start time).
+    """
+    import fcntl
+    import socket
+    import time
+
+    root.mkdir(parents=True, exist_ok=True)
+    path = root / ".lock"
+    fh = open(path, "a+")
+    try:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            raise InputError(
+                f"results folder {str(root)!r} is in use by {holder}; wait for it or pass --out DIR"
+            ) from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()} on {socket.gethostname()} since {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
+        fh.flush()
+        yield path
+    finally:
+        fh.close()

@@ -19,9 +19,12 @@ from .kinematics import Mechanism
 from .metrics import Goals
 
 
-def paper_objectives(samples: int = 360) -> np.ndarray:
-    """f1..f5 of the paper's design (its vector X, ``paper-x``) in this model. (5,)"""
-    return evaluate_fg(to_core(named_design_deg("paper-x")), samples=samples)[0][0]
+def paper_objectives(
+    samples: int = 360, mechanism: Mechanism = Mechanism(), goals: Goals = Goals()
+) -> np.ndarray:
+    """f1..f5 of the paper's design (its vector X, ``paper-x``) in this model, at the given
+    operating point and goals: the reference of dominance and of the reference points. (5,)"""
+    return evaluate_fg(to_core(named_design_deg("paper-x")), mechanism, goals, samples)[0][0]
 
 
 def dominates(F: np.ndarray, ref: np.ndarray) -> np.ndarray:
@@ -96,7 +99,7 @@ class MechanismProblem(Problem):
         super().__init__(n_var=14, n_obj=5, n_ieq_constr=len(goals.constraint_names), xl=lb, xu=ub)
         self.samples, self.mechanism, self.goals = samples, mechanism, goals
         self.compress = None if compress is None else np.asarray(compress, dtype=float)
-        self.f_paper = paper_objectives(samples)
+        self.f_paper = paper_objectives(samples, mechanism, goals)
         self.archive = Archive()
         self.n_evals = 0
         self.model_s = 0.0  #: wall time in the model (kernel) [s]

@@ -153,7 +153,7 @@ def hybrid_directions(cfg: dict) -> np.ndarray:
 def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     """One complete run: hybrid phase, then the NSGA generations. Deterministic in ``seed``."""
     t0 = time.perf_counter()
-    problem = MechanismProblem(samples=cfg["problem"]["samples"], compress=cfg["problem"].get("compress"))
+    problem = MechanismProblem(cfg.samples, cfg.mechanism, cfg.goals, compress=cfg.compress)
     result = RunResult(algorithm=algorithm, seed=seed, X=np.empty((0, 14)), archive_X=np.empty((0, 14)))
     hist = _History(
         problem, cfg["history"]["every"], cfg["history"]["ideal"], cfg["history"]["nadir"], result

@@ -1,0 +1,137 @@
+"""The study configuration (issue 14 item 1): one schema, the paper's defaults, one message per
+bad value, and a hash that covers what changes a run's result and not the list of seeds."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from study.config import build_config, load_config, run_hash
+from study.designs import InputError, data_dir
+from study.kinematics import Mechanism
+from study.metrics import DEG, Goals
+
+TINY = Path(__file__).with_name("tiny_study.toml")
+OTHER_MACHINE = """
+[mechanism]
+forward_speed_m_s = 0.4
+crank_speed_r_min = 80.0
+[goals]
+height_mm = 250.0
+"""
+
+
+def tiny_with(text: str, tmp_path: Path) -> Path:
+    path = tmp_path / "study.toml"
+    path.write_text(TINY.read_text() + text)
+    return path
+
+
+def test_defaults_are_the_papers():
+    """Sections 3.1 and 3.2: v = 0.3 m/s, 60 r/min, l10 = 300 mm, the paper's assembly mode, and the
+    goals 300 mm, 200/20 mm, 25/200 mm, 285..315 deg; the shipped study.toml says the same."""
+    for cfg in (load_config(TINY), load_config(data_dir() / "study.toml")):
+        assert cfg.mechanism == Mechanism()
+        assert cfg.goals == Goals()
+    m = load_config(TINY).mechanism
+    assert m.v == 300.0 and math.isclose(m.omega, 2 * math.pi) and m.l10 == 300.0
+
+
+def test_another_operating_point_and_goals(tmp_path):
+    cfg = load_config(tiny_with(OTHER_MACHINE, tmp_path))
+    assert cfg.mechanism.v == pytest.approx(400.0)
+    assert cfg.mechanism.omega == pytest.approx(80 * 2 * math.pi / 60)
+    assert cfg.goals.height == 250.0
+    assert cfg.goals.lower_band == Goals().lower_band  # what the file does not say stays the paper's
+
+
+def test_evaluate_follows_the_configuration(tmp_path):
+    """0.4 m/s at 80 r/min travels 300 mm per revolution, as 0.3 m/s at 60 r/min: the same absolute
+    path, so the same height, but every speed 80/60 times larger, and f1 measured from 250 mm."""
+    path = tiny_with(OTHER_MACHINE, tmp_path)
+
+    def evaluate(*extra):
+        p = subprocess.run(
+            [sys.executable, "-m", "study", "evaluate", "--design", "paper-x", "--json",
+             "--samples", "360", *extra],
+            capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+        assert p.returncode == 0, p.stderr
+        return json.loads(p.stdout)
+
+    paper, other = evaluate(), evaluate("--config", str(path))
+    assert other["height_mm"] == pytest.approx(paper["height_mm"], abs=1e-9)
+    assert other["f"][0] == pytest.approx(250.0 - other["height_mm"], abs=1e-9)
+    assert other["vy_at_lowest_m_s"] == pytest.approx(paper["vy_at_lowest_m_s"] * 80 / 60, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("[mechanism]\nforward_speed_m_s = -0.3\n", "[mechanism] forward_speed_m_s = -0.3"),
+        ("[mechanism]\ncrank_speed_r_min = 'fast'\n", "crank_speed_r_min = 'fast'"),
+        ("[mechanism]\nsigma_E = 0\n", "[mechanism] sigma_E = 0 must be -1 or +1"),
+        ("[mechanism]\nspeed = 1.0\n", "unknown key [mechanism] speed"),
+        ("[goal]\nheight_mm = 250.0\n", "unknown section [goal]"),
+        ("[goals]\nheight_mm = 0\n", "[goals] height_mm = 0"),
+        ("[goals]\ntheta10_max_deg = 280.0\n", "[goals] theta10_max_deg = 280.0"),
+        ("[goals]\nlower_band_mm = 400.0\n", "[goals] lower_band_mm = 400.0"),
+        ("[goals]\nmin_transmission_deg = 95.0\n", "min_transmission_deg = 95.0"),
+    ],
+)
+def test_one_message_per_bad_value(tmp_path, text, needle):
+    path = tiny_with(text, tmp_path)
+    with pytest.raises(InputError) as err:
+        load_config(path)
+    assert needle in str(err.value)
+    assert str(path) in str(err.value)  # the message names the file too
+
+
+@pytest.mark.parametrize(
+    "command", ["evaluate --design paper-x", "pareto", "report", "sensitivity --design paper"]
+)
+def test_every_command_takes_config_and_refuses_a_bad_one(tmp_path, command):
+    path = tiny_with("[mechanism]\nduckbill_length_mm = -300\n", tmp_path)
+    p = subprocess.run(
+        [sys.executable, "-m", "study", *command.split(), "--config", str(path)],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )  # fmt: skip
+    assert p.returncode == 2, p.stderr
+    assert "duckbill_length_mm = -300" in p.stderr and "Traceback" not in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["study.toml"]  # nothing written
+
+
+def test_missing_and_malformed_files(tmp_path):
+    with pytest.raises(InputError, match="does not exist"):
+        load_config(tmp_path / "nope.toml")
+    (tmp_path / "bad.toml").write_text("[mechanism\n")
+    with pytest.raises(InputError, match="not valid TOML"):
+        load_config(tmp_path / "bad.toml")
+
+
+def test_run_hash_covers_the_run_not_the_seed_list():
+    cfg = load_config(TINY)
+    raw = cfg.as_dict()
+    more_seeds = build_config({**raw, "campaign": {**raw["campaign"], "seeds": [1, 2, 3]}})
+    one_algorithm = build_config({**raw, "campaign": {**raw["campaign"], "algorithms": ["nsga2"]}})
+    longer_nsga2 = build_config({**raw, "nsga2": {**raw["nsga2"], "n_gen": raw["nsga2"]["n_gen"] + 1}})
+    faster = build_config({**raw, "mechanism": {"forward_speed_m_s": 0.31}})
+    for a in ("nsga2", "nsga3"):
+        assert run_hash(more_seeds, a) == run_hash(cfg, a)
+    assert run_hash(one_algorithm, "nsga2") == run_hash(cfg, "nsga2")
+    assert run_hash(longer_nsga2, "nsga2") != run_hash(cfg, "nsga2")
+    assert run_hash(longer_nsga2, "nsga3") == run_hash(cfg, "nsga3")  # another algorithm's settings
+    assert run_hash(faster, "nsga3") != run_hash(cfg, "nsga3")  # the operating point changes results
+
+
+def test_config_is_recorded_whole():
+    cfg = load_config(TINY)
+    raw = cfg.as_dict()
+    assert raw["mechanism"]["forward_speed_m_s"] == 0.3 and raw["goals"]["height_mm"] == 300.0
+    assert build_config(raw).as_dict() == raw  # what a result file records rebuilds the same config
+    assert np.isclose(build_config(raw).goals.theta10_max, 315 * DEG)

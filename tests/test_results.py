@@ -1,0 +1,104 @@
+"""Results you can extend and trust (issue 14 item 2): adding seeds re-uses finished runs, a
+damaged result file is named (and its run re-run), a second campaign on the same folder is
+refused."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from study.campaign import front_path, run_campaign
+from study.config import build_config
+from study.designs import InputError
+from study.files import read_meta, read_table, results_lock
+
+TINY = Path(__file__).with_name("tiny_study.toml")
+
+
+def one_algorithm(cfg, seeds):
+    raw = cfg.as_dict()
+    return build_config({**raw, "campaign": {**raw["campaign"], "algorithms": ["nsga2"], "seeds": seeds}})
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory, cfg):
+    root = tmp_path_factory.mktemp("results")
+    run_campaign(one_algorithm(cfg, [1]), root, workers=1, progress=False)
+    return root
+
+
+@pytest.mark.slow
+def test_adding_a_seed_runs_only_the_new_one(small, cfg):
+    kept = front_path(small, "nsga2", 1)
+    before = kept.stat().st_mtime_ns
+    metas = run_campaign(one_algorithm(cfg, [1, 2]), small, workers=1, progress=False)
+    assert [(m["algorithm"], m["seed"]) for m in metas] == [("nsga2", 2)]
+    assert kept.stat().st_mtime_ns == before
+    assert read_meta(kept)["config_hash"] == read_meta(front_path(small, "nsga2", 2))["config_hash"]
+
+
+@pytest.mark.slow
+def test_a_truncated_front_is_named_and_run_again(small, cfg, capsys):
+    path = front_path(small, "nsga2", 1)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 3])  # as a full disk or a killed copy would leave it
+    with pytest.raises(InputError, match="front.parquet"):
+        read_table(small / "pareto")  # every reader names the file
+    metas = run_campaign(one_algorithm(cfg, [1, 2]), small, workers=1, progress=False)
+    assert [(m["algorithm"], m["seed"]) for m in metas] == [("nsga2", 1)]
+    assert "seed=1/front.parquet" in capsys.readouterr().err
+    assert read_meta(path)["seed"] == 1
+
+
+@pytest.mark.slow
+def test_report_names_a_damaged_file_and_exits_2(small, tmp_path):
+    path = front_path(small, "nsga2", 2)
+    saved = path.read_bytes()
+    path.write_bytes(b"not parquet at all")
+    try:
+        p = subprocess.run(
+            [sys.executable, "-m", "study", "report", "--data", str(small), "--out", str(tmp_path / "r"),
+             "--config", str(TINY)],
+            capture_output=True, text=True, timeout=300,
+        )  # fmt: skip
+    finally:
+        path.write_bytes(saved)
+    assert p.returncode == 2
+    assert "seed=2/front.parquet" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_a_second_campaign_on_the_same_folder_is_refused(tmp_path, cfg):
+    with results_lock(tmp_path):
+        with pytest.raises(InputError, match=r"in use by pid \d+"):
+            run_campaign(one_algorithm(cfg, [1]), tmp_path, workers=1, progress=False)
+    assert not (tmp_path / "pareto").exists()
+
+
+def test_the_lock_goes_with_its_holder(tmp_path):
+    """A holder that dies (here: a process that exits) leaves no stale lock."""
+    code = (
+        "import sys; from pathlib import Path; from study.files import results_lock\n"
+        f"with results_lock(Path({str(tmp_path)!r})): sys.exit(0)\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+    with results_lock(tmp_path):
+        pass
+
+
+@pytest.mark.slow
+def test_nothing_to_do_touches_nothing_and_a_deleted_run_is_rebuilt(small, cfg):
+    """What `make pareto` relies on: with every run stored, the campaign writes no file; with a run
+    deleted it runs that run and renews the derived products."""
+    cfg2 = one_algorithm(cfg, [1, 2])
+    run_campaign(cfg2, small, workers=1, progress=False)
+    rec = small / "recommended.parquet"
+    before = rec.stat().st_mtime_ns
+    assert run_campaign(cfg2, small, workers=1, progress=False) == []
+    assert rec.stat().st_mtime_ns == before
+    import shutil
+
+    shutil.rmtree(front_path(small, "nsga2", 2).parent)
+    metas = run_campaign(cfg2, small, workers=1, progress=False)
+    assert [(m["algorithm"], m["seed"]) for m in metas] == [("nsga2", 2)]
+    assert rec.stat().st_mtime_ns > before
