@@ -32,7 +32,7 @@ from .config import Config, baseline_hash, config_hash, load_config, run_hash, v
 from .designs import InputError, bounds_deg, to_core
 from .files import read_meta, write_parquet
 from .metrics import evaluate
-from .problem import dominates, nondominated, paper_objectives
+from .problem import dominates, paper_objectives
 from .search import RunResult, hv_normalise
 from .summary import columns
 
@@ -270,77 +270,73 @@ def ensure_baseline(cfg: Config, root: Path) -> pd.DataFrame:
 
 
 def finalise(cfg: Config, root: Path, chash: str) -> dict:
-    """IGD+ against the union of all fronts; the recommended design; a campaign summary."""
+    """The study's derived products: the global Pareto front (``front/``), IGD+ of every history
+    against it, the recommended design and the campaign's summary (its headline counts)."""
     from pymoo.indicators.igd_plus import IGDPlus
 
+    from .decide import recommend
     from .files import read_table
+    from .fronts import global_front
 
-    fronts = load_fronts(root)
-    F_all = fronts[[f"f{i}" for i in range(1, 6)]].to_numpy()
+    archives = load_runs(root, "archive")
+    front = global_front(archives)
+    meta = {"config_hash": chash, "config": cfg.as_dict(), "versions": versions(),
+            "set": "global Pareto front: the non-dominated union of every run's archive",
+            "runs": sorted({f"{a}/{s}" for a, s in zip(archives["algorithm"], archives["seed"])}),
+            "archive_rows": int(len(archives))}  # fmt: skip
+    write_parquet(front, root / "front" / "front.parquet", meta)
+    F_front = front[F_COLS].to_numpy()
     ideal, nadir = np.asarray(cfg["history"]["ideal"]), np.asarray(cfg["history"]["nadir"])
-    union = F_all[nondominated(F_all)] if len(F_all) else F_all
-    igd = IGDPlus(hv_normalise(union, ideal, nadir)) if len(union) else None
+    igd = IGDPlus(hv_normalise(F_front, ideal, nadir)) if len(F_front) else None
     for path in sorted((root / "history").glob("algorithm=*/seed=*/history.parquet")):
         hist = read_table(path)
-        meta = read_meta(path)
-        snap_path = run_dir(root, "snapshots", meta["algorithm"], meta["seed"]) / "snapshots.parquet"
+        hmeta = read_meta(path)
+        snap_path = run_dir(root, "snapshots", hmeta["algorithm"], hmeta["seed"]) / "snapshots.parquet"
         snap = read_table(snap_path)
         values = []
         for k in range(len(hist)):
-            s = snap.loc[snap["record"] == k, [f"f{i}" for i in range(1, 6)]].to_numpy()
+            s = snap.loc[snap["record"] == k, F_COLS].to_numpy()
             values.append(float(igd(hv_normalise(s, ideal, nadir))) if igd is not None and len(s) else np.nan)
         hist["igd_plus"] = values
-        write_parquet(hist, path, {**meta, "igd_plus_reference_size": int(len(union))})
-    rec = recommend(fronts)
-    n_runs = int(fronts.groupby(["algorithm", "seed"], observed=True).ngroups) if len(fronts) else 0
-    summary = {"config_hash": chash, "runs": n_runs, "inputs": _inputs_of_summary(cfg, root),
-               "front_designs": int(len(fronts)),
-               "dominating_paper": int(fronts["dominates_paper"].sum()) if len(fronts) else 0,
-               "meeting_all_goals": int(fronts["meets_all_goals"].sum()) if len(fronts) else 0,
-               "recommended": rec["reason"]}  # fmt: skip
+        write_parquet(hist, path, {**hmeta, "igd_plus_reference": "global Pareto front",
+                                   "igd_plus_reference_size": int(len(F_front))})  # fmt: skip
+    rec = recommend(front)
+    summary = {
+        "config_hash": chash, "inputs": _inputs_of_summary(cfg, root),
+        "runs": len(meta["runs"]), "archive_rows": int(len(archives)),
+        "front_designs": int(len(front)),
+        "dominating_paper": int(front["dominates_paper"].sum()),
+        "meeting_all_goals": int(front["meets_all_goals"].sum()),
+        "counted_set": "global Pareto front (non-dominated union of every run's archive)",
+        "recommended": rec["reason"],
+    }  # fmt: skip
     write_parquet(
         rec["row"], root / "recommended.parquet", {**summary, "config": cfg.as_dict(), "versions": versions()}
     )
     return summary
 
 
-def load_fronts(root: Path) -> pd.DataFrame:
-    """Every run's front as one DataFrame (``algorithm`` and ``seed`` from the partitions)."""
+F_COLS = ["f1", "f2", "f3", "f4", "f5"]
+
+
+def load_runs(root: Path, kind: str) -> pd.DataFrame:
+    """Every run's file of one kind (``pareto``, ``archive``, ``history``) as one DataFrame, with
+    ``algorithm`` (str) and ``seed`` (int) from the partition folders; a damaged file is named."""
     from .files import read_table
 
-    df = read_table(root / "pareto")
+    df = read_table(root / kind)
     df["algorithm"] = df["algorithm"].astype(str)
     df["seed"] = df["seed"].astype(int)
     return df
 
 
-def recommend(fronts: pd.DataFrame) -> dict:
-    """The recommended design of the combined front, with the reason it was picked.
+def load_fronts(root: Path) -> pd.DataFrame:
+    """Every run's final front as one DataFrame (``algorithm`` and ``seed`` from the partitions)."""
+    return load_runs(root, "pareto")
 
-    Rule: among the designs that meet all five goals (every f <= 0), the one with the best
-    (smallest) achievement-scalarising value max_i f_i / s_i, s_i the spread of f_i over those
-    designs (so each objective counts in its own range): the design that exceeds every goal by
-    the largest common margin. If no design meets all goals, the same rule over all feasible
-    front designs, said in the reason.
-    """
-    fcols = [f"f{i}" for i in range(1, 6)]
-    pool = fronts[fronts["meets_all_goals"]] if fronts["meets_all_goals"].any() else fronts
-    meets = bool(fronts["meets_all_goals"].any())
-    F = pool[fcols].to_numpy()
-    spread = np.ptp(F, axis=0) if len(F) > 1 else np.ones(5)
-    spread = np.where(spread > 0, spread, 1.0)
-    asf = np.max(F / spread, axis=1)
-    k = int(np.argmin(asf))
-    row = pool.iloc[[k]].copy()
-    among = (
-        f"among the {len(pool)} front designs that meet all five goals"
-        if meets
-        else f"no front design meets all five goals; among all {len(pool)} front designs"
-    )
-    reason = (
-        f"{among}, the smallest achievement-scalarising value max_i f_i / s_i = {asf[k]:.4g}"
-        " (s = spread of each f over them)"
-    )
-    row["asf"] = asf[k]
-    row["reason"] = reason
-    return {"row": row.reset_index(drop=True), "reason": reason}
+
+def recommend(fronts: pd.DataFrame) -> dict:
+    """The recommended design of a front (``study.decide.recommend`` with its default rule)."""
+    from .decide import recommend as _recommend
+
+    return _recommend(fronts)

@@ -125,8 +125,9 @@ def cmd_pareto(args) -> int:
 
     rec = read_meta(Path(args.data) / "recommended.parquet")
     print(
-        f"{len(metas)} new runs; combined front: {rec['front_designs']} designs,"
-        f" {rec['dominating_paper']} dominate the paper's, {rec['meeting_all_goals']} meet all goals"
+        f"{len(metas)} new runs; global Pareto front (non-dominated union of {rec['runs']} runs'"
+        f" archives): {rec['front_designs']} designs, {rec['dominating_paper']} dominate paper-x,"
+        f" {rec['meeting_all_goals']} meet all five goals"
     )
     print(f"recommended: {rec['recommended']}")
     return 0
@@ -231,6 +232,48 @@ def _recommended_deg(root) -> np.ndarray:
     return pd.read_parquet(path)[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
 
 
+def cmd_choose(args) -> int:
+    """Choose from a stored global front without optimising again."""
+    from pathlib import Path
+
+    from .decide import make_rule, recommend, select
+    from .files import read_table
+
+    _config(args)
+    root = Path(args.data) if args.study == "paper" else Path(args.data) / args.study
+    if args.top < 1:
+        raise InputError(f"--top {args.top} must be at least 1")
+    weights = None
+    if args.weights:
+        try:
+            weights = tuple(float(w) for w in args.weights.split(","))
+        except ValueError:
+            raise InputError(f"--weights {args.weights!r}: expected 5 comma-separated numbers") from None
+        if len(weights) != 5:
+            raise InputError(f"--weights {args.weights!r}: expected 5 comma-separated numbers")
+    front = read_table(root / "front")
+    pool = select(front, args.where)
+    if pool.empty:
+        raise InputError(f"--where {args.where!r} leaves no design of the {len(front)} in {root / 'front'}")
+    if args.rule == "recommended":
+        rec = recommend(pool)
+        rows, reason = rec["row"], rec["reason"]
+    else:
+        ranking = make_rule(args.rule, weights).do(pool[["f1", "f2", "f3", "f4", "f5"]].to_numpy(dtype=float))
+        rows = pool.iloc[ranking.order[: args.top]].assign(score=ranking.score[: args.top])
+        reason = ranking.reason
+    shown = [c for c in CHOOSE_COLUMNS if c in rows.columns]
+    print(f"{len(pool)} of {len(front)} designs of {root / 'front'} (the global Pareto front); {reason}")
+    print(rows[shown].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    return 0
+
+
+CHOOSE_COLUMNS = (
+    "score", *DESIGN_COLUMNS, "f1", "f2", "f3", "f4", "f5", "height_mm", "lower_width_mm", "top_width_mm",
+    "swing_planting_range_deg", "hole_width_max_mm", "vx_at_lowest_m_s", "min_transmission_DEF_deg",
+    "min_transmission_GHC_deg", "accepted", "meets_all_goals", "dominates_paper", "found_by",
+)  # fmt: skip
+
 CONFIG_HELP = "study configuration (default: study.toml in the data folder, see README)"
 
 
@@ -295,6 +338,16 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--parameters", default=None, help="comma-separated subset, e.g. l1_mm,gamma_deg")
     se.add_argument("--no-progress", action="store_true", help="no progress bar")
     se.set_defaults(func=cmd_sensitivity)
+
+    ch = sub.add_parser("choose", help="choose designs from a stored global front (no optimisation)")
+    ch.add_argument("--config", default=None, help=CONFIG_HELP)
+    ch.add_argument("--data", default="data", help="root folder of the stored results")
+    ch.add_argument("--study", default="paper", choices=("paper", "engineering"), help="which study's front")
+    ch.add_argument("--rule", default="recommended", help="recommended, asf, pseudo-weights or high-tradeoff")
+    ch.add_argument("--where", default=None, help="a pandas query on the front, e.g. 'height_mm < 350'")
+    ch.add_argument("--top", type=int, default=5, help="how many designs to show (ranked rules)")
+    ch.add_argument("--weights", default=None, help="pseudo-weights w1,...,w5")
+    ch.set_defaults(func=cmd_choose)
 
     return p
 

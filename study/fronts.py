@@ -1,0 +1,52 @@
+"""Sets of designs across runs: the global Pareto front of a study (issue 11 item 3).
+
+Each run keeps an archive of every non-dominated feasible design it saw. The study's **global
+Pareto front** is the non-dominated set of the union of all its runs' archives, in f1..f5: the one
+set every headline count is taken from. A design found by several runs (equal f1..f5) appears
+once, with the runs that found it.
+
+Pure pandas/numpy on frames already read: no I/O here.
+"""
+
+from __future__ import annotations
+
+import moocore
+import pandas as pd
+
+F_COLS = ["f1", "f2", "f3", "f4", "f5"]
+
+
+def run_label(algorithm: str, seed: int) -> str:
+    """How a run is named in ``found_by``: ``nsga2/3``."""
+    return f"{algorithm}/{int(seed)}"
+
+
+def global_front(archives: pd.DataFrame) -> pd.DataFrame:
+    """The non-dominated set (in f1..f5) of the union of runs' archives.
+
+    Parameters
+    ----------
+    archives : DataFrame
+        Rows of every run's archive with columns ``algorithm``, ``seed``, f1..f5 and the rest.
+
+    Returns
+    -------
+    DataFrame
+        One row per distinct non-dominated objective vector, the first finder's row (runs in
+        (algorithm, seed) order), with ``found_by`` (the runs that hold it, ``"nsga2/1 nsga3/4"``)
+        and ``n_runs``; sorted by f1..f5.
+    """
+    if archives.empty:
+        return archives.assign(found_by=pd.Series(dtype=str), n_runs=pd.Series(dtype=int))
+    df = archives.copy()
+    df["algorithm"] = df["algorithm"].astype(str)
+    df["seed"] = df["seed"].astype(int)
+    df = df.sort_values(["algorithm", "seed"], kind="stable").reset_index(drop=True)
+    F = df[F_COLS].to_numpy(dtype=float)
+    keep = moocore.is_nondominated(F, keep_weakly=True)  # duplicates of a front point all kept
+    nd = df[keep].copy()
+    nd["_run"] = [run_label(a, s) for a, s in zip(nd["algorithm"], nd["seed"])]
+    nd["found_by"] = nd.groupby(F_COLS, sort=False)["_run"].transform(lambda r: " ".join(dict.fromkeys(r)))
+    nd = nd[~nd.duplicated(F_COLS, keep="first")]
+    nd["n_runs"] = nd["found_by"].str.count(" ") + 1
+    return nd.drop(columns="_run").sort_values(F_COLS, kind="stable").reset_index(drop=True)

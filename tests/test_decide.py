@@ -1,0 +1,134 @@
+"""The global Pareto front and the decision rules (issue 11 items 3 and 5)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from study.decide import AchievementRule, HighTradeoffRule, PseudoWeightRule, make_rule, recommend, select
+from study.designs import InputError
+from study.fronts import F_COLS, global_front
+
+
+def brute_force_nondominated(F: np.ndarray) -> set[tuple]:
+    """The distinct non-dominated rows of F, by the definition (independent of moocore)."""
+    le = np.all(F[None, :, :] <= F[:, None, :], axis=2)
+    lt = np.any(F[None, :, :] < F[:, None, :], axis=2)
+    return {tuple(r) for r in F[~np.any(le & lt, axis=1)]}
+
+
+def archives_from(values: np.ndarray, runs: np.ndarray) -> pd.DataFrame:
+    df = pd.DataFrame(values, columns=F_COLS)
+    df["algorithm"] = np.where(runs % 2 == 0, "nsga2", "nsga3")
+    df["seed"] = runs // 2 + 1
+    df["row"] = np.arange(len(df))
+    return df
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(1, 80).flatmap(
+        lambda n: st.tuples(
+            st.lists(st.lists(st.integers(0, 4), min_size=5, max_size=5), min_size=n, max_size=n),
+            st.lists(st.integers(0, 5), min_size=n, max_size=n),
+        )
+    )
+)
+def test_global_front_is_exactly_the_nondominated_union(data):
+    """Small integer objectives make ties and exact duplicates (within and across runs) common."""
+    values, runs = np.array(data[0], dtype=float), np.array(data[1])
+    archives = archives_from(values, runs)
+    front = global_front(archives)
+    got = [tuple(r) for r in front[F_COLS].to_numpy()]
+    assert len(got) == len(set(got))  # each objective vector once
+    assert set(got) == brute_force_nondominated(values)
+    for _, r in front.iterrows():  # found_by names every run holding that vector, first finder's row kept
+        same = archives[(archives[F_COLS] == r[F_COLS].to_numpy(dtype=float)).all(axis=1)]
+        labels = sorted({f"{a}/{s}" for a, s in zip(same["algorithm"], same["seed"])})
+        assert sorted(r["found_by"].split()) == labels and r["n_runs"] == len(labels)
+        first = same.sort_values(["algorithm", "seed"], kind="stable").iloc[0]
+        assert r["row"] == first["row"]
+
+
+def candidates() -> pd.DataFrame:
+    F = np.array(
+        [
+            [-10.0, -1.0, -5.0, -1.0, -1.0],  # 0 meets all goals, not accepted
+            [-5.0, -2.0, -2.0, -2.0, -2.0],  # 1 meets all goals, accepted, fragile
+            [-3.0, -0.5, -1.0, -0.5, -0.5],  # 2 meets all goals, accepted, robust
+            [-1.0, -0.2, -0.1, -0.1, -0.2],  # 3 meets all goals, accepted, robust, smaller margins
+            [5.0, 1.0, 1.0, 1.0, 1.0],  # 4 misses, accepted, robust
+        ]
+    )
+    df = pd.DataFrame(F, columns=F_COLS)
+    df["meets_all_goals"] = (F <= 0).all(axis=1)
+    df["accepted"] = [False, True, True, True, True]
+    df["tolerance_share"] = [1.0, 0.5, 0.99, 1.0, 1.0]
+    return df
+
+
+def test_recommend_filters_then_ranks_and_says_why():
+    rec = recommend(candidates())
+    assert rec["row"]["f1"].iloc[0] == -3.0  # design 2: accepted, robust, meets goals, best ASF among 2, 3
+    assert rec["accepted"] and rec["meets_all_goals"] and rec["pool"] == 2
+    assert "accepted" in rec["reason"] and "tolerance" in rec["reason"] and "all five goals" in rec["reason"]
+
+
+def test_recommend_without_accepted_or_goal_meeting_designs_says_so():
+    df = candidates()
+    df["accepted"] = False
+    assert "no accepted design" in recommend(df)["reason"]
+    df = candidates().iloc[[4]]
+    rec = recommend(df)
+    assert not rec["meets_all_goals"] and "none meets all five goals" in rec["reason"]
+
+
+def test_rules():
+    F = candidates()[F_COLS].to_numpy()
+    asf = AchievementRule().do(F)
+    s = np.ptp(F, axis=0)
+    assert asf.order[0] == int(np.argmin(np.max(F / s, axis=1)))
+    assert np.all(np.diff(asf.score) >= 0)
+    pw = PseudoWeightRule((1.0, 0.0, 0.0, 0.0, 0.0)).do(F)
+    assert pw.order[0] == 0  # the design best in f1 carries the f1 weight
+    knees = HighTradeoffRule().do(np.random.default_rng(0).random((40, 5)))
+    assert len(knees.order) <= 40
+    with pytest.raises(InputError, match="unknown"):
+        make_rule("best")
+    with pytest.raises(InputError, match="pseudo-weights"):
+        PseudoWeightRule((0.0,) * 5).do(F)
+
+
+@pytest.mark.parametrize("expr", ["f1 <", "nonexistent_column > 3", "f1 + 1", "import os"])
+def test_bad_where_expressions(expr):
+    with pytest.raises(InputError, match="--where"):
+        select(candidates(), expr)
+
+
+def test_where_selects():
+    assert len(select(candidates(), "f1 < 0 and accepted")) == 3
+
+
+@pytest.mark.slow
+def test_choose_cli(tiny_results):
+    def run(*args):
+        p = subprocess.run(
+            [sys.executable, "-m", "study", "choose", "--data", str(tiny_results), *args],
+            capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+        return p.returncode, p.stdout, p.stderr
+
+    code, out, err = run("--rule", "asf", "--top", "3")
+    assert code == 0, err
+    assert "global Pareto front" in out and len(out.strip().splitlines()) == 5  # summary, header, 3 rows
+    code, out, err = run()
+    assert code == 0, err
+    rec = pd.read_parquet(tiny_results / "recommended.parquet")
+    assert f"{rec['f1'].iloc[0]:.4g}" in out  # the default rule chooses the stored recommended design
+    for bad in (["--where", "height_mm <"], ["--rule", "nope"], ["--top", "0"], ["--study", "x"]):
+        code, out, err = run(*bad)
+        assert code == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1, (bad, err)
