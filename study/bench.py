@@ -23,7 +23,7 @@ import tracemalloc
 import numpy as np
 import pandas as pd
 
-from .designs import bounds_deg, to_core
+from .designs import random_designs
 from .kernel import evaluate_fg
 from .metrics import evaluate
 
@@ -32,9 +32,7 @@ SAMPLES = (90, 360, 3_600)
 
 
 def _designs(n: int, seed: int = 0) -> np.ndarray:
-    lb, ub = bounds_deg()
-    rng = np.random.default_rng(seed)
-    return to_core(lb + rng.random((n, lb.size)) * (ub - lb))
+    return random_designs(n, np.random.default_rng(seed))
 
 
 def _rate(fn, n: int, repeats: int) -> float:
@@ -116,8 +114,7 @@ def generation_split(n_gen: int) -> dict[str, float]:
 
     cfg = load_config()
     problem = MechanismProblem(samples=cfg["problem"]["samples"], compress=cfg["problem"].get("compress"))
-    rng = np.random.default_rng(0)
-    initial = problem.xl + rng.random((cfg["nsga3"]["pop_size"], 14)) * (problem.xu - problem.xl)
+    initial = random_designs(cfg["nsga3"]["pop_size"], np.random.default_rng(0))
     alg = make_algorithm("nsga3", cfg, initial, problem)
     t = time.perf_counter()
     minimize(problem, alg, ("n_gen", n_gen), seed=0)

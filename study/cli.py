@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
@@ -277,10 +278,27 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+#: exit status after the reader closed the pipe (as a Unix tool killed by SIGPIPE: 128 + 13)
+EXIT_BROKEN_PIPE = 141
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; return the exit status (0 done, 2 bad input, 141 closed pipe)."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # the command line draws into files only
     try:
         args = build_parser().parse_args(argv)
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        return status
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # the reader (`| head`) has gone: stop quietly, and keep the interpreter's own final
+        # flush of stdout from raising again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return EXIT_BROKEN_PIPE

@@ -26,9 +26,51 @@ class InputError(ValueError):
     """Bad user input: the message names the bad value; the CLI prints it and exits 2."""
 
 
+#: the input file that marks a folder as the study's input data
+MARKER = "designs.toml"
+
+
 def data_dir() -> Path:
-    """The folder of input data: ``$STUDY_DATA`` or ``data/`` beside the package. [-]"""
-    return Path(os.environ.get("STUDY_DATA", Path(__file__).resolve().parents[1] / "data"))
+    """The folder of input data (designs.toml, paper_reported.toml, study.toml). [-]
+
+    Looked up in this order:
+
+    1. ``$STUDY_DATA``, when set (it must be a folder holding ``designs.toml``);
+    2. ``data/`` in the current working directory, when it holds ``designs.toml`` (a checkout
+       of the repository, or an engineer's own copy of the inputs);
+    3. the copy installed with the package (``study.data``; in a source checkout without an
+       installation, the repository's ``data/`` beside the package).
+
+    Returns
+    -------
+    Path
+        The folder. Raises InputError when ``$STUDY_DATA`` names a folder without the inputs.
+    """
+    env = os.environ.get("STUDY_DATA")
+    if env:
+        folder = Path(env)
+        if not (folder / MARKER).is_file():
+            raise InputError(f"STUDY_DATA={env!r} is not a folder holding {MARKER}")
+        return folder
+    here = Path.cwd() / "data"
+    if (here / MARKER).is_file():
+        return here
+    return packaged_data_dir()
+
+
+def packaged_data_dir() -> Path:
+    """The input data installed with the package (``study.data``), else ``data/`` beside the
+    package in a source checkout. [-]"""
+    from importlib.util import find_spec
+
+    try:
+        spec = find_spec("study.data")
+    except ImportError:
+        spec = None
+    for location in (spec.submodule_search_locations or []) if spec else []:
+        if (Path(location) / MARKER).is_file():
+            return Path(location)
+    return Path(__file__).resolve().parents[1] / "data"
 
 
 def to_core(x_deg: np.ndarray) -> np.ndarray:

@@ -3,20 +3,17 @@
 Every function takes data that is already computed (an :class:`~study.metrics.Evaluation` of
 one design, or a DataFrame read from Parquet), accepts an optional matplotlib ``Axes`` and returns
 the figure. Units on every axis: mm, degrees, m/s, m/s^2. Call :func:`use_style` once for the
-project's look (the report does).
+project's look (the report does). Importing this module leaves matplotlib's backend alone: the
+command line and the report choose Agg, a notebook keeps its own.
 """
 
 from __future__ import annotations
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")  # headless by default; pymoo no longer forces a backend
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from .metrics import Evaluation, Stages  # noqa: E402
+from .metrics import Evaluation, Stages
 
 STYLE = {
     "figure.dpi": 110,

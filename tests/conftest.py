@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from study.designs import bounds_deg, named_design_deg, to_core
+import study.designs
+from study.designs import named_design_deg, to_core
 
 
 @pytest.fixture(scope="session")
@@ -21,10 +22,8 @@ def paper():
 
 
 def random_designs(n: int, seed: int) -> np.ndarray:
-    """n designs uniform within the paper's bounds lb, ub, core units (n, 14)."""
-    lb, ub = bounds_deg()
-    rng = np.random.default_rng(seed)
-    return to_core(lb + rng.random((n, lb.size)) * (ub - lb))
+    """n designs uniform within the paper's bounds lb, ub, core units (n, 14), from ``seed``."""
+    return study.designs.random_designs(n, np.random.default_rng(seed))
 
 
 TINY = Path(__file__).with_name("tiny_study.toml")

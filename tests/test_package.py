@@ -1,0 +1,126 @@
+"""The package where engineers work: its data found from anywhere, the user's matplotlib backend
+kept, a quiet closed pipe, an installable wheel with its data (issue 14 item 3)."""
+
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+INPUTS = ("designs.toml", "paper_reported.toml", "study.toml")
+
+
+def python(code: str, cwd: Path, **env: str) -> subprocess.CompletedProcess:
+    """Run ``code`` with this checkout's package importable, from ``cwd``, STUDY_DATA unset."""
+    environ = {k: v for k, v in os.environ.items() if k != "STUDY_DATA"}
+    environ["PYTHONPATH"] = str(ROOT)
+    environ.update(env)
+    return subprocess.run(
+        [sys.executable, "-c", code], cwd=cwd, env=environ, capture_output=True, text=True, timeout=120
+    )
+
+
+def test_packaged_data_is_found_from_another_folder(tmp_path):
+    """STUDY_DATA unset and no data/ in the working folder: the inputs come with the package."""
+    p = python(
+        "import study.designs as d; print(d.data_dir()); print(d.named_design_deg('paper-x')[0])", tmp_path
+    )
+    assert p.returncode == 0, p.stderr
+    folder, l1 = p.stdout.split()
+    assert all((Path(folder) / name).is_file() for name in INPUTS)
+    assert float(l1) == 198.2  # paper section 3.4: l1 of X
+
+
+def _inputs_with_l1(folder: Path, l1: float) -> Path:
+    """A copy of the inputs whose paper-x has another l1. [mm]"""
+    folder.mkdir(parents=True)
+    for name in INPUTS:
+        shutil.copy(ROOT / "data" / name, folder / name)
+    text = (folder / "designs.toml").read_text()
+    assert "l1_mm = 198.2" in text
+    (folder / "designs.toml").write_text(text.replace("l1_mm = 198.2", f"l1_mm = {l1}", 1))
+    return folder
+
+
+def test_lookup_order_study_data_then_cwd_data_then_package(tmp_path):
+    _inputs_with_l1(tmp_path / "work" / "data", 111.0)
+    own = _inputs_with_l1(tmp_path / "own", 222.0)
+    code = "import study.designs as d; print(d.named_design_deg('paper-x')[0])"
+    assert python(code, tmp_path / "work").stdout.split() == ["111.0"]
+    assert python(code, tmp_path / "work", STUDY_DATA=str(own)).stdout.split() == ["222.0"]
+    assert python(code, tmp_path).stdout.split() == ["198.2"]
+    # a data/ folder that is not the study's inputs is passed over
+    (tmp_path / "other" / "data").mkdir(parents=True)
+    assert python(code, tmp_path / "other").stdout.split() == ["198.2"]
+
+
+def test_bad_study_data_is_one_line_exit_2(tmp_path):
+    environ = {**os.environ, "PYTHONPATH": str(ROOT), "STUDY_DATA": str(tmp_path / "nowhere")}
+    p = subprocess.run(
+        [sys.executable, "-m", "study", "evaluate", "--design", "paper-x"],
+        cwd=tmp_path, env=environ, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert p.returncode == 2
+    assert "STUDY_DATA" in p.stderr and "nowhere" in p.stderr
+    assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("module", ["study.plots", "study.report"])
+def test_import_keeps_the_matplotlib_backend(tmp_path, module):
+    code = (
+        "import matplotlib; before = matplotlib.get_backend();"
+        f" import {module}; print(before, matplotlib.get_backend())"
+    )
+    p = python(code, tmp_path, MPLBACKEND="svg")
+    assert p.returncode == 0, p.stderr
+    before, after = p.stdout.split()
+    assert before == after == "svg"
+
+
+def test_closed_pipe_exits_quietly(tmp_path):
+    """`python -m study evaluate --design paper-x | head -1`: no BrokenPipeError traceback. The
+    reader here closes before the command writes its first byte."""
+    environ = {**os.environ, "PYTHONPATH": str(ROOT)}
+    p = subprocess.Popen(
+        [sys.executable, "-m", "study", "evaluate", "--design", "paper-x"],
+        cwd=tmp_path, env=environ, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    p.stderr.close()
+    assert p.wait(timeout=120) == 141  # as a Unix tool killed by SIGPIPE
+    assert err == ""
+
+
+@pytest.mark.slow
+def test_wheel_carries_the_inputs_once(tmp_path):
+    """A wheel built from the checkout holds study/data/*.toml, and no results."""
+    src = tmp_path / "src"
+    src.mkdir()
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy(ROOT / name, src / name)
+    shutil.copytree(ROOT / "study", src / "study", ignore=shutil.ignore_patterns("__pycache__"))
+    (src / "data").mkdir()
+    for name in INPUTS:
+        shutil.copy(ROOT / "data" / name, src / "data" / name)
+    (src / "data" / "pareto").mkdir()  # a results folder the wheel must leave out
+    (src / "data" / "pareto" / "front.parquet").write_bytes(b"PAR1")
+    p = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
+         "-w", str(tmp_path), "."],
+        cwd=src, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    (wheel,) = tmp_path.glob("study-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    assert sorted(n for n in names if n.startswith("study/data/")) == [
+        f"study/data/{n}" for n in sorted(INPUTS)
+    ]
+    assert not [n for n in names if n.endswith(".parquet")]
+    assert "study/cli.py" in names and any(
+        n.endswith("licenses/LICENSE") or n.endswith("/LICENSE") for n in names
+    )
