@@ -13,7 +13,14 @@ import sys
 
 import numpy as np
 
-from .designs import DESIGN_COLUMNS, InputError, named_design_deg, parse_design_deg, to_core
+from .designs import (
+    DESIGN_COLUMNS,
+    InputError,
+    design_deg_from_row,
+    named_design_deg,
+    parse_design_deg,
+    to_core,
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -178,10 +185,7 @@ def _row_design(spec: str):
     k = int(index)
     if k >= len(df):
         raise InputError(f"--row: {path} has {len(df)} rows, no row {k}")
-    missing = [c for c in DESIGN_COLUMNS if c not in df.columns]
-    if missing:
-        raise InputError(f"--row: {path} lacks design columns {', '.join(missing)}")
-    return [f"{path}:{k}"], df[list(DESIGN_COLUMNS)].iloc[[k]].to_numpy(dtype=float)
+    return [f"{path}:{k}"], design_deg_from_row(df.iloc[k], f"--row: {path}")[None, :]
 
 
 def cmd_sensitivity(args) -> int:
@@ -218,7 +222,7 @@ def _recommended_deg(root) -> np.ndarray:
     path = root / "recommended.parquet"
     if not path.exists():
         raise InputError(f"{path} does not exist: run `make pareto` first")
-    return pd.read_parquet(path)[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
+    return design_deg_from_row(pd.read_parquet(path).iloc[0], str(path))
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import os
 import tomllib
+from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
 
@@ -139,6 +140,18 @@ def random_designs(n: int, rng: np.random.Generator) -> np.ndarray:
     """
     lb, ub = (to_core(b) for b in bounds_deg())
     return lb + rng.random((n, lb.size)) * (ub - lb)
+
+
+def design_deg_from_row(row: Mapping, where: str = "row") -> np.ndarray:
+    """The design of one result row (a pandas Series or any mapping with the columns
+    l1_mm .. gamma_deg), (14,) with angles in degrees. [mm, deg]
+
+    Raises InputError naming ``where`` and the missing columns.
+    """
+    missing = [c for c in DESIGN_COLUMNS if c not in row]
+    if missing:
+        raise InputError(f"{where} lacks design columns {', '.join(missing)}")
+    return np.array([float(row[c]) for c in DESIGN_COLUMNS])
 
 
 def parse_design_deg(text: str) -> np.ndarray:

@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from study.cli import main
@@ -78,3 +79,39 @@ def test_bad_input_one_line_exit_2(args, needle):
     assert needle in err
     assert "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
+
+
+def _front(tmp_path, drop=None):
+    """A two-row Parquet file with the design columns of `paper` and `paper-x`."""
+    import pandas as pd
+
+    from study.designs import DESIGN_COLUMNS, named_design_deg
+
+    df = pd.DataFrame([named_design_deg("paper"), named_design_deg("paper-x")], columns=list(DESIGN_COLUMNS))
+    df["f1"] = [1.0, 2.0]
+    path = tmp_path / "front.parquet"
+    df.drop(columns=drop or []).to_parquet(path)
+    return path
+
+
+def test_row_of_a_parquet_file_is_its_design(tmp_path):
+    from study.cli import _recommended_deg, _row_design
+    from study.designs import named_design_deg
+
+    path = _front(tmp_path)
+    labels, x = _row_design(f"{path}:1")
+    assert labels == [f"{path}:1"] and x.shape == (1, 14)
+    np.testing.assert_array_equal(x[0], named_design_deg("paper-x"))
+    (tmp_path / "recommended.parquet").write_bytes(path.read_bytes())
+    np.testing.assert_array_equal(_recommended_deg(tmp_path), named_design_deg("paper"))
+
+
+@pytest.mark.parametrize(
+    "suffix, drop, needle",
+    [(":2", None, "no row 2"), (":x", None, "FILE.parquet:INDEX"), (":0", ["gamma_deg"], "gamma_deg")],
+)
+def test_bad_row_one_line_exit_2(tmp_path, suffix, drop, needle):
+    path = _front(tmp_path, drop)
+    code, _, err = run("report", "--row", f"{path}{suffix}", "--out", str(tmp_path / "figs"))
+    assert code == 2 and needle in err and "Traceback" not in err
+    assert not (tmp_path / "figs").exists()
