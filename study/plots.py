@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from .metrics import Evaluation, Stages
+from .metrics import Evaluation, Goals, Stages
 
 STYLE = {
     "figure.dpi": 110,
@@ -27,13 +27,18 @@ STYLE = {
     "figure.constrained_layout.use": True,
     "font.family": "DejaVu Sans",
 }
-OBJ_LABELS = {
-    "f1": "f1 = 300 - H [mm]",
-    "f2": "f2 = d1 - 20 [mm]",
-    "f3": "f3 = 200 - d2 [mm]",
-    "f4": "f4 = max θ10 - 315 [deg]",
-    "f5": "f5 = 285 - min θ10 [deg]",
-}
+
+
+def obj_labels(goals: Goals = Goals()) -> dict[str, str]:
+    """Axis labels of f1..f5 with the goal values of ``goals`` (two lines: name, definition)."""
+    deg = 180.0 / np.pi  # goal angles are stored in rad; the labels speak degrees
+    return {
+        "f1": f"f1 [mm]\n{goals.height:g} - H",
+        "f2": f"f2 [mm]\nd1 - {goals.lower_width:g}",
+        "f3": f"f3 [mm]\n{goals.upper_width:g} - d2",
+        "f4": f"f4 [deg]\nmax θ10 - {goals.theta10_max * deg:.0f}",
+        "f5": f"f5 [deg]\n{goals.theta10_min * deg:.0f} - min θ10",
+    }
 
 
 def use_style() -> None:
@@ -69,32 +74,27 @@ def _not_assemblable(ax, ev: Evaluation, n: int = 0) -> bool:
     return True
 
 
-def locus(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, goals=None):
-    """One revolution of the absolute path with the rectangles W1 (lower 200 mm) and W2 (top
-    25 mm) and their widths d1, d2 (paper Fig. 3)."""
-    from .metrics import Goals
-
-    goals = goals or Goals()
+def locus(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, goals: Goals = Goals()):
+    """One revolution of the absolute path with the rectangles W1 (the lower band of
+    ``goals.lower_band``) and W2 (the top band of ``goals.upper_band``) and their widths d1, d2
+    (paper Fig. 3). d1 and d2 are read from ``ev.metrics``."""
     fig, ax = _axes(ax, (3.6, 4.2))
     _, X, Y = _cycle(ev, n)
     ax.plot(X, Y, color="k", lw=1.2)
     m = ev.metrics
-    for key, rect, band, sign, color, name in (
-        ("i_lowest", "W1_x", goals.lower_band, +1, "tab:blue", "d1"),
-        ("i_highest", "W2_x", goals.upper_band, -1, "tab:red", "d2"),
+    lines = []
+    for key, rect, band, sign, color, name, width in (
+        ("i_lowest", "W1_x", goals.lower_band, +1, "tab:blue", "d1", m["d1"][n]),
+        ("i_highest", "W2_x", goals.upper_band, -1, "tab:red", "d2", m["d2"][n]),
     ):
         y0 = Y[m[key][n]]
         lo, hi = m[rect][n]
         ylo, yhi = sorted((y0, y0 + sign * band))
         ax.add_patch(plt.Rectangle((lo, ylo), hi - lo, yhi - ylo, fill=False, ec=color, lw=1.0, ls="--"))
-        ax.annotate(
-            f"{name} = {hi - lo:.1f} mm",
-            (hi, yhi if sign > 0 else ylo),
-            color=color,
-            xytext=(4, -10 if sign < 0 else 2),
-            textcoords="offset points",
-            fontsize=8,
-        )
+        lines.append((f"{name} = {width:.1f} mm", color))
+    # the widths in the corner, where they cannot run into the path or each other
+    for k, (text, color) in enumerate(lines):
+        ax.text(0.03, 0.97 - 0.07 * k, text, color=color, transform=ax.transAxes, va="top", fontsize=8)
     ax.set_xlabel("X_P [mm]")
     ax.set_ylabel("Y_P [mm]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -105,10 +105,20 @@ def locus(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, goals=N
 
 
 def absolute_path(
-    ev: Evaluation, n: int = 0, cycles: int = 2, ax=None, title: str | None = None, stages: Stages = Stages()
+    ev: Evaluation,
+    n: int = 0,
+    cycles: int = 2,
+    ax=None,
+    title: str | None = None,
+    points: dict[str, int] | None = None,
 ):
-    """The absolute path of P over several cycles with a, b, c marked; height and spacing
-    dimensioned (paper Fig. 5)."""
+    """The absolute path of P over several cycles, height H and plant spacing dimensioned
+    (paper Fig. 5).
+
+    The lowest point a and the highest point b come from ``ev.metrics``; ``points`` adds more
+    marked samples by name (the report adds c, the best receiving point). H is ``ev.metrics``'s
+    and the spacing ``ev.kinematics.spacing``. [mm]
+    """
     fig, ax = _axes(ax, (7.0, 3.6))
     crank, X, Y = _cycle(ev, n)
     s = ev.kinematics.spacing
@@ -116,24 +126,19 @@ def absolute_path(
         ax.plot(X - c * s, Y, color="k", lw=1.1, label="path of P" if c == 0 else None)
     m = ev.metrics
     i_a, i_b = int(m["i_lowest"][n]), int(m["i_highest"][n])
-    i_c = int(np.argmin(np.abs(((crank - np.degrees(stages.receiving_point)) + 180) % 360 - 180)))
-    for i, name, color in ((i_a, "a", "tab:blue"), (i_b, "b", "tab:red"), (i_c, "c", "tab:green")):
+    marks = {"a": i_a, "b": i_b, **(points or {})}
+    colors = ["tab:blue", "tab:red", "tab:green", "tab:purple", "tab:brown"]
+    for (name, i), color in zip(marks.items(), colors):
         ax.plot(X[i], Y[i], "o", color=color, ms=5)
         ax.annotate(
             f"{name} ({crank[i]:.1f}°)", (X[i], Y[i]), xytext=(5, 5), textcoords="offset points", color=color
         )
     # height and spacing
-    x_dim = X.max() + 0.08 * s
+    x_dim = X.max() + 0.15 * s
     arrow = {"arrowstyle": "<->", "lw": 0.8}
-    ax.plot([x_dim], [Y[i_a]], alpha=0)  # keep the dimension lines inside the data limits
+    ax.plot([x_dim + 20], [Y[i_a]], alpha=0)  # keep the dimension lines inside the data limits
     ax.annotate("", (x_dim, Y[i_a]), (x_dim, Y[i_b]), arrowprops=arrow, annotation_clip=False)
-    ax.text(
-        x_dim + 5,
-        0.5 * (Y[i_a] + Y[i_b]),
-        f"H = {Y[i_b] - Y[i_a]:.1f} mm",
-        va="center",
-        rotation=90,
-    )
+    ax.text(x_dim + 5, 0.5 * (Y[i_a] + Y[i_b]), f"H = {m['H'][n]:.1f} mm", va="center", rotation=90)
     y_dim = Y.min() - 25
     ax.plot([X[i_a]], [y_dim - 20], alpha=0)
     ax.annotate("", (X[i_a], y_dim), (X[i_a] - s, y_dim), arrowprops=arrow, annotation_clip=False)
@@ -148,53 +153,66 @@ def absolute_path(
     return fig
 
 
-def cycle_diagram(ev: Evaluation, n: int = 0, positions: int = 8, ax=None, title: str | None = None):
+LINKS = "AD BF DE DG EF GH CH GP"  # the links of the skeleton, by their end points
+
+
+def cycle_diagram(
+    ev: Evaluation,
+    n: int = 0,
+    positions: dict[str, int] | int = 6,
+    title: str | None = None,
+    ncols: int = 3,
+):
     """The skeleton (frame A, B, C; cranks AD, BF; links DE-DG, EF, GH, rocker CH; duckbill GP)
-    at ``positions`` crank angles of one cycle, points labelled (paper Fig. 6). Relative to the
-    machine frame."""
-    fig, ax = _axes(ax, (5.5, 6.0))
+    at a few positions of one cycle, one small panel each (paper Fig. 6), relative to the
+    machine frame; the whole path of P in grey, points labelled in the first panel.
+
+    ``positions`` is a mapping panel title -> crank sample index (the report passes the stage
+    points c, a, b ...), or a number of equally spaced samples.
+    """
     k = ev.kinematics
-    M = k.theta3.shape[1]
-    ax.plot(k.P[n].real, k.P[n].imag, color="0.6", lw=0.8, label="path of P (machine frame)")
-    cmap = plt.get_cmap("viridis")
-    picks = np.linspace(0, M, positions, endpoint=False).astype(int)
-    A, B, C = 0j, k.B[n, 0], k.C[n, 0]
-    for j, i in enumerate(picks):
-        col = cmap(j / max(positions - 1, 1))
-        D, E, F, G, H, P = (getattr(k, p)[n, i] for p in "DEFGHP")
-        for p, q in ((A, D), (B, F), (D, E), (D, G), (E, F), (G, H), (C, H), (G, P)):
-            ax.plot([p.real, q.real], [p.imag, q.imag], color=col, lw=0.8, alpha=0.8)
-        ax.plot(
-            [D.real, E.real, F.real, G.real, H.real, P.real],
-            [D.imag, E.imag, F.imag, G.imag, H.imag, P.imag],
-            "o",
-            color=col,
-            ms=2.5,
-        )
-        ax.annotate(
-            f"{np.degrees(k.theta3[n, i]):.0f}°",
-            (P.real, P.imag),
-            xytext=(3, -8),
-            textcoords="offset points",
-            fontsize=7,
-            color=col,
-        )
-    i0 = picks[0]
-    for name in "DEFGHP":
-        z = getattr(k, name)[n, i0]
-        ax.annotate(
-            name, (z.real, z.imag), xytext=(4, 4), textcoords="offset points", fontsize=9, weight="bold"
-        )
-    for name, z in (("A", A), ("B", B), ("C", C)):
-        ax.plot(z.real, z.imag, "k^", ms=6)
-        ax.annotate(name, (z.real, z.imag), xytext=(4, -10), textcoords="offset points", weight="bold")
-    ax.set_xlabel("x [mm]")
-    ax.set_ylabel("y [mm]")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(loc="lower right", fontsize=7)
+    if isinstance(positions, int):
+        M = k.theta3.shape[1]
+        picks = np.linspace(0, M, positions, endpoint=False).astype(int)
+        positions = {f"θ3 = {np.degrees(k.theta3[n, i]):.0f}°": int(i) for i in picks}
+    nrows = int(np.ceil(len(positions) / ncols))
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(2.6 * ncols, 2.7 * nrows + 0.3), sharex=True, sharey=True, squeeze=False
+    )
+    pts = {p: getattr(k, p)[n] for p in "DEFGHP"}
+    frame = {"A": 0j, "B": k.B[n, 0], "C": k.C[n, 0]}  # fixed pivots
+    pts.update({name: np.full_like(pts["D"], z) for name, z in frame.items()})
+    for j, (ax, (label, i)) in enumerate(zip(axes.flat, positions.items())):
+        ax.plot(pts["P"].real, pts["P"].imag, color="0.65", lw=0.8)
+        for link in LINKS.split():
+            p, q = pts[link[0]][i], pts[link[1]][i]
+            ax.plot([p.real, q.real], [p.imag, q.imag], color="tab:blue" if link == "GP" else "k", lw=1.1)
+        for name in "DEFGHP":
+            z = pts[name][i]
+            ax.plot(z.real, z.imag, "o", color="k", ms=2.5)
+            if j == 0:
+                ax.annotate(name, (z.real, z.imag), xytext=(3, 3), textcoords="offset points", fontsize=7)
+        for name in "ABC":
+            z = pts[name][i]
+            ax.plot(z.real, z.imag, "k^", ms=5)
+            if j == 0:
+                ax.annotate(name, (z.real, z.imag), xytext=(3, -9), textcoords="offset points", fontsize=7)
+        ax.set_title(label, fontsize=8)
+        ax.set_aspect("equal", adjustable="box")
+        ax.tick_params(labelsize=7)
+    every = np.concatenate(list(pts.values()))
+    pad = 0.06 * max(np.ptp(every.real), np.ptp(every.imag))
+    axes.flat[0].set_xlim(every.real.min() - pad, every.real.max() + pad)
+    axes.flat[0].set_ylim(every.imag.min() - pad, every.imag.max() + pad)
+    for ax in list(axes.flat)[len(positions) :]:
+        ax.axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("x [mm]", fontsize=8)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("y [mm]", fontsize=8)
     if title:
-        ax.set_title(title, fontsize=9)
-    _not_assemblable(ax, ev, n)
+        fig.suptitle(title, fontsize=9)
+    _not_assemblable(axes.flat[0], ev, n)
     return fig
 
 
@@ -206,49 +224,54 @@ def _shade_stages(ax, stages: Stages):
         ax.axvspan(np.degrees(lo), np.degrees(hi), color=color, alpha=0.12, label=f"{name} stage")
 
 
-def swing_angle(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, stages: Stages = Stages()):
-    """The duckbill's swing angle psi = theta10 - theta10(c) against the crank angle, planting
-    and receiving stages shaded (paper Fig. 7)."""
-    from .metrics import swing_angle as psi_of
+def _not_assemblable_curves(ax, curves: pd.DataFrame) -> None:
+    if not bool(curves["assemblable"].iloc[0]):
+        text = "this design cannot be assembled over the whole cycle\n(a dyad reaches a dead point)"
+        ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, color="firebrick")
 
+
+def swing_angle(curves: pd.DataFrame, ax=None, title: str | None = None, stages: Stages = Stages()):
+    """The duckbill's swing angle psi (column ``psi_deg``) against the crank angle
+    (``crank_deg``), planting and receiving stages shaded (paper Fig. 7). [deg]
+
+    ``curves`` is one design's cycle table (``study.report.cycle_curves``).
+    """
     fig, ax = _axes(ax, (5.5, 3.4))
-    crank = np.degrees(ev.kinematics.theta3[n])
-    psi = np.degrees(psi_of(ev.kinematics, stages)[n])
     _shade_stages(ax, stages)
-    ax.plot(crank, psi, color="k", lw=1.2, label="swing angle ψ")
+    ax.plot(curves["crank_deg"], curves["psi_deg"], color="k", lw=1.2, label="swing angle ψ")
     ax.set_xlabel("crank angle θ3 [deg]")
     ax.set_ylabel("swing angle ψ [deg]")
     ax.set_xlim(0, 360)
     ax.legend(loc="best", fontsize=7)
     if title:
         ax.set_title(title, fontsize=9)
-    _not_assemblable(ax, ev, n)
+    _not_assemblable_curves(ax, curves)
     return fig
 
 
 def velocity_acceleration(
-    ev: Evaluation,
+    curves: pd.DataFrame,
     direction: str = "horizontal",
-    n: int = 0,
     ax=None,
     title: str | None = None,
     stages: Stages = Stages(),
 ):
-    """Velocity and acceleration of P on the absolute path against the crank angle
-    (paper Fig. 8 horizontal, Fig. 9 vertical)."""
+    """Velocity [m/s] and acceleration [m/s^2] of P on the absolute path against the crank angle
+    (paper Fig. 8 horizontal: columns ``vx_m_s``, ``ax_m_s2``; Fig. 9 vertical: ``vy_m_s``,
+    ``ay_m_s2``), from one design's cycle table (``study.report.cycle_curves``)."""
     if direction not in ("horizontal", "vertical"):
         raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
     fig, ax = _axes(ax, (5.5, 3.4))
-    k = ev.kinematics
-    crank = np.degrees(k.theta3[n])
-    v = (k.VX_P if direction == "horizontal" else k.VY_P)[n] * 1e-3
-    a = (k.aP.real if direction == "horizontal" else k.aP.imag)[n] * 1e-3
+    axis = "x" if direction == "horizontal" else "y"
+    crank = curves["crank_deg"]
     _shade_stages(ax, stages)
-    ax.plot(crank, v, color="tab:blue", lw=1.2, label=f"{direction} velocity")
+    ax.plot(crank, curves[f"v{axis}_m_s"], color="tab:blue", lw=1.2, label=f"{direction} velocity")
     ax.set_ylabel(f"{direction} velocity [m/s]", color="tab:blue")
     ax2 = ax.twinx()
     ax2.grid(False)
-    la = ax2.plot(crank, a, color="tab:red", lw=1.0, ls="--", label=f"{direction} acceleration")
+    la = ax2.plot(
+        crank, curves[f"a{axis}_m_s2"], color="tab:red", lw=1.0, ls="--", label=f"{direction} acceleration"
+    )
     ax2.set_ylabel(f"{direction} acceleration [m/s²]", color="tab:red")
     ax.set_xlabel("crank angle θ3 [deg]")
     ax.set_xlim(0, 360)
@@ -256,7 +279,7 @@ def velocity_acceleration(
     ax.legend(handles, [h.get_label() for h in handles], loc="upper right", fontsize=7)
     if title:
         ax.set_title(title, fontsize=9)
-    _not_assemblable(ax, ev, n)
+    _not_assemblable_curves(ax, curves)
     return fig
 
 
@@ -293,73 +316,96 @@ def animation(ev: Evaluation, path, n: int = 0, frames: int = 36, fps: int = 12)
     plt.close(fig)
 
 
-def pair_plot(front: pd.DataFrame, marks: pd.DataFrame | None = None):
+def pair_plot(front: pd.DataFrame, marks: pd.DataFrame | None = None, goals: Goals = Goals()):
     """f1..f5 over the combined front, coloured by algorithm; ``marks`` (rows with a ``label``
-    column and f1..f5) drawn on top: the paper's design, the baseline, the recommended design."""
+    column and f1..f5) drawn on top: the paper's design, the baseline, the recommended design.
+    One legend, in the empty upper right of the corner plot; goals (f = 0) as thin lines."""
     import seaborn as sns
 
     cols = ["f1", "f2", "f3", "f4", "f5"]
+    labels = obj_labels(goals)
     g = sns.pairplot(
         front,
         vars=cols,
         hue="algorithm",
+        hue_order=sorted(front["algorithm"].unique()),
         corner=True,
         plot_kws={"s": 8, "alpha": 0.5},
         diag_kind="hist",
-        height=1.7,
+        height=1.8,
     )
+    handles = list(g._legend_data.values())
+    names = list(g._legend_data.keys())
+    if g._legend is not None:
+        g._legend.remove()
+    for i in range(len(cols)):
+        for j in range(i):
+            g.axes[i, j].axvline(0, color="0.4", lw=0.5, ls=":")
+            g.axes[i, j].axhline(0, color="0.4", lw=0.5, ls=":")
     if marks is not None:
         styles = ["*", "X", "P", "D"]
         for (_, row), marker in zip(marks.iterrows(), styles):
             for i, yi in enumerate(cols):
                 for j, xj in enumerate(cols[:i]):
-                    g.axes[i, j].scatter(
-                        row[xj],
-                        row[yi],
-                        marker=marker,
-                        s=70,
-                        color="k",
-                        label=row["label"] if (i, j) == (1, 0) else None,
-                    )
-        g.axes[1, 0].legend(loc="upper left", bbox_to_anchor=(1.6, 1.9), fontsize=7)
+                    g.axes[i, j].scatter(row[xj], row[yi], marker=marker, s=60, color="k", zorder=3)
+            handles.append(plt.Line2D([], [], marker=marker, color="k", ls="", ms=8))
+            names.append(str(row["label"]))
+    handles.append(plt.Line2D([], [], color="0.4", lw=0.5, ls=":"))
+    names.append("goal (f = 0)")
+    g.figure.legend(handles, names, loc="upper right", bbox_to_anchor=(0.95, 0.95), fontsize=8, frameon=False)
     for i, yi in enumerate(cols):
         for j, xj in enumerate(cols[: i + 1]):
             ax = g.axes[i, j]
             if ax is not None:
-                ax.set_xlabel(OBJ_LABELS[xj] if i == len(cols) - 1 else "")
-                ax.set_ylabel(OBJ_LABELS[yi] if j == 0 else "")
+                ax.set_xlabel(labels[xj] if i == len(cols) - 1 else "", fontsize=8)
+                ax.set_ylabel(labels[yi] if j == 0 else "", fontsize=8)
+                ax.tick_params(labelsize=7)
     return g.figure
 
 
-def parallel_coordinates(
-    front: pd.DataFrame, columns: list[str], goals: dict[str, float] | None = None, ax=None
-):
-    """Parallel coordinates of the front, each axis scaled to its own range (labels give it);
-    goals drawn as black marks."""
-    fig, ax = _axes(ax, (10.0, 4.0))
-    data = front[columns].to_numpy(dtype=float)
-    lo, hi = np.nanmin(data, axis=0), np.nanmax(data, axis=0)
-    span = np.where(hi > lo, hi - lo, 1.0)
-    norm = (data - lo) / span
-    colors = {
-        a: c for a, c in zip(sorted(front["algorithm"].unique()), ["tab:blue", "tab:orange", "tab:green"])
-    }
-    for algo, rows in front.groupby("algorithm"):
-        idx = rows.index.to_numpy()
-        pos = front.index.get_indexer(idx)
-        ax.plot(np.arange(len(columns)), norm[pos].T, color=colors[algo], alpha=0.25, lw=0.6)
-        ax.plot([], [], color=colors[algo], label=str(algo))
-    if goals:
-        for j, c in enumerate(columns):
-            if c in goals:
-                ax.plot(j, (goals[c] - lo[j]) / span[j], "k_", ms=18, mew=2)
-        ax.plot([], [], "k_", ms=10, mew=2, label="goal (f = 0)")
-    ax.set_xticks(np.arange(len(columns)))
-    ax.set_xticklabels(
-        [f"{c}\n[{lo[j]:.3g}, {hi[j]:.3g}]" for j, c in enumerate(columns)], fontsize=7, rotation=0
+def parallel_coordinates(front: pd.DataFrame, columns: list[str], goals: dict[str, float] | None = None):
+    """Parallel coordinates of the front, each axis scaled to its own range, the range printed
+    at the axis' ends; goals drawn as black marks. The objectives f1..f5 and the design
+    variables get a panel each (when both are given), so that every label has room."""
+    objectives = [c for c in columns if c.startswith("f") and c[1:].isdigit()]
+    groups = [g for g in (objectives, [c for c in columns if c not in objectives]) if g]
+    widths = [max(len(g), 4) for g in groups]
+    fig, axes = plt.subplots(
+        1, len(groups), figsize=(10.0, 4.2), gridspec_kw={"width_ratios": widths}, squeeze=False
     )
-    ax.set_ylabel("position within each column's range [-]")
-    ax.legend(loc="upper right", fontsize=7)
+    algos = sorted(front["algorithm"].unique())
+    colors = dict(zip(algos, ["tab:blue", "tab:orange", "tab:green", "tab:purple"]))
+    for ax, cols in zip(axes.flat, groups):
+        data = front[cols].to_numpy(dtype=float)
+        lo, hi = np.nanmin(data, axis=0), np.nanmax(data, axis=0)
+        span = np.where(hi > lo, hi - lo, 1.0)
+        norm = (data - lo) / span
+        x = np.arange(len(cols))
+        for algo in algos:
+            rows = (front["algorithm"] == algo).to_numpy()
+            ax.plot(x, norm[rows].T, color=colors[algo], alpha=0.3, lw=0.6)
+        for j in x:
+            ax.axvline(j, color="0.3", lw=0.6)
+            ax.text(j, 1.02, f"{hi[j]:.3g}", ha="center", va="bottom", fontsize=6.5)
+            ax.text(j, -0.02, f"{lo[j]:.3g}", ha="center", va="top", fontsize=6.5)
+        if goals:
+            for j, c in enumerate(cols):
+                if c in goals:
+                    ax.plot(j, (goals[c] - lo[j]) / span[j], "k_", ms=14, mew=2, zorder=3)
+        ax.set_xticks(x)
+        ax.set_xticklabels(cols, fontsize=7.5, rotation=45, ha="right", rotation_mode="anchor")
+        ax.set_xlim(-0.5, len(cols) - 0.5)
+        ax.set_ylim(-0.12, 1.12)
+        ax.set_yticks([])
+        ax.grid(False)
+        ax.spines["left"].set_visible(False)
+    handles = [plt.Line2D([], [], color=colors[a]) for a in algos]
+    names = [str(a) for a in algos]
+    if goals:
+        handles.append(plt.Line2D([], [], color="k", marker="_", ls="", ms=10, mew=2))
+        names.append("goal (f = 0)")
+    fig.legend(handles, names, loc="outside upper center", ncol=len(names), fontsize=8)
+    fig.supylabel("position within each column's range (its min and max printed) [-]", fontsize=8)
     return fig
 
 

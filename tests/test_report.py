@@ -2,7 +2,6 @@
 
 import re
 
-import matplotlib
 import numpy as np
 import pandas as pd
 import pytest
@@ -10,9 +9,7 @@ import pytest
 from study import plots
 from study.designs import named_design_deg, to_core
 from study.metrics import evaluate
-from study.report import build_report, single_design_report
-
-matplotlib.use("Agg")
+from study.report import build_report, cycle_curves, single_design_report, stage_points
 
 
 @pytest.fixture(scope="module")
@@ -30,9 +27,10 @@ def test_design_figures_write_images(ev, tmp_path):
     _nonempty(plots.locus(ev), tmp_path / "locus.png")
     _nonempty(plots.absolute_path(ev), tmp_path / "path.png")
     _nonempty(plots.cycle_diagram(ev), tmp_path / "cycle.png")
-    _nonempty(plots.swing_angle(ev), tmp_path / "swing.png")
+    curves = cycle_curves(ev)
+    _nonempty(plots.swing_angle(curves), tmp_path / "swing.png")
     for d in ("horizontal", "vertical"):
-        _nonempty(plots.velocity_acceleration(ev, d), tmp_path / f"{d}.png")
+        _nonempty(plots.velocity_acceleration(curves, d), tmp_path / f"{d}.png")
     plots.animation(ev, tmp_path / "anim.gif", frames=4)
     assert (tmp_path / "anim.gif").stat().st_size > 1_000
 
@@ -41,7 +39,7 @@ def test_figures_accept_an_axes(ev):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots()
-    assert plots.swing_angle(ev, ax=ax) is fig
+    assert plots.swing_angle(cycle_curves(ev), ax=ax) is fig
 
 
 def test_unassemblable_design_says_so(tmp_path):
@@ -86,3 +84,30 @@ def test_line_drawings_get_identical_vector_copies(tmp_path):
     single_design_report(x, b, "paper-x")
     for name in ("design_path.svg", "design_cycle.svg", "design_path.png", "design_swing.png"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+def test_cycle_data_of_the_figures_agrees_with_the_metrics(ev):
+    """The report layer hands the figures their data: the stage points are paper section 4's
+    (c at 9 deg, a at 111 deg, b at 267 deg for paper-x at 90 samples: 4 deg steps), psi(c) = 0 by
+    definition, and the velocity at a is the summary column's."""
+    from study.summary import columns
+
+    where = stage_points(ev)
+    crank = np.degrees(ev.kinematics.theta3[0])
+    assert abs(crank[where["c, receiving"]] - 9) <= 2
+    assert abs(crank[where["a, lowest"]] - 111) <= 2 and abs(crank[where["b, highest"]] - 267) <= 2
+    assert abs(crank[where["planting starts"]] - 99) <= 2 and abs(crank[where["planting ends"]] - 117) <= 2
+    curves = cycle_curves(ev)
+    cols = columns(ev)
+    i_a = where["a, lowest"]
+    assert curves["vx_m_s"].iloc[i_a] == cols["vx_at_lowest_m_s"][0]
+    assert curves["ay_m_s2"].iloc[i_a] == cols["ay_at_lowest_m_s2"][0]
+    assert np.isclose(curves["psi_deg"].iloc[i_a], cols["swing_at_lowest_deg"][0])
+    assert list(ev.metrics["H"]) == [cols["height_mm"][0]]
+
+
+def test_cycle_diagram_draws_one_panel_per_position(ev):
+    where = stage_points(ev)
+    fig = plots.cycle_diagram(ev, positions=where)
+    drawn = [ax for ax in fig.axes if ax.axison]
+    assert [ax.get_title() for ax in drawn] == list(where)
