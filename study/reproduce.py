@@ -15,7 +15,7 @@ import numpy as np
 from .designs import named_design_deg, paper_reported, to_core
 from .files import write_text_atomic
 from .kinematics import Mechanism, crank_grid, solve
-from .metrics import DEG, Stages, crank_window, evaluate, hole_width, swing_angle
+from .metrics import DEG, Goals, Stages, crank_window, evaluate, hole_width, swing_angle
 from .summary import columns
 
 DESIGNS = ("paper", "paper-x")
@@ -208,7 +208,7 @@ X_HALF_DIGIT = np.array([0.05] * 9 + [0.0005] * 5)
 PRECISION_SAMPLES, PRECISION_SEED = 20_000, 0
 
 
-def printing_precision() -> list[dict]:
+def printing_precision(goals: Goals = Goals()) -> list[dict]:
     """How far H, d1, d2 and theta10's range can move while X stays what the paper printed.
 
     X is printed to 0.1 mm and 0.001 rad; every vector within half a digit of it is the paper's
@@ -220,13 +220,13 @@ def printing_precision() -> list[dict]:
     x = to_core(named_design_deg("paper-x"))
     rng = np.random.default_rng(PRECISION_SEED)
     X = x + rng.uniform(-1.0, 1.0, (PRECISION_SAMPLES, 14)) * X_HALF_DIGIT
-    F, _ = evaluate_fg(X, samples=SAMPLES)
+    F, _ = evaluate_fg(X, goals=goals, samples=SAMPLES)
     reported = {f["key"]: f["value"] for f in paper_reported()["figure"]}
     rows = []
     for key, values in (
-        ("height_mm", 300.0 - F[:, 0]),
-        ("lower_width_mm", F[:, 1] + 20.0),
-        ("top_width_mm", 200.0 - F[:, 2]),
+        ("height_mm", goals.height - F[:, 0]),  # f1 = height - H
+        ("lower_width_mm", F[:, 1] + goals.lower_width),  # f2 = d1 - lower_width
+        ("top_width_mm", goals.upper_width - F[:, 2]),  # f3 = upper_width - d2
     ):
         rows.append(
             {

@@ -67,9 +67,21 @@ def test_monte_carlo_is_reproducible_from_its_seed():
 def test_sobol_reports_non_assemblable_share():
     sb = sobol(named_design_deg("paper"), "paper", S)
     assert set(sb["output"]) == {*F, "assemblable"}
-    share = sb["non_assemblable_share"].iloc[0]
-    assert 0.0 <= share <= 1.0
+    # Saltelli sampling without second-order indices takes N (D + 2) samples (SALib docs)
+    assert (sb["n_samples"] == S.sobol_n * (14 + 2)).all()
     assert sb[["S1", "ST"]].notna().all().all()
+
+
+@pytest.mark.parametrize("design, share", [("paper", 0.0), ("x0", 1.0)])
+def test_sobol_non_assemblable_share_of_known_designs(design, share):
+    """In a box of +-0.01 % of the bound ranges the paper's design stays assemblable throughout,
+    and x0 (fgoalattain's start, section 3.4, whose dyad GHC fails) fails throughout; there the
+    assemblability indicator is constant and its indices are 0."""
+    s = Settings(**{**S.__dict__, "span": 1e-4})
+    sb = sobol(named_design_deg(design), design, s)
+    assert (sb["non_assemblable_share"] == share).all()
+    ind = sb[sb["output"] == "assemblable"]
+    assert (ind[["S1", "ST"]].to_numpy() == 0.0).all()
 
 
 @pytest.mark.parametrize(
