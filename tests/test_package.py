@@ -2,6 +2,7 @@
 kept, a quiet closed pipe, an installable wheel with its data (issue 14 item 3)."""
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -124,3 +125,46 @@ def test_wheel_carries_the_inputs_once(tmp_path):
     assert "study/cli.py" in names and any(
         n.endswith("licenses/LICENSE") or n.endswith("/LICENSE") for n in names
     )
+
+
+def _run_notebook(cwd: Path, monkeypatch, results: Path | None = None):
+    import nbformat
+    from nbclient import NotebookClient
+
+    monkeypatch.setenv("PYTHONPATH", str(ROOT))
+    monkeypatch.delenv("STUDY_DATA", raising=False)
+    if results is None:
+        monkeypatch.delenv("STUDY_RESULTS", raising=False)
+    else:
+        monkeypatch.setenv("STUDY_RESULTS", str(results))
+    nb = nbformat.read(ROOT / "examples" / "explore_a_design.ipynb", as_version=4)
+    NotebookClient(
+        nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(cwd)}}
+    ).execute()
+    return nb
+
+
+def _text(nb) -> str:
+    out = []
+    for cell in nb.cells:
+        for o in cell.get("outputs", []):
+            out.append(o.get("text", "") + str(o.get("data", {}).get("text/plain", "")))
+    return "\n".join(out)
+
+
+def test_example_notebook_runs_without_results(tmp_path, monkeypatch):
+    nb = _run_notebook(tmp_path, monkeypatch)
+    text = _text(nb)
+    assert "no fronts under data" in text
+    height = float(re.search(r"height_mm\s+([-\d.]+)", text).group(1))
+    assert abs(height - 300.0) < 0.5  # paper section 4: the path height of X is 300 mm
+    assert any("image/png" in o.get("data", {}) for o in nb.cells[-1].outputs)
+
+
+@pytest.mark.slow
+def test_example_notebook_reads_the_fronts(tiny_results, tmp_path, monkeypatch):
+    import pandas as pd
+
+    nb = _run_notebook(tmp_path, monkeypatch, tiny_results)
+    front = pd.read_parquet(tiny_results / "pareto")
+    assert f"{len(front)} designs; {int(front.dominates_paper.sum())} better" in _text(nb)
