@@ -8,11 +8,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
 
-from .designs import DESIGN_COLUMNS, InputError, named_design_deg, parse_design_deg, to_core
+from .designs import (
+    DESIGN_COLUMNS,
+    InputError,
+    design_deg_from_row,
+    named_design_deg,
+    parse_design_deg,
+    to_core,
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -188,10 +196,7 @@ def _row_design(spec: str):
     k = int(index)
     if k >= len(df):
         raise InputError(f"--row: {path} has {len(df)} rows, no row {k}")
-    missing = [c for c in DESIGN_COLUMNS if c not in df.columns]
-    if missing:
-        raise InputError(f"--row: {path} lacks design columns {', '.join(missing)}")
-    return [f"{path}:{k}"], df[list(DESIGN_COLUMNS)].iloc[[k]].to_numpy(dtype=float)
+    return [f"{path}:{k}"], design_deg_from_row(df.iloc[k], f"--row: {path}")[None, :]
 
 
 def cmd_sensitivity(args) -> int:
@@ -229,7 +234,7 @@ def _recommended_deg(root) -> np.ndarray:
     path = root / "recommended.parquet"
     if not path.exists():
         raise InputError(f"{path} does not exist: run `make pareto` first")
-    return pd.read_parquet(path)[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
+    return design_deg_from_row(pd.read_parquet(path).iloc[0], str(path))
 
 
 def cmd_choose(args) -> int:
@@ -352,10 +357,27 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+#: exit status after the reader closed the pipe (as a Unix tool killed by SIGPIPE: 128 + 13)
+EXIT_BROKEN_PIPE = 141
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; return the exit status (0 done, 2 bad input, 141 closed pipe)."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # the command line draws into files only
     try:
         args = build_parser().parse_args(argv)
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        return status
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # the reader (`| head`) has gone: stop quietly, and keep the interpreter's own final
+        # flush of stdout from raising again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return EXIT_BROKEN_PIPE
