@@ -143,3 +143,9 @@ class MechanismProblem(Problem):
     def _evaluate(self, x, out, *args, **kwargs):
         F, out["G"] = self.evaluate_fg(x)
         out["F"] = self.seen_by_algorithm(F)
+
+
+def make_problem(cfg) -> MechanismProblem:
+    """The problem of a study configuration (``study.config.Config``): its operating point,
+    goals, sampling and compression. The one place where a configuration becomes a problem."""
+    return MechanismProblem(cfg.samples, cfg.mechanism, cfg.goals, compress=cfg.compress)

@@ -32,7 +32,7 @@ from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 from pymoo.util.ref_dirs import get_reference_directions
 
-from .problem import MechanismProblem, nondominated
+from .problem import MechanismProblem, make_problem, nondominated
 
 ALGORITHMS = ("nsga2", "nsga3")
 
@@ -153,7 +153,7 @@ def hybrid_directions(cfg: dict) -> np.ndarray:
 def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     """One complete run: hybrid phase, then the NSGA generations. Deterministic in ``seed``."""
     t0 = time.perf_counter()
-    problem = MechanismProblem(cfg.samples, cfg.mechanism, cfg.goals, compress=cfg.compress)
+    problem = make_problem(cfg)
     result = RunResult(algorithm=algorithm, seed=seed, X=np.empty((0, 14)), archive_X=np.empty((0, 14)))
     hist = _History(
         problem, cfg["history"]["every"], cfg["history"]["ideal"], cfg["history"]["nadir"], result
