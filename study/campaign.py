@@ -17,6 +17,7 @@ campaign with a message.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import platform
@@ -126,7 +127,7 @@ def store_run(root: Path, cfg: Config, r: RunResult) -> dict:
     front = design_frame(r.X, cfg, f_paper)
     archive = design_frame(r.archive_X, cfg, f_paper)
     meta = {
-        "algorithm": r.algorithm, "seed": r.seed, "config": cfg.as_dict(),
+        "study": cfg.study, "algorithm": r.algorithm, "seed": r.seed, "config": cfg.as_dict(),
         "config_hash": run_hash(cfg, r.algorithm),
         "versions": versions(), "evaluations": r.n_evals, "hybrid_evaluations": r.hybrid_evals,
         "wall_time_s": r.wall_s,
@@ -155,6 +156,12 @@ def store_run(root: Path, cfg: Config, r: RunResult) -> dict:
 # ---------------------------------------------------------------- the campaign
 
 
+def study_root(root: Path, study: str) -> Path:
+    """Results folder of a study: the paper's problem in ``root`` itself (so
+    ``pandas.read_parquet("data/pareto")`` stays the paper's), the others in ``root/STUDY``."""
+    return root if study == "paper" else root / study
+
+
 def run_campaign(
     cfg: Config,
     root: Path,
@@ -162,10 +169,12 @@ def run_campaign(
     workers: int | None = None,
     progress: bool = True,
 ) -> list[dict]:
-    """Run every missing (algorithm, seed) of ``cfg`` through Dask and store them under ``root``.
+    """Run every missing (study, algorithm, seed) of ``cfg`` through Dask, store each study under
+    its folder (:func:`study_root`), derive each study's global front, and choose the recommended
+    design from all studies.
 
-    Holds the results folder's lock (:func:`study.files.results_lock`) for the whole campaign: a
-    second campaign on the same folder stops at once and names the holder.
+    Holds the lock of every study's results folder (:func:`study.files.results_lock`) for the whole
+    campaign: a second campaign on the same folder stops at once and names the holder.
 
     Parameters
     ----------
@@ -175,69 +184,90 @@ def run_campaign(
     """
     from .files import results_lock
 
-    with results_lock(root):
-        return _run_campaign(cfg, root, scheduler, workers, progress)
+    studies = [cfg.for_study(s) for s in cfg["campaign"].get("studies", ["paper"])]
+    with contextlib.ExitStack() as stack:
+        for c in studies:
+            stack.enter_context(results_lock(study_root(root, c.study)))
+        tasks = []
+        for c in studies:
+            done = done_runs(study_root(root, c.study), c)
+            a_s = [(a, s) for a in c["campaign"]["algorithms"] for s in c["campaign"]["seeds"]]
+            tasks += [(c, a, s) for a, s in a_s if (a, s) not in done]
+        metas = _run_tasks(tasks, root, scheduler, workers, progress) if tasks else []
+        for c in studies:
+            r = study_root(root, c.study)
+            if c.study == "paper":
+                ensure_baseline(c, r)
+            if any(m["study"] == c.study for m in metas) or not _up_to_date(c, r):
+                finalise(c, r, config_hash(c))
+        if metas or not _recommended_up_to_date(studies, root):
+            write_recommended(studies, root)
+    return metas
 
 
-def _run_campaign(cfg: Config, root: Path, scheduler, workers, progress) -> list[dict]:
+def _run_tasks(tasks: list, root: Path, scheduler, workers, progress) -> list[dict]:
+    """Every (study config, algorithm, seed) as a Dask task; each result stored as it arrives."""
     from dask.distributed import Client, LocalCluster, as_completed
     from tqdm import tqdm
 
-    chash = config_hash(cfg)
-    done = done_runs(root, cfg)
-    todo = [
-        (a, s) for a in cfg["campaign"]["algorithms"] for s in cfg["campaign"]["seeds"] if (a, s) not in done
-    ]
+    cluster = None
+    if scheduler is None:
+        n = workers or max(1, min(os.cpu_count() or 1, len(tasks)))
+        cluster = LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address=None, silence_logs=logging.ERROR,
+        )  # fmt: skip
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
     metas = []
-    if todo:
-        cluster = None
-        if scheduler is None:
-            n = workers or max(1, min(os.cpu_count() or 1, len(todo)))
-            cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                dashboard_address=None, silence_logs=logging.ERROR,
-            )  # fmt: skip
-            client = Client(cluster)
-        else:
-            client = Client(scheduler)
-        try:
-            futures = [
-                client.submit(run_task, cfg, a, s, key=f"run-{a}-{s}-{run_hash(cfg, a)}", pure=False)
-                for a, s in todo
-            ]
-            bar = tqdm(total=len(todo), desc="runs", unit="run", disable=not progress)
-            for fut in as_completed(futures):
-                r = fut.result()
-                metas.append(store_run(root, cfg, r))
-                bar.update(1)
-                bar.set_postfix_str(f"{r.algorithm} seed {r.seed}: {r.wall_s:.0f}s")
-            bar.close()
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    ensure_baseline(cfg, root)
-    if metas or not _up_to_date(cfg, root):
-        finalise(cfg, root, chash)
+    try:
+        futures = {
+            client.submit(run_task, c, a, s, key=f"run-{c.study}-{a}-{s}-{run_hash(c, a)}", pure=False): c
+            for c, a, s in tasks
+        }
+        bar = tqdm(total=len(tasks), desc="runs", unit="run", disable=not progress)
+        for fut in as_completed(futures):
+            c = futures[fut]
+            r = fut.result()
+            metas.append(store_run(study_root(root, c.study), c, r))
+            bar.update(1)
+            bar.set_postfix_str(f"{c.study} {r.algorithm} seed {r.seed}: {r.wall_s:.0f}s")
+        bar.close()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
     return metas
 
 
 def _inputs_of_summary(cfg: Config, root: Path) -> list:
-    """What the derived products (IGD+, recommended design, global front) are computed from."""
+    """What a study's derived products (global front, IGD+) are computed from."""
     runs = sorted(done_runs(root, cfg))
-    return [[a, s, run_hash(cfg, a)] for a, s in runs] + [baseline_hash(cfg)]
+    extra = [baseline_hash(cfg)] if cfg.study == "paper" else []
+    return [[a, s, run_hash(cfg, a)] for a, s in runs] + extra
+
+
+def _meta_or_none(path: Path) -> dict | None:
+    from .files import UnreadableResult
+
+    try:
+        return read_meta(path) if path.exists() else None
+    except UnreadableResult:
+        return None
 
 
 def _up_to_date(cfg: Config, root: Path) -> bool:
-    """True when the derived products exist and were made from exactly the stored runs: then a
-    `make pareto` with nothing to run touches no file (and `make report` rebuilds nothing)."""
-    from .files import UnreadableResult
+    """True when a study's derived products exist and were made from exactly its stored runs:
+    then a `make pareto` with nothing to run touches no file (and `make report` rebuilds nothing)."""
+    meta = _meta_or_none(root / "front" / "front.parquet")
+    return meta is not None and meta.get("inputs") == _inputs_of_summary(cfg, root)
 
-    path = root / "recommended.parquet"
-    try:
-        return path.exists() and read_meta(path).get("inputs") == _inputs_of_summary(cfg, root)
-    except UnreadableResult:
-        return False
+
+def _recommended_up_to_date(studies: list[Config], root: Path) -> bool:
+    meta = _meta_or_none(root / "recommended.parquet")
+    inputs = [_meta_or_none(study_root(root, c.study) / "front" / "front.parquet") for c in studies]
+    return meta is not None and None not in inputs and meta.get("inputs") == [m["inputs"] for m in inputs]
 
 
 def baseline_path(root: Path) -> Path:
@@ -270,21 +300,27 @@ def ensure_baseline(cfg: Config, root: Path) -> pd.DataFrame:
 
 
 def finalise(cfg: Config, root: Path, chash: str) -> dict:
-    """The study's derived products: the global Pareto front (``front/``), IGD+ of every history
-    against it, the recommended design and the campaign's summary (its headline counts)."""
+    """A study's derived products: its global Pareto front (``front/front.parquet``, the counts
+    in its metadata) and IGD+ of every history against it. Returns the study's summary."""
     from pymoo.indicators.igd_plus import IGDPlus
 
-    from .decide import recommend
     from .files import read_table
     from .fronts import global_front
 
     archives = load_runs(root, "archive")
     front = global_front(archives)
-    meta = {"config_hash": chash, "config": cfg.as_dict(), "versions": versions(),
-            "set": "global Pareto front: the non-dominated union of every run's archive",
-            "runs": sorted({f"{a}/{s}" for a, s in zip(archives["algorithm"], archives["seed"])}),
-            "archive_rows": int(len(archives))}  # fmt: skip
-    write_parquet(front, root / "front" / "front.parquet", meta)
+    summary = {
+        "study": cfg.study, "config_hash": chash, "inputs": _inputs_of_summary(cfg, root),
+        "set": "global Pareto front: the non-dominated union of every run's archive",
+        "runs": sorted({f"{a}/{s}" for a, s in zip(archives["algorithm"], archives["seed"])}),
+        "archive_rows": int(len(archives)),
+        "front_designs": int(len(front)),
+        "dominating_paper": int(front["dominates_paper"].sum()),
+        "meeting_all_goals": int(front["meets_all_goals"].sum()),
+    }  # fmt: skip
+    write_parquet(
+        front, root / "front" / "front.parquet", {**summary, "config": cfg.as_dict(), "versions": versions()}
+    )
     F_front = front[F_COLS].to_numpy()
     ideal, nadir = np.asarray(cfg["history"]["ideal"]), np.asarray(cfg["history"]["nadir"])
     igd = IGDPlus(hv_normalise(F_front, ideal, nadir)) if len(F_front) else None
@@ -300,19 +336,44 @@ def finalise(cfg: Config, root: Path, chash: str) -> dict:
         hist["igd_plus"] = values
         write_parquet(hist, path, {**hmeta, "igd_plus_reference": "global Pareto front",
                                    "igd_plus_reference_size": int(len(F_front))})  # fmt: skip
-    rec = recommend(front)
+    return summary
+
+
+def load_front(root: Path) -> pd.DataFrame:
+    """A study's global Pareto front (``front/``); a missing or damaged file is named."""
+    from .files import read_table
+
+    return read_table(root / "front")
+
+
+#: the headline counts of a study, from its global front
+COUNTS = ("runs", "archive_rows", "front_designs", "dominating_paper", "meeting_all_goals")
+
+
+def write_recommended(studies: list[Config], root: Path) -> dict:
+    """The recommended design, chosen from the global fronts of all studies
+    (``study.decide.recommend``), written to ``root/recommended.parquet`` with every study's
+    counts and the reason in its metadata."""
+    from .decide import recommend
+
+    fronts, metas = [], []
+    for c in studies:
+        r = study_root(root, c.study)
+        fronts.append(load_front(r).assign(study=c.study))
+        metas.append(read_meta(r / "front" / "front.parquet"))
+    rec = recommend(pd.concat(fronts, ignore_index=True))
+    paper = next((m for m in metas if m["study"] == "paper"), metas[0])
     summary = {
-        "config_hash": chash, "inputs": _inputs_of_summary(cfg, root),
-        "runs": len(meta["runs"]), "archive_rows": int(len(archives)),
-        "front_designs": int(len(front)),
-        "dominating_paper": int(front["dominates_paper"].sum()),
-        "meeting_all_goals": int(front["meets_all_goals"].sum()),
-        "counted_set": "global Pareto front (non-dominated union of every run's archive)",
-        "recommended": rec["reason"],
+        **{k: paper[k] for k in COUNTS},
+        "counted_set": f"the {paper['study']} study's global Pareto front (the non-dominated union of its"
+        " runs' archives)",
+        "studies": {m["study"]: {k: v for k, v in m.items() if k not in ("config", "versions", "inputs")}
+                    for m in metas},
+        "inputs": [m["inputs"] for m in metas],
+        "recommended": rec["reason"], "recommended_study": str(rec["row"]["study"].iloc[0]),
     }  # fmt: skip
-    write_parquet(
-        rec["row"], root / "recommended.parquet", {**summary, "config": cfg.as_dict(), "versions": versions()}
-    )
+    write_parquet(rec["row"], root / "recommended.parquet", {**summary, "config": studies[0].as_dict(),
+                                                              "versions": versions()})  # fmt: skip
     return summary
 
 

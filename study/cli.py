@@ -132,11 +132,13 @@ def cmd_pareto(args) -> int:
     )  # fmt: skip
 
     rec = read_meta(Path(args.data) / "recommended.parquet")
-    print(
-        f"{len(metas)} new runs; global Pareto front (non-dominated union of {rec['runs']} runs'"
-        f" archives): {rec['front_designs']} designs, {rec['dominating_paper']} dominate paper-x,"
-        f" {rec['meeting_all_goals']} meet all five goals"
-    )
+    print(f"{len(metas)} new runs")
+    for study, m in rec["studies"].items():
+        print(
+            f"{study} study: global Pareto front (non-dominated union of {len(m['runs'])} runs' archives):"
+            f" {m['front_designs']} designs, {m['dominating_paper']} dominate paper-x,"
+            f" {m['meeting_all_goals']} meet all five goals"
+        )
     print(f"recommended: {rec['recommended']}")
     return 0
 

@@ -30,6 +30,7 @@ not the list of seeds or algorithms, so adding a seed runs only the new one.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import hashlib
 import json
 import math
@@ -71,10 +72,13 @@ SECTIONS = ("mechanism", "goals", "stages", "acceptance", "problem", "campaign",
             "nsga3", "history", "baseline")  # fmt: skip
 OPTIONAL_GOAL_KEYS = ("min_transmission_deg",)
 
+#: the studies of a campaign: the paper's problem, and the same under the acceptance criteria
+STUDIES = ("paper", "engineering")
+
 #: the modules whose code defines a run's results: a change to any of them makes old results stale
 MODEL_MODULES = ("kinematics.py", "metrics.py", "kernel.py", "problem.py", "search.py")
 #: settings that choose which runs to do, not what a run gives: outside the hash
-RUN_LIST_KEYS = ("algorithms", "seeds")
+RUN_LIST_KEYS = ("algorithms", "seeds", "studies")
 
 
 @dataclass(frozen=True)
@@ -104,6 +108,18 @@ class Config(Mapping):
     samples: int
     compress: tuple[float, ...] | None
     source: str = ""
+    study: str = "paper"  #: "paper" (the five goals, dead points only) or "engineering" (issue 11)
+
+    @property
+    def constrained(self) -> bool:
+        """True for the engineering study: the acceptance criteria are constraints of the search."""
+        return self.study == "engineering"
+
+    def for_study(self, study: str) -> Config:
+        """The same configuration for one of the studies ``[campaign] studies``."""
+        if study not in STUDIES:
+            raise InputError(f"unknown study {study!r}; known: {', '.join(STUDIES)}")
+        return dataclasses.replace(self, study=study)
 
     def __getitem__(self, section: str) -> Mapping[str, Any]:
         return self.settings[section]
@@ -276,6 +292,9 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
     for a in algorithms:
         if a not in ALGORITHMS:
             raise InputError(f"{where}: unknown algorithm {a!r}; known: {', '.join(ALGORITHMS)}")
+    studies = cfg["campaign"].get("studies", ["paper"])
+    if not isinstance(studies, list) or not studies or any(s not in STUDIES for s in studies):
+        raise bad("campaign", "studies", f"must be a list of studies out of {', '.join(STUDIES)}")
     seeds = need("campaign", "seeds")
     if (
         not isinstance(seeds, list)
@@ -363,6 +382,7 @@ def run_hash(cfg: Config, algorithm: str) -> str:
     return _digest(
         {
             **model_identity(cfg),
+            "study": cfg.study,
             "campaign": campaign,
             "hybrid": cfg.settings["hybrid"],
             "algorithm": algorithm,
