@@ -206,7 +206,7 @@ def cmd_sensitivity(args) -> int:
 
     from .sensitivity import Settings, run_sensitivity
 
-    _config(args)  # validated before any work
+    cfg = _config(args)  # validated before any work
     params = tuple(p.strip() for p in args.parameters.split(",")) if args.parameters else None
     s = Settings(
         span=args.span, points=args.points, tol_mm=args.tol_mm, tol_deg=args.tol_deg,
@@ -216,8 +216,8 @@ def cmd_sensitivity(args) -> int:
     s.validate()  # every option is checked before any work
     targets = []
     for name in args.design or []:
-        if name == "recommended":
-            targets.append((name, _recommended_deg(Path(args.data))))
+        if name.startswith("recommended"):
+            targets.append((name, _recommended_deg(Path(args.data), name)))
         else:
             targets.append((name, named_design_deg(name)))
     for k, text in enumerate(args.x or []):
@@ -225,18 +225,32 @@ def cmd_sensitivity(args) -> int:
     if not targets:
         raise InputError("give at least one design: --design NAME (or recommended) or --x VALUES")
     for name, x in targets:
-        out = run_sensitivity(x, name, s, Path(args.data), progress=not args.no_progress)
+        out = run_sensitivity(x, name, s, Path(args.data), progress=not args.no_progress, cfg=cfg)
         print(f"{name}: wrote " + ", ".join(str(p) for p in out.values()))
     return 0
 
 
-def _recommended_deg(root) -> np.ndarray:
+def _recommended_deg(root, name: str = "recommended") -> np.ndarray:
+    """``recommended`` (chosen from every study, data/recommended.parquet) or
+    ``recommended-STUDY`` (the default rule on that study's global front). [mm, deg]"""
     import pandas as pd
 
-    path = root / "recommended.parquet"
-    if not path.exists():
-        raise InputError(f"{path} does not exist: run `make pareto` first")
-    return design_deg_from_row(pd.read_parquet(path).iloc[0], str(path))
+    from .campaign import load_front, study_root
+    from .config import STUDIES
+    from .decide import recommend
+
+    if name == "recommended":
+        path = root / "recommended.parquet"
+        if not path.exists():
+            raise InputError(f"{path} does not exist: run `make pareto` first")
+        return design_deg_from_row(pd.read_parquet(path).iloc[0], str(path))
+    study = name.removeprefix("recommended-")
+    if study not in STUDIES:
+        raise InputError(
+            f"--design {name!r}: expected recommended or recommended-STUDY ({', '.join(STUDIES)})"
+        )
+    row = recommend(load_front(study_root(root, study)))["row"].iloc[0]
+    return design_deg_from_row(row, f"{name} of {study_root(root, study) / 'front'}")
 
 
 def cmd_choose(args) -> int:

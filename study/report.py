@@ -385,7 +385,7 @@ def sensitivity_section(root: Path, fig_dir: Path) -> list[str]:
     (``make sensitivity``); a pointer to that target when none is stored."""
     if not (root / "sensitivity").exists():
         return ["## Sensitivity", "", "Not built yet: run `make sensitivity`.", ""]
-    from .sensitivity import METRICS, intervals, local_table
+    from .sensitivity import METRICS, SOBOL_SHRINK, intervals, local_table
 
     base = root / "sensitivity"
     md = ["## Sensitivity and tolerances", ""]
@@ -432,6 +432,7 @@ def sensitivity_section(root: Path, fig_dir: Path) -> list[str]:
         mmeta = read_meta(mc_path)["settings"]
         share = {
             "assemblable": mc["assemblable"].mean(),
+            **({"accepted": mc["accepted"].mean()} if "accepted" in mc else {}),
             **{f"meets {f}": mc[f"meets_{f}"].mean() for f in OBJECTIVES},
         }
         stats = (
@@ -453,15 +454,21 @@ def sensitivity_section(root: Path, fig_dir: Path) -> list[str]:
         )
         md += [f"![tolerances {name}](figures/{_save(fig, fig_dir / f'tolerance_{name}.png')})", ""]
         sb = pd.read_parquet(base / "sobol" / f"baseline={name}" / "sobol.parquet")
-        na = sb["non_assemblable_share"].iloc[0]
-        wide = sb.pivot_table(index="parameter", columns="output", values="ST", sort=False).reset_index()
+        if sb.empty:
+            md += ["No Sobol indices: the design cannot be assembled, so no box around it can.", ""]
+            continue
+        cell = sb.assign(cell=[f"{st:.3f} ± {c:.3f}" for st, c in zip(sb["ST"], sb["ST_conf"])])
+        wide = cell.pivot_table(
+            index="parameter", columns="output", values="cell", aggfunc="first", sort=False
+        )
         md += [
-            f"Sobol total-order indices over the +-{s['span']:.0%} box"
-            f" ({int(sb['n_samples'].iloc[0])} samples;"
-            f" {na:.1%} of them cannot be assembled: their f are the continued model's, and the"
-            " column `assemblable` gives the indices of the assemblability indicator):",
+            f"Sobol total-order indices with their 95 % confidence intervals (SALib, Saltelli sampling,"
+            f" {int(sb['n_samples'].iloc[0])} samples) over the box +-{sb['box_span'].iloc[0]:.2%} of each"
+            " bound range around the design: the largest box (from"
+            f" +-{s['span']:.0%}, shrunk by {SOBOL_SHRINK}) in which every sample can be assembled,"
+            " since Saltelli's estimator needs a mechanism at every sample point:",
             "",
-            _table(wide),
+            _table(wide.reset_index()),
             "",
         ]
         fig = plots.sobol_bars(sb)

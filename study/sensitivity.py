@@ -69,8 +69,8 @@ class Settings:
                 raise InputError(f"unknown parameter {p!r}; known: {', '.join(DESIGN_COLUMNS)}")
 
 
-def _frame(x_deg: np.ndarray, samples: int) -> pd.DataFrame:
-    ev = evaluate(to_core(x_deg), samples=samples, stages=None)
+def _frame(x_deg: np.ndarray, samples: int, model: dict | None = None) -> pd.DataFrame:
+    ev = evaluate(to_core(x_deg), **(model or {}), samples=samples)
     df = pd.DataFrame(columns(ev))
     df[list(DESIGN_COLUMNS)] = x_deg  # as given, not through the deg -> rad -> deg round trip
     for k, name in enumerate(OBJECTIVES):
@@ -78,7 +78,9 @@ def _frame(x_deg: np.ndarray, samples: int) -> pd.DataFrame:
     return df
 
 
-def sweeps(x0_deg: np.ndarray, name: str, s: Settings, progress: bool = False) -> pd.DataFrame:
+def sweeps(
+    x0_deg: np.ndarray, name: str, s: Settings, progress: bool = False, model: dict | None = None
+) -> pd.DataFrame:
     """One-at-a-time sweeps: each parameter alone over +-span of its bound range and over its
     whole bound range, the other 13 fixed. Point (points // 2) of the local sweep is the baseline."""
     from tqdm import tqdm
@@ -98,7 +100,7 @@ def sweeps(x0_deg: np.ndarray, name: str, s: Settings, progress: bool = False) -
                 X[s.points // 2, j] = x0_deg[j]  # the centre point is the baseline, exactly
             if DESIGN_COLUMNS[j].endswith("_mm"):
                 X[:, j] = np.maximum(X[:, j], 1e-6)  # lengths stay positive
-            df = _frame(X, s.samples)
+            df = _frame(X, s.samples, model)
             df.insert(0, "value", X[:, j])
             df.insert(0, "span", span_name)
             df.insert(0, "parameter", p)
@@ -167,21 +169,29 @@ def perturb(x0_deg: np.ndarray, s: Settings, n: int) -> np.ndarray:
     return x0_deg[None, :] + e * tol
 
 
-def monte_carlo(x0_deg: np.ndarray, name: str, s: Settings) -> pd.DataFrame:
+def monte_carlo(x0_deg: np.ndarray, name: str, s: Settings, model: dict | None = None) -> pd.DataFrame:
     """Tolerance samples around the design and their metrics."""
-    df = _frame(perturb(x0_deg, s, s.mc_samples), s.samples)
+    df = _frame(perturb(x0_deg, s, s.mc_samples), s.samples, model)
     df.insert(0, "baseline", name)
     return df
 
 
-def sobol(x0_deg: np.ndarray, name: str, s: Settings) -> pd.DataFrame:
-    """Sobol first- and total-order indices (SALib, Saltelli sampling) of f1..f5 and of the
-    assemblability indicator over the box +-span of each bound range around the design.
+#: how the Sobol box shrinks until every Saltelli sample can be assembled, and how often at most
+SOBOL_SHRINK, SOBOL_TRIES = 0.7, 12
 
-    Non-assemblable samples are counted and reported (``non_assemblable_share``). Their f are
-    the model's continued values (the failing dyad held collinear), so the indices of f1..f5
-    are of that continued model; the indicator's own indices say which parameters decide
-    assemblability.
+
+def sobol(x0_deg: np.ndarray, name: str, s: Settings, model: dict | None = None) -> pd.DataFrame:
+    """Sobol first- and total-order indices (SALib: Saltelli sampling, Jansen/Saltelli estimator)
+    of f1..f5, with their 95 % confidence intervals, over a box around the design in which every
+    sample can be assembled.
+
+    Why that box. Saltelli's estimator needs the model's value at every point of its sample
+    matrices; an unassemblable design has no f1..f5 (the model's continued values are not a
+    mechanism's), and dropping those rows breaks the estimator's pairing of the matrices. So the
+    box starts at +-span of each bound range and shrinks by ``SOBOL_SHRINK`` until the whole
+    sample (the same seed and size) is assemblable; the half-width used is stored
+    (``box_span``) and the report states it. A design that is not assemblable itself has no box:
+    an empty frame is returned.
     """
     from SALib.analyze import sobol as sobol_analyze
     from SALib.sample import sobol as sobol_sample
@@ -189,44 +199,45 @@ def sobol(x0_deg: np.ndarray, name: str, s: Settings) -> pd.DataFrame:
     from .kernel import evaluate_fg
 
     lb, ub = bounds_deg()
-    half = s.span * (ub - lb)
-    problem = {
-        "num_vars": 14,
-        "names": list(DESIGN_COLUMNS),
-        "bounds": [[x0_deg[j] - half[j], x0_deg[j] + half[j]] for j in range(14)],
-    }
-    X = sobol_sample.sample(problem, s.sobol_n, calc_second_order=False, seed=s.seed)
-    X[:, :9] = np.maximum(X[:, :9], 1e-6)
-    F, G = evaluate_fg(to_core(X), samples=s.samples)
-    ok = np.all(G < 0, axis=1)
+    span = s.span
+    for _ in range(SOBOL_TRIES):
+        half = span * (ub - lb)
+        problem = {
+            "num_vars": 14,
+            "names": list(DESIGN_COLUMNS),
+            "bounds": [[x0_deg[j] - half[j], x0_deg[j] + half[j]] for j in range(14)],
+        }
+        X = sobol_sample.sample(problem, s.sobol_n, calc_second_order=False, seed=s.seed)
+        X[:, :9] = np.maximum(X[:, :9], 1e-6)
+        F, G = evaluate_fg(to_core(X), **(model or {}), samples=s.samples)
+        if np.all(G[:, :4] < 0):
+            break
+        span *= SOBOL_SHRINK
+    else:
+        return pd.DataFrame(columns=["baseline", "output", "parameter", "S1", "S1_conf", "ST", "ST_conf",
+                                     "n_samples", "box_span"])  # fmt: skip
     rows = []
-    outputs = {name_: F[:, k] for k, name_ in enumerate(OBJECTIVES)}
-    outputs["assemblable"] = ok.astype(float)
-    for out_name, y in outputs.items():
+    for k, out_name in enumerate(OBJECTIVES):
+        y = F[:, k]
         if np.ptp(y) == 0:
-            res = {k: np.zeros(14) for k in ("S1", "S1_conf", "ST", "ST_conf")}
+            res = {key: np.zeros(14) for key in ("S1", "S1_conf", "ST", "ST_conf")}
         else:
             res = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=s.seed)
         for j, p in enumerate(DESIGN_COLUMNS):
             rows.append(
                 {
-                    "baseline": name,
-                    "output": out_name,
-                    "parameter": p,
-                    "S1": res["S1"][j],
-                    "S1_conf": res["S1_conf"][j],
-                    "ST": res["ST"][j],
-                    "ST_conf": res["ST_conf"][j],
-                    "n_samples": len(X),
-                    "non_assemblable_share": 1.0 - ok.mean(),
+                    "baseline": name, "output": out_name, "parameter": p,
+                    "S1": res["S1"][j], "S1_conf": res["S1_conf"][j],
+                    "ST": res["ST"][j], "ST_conf": res["ST_conf"][j],
+                    "n_samples": len(X), "box_span": span,
                 }
-            )
+            )  # fmt: skip
     return pd.DataFrame(rows)
 
 
-def rounding(samples: int = 360) -> pd.DataFrame:
+def rounding(samples: int = 360, model: dict | None = None) -> pd.DataFrame:
     """The paper's rounded design against its unrounded vector X, metric by metric."""
-    df = _frame(np.vstack([named_design_deg("paper"), named_design_deg("paper-x")]), samples)
+    df = _frame(np.vstack([named_design_deg("paper"), named_design_deg("paper-x")]), samples, model)
     cols = [c for c in df.columns if c.endswith(("_mm", "_deg")) or c in OBJECTIVES]
     t = df[cols].T
     t.columns = ["paper", "paper-x"]
@@ -235,21 +246,28 @@ def rounding(samples: int = 360) -> pd.DataFrame:
     return t.reset_index().rename(columns={"index": "quantity"})
 
 
-def run_sensitivity(x0_deg: np.ndarray, name: str, s: Settings, root: Path, progress: bool = True) -> dict:
-    """All analyses for one baseline design, written under root/sensitivity."""
+def run_sensitivity(
+    x0_deg: np.ndarray, name: str, s: Settings, root: Path, progress: bool = True, cfg=None
+) -> dict:
+    """All analyses for one baseline design, written under root/sensitivity, with the model of
+    the study configuration ``cfg`` (``study.config.Config``; None: the paper's defaults)."""
     from .files import write_parquet
 
     s.validate()
-    meta = {"baseline": name, "design_deg": x0_deg.tolist(), "settings": asdict(s)}
+    model = cfg.model if cfg is not None else {}
+    meta = {"baseline": name, "design_deg": x0_deg.tolist(), "settings": asdict(s),
+            "config": cfg.as_dict() if cfg is not None else None}  # fmt: skip
     base = root / "sensitivity"
     out = {}
-    sw = sweeps(x0_deg, name, s, progress)
+    sw = sweeps(x0_deg, name, s, progress, model)
     out["sweeps"] = write_parquet(sw, base / "sweeps" / f"baseline={name}" / "sweeps.parquet", meta)
-    mc = monte_carlo(x0_deg, name, s)
+    mc = monte_carlo(x0_deg, name, s, model)
     out["montecarlo"] = write_parquet(
         mc, base / "montecarlo" / f"baseline={name}" / "montecarlo.parquet", meta
     )
-    sb = sobol(x0_deg, name, s)
+    sb = sobol(x0_deg, name, s, model)
     out["sobol"] = write_parquet(sb, base / "sobol" / f"baseline={name}" / "sobol.parquet", meta)
-    out["rounding"] = write_parquet(rounding(s.samples), base / "rounding.parquet", {"samples": s.samples})
+    out["rounding"] = write_parquet(
+        rounding(s.samples, model), base / "rounding.parquet", {"samples": s.samples, **meta}
+    )
     return out
