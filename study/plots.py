@@ -82,19 +82,18 @@ def locus(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, goals: 
     _, X, Y = _cycle(ev, n)
     ax.plot(X, Y, color="k", lw=1.2)
     m = ev.metrics
-    lines = []
     for key, rect, band, sign, color, name, width in (
-        ("i_lowest", "W1_x", goals.lower_band, +1, "tab:blue", "d1", m["d1"][n]),
-        ("i_highest", "W2_x", goals.upper_band, -1, "tab:red", "d2", m["d2"][n]),
+        ("i_lowest", "W1", goals.lower_band, +1, "tab:blue", "d1", m["d1"][n]),
+        ("i_highest", "W2", goals.upper_band, -1, "tab:red", "d2", m["d2"][n]),
     ):
         y0 = Y[m[key][n]]
-        lo, hi = m[rect][n]
+        lo, hi = m[f"{rect}_x"][n]
         ylo, yhi = sorted((y0, y0 + sign * band))
-        ax.add_patch(plt.Rectangle((lo, ylo), hi - lo, yhi - ylo, fill=False, ec=color, lw=1.0, ls="--"))
-        lines.append((f"{name} = {width:.1f} mm", color))
-    # the widths in the corner, where they cannot run into the path or each other
-    for k, (text, color) in enumerate(lines):
-        ax.text(0.03, 0.97 - 0.07 * k, text, color=color, transform=ax.transAxes, va="top", fontsize=8)
+        label = f"{rect}: {name} = {width:.1f} mm"
+        ax.add_patch(
+            plt.Rectangle((lo, ylo), hi - lo, yhi - ylo, fill=False, ec=color, lw=1.0, ls="--", label=label)
+        )
+    ax.legend(loc="best", fontsize=7)  # the widths where they do not cover the path
     ax.set_xlabel("X_P [mm]")
     ax.set_ylabel("Y_P [mm]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -446,6 +445,7 @@ def evaluations_to_first(runs: pd.DataFrame, ax=None):
                 ax.text(xi + off, 0, "never", rotation=90, ha="center", va="bottom", fontsize=7)
     ax.set_xticks(x)
     ax.set_xticklabels(labels, rotation=45, ha="right", fontsize=7)
+    ax.set_ylim(bottom=0)  # counts: no negative axis when no run found one
     ax.set_ylabel("evaluations [-]")
     ax.legend(fontsize=7)
     return fig
