@@ -168,3 +168,21 @@ def test_example_notebook_reads_the_fronts(tiny_results, tmp_path, monkeypatch):
     nb = _run_notebook(tmp_path, monkeypatch, tiny_results)
     front = pd.read_parquet(tiny_results / "pareto")
     assert f"{len(front)} designs; {int(front.dominates_paper.sum())} better" in _text(nb)
+
+
+def test_atomic_path_renames_on_success_and_leaves_nothing_on_failure(tmp_path):
+    import pandas as pd
+
+    from study.files import SCHEMA_VERSION, atomic_path, read_meta, write_parquet
+
+    target = tmp_path / "sub" / "fig.png"
+    with atomic_path(target) as tmp:
+        assert tmp.parent == target.parent and tmp.suffix == ".png" and tmp != target
+        tmp.write_bytes(b"whole")
+    assert target.read_bytes() == b"whole"
+    with pytest.raises(RuntimeError), atomic_path(target) as tmp:
+        tmp.write_bytes(b"half")
+        raise RuntimeError("writer failed")
+    assert target.read_bytes() == b"whole" and sorted(p.name for p in target.parent.iterdir()) == ["fig.png"]
+    path = write_parquet(pd.DataFrame({"a": [1]}), tmp_path / "r.parquet", {"seed": 3})
+    assert read_meta(path) == {"seed": 3, "schema_version": SCHEMA_VERSION} and SCHEMA_VERSION == 2
