@@ -64,24 +64,34 @@ def test_monte_carlo_is_reproducible_from_its_seed():
     assert np.abs(lengths).max() <= S.tol_mm + 1e-12
 
 
-def test_sobol_reports_non_assemblable_share():
-    sb = sobol(named_design_deg("paper"), "paper", S)
-    assert set(sb["output"]) == {*F, "assemblable"}
+def test_sobol_over_an_assemblable_box():
+    """Saltelli's estimator needs a mechanism at every sample: the box shrinks until every sample
+    of the recorded size can be assembled (checked independently with the reference model)."""
+    from study.designs import bounds_deg, to_core
+    from study.metrics import evaluate
+
+    s = Settings(**{**S.__dict__, "span": 0.10})
+    sb = sobol(named_design_deg("paper"), "paper", s)
+    assert set(sb["output"]) == set(F)
     # Saltelli sampling without second-order indices takes N (D + 2) samples (SALib docs)
-    assert (sb["n_samples"] == S.sobol_n * (14 + 2)).all()
-    assert sb[["S1", "ST"]].notna().all().all()
+    assert (sb["n_samples"] == s.sobol_n * (14 + 2)).all()
+    assert sb[["S1", "ST", "S1_conf", "ST_conf"]].notna().all().all()
+    span = sb["box_span"].iloc[0]
+    assert 0 < span <= s.span
+    from SALib.sample import sobol as sobol_sample
+
+    lb, ub = bounds_deg()
+    x0 = named_design_deg("paper")
+    half = span * (ub - lb)
+    problem = {"num_vars": 14, "names": [str(k) for k in range(14)],
+               "bounds": [[x0[j] - half[j], x0[j] + half[j]] for j in range(14)]}  # fmt: skip
+    X = sobol_sample.sample(problem, s.sobol_n, calc_second_order=False, seed=s.seed)
+    assert evaluate(to_core(X), samples=s.samples).assemblable.all()
 
 
-@pytest.mark.parametrize("design, share", [("paper", 0.0), ("x0", 1.0)])
-def test_sobol_non_assemblable_share_of_known_designs(design, share):
-    """In a box of +-0.01 % of the bound ranges the paper's design stays assemblable throughout,
-    and x0 (fgoalattain's start, section 3.4, whose dyad GHC fails) fails throughout; there the
-    assemblability indicator is constant and its indices are 0."""
-    s = Settings(**{**S.__dict__, "span": 1e-4})
-    sb = sobol(named_design_deg(design), design, s)
-    assert (sb["non_assemblable_share"] == share).all()
-    ind = sb[sb["output"] == "assemblable"]
-    assert (ind[["S1", "ST"]].to_numpy() == 0.0).all()
+def test_no_sobol_box_around_an_unassemblable_design():
+    """x0 (fgoalattain's start, section 3.4) cannot be assembled (dyad GHC fails): no box."""
+    assert sobol(named_design_deg("x0"), "x0", S).empty
 
 
 @pytest.mark.parametrize(
