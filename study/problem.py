@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 
+import moocore
 import numpy as np
 from pymoo.core.problem import Problem
 
@@ -30,52 +31,105 @@ def dominates(F: np.ndarray, ref: np.ndarray) -> np.ndarray:
 
 
 def nondominated(F: np.ndarray) -> np.ndarray:
-    """Mask of the non-dominated rows of F (duplicates all kept). (N,) bool"""
-    n = F.shape[0]
-    keep = np.ones(n, dtype=bool)
-    for start in range(0, n, 512):  # chunks bound the (chunk, N, 5) comparison's memory
-        block = F[start : start + 512]
-        le = np.all(F[None, :, :] <= block[:, None, :], axis=2)
-        lt = np.any(F[None, :, :] < block[:, None, :], axis=2)
-        keep[start : start + 512] = ~np.any(le & lt, axis=1)
-    return keep
+    """Mask of the non-dominated rows of F (duplicates all kept). (N,) bool
+
+    A row is dominated when another row is no worse in every column and better in one; equal
+    rows do not dominate each other. Computed by moocore (Kung's algorithm, O(N log^3 N) in 5-D).
+    """
+    F = np.asarray(F, dtype=float)
+    if len(F) == 0:
+        return np.zeros(0, dtype=bool)
+    return moocore.is_nondominated(F, keep_weakly=True)
+
+
+def first_of_duplicates(F: np.ndarray) -> np.ndarray:
+    """Indices of the first occurrence of every distinct row of F, in their order. (k,) int"""
+    if len(F) == 0:
+        return np.zeros(0, dtype=int)
+    _, first = np.unique(F, axis=0, return_index=True)
+    first.sort()
+    return first
 
 
 class Archive:
-    """Every non-dominated feasible design a run has seen (pymoo keeps only pop_size)."""
+    """Every non-dominated feasible design a run has seen (pymoo keeps only ``pop_size``).
 
-    def __init__(self) -> None:
-        self.X = np.empty((0, 14))
-        self.F = np.empty((0, 5))
-        self.G = np.empty((0, 4))
+    Definition: of all feasible designs added so far (every g <= 0), those that no other feasible
+    design dominates in f1..f5; of designs with exactly equal f1..f5 the first one added stays.
+    Rows are in the order they were first added.
+
+    Batches are buffered and merged every ``merge_every`` designs (and whenever ``X``, ``F``,
+    ``G`` or ``len`` is read, or :meth:`flush` is called): a merge first filters the buffered
+    designs among themselves, then filters the union of the archive and the survivors with
+    moocore, so its cost grows like (archive + buffer) log^3, not archive x batch.
+
+    Parameters
+    ----------
+    merge_every : int
+        Buffered feasible designs that trigger a merge. [-]
+    """
+
+    def __init__(self, merge_every: int = 4096) -> None:
+        self.merge_every = int(merge_every)
+        self._X = np.empty((0, 14))
+        self._F = np.empty((0, 5))
+        self._G: np.ndarray | None = None  # (0, K) once the first batch says K
+        self._pending: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self._n_pending = 0
+        self.merge_s = 0.0  #: wall time spent merging [s]
 
     def add(self, X: np.ndarray, F: np.ndarray, G: np.ndarray) -> None:
-        """Merge a batch: O(archive x batch), never the archive against itself."""
+        """Buffer a batch (designs (N, 14), objectives (N, 5), constraints (N, K)); merge when due."""
+        if self._G is None:  # the first batch fixes the widths
+            self._X, self._F = np.empty((0, X.shape[1])), np.empty((0, F.shape[1]))
+            self._G = np.empty((0, G.shape[1]))
         feasible = np.all(G <= 0, axis=1)
-        if not feasible.any():
+        if feasible.any():
+            self._pending.append((X[feasible], F[feasible], G[feasible]))
+            self._n_pending += int(feasible.sum())
+        if self._n_pending >= self.merge_every:
+            self.flush()
+
+    def flush(self) -> None:
+        """Merge every buffered design into the archive."""
+        if not self._pending:
             return
-        X, F, G = X[feasible], F[feasible], G[feasible]
-        keep = nondominated(F)
+        t0 = time.perf_counter()
+        X, F, G = (np.concatenate(parts) for parts in zip(*self._pending))
+        self._pending, self._n_pending = [], 0
+        keep = nondominated(F)  # the buffer among itself: usually most of it goes here
         X, F, G = X[keep], F[keep], G[keep]
-        if len(self.F):
-            # new points dominated by, or equal to, an archive member are dropped
-            le = np.all(self.F[None, :, :] <= F[:, None, :], axis=2)
-            lt = np.any(self.F[None, :, :] < F[:, None, :], axis=2)
-            eq = np.all(self.F[None, :, :] == F[:, None, :], axis=2)
-            new = ~np.any((le & lt) | eq, axis=1)
-            X, F, G = X[new], F[new], G[new]
-            if not len(F):
-                return
-            # archive members dominated by a surviving new point leave
-            le = np.all(F[None, :, :] <= self.F[:, None, :], axis=2)
-            lt = np.any(F[None, :, :] < self.F[:, None, :], axis=2)
-            stay = ~np.any(le & lt, axis=1)
-            self.X, self.F, self.G = self.X[stay], self.F[stay], self.G[stay]
-        _, first = np.unique(F, axis=0, return_index=True)  # exact duplicates within the batch
-        first.sort()
-        self.X = np.vstack([self.X, X[first]])
-        self.F = np.vstack([self.F, F[first]])
-        self.G = np.vstack([self.G, G[first]])
+        # the archive first, so that an exact duplicate keeps the row seen first
+        X = np.concatenate([self._X, X])
+        F = np.concatenate([self._F, F])
+        G = np.concatenate([self._G, G])
+        keep = nondominated(F)
+        idx = np.flatnonzero(keep)
+        idx = idx[first_of_duplicates(F[idx])]
+        self._X, self._F, self._G = X[idx], F[idx], G[idx]
+        self.merge_s += time.perf_counter() - t0
+
+    @property
+    def X(self) -> np.ndarray:
+        """Designs of the archive, core units. (m, 14) [mm, rad]"""
+        self.flush()
+        return self._X
+
+    @property
+    def F(self) -> np.ndarray:
+        """Their f1..f5. (m, 5) [mm, mm, mm, deg, deg]"""
+        self.flush()
+        return self._F
+
+    @property
+    def G(self) -> np.ndarray:
+        """Their constraints, all <= 0. (m, K) [-]"""
+        self.flush()
+        return self._G if self._G is not None else np.empty((0, 0))
+
+    def __len__(self) -> int:
+        self.flush()
+        return len(self._F)
 
 
 class MechanismProblem(Problem):
@@ -100,7 +154,7 @@ class MechanismProblem(Problem):
         self.archive = Archive()
         self.n_evals = 0
         self.model_s = 0.0  #: wall time in the model (kernel) [s]
-        self.bookkeeping_s = 0.0  #: wall time in the archive and first-found checks [s]
+        self.bookkeeping_s = 0.0  #: wall time in the first-found checks and buffering [s]
         self.first_dominating: int | None = None
         self.first_meeting_goals: int | None = None
 
@@ -117,9 +171,10 @@ class MechanismProblem(Problem):
         if self.first_meeting_goals is None and k_goal.size:
             self.first_meeting_goals = self.n_evals + int(k_goal[0]) + 1
         self.n_evals += x.shape[0]
+        merged = self.archive.merge_s
         self.archive.add(x, F, G)
         self.model_s += t1 - t0
-        self.bookkeeping_s += time.perf_counter() - t1
+        self.bookkeeping_s += time.perf_counter() - t1 - (self.archive.merge_s - merged)
         return F, G
 
     def seen_by_algorithm(self, F: np.ndarray) -> np.ndarray:

@@ -10,6 +10,70 @@ from study.designs import bounds_deg, to_core
 from study.metrics import evaluate
 from study.problem import Archive, MechanismProblem, dominates, nondominated
 
+# ---------------------------------------------------------------- the reference definitions
+# The archive and the non-dominated filter as they were defined before moocore (issue 10): the
+# new ones must give exactly the same rows, in the same order.
+
+
+def reference_nondominated(F):
+    n = F.shape[0]
+    keep = np.ones(n, dtype=bool)
+    for start in range(0, n, 512):
+        block = F[start : start + 512]
+        le = np.all(F[None, :, :] <= block[:, None, :], axis=2)
+        lt = np.any(F[None, :, :] < block[:, None, :], axis=2)
+        keep[start : start + 512] = ~np.any(le & lt, axis=1)
+    return keep
+
+
+class ReferenceArchive:
+    def __init__(self, k=4):
+        self.X, self.F, self.G = np.empty((0, 14)), np.empty((0, 5)), np.empty((0, k))
+
+    def add(self, X, F, G):
+        feasible = np.all(G <= 0, axis=1)
+        if not feasible.any():
+            return
+        X, F, G = X[feasible], F[feasible], G[feasible]
+        keep = reference_nondominated(F)
+        X, F, G = X[keep], F[keep], G[keep]
+        if len(self.F):
+            le = np.all(self.F[None, :, :] <= F[:, None, :], axis=2)
+            lt = np.any(self.F[None, :, :] < F[:, None, :], axis=2)
+            eq = np.all(self.F[None, :, :] == F[:, None, :], axis=2)
+            new = ~np.any((le & lt) | eq, axis=1)
+            X, F, G = X[new], F[new], G[new]
+            if not len(F):
+                return
+            le = np.all(F[None, :, :] <= self.F[:, None, :], axis=2)
+            lt = np.any(F[None, :, :] < self.F[:, None, :], axis=2)
+            stay = ~np.any(le & lt, axis=1)
+            self.X, self.F, self.G = self.X[stay], self.F[stay], self.G[stay]
+        _, first = np.unique(F, axis=0, return_index=True)
+        first.sort()
+        self.X = np.vstack([self.X, X[first]])
+        self.F = np.vstack([self.F, F[first]])
+        self.G = np.vstack([self.G, G[first]])
+
+
+@st.composite
+def batches(draw):
+    """Objective rows on a coarse grid (many ties and exact duplicates), some infeasible rows,
+    split into batches; X numbers the rows so that the test sees which duplicate was kept."""
+    n = draw(st.integers(1, 400))
+    levels = draw(st.integers(2, 6))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    F = rng.integers(0, levels, size=(n, 5)).astype(float)
+    if draw(st.booleans()):  # a few repeated rows on top of the grid's own duplicates
+        F[rng.integers(0, n, n // 4)] = F[rng.integers(0, n, n // 4)]
+    k = draw(st.integers(1, 6))
+    G = rng.normal(-1.0, 1.0, size=(n, k))
+    X = np.repeat(np.arange(n, dtype=float)[:, None], 14, axis=1)
+    cuts = np.sort(rng.integers(0, n + 1, draw(st.integers(0, 8))))
+    return X, F, G, cuts
+
+
 # objective values on a 1e-3 grid (mm or deg): asinh is strictly increasing in exact arithmetic,
 # but in floating point two values a few ulp apart (or subnormal) may round to one
 F_ROWS = arrays(
@@ -59,3 +123,47 @@ def test_archive_drops_infeasible():
     arch = Archive()
     arch.add(np.zeros((2, 14)), np.array([[0.0] * 5, [1.0] * 5]), np.array([[1.0] * 4, [-1.0] * 4]))
     np.testing.assert_array_equal(arch.F, [[1.0] * 5])
+
+
+@settings(max_examples=200, deadline=None)
+@given(batches(), st.integers(1, 600))
+def test_archive_equals_the_reference_definition(data, merge_every):
+    """Same rows, same order, first-seen duplicates, for any buffering of the batches."""
+    X, F, G, cuts = data
+    new, ref = Archive(merge_every=merge_every), ReferenceArchive(k=G.shape[1])
+    for part in np.split(np.arange(len(F)), cuts):
+        new.add(X[part], F[part], G[part])
+        ref.add(X[part], F[part], G[part])
+    np.testing.assert_array_equal(new.X, ref.X)
+    np.testing.assert_array_equal(new.F, ref.F)
+    np.testing.assert_array_equal(new.G, ref.G)
+    assert len(new) == len(ref.F)
+
+
+@settings(max_examples=100, deadline=None)
+@given(batches())
+def test_nondominated_equals_the_reference_definition(data):
+    _, F, _, _ = data
+    np.testing.assert_array_equal(nondominated(F), reference_nondominated(F))
+
+
+def test_archive_keeps_the_first_of_equal_rows_across_merges():
+    arch = Archive(merge_every=1)
+    f = np.array([[1.0, 2.0, 3.0, 4.0, 5.0]])
+    arch.add(np.zeros((1, 14)), f, -np.ones((1, 4)))
+    arch.add(np.ones((2, 14)), np.vstack([f, f]), -np.ones((2, 4)))
+    np.testing.assert_array_equal(arch.X, np.zeros((1, 14)))
+    arch.add(np.full((1, 14), 2.0), f - 1.0, -np.ones((1, 4)))  # dominates the first
+    np.testing.assert_array_equal(arch.X, np.full((1, 14), 2.0))
+
+
+def test_archive_on_kernel_designs_equals_the_reference():
+    """Real objective values of random designs, in population-sized batches, as a run adds them."""
+    p = MechanismProblem(samples=90)
+    ref = ReferenceArchive()
+    x = random_designs(3000, seed=5)
+    for part in np.array_split(x, 20):
+        F, G = p.evaluate_fg(part)
+        ref.add(part, F, G)
+    np.testing.assert_array_equal(p.archive.X, ref.X)
+    np.testing.assert_array_equal(p.archive.F, ref.F)
