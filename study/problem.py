@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 
 import moocore
+import numba as nb
 import numpy as np
 from pymoo.core.problem import Problem
 
@@ -51,6 +52,47 @@ def first_of_duplicates(F: np.ndarray) -> np.ndarray:
     return first
 
 
+@nb.njit(cache=True)
+def _covered5(PT: np.ndarray, QT: np.ndarray, strict: bool) -> np.ndarray:
+    """For each column q of QT (5, n_q): is there a column p of PT (5, n_p) with p <= q in every
+    row (and, with ``strict``, p != q)? Both sorted by their first row, so each q scans only the
+    columns of PT whose first value is not larger, in branch-free blocks (they vectorise) until
+    one covers it. ``<=`` is False with NaN: NaN never dominates, as with numpy."""
+    n_p, n_q = PT.shape[1], QT.shape[1]
+    out = np.zeros(n_q, dtype=np.bool_)
+    r0, r1, r2, r3, r4 = PT[0], PT[1], PT[2], PT[3], PT[4]
+    end = 0
+    for i in range(n_q):
+        q0, q1, q2, q3, q4 = QT[0, i], QT[1, i], QT[2, i], QT[3, i], QT[4, i]
+        while end < n_p and r0[end] <= q0:
+            end += 1
+        for lo in range(0, end, 512):
+            hi = min(lo + 512, end)
+            s = 0
+            if strict:
+                for j in range(lo, hi):
+                    le = (r0[j] <= q0) & (r1[j] <= q1) & (r2[j] <= q2) & (r3[j] <= q3) & (r4[j] <= q4)
+                    ne = (r0[j] != q0) | (r1[j] != q1) | (r2[j] != q2) | (r3[j] != q3) | (r4[j] != q4)
+                    s += le & ne
+            else:
+                for j in range(lo, hi):
+                    s += (r0[j] <= q0) & (r1[j] <= q1) & (r2[j] <= q2) & (r3[j] <= q3) & (r4[j] <= q4)
+            if s:
+                out[i] = True
+                break
+    return out
+
+
+def covered(P: np.ndarray, Q: np.ndarray, strict: bool) -> np.ndarray:
+    """Rows of Q (n_q, 5) weakly dominated by (``strict``: dominated by) a row of P. (n_q,) bool"""
+    if len(P) == 0 or len(Q) == 0:
+        return np.zeros(len(Q), dtype=bool)
+    p, q = np.argsort(P[:, 0], kind="stable"), np.argsort(Q[:, 0], kind="stable")
+    out = np.empty(len(Q), dtype=bool)
+    out[q] = _covered5(np.ascontiguousarray(P[p].T), np.ascontiguousarray(Q[q].T), strict)
+    return out
+
+
 class Archive:
     """Every non-dominated feasible design a run has seen (pymoo keeps only ``pop_size``).
 
@@ -58,10 +100,10 @@ class Archive:
     design dominates in f1..f5; of designs with exactly equal f1..f5 the first one added stays.
     Rows are in the order they were first added.
 
-    Batches are buffered and merged every ``merge_every`` designs (and whenever ``X``, ``F``,
-    ``G`` or ``len`` is read, or :meth:`flush` is called): a merge first filters the buffered
-    designs among themselves, then filters the union of the archive and the survivors with
-    moocore, so its cost grows like (archive + buffer) log^3, not archive x batch.
+    Batches are buffered and merged every ``merge_every`` feasible designs (and whenever ``X``,
+    ``F``, ``G`` or ``len`` is read, or :meth:`flush` is called). A merge filters the buffer
+    among itself (moocore), then compares the survivors with the archive only where one could
+    dominate the other (the first objective ordered), never the archive with itself.
 
     Parameters
     ----------
@@ -97,16 +139,22 @@ class Archive:
         t0 = time.perf_counter()
         X, F, G = (np.concatenate(parts) for parts in zip(*self._pending))
         self._pending, self._n_pending = [], 0
-        keep = nondominated(F)  # the buffer among itself: usually most of it goes here
+        keep = np.flatnonzero(nondominated(F))  # the buffer among itself
+        keep = keep[first_of_duplicates(F[keep])]
         X, F, G = X[keep], F[keep], G[keep]
-        # the archive first, so that an exact duplicate keeps the row seen first
-        X = np.concatenate([self._X, X])
-        F = np.concatenate([self._F, F])
-        G = np.concatenate([self._G, G])
-        keep = nondominated(F)
-        idx = np.flatnonzero(keep)
-        idx = idx[first_of_duplicates(F[idx])]
-        self._X, self._F, self._G = X[idx], F[idx], G[idx]
+        if F.shape[1] == 5:
+            new = ~covered(self._F, F, strict=False)  # dominated by, or equal to, an archive row
+            X, F, G = X[new], F[new], G[new]
+            stay = ~covered(F, self._F, strict=True)  # archive rows a new row dominates
+        else:  # any other number of objectives: the union, filtered by moocore
+            union = np.concatenate([self._F, F])
+            idx = np.flatnonzero(nondominated(union))
+            idx = idx[first_of_duplicates(union[idx])]
+            stay, new = idx[idx < len(self._F)], idx[idx >= len(self._F)] - len(self._F)
+            X, F, G = X[new], F[new], G[new]
+        self._X = np.concatenate([self._X[stay], X])
+        self._F = np.concatenate([self._F[stay], F])
+        self._G = np.concatenate([self._G[stay], G])
         self.merge_s += time.perf_counter() - t0
 
     @property

@@ -27,8 +27,8 @@ def reference_nondominated(F):
 
 
 class ReferenceArchive:
-    def __init__(self, k=4):
-        self.X, self.F, self.G = np.empty((0, 14)), np.empty((0, 5)), np.empty((0, k))
+    def __init__(self, k=4, m=5):
+        self.X, self.F, self.G = np.empty((0, 14)), np.empty((0, m)), np.empty((0, k))
 
     def add(self, X, F, G):
         feasible = np.all(G <= 0, axis=1)
@@ -64,7 +64,8 @@ def batches(draw):
     levels = draw(st.integers(2, 6))
     seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
-    F = rng.integers(0, levels, size=(n, 5)).astype(float)
+    m = draw(st.sampled_from([5, 5, 3]))  # 5 objectives (the compiled merge), or another number
+    F = rng.integers(0, levels, size=(n, m)).astype(float)
     if draw(st.booleans()):  # a few repeated rows on top of the grid's own duplicates
         F[rng.integers(0, n, n // 4)] = F[rng.integers(0, n, n // 4)]
     k = draw(st.integers(1, 6))
@@ -130,7 +131,7 @@ def test_archive_drops_infeasible():
 def test_archive_equals_the_reference_definition(data, merge_every):
     """Same rows, same order, first-seen duplicates, for any buffering of the batches."""
     X, F, G, cuts = data
-    new, ref = Archive(merge_every=merge_every), ReferenceArchive(k=G.shape[1])
+    new, ref = Archive(merge_every=merge_every), ReferenceArchive(k=G.shape[1], m=F.shape[1])
     for part in np.split(np.arange(len(F)), cuts):
         new.add(X[part], F[part], G[part])
         ref.add(X[part], F[part], G[part])
