@@ -9,10 +9,12 @@ unchanged: five objectives, the paper's bounds, no goal turned into a constraint
 the paper's design. All designs evaluated in either phase count toward the run's evaluations.
 
 Hybrid phase. For each direction u of a Das-Dennis set in 5-D, with weights
-w = floor + (1 - floor) u, differential evolution (pymoo DE/rand/1/bin) minimises the achievement
-scalarising function ASF(x) = max_i f_i(x) / (w_i s_i) (goals 0, scales s from the
-configuration) under the same constraints g <= 0, starting from random designs drawn with the
-run's seed.
+w = floor + (1 - floor) u, differential evolution (DE/rand/1/bin with pymoo's DE operators and
+replacement, :func:`de_phase`) minimises the achievement scalarising function
+ASF(x) = max_i f_i(x) / (w_i s_i) (goals 0, scales s from the configuration) under the same
+constraints g <= 0, starting from random designs drawn with the run's seed. The directions'
+populations are independent but step together: one generation of all of them is one
+evaluation of every trial design (15 x 40 = 600 in the default configuration).
 """
 
 from __future__ import annotations
@@ -25,13 +27,12 @@ from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.algorithms.moo.nsga3 import NSGA3
 from pymoo.algorithms.moo.rnsga2 import RNSGA2
 from pymoo.algorithms.moo.rnsga3 import RNSGA3
-from pymoo.algorithms.soo.nonconvex.de import DE
 from pymoo.core.callback import Callback
-from pymoo.core.problem import Problem
 from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 from pymoo.util.ref_dirs import get_reference_directions
 
+from .designs import random_designs
 from .problem import MechanismProblem, nondominated
 
 ALGORITHMS = ("nsga2", "nsga3")
@@ -52,21 +53,149 @@ class RunResult:
     first_meeting_goals: int | None = None
     wall_s: float = 0.0
     hybrid_evals: int = 0
+    timings: dict[str, float] = field(default_factory=dict)  #: where the wall time went [s]
 
 
-class _ASF(Problem):
-    """Single-objective view of the mechanism problem along one direction."""
+#: pymoo 0.6.2's DE defaults (``pymoo.algorithms.soo.nonconvex.de.Variant``): F = 0.5 for every
+#: trial (no dither, no jitter), and polynomial mutation (eta 20) of 10 % of the trials, each
+#: variable with probability 1 / n_var, at least one; the crossover rate CR is the study's 0.9.
+DE_F = 0.5
+DE_CR = 0.9
+DE_MUTATION_PROB = 0.1
+DE_MUTATION_ETA = 20.0
 
-    def __init__(self, inner: MechanismProblem, scale: np.ndarray):
-        super().__init__(
-            n_var=inner.n_var, n_obj=1, n_ieq_constr=inner.n_ieq_constr, xl=inner.xl, xu=inner.xu
-        )
-        self.inner, self.scale = inner, scale
 
-    def _evaluate(self, x, out, *args, **kwargs):
-        F, G = self.inner.evaluate_fg(x)
-        out["F"] = np.max(F / self.scale, axis=1)
-        out["G"] = G
+def _polynomial_mutation(X: np.ndarray, lb: np.ndarray, ub: np.ndarray, rng: np.random.Generator) -> None:
+    """pymoo's PM with DE's settings, in place on the rows of X (n, n_var) it picks."""
+    n, n_var = X.shape
+    rows = np.flatnonzero(rng.random(n) <= DE_MUTATION_PROB)
+    if not rows.size:
+        return
+    mut = rng.random((rows.size, n_var)) < min(0.5, 1.0 / n_var)
+    none = ~mut.any(axis=1)
+    mut[np.flatnonzero(none), rng.integers(n_var, size=int(none.sum()))] = True
+    r, j = np.nonzero(mut)
+    x, lo, hi = X[rows[r], j], lb[j], ub[j]
+    d1, d2 = (x - lo) / (hi - lo), (hi - x) / (hi - lo)
+    u = rng.random(x.shape)
+    p = 1.0 / (DE_MUTATION_ETA + 1.0)
+    e = DE_MUTATION_ETA + 1.0
+    low = u <= 0.5
+    dq = np.where(
+        low,
+        (2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1) ** e) ** p - 1.0,
+        1.0 - (2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2) ** e) ** p,
+    )
+    X[rows[r], j] = np.clip(x + dq * (hi - lo), lo, hi)
+
+
+def de_trials(X: np.ndarray, lb: np.ndarray, ub: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """DE/rand/1/bin trial vectors of D independent populations at once, as pymoo's DE makes them.
+
+    For target i: donor = x_r0 + F (x_r1 - x_r2), r0, r1, r2 distinct and not i (drawn with
+    replacement only when the population has fewer than 4 members); a donor component outside
+    the bounds is drawn uniformly between the bound and x_r0 (pymoo's ``repair_random_init``);
+    binomial crossover with CR takes at least one component from the donor; then pymoo's
+    polynomial mutation of DE (see ``DE_MUTATION_PROB``).
+
+    Parameters
+    ----------
+    X : array (D, P, n_var)
+        D populations of P designs each. [core units]
+    lb, ub : array (n_var,)
+        Bounds. [core units]
+
+    Returns
+    -------
+    array (D, P, n_var)
+        The trial designs, within the bounds. [core units]
+    """
+    D, P, n_var = X.shape
+    keys = rng.random((D, P, P))
+    keys[:, np.arange(P), np.arange(P)] = np.inf  # the target itself comes last
+    order = np.argsort(keys, axis=2)
+    others = max(P - 1, 1)
+    r = order[:, :, [k % others for k in range(3)]]  # (D, P, 3)
+    d = np.arange(D)[:, None]
+    base, a, b = X[d, r[..., 0]], X[d, r[..., 1]], X[d, r[..., 2]]
+    donor = base + DE_F * (a - b)
+    low, high = donor < lb, donor > ub
+    if low.any():
+        donor[low] = (lb + rng.random(donor.shape) * (base - lb))[low]
+    if high.any():
+        donor[high] = (ub - rng.random(donor.shape) * (ub - base))[high]
+    cross = rng.random((D, P, n_var)) < DE_CR
+    none = ~cross.any(axis=2)
+    dd, pp = np.nonzero(none)
+    cross[dd, pp, rng.integers(n_var, size=dd.size)] = True
+    trial = np.where(cross, donor, X)
+    flat = trial.reshape(D * P, n_var)
+    _polynomial_mutation(flat, lb, ub, rng)
+    return flat.reshape(D, P, n_var)
+
+
+def _violation(G: np.ndarray) -> np.ndarray:
+    """pymoo's constraint violation: the sum of the positive g. [-]"""
+    return np.maximum(G, 0.0).sum(axis=-1)
+
+
+def de_phase(
+    problem: MechanismProblem,
+    start: np.ndarray,
+    scales: np.ndarray,
+    n_gen: int,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Minimise ASF_d(x) = max_i f_i(x) / scales_d,i along D directions at once (DE/rand/1/bin).
+
+    Every generation evaluates all D x P trial designs in one call of ``problem.evaluate_fg``
+    (so the run's archive and counters see them all). Replacement as pymoo's DE: a trial
+    replaces its target if it is feasible and the target is not, if both are infeasible and its
+    constraint violation is smaller, or if both are feasible and its ASF is smaller; never a
+    trial equal to a member of its population. ``n_gen`` counts the start population as the
+    first generation, as pymoo does.
+
+    Parameters
+    ----------
+    start : array (D, P, 14)
+        Start populations. [mm, rad]
+    scales : array (D, 5)
+        w_d s per direction: the ASF's divisors. [mm, mm, mm, deg, deg]
+
+    Returns
+    -------
+    array (k, 14)
+        Per direction (in order), the best feasible design of the last population (smallest
+        ASF, the first on ties); a direction without a feasible design gives none. [mm, rad]
+    """
+    D, P, n_var = start.shape
+    if n_gen < 1 or P < 1:
+        return np.empty((0, n_var))
+    lb, ub = problem.xl, problem.xu
+
+    def evaluate(X):
+        F, G = problem.evaluate_fg(X.reshape(D * P, n_var))
+        asf = np.max(F.reshape(D, P, -1) / scales[:, None, :], axis=2)
+        cv = _violation(G).reshape(D, P)
+        return asf, cv
+
+    X = start.copy()
+    asf, cv = evaluate(X)
+    for _ in range(n_gen - 1):
+        T = de_trials(X, lb, ub, rng)
+        asf_t, cv_t = evaluate(T)
+        feas, feas_t = cv <= 0, cv_t <= 0
+        better = (~feas & ~feas_t & (cv_t < cv)) | (~feas & feas_t) | (feas & feas_t & (asf_t < asf))
+        if better.any():  # pymoo never lets a duplicate of a population member in
+            dup = np.all(T[:, :, None, :] == X[:, None, :, :], axis=3).any(axis=2)
+            better &= ~dup
+        X[better], asf[better], cv[better] = T[better], asf_t[better], cv_t[better]
+    winners = []
+    for d in range(D):
+        ok = np.flatnonzero(cv[d] <= 0)
+        if ok.size:
+            winners.append(X[d, ok[np.argmin(asf[d, ok])]])
+    return np.array(winners) if winners else np.empty((0, n_var))
 
 
 def hv_normalise(F: np.ndarray, ideal: np.ndarray, nadir: np.ndarray) -> np.ndarray:
@@ -80,6 +209,7 @@ class _History(Callback):
         self.problem, self.every, self.result = problem, every, result
         self.ideal, self.nadir = np.asarray(ideal), np.asarray(nadir)
         self.hv = HV(ref_point=np.full(5, 1.1))
+        self.seconds = 0.0  #: wall time spent recording [s]
 
     def record(self, n_gen: int, F: np.ndarray, G: np.ndarray) -> None:
         feasible = np.all(G <= 0, axis=1)
@@ -97,8 +227,11 @@ class _History(Callback):
 
     def notify(self, algorithm):
         if algorithm.n_gen % self.every == 0 or algorithm.n_gen == 1:
+            t, merged = time.perf_counter(), self.problem.archive.merge_s
             pop = algorithm.pop
             self.record(algorithm.n_gen, self.problem.raw(pop.get("F")), pop.get("G"))
+            # the archive's merge (for its size) is counted as the archive's time
+            self.seconds += time.perf_counter() - t - (self.problem.archive.merge_s - merged)
 
 
 VARIANTS = ("plain", "reference-point")
@@ -160,24 +293,25 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     )
     rng = np.random.default_rng(seed)
     pop_size = cfg[algorithm]["pop_size"]
-    lb, ub = problem.xl, problem.xu
-    initial = lb + rng.random((pop_size, 14)) * (ub - lb)
+    initial = random_designs(pop_size, rng)
 
     h = cfg["hybrid"]
-    scales = np.asarray(h["scales"], dtype=float)
-    winners = []
-    for w in hybrid_directions(cfg):
-        start = lb + rng.random((h["pop_size"], 14)) * (ub - lb)
-        de = DE(pop_size=h["pop_size"], sampling=start, variant="DE/rand/1/bin", CR=0.9)
-        res = minimize(_ASF(problem, w * scales), de, ("n_gen", h["n_gen"]), seed=int(rng.integers(2**31)))
-        if res.X is not None:
-            winners.append(np.atleast_2d(res.X)[0])
+    weights = hybrid_directions(cfg)
+    start = np.array([random_designs(h["pop_size"], rng) for _ in weights])  # (D, P, 14)
+    de_rng = np.random.default_rng(int(rng.integers(2**31)))
+    t1 = time.perf_counter()
+    winners = de_phase(problem, start, weights * np.asarray(h["scales"], dtype=float), h["n_gen"], de_rng)
+    t2 = time.perf_counter()
+    de_spent = problem.model_s + problem.bookkeeping_s + problem.archive.merge_s
     result.hybrid_evals = problem.n_evals
-    if winners:
-        initial[: len(winners)] = np.array(winners)[:pop_size]
+    if len(winners):
+        initial[: len(winners)] = winners[:pop_size]
 
     alg = make_algorithm(algorithm, cfg, initial, problem)
+    t3 = time.perf_counter()
     res = minimize(problem, alg, ("n_gen", cfg[algorithm]["n_gen"]), seed=seed, callback=hist)
+    problem.archive.flush()
+    t4 = time.perf_counter()
     pop = res.pop
     F, G, X = problem.raw(pop.get("F")), pop.get("G"), pop.get("X")
     feasible = np.all(G <= 0, axis=1)
@@ -189,4 +323,14 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     result.first_dominating = problem.first_dominating
     result.first_meeting_goals = problem.first_meeting_goals
     result.wall_s = time.perf_counter() - t0
+    spent = problem.model_s + problem.bookkeeping_s + problem.archive.merge_s
+    result.timings = {
+        "model_s": problem.model_s,
+        "archive_s": problem.archive.merge_s,
+        "counters_s": problem.bookkeeping_s,
+        "de_step_s": (t2 - t1) - de_spent,
+        "history_s": hist.seconds,
+        "pymoo_s": (t4 - t3) - (spent - de_spent) - hist.seconds,
+        "wall_s": result.wall_s,
+    }
     return result

@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from study.campaign import (
     front_path,
@@ -15,7 +17,7 @@ from study.campaign import (
     run_campaign,
     validate_config,
 )
-from study.designs import DESIGN_COLUMNS, InputError
+from study.designs import DESIGN_COLUMNS, InputError, random_designs
 from study.search import run
 
 TINY = Path(__file__).with_name("tiny_study.toml")
@@ -163,3 +165,62 @@ def test_cli_bad_config_exit_2(tmp_path):
     assert p.returncode == 2
     assert "nsga9" in p.stderr and "Traceback" not in p.stderr
     assert not (tmp_path / "pareto").exists()
+
+
+# ---------------------------------------------------------------- the hybrid phase's DE (issue 10)
+
+
+def _de_problem():
+    from study.problem import MechanismProblem
+
+    return MechanismProblem(samples=90)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 12), st.integers(1, 4))
+def test_de_trials_stay_within_bounds_and_take_a_donor_component(seed, pop, dirs):
+    from study.search import de_trials
+
+    p = _de_problem()
+    rng = np.random.default_rng(seed)
+    X = random_designs(dirs * pop, rng).reshape(dirs, pop, 14)
+    X[:, :, :3] = p.xu[:3]  # on the bounds: donors leave them and are repaired
+    T = de_trials(X, p.xl, p.xu, rng)
+    assert T.shape == X.shape
+    assert np.all(T >= p.xl) and np.all(T <= p.xu)
+    if pop >= 4:  # distinct parents: every trial differs from its target somewhere
+        assert np.all(np.any(T != X, axis=2))
+
+
+def test_de_phase_same_seed_same_result_and_never_worse(cfg):
+    from study.search import de_phase, hybrid_directions
+
+    w = hybrid_directions(cfg) * np.asarray(cfg["hybrid"]["scales"])
+    D, P, n_gen = len(w), 12, 8
+    start = random_designs(D * P, np.random.default_rng(3)).reshape(D, P, 14)
+    runs = []
+    for perturb in (1, 999):
+        np.random.seed(perturb)  # noqa: NPY002 -- the global state is perturbed on purpose
+        np.random.random(perturb)  # noqa: NPY002
+        p = _de_problem()
+        runs.append((de_phase(p, start, w, n_gen, np.random.default_rng(11)), p))
+    (a, pa), (b, pb) = runs
+    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(pa.archive.X, pb.archive.X)
+    assert pa.n_evals == D * P * n_gen  # the start population counts as the first generation
+    assert len(a) <= D
+    # elitist replacement: each winner is feasible and no worse than its direction's best start
+    from study.kernel import evaluate_fg
+
+    F0, G0 = evaluate_fg(start.reshape(-1, 14), samples=90)
+    asf0 = np.max(F0.reshape(D, P, 5) / w[:, None, :], axis=2)
+    feasible0 = np.all(G0 <= 0, axis=1).reshape(D, P)
+    Fw, Gw = evaluate_fg(a, samples=90)
+    assert np.all(Gw <= 0)
+    with_winner = [d for d in range(D) if feasible0[d].any()]
+    assert len(a) >= len(with_winner)  # a feasible start never leaves its population
+    if len(a) == D:
+        best0 = np.where(feasible0, asf0, np.inf).min(axis=1)
+        assert np.all(np.max(Fw / w, axis=1) <= best0 + 1e-12)
+    c = de_phase(_de_problem(), start, w, n_gen, np.random.default_rng(12))
+    assert not np.array_equal(a, c)
