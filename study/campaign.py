@@ -22,7 +22,9 @@ import json
 import logging
 import os
 import platform
+import time
 import tomllib
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -148,15 +150,24 @@ def versions() -> dict[str, str]:
 # ---------------------------------------------------------------- Parquet
 
 
-def design_frame(x: np.ndarray, samples: int, f_paper: np.ndarray) -> pd.DataFrame:
-    """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name."""
+def design_frame(x: np.ndarray, samples: int, f_paper: np.ndarray, chunk: int = 2_000) -> pd.DataFrame:
+    """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name.
+
+    Every value comes from the reference path (``study.metrics.evaluate``), in chunks of
+    ``chunk`` designs (they bound the (chunk, samples) complex arrays' memory; each design's
+    values do not depend on the others in its chunk).
+    """
     empty = len(x) == 0
     if empty:  # the same columns, no rows: evaluate one placeholder design and drop it
         x = to_core(bounds_deg()[0])[None, :]
-    ev = evaluate(x, samples=samples)
-    df = pd.DataFrame(columns(ev))
-    df["dominates_paper"] = ev.assemblable & dominates(ev.F, f_paper)
-    df["meets_all_goals"] = ev.assemblable & np.all(ev.F <= 0, axis=1)
+    parts = []
+    for start in range(0, len(x), chunk):
+        ev = evaluate(x[start : start + chunk], samples=samples)
+        df = pd.DataFrame(columns(ev))
+        df["dominates_paper"] = ev.assemblable & dominates(ev.F, f_paper)
+        df["meets_all_goals"] = ev.assemblable & np.all(ev.F <= 0, axis=1)
+        parts.append(df)
+    df = parts[0] if len(parts) == 1 else pd.concat(parts, ignore_index=True)
     return df.iloc[:0] if empty else df
 
 
@@ -189,26 +200,40 @@ def done_runs(root: Path, cfg: dict, chash: str) -> set[tuple[str, int]]:
 # ---------------------------------------------------------------- one task
 
 
-def run_task(cfg: dict, algorithm: str, seed: int) -> RunResult:
-    """A Dask task: one run on one core (numba kept to one thread in the worker)."""
+@dataclass
+class TaskResult:
+    """What a Dask task sends back: the run and its stored rows, built on the worker."""
+
+    run: RunResult
+    front: pd.DataFrame  #: ``design_frame`` of the run's final front
+    archive: pd.DataFrame  #: ``design_frame`` of the run's archive
+    frames_s: float  #: wall time spent building the two frames [s]
+
+
+def run_task(cfg: dict, algorithm: str, seed: int) -> TaskResult:
+    """A Dask task: one run on one core (numba kept to one thread in the worker), and the
+    Parquet rows of its front and archive, so that storage runs in parallel on the workers."""
     import numba
 
     from .search import run
 
     numba.set_num_threads(1)
-    return run(cfg, algorithm, seed)
-
-
-def store_run(root: Path, cfg: dict, chash: str, r: RunResult) -> dict:
-    """Write a run's archive, history and front (the front last: it marks the run done)."""
+    r = run(cfg, algorithm, seed)
+    t = time.perf_counter()
     samples = cfg["problem"]["samples"]
     f_paper = paper_objectives(samples)
-    front = design_frame(r.X, samples, f_paper)
-    archive = design_frame(r.archive_X, samples, f_paper)
+    front, archive = design_frame(r.X, samples, f_paper), design_frame(r.archive_X, samples, f_paper)
+    return TaskResult(r, front, archive, time.perf_counter() - t)
+
+
+def store_run(root: Path, cfg: dict, chash: str, task: TaskResult) -> dict:
+    """Write a run's archive, history and front (the front last: it marks the run done)."""
+    r, front, archive = task.run, task.front, task.archive
+    f_paper = paper_objectives(cfg["problem"]["samples"])
     meta = {
         "algorithm": r.algorithm, "seed": r.seed, "config": cfg, "config_hash": chash,
         "versions": versions(), "evaluations": r.n_evals, "hybrid_evaluations": r.hybrid_evals,
-        "wall_time_s": r.wall_s,
+        "wall_time_s": r.wall_s, "time_split_s": r.timings, "frames_time_s": task.frames_s,
         "evaluations_to_first_dominating_paper": r.first_dominating,
         "evaluations_to_first_meeting_all_goals": r.first_meeting_goals,
         "front_size": len(front), "archive_size": len(archive),
@@ -275,8 +300,9 @@ def run_campaign(
             ]
             bar = tqdm(total=len(todo), desc="runs", unit="run", disable=not progress)
             for fut in as_completed(futures):
-                r = fut.result()
-                metas.append(store_run(root, cfg, chash, r))
+                task = fut.result()
+                r = task.run
+                metas.append(store_run(root, cfg, chash, task))
                 bar.update(1)
                 bar.set_postfix_str(f"{r.algorithm} seed {r.seed}: {r.wall_s:.0f}s")
             bar.close()

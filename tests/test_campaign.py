@@ -224,3 +224,40 @@ def test_de_phase_same_seed_same_result_and_never_worse(cfg):
         assert np.all(np.max(Fw / w, axis=1) <= best0 + 1e-12)
     c = de_phase(_de_problem(), start, w, n_gen, np.random.default_rng(12))
     assert not np.array_equal(a, c)
+
+
+# ---------------------------------------------------------------- stored rows (issue 10)
+
+
+def test_design_frame_in_chunks_equals_the_reference_at_once():
+    from study.campaign import design_frame
+    from study.metrics import evaluate
+    from study.problem import paper_objectives
+    from study.summary import columns
+
+    x = random_designs(53, np.random.default_rng(4))
+    f_paper = paper_objectives(90)
+    chunked = design_frame(x, 90, f_paper, chunk=7)
+    whole = design_frame(x, 90, f_paper, chunk=10_000)
+    pd.testing.assert_frame_equal(chunked, whole)
+    ev = evaluate(x, samples=90)
+    ref = pd.DataFrame(columns(ev))
+    pd.testing.assert_frame_equal(chunked[ref.columns], ref)
+    assert list(chunked.columns) == [*ref.columns, "dominates_paper", "meets_all_goals"]
+    empty = design_frame(x[:0], 90, f_paper, chunk=7)
+    assert len(empty) == 0 and list(empty.columns) == list(whole.columns)
+
+
+@pytest.mark.slow
+def test_stored_rows_are_the_reference_evaluation_of_their_designs(campaign, cfg):
+    """The workers build the stored rows; they are the reference path's values of each design."""
+    from study.designs import to_core
+    from study.metrics import evaluate
+
+    root, _ = campaign
+    for kind in ("archive", "pareto"):
+        df = pd.read_parquet(root / kind)
+        x = to_core(df[list(DESIGN_COLUMNS)].to_numpy())
+        ev = evaluate(x, samples=cfg["problem"]["samples"])
+        np.testing.assert_allclose(df[["f1", "f2", "f3", "f4", "f5"]].to_numpy(), ev.F, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(df[["g1", "g2", "g3", "g4"]].to_numpy(), ev.G, rtol=1e-9, atol=1e-9)
