@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import time
 
+import moocore
+import numba as nb
 import numpy as np
 from pymoo.core.problem import Problem
 
@@ -33,52 +35,152 @@ def dominates(F: np.ndarray, ref: np.ndarray) -> np.ndarray:
 
 
 def nondominated(F: np.ndarray) -> np.ndarray:
-    """Mask of the non-dominated rows of F (duplicates all kept). (N,) bool"""
-    n = F.shape[0]
-    keep = np.ones(n, dtype=bool)
-    for start in range(0, n, 512):  # chunks bound the (chunk, N, 5) comparison's memory
-        block = F[start : start + 512]
-        le = np.all(F[None, :, :] <= block[:, None, :], axis=2)
-        lt = np.any(F[None, :, :] < block[:, None, :], axis=2)
-        keep[start : start + 512] = ~np.any(le & lt, axis=1)
-    return keep
+    """Mask of the non-dominated rows of F (duplicates all kept). (N,) bool
+
+    A row is dominated when another row is no worse in every column and better in one; equal
+    rows do not dominate each other. Computed by moocore (Kung's algorithm, O(N log^3 N) in 5-D).
+    """
+    F = np.asarray(F, dtype=float)
+    if len(F) == 0:
+        return np.zeros(0, dtype=bool)
+    return moocore.is_nondominated(F, keep_weakly=True)
+
+
+def first_of_duplicates(F: np.ndarray) -> np.ndarray:
+    """Indices of the first occurrence of every distinct row of F, in their order. (k,) int"""
+    if len(F) == 0:
+        return np.zeros(0, dtype=int)
+    _, first = np.unique(F, axis=0, return_index=True)
+    first.sort()
+    return first
+
+
+@nb.njit(cache=True)
+def _covered5(PT: np.ndarray, QT: np.ndarray, strict: bool) -> np.ndarray:
+    """For each column q of QT (5, n_q): is there a column p of PT (5, n_p) with p <= q in every
+    row (and, with ``strict``, p != q)? Both sorted by their first row, so each q scans only the
+    columns of PT whose first value is not larger, in branch-free blocks (they vectorise) until
+    one covers it. ``<=`` is False with NaN: NaN never dominates, as with numpy."""
+    n_p, n_q = PT.shape[1], QT.shape[1]
+    out = np.zeros(n_q, dtype=np.bool_)
+    r0, r1, r2, r3, r4 = PT[0], PT[1], PT[2], PT[3], PT[4]
+    end = 0
+    for i in range(n_q):
+        q0, q1, q2, q3, q4 = QT[0, i], QT[1, i], QT[2, i], QT[3, i], QT[4, i]
+        while end < n_p and r0[end] <= q0:
+            end += 1
+        for lo in range(0, end, 512):
+            hi = min(lo + 512, end)
+            s = 0
+            if strict:
+                for j in range(lo, hi):
+                    le = (r0[j] <= q0) & (r1[j] <= q1) & (r2[j] <= q2) & (r3[j] <= q3) & (r4[j] <= q4)
+                    ne = (r0[j] != q0) | (r1[j] != q1) | (r2[j] != q2) | (r3[j] != q3) | (r4[j] != q4)
+                    s += le & ne
+            else:
+                for j in range(lo, hi):
+                    s += (r0[j] <= q0) & (r1[j] <= q1) & (r2[j] <= q2) & (r3[j] <= q3) & (r4[j] <= q4)
+            if s:
+                out[i] = True
+                break
+    return out
+
+
+def covered(P: np.ndarray, Q: np.ndarray, strict: bool) -> np.ndarray:
+    """Rows of Q (n_q, 5) weakly dominated by (``strict``: dominated by) a row of P. (n_q,) bool"""
+    if len(P) == 0 or len(Q) == 0:
+        return np.zeros(len(Q), dtype=bool)
+    p, q = np.argsort(P[:, 0], kind="stable"), np.argsort(Q[:, 0], kind="stable")
+    out = np.empty(len(Q), dtype=bool)
+    out[q] = _covered5(np.ascontiguousarray(P[p].T), np.ascontiguousarray(Q[q].T), strict)
+    return out
 
 
 class Archive:
-    """Every non-dominated feasible design a run has seen (pymoo keeps only pop_size)."""
+    """Every non-dominated feasible design a run has seen (pymoo keeps only ``pop_size``).
 
-    def __init__(self) -> None:
-        self.X = np.empty((0, 14))
-        self.F = np.empty((0, 5))
-        self.G = np.empty((0, 4))
+    Definition: of all feasible designs added so far (every g <= 0), those that no other feasible
+    design dominates in f1..f5; of designs with exactly equal f1..f5 the first one added stays.
+    Rows are in the order they were first added.
+
+    Batches are buffered and merged every ``merge_every`` feasible designs (and whenever ``X``,
+    ``F``, ``G`` or ``len`` is read, or :meth:`flush` is called). A merge filters the buffer
+    among itself (moocore), then compares the survivors with the archive only where one could
+    dominate the other (the first objective ordered), never the archive with itself.
+
+    Parameters
+    ----------
+    merge_every : int
+        Buffered feasible designs that trigger a merge. [-]
+    """
+
+    def __init__(self, merge_every: int = 4096) -> None:
+        self.merge_every = int(merge_every)
+        self._X = np.empty((0, 14))
+        self._F = np.empty((0, 5))
+        self._G: np.ndarray | None = None  # (0, K) once the first batch says K
+        self._pending: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self._n_pending = 0
+        self.merge_s = 0.0  #: wall time spent merging [s]
 
     def add(self, X: np.ndarray, F: np.ndarray, G: np.ndarray) -> None:
-        """Merge a batch: O(archive x batch), never the archive against itself."""
+        """Buffer a batch (designs (N, 14), objectives (N, 5), constraints (N, K)); merge when due."""
+        if self._G is None:  # the first batch fixes the widths
+            self._X, self._F = np.empty((0, X.shape[1])), np.empty((0, F.shape[1]))
+            self._G = np.empty((0, G.shape[1]))
         feasible = np.all(G <= 0, axis=1)
-        if not feasible.any():
+        if feasible.any():
+            self._pending.append((X[feasible], F[feasible], G[feasible]))
+            self._n_pending += int(feasible.sum())
+        if self._n_pending >= self.merge_every:
+            self.flush()
+
+    def flush(self) -> None:
+        """Merge every buffered design into the archive."""
+        if not self._pending:
             return
-        X, F, G = X[feasible], F[feasible], G[feasible]
-        keep = nondominated(F)
+        t0 = time.perf_counter()
+        X, F, G = (np.concatenate(parts) for parts in zip(*self._pending))
+        self._pending, self._n_pending = [], 0
+        keep = np.flatnonzero(nondominated(F))  # the buffer among itself
+        keep = keep[first_of_duplicates(F[keep])]
         X, F, G = X[keep], F[keep], G[keep]
-        if len(self.F):
-            # new points dominated by, or equal to, an archive member are dropped
-            le = np.all(self.F[None, :, :] <= F[:, None, :], axis=2)
-            lt = np.any(self.F[None, :, :] < F[:, None, :], axis=2)
-            eq = np.all(self.F[None, :, :] == F[:, None, :], axis=2)
-            new = ~np.any((le & lt) | eq, axis=1)
+        if F.shape[1] == 5:
+            new = ~covered(self._F, F, strict=False)  # dominated by, or equal to, an archive row
             X, F, G = X[new], F[new], G[new]
-            if not len(F):
-                return
-            # archive members dominated by a surviving new point leave
-            le = np.all(F[None, :, :] <= self.F[:, None, :], axis=2)
-            lt = np.any(F[None, :, :] < self.F[:, None, :], axis=2)
-            stay = ~np.any(le & lt, axis=1)
-            self.X, self.F, self.G = self.X[stay], self.F[stay], self.G[stay]
-        _, first = np.unique(F, axis=0, return_index=True)  # exact duplicates within the batch
-        first.sort()
-        self.X = np.vstack([self.X, X[first]])
-        self.F = np.vstack([self.F, F[first]])
-        self.G = np.vstack([self.G, G[first]])
+            stay = ~covered(F, self._F, strict=True)  # archive rows a new row dominates
+        else:  # any other number of objectives: the union, filtered by moocore
+            union = np.concatenate([self._F, F])
+            idx = np.flatnonzero(nondominated(union))
+            idx = idx[first_of_duplicates(union[idx])]
+            stay, new = idx[idx < len(self._F)], idx[idx >= len(self._F)] - len(self._F)
+            X, F, G = X[new], F[new], G[new]
+        self._X = np.concatenate([self._X[stay], X])
+        self._F = np.concatenate([self._F[stay], F])
+        self._G = np.concatenate([self._G[stay], G])
+        self.merge_s += time.perf_counter() - t0
+
+    @property
+    def X(self) -> np.ndarray:
+        """Designs of the archive, core units. (m, 14) [mm, rad]"""
+        self.flush()
+        return self._X
+
+    @property
+    def F(self) -> np.ndarray:
+        """Their f1..f5. (m, 5) [mm, mm, mm, deg, deg]"""
+        self.flush()
+        return self._F
+
+    @property
+    def G(self) -> np.ndarray:
+        """Their constraints, all <= 0. (m, K) [-]"""
+        self.flush()
+        return self._G if self._G is not None else np.empty((0, 0))
+
+    def __len__(self) -> int:
+        self.flush()
+        return len(self._F)
 
 
 class MechanismProblem(Problem):
@@ -103,7 +205,7 @@ class MechanismProblem(Problem):
         self.archive = Archive()
         self.n_evals = 0
         self.model_s = 0.0  #: wall time in the model (kernel) [s]
-        self.bookkeeping_s = 0.0  #: wall time in the archive and first-found checks [s]
+        self.bookkeeping_s = 0.0  #: wall time in the first-found checks and buffering [s]
         self.first_dominating: int | None = None
         self.first_meeting_goals: int | None = None
 
@@ -120,9 +222,10 @@ class MechanismProblem(Problem):
         if self.first_meeting_goals is None and k_goal.size:
             self.first_meeting_goals = self.n_evals + int(k_goal[0]) + 1
         self.n_evals += x.shape[0]
+        merged = self.archive.merge_s
         self.archive.add(x, F, G)
         self.model_s += t1 - t0
-        self.bookkeeping_s += time.perf_counter() - t1
+        self.bookkeeping_s += time.perf_counter() - t1 - (self.archive.merge_s - merged)
         return F, G
 
     def seen_by_algorithm(self, F: np.ndarray) -> np.ndarray:
