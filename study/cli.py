@@ -163,7 +163,7 @@ def cmd_bench(args) -> int:
 def cmd_report(args) -> int:
     from pathlib import Path
 
-    _config(args)  # validated before anything is read or written
+    cfg = _config(args)  # validated before anything is read or written
     if args.design or args.x or args.row:
         from .report import single_design_report
 
@@ -171,7 +171,7 @@ def cmd_report(args) -> int:
             raise InputError("give --out DIR for a single design's figures")
         labels, x_deg = _row_design(args.row) if args.row else _designs_from_args(args)
 
-        names = single_design_report(to_core(x_deg[0]), Path(args.out), labels[0])
+        names = single_design_report(to_core(x_deg[0]), Path(args.out), labels[0], cfg)
         print(f"wrote {len(names)} figures of {labels[0]} into {args.out}")
         return 0
     from .report import build_report
@@ -179,7 +179,7 @@ def cmd_report(args) -> int:
     root = Path(args.data)
     if not (root / "recommended.parquet").exists():
         raise InputError(f"no study results under {root}: run `make pareto` first")
-    path = build_report(root, Path(args.out or "reports"))
+    path = build_report(root, Path(args.out or "reports"), cfg)
     print(f"wrote {path}")
     return 0
 

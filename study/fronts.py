@@ -50,3 +50,26 @@ def global_front(archives: pd.DataFrame) -> pd.DataFrame:
     nd = nd[~nd.duplicated(F_COLS, keep="first")]
     nd["n_runs"] = nd["found_by"].str.count(" ") + 1
     return nd.drop(columns="_run").sort_values(F_COLS, kind="stable").reset_index(drop=True)
+
+
+#: acceptance metrics of "no worse than paper-x", the direction that is better, and the tie within
+#: which a design counts as no worse (issue 11 item 2: 0.1 deg, 0.01 mm, 0.001 m/s)
+EVERYWHERE: dict[str, tuple[str, float]] = {
+    "swing_planting_range_deg": ("lower", 0.1),
+    "swing_planting_abs_max_deg": ("lower", 0.1),
+    "hole_width_max_mm": ("lower", 0.01),
+    "abs_vx_at_lowest_m_s": ("lower", 0.001),
+    "min_transmission_DEF_deg": ("higher", 0.1),
+    "min_transmission_GHC_deg": ("higher", 0.1),
+}
+
+
+def no_worse_everywhere(df: pd.DataFrame, ref: pd.Series | dict) -> pd.Series:
+    """Rows no worse than ``ref`` (paper-x's row) in every acceptance metric of ``EVERYWHERE``,
+    ties within the stated tolerances counting as no worse. [bool]"""
+    ok = pd.Series(True, index=df.index)
+    for col, (better, tie) in EVERYWHERE.items():
+        v = df["vx_at_lowest_m_s"].abs() if col == "abs_vx_at_lowest_m_s" else df[col]
+        r = abs(ref["vx_at_lowest_m_s"]) if col == "abs_vx_at_lowest_m_s" else ref[col]
+        ok &= (v <= r + tie) if better == "lower" else (v >= r - tie)
+    return ok

@@ -16,9 +16,10 @@ import numpy as np
 import pandas as pd
 
 from . import plots
-from .campaign import load_fronts, recommend
-from .designs import DESIGN_COLUMNS, design_deg_from_row, named_design_deg, to_core
-from .files import atomic_path, read_meta, write_text_atomic
+from .config import Config, run_hash
+from .decide import recommend
+from .designs import DESIGN_COLUMNS, InputError, design_deg_from_row, named_design_deg, to_core
+from .files import atomic_path, read_meta, read_table, write_text_atomic
 from .metrics import OBJECTIVES, Evaluation, Goals, Stages, evaluate, swing_angle
 from .problem import paper_objectives
 
@@ -136,36 +137,71 @@ def _img(name: str, alt: str) -> str:
 
 
 @dataclass(frozen=True)
+class StudyResults:
+    """One study's stored results: its global Pareto front and its runs."""
+
+    name: str
+    front: pd.DataFrame  #: the global Pareto front (non-dominated union of the runs' archives)
+    summary: dict  #: the front file's metadata: counts, runs, the set it counts
+    runs: pd.DataFrame  #: one row per run: the metadata of its front file
+    history: pd.DataFrame
+
+
+@dataclass(frozen=True)
 class Results:
     """The stored results the report reads (read once, shared by every section)."""
 
-    fronts: pd.DataFrame
+    cfg: Config
+    studies: dict[str, StudyResults]
     rec: pd.DataFrame
     rec_meta: dict
     base: pd.DataFrame
-    history: pd.DataFrame
-    runs: pd.DataFrame
+
+    @property
+    def paper(self) -> StudyResults:
+        return self.studies["paper"]
 
     @property
     def samples(self) -> int:
         """Crank samples of the campaign's problem. [-]"""
-        return int(self.runs["config"].iloc[0]["problem"]["samples"])
+        return self.cfg.samples
 
 
-def load_results(root: Path) -> Results:
-    """Read the fronts, the recommendation, the baseline, the history and the run metadata."""
-    history = pd.read_parquet(root / "history")
-    history["algorithm"] = history["algorithm"].astype(str)
+def load_study(root: Path, name: str) -> StudyResults:
+    """A study's global front, run metadata and history; a damaged file is named."""
+    from .campaign import load_front, load_runs
+
     runs = pd.DataFrame(
         [read_meta(p) for p in sorted((root / "pareto").glob("algorithm=*/seed=*/front.parquet"))]
     )
-    return Results(
-        fronts=load_fronts(root),
-        rec=pd.read_parquet(root / "recommended.parquet"),
-        rec_meta=read_meta(root / "recommended.parquet"),
-        base=pd.read_parquet(root / "baseline" / "goal_attainment.parquet"),
-        history=history,
+    return StudyResults(
+        name=name,
+        front=load_front(root),
+        summary=read_meta(root / "front" / "front.parquet"),
         runs=runs,
+        history=load_runs(root, "history"),
+    )
+
+
+def load_results(root: Path, cfg: Config) -> Results:
+    """Read every study's results, the recommendation and the baseline."""
+    from .campaign import study_root
+
+    studies = {s: load_study(study_root(root, s), s) for s in cfg["campaign"].get("studies", ["paper"])}
+    for st in studies.values():
+        made = set(st.runs["config_hash"])
+        want = {run_hash(cfg.for_study(st.name), a) for a in st.runs["algorithm"]}
+        if not made <= want:
+            raise InputError(
+                f"the results in {study_root(root, st.name)} were made with another configuration than"
+                f" {cfg.source or 'the default one'}: pass the --config they were made with"
+            )
+    return Results(
+        cfg=cfg,
+        studies=studies,
+        rec=read_table(root / "recommended.parquet"),
+        rec_meta=read_meta(root / "recommended.parquet"),
+        base=read_table(root / "baseline" / "goal_attainment.parquet"),
     )
 
 
@@ -173,23 +209,30 @@ def _design(row) -> np.ndarray:
     return to_core(design_deg_from_row(row))
 
 
+def counts(front: pd.DataFrame) -> dict[str, int]:
+    """The headline counts of a set of designs (each a number of rows of ``front``)."""
+    col = lambda name: front[name] if name in front else pd.Series(False, index=front.index)  # noqa: E731
+    dom, meet = col("dominates_paper"), col("meets_all_goals")
+    acc, every = col("accepted"), col("beats_paper_everywhere")
+    return {
+        "designs": len(front),
+        "better than paper-x in all five objectives": int(dom.sum()),
+        "meeting all five goals": int(meet.sum()),
+        "accepted": int(acc.sum()),
+        "beating paper-x everywhere": int(every.sum()),
+        "accepted and meeting all five goals": int((acc & meet).sum()),
+        "beating paper-x everywhere and meeting all five goals": int((every & meet).sum()),
+    }
+
+
 def summary_section(res: Results, f_paper: np.ndarray) -> list[str]:
-    """The report's title and the study in numbers."""
-    runs, fronts = res.runs, res.fronts
-    dom = int(fronts["dominates_paper"].sum())
-    meet = int(fronts["meets_all_goals"].sum())
-    no_goal_note = (
-        ""
-        if meet
-        else (
-            "\n**No design of the combined front meets all five goals**; the recommended design is the"
-            " best compromise by the rule below.\n"
-        )
+    """The report's title and the study in numbers, every count from the global fronts."""
+    table = (
+        pd.DataFrame({f"{name} study": counts(st.front) for name, st in res.studies.items()})
+        .rename_axis("global Pareto front: designs ...")
+        .reset_index()
     )
-    rec_unassemblable = (
-        "" if bool(res.rec["assemblable"].iloc[0]) else "\n**The recommended design cannot be assembled.**\n"
-    )
-    return [
+    lines = [
         "# Double five-bar planting mechanism: study report",
         "",
         "Generated by `make report` from the stored results in `data/`; every number is read from"
@@ -197,37 +240,59 @@ def summary_section(res: Results, f_paper: np.ndarray) -> list[str]:
         "",
         "## The study in numbers",
         "",
-        f"- {len(runs)} runs ({', '.join(sorted(runs['algorithm'].unique()))} x seeds"
-        f" {sorted(runs['seed'].unique().tolist())}), {int(runs['evaluations'].sum()):,} evaluations in all.",
-        f"- Combined final fronts: {len(fronts)} designs; {dom} are better than the paper's design"
-        " in all five"
-        f" objectives; {meet} meet all five goals (every f <= 0).",
-        "- Archives (every non-dominated feasible design a run saw):"
-        f" {int(runs['archive_size'].sum()):,} designs,"
-        f" {int(runs['archive_dominating_paper'].sum())} better than the paper's,"
-        f" {int(runs['archive_meeting_all_goals'].sum())} meeting all goals.",
-        f"- The paper's design (paper-x) in this model: f = ({', '.join(f'{v:.2f}' for v in f_paper)}).",
-        f"- Recommended design: {res.rec_meta['recommended']}.",
-        no_goal_note + rec_unassemblable,
+        "Two studies share the five objectives f1..f5 of the paper: the **paper study** (its"
+        " problem as stated: the dead-point constraints only) and the **engineering study** (the"
+        " same, with the acceptance criteria as constraints of the search). Every count below is"
+        " taken from a study's **global Pareto front**: the non-dominated set (in f1..f5) of the"
+        " union of all its runs' archives.",
+        "",
     ]
+    for name, st in res.studies.items():
+        runs = st.runs
+        lines.append(
+            f"- {name} study: {len(runs)} runs ({', '.join(sorted(runs['algorithm'].unique()))} x seeds"
+            f" {sorted(runs['seed'].unique().tolist())}), {int(runs['evaluations'].sum()):,} evaluations;"
+            f" archives {st.summary['archive_rows']:,} rows, global Pareto front {len(st.front):,} designs."
+        )
+    lines += [
+        f"- The paper's design (paper-x) in this model, at the configured operating point:"
+        f" f = ({', '.join(f'{v:.2f}' for v in f_paper)}).",
+        "",
+        _table(table),
+        "",
+        f"**Recommended design** ({res.rec_meta.get('recommended_study', 'paper')} study):"
+        f" {res.rec_meta['recommended']}.",
+        "",
+    ]
+    rec = res.rec.iloc[0]
+    if "accepted" in res.rec and not bool(rec["accepted"]):
+        lines += ["**No design of either study passes the acceptance criteria**: the recommended design"
+                  " is the best of all designs by the rule above.", ""]  # fmt: skip
+    if not bool(rec["meets_all_goals"]):
+        lines += ["**No accepted design meeting all five goals was found**; the recommended design is"
+                  " the accepted design closest to the goals by the rule above (see the open"
+                  " questions below for the evidence).", ""]  # fmt: skip
+    if not bool(rec["assemblable"]):
+        lines += ["**The recommended design cannot be assembled.**", ""]
+    return lines
 
 
 def paper_figures_section(res: Results, fig_dir: Path, goals: Goals, stages: Stages) -> list[str]:
     """The paper's figures (Figs. 3, 5-9 and an animation) for paper-x and the recommended design."""
     ev_paper = evaluate(
-        to_core(named_design_deg("paper-x")), samples=FIGURE_SAMPLES, goals=goals, stages=stages
+        to_core(named_design_deg("paper-x")), **res.cfg.model, samples=FIGURE_SAMPLES, stages=stages
     )
-    ev_rec = evaluate(_design(res.rec.iloc[0]), samples=FIGURE_SAMPLES, goals=goals, stages=stages)
+    ev_rec = evaluate(_design(res.rec.iloc[0]), **res.cfg.model, samples=FIGURE_SAMPLES, stages=stages)
     figs = {
         "paper": design_figures(ev_paper, fig_dir, "paper", "paper-x", stages=stages),
         "recommended": design_figures(ev_rec, fig_dir, "recommended", "recommended design", stages=stages),
     }
     # three loci of different quality (paper Fig. 3): worst, middle and best d1 of the front
-    order = res.fronts.sort_values("f2")
+    order = res.paper.front.sort_values("f2")
     picks = [order.iloc[-1], order.iloc[len(order) // 2], order.iloc[0]]
     fig, axes = plt.subplots(1, 3, figsize=(10, 4.2))
     for ax, row, name in zip(axes, picks, ("I", "II", "III")):
-        ev = evaluate(_design(row), samples=FIGURE_SAMPLES, goals=goals, stages=stages)
+        ev = evaluate(_design(row), **res.cfg.model, samples=FIGURE_SAMPLES, stages=stages)
         plots.locus(ev, ax=ax, title=f"locus {name} ({row['algorithm']} seed {row['seed']})", goals=goals)
     loci = _save(fig, fig_dir / "loci.png")
     md = [
@@ -265,25 +330,55 @@ def paper_figures_section(res: Results, fig_dir: Path, goals: Goals, stages: Sta
     return md
 
 
+#: most designs of a front drawn in the pair plot and the parallel coordinates
+DRAWN = 3000
+
+
+def drawn_subset(front: pd.DataFrame, n: int = DRAWN) -> tuple[pd.DataFrame, str]:
+    """The designs of a front that a figure draws, and a sentence saying which: all of them, or
+    the ``n`` best by the default decision rule's ASF (the part of the front near the goals)."""
+    if len(front) <= n:
+        return front, f"all {len(front):,} designs of the global Pareto front"
+    from .decide import AchievementRule
+
+    order = AchievementRule().do(front[F_COLS].to_numpy(dtype=float)).order[:n]
+    return front.iloc[np.sort(order)], (
+        f"the {n:,} of its {len(front):,} designs with the smallest achievement-scalarising value to"
+        " the goals (the part nearest the goals)"
+    )
+
+
 def front_section(res: Results, f_paper: np.ndarray, fig_dir: Path, goals: Goals) -> list[str]:
-    """The pair plot and the parallel coordinates of the combined front."""
+    """The pair plot and the parallel coordinates of each study's global Pareto front."""
     base = res.base
-    marks = pd.DataFrame(
-        [
-            dict(zip(F_COLS, f_paper), label="paper-x"),
-            dict(
-                zip(F_COLS, base.loc[base["attain_factor"].idxmin(), F_COLS]), label="goal attainment (scipy)"
+    md = ["## The Pareto fronts", ""]
+    for name, st in res.studies.items():
+        marks = pd.DataFrame(
+            [
+                dict(zip(F_COLS, f_paper), label="paper-x"),
+                dict(zip(F_COLS, base.loc[base["attain_factor"].idxmin(), F_COLS]), label="goal attainment"),
+                dict(zip(F_COLS, res.rec.iloc[0][F_COLS]), label="recommended"),
+            ]
+        )
+        shown, which = drawn_subset(st.front)
+        pair = _save(plots.pair_plot(shown, marks, goals=goals), fig_dir / f"pairs_{name}.png")
+        par = _save(
+            plots.parallel_coordinates(
+                shown, F_COLS + list(DESIGN_COLUMNS), goals=dict.fromkeys(F_COLS, 0.0)
             ),
-            dict(zip(F_COLS, res.rec.iloc[0][F_COLS]), label="recommended"),
+            fig_dir / f"parallel_{name}.png",
+        )
+        md += [
+            f"### The {name} study's global Pareto front",
+            "",
+            f"Drawn: {which}; colour: the algorithm of the first run that found each design.",
+            "",
+            _img(pair, f"pair plot of f1..f5, {name} study"),
+            "",
+            _img(par, f"parallel coordinates, {name} study"),
+            "",
         ]
-    )
-    pair = _save(plots.pair_plot(res.fronts, marks, goals=goals), fig_dir / "pairs.png")
-    columns = F_COLS + list(DESIGN_COLUMNS)
-    par = _save(
-        plots.parallel_coordinates(res.fronts, columns, goals=dict.fromkeys(F_COLS, 0.0)),
-        fig_dir / "parallel.png",
-    )
-    return ["## The front", "", _img(pair, "pair plot of f1..f5"), "", _img(par, "parallel coordinates"), ""]
+    return md
 
 
 #: the per-run table of the convergence section
@@ -296,9 +391,9 @@ PER_RUN = [
 
 def convergence_section(res: Results, fig_dir: Path) -> list[str]:
     """Hypervolume against evaluations, evaluations to the first good design, per-run table."""
-    conv = _save(plots.convergence(res.history), fig_dir / "convergence.png")
-    first = _save(plots.evaluations_to_first(res.runs), fig_dir / "evaluations_to_first.png")
-    per_run = res.runs[PER_RUN].sort_values(["algorithm", "seed"])
+    conv = _save(plots.convergence(res.paper.history), fig_dir / "convergence.png")
+    first = _save(plots.evaluations_to_first(res.paper.runs), fig_dir / "evaluations_to_first.png")
+    per_run = res.paper.runs[PER_RUN].sort_values(["algorithm", "seed"])
     return [
         "## Convergence",
         "",
@@ -319,30 +414,43 @@ COMPARED = [
 ]  # fmt: skip
 
 
-def comparison_section(res: Results, goals: Goals, stages: Stages) -> list[str]:
-    """The paper's designs, the goal attainment baseline, each algorithm's best and the
-    recommended design side by side; then the goal attainment runs."""
-    from .summary import columns
+#: the acceptance rows of the comparison table (where the stored rows have them)
+ACCEPTANCE_ROWS = [
+    "swing_planting_range_deg", "swing_planting_abs_max_deg", "hole_width_max_mm", "vx_at_lowest_m_s",
+    "min_transmission_DEF_deg", "min_transmission_GHC_deg", "accept_swing", "accept_hole", "accept_vx",
+    "accept_transmission", "accept_height", "accepted", "dominates_paper", "meets_all_goals",
+    "beats_paper_everywhere",
+]  # fmt: skip
 
-    base, fronts = res.base, res.fronts
+
+def comparison_section(res: Results, goals: Goals, stages: Stages) -> list[str]:
+    """The paper's designs, the goal attainment baseline, each study's recommended design and the
+    recommendation side by side, with the acceptance metrics and the verdicts; then the goal
+    attainment runs."""
+    from .campaign import design_frame
+
+    base = res.base
     rows = [
         ("paper (rounded)", to_core(named_design_deg("paper"))),
         ("paper-x", to_core(named_design_deg("paper-x"))),
     ]
     best_base = base.loc[base["attain_factor"].idxmin()]
     rows.append((f"goal attainment ({best_base['method']})", _design(best_base)))
-    for algo in sorted(fronts["algorithm"].unique()):  # the recommendation rule, per algorithm
-        best = recommend(fronts[fronts["algorithm"] == algo])["row"].iloc[0]
-        rows.append((f"best {algo}", _design(best)))
+    for name, st in res.studies.items():  # the default rule on each study's own front
+        rows.append((f"recommended, {name} study", _design(recommend(st.front)["row"].iloc[0])))
     rows.append(("recommended", _design(res.rec.iloc[0])))
-    cols = columns(evaluate(np.array([x for _, x in rows]), samples=res.samples, goals=goals, stages=stages))
-    keep = list(DESIGN_COLUMNS) + F_COLS + COMPARED
-    comp = pd.DataFrame({"design": [n for n, _ in rows], **{c: cols[c] for c in keep}})
-    comp_t = comp.set_index("design").T.reset_index().rename(columns={"index": "quantity"})
+    f_paper = paper_objectives(res.samples, res.cfg.mechanism, res.cfg.goals)
+    cols = design_frame(np.array([x for _, x in rows]), res.cfg, f_paper)
+    keep = [c for c in [*DESIGN_COLUMNS, *F_COLS, *COMPARED, *ACCEPTANCE_ROWS] if c in cols]
+    comp = cols[keep].astype(object).T
+    comp.columns = [n for n, _ in rows]
     return [
         "## Designs compared",
         "",
-        _table(comp_t),
+        "Every value computed by the model from the design (the verdicts too: `accepted` against the"
+        " limits of `[acceptance]`, `beats_paper_everywhere` against paper-x's own values).",
+        "",
+        _table(comp.reset_index().rename(columns={"index": "quantity"})),
         "",
         "Goal attainment (the paper's method from x0, solved again with scipy):",
         "",
@@ -361,15 +469,18 @@ def reproduction_section(out: Path) -> list[str]:
     return ["## Reproduction of the paper", "", reproduction.read_text().split("\n", 1)[1]]
 
 
-def build_report(
-    root: Path = Path("data"), out: Path = Path("reports"), goals: Goals = Goals(), stages: Stages = Stages()
-) -> Path:
+def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Config | None = None) -> Path:
     """Build reports/report.md and its figures from the stored results, one section after
-    another. Every figure is closed once saved, so any matplotlib backend serves."""
+    another, with the model of ``cfg`` (the configuration the results were made with; checked).
+    Every figure is closed once saved, so any matplotlib backend serves."""
+    from .config import load_config
+
+    cfg = cfg or load_config()
+    goals, stages = cfg.goals, Stages()
     plots.use_style()
     fig_dir = out / "figures"
-    res = load_results(root)
-    f_paper = paper_objectives(res.samples)
+    res = load_results(root, cfg)
+    f_paper = paper_objectives(res.samples, cfg.mechanism, cfg.goals)
     md = summary_section(res, f_paper)
     md += paper_figures_section(res, fig_dir, goals, stages)
     md += front_section(res, f_paper, fig_dir, goals)
@@ -477,7 +588,8 @@ def sensitivity_section(root: Path, fig_dir: Path) -> list[str]:
     return md
 
 
-def single_design_report(x: np.ndarray, out: Path, label: str) -> dict[str, str]:
-    """The paper's figure set (items 2-7) for any single design into ``out``."""
-    ev = evaluate(x, samples=FIGURE_SAMPLES)
+def single_design_report(x: np.ndarray, out: Path, label: str, cfg: Config | None = None) -> dict[str, str]:
+    """The paper's figure set (items 2-7) for any single design into ``out``, with the model of
+    ``cfg`` (default: the paper's)."""
+    ev = evaluate(x, **(cfg.model if cfg is not None else {}), samples=FIGURE_SAMPLES)
     return design_figures(ev, Path(out), "design", label)

@@ -52,18 +52,21 @@ def test_unassemblable_design_says_so(tmp_path):
 
 
 @pytest.mark.slow
-def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path):
+def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path, cfg):
     root = tiny_results
-    path = build_report(root, tmp_path)
+    path = build_report(root, tmp_path, cfg)
     text = path.read_text()
-    fronts = pd.read_parquet(root / "pareto")
-    m = re.search(r"Combined final fronts: (\d+) designs; (\d+) are better .*?; (\d+) meet", text)
-    assert m, "summary line missing"
-    assert int(m.group(1)) == len(fronts)
-    assert int(m.group(2)) == int(fronts["dominates_paper"].sum())
-    assert int(m.group(3)) == int(fronts["meets_all_goals"].sum())
-    no_goal = "No design of the combined front meets all five goals" in text
-    assert no_goal == (not fronts["meets_all_goals"].any())
+    front = pd.read_parquet(root / "front")  # the counts are the global front's, recomputed here
+    union = pd.read_parquet(root / "archive")
+    assert len(front) <= len(union)
+
+    def count(label):
+        row = next(line for line in text.splitlines() if line.startswith(f"| {label} |"))
+        return int(row.strip("|").split("|")[1])
+
+    assert count("designs") == len(front)
+    assert count("better than paper-x in all five objectives") == int(front["dominates_paper"].sum())
+    assert count("meeting all five goals") == int(front["meets_all_goals"].sum())
     rec = pd.read_parquet(root / "recommended.parquet")
     assert rec["reason"].iloc[0] in text
     for name in re.findall(r"\(figures/([^)]+)\)", text):
@@ -73,6 +76,15 @@ def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path)
     f1 = float(rec["f1"].iloc[0])
     row = next(line for line in text.splitlines() if line.startswith("| f1 |"))
     assert np.isclose(float(row.strip("|").split("|")[-1]), f1, rtol=1e-3, atol=1e-3)
+
+
+def test_report_refuses_results_of_another_configuration(tiny_results, tmp_path, cfg):
+    from study.config import build_config
+    from study.designs import InputError
+
+    other = build_config({**cfg.as_dict(), "mechanism": {"forward_speed_m_s": 0.4}})
+    with pytest.raises(InputError, match="another configuration"):
+        build_report(tiny_results, tmp_path, other)
 
 
 def test_line_drawings_get_identical_vector_copies(tmp_path):
