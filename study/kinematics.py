@@ -52,6 +52,26 @@ ANGLE_INDEX = slice(9, 14)
 N_VARIABLES = len(DESIGN_VARIABLES)
 
 
+def plant_spacing(v: float, omega: float) -> float:
+    """Plant spacing, the distance the machine travels in one crank revolution, 2 pi v / omega.
+
+    The one definition used by the mechanism, the kinematics and the compiled kernel.
+
+    Parameters
+    ----------
+    v : float
+        Forward speed. [mm/s]
+    omega : float
+        Crank speed. [rad/s]
+
+    Returns
+    -------
+    float
+        [mm]
+    """
+    return v * 2.0 * np.pi / omega
+
+
 @dataclass(frozen=True)
 class Mechanism:
     """Fixed parameters of the mechanism and the assembly mode (paper section 3.1).
@@ -85,8 +105,8 @@ class Mechanism:
 
     @property
     def spacing(self) -> float:
-        """Plant spacing, the distance travelled in one revolution, v * period. [mm]"""
-        return self.v * self.period
+        """Plant spacing, the distance travelled in one revolution (``plant_spacing``). [mm]"""
+        return plant_spacing(self.v, self.omega)
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first bad parameter."""
@@ -127,6 +147,30 @@ class Kinematics:
     margin_GHC: np.ndarray  #: (h/l9)^2 of dyad 2; < 0 where GHC cannot be formed [-]
     v: float  #: forward speed [mm/s]
     omega: float  #: crank speed [rad/s]
+    vG: np.ndarray | None = None  #: velocity of G [mm/s]
+    aG: np.ndarray | None = None  #: acceleration of G [mm/s^2]
+    alpha9: np.ndarray | None = None  #: angular acceleration of GH and the duckbill [rad/s^2]
+    x: np.ndarray | None = None  #: the designs solved, (N, 14) [mm, rad]
+    mechanism: Mechanism | None = None  #: the fixed parameters they were solved with
+
+    def at(self, rows: np.ndarray, theta3: np.ndarray) -> Kinematics:
+        """The same designs' kinematics at other crank angles, one angle per row.
+
+        Parameters
+        ----------
+        rows : int array (K,)
+            Design indices (rows of ``x``), repeats allowed. [-]
+        theta3 : array (K,)
+            One crank angle per row, any turn (X_P continues across revolutions). [rad]
+
+        Returns
+        -------
+        Kinematics
+            Arrays of shape (K, 1).
+        """
+        if self.x is None or self.mechanism is None:
+            raise ValueError("these kinematics carry no design: solve them with kinematics.solve")
+        return solve(self.x[rows], np.asarray(theta3, dtype=np.float64)[:, None], self.mechanism)
 
     @property
     def A(self) -> np.ndarray:
@@ -136,7 +180,7 @@ class Kinematics:
     @property
     def spacing(self) -> float:
         """Plant spacing, the distance the machine travels in one crank revolution. [mm]"""
-        return self.v * 2.0 * np.pi / self.omega
+        return plant_spacing(self.v, self.omega)
 
     @property
     def assembled(self) -> np.ndarray:
@@ -321,6 +365,7 @@ def solve(x: np.ndarray, theta3: np.ndarray, mechanism: Mechanism = Mechanism())
     return Kinematics(
         theta3=th3, t=th3 / w, B=B, C=C, D=D, E=E, F=F, G=G, H=H, P=P, vP=vP, aP=aP,
         omega9=w9, margin_DEF=margin_DEF, margin_GHC=margin_GHC, v=m.v, omega=m.omega,
+        vG=vG, aG=aG, alpha9=a9, x=x, mechanism=m,
     )  # fmt: skip
 
 

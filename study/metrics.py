@@ -24,6 +24,15 @@ DEG = np.pi / 180.0
 #: Names of the goal functions and constraints, in order.
 OBJECTIVES = ("f1", "f2", "f3", "f4", "f5")
 CONSTRAINTS = ("g1", "g2", "g3", "g4")
+#: The two definitions of the path metrics (``Goals.bands``).
+BANDS = ("continuous", "sampled")
+
+
+def check_bands(bands: str) -> str:
+    """Return ``bands`` if it names a definition of the path metrics, else raise ValueError."""
+    if bands not in BANDS:
+        raise ValueError(f"bands must be 'continuous' or 'sampled', got {bands!r}")
+    return bands
 
 
 @dataclass(frozen=True)
@@ -48,6 +57,12 @@ class Goals:
     min_transmission : float or None
         Optional extra constraint g5: smallest acceptable transmission angle of both dyads,
         min(mu, pi - mu) over the cycle. [rad] None (the paper's set-up) leaves it out.
+    bands : str
+        How the path metrics are located. "continuous" (default): the extreme points, band
+        edges, horizontal extremes, theta10 and transmission extremes and stage windows on the
+        continuous path, between the crank samples, so that they converge as the sampling is
+        refined and change continuously with the design. "sampled": the paper's definition,
+        over whole crank samples (j1, j2, k1, k2 are sample indices; section 3.2).
     """
 
     height: float = 300.0
@@ -58,6 +73,7 @@ class Goals:
     theta10_max: float = 315.0 * DEG
     theta10_min: float = 285.0 * DEG
     min_transmission: float | None = None
+    bands: str = "continuous"
 
     @property
     def constraint_names(self) -> tuple[str, ...]:
@@ -180,6 +196,555 @@ def _parabolic_extreme(y: np.ndarray, i: np.ndarray, sign: float) -> np.ndarray:
     return np.minimum(y0, vertex) if sign > 0 else np.maximum(y0, vertex)
 
 
+# ---------------------------------------------------------------------------------------------
+# The continuous path (issue 9): extremes and crossings located between the samples.
+#
+# Every quantity q(theta3) used below is smooth wherever both dyads close, and the closed form
+# gives it, with its first and second crank derivatives, at any crank angle
+# (``Kinematics.at``). The samples only bracket: a local extreme of the samples brackets a
+# stationary point (refined by Newton's method on q' = 0 with the analytic q''), a sign change
+# of q - level brackets a crossing (refined by Newton's method on q - level, safeguarded by
+# bisection). Each refinement stays inside its bracket and is never worse than the samples, so
+# the result is finite for every design, also where a dyad cannot close.
+# ---------------------------------------------------------------------------------------------
+
+#: Newton iterations at most, and the step [rad] below which a refinement has converged.
+NEWTON_ITERATIONS, NEWTON_TOL = 16, 1e-12
+#: A crossing of a level is found when the path is this close to it. [mm]
+CROSSING_TOL = 1e-10
+#: Newton steps are taken only where both dyads' margins (h/l)^2 are at least this: next to a
+#: dead point the derivatives are not finite or not accurate, and the bracketing steps decide.
+MARGIN_NEWTON = 1e-6
+#: A Newton step towards a stationary point shorter than this [rad] is the last; the value at
+#: its end is the second-order Taylor value, exact to the step cubed (~1e-12 times q'').
+TAYLOR_STEP = 1e-4
+#: A Newton step towards a crossing shorter than this [rad] is the last, corrected to second
+#: order (Chebyshev's method): the crossing is then exact to the step cubed (~1e-15 rad).
+CROSSING_STEP = 1e-5
+
+
+def _newton_ok(k: Kinematics) -> np.ndarray:
+    """Where the derivatives at these (K, 1) kinematics can be trusted for a Newton step. [-]"""
+    return np.minimum(k.margin_DEF[:, 0], k.margin_GHC[:, 0]) >= MARGIN_NEWTON
+
+
+def _q_Y(k: Kinematics, ref: np.ndarray):
+    """Y_P and its first two crank derivatives. [mm, mm/rad, mm/rad^2] (K,)"""
+    w = k.omega
+    return k.Y_P[:, 0], k.VY_P[:, 0] / w, k.aP.imag[:, 0] / (w * w)
+
+
+def _q_X(k: Kinematics, ref: np.ndarray):
+    """X_P (continued across revolutions) and its first two crank derivatives. [mm, ...] (K,)"""
+    w = k.omega
+    return k.X_P[:, 0], k.VX_P[:, 0] / w, k.aP.real[:, 0] / (w * w)
+
+
+def _q_theta10(k: Kinematics, ref: np.ndarray):
+    """theta10 on the turn nearest ``ref`` and its first two crank derivatives. [rad, -, 1/rad]"""
+    w = k.omega
+    raw = k.theta10[:, 0]
+    th = raw + 2.0 * np.pi * np.round((ref - raw) / (2.0 * np.pi))
+    return th, k.omega9[:, 0] / w, k.alpha9[:, 0] / (w * w)
+
+
+def _q_GC(k: Kinematics, ref: np.ndarray):
+    """|GC| and its first two crank derivatives (C is fixed). [mm, mm/rad, mm/rad^2] (K,)"""
+    w = k.omega
+    d = (k.G - k.C)[:, 0]
+    vG, aG = k.vG[:, 0], k.aG[:, 0]
+    r = np.abs(d)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r1 = (d.conjugate() * vG).real / r
+        r2 = ((vG * vG.conjugate()).real + (d.conjugate() * aG).real - r1 * r1) / r
+    return r, r1 / w, r2 / (w * w)
+
+
+def _newton_stationary(kin, rows, th, lo, hi, quantity, ref, sign):
+    """Stationary points q'(theta) = 0 by Newton's method, kept inside [lo, hi].
+
+    ``sign`` +1 looks for minima (q'' > 0), -1 for maxima. An iteration that would leave the
+    bracket, meet the wrong curvature or a non-finite value, or start next to a dead point
+    (``MARGIN_NEWTON``), stops at the last angle evaluated. A step shorter than
+    ``TAYLOR_STEP`` is the last: q there is q - q'^2 / (2 q'') (exact to the step cubed).
+    Returns the angles [rad] and q there. (K,) each
+    """
+    th = np.array(th, dtype=np.float64)
+    val = np.full(rows.size, np.nan)
+    active = np.arange(rows.size)
+    for _ in range(NEWTON_ITERATIONS):
+        if active.size == 0:
+            break
+        k = kin.at(rows[active], th[active])
+        q, q1, q2 = quantity(k, ref[active])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = q1 / q2
+        new = th[active] - step
+        ok = np.isfinite(new) & (sign[active] * q2 > 0) & (new >= lo[active]) & (new <= hi[active])
+        ok &= _newton_ok(k)
+        small = ok & (np.abs(step) <= TAYLOR_STEP)
+        val[active] = np.where(ok, q - 0.5 * q1 * step, q)
+        th[active] = np.where(ok, new, th[active])
+        active = active[ok & ~small]
+    if active.size:
+        val[active] = quantity(kin.at(rows[active], th[active]), ref[active])[0]
+    return th, val
+
+
+def _iqi(t0, t1, t2, f0, f1, f2):
+    """Inverse quadratic interpolation: the root of the parabola t(f) through three points."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (
+            t0 * f1 * f2 / ((f0 - f1) * (f0 - f2))
+            + t1 * f0 * f2 / ((f1 - f0) * (f1 - f2))
+            + t2 * f0 * f1 / ((f2 - f0) * (f2 - f1))
+        )
+
+
+def _newton_crossing(kin, rows, a, b, fa, fb, level, t2=None, f2=None):
+    """Crossings Y_P(theta) = level in [a, b], where Y_P - level changes sign (fa, fb: its
+    values at a and b), and X_P there.
+
+    Newton's method, and where a Newton step would leave the bracket or start next to a dead
+    point (``MARGIN_NEWTON``) an Illinois step of false position; the bracket shrinks every
+    iteration. Stops when |Y_P - level| <= ``CROSSING_TOL``, the bracket is narrower than
+    ``NEWTON_TOL``, or a Newton step is shorter than ``TAYLOR_STEP`` (then X_P at its end is
+    the second-order Taylor value, exact to the step cubed). The first guess is the inverse
+    quadratic interpolation through (a, fa), (b, fb) and a third sample (t2, f2), else false
+    position. -> angles [rad], X_P [mm] (K,)"""
+    a, b, fa, fb = (np.array(v, dtype=np.float64) for v in (a, b, fa, fb))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        th = (a * fb - b * fa) / (fb - fa)
+    if t2 is not None:
+        q = _iqi(a, b, t2, fa, fb, f2)
+        th = np.where(np.isfinite(q) & (q > np.minimum(a, b)) & (q < np.maximum(a, b)), q, th)
+    th = np.where(np.isfinite(th), th, 0.5 * (a + b))
+    xval = np.full(rows.size, np.nan)
+    side = np.zeros(rows.size)
+    active = np.arange(rows.size)
+    for _ in range(4 * NEWTON_ITERATIONS):
+        if active.size == 0:
+            break
+        k = kin.at(rows[active], th[active])
+        q, q1, q2 = _q_Y(k, level[active])
+        x, x1, x2 = _q_X(k, level[active])
+        f = q - level[active]
+        t, A, B, FA, FB, sd = th[active], a[active], b[active], fa[active], fb[active], side[active]
+        left = np.sign(f) == np.sign(FA)
+        FB = np.where(left & (sd == 1), 0.5 * FB, FB)  # Illinois: the end kept twice is halved
+        FA = np.where(~left & (sd == -1), 0.5 * FA, FA)
+        A, FA = np.where(left, t, A), np.where(left, f, FA)
+        B, FB = np.where(left, B, t), np.where(left, FB, f)
+        sd = np.where(left, 1.0, -1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = t - f / q1
+            falsi = (A * FB - B * FA) / (FB - FA)
+        lo, hi = np.minimum(A, B), np.maximum(A, B)
+        use = np.isfinite(newton) & (newton > lo) & (newton < hi) & _newton_ok(k)
+        new = np.where(use, newton, falsi)
+        new = np.where(np.isfinite(new) & (new >= lo) & (new <= hi), new, 0.5 * (lo + hi))
+        exact = (np.abs(f) <= CROSSING_TOL) | (hi - lo <= NEWTON_TOL)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dt = (newton - t) * (1.0 + 0.5 * (q2 / q1) * (newton - t))  # Chebyshev
+        taylor = ~exact & use & (np.abs(newton - t) <= CROSSING_STEP) & np.isfinite(dt)
+        new = np.where(taylor, t + dt, new)
+        th[active] = np.where(exact, t, new)
+        xval[active] = np.where(exact, x, np.where(taylor, x + dt * (x1 + 0.5 * dt * x2), np.nan))
+        a[active], b[active], fa[active], fb[active], side[active] = A, B, FA, FB, sd
+        active = active[~(exact | taylor)]
+    if active.size:
+        xval[active] = _q_X(kin.at(rows[active], th[active]), None)[0]
+    return th, xval
+
+
+def _vertex(t0, t1, t2, v0, v1, v2):
+    """Abscissa of the parabola's vertex through three points; t1 where it is not defined."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        num = (t1 - t0) ** 2 * (v1 - v2) - (t1 - t2) ** 2 * (v1 - v0)
+        den = (t1 - t0) * (v1 - v2) - (t1 - t2) * (v1 - v0)
+        t = t1 - 0.5 * num / den
+    return np.where(np.isfinite(t) & (t >= t0) & (t <= t2), t, t1)
+
+
+def _extremes(kin, T, V, valid, quantity, pick=None):
+    """Smallest and largest value of a crank function over the continuous interval spanned by
+    the valid slots of T (crank angles, increasing, contiguous) with values V.
+
+    Every interior slot that is a local extreme of its neighbours brackets a stationary point,
+    which is refined unless it cannot reach the extreme of the slots: a smooth function gains
+    at most an eighth of its second difference between samples, so a local extreme further than
+    the sum of its differences to its neighbours from the extreme slot is skipped. The extreme
+    is taken over the refined values and every slot (the end slots hold the interval's ends),
+    or the slots ``pick`` only. Returns ``(vmin, tmin, smin), (vmax, tmax, smax)``: values, crank angles
+    [rad] and the slot of each. (N,) each
+    """
+    N, S = V.shape
+    pick = valid if pick is None else pick
+    inner = valid[:, :-2] & valid[:, 1:-1] & valid[:, 2:]
+    Vl, Vc, Vr = V[:, :-2], V[:, 1:-1], V[:, 2:]
+    flat = (Vc == Vl) & (Vc == Vr)
+    reach = np.abs(Vl - Vc) + np.abs(Vr - Vc)
+    best_min = np.where(pick, V, np.inf).min(axis=1)[:, None]
+    best_max = np.where(pick, V, -np.inf).max(axis=1)[:, None]
+    is_min = inner & (Vc <= Vl) & (Vc <= Vr) & ~flat & (Vc - best_min <= reach)
+    is_max = inner & (Vc >= Vl) & (Vc >= Vr) & ~flat & (best_max - Vc <= reach)
+    R, RT = V.copy(), T.copy()
+    for cand, sign in ((is_min, 1.0), (is_max, -1.0)):
+        n, s = np.nonzero(cand)
+        if n.size == 0:
+            continue
+        t0, t1, t2 = T[n, s], T[n, s + 1], T[n, s + 2]
+        start = _vertex(t0, t1, t2, V[n, s], V[n, s + 1], V[n, s + 2])
+        th, q = _newton_stationary(kin, n, start, t0, t2, quantity, V[n, s + 1], np.full(n.size, sign))
+        better = np.isfinite(q) & (sign * q < sign * V[n, s + 1])
+        R[n[better], s[better] + 1] = q[better]
+        RT[n[better], s[better] + 1] = th[better]
+    rows = np.arange(N)
+    smin = np.where(pick, R, np.inf).argmin(axis=1)
+    smax = np.where(pick, R, -np.inf).argmax(axis=1)
+    return (R[rows, smin], RT[rows, smin], smin), (R[rows, smax], RT[rows, smax], smax)
+
+
+def _cycle_slots(kin: Kinematics, values: np.ndarray, winding: np.ndarray | None = None):
+    """Slots of one whole periodic revolution: samples -1..M (unwrapped), so that every sample
+    0..M-1 has both neighbours. ``winding``: turns [-] a non-periodic angle adds per
+    revolution. -> T [rad], V, valid, pick (the samples 0..M-1 only), idx (unwrapped sample
+    index). (N, M + 2) each"""
+    N, M = values.shape
+    idx = np.broadcast_to(np.arange(-1, M + 1), (N, M + 2))
+    V = values[:, idx[0] % M] + (0.0 if winding is None else 2.0 * np.pi * winding[:, None] * (idx // M))
+    pick = np.ones((N, M + 2), dtype=bool)
+    pick[:, [0, -1]] = False
+    return idx * (2.0 * np.pi / M), V, np.ones((N, M + 2), dtype=bool), pick, idx
+
+
+def cycle_extremes(kin: Kinematics, values: np.ndarray, quantity, winding: np.ndarray | None = None):
+    """Continuous smallest and largest value over one revolution of a periodic crank function
+    sampled on ``crank_grid`` as ``values`` (N, M).
+
+    Returns ``(vmin, theta_min, j_min), (vmax, theta_max, j_max)``: values, crank angles in
+    [0, 2 pi) [rad] and the sample index next to each [-]. (N,) each
+    """
+    M = values.shape[1]
+    T, V, valid, pick, idx = _cycle_slots(kin, values, winding)
+    out = []
+    rows = np.arange(values.shape[0])
+    for v, t, s in _extremes(kin, T, V, valid, quantity, pick):
+        out.append((v, t % (2.0 * np.pi), idx[rows, s] % M))
+    return tuple(out)
+
+
+def _run_slots(kin: Kinematics, j0: np.ndarray, level: np.ndarray, below: bool, rows=None):
+    """The contiguous run of samples around j0 on the side ``below`` (or above) ``level``,
+    its ends located on the continuous path.
+
+    Returns T [rad] (unwrapped crank angles: the two end slots hold the crossings), valid (the
+    run and its two ends), idx (unwrapped sample indices), first, last (slots of the run's
+    first and last sample) and ``everywhere`` (no crossing: the run is one revolution, its
+    end slots are samples). (N, 2M - 1) arrays and (N,) ones. ``rows``: only these designs
+    (then j0 and level are theirs and the arrays have one row per entry of ``rows``).
+    """
+    rows = np.arange(kin.P.shape[0]) if rows is None else rows
+    Y = kin.Y_P[rows]
+    N, M = Y.shape
+    inside = Y <= level[:, None] if below else Y >= level[:, None]
+    idx, window = band_window(j0, inside)
+    L = window.shape[1]
+    first = window.argmax(axis=1)
+    last = L - 1 - window[:, ::-1].argmax(axis=1)
+    everywhere = (last - first) >= M - 1
+    h = 2.0 * np.pi / M
+    T = idx * h
+    ends_x = np.full((N, 2), np.nan)
+    n = np.flatnonzero(~everywhere)
+    if n.size:
+        Yw = np.take_along_axis(Y, idx % M, axis=1)
+        for e, (s_out, s_in) in enumerate(((first[n] - 1, first[n]), (last[n] + 1, last[n]))):
+            lv = level[n]
+            j3 = (idx[n, s_in] + (s_in - s_out)) % M  # the next sample inwards, for the first guess
+            T[n, s_out], ends_x[n, e] = _newton_crossing(
+                kin, rows[n], T[n, s_out], T[n, s_in], Yw[n, s_out] - lv, Yw[n, s_in] - lv, lv,
+                2.0 * T[n, s_in] - T[n, s_out], Y[n, j3] - lv,
+            )  # fmt: skip
+    slot = np.arange(L)[None, :]
+    lo = np.where(everywhere, first, first - 1)
+    valid = (slot >= lo[:, None]) & (slot <= (last + 1)[:, None])
+    return T, valid, idx, first, last, everywhere, ends_x
+
+
+def band_continuous(kin: Kinematics, j0: np.ndarray, theta0: np.ndarray, level: np.ndarray, below: bool):
+    """Horizontal sides of the rectangle W1 (``below``) or W2 on the continuous path.
+
+    The band is the contiguous stretch of the path around the extreme near sample j0 on the
+    inner side of ``level``; its ends are the crossings of ``level``, and its horizontal
+    extremes are taken at the ends or where VX_P = 0 between them. Where the whole path lies
+    inside the band (no crossing) the band is the revolution centred on the extreme at crank
+    angle ``theta0``.
+
+    Returns
+    -------
+    lo, hi : arrays (N,)
+        Smallest and largest X_P over the band. [mm]
+    ends : array (N, 2)
+        Crank angles of the band's ends (unwrapped: the left end may be negative). [rad]
+    """
+    N, M = kin.Y_P.shape
+    T, valid, idx, first, last, everywhere, ends_x = _run_slots(kin, j0, level, below)
+    V = absolute_x(kin, idx)
+    rows = np.arange(N)
+    n = np.flatnonzero(~everywhere)
+    for e, s in enumerate((first[n] - 1, last[n] + 1)):
+        V[n, s] = ends_x[n, e]
+    (lo, _, _), (hi, _, _) = _extremes(kin, T, V, valid, _q_X)
+    ends = np.stack([T[rows, first - 1], T[rows, last + 1]], axis=1)
+    e = np.flatnonzero(everywhere)
+    if e.size:
+        ends[e, 0], ends[e, 1] = theta0[e] - np.pi, theta0[e] + np.pi
+        lo[e], hi[e] = window_x(kin, e, ends[e, 0], ends[e, 1])
+    return lo, hi, ends
+
+
+def theta10_winding(kin: Kinematics, th: np.ndarray) -> np.ndarray:
+    """Whole turns the unwrapped theta10 ``th`` (N, M) gains over one revolution. [-] (N,)"""
+    raw = kin.theta10
+    last_step = (raw[:, 0] - raw[:, -1] + np.pi) % (2.0 * np.pi) - np.pi
+    return np.round((th[:, -1] + last_step - th[:, 0]) / (2.0 * np.pi))
+
+
+def _path_metrics_continuous(kin: Kinematics, goals: Goals) -> dict[str, np.ndarray]:
+    (y_lo, t_lo, j_lo), (y_hi, t_hi, j_hi) = cycle_extremes(kin, kin.Y_P, _q_Y)
+    th10 = theta10_unwrapped(kin, 0.5 * (goals.theta10_min + goals.theta10_max))
+    (th_lo, _, _), (th_hi, _, _) = cycle_extremes(kin, th10, _q_theta10, theta10_winding(kin, th10))
+    w1_lo, w1_hi, ends1 = band_continuous(kin, j_lo, t_lo, y_lo + goals.lower_band, True)
+    w2_lo, w2_hi, ends2 = band_continuous(kin, j_hi, t_hi, y_hi - goals.upper_band, False)
+    return {
+        "H": y_hi - y_lo,
+        "d1": w1_hi - w1_lo,
+        "d2": w2_hi - w2_lo,
+        "W1_x": np.stack([w1_lo, w1_hi], axis=1),
+        "W2_x": np.stack([w2_lo, w2_hi], axis=1),
+        "W1_ends": ends1,
+        "W2_ends": ends2,
+        "theta10_min": th_lo,
+        "theta10_max": th_hi,
+        "i_lowest": j_lo,
+        "i_highest": j_hi,
+        "theta3_lowest": t_lo,
+        "theta3_highest": t_hi,
+        "Y_lowest": y_lo,
+        "Y_highest": y_hi,
+    }
+
+
+def transmission_angle(d: np.ndarray, r0: np.ndarray, r1: np.ndarray) -> np.ndarray:
+    """Transmission angle of a dyad with links r0, r1 whose free ends are d apart: the angle
+    opposite d, arccos((r0^2 + r1^2 - d^2) / (2 r0 r1)). Past a dead point (the cosine outside
+    [-1, 1]) it is continued linearly below 0 and above pi, so margins stay graded. [rad]"""
+    c = (r0 * r0 + r1 * r1 - d * d) / (2.0 * r0 * r1)
+    return np.arccos(np.clip(c, -1.0, 1.0)) - np.maximum(c - 1.0, 0.0) + np.maximum(-1.0 - c, 0.0)
+
+
+def acute_transmission(mu_min, mu_max):
+    """The smallest of min(mu, pi - mu) over a cycle, from the cycle's extremes of mu.
+
+    The one definition of the transmission-angle margin (metrics, summary and kernel use it;
+    min_j min(mu_j, pi - mu_j) = min(min mu, pi - max mu) exactly). [rad]
+    """
+    return np.minimum(mu_min, np.pi - mu_max)
+
+
+def transmission_extremes(kin: Kinematics) -> dict[str, np.ndarray]:
+    """Continuous extremes of both transmission angles over the revolution. [rad] (N,) each
+
+    The angle at E is monotone in |DF| and the angle at H in |GC| (law of cosines), so their
+    extremes are those of the distances: exact for |DF| (``df_range``), refined between samples
+    for |GC|.
+    """
+    x = kin.x
+    l4, l5, l8, l9 = x[:, 3], x[:, 4], x[:, 7], x[:, 8]
+    df_min, df_max = df_range(x)
+    (gc_min, _, _), (gc_max, _, _) = cycle_extremes(kin, np.abs(kin.G - kin.C), _q_GC)
+    out = {
+        "mu_DEF_min": transmission_angle(df_min, l4, l5),
+        "mu_DEF_max": transmission_angle(df_max, l4, l5),
+        "mu_GHC_min": transmission_angle(gc_min, l9, l8),
+        "mu_GHC_max": transmission_angle(gc_max, l9, l8),
+    }
+    for dyad in ("DEF", "GHC"):
+        out[f"min_transmission_{dyad}"] = acute_transmission(out[f"mu_{dyad}_min"], out[f"mu_{dyad}_max"])
+    out["mu_min"] = np.minimum(out["min_transmission_DEF"], out["min_transmission_GHC"])
+    return out
+
+
+def _theta10_samples(th: np.ndarray, winding: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Unwrapped theta10 at unwrapped sample indices (continued by ``winding`` turns). [rad]"""
+    M = th.shape[1]
+    return np.take_along_axis(th, idx % M, axis=1) + 2.0 * np.pi * winding[:, None] * (idx // M)
+
+
+def theta10_at(kin: Kinematics, th: np.ndarray, winding: np.ndarray, theta3: np.ndarray) -> np.ndarray:
+    """theta10 at one crank angle per design (any turn), on the unwrapped branch of ``th``. [rad]"""
+    M = th.shape[1]
+    j = np.floor(theta3 / (2.0 * np.pi / M)).astype(np.int64)
+    ref = _theta10_samples(th, winding, j[:, None])[:, 0]
+    return _q_theta10(kin.at(np.arange(th.shape[0]), theta3), ref)[0]
+
+
+def _window_slots(M: int, lo: np.ndarray, hi: np.ndarray):
+    """Slots of the crank window [lo, hi] (per design, any turn, lo <= hi < lo + 2 pi): slot 0
+    holds lo, slots 1..cnt the samples strictly inside, slot cnt + 1 holds hi.
+    -> T [rad], idx (unwrapped sample index of each slot), valid, cnt. (N, S) and (N,)"""
+    h = 2.0 * np.pi / M
+    jf = np.floor(lo / h).astype(np.int64) + 1
+    jl = np.ceil(hi / h).astype(np.int64) - 1
+    cnt = np.maximum(jl - jf + 1, 0)
+    slot = np.arange(int(cnt.max()) + 2)[None, :]
+    idx = jf[:, None] - 1 + slot
+    T = idx * h
+    rows = np.arange(lo.size)
+    T[:, 0] = lo
+    T[rows, cnt + 1] = hi
+    return T, idx, slot <= (cnt + 1)[:, None], cnt
+
+
+def window_theta10(kin, th, winding, lo, hi):
+    """Continuous extremes of theta10 over the crank window [lo, hi] (per design, any turn,
+    lo <= hi < lo + 2 pi): the window's ends evaluated on the closed form, stationary points
+    between samples refined. [rad] -> (min, max), (N,) each"""
+    N, M = th.shape
+    T, idx, valid, cnt = _window_slots(M, lo, hi)
+    V = _theta10_samples(th, winding, idx)
+    rows = np.arange(N)
+    for s in (np.zeros(N, dtype=np.int64), cnt + 1):
+        ref = V[rows, np.maximum(s - 1, 0)]
+        V[rows, s] = _q_theta10(kin.at(rows, T[rows, s]), ref)[0]
+    (vmin, _, _), (vmax, _, _) = _extremes(kin, T, V, valid, _q_theta10)
+    return vmin, vmax
+
+
+def window_x(kin: Kinematics, rows: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """Continuous extremes of the absolute X_P over the crank window [lo, hi] of the designs
+    ``rows`` (any turn). [mm] -> (min, max), (K,) each"""
+    M = kin.P.shape[1]
+    T, idx, valid, cnt = _window_slots(M, lo, hi)
+    Xs = kin.X_P[rows]
+    V = np.take_along_axis(Xs, idx % M, axis=1) - kin.spacing * (idx // M)
+    k = np.arange(rows.size)
+    for s in (np.zeros(rows.size, dtype=np.int64), cnt + 1):
+        V[k, s] = kin.at(rows, T[k, s]).X_P[:, 0]
+
+    class _Sub:  # the designs ``rows`` only, for the refinement
+        omega = kin.omega
+
+        @staticmethod
+        def at(r, theta):
+            return kin.at(rows[r], theta)
+
+    (vmin, _, _), (vmax, _, _) = _extremes(_Sub, T, V, valid, _q_X)
+    return vmin, vmax
+
+
+#: depth step [mm] of the grid that brackets the hole width's stationary points before refinement
+HOLE_DEPTH_STEP = 2.5
+#: the stationary depth is refined to this bracket width [mm]
+HOLE_DEPTH_TOL = 1e-9
+#: planting depths over which the hole width is taken (paper section 4) [mm]
+HOLE_DEPTHS = (60.0, 100.0)
+
+
+def _branches(kin: Kinematics, rows: np.ndarray, j0: np.ndarray, level: np.ndarray):
+    """Entry and exit crossings of ``level`` by the path around the lowest sample j0, for the
+    designs ``rows``: the horizontal distance w = X_exit - X_entry [mm] and dw/d(level) [-].
+    Where the path stays below the level the whole revolution, w is one plant spacing (the
+    limit as the level reaches the highest point) and dw/d(level) is 0. (K,) each"""
+    T, _, _, first, last, everywhere, _ = _run_slots(kin, j0, level, True, rows)
+    w = np.full(rows.size, kin.spacing)
+    dw = np.zeros(rows.size)
+    n = np.flatnonzero(~everywhere)
+    if n.size:
+        ins = kin.at(rows[n], T[n, first[n] - 1])
+        out = kin.at(rows[n], T[n, last[n] + 1])
+        w[n] = out.X_P[:, 0] - ins.X_P[:, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = out.VX_P[:, 0] / out.VY_P[:, 0] - ins.VX_P[:, 0] / ins.VY_P[:, 0]
+        dw[n] = np.where(np.isfinite(slope), slope, 0.0)
+    return w, dw
+
+
+def _illinois_depth(kin, rows, j0, y_lo, a, b, fa, fb):
+    """Depths in [a, b] where dw/dh = 0 (it changes sign: fa, fb), by the Illinois method.
+    Stops when the bracket is narrower than ``HOLE_DEPTH_TOL``. [mm] (K,)"""
+    a, b, fa, fb = (np.array(v, dtype=np.float64) for v in (a, b, fa, fb))
+    hs = 0.5 * (a + b)
+    side = np.zeros(rows.size)
+    active = np.arange(rows.size)
+    for _ in range(4 * NEWTON_ITERATIONS):
+        if active.size == 0:
+            break
+        A, B, FA, FB, sd = a[active], b[active], fa[active], fb[active], side[active]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            h = (A * FB - B * FA) / (FB - FA)
+        h = np.where(np.isfinite(h) & (h >= A) & (h <= B), h, 0.5 * (A + B))
+        _, f = _branches(kin, rows[active], j0[active], y_lo[active] + h)
+        left = np.sign(f) == np.sign(FA)
+        FB = np.where(left & (sd == 1), 0.5 * FB, FB)
+        FA = np.where(~left & (sd == -1), 0.5 * FA, FA)
+        A, FA = np.where(left, h, A), np.where(left, f, FA)
+        B, FB = np.where(left, B, h), np.where(left, FB, f)
+        hs[active] = h
+        a[active], b[active], fa[active], fb[active], side[active] = A, B, FA, FB, np.where(left, 1.0, -1.0)
+        active = active[(B - A > HOLE_DEPTH_TOL) & (f != 0)]
+    return hs
+
+
+def hole_width_max(
+    kin: Kinematics, j_lo: np.ndarray, y_lo: np.ndarray, depths: tuple[float, float] = HOLE_DEPTHS
+) -> tuple[np.ndarray, np.ndarray]:
+    """Largest horizontal distance between the entry and exit branches of the absolute path
+    over planting depths ``depths`` above the lowest point (paper section 4), on the
+    continuous path.
+
+    The distance w(h) between the branches at depth h is found at depths every
+    ``HOLE_DEPTH_STEP`` mm (each crossing refined on the closed form); where dw/dh changes
+    sign between two of them the stationary depth is refined (Illinois method on dw/dh, the
+    branches' slopes VX/VY). The largest |w| over those and the interval's ends is returned.
+
+    Parameters
+    ----------
+    j_lo : int array (N,)
+        Sample index next to the lowest point. [-]
+    y_lo : array (N,)
+        Height of the lowest point. [mm]
+    depths : (float, float)
+        Planting depths, lowest first. [mm]
+
+    Returns
+    -------
+    width, depth : arrays (N,)
+        The largest |w| [mm] and the depth where it occurs [mm].
+    """
+    d0, d1 = (float(v) for v in depths)
+    nodes = np.linspace(d0, d1, max(2, int(np.ceil((d1 - d0) / HOLE_DEPTH_STEP)) + 1))
+    N = y_lo.size
+    rows = np.arange(N)
+    W = np.empty((N, nodes.size))
+    dW = np.empty((N, nodes.size))
+    for i, d in enumerate(nodes):
+        W[:, i], dW[:, i] = _branches(kin, rows, j_lo, y_lo + d)
+    best = np.abs(W).argmax(axis=1)
+    width, depth = np.abs(W[rows, best]), nodes[best]
+    n, i = np.nonzero(dW[:, :-1] * dW[:, 1:] < 0)
+    if n.size:
+        hs = _illinois_depth(kin, n, j_lo[n], y_lo[n], nodes[i], nodes[i + 1], dW[n, i], dW[n, i + 1])
+        w, _ = _branches(kin, n, j_lo[n], y_lo[n] + hs)
+        # a design may have several stationary depths: keep the largest
+        order = np.argsort(np.abs(w))
+        for k in order[np.abs(w[order]) > width[n[order]]]:
+            if abs(w[k]) > width[n[k]]:
+                width[n[k]], depth[n[k]] = abs(w[k]), hs[k]
+    return width, depth
+
+
 def constraints(x: np.ndarray, kin: Kinematics, goals: Goals = Goals()) -> np.ndarray:
     """Dead-point constraints g1..g4 (paper 3.3), normalised margins, g <= 0 feasible.
 
@@ -197,7 +762,8 @@ def constraints(x: np.ndarray, kin: Kinematics, goals: Goals = Goals()) -> np.nd
     dyad 2 the extremes of |GC| are the sampled ones refined by a parabola through the three
     samples around each. Where dyad 1 fails, G is continued with DEF collinear, so g3, g4 stay
     graded. The optional g5 = (mu_min_required - mu_min) / (pi / 2), mu_min the smaller of
-    min(mu, pi - mu) over both dyads' transmission angles.
+    min(mu, pi - mu) over both dyads' transmission angles (continuous extremes, or over the
+    samples with ``goals.bands == "sampled"``).
 
     Returns
     -------
@@ -217,13 +783,17 @@ def constraints(x: np.ndarray, kin: Kinematics, goals: Goals = Goals()) -> np.nd
         (gc_max - (l8 + l9)) / (l8 + l9),
     ]
     if goals.min_transmission is not None:
-        g.append((goals.min_transmission - min_transmission(kin)) / (np.pi / 2.0))
+        if check_bands(goals.bands) == "sampled":
+            mu = min_transmission(kin)
+        else:
+            mu = transmission_extremes(kin)["mu_min"]
+        g.append((goals.min_transmission - mu) / (np.pi / 2.0))
     return np.stack(g, axis=1)
 
 
 def min_transmission(kin: Kinematics) -> np.ndarray:
-    """Smallest of min(mu, pi - mu) over the cycle and both dyads. [rad] (N,)"""
-    per_dyad = [np.minimum(mu, np.pi - mu).min(axis=1) for mu in transmission(kin)]
+    """Smallest of min(mu, pi - mu) over the samples and both dyads. [rad] (N,)"""
+    per_dyad = [acute_transmission(mu.min(axis=1), mu.max(axis=1)) for mu in transmission(kin)]
     return np.minimum(*per_dyad)
 
 
@@ -267,8 +837,13 @@ def path_metrics(kin: Kinematics, goals: Goals = Goals()) -> dict[str, np.ndarra
     Returns a dict of (N,) arrays: ``H`` [mm], ``d1`` [mm] (width over j1..j2), ``d2`` [mm]
     (width over k1..k2), ``W1_x``, ``W2_x`` (N, 2) the horizontal sides of the rectangles W1 and
     W2 on the absolute path [mm], ``theta10_min``, ``theta10_max`` [rad], ``i_lowest``, ``i_highest``
-    (sample index of a and b) [-], ``theta3_lowest``, ``theta3_highest`` [rad].
+    (sample index of a and b, or the sample next to them) [-], ``theta3_lowest``,
+    ``theta3_highest`` [rad], ``Y_lowest``, ``Y_highest`` [mm]. With the continuous definition
+    (``goals.bands``, the default) also ``W1_ends``, ``W2_ends`` (N, 2): the crank angles where
+    the bands' edges cross the path (the first may be negative: the previous revolution) [rad].
     """
+    if check_bands(goals.bands) == "continuous":
+        return _path_metrics_continuous(kin, goals)
     Y = kin.Y_P
     i_lo = Y.argmin(axis=1)
     i_hi = Y.argmax(axis=1)
@@ -290,6 +865,8 @@ def path_metrics(kin: Kinematics, goals: Goals = Goals()) -> dict[str, np.ndarra
         "i_highest": i_hi,
         "theta3_lowest": kin.theta3[rows, i_lo],
         "theta3_highest": kin.theta3[rows, i_hi],
+        "Y_lowest": y_lo,
+        "Y_highest": y_hi,
     }
 
 
@@ -342,7 +919,11 @@ def swing_angle(kin: Kinematics, stages: Stages = Stages()) -> np.ndarray:
 
 
 def stage_metrics(
-    kin: Kinematics, path: dict[str, np.ndarray], stages: Stages = Stages()
+    kin: Kinematics,
+    path: dict[str, np.ndarray],
+    stages: Stages = Stages(),
+    bands: str = "continuous",
+    depths: tuple[float, float] = HOLE_DEPTHS,
 ) -> dict[str, np.ndarray]:
     """Swing angle, stage ranges and the state of P at the lowest point (paper section 4).
 
@@ -355,8 +936,50 @@ def stage_metrics(
     Returns a dict of (N,) arrays [rad, mm/s, mm/s^2]: ``psi_lowest``, ``psi_highest``,
     ``psi_planting_min``/``max``, ``psi_receiving_min``/``max``, ``VX_lowest``, ``VY_lowest``,
     ``AX_lowest``, ``AY_lowest``, ``mu_DEF_min``/``max``, ``mu_GHC_min``/``max``,
-    ``mu_min`` (min(mu, pi - mu) over both dyads).
+    ``min_transmission_DEF``/``GHC`` (min(mu, pi - mu) of each dyad), ``mu_min`` (of both),
+    ``hole_width_max`` [mm] and ``hole_depth_at_max`` [mm] (``hole_width_max``, over ``depths``).
+
+    With ``bands="continuous"`` (the default) the windows' ends, the lowest point and the
+    transmission extremes lie on the continuous path (``window_theta10``,
+    ``transmission_extremes``); with ``"sampled"`` they are read off the samples (the paper's
+    way; then the window holds the samples inside it). The hole width is always the continuous
+    one, taken from the lowest point the definition gives.
     """
+    if check_bands(bands) == "continuous":
+        out = _stage_metrics_continuous(kin, path, stages)
+    else:
+        out = _stage_metrics_sampled(kin, path, stages)
+    out["hole_width_max"], out["hole_depth_at_max"] = hole_width_max(
+        kin, path["i_lowest"], path["Y_lowest"], depths
+    )
+    return out
+
+
+def _stage_metrics_continuous(kin: Kinematics, path: dict[str, np.ndarray], stages: Stages):
+    N = kin.P.shape[0]
+    rows = np.arange(N)
+    th = np.unwrap(kin.theta10, axis=1)
+    wind = theta10_winding(kin, th)
+    th_c = theta10_at(kin, th, wind, np.full(N, float(stages.receiving_point)))
+    out = {
+        "psi_lowest": theta10_at(kin, th, wind, path["theta3_lowest"]) - th_c,
+        "psi_highest": theta10_at(kin, th, wind, path["theta3_highest"]) - th_c,
+    }
+    for name, (lo, hi) in (("planting", stages.planting), ("receiving", stages.receiving)):
+        lo = np.full(N, float(lo))
+        hi = lo + (float(hi) - lo) % (2.0 * np.pi)
+        vmin, vmax = window_theta10(kin, th, wind, lo, hi)
+        out[f"psi_{name}_min"], out[f"psi_{name}_max"] = vmin - th_c, vmax - th_c
+    k = kin.at(rows, path["theta3_lowest"])
+    out["VX_lowest"] = k.VX_P[:, 0]
+    out["VY_lowest"] = k.VY_P[:, 0]
+    out["AX_lowest"] = k.aP.real[:, 0]
+    out["AY_lowest"] = k.aP.imag[:, 0]
+    out.update(transmission_extremes(kin))
+    return out
+
+
+def _stage_metrics_sampled(kin: Kinematics, path: dict[str, np.ndarray], stages: Stages):
     psi = swing_angle(kin, stages)
     rows = np.arange(psi.shape[0])
     i_lo, i_hi = path["i_lowest"], path["i_highest"]
@@ -372,6 +995,8 @@ def stage_metrics(
     mu1, mu2 = transmission(kin)
     out["mu_DEF_min"], out["mu_DEF_max"] = mu1.min(axis=1), mu1.max(axis=1)
     out["mu_GHC_min"], out["mu_GHC_max"] = mu2.min(axis=1), mu2.max(axis=1)
+    for dyad in ("DEF", "GHC"):
+        out[f"min_transmission_{dyad}"] = acute_transmission(out[f"mu_{dyad}_min"], out[f"mu_{dyad}_max"])
     out["mu_min"] = min_transmission(kin)
     return out
 
@@ -440,8 +1065,9 @@ def evaluate(
         Stage windows for the swing-angle metrics; None skips those metrics.
     """
     x = as_design_array(x)
+    check_bands(goals.bands)
     kin = solve(x, crank_grid(samples), mechanism)
     m = path_metrics(kin, goals)
     if stages is not None:
-        m.update(stage_metrics(kin, m, stages))
+        m.update(stage_metrics(kin, m, stages, goals.bands))
     return Evaluation(x=x, F=objectives(m, goals), G=constraints(x, kin, goals), metrics=m, kinematics=kin)

@@ -3,6 +3,11 @@
 For the published design ``paper`` and the optimiser's vector ``paper-x`` every figure of
 ``data/paper_reported.toml`` is set beside this model's value and the relative difference. Every
 disagreement beyond 5 % gets an explanation whose numbers are computed here, never typed.
+
+Both definitions of the path metrics are shown (``Goals.bands``): the paper's, over whole crank
+samples at one per degree ("sampled", the columns the differences and notes refer to), and the
+continuous one the study uses ("continuous"), so the reader sees which of the paper's figures
+the sampled definition explains.
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ import numpy as np
 from .designs import named_design_deg, paper_reported, to_core
 from .files import write_text_atomic
 from .kinematics import Mechanism, crank_grid, solve
-from .metrics import DEG, Stages, crank_window, evaluate, hole_width, swing_angle
+from .metrics import DEG, Goals, Stages, crank_window, evaluate, hole_width, swing_angle
 from .summary import columns
 
 DESIGNS = ("paper", "paper-x")
@@ -29,11 +34,14 @@ RATE_KEYS = (
 )  # fmt: skip
 
 
-def model_values(x_deg: np.ndarray, mechanism: Mechanism = Mechanism()) -> dict[str, float]:
-    """This model's counterpart of every key of ``paper_reported.toml`` for one design."""
+def model_values(
+    x_deg: np.ndarray, mechanism: Mechanism = Mechanism(), bands: str = "sampled"
+) -> dict[str, float]:
+    """This model's counterpart of every key of ``paper_reported.toml`` for one design, with
+    the path metrics of definition ``bands`` ("sampled": the paper's; "continuous")."""
     rep = paper_reported()
     x = to_core(x_deg)[None, :]
-    ev = evaluate(x, mechanism, samples=SAMPLES)
+    ev = evaluate(x, mechanism, goals=Goals(bands=bands), samples=SAMPLES)
     cols = {k: float(v[0]) for k, v in columns(ev).items()}
     kin = ev.kinematics
     th = kin.theta3[0]
@@ -82,6 +90,7 @@ def reproduction() -> tuple[list[dict], dict[str, str]]:
     """Rows of the reproduction table and the explanations keyed by figure key."""
     figures = paper_reported()["figure"]
     values = {n: model_values(named_design_deg(n)) for n in DESIGNS}
+    continuous = {n: model_values(named_design_deg(n), bands="continuous") for n in DESIGNS}
     fast = Mechanism(omega=4.0 * np.pi, v=600.0)
     values_fast = {n: model_values(named_design_deg(n), fast) for n in DESIGNS}
     rows = []
@@ -91,6 +100,8 @@ def reproduction() -> tuple[list[dict], dict[str, str]]:
         for n in DESIGNS:
             row[n] = values[n][key]
             row[f"{n}_rel"] = _rel(values[n][key], paper)
+            row[f"{n}_continuous"] = continuous[n][key]
+            row[f"{n}_continuous_rel"] = _rel(continuous[n][key], paper)
             row[f"{n}_fast"] = values_fast[n][key] if key in RATE_KEYS else float("nan")
         rows.append(row)
     return rows, _explanations(rows, values)
@@ -189,7 +200,8 @@ def _explanations(rows: list[dict], values: dict) -> dict[str, str]:
 def _vy_fast_neighbour(offset: int) -> float:
     """Vertical velocity of paper-x one sample from its lowest point, at 120 r/min. [m/s]"""
     fast = Mechanism(omega=4.0 * np.pi, v=600.0)
-    ev = evaluate(to_core(named_design_deg("paper-x"))[None, :], fast, samples=SAMPLES)
+    x = to_core(named_design_deg("paper-x"))[None, :]
+    ev = evaluate(x, fast, goals=Goals(bands="sampled"), samples=SAMPLES)
     i = int(ev.metrics["i_lowest"][0])
     return float(ev.kinematics.VY_P[0, (i + offset) % SAMPLES] * 1e-3)
 
@@ -213,14 +225,18 @@ def printing_precision() -> list[dict]:
 
     X is printed to 0.1 mm and 0.001 rad; every vector within half a digit of it is the paper's
     X as far as the text can tell. Uniform samples in that box (seeded) give the range of each
-    figure, to compare with the paper's rounded value.
+    figure with the paper's (sampled) definition, to compare with the paper's rounded value.
     """
-    from .kernel import evaluate_fg
-
     x = to_core(named_design_deg("paper-x"))
     rng = np.random.default_rng(PRECISION_SEED)
     X = x + rng.uniform(-1.0, 1.0, (PRECISION_SAMPLES, 14)) * X_HALF_DIGIT
-    F, _ = evaluate_fg(X, samples=SAMPLES)
+    sampled = Goals(bands="sampled")
+    F = np.vstack(
+        [
+            evaluate(X[k : k + 2000], goals=sampled, samples=SAMPLES, stages=None).F
+            for k in range(0, len(X), 2000)
+        ]
+    )
     reported = {f["key"]: f["value"] for f in paper_reported()["figure"]}
     rows = []
     for key, values in (
@@ -243,7 +259,8 @@ def printing_precision() -> list[dict]:
 def _at_x(key: str, x: np.ndarray) -> float:
     from .summary import columns
 
-    return float(columns(evaluate(x[None, :], samples=SAMPLES, stages=None))[key][0])
+    ev = evaluate(x[None, :], goals=Goals(bands="sampled"), samples=SAMPLES, stages=None)
+    return float(columns(ev)[key][0])
 
 
 def render(rows: list[dict], notes: dict[str, str]) -> str:
@@ -258,16 +275,23 @@ def render(rows: list[dict], notes: dict[str, str]) -> str:
         " `paper-x` the optimiser's vector X of section 3.4. Relative difference ="
         " (model - paper) / |paper|.",
         "",
-        "| figure | reported | section | paper (model) | rel. | paper-x (model) | rel. |"
-        " paper-x at 120 r/min | note |",
-        "|---|---:|---|---:|---:|---:|---:|---:|---|",
+        "Two definitions of the path metrics: *sampled* is the paper's (extreme points, band ends"
+        " j1, j2, k1, k2 and stage windows on whole crank samples, one per degree); *continuous* is"
+        " the study's default (located between the samples on the closed form, independent of the"
+        " sampling). The relative differences and the notes below refer to the sampled columns; where"
+        " the two columns differ, the paper's figure is a property of its one-degree sampling.",
+        "",
+        "| figure | reported | section | paper sampled | rel. | paper continuous | paper-x sampled | rel. |"
+        " paper-x continuous | rel. | paper-x at 120 r/min | note |",
+        "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for r in rows:
         note = "see below" if r["key"] in notes else ""
         lines.append(
             f"| `{r['key']}` | {r['reported']:g} | {r['section']} | {_fmt(r['paper'])} |"
-            f" {_pct(r['paper_rel'])} | {_fmt(r['paper-x'])} | {_pct(r['paper-x_rel'])} |"
-            f" {_fmt(r['paper-x_fast'])} | {note} |"
+            f" {_pct(r['paper_rel'])} | {_fmt(r['paper_continuous'])} | {_fmt(r['paper-x'])} |"
+            f" {_pct(r['paper-x_rel'])} | {_fmt(r['paper-x_continuous'])} |"
+            f" {_pct(r['paper-x_continuous_rel'])} | {_fmt(r['paper-x_fast'])} | {note} |"
         )
     lines += ["", "## Differences beyond 5 %, explained", ""]
     for key, text in notes.items():

@@ -27,11 +27,12 @@ def test_evaluate_json_paper_x():
     ):  # fmt: skip
         assert key in rec
     assert rec["assemblable"] is True and rec["failure"] is None
-    # section 4: height 300, d1 12.8, d2 217, lowest at 111 deg, highest at 267 deg
+    # section 4: height 300, d1 12.8, lowest at 111 deg, highest at 267 deg; d2 217 is the
+    # paper's one-degree sampling (216.5 here), the continuous path's d2 is 218.0 (issue 9)
     assert abs(rec["height_mm"] - 300) < 0.5
     assert abs(rec["lower_width_mm"] - 12.8) < 0.1
-    assert abs(rec["top_width_mm"] - 217) < 0.5
-    assert rec["crank_at_lowest_deg"] == 111 and rec["crank_at_highest_deg"] == 267
+    assert abs(rec["top_width_mm"] - 218.0) < 0.05
+    assert abs(rec["crank_at_lowest_deg"] - 111) < 0.5 and abs(rec["crank_at_highest_deg"] - 267) < 0.5
     assert len(rec["f"]) == 5 and len(rec["g"]) == 4
     assert len(rec["min_transmission_angle_deg"]) == 2
 

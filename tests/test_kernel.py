@@ -44,3 +44,10 @@ def test_kernel_matches_reference_across_the_wrap():
 
 def test_kernel_transmission_constraint():
     _agree(random_designs(500, seed=4), 360, Goals(min_transmission=40 * DEG))
+
+
+def test_kernel_computes_the_continuous_definition_only(paper_x):
+    with pytest.raises(ValueError, match="'sampled'"):
+        evaluate_fg(paper_x, goals=Goals(bands="sampled"))
+    with pytest.raises(ValueError, match="'nearest'"):
+        evaluate_fg(paper_x, goals=Goals(bands="nearest"))
