@@ -220,6 +220,21 @@ def _recommended_deg(root) -> np.ndarray:
     return pd.read_parquet(path)[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
 
 
+def cmd_explore(args) -> int:
+    from .explore import load_settings, serve
+
+    try:
+        import dash  # noqa: F401
+    except ImportError:
+        raise InputError(
+            "the explorer needs its optional dependencies: pip install -e '.[explore]'"
+        ) from None
+    if not 0 <= args.port <= 65535:
+        raise InputError(f"--port {args.port} must be within 0..65535 (0: any free port)")
+    serve(load_settings(args.config, args.data), args.port)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m study", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -273,6 +288,12 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--parameters", default=None, help="comma-separated subset, e.g. l1_mm,gamma_deg")
     se.add_argument("--no-progress", action="store_true", help="no progress bar")
     se.set_defaults(func=cmd_sensitivity)
+
+    ex = sub.add_parser("explore", help="the interactive design explorer in the browser (127.0.0.1)")
+    ex.add_argument("--config", default=None, help="study configuration (default data/study.toml)")
+    ex.add_argument("--data", default="data", help="root folder of the stored results (fronts)")
+    ex.add_argument("--port", type=int, default=8050, help="port on 127.0.0.1 (0: any free port)")
+    ex.set_defaults(func=cmd_explore)
 
     return p
 
