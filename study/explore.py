@@ -534,73 +534,48 @@ def build_app(settings: Settings = Settings()):
         show, hide = {"display": "flex"}, {"display": "none"}
         return (show, hide) if tab == "design" else (hide, {"display": "block"})
 
-    @app.callback(
-        Output({"type": "x-slider", "index": ALL}, "value"),
-        Output({"type": "x-input", "index": ALL}, "value"),
-        Output({"type": "x-msg", "index": ALL}, "children"),
-        Output("design", "data"),
-        Input({"type": "x-slider", "index": ALL}, "value"),
-        Input({"type": "x-input", "index": ALL}, "value"),
-        Input("start-design", "value"),
-        Input("open-request", "data"),
-        State("design", "data"),
-        prevent_initial_call=True,
-    )
-    def _sync(sliders, inputs, start, opened, design):
-        """Keep sliders, fields and the current design in step; a bad typed value is reported
-        beside its field and the last valid design stays."""
-        n = len(DESIGN_COLUMNS)
-        keep = [dash.no_update] * n
-        trig = ctx.triggered_id
-        if trig == "start-design" or trig == "open-request":
+    n_vars = len(DESIGN_COLUMNS)
+    keep = [dash.no_update] * n_vars
+
+    def _change(trig, sliders, inputs, start, opened, design):
+        """The new (sliders, fields, messages, design) after one change; design None when the
+        change is refused (a bad typed value: reported beside its field, the last valid design
+        stays) or there is nothing new."""
+        if trig in ("start-design", "open-request"):
             if trig == "start-design":
                 x, label = starts[start], start
             else:
                 x, label = np.asarray(opened["x_deg"], dtype=float), opened["label"]
+            sliders = [float(np.clip(v, lb[k], ub[k])) for k, v in enumerate(x)]
             return (
-                [float(np.clip(v, lb[k], ub[k])) for k, v in enumerate(x)],
-                [f"{v:.6g}" for v in x], [""] * n,
+                sliders,
+                [f"{v:.6g}" for v in x],
+                [""] * n_vars,
                 {"x_deg": [float(v) for v in x], "label": label},
-            )  # fmt: skip
-        if not isinstance(trig, dict):
-            return keep, keep, keep, dash.no_update
+            )
+        if not isinstance(trig, dict):  # the first call: show the stored design
+            return keep, keep, keep, design
         k = int(trig["index"])
         x = list(design["x_deg"])
-        label = design["label"]
-        label = label if label.endswith("(edited)") else f"{label} (edited)"
+        label = design["label"] if design["label"].endswith("(edited)") else f"{design['label']} (edited)"
         msgs = list(keep)
+        msgs[k] = ""
         if trig["type"] == "x-slider":
             x[k] = float(sliders[k])
-            new_inputs = list(keep)
-            new_inputs[k] = f"{x[k]:.6g}"
-            msgs[k] = ""
-            return keep, new_inputs, msgs, {"x_deg": x, "label": label}
+            fields = list(keep)
+            fields[k] = f"{x[k]:.6g}"
+            return keep, fields, msgs, {"x_deg": x, "label": label}
         try:
-            v = parse_value(DESIGN_COLUMNS[k], inputs[k], lb[k], ub[k])
+            x[k] = parse_value(DESIGN_COLUMNS[k], inputs[k], lb[k], ub[k])
         except InputError as exc:
             msgs[k] = f"{exc}; the design shown is the last valid one"
-            return keep, keep, msgs, dash.no_update
-        x[k] = v
+            return keep, keep, msgs, None
         new_sliders = list(keep)
-        new_sliders[k] = v
-        msgs[k] = ""
+        new_sliders[k] = x[k]
         return new_sliders, keep, msgs, {"x_deg": x, "label": label}
 
-    @app.callback(
-        Output("metrics", "children"),
-        Output("failure", "children"),
-        Output("failure", "style"),
-        Output("fig-path", "figure"),
-        Output("fig-mechanism", "figure"),
-        Output("fig-swing", "figure"),
-        Output("fig-velocity", "figure"),
-        Output("export-x", "children"),
-        Output("export-toml", "children"),
-        Output("design-label", "children"),
-        Input("design", "data"),
-    )
-    def _evaluate(design):
-        """Evaluate the current design and redraw: one call into the model, then the figures."""
+    def _view(design: dict) -> tuple:
+        """Evaluate the design and draw it: one call into the model, then the figures."""
         x = tuple(float(v) for v in design["x_deg"])
         ev, rec = _evaluated(x)
         msg = failure_text(rec)
@@ -616,6 +591,35 @@ def build_app(settings: Settings = Settings()):
             toml_entry("my-design", np.array(x), f"design explorer, from {design['label']}"),
             f"design: {design['label']}",
         )
+
+    @app.callback(
+        Output({"type": "x-slider", "index": ALL}, "value"),
+        Output({"type": "x-input", "index": ALL}, "value"),
+        Output({"type": "x-msg", "index": ALL}, "children"),
+        Output("design", "data"),
+        Output("metrics", "children"),
+        Output("failure", "children"),
+        Output("failure", "style"),
+        Output("fig-path", "figure"),
+        Output("fig-mechanism", "figure"),
+        Output("fig-swing", "figure"),
+        Output("fig-velocity", "figure"),
+        Output("export-x", "children"),
+        Output("export-toml", "children"),
+        Output("design-label", "children"),
+        Input({"type": "x-slider", "index": ALL}, "value"),
+        Input({"type": "x-input", "index": ALL}, "value"),
+        Input("start-design", "value"),
+        Input("open-request", "data"),
+        State("design", "data"),
+    )
+    def _update(sliders, inputs, start, opened, design):
+        """One change of the design (slider, field, named design, front row): keep sliders and
+        fields in step, evaluate, redraw; all in one round trip."""
+        sliders, fields, msgs, new = _change(ctx.triggered_id, sliders, inputs, start, opened, design)
+        if new is None:
+            return (sliders, fields, msgs, dash.no_update) + (dash.no_update,) * 10
+        return (sliders, fields, msgs, new) + _view(new)
 
     @app.callback(
         Output("export-csv", "data"),
@@ -778,8 +782,11 @@ class Server:
     """The explorer served on 127.0.0.1 in a background thread (``url``, ``stop()``)."""
 
     def __init__(self, app, port: int = 0):
+        import logging
+
         from werkzeug.serving import make_server
 
+        logging.getLogger("werkzeug").setLevel(logging.WARNING)  # no line per request
         try:
             self._server = make_server("127.0.0.1", int(port), app.server, threaded=True)
         except OSError as exc:
@@ -799,9 +806,6 @@ class Server:
 
 def serve(settings: Settings, port: int = 8050) -> None:
     """Start the explorer on 127.0.0.1:``port``, print its address, serve until Ctrl+C."""
-    import logging
-
-    logging.getLogger("werkzeug").setLevel(logging.WARNING)  # no line per request
     server = Server(build_app(settings), port)
     print(f"design explorer at {server.url} (Ctrl+C stops it)", flush=True)
     try:

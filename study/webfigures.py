@@ -22,10 +22,13 @@ BLUE, RED, GREEN, GREY = "#1f77b4", "#d62728", "#2ca02c", "#7f7f7f"
 _FONT = {"family": "DejaVu Sans, Arial, sans-serif", "size": 12}
 
 
-def _list(values: np.ndarray, digits: int = 3) -> list:
+def _list(values, digits: int = 3) -> list:
     """Finite values rounded for the wire, None (a gap) where not finite. [unit of values]"""
     v = np.round(np.asarray(values, dtype=float), digits)
-    return [float(a) if np.isfinite(a) else None for a in v]
+    finite = np.isfinite(v)
+    if finite.all():
+        return v.tolist()
+    return np.where(finite, v, None).tolist()
 
 
 def _layout(title: str, **kw) -> dict:
@@ -165,21 +168,30 @@ def path_figure(ev: Evaluation, goals: Goals = Goals(), n: int = 0) -> dict:
     return {"data": data, "layout": layout}
 
 
-def _skeleton(k, n: int, i: int) -> tuple[list, list]:
-    """Line segments of the linkage at crank sample ``i``, separated by gaps. [mm]"""
-    A, B, C = 0j, k.B[n, 0], k.C[n, 0]
-    D, E, F, G, H, P = (getattr(k, p)[n, i] for p in "DEFGHP")
-    xs, ys = [], []
-    # crank AD, crank BF, rigid link D-E-G (a triangle), link EF, link GH, rocker CH, duckbill GP
-    for chain in ((A, D), (B, F), (D, E, G, D), (E, F), (G, H), (C, H), (G, P)):
-        xs += [z.real for z in chain] + [None]
-        ys += [z.imag for z in chain] + [None]
-    return _list(xs, 2), _list(ys, 2)
+#: The links drawn, as chains of joints: crank AD, crank BF, the rigid link D-E-G (a triangle),
+#: link EF, link GH, rocker CH, duckbill GP.
+_CHAINS = ("AD", "BF", "DEGD", "EF", "GH", "CH", "GP")
 
 
-def _joints(k, n: int, i: int) -> tuple[list, list]:
-    zs = [getattr(k, p)[n, i] for p in "DEFGHP"]
-    return _list([z.real for z in zs], 2), _list([z.imag for z in zs], 2)
+def _skeletons(k, n: int, picks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Line segments of the linkage at the crank samples ``picks``, chains separated by gaps
+    (NaN): arrays (len(picks), L) of x and y. [mm]"""
+    at = {p: getattr(k, p)[n, picks] for p in "DEFGHP"}
+    at["A"] = np.zeros(len(picks), dtype=complex)
+    at["B"] = np.full(len(picks), k.B[n, 0])
+    at["C"] = np.full(len(picks), k.C[n, 0])
+    gap = np.full(len(picks), np.nan + 1j * np.nan)
+    cols = []
+    for chain in _CHAINS:
+        cols += [at[p] for p in chain] + [gap]
+    z = np.stack(cols, axis=1)
+    return z.real, z.imag
+
+
+def _rows(values: np.ndarray, digits: int = 2) -> list[list]:
+    """Rows of a 2-D array for the wire, None where not finite. [unit of values]"""
+    v = np.round(values, digits)
+    return np.where(np.isfinite(v), v, None).tolist()
 
 
 def mechanism_figure(ev: Evaluation, n: int = 0, step_deg: float = 5.0) -> dict:
@@ -192,33 +204,31 @@ def mechanism_figure(ev: Evaluation, n: int = 0, step_deg: float = 5.0) -> dict:
     k = ev.kinematics
     M = k.theta3.shape[1]
     picks = np.unique(np.round(np.arange(0.0, 360.0, step_deg) / 360.0 * M).astype(int) % M)
-    crank = np.degrees(k.theta3[n])
-    A, B, C = 0j, k.B[n, 0], k.C[n, 0]
+    crank = np.degrees(k.theta3[n, picks])
+    sx, sy = (_rows(a) for a in _skeletons(k, n, picks))
+    joints = np.stack([getattr(k, p)[n, picks] for p in "DEFGHP"], axis=1)
+    jx, jy = _rows(joints.real), _rows(joints.imag)
     frames, steps = [], []
-    for i in picks:
-        xs, ys = _skeleton(k, n, i)
-        jx, jy = _joints(k, n, i)
-        name = f"{crank[i]:.0f}"
-        frames.append({"name": name, "data": [
-            {"x": xs, "y": ys}, {"x": jx, "y": jy},
-        ], "traces": [1, 2]})  # fmt: skip
+    for j in range(len(picks)):
+        name = f"{crank[j]:.0f}"
+        frames.append(
+            {"name": name, "traces": [1, 2], "data": [{"x": sx[j], "y": sy[j]}, {"x": jx[j], "y": jy[j]}]}
+        )
         steps.append({"label": name, "method": "animate", "args": [[name], {
             "mode": "immediate", "frame": {"duration": 0, "redraw": False}, "transition": {"duration": 0},
         }]})  # fmt: skip
-    xs, ys = _skeleton(k, n, picks[0])
-    jx, jy = _joints(k, n, picks[0])
+    B, C = k.B[n, 0], k.C[n, 0]
     data = [
         {"type": "scatter", "mode": "lines", "x": _list(k.P[n].real, 2), "y": _list(k.P[n].imag, 2),
          "name": "path of P (machine frame)", "line": {"color": GREY, "width": 1}, "hoverinfo": "skip"},
-        {"type": "scatter", "mode": "lines", "x": xs, "y": ys, "name": "links",
+        {"type": "scatter", "mode": "lines", "x": sx[0], "y": sy[0], "name": "links",
          "line": {"color": BLUE, "width": 3}, "hoverinfo": "skip"},
-        {"type": "scatter", "mode": "markers+text", "x": jx, "y": jy, "text": list("DEFGHP"),
+        {"type": "scatter", "mode": "markers+text", "x": jx[0], "y": jy[0], "text": list("DEFGHP"),
          "textposition": "top right", "marker": {"color": "black", "size": 6}, "name": "joints"},
         {"type": "scatter", "mode": "markers+text", "x": [0.0, float(B.real), float(C.real)],
          "y": [0.0, float(B.imag), float(C.imag)], "text": ["A", "B", "C"], "textposition": "bottom right",
          "marker": {"symbol": "triangle-up", "color": "black", "size": 11}, "name": "frame pivots"},
     ]  # fmt: skip
-    del A
     layout = _layout(
         "Mechanism in the machine frame",
         xaxis=_axis("x [mm]"),

@@ -1,0 +1,470 @@
+"""The design explorer (issue 13): its functions, and the page in a real headless Chromium.
+
+The browser tests start one server per module on a free loopback port and drive Chromium from
+Debian's packages through Selenium, with /usr/bin/chromedriver given explicitly (Selenium
+Manager never downloads anything). Without Chromium they skip on a developer's machine and fail
+in CI (CI=true): `make test` installs it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import statistics
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from study import webfigures as wf
+from study.cli import main
+from study.designs import (
+    DESIGN_COLUMNS,
+    InputError,
+    bounds_deg,
+    from_core,
+    named_design_deg,
+    parse_design_deg,
+    random_designs,
+)
+from study.explore import (
+    Settings,
+    _brushed,
+    _update_brush,
+    evaluate_design,
+    failure_text,
+    front_subset,
+    load_fronts,
+    load_settings,
+    parse_value,
+    path_table,
+    toml_entry,
+    x_option,
+)
+from study.files import write_parquet
+from study.metrics import OBJECTIVES, evaluate
+
+LB, UB = bounds_deg()
+DEFAULT = Settings()
+
+
+# ---------------------------------------------------------------- functions
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("abc", ["l4_mm", "'abc'", "not a number"]),
+        ("", ["l4_mm", "enter a number", "150..250"]),
+        ("nan", ["l4_mm", "not finite"]),
+        ("300", ["l4_mm = 300", "outside", "150..250 mm"]),
+        ("149.9", ["l4_mm = 149.9", "outside"]),
+    ],
+)
+def test_bad_typed_value_names_field_and_value(text, words):
+    with pytest.raises(InputError) as exc:
+        parse_value("l4_mm", text, LB[3], UB[3])
+    for w in words:
+        assert w in str(exc.value)
+
+
+def test_typed_value_within_bounds_is_taken():
+    assert parse_value("gamma_deg", " 172.5 ", LB[13], UB[13]) == 172.5
+    assert parse_value("l4_mm", "150", LB[3], UB[3]) == 150.0  # the bound itself
+
+
+designs = st.integers(0, 2**32 - 1).map(lambda s: from_core(random_designs(1, np.random.default_rng(s)))[0])
+
+
+@given(designs)
+@settings(max_examples=30, deadline=None)
+def test_exported_x_option_parses_back_to_the_design(x):
+    assert np.allclose(parse_design_deg(x_option(x)), x, rtol=1e-9, atol=0)
+
+
+@given(designs)
+@settings(max_examples=20, deadline=None)
+def test_exported_toml_entry_reads_back_as_a_named_design(x):
+    table = tomllib.loads(toml_entry("my-design", x, 'from "somewhere"'))
+    entry = table["my-design"]
+    assert entry["source"] == 'from "somewhere"'
+    assert np.allclose([entry[c] for c in DESIGN_COLUMNS], x, rtol=1e-9, atol=0)
+
+
+def test_path_csv_is_the_models_path():
+    ev, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
+    df = path_table(ev)
+    assert list(df.columns) == [
+        "crank_deg", "X_P_mm", "Y_P_mm", "theta10_deg", "vx_m_s", "vy_m_s", "ax_m_s2", "ay_m_s2",
+    ]  # fmt: skip
+    assert len(df) == DEFAULT.samples
+    assert df.Y_P_mm.max() - df.Y_P_mm.min() == pytest.approx(rec["height_mm"], abs=1e-9)
+    assert df.theta10_deg.min() == pytest.approx(rec["theta10_min_deg"] % 360, abs=1e-9)
+    i = int(np.argmin(df.Y_P_mm))  # the lowest point a: the record's vx there
+    assert df.crank_deg[i] == pytest.approx(rec["crank_at_lowest_deg"])
+    assert df.vx_m_s[i] == pytest.approx(rec["vx_at_lowest_m_s"], abs=1e-12)
+
+
+def test_failure_message_in_words():
+    _, rec = evaluate_design(named_design_deg("x0"), DEFAULT)  # x0 cannot be assembled (GHC)
+    text = failure_text(rec)
+    f = rec["failure"]
+    assert "cannot be assembled" in text and "GHC" in text and "l9" in text and "l8" in text
+    assert f"θ3 = {f['crank_deg']:.0f}°" in text
+    _, ok = evaluate_design(named_design_deg("paper-x"), DEFAULT)
+    assert failure_text(ok) is None
+
+
+def _same_numbers(fig) -> None:
+    """A figure travels as strict JSON: no NaN or infinity (gaps are None)."""
+    json.dumps(fig, allow_nan=False)
+
+
+@given(st.integers(0, 2**32 - 1))
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_figures_of_any_design_are_strict_json(seed):
+    """Random designs within bounds (most cannot be assembled): every figure is drawn."""
+    x = random_designs(1, np.random.default_rng(seed))
+    ev = evaluate(x, samples=90)
+    for fig in (wf.path_figure(ev), wf.mechanism_figure(ev), wf.swing_figure(ev), wf.velocity_figure(ev)):
+        _same_numbers(fig)
+    if not ev.assemblable[0]:
+        assert "dead point" in json.dumps(wf.path_figure(ev)["layout"]["annotations"])
+
+
+def test_mechanism_frames_follow_the_crank():
+    ev = evaluate(_core("paper-x"), samples=360)
+    fig = wf.mechanism_figure(ev, step_deg=10)
+    assert len(fig["frames"]) == 36
+    # frame "90": the joint trace holds D, E, F, G, H, P at crank 90 deg, sample 90
+    frame = next(f for f in fig["frames"] if f["name"] == "90")
+    jx, jy = frame["data"][1]["x"], frame["data"][1]["y"]
+    P = ev.kinematics.P[0, 90]
+    assert (jx[5], jy[5]) == pytest.approx((P.real, P.imag), abs=0.01)
+
+
+def _core(name):
+    from study.designs import to_core
+
+    return to_core(named_design_deg(name))
+
+
+def _front(n: int, seed: int) -> pd.DataFrame:
+    rng = np.random.default_rng(seed)
+    df = pd.DataFrame(rng.normal(size=(n, 5)) * 10, columns=list(OBJECTIVES))
+    return df
+
+
+@given(st.integers(1, 60), st.integers(1, 80), st.integers(0, 1000), st.booleans())
+@settings(max_examples=40, deadline=None)
+def test_front_subset_rule(n, limit, seed, with_acceptance):
+    df = _front(n, seed)
+    if with_acceptance:
+        df["accepted"] = np.random.default_rng(seed + 1).random(n) < 0.3
+    sub = front_subset(df, limit)
+    assert len(sub) == min(n, limit)
+    assert set(sub.index) <= set(df.index)
+    worst = sub[list(OBJECTIVES)].max(axis=1).to_numpy()
+    if with_acceptance:
+        acc = sub["accepted"].to_numpy()
+        assert not np.any(~acc[:-1] & acc[1:])  # accepted ones first
+        assert acc.sum() == min(int(df.accepted.sum()), limit)
+        for group in (acc, ~acc):
+            assert np.all(np.diff(worst[group]) >= 0)
+    else:
+        assert np.all(np.diff(worst) >= 0)
+        # nothing left out is better than what is drawn
+        rest = df.drop(sub.index)[list(OBJECTIVES)].max(axis=1)
+        assert rest.empty or rest.min() >= worst.max()
+
+
+def test_brushing_keeps_rows_inside_every_range():
+    df = _front(200, 3)
+    dims = [(f, f) for f in OBJECTIVES]
+    brush = _update_brush({}, [{"dimensions[0].constraintrange": [[-5.0, 5.0]]}, [0]])
+    brush = _update_brush(brush, [{"dimensions[2].constraintrange": [[[-20.0, -1.0], [2.0, 8.0]]]}, [0]])
+    shown = _brushed(df, dims, brush)
+    assert len(shown) > 0
+    assert shown.f1.between(-5, 5).all()
+    assert (shown.f3.between(-20, -1) | shown.f3.between(2, 8)).all()
+    outside = df.drop(shown.index)
+    assert not (outside.f1.between(-5, 5) & (outside.f3.between(-20, -1) | outside.f3.between(2, 8))).any()
+    cleared = _update_brush(brush, [{"dimensions[0].constraintrange": None}, [0]])
+    assert set(cleared) == {"2"}
+
+
+def test_fronts_are_found_and_bad_ones_named(tmp_path):
+    assert load_fronts(tmp_path) == []
+    df = _tiny_front()
+    write_parquet(df, tmp_path / "pareto" / "algorithm=nsga2" / "seed=1" / "front.parquet", {})
+    (f,) = load_fronts(tmp_path)
+    assert f.path == tmp_path / "pareto" and len(f.frame) == len(df)
+    write_parquet(df, tmp_path / "front" / "part.parquet", {})
+    (f,) = load_fronts(tmp_path)
+    assert f.path == tmp_path / "front"  # the global front wins over the run fronts
+    (tmp_path / "front" / "part.parquet").write_bytes(b"PAR1 truncated")
+    with pytest.raises(InputError, match="cannot read the front"):
+        load_fronts(tmp_path)
+
+
+def test_settings_reject_a_missing_config(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        load_settings(str(tmp_path / "nope.toml"))
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["explore", "--port", "70000"], ["--port 70000"]),
+        (["explore", "--port", "x"], ["--port", "'x'"]),
+        (["explore", "--config", "/nonexistent/study.toml"], ["--config", "/nonexistent/study.toml"]),
+    ],
+)
+def test_cli_bad_options_exit_2(args, words, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    for w in words:
+        assert w in err
+    assert "Traceback" not in err
+
+
+# ---------------------------------------------------------------- the page in a browser
+
+CHROMIUM, CHROMEDRIVER = Path("/usr/bin/chromium"), Path("/usr/bin/chromedriver")
+
+
+def _tiny_front() -> pd.DataFrame:
+    """A few evaluated designs written as a front: paper-x and assemblable random designs."""
+    from study.campaign import design_frame
+
+    x = random_designs(200, np.random.default_rng(7))
+    paper_x = _core("paper-x")
+    f_paper = evaluate(paper_x).F[0]
+    df = design_frame(np.vstack([x, paper_x[None, :]]), 360, f_paper)
+    return df[df.assemblable].reset_index(drop=True)
+
+
+@pytest.fixture(scope="module")
+def front_root(tmp_path_factory):
+    root = tmp_path_factory.mktemp("explore-data")
+    write_parquet(_tiny_front(), root / "front" / "part-0.parquet", {"made_by": "tests"})
+    return root
+
+
+@pytest.fixture(scope="module")
+def server(front_root):
+    from study.explore import Server, build_app
+
+    s = Server(build_app(Settings(data=front_root)), port=0).start()
+    yield s
+    s.stop()
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    missing = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not p.exists()]
+    if missing:
+        msg = f"browser tests need {' and '.join(missing)} (apt-get install chromium chromium-driver)"
+        if os.environ.get("CI"):
+            pytest.fail(msg)
+        pytest.skip(msg)
+    from selenium import webdriver
+    from selenium.webdriver.chrome.options import Options
+    from selenium.webdriver.chrome.service import Service
+
+    opts = Options()
+    opts.binary_location = str(CHROMIUM)
+    for flag in (
+        "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+        "--window-size=1500,1200", f"--user-data-dir={tmp_path_factory.mktemp('chromium-profile')}",
+    ):  # fmt: skip
+        opts.add_argument(flag)
+    driver = webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=opts)
+    driver.set_script_timeout(30)
+    yield driver
+    driver.quit()
+
+
+def _wait(driver, cond, timeout: float = 20.0, what: str = "the page"):
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    return WebDriverWait(driver, timeout, poll_frequency=0.02).until(
+        lambda d: cond(d), message=f"timed out waiting for {what}"
+    )
+
+
+def _field(driver, k: int, kind: str = "x-input"):
+    """The element of a pattern-matching id (Dash writes it as compact JSON, keys sorted)."""
+    el = driver.execute_script("return document.getElementById(arguments[0])", _field_id(k, kind))
+    assert el is not None, f"no element {_field_id(k, kind)}"
+    return el
+
+
+def _field_id(k: int, kind: str = "x-input") -> str:
+    return json.dumps({"index": k, "type": kind}, separators=(",", ":"))
+
+
+def _text(driver, element_id: str) -> str:
+    from selenium.webdriver.common.by import By
+
+    els = driver.find_elements(By.ID, element_id)
+    return els[0].text if els else ""
+
+
+def _number(text: str) -> float:
+    return float(text.split()[0])
+
+
+def _load(driver, server):
+    driver.get(server.url)
+    _wait(driver, lambda d: _text(d, "m-height_mm") != "", what="the first evaluation")
+    _wait(driver, lambda d: len(d.find_elements("css selector", "#fig-path .annotation-text")) > 0)
+
+
+def _type(driver, k: int, value: str):
+    from selenium.webdriver.common.keys import Keys
+
+    el = _field(driver, k)
+    el.send_keys(Keys.CONTROL, "a")
+    el.send_keys(Keys.DELETE)
+    el.send_keys(value, Keys.ENTER)
+
+
+_WATCH = """
+const [fieldId, oldText] = arguments;
+const lat = {t0: null, metrics: null, figures: {}};
+window.__latency = lat;
+document.getElementById(fieldId).addEventListener('keydown', e => {
+  if (e.key === 'Enter' && lat.t0 === null) lat.t0 = performance.now();
+}, true);
+for (const id of ['fig-path', 'fig-mechanism', 'fig-swing', 'fig-velocity']) {
+  const gd = document.querySelector('#' + id + ' .js-plotly-plot');
+  gd.on('plotly_afterplot', () => {
+    if (lat.t0 !== null && !(id in lat.figures)) lat.figures[id] = performance.now();
+  });
+}
+new MutationObserver(() => {
+  const m = document.getElementById('m-height_mm');
+  if (lat.t0 !== null && lat.metrics === null && m && m.textContent !== oldText) {
+    lat.metrics = performance.now();
+  }
+}).observe(document.getElementById('metrics'), {subtree: true, childList: true, characterData: true});
+"""
+
+
+def test_change_a_parameter_shows_the_models_height_and_f1(browser, server, front_root):
+    """Type l3 (the crank AD) and see H and f1 become the model's values; the latency from the
+    key press to the shown metrics and to the four redrawn figures is printed, not asserted."""
+    _load(browser, server)
+    x = named_design_deg("paper-x")
+    assert _number(_text(browser, "m-height_mm")) == pytest.approx(
+        evaluate_design(x, DEFAULT)[1]["height_mm"], abs=0.006
+    )
+    metrics_ms, figures_ms = [], []
+    for value in (31.0, 33.5, 28.0, 30.25, 32.0):
+        x[2] = value
+        _, rec = evaluate_design(x, DEFAULT)
+        old = _text(browser, "m-height_mm")
+        assert abs(_number(old) - rec["height_mm"]) > 0.5  # the change must be visible
+        browser.execute_script(_WATCH, _field_id(2), old)
+        _type(browser, 2, f"{value}")
+        want = f"{rec['height_mm']:.2f} mm"
+        _wait(browser, lambda d, w=want: _text(d, "m-height_mm") == w, what=f"H = {want}")
+        assert _number(_text(browser, "m-f1")) == pytest.approx(rec["f"][0], abs=0.006)
+        assert _number(_text(browser, "m-lower_width_mm")) == pytest.approx(rec["lower_width_mm"], abs=0.006)
+        lat = _wait(
+            browser,
+            lambda d: (lambda v: v if v["metrics"] and len(v["figures"]) == 4 else None)(
+                d.execute_script("return window.__latency")
+            ),
+            what="the redrawn figures",
+        )
+        notes = [e.text for e in browser.find_elements("css selector", "#fig-path .annotation-text")]
+        assert f"H = {rec['height_mm']:.1f} mm" in notes
+        metrics_ms.append(lat["metrics"] - lat["t0"])
+        figures_ms.append(max(lat["figures"].values()) - lat["t0"])
+    print(
+        f"\nexplorer latency over {len(metrics_ms)} changes (key press to page): metrics median"
+        f" {statistics.median(metrics_ms):.0f} ms (max {max(metrics_ms):.0f}), four figures redrawn median"
+        f" {statistics.median(figures_ms):.0f} ms (max {max(figures_ms):.0f})"
+    )
+
+
+def test_unassemblable_design_says_which_dyad_and_where(browser, server):
+    _load(browser, server)
+    assert not browser.find_element("id", "failure").is_displayed()
+    x = named_design_deg("paper-x")
+    x[0] = 150.0  # l1 at its lower bound: the triangle DEF cannot close
+    _, rec = evaluate_design(x, DEFAULT)
+    assert rec["failure"]["dyad"] == "DEF"
+    _type(browser, 0, "150")
+    _wait(browser, lambda d: d.find_element("id", "failure").is_displayed(), what="the dead-point message")
+    text = _text(browser, "failure")
+    assert text == failure_text(rec)
+    assert f"θ3 = {rec['failure']['crank_deg']:.0f}°" in text and "DEF" in text
+    notes = " ".join(e.text for e in browser.find_elements("css selector", "#fig-path .annotation-text"))
+    assert "dead point" in notes
+    # back to an assemblable length: the message goes
+    _type(browser, 0, "198.2")
+    _wait(browser, lambda d: not d.find_element("id", "failure").is_displayed(), what="the message to go")
+
+
+def test_bad_value_is_reported_beside_the_field_and_the_design_stays(browser, server):
+    _load(browser, server)
+    before = _text(browser, "m-height_mm")
+    _type(browser, 3, "abc")
+    _wait(browser, lambda d: "not a number" in _field(d, 3, "x-msg").text, what="the message")
+    assert "l4_mm = 'abc'" in _field(browser, 3, "x-msg").text
+    _type(browser, 3, "260")
+    _wait(browser, lambda d: "outside the paper's bounds 150..250 mm" in _field(d, 3, "x-msg").text)
+    assert _text(browser, "m-height_mm") == before  # the last valid design stays shown
+    assert "(edited)" not in _text(browser, "design-label")
+    _type(browser, 3, "196.2")
+    _wait(browser, lambda d: _field(d, 3, "x-msg").text == "", what="the message to go")
+
+
+def test_open_a_front_design_in_the_design_view(browser, server, front_root, tmp_path):
+    from selenium.webdriver.common.by import By
+
+    _load(browser, server)
+    browser.find_element(By.XPATH, "//*[@id='tabs']//*[text()='Front']").click()
+    _wait(browser, lambda d: d.find_element(By.ID, "front-view").is_displayed(), what="the front view")
+    front = pd.read_parquet(front_root / "front")
+    count = _text(browser, "front-count")
+    assert f"{len(front):,} designs in the front" in count
+    radios = _wait(browser, lambda d: d.find_elements(By.CSS_SELECTOR, "#front-table input[type=radio]"))
+    # the table lists the drawn subset in its rule's order; pick the second row shown
+    first = front_subset(front).index[1]
+    radios[1].click()
+    browser.find_element(By.ID, "open-design").click()
+    _wait(browser, lambda d: d.find_element(By.ID, "design-view").is_displayed(), what="the design view")
+    row = front.loc[first]
+    _wait(browser, lambda d: f"front row {first}" in _text(d, "design-label"), what="the front row")
+    for k, col in enumerate(DESIGN_COLUMNS):
+        assert float(_field(browser, k).get_attribute("value")) == pytest.approx(row[col], rel=1e-5)
+    want = f"{row['height_mm']:.2f} mm"
+    _wait(browser, lambda d: _text(d, "m-height_mm") == want, what=f"H = {want}")
+    assert _number(_text(browser, "m-f2")) == pytest.approx(row["f2"], abs=0.006)
+    shot = tmp_path / "explorer.png"
+    browser.save_screenshot(str(shot))
+    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 20_000
+    keep = os.environ.get("EXPLORER_SCREENSHOT")  # make the README's image: EXPLORER_SCREENSHOT=docs/...
+    if keep:
+        shutil.copy(shot, keep)
+
+
+def test_page_without_results_says_how_to_make_them(browser, tmp_path):
+    from study.explore import Server, build_app
+
+    s = Server(build_app(Settings(data=tmp_path)), port=0).start()
+    try:
+        _load(browser, s)
+        assert "make pareto" in browser.find_element("id", "no-results").get_attribute("textContent")
+    finally:
+        s.stop()
