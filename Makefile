@@ -15,7 +15,7 @@ DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
 
-.PHONY: help all venv test test-fast lint format reproduce pareto sensitivity report bench clean
+.PHONY: help all venv test test-fast lint format reproduce pareto sensitivity report bench explore clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -31,7 +31,11 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP) ## create the virtual environment and install the package
 
-test: $(STAMP) ## run the whole test suite
+test: $(STAMP) ## run the whole test suite (installs Chromium for the browser tests if missing)
+	@if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then \
+		echo "installing chromium and chromium-driver (Debian) for the explorer's browser tests"; \
+		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium chromium-driver; \
+	fi
 	$(PY) -m pytest
 
 test-fast: $(STAMP) ## run the tests not marked slow
@@ -70,6 +74,11 @@ data/bench/bench.md: $(STAMP) $(CORE) data/study.toml
 	$(PY) -m study bench --out data/bench
 
 bench: data/bench/bench.md ## designs per second of kernel, reference and loop; generation split
+
+EXPLORE_ARGS ?=
+explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS="--port N --data DIR")
+	$(PY) -c "import dash, plotly" 2>/dev/null || $(PY) -m pip install --quiet -e ".[explore]"
+	$(PY) -m study explore $(EXPLORE_ARGS)
 
 clean: ## remove generated results (keeps the virtual environment)
 	rm -rf reports/*.md reports/figures data/pareto data/history data/archive data/snapshots \

@@ -476,6 +476,7 @@ def build_app(settings: Settings = Settings()):
                 " open it in the design view.",
                 className="hint",
             ),
+            html.Div(id="front-selected", className="label"),
             html.Button("open in design view", id="open-design"),
             html.Span(id="open-msg", className="pmsg"),
             dash_table.DataTable(
@@ -695,7 +696,6 @@ def build_app(settings: Settings = Settings()):
         @app.callback(
             Output("front-parcoords", "figure"),
             Output("front-count", "children"),
-            Output("front-brush", "data"),
             Input("front-study", "value"),
         )
         def _front(i):
@@ -706,17 +706,17 @@ def build_app(settings: Settings = Settings()):
             text = f"{f.name} ({f.path}): {len(f.frame):,} designs in the front; drawn: {len(sub):,}" + (
                 f" ({rule})" if len(sub) < len(f.frame) else ""
             )
-            return wf.front_parcoords(sub, _front_dims(sub)), text, {}
+            return wf.front_parcoords(sub, _front_dims(sub)), text
 
         @app.callback(
             Output("front-table", "data"),
             Output("front-table", "columns"),
             Output("front-table", "selected_rows"),
-            Output("front-brush", "data", allow_duplicate=True),
+            Output("front-brush", "data"),
+            Output("front-selected", "children"),
             Input("front-parcoords", "restyleData"),
             Input("front-study", "value"),
             State("front-brush", "data"),
-            prevent_initial_call="initial_duplicate",
         )
         def _table(restyle, i, brush):
             f = fronts[int(i)]
@@ -724,7 +724,15 @@ def build_app(settings: Settings = Settings()):
             brush = {} if ctx.triggered_id == "front-study" else _update_brush(brush, restyle)
             shown = _brushed(sub, _front_dims(sub), brush)
             cols = [{"name": c, "id": c} for c in _table_columns(sub)]
-            return _table_rows(shown), cols, [], brush
+            dims = _front_dims(sub)
+            ranges = "; ".join(
+                f"{dims[int(k)][1]} in " + " or ".join(f"{lo:.4g}..{hi:.4g}" for lo, hi in r)
+                for k, r in sorted(brush.items())
+            )
+            text = f"{len(shown):,} of the {len(sub):,} drawn designs in the table" + (
+                f" (brushed: {ranges})" if brush else " (nothing brushed)"
+            )
+            return _table_rows(shown), cols, [], brush, text
 
         @app.callback(
             Output("open-request", "data"),

@@ -158,8 +158,8 @@ def path_figure(ev: Evaluation, goals: Goals = Goals(), n: int = 0) -> dict:
          "textangle": -90, "xanchor": "left", "xshift": 4, "name": "height"}
     )  # fmt: skip
     layout = _layout(
-        "Absolute path of P (machine travels towards -x)",
-        xaxis=_axis("X_P [mm]"),
+        "Absolute path of P",
+        xaxis=_axis("X_P [mm] (the machine travels towards -x)"),
         yaxis=_axis("Y_P [mm]", scaleanchor="x", scaleratio=1),
         shapes=shapes,
         annotations=notes + _not_assemblable_note(ev, n),

@@ -468,3 +468,31 @@ def test_page_without_results_says_how_to_make_them(browser, tmp_path):
         assert "make pareto" in browser.find_element("id", "no-results").get_attribute("textContent")
     finally:
         s.stop()
+
+
+def test_brushing_an_axis_filters_the_table(browser, server, front_root):
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+
+    _load(browser, server)
+    browser.find_element(By.XPATH, "//*[@id='tabs']//*[text()='Front']").click()
+    _wait(browser, lambda d: "nothing brushed" in _text(d, "front-selected"), what="the table")
+    sub = front_subset(pd.read_parquet(front_root / "front"))
+    assert _text(browser, "front-selected").startswith(f"{len(sub):,} of the {len(sub):,} drawn designs")
+    axis = browser.find_elements(By.CSS_SELECTOR, "#front-parcoords .axis-brush")[0]  # f1
+    h = int(axis.rect["height"])
+    ActionChains(browser).move_to_element_with_offset(axis, 0, -h // 4).click_and_hold().move_by_offset(
+        0, h // 2
+    ).release().perform()
+    _wait(browser, lambda d: "brushed: f1 in" in _text(d, "front-selected"), what="the brushed table")
+    lo, hi = browser.execute_script(
+        "return document.querySelector('#front-parcoords .js-plotly-plot').data[0]"
+        ".dimensions[0].constraintrange"
+    )
+    inside = sub[(sub.f1 >= lo) & (sub.f1 <= hi)]
+    assert 0 < len(inside) < len(sub)
+    assert _text(browser, "front-selected").startswith(f"{len(inside):,} of the {len(sub):,} drawn designs")
+    shown = [
+        float(c.text) for c in browser.find_elements(By.CSS_SELECTOR, "#front-table td[data-dash-column=f1]")
+    ]
+    assert shown and all(lo - 1e-3 <= v <= hi + 1e-3 for v in shown)
