@@ -8,11 +8,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 import numpy as np
 
-from .designs import DESIGN_COLUMNS, InputError, named_design_deg, parse_design_deg, to_core
+from .designs import (
+    DESIGN_COLUMNS,
+    InputError,
+    design_deg_from_row,
+    named_design_deg,
+    parse_design_deg,
+    to_core,
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -45,12 +53,21 @@ def _samples(text: str) -> int:
     return n
 
 
+def _config(args):
+    """The study configuration of ``--config`` (default: study.toml in the data folder)."""
+    from .config import load_config
+
+    return load_config(args.config)
+
+
 def cmd_evaluate(args) -> int:
     from .metrics import evaluate
     from .summary import records
 
+    cfg = _config(args)
     labels, x_deg = _designs_from_args(args)
-    recs = records(evaluate(to_core(x_deg), samples=args.samples))
+    samples = args.samples or cfg.samples
+    recs = records(evaluate(to_core(x_deg), **cfg.model, samples=samples))
     for label, rec in zip(labels, recs):
         rec["name"] = label
     if args.json:
@@ -103,21 +120,22 @@ def cmd_reproduce(args) -> int:
 def cmd_pareto(args) -> int:
     from pathlib import Path
 
-    from .campaign import load_config, run_campaign
+    from .campaign import run_campaign
     from .files import read_meta
 
-    cfg = load_config(args.config)
+    cfg = _config(args)
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers {args.workers} must be at least 1")
     metas = run_campaign(
-        cfg, Path(args.out), scheduler=args.scheduler, workers=args.workers,
+        cfg, Path(args.data), scheduler=args.scheduler, workers=args.workers,
         progress=not args.no_progress,
     )  # fmt: skip
 
-    rec = read_meta(Path(args.out) / "recommended.parquet")
+    rec = read_meta(Path(args.data) / "recommended.parquet")
     print(
-        f"{len(metas)} new runs; combined front: {rec['front_designs']} designs,"
-        f" {rec['dominating_paper']} dominate the paper's, {rec['meeting_all_goals']} meet all goals"
+        f"{len(metas)} new runs; global Pareto front (non-dominated union of {rec['runs']} runs'"
+        f" archives): {rec['front_designs']} designs, {rec['dominating_paper']} dominate paper-x,"
+        f" {rec['meeting_all_goals']} meet all five goals"
     )
     print(f"recommended: {rec['recommended']}")
     return 0
@@ -143,6 +161,7 @@ def cmd_bench(args) -> int:
 def cmd_report(args) -> int:
     from pathlib import Path
 
+    _config(args)  # validated before anything is read or written
     if args.design or args.x or args.row:
         from .report import single_design_report
 
@@ -177,10 +196,7 @@ def _row_design(spec: str):
     k = int(index)
     if k >= len(df):
         raise InputError(f"--row: {path} has {len(df)} rows, no row {k}")
-    missing = [c for c in DESIGN_COLUMNS if c not in df.columns]
-    if missing:
-        raise InputError(f"--row: {path} lacks design columns {', '.join(missing)}")
-    return [f"{path}:{k}"], df[list(DESIGN_COLUMNS)].iloc[[k]].to_numpy(dtype=float)
+    return [f"{path}:{k}"], design_deg_from_row(df.iloc[k], f"--row: {path}")[None, :]
 
 
 def cmd_sensitivity(args) -> int:
@@ -188,6 +204,7 @@ def cmd_sensitivity(args) -> int:
 
     from .sensitivity import Settings, run_sensitivity
 
+    _config(args)  # validated before any work
     params = tuple(p.strip() for p in args.parameters.split(",")) if args.parameters else None
     s = Settings(
         span=args.span, points=args.points, tol_mm=args.tol_mm, tol_deg=args.tol_deg,
@@ -217,7 +234,52 @@ def _recommended_deg(root) -> np.ndarray:
     path = root / "recommended.parquet"
     if not path.exists():
         raise InputError(f"{path} does not exist: run `make pareto` first")
-    return pd.read_parquet(path)[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
+    return design_deg_from_row(pd.read_parquet(path).iloc[0], str(path))
+
+
+def cmd_choose(args) -> int:
+    """Choose from a stored global front without optimising again."""
+    from pathlib import Path
+
+    from .decide import make_rule, recommend, select
+    from .files import read_table
+
+    _config(args)
+    root = Path(args.data) if args.study == "paper" else Path(args.data) / args.study
+    if args.top < 1:
+        raise InputError(f"--top {args.top} must be at least 1")
+    weights = None
+    if args.weights:
+        try:
+            weights = tuple(float(w) for w in args.weights.split(","))
+        except ValueError:
+            raise InputError(f"--weights {args.weights!r}: expected 5 comma-separated numbers") from None
+        if len(weights) != 5:
+            raise InputError(f"--weights {args.weights!r}: expected 5 comma-separated numbers")
+    front = read_table(root / "front")
+    pool = select(front, args.where)
+    if pool.empty:
+        raise InputError(f"--where {args.where!r} leaves no design of the {len(front)} in {root / 'front'}")
+    if args.rule == "recommended":
+        rec = recommend(pool)
+        rows, reason = rec["row"], rec["reason"]
+    else:
+        ranking = make_rule(args.rule, weights).do(pool[["f1", "f2", "f3", "f4", "f5"]].to_numpy(dtype=float))
+        rows = pool.iloc[ranking.order[: args.top]].assign(score=ranking.score[: args.top])
+        reason = ranking.reason
+    shown = [c for c in CHOOSE_COLUMNS if c in rows.columns]
+    print(f"{len(pool)} of {len(front)} designs of {root / 'front'} (the global Pareto front); {reason}")
+    print(rows[shown].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    return 0
+
+
+CHOOSE_COLUMNS = (
+    "score", *DESIGN_COLUMNS, "f1", "f2", "f3", "f4", "f5", "height_mm", "lower_width_mm", "top_width_mm",
+    "swing_planting_range_deg", "hole_width_max_mm", "vx_at_lowest_m_s", "min_transmission_DEF_deg",
+    "min_transmission_GHC_deg", "accepted", "meets_all_goals", "dominates_paper", "found_by",
+)  # fmt: skip
+
+CONFIG_HELP = "study configuration (default: study.toml in the data folder, see README)"
 
 
 def cmd_explore(args) -> int:
@@ -242,7 +304,13 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("evaluate", help="metrics, f1..f5 and g of one or more designs")
     e.add_argument("--design", action="append", help="a named design from data/designs.toml")
     e.add_argument("--x", action="append", help="l1,...,l9,theta1,theta2,alpha,beta,gamma (mm, deg)")
-    e.add_argument("--samples", type=_samples, default=360, help="crank samples per revolution")
+    e.add_argument("--config", default=None, help=CONFIG_HELP)
+    e.add_argument(
+        "--samples",
+        type=_samples,
+        default=None,
+        help="crank samples per revolution (default: the configuration's)",
+    )
     e.add_argument("--json", action="store_true", help="print JSON")
     e.set_defaults(func=cmd_evaluate)
 
@@ -251,8 +319,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func=cmd_reproduce)
 
     c = sub.add_parser("pareto", help="run the NSGA-II/III campaign (Dask) into DIR/pareto ...")
-    c.add_argument("--config", default=None, help="study configuration (default data/study.toml)")
-    c.add_argument("--out", default="data", help="root folder of the results")
+    c.add_argument("--config", default=None, help=CONFIG_HELP)
+    c.add_argument("--data", "--out", dest="data", default="data", help="root folder of the results")
     c.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     c.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -265,6 +333,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=cmd_bench)
 
     rp = sub.add_parser("report", help="build reports/report.md, or one design's figures")
+    rp.add_argument("--config", default=None, help=CONFIG_HELP)
     rp.add_argument("--data", default="data", help="root folder of the stored results")
     rp.add_argument("--out", default=None, help="output folder (default reports)")
     rp.add_argument("--design", action="append", help="a named design: its figure set only")
@@ -275,6 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
     se = sub.add_parser("sensitivity", help="sweeps, tolerances and Sobol indices of a design")
     se.add_argument("--design", action="append", help="a named design, or 'recommended'")
     se.add_argument("--x", action="append", help="a design l1,...,gamma (mm, deg)")
+    se.add_argument("--config", default=None, help=CONFIG_HELP)
     se.add_argument("--data", default="data", help="root folder (writes DATA/sensitivity)")
     se.add_argument("--span", type=float, default=0.10, help="sweep half-width, share of bounds")
     se.add_argument("--points", type=int, default=41, help="points per sweep (odd)")
@@ -290,18 +360,45 @@ def build_parser() -> argparse.ArgumentParser:
     se.set_defaults(func=cmd_sensitivity)
 
     ex = sub.add_parser("explore", help="the interactive design explorer in the browser (127.0.0.1)")
-    ex.add_argument("--config", default=None, help="study configuration (default data/study.toml)")
+    ex.add_argument("--config", default=None, help=CONFIG_HELP)
     ex.add_argument("--data", default="data", help="root folder of the stored results (fronts)")
     ex.add_argument("--port", type=int, default=8050, help="port on 127.0.0.1 (0: any free port)")
     ex.set_defaults(func=cmd_explore)
 
+    ch = sub.add_parser("choose", help="choose designs from a stored global front (no optimisation)")
+    ch.add_argument("--config", default=None, help=CONFIG_HELP)
+    ch.add_argument("--data", default="data", help="root folder of the stored results")
+    ch.add_argument("--study", default="paper", choices=("paper", "engineering"), help="which study's front")
+    ch.add_argument("--rule", default="recommended", help="recommended, asf, pseudo-weights or high-tradeoff")
+    ch.add_argument("--where", default=None, help="a pandas query on the front, e.g. 'height_mm < 350'")
+    ch.add_argument("--top", type=int, default=5, help="how many designs to show (ranked rules)")
+    ch.add_argument("--weights", default=None, help="pseudo-weights w1,...,w5")
+    ch.set_defaults(func=cmd_choose)
+
     return p
 
 
+#: exit status after the reader closed the pipe (as a Unix tool killed by SIGPIPE: 128 + 13)
+EXIT_BROKEN_PIPE = 141
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; return the exit status (0 done, 2 bad input, 141 closed pipe)."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # the command line draws into files only
     try:
         args = build_parser().parse_args(argv)
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        return status
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # the reader (`| head`) has gone: stop quietly, and keep the interpreter's own final
+        # flush of stdout from raising again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return EXIT_BROKEN_PIPE

@@ -40,7 +40,6 @@ from .designs import (
     named_design_deg,
     to_core,
 )
-from .kinematics import Mechanism
 from .metrics import OBJECTIVES, Evaluation, Goals, Stages, evaluate
 from .summary import records
 
@@ -85,54 +84,47 @@ class Settings:
 
     Parameters
     ----------
-    mechanism, goals, stages : the model's configuration (paper defaults).
+    model : dict
+        The model objects of the configuration as keyword arguments of
+        :func:`study.metrics.evaluate` (``Config.model``: mechanism, goals and, where the
+        configuration has them, stages); empty for the paper's defaults.
     samples : int
         Crank samples per revolution. [-]
-    acceptance : object or None
-        The acceptance limits of the configuration, when it has them (shown, never applied here:
-        the verdicts come with the records).
     data : Path
-        Root folder of the study's results (``data/front`` or ``data/pareto`` inside). [-]
+        Root folder of the study's results (``front/`` or ``pareto/`` inside). [-]
     config : str or None
         The configuration file given, for the page's header. [-]
     """
 
-    mechanism: Mechanism = Mechanism()
-    goals: Goals = Goals()
-    stages: Stages = Stages()
+    model: dict = field(default_factory=dict)
     samples: int = 360
-    acceptance: object | None = None
     data: Path = field(default_factory=lambda: Path("data"))
     config: str | None = None
 
+    @property
+    def goals(self) -> Goals:
+        """The goals f1..f5 are measured against. [mm, rad]"""
+        return self.model.get("goals", Goals())
+
+    @property
+    def stages(self) -> Stages:
+        """The stage windows of the swing-angle figures. [rad]"""
+        return self.model.get("stages") or Stages()
+
 
 def load_settings(config: str | None = None, data: str | Path = "data") -> Settings:
-    """The explorer's settings from the study configuration (``study.config.load_config``).
+    """The explorer's settings from the study configuration (:func:`study.config.load_config`:
+    ``config``, or study.toml in the data folder); it validates the file and names a bad value."""
+    from .config import load_config
 
-    Until the package has ``study.config``, the file is only checked to exist and the paper's
-    defaults are used.
-    """
-    if config is not None and not Path(config).is_file():
-        raise InputError(f"--config {config!r}: no such file")
-    try:
-        from .config import load_config  # type: ignore[import-not-found]
-    except ImportError:
-        return Settings(data=Path(data), config=config)
     cfg = load_config(config)
-    return Settings(
-        mechanism=getattr(cfg, "mechanism", Mechanism()), goals=getattr(cfg, "goals", Goals()),
-        stages=getattr(cfg, "stages", Stages()), samples=int(getattr(cfg, "samples", 360)),
-        acceptance=getattr(cfg, "acceptance", None), data=Path(data), config=config,
-    )  # fmt: skip
+    return Settings(model=dict(cfg.model), samples=int(cfg.samples), data=Path(data), config=config)
 
 
 def evaluate_design(x_deg: np.ndarray, settings: Settings) -> tuple[Evaluation, dict]:
     """Evaluate one design (angles in degrees): the evaluation and its record, the numbers that
-    ``python -m study evaluate --json`` prints. [mm, deg, m/s]"""
-    ev = evaluate(
-        to_core(np.asarray(x_deg, dtype=float)), settings.mechanism, settings.goals, settings.samples,
-        settings.stages,
-    )  # fmt: skip
+    ``python -m study evaluate --json`` prints for it with the same configuration. [mm, deg, m/s]"""
+    ev = evaluate(to_core(np.asarray(x_deg, dtype=float)), **settings.model, samples=settings.samples)
     return ev, records(ev)[0]
 
 

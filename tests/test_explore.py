@@ -212,8 +212,25 @@ def test_fronts_are_found_and_bad_ones_named(tmp_path):
         load_fronts(tmp_path)
 
 
+def test_settings_follow_the_configuration(tmp_path):
+    """The page evaluates with the configuration's model: another forward speed changes vx."""
+    text = (Path(__file__).parents[1] / "data" / "study.toml").read_text()
+    assert "forward_speed_m_s = 0.3 " in text
+    cfg = tmp_path / "study.toml"
+    cfg.write_text(text.replace("forward_speed_m_s = 0.3 ", "forward_speed_m_s = 0.4 ", 1))
+    try:
+        s = load_settings(str(cfg), tmp_path)
+    except InputError as exc:  # the key's name is the configuration's; say which one it refused
+        pytest.fail(f"the test's configuration is refused: {exc}")
+    x = named_design_deg("paper-x")
+    _, rec = evaluate_design(x, s)
+    _, ref = evaluate_design(x, DEFAULT)
+    assert rec["vx_at_lowest_m_s"] == pytest.approx(ref["vx_at_lowest_m_s"] - 0.1, abs=1e-9)
+    assert s.data == tmp_path and s.config == str(cfg)
+
+
 def test_settings_reject_a_missing_config(tmp_path):
-    with pytest.raises(InputError, match="no such file"):
+    with pytest.raises(InputError, match="nope.toml"):
         load_settings(str(tmp_path / "nope.toml"))
 
 
@@ -222,7 +239,7 @@ def test_settings_reject_a_missing_config(tmp_path):
     [
         (["explore", "--port", "70000"], ["--port 70000"]),
         (["explore", "--port", "x"], ["--port", "'x'"]),
-        (["explore", "--config", "/nonexistent/study.toml"], ["--config", "/nonexistent/study.toml"]),
+        (["explore", "--config", "/nonexistent/study.toml"], ["/nonexistent/study.toml"]),
     ],
 )
 def test_cli_bad_options_exit_2(args, words, capsys):
@@ -239,13 +256,12 @@ CHROMIUM, CHROMEDRIVER = Path("/usr/bin/chromium"), Path("/usr/bin/chromedriver"
 
 
 def _tiny_front() -> pd.DataFrame:
-    """A few evaluated designs written as a front: paper-x and assemblable random designs."""
-    from study.campaign import design_frame
+    """A few evaluated designs written as a front (study.summary's columns, units in the names):
+    paper-x and the assemblable ones of 200 random designs."""
+    from study.summary import columns
 
-    x = random_designs(200, np.random.default_rng(7))
-    paper_x = _core("paper-x")
-    f_paper = evaluate(paper_x).F[0]
-    df = design_frame(np.vstack([x, paper_x[None, :]]), 360, f_paper)
+    x = np.vstack([random_designs(200, np.random.default_rng(7)), _core("paper-x")[None, :]])
+    df = pd.DataFrame(columns(evaluate(x)))
     return df[df.assemblable].reset_index(drop=True)
 
 
