@@ -573,7 +573,7 @@ def build_app(settings: Settings = Settings()):
         ev, rec = _evaluated(x)
         msg = failure_text(rec)
         return (
-            _metrics_panel(rec, goals),
+            metrics_panel(rec, goals),
             msg or "",
             {"display": "block"} if msg else {"display": "none"},
             wf.path_figure(ev, goals),
@@ -623,65 +623,6 @@ def build_app(settings: Settings = Settings()):
     def _csv(_, design):
         ev, _rec = _evaluated(tuple(float(v) for v in design["x_deg"]))
         return dcc.send_data_frame(path_table(ev).to_csv, "path_of_P.csv", index=False)
-
-    def _metrics_panel(rec: dict, goals: Goals):
-        defs = (
-            f"{goals.height:g} - H", f"d1 - {goals.lower_width:g}", f"{goals.upper_width:g} - d2",
-            f"max θ10 - {math.degrees(goals.theta10_max):g}",
-            f"{math.degrees(goals.theta10_min):g} - min θ10",
-        )  # fmt: skip
-        units = ("mm", "mm", "mm", "°", "°")
-        obj_rows = [html.Tr([html.Th("objective"), html.Th("value"), html.Th("goal"), html.Th("")])]
-        for k, name in enumerate(OBJECTIVES):
-            v = rec["f"][k]
-            ok = v <= 0
-            obj_rows.append(
-                html.Tr(
-                    [
-                        html.Td(f"{name} = {defs[k]}"),
-                        html.Td(f"{_fmt(v)} {units[k]}", id=f"m-{name}", className="num"),
-                        html.Td("≤ 0"),
-                        html.Td("meets" if ok else "misses", className="pass" if ok else "fail"),
-                    ]
-                )
-            )
-        met_rows = [html.Tr([html.Th("quantity"), html.Th("value")])]
-        for key, label in SHOWN:
-            if key in rec:
-                digits = 3 if key.endswith("_m_s") else 2
-                met_rows.append(
-                    html.Tr(
-                        [html.Td(label), html.Td(f"{_fmt(rec[key], digits)} {_unit(key)}", id=f"m-{key}",
-                                                 className="num")]
-                    )
-                )  # fmt: skip
-        g_text = ", ".join(f"g{k + 1} = {v:.3f}" for k, v in enumerate(rec["g"]))
-        parts = [
-            html.Table(obj_rows, className="tbl"),
-            html.Table(met_rows, className="tbl"),
-        ]
-        acc_rows = []
-        for flag, label, keys in ACCEPTANCE:
-            if flag in rec:
-                vals = ", ".join(f"{_fmt(rec[k], 3)} {_unit(k)}" for k in keys if k in rec)
-                ok = bool(rec[flag])
-                acc_rows.append(
-                    html.Tr([html.Td(label), html.Td(vals, className="num"),
-                             html.Td("pass" if ok else "fail", id=f"m-{flag}",
-                                     className="pass" if ok else "fail")])
-                )  # fmt: skip
-        side = [html.Div(f"dead-point constraints (≤ 0 assembles): {g_text}", className="label")]
-        if acc_rows:
-            ok = bool(rec.get("accepted", all(rec[f] for f, _, _ in ACCEPTANCE if f in rec)))
-            head = html.Tr([html.Th("acceptance"), html.Th("value"),
-                            html.Th("accepted" if ok else "not accepted", id="m-accepted",
-                                    className="pass" if ok else "fail")])  # fmt: skip
-            side.insert(0, html.Table([head, *acc_rows], className="tbl"))
-        else:
-            side.insert(0, html.Div("acceptance criteria: not computed by this version of the model",
-                                    className="label"))  # fmt: skip
-        parts.append(html.Div(side))
-        return parts
 
     if fronts:
 
@@ -744,6 +685,72 @@ def build_app(settings: Settings = Settings()):
             return {"x_deg": [float(v) for v in x], "label": f"{f.name}, front row {row}"}, "design", ""
 
     return app
+
+
+def metrics_panel(rec: dict, goals: Goals = Goals()) -> list:
+    """The design view's tables of one record: f1..f5 against their goals, the path and stage
+    metrics, the acceptance criteria as pass/fail where the record has them, and g1..g4.
+    Each value cell has the id ``m-KEY`` (``m-f1``, ``m-height_mm``, ``m-accept_swing``). [units
+    in the cells]"""
+    from dash import html
+
+    defs = (
+        f"{goals.height:g} - H", f"d1 - {goals.lower_width:g}", f"{goals.upper_width:g} - d2",
+        f"max θ10 - {math.degrees(goals.theta10_max):g}",
+        f"{math.degrees(goals.theta10_min):g} - min θ10",
+    )  # fmt: skip
+    units = ("mm", "mm", "mm", "°", "°")
+    obj_rows = [html.Tr([html.Th("objective"), html.Th("value"), html.Th("goal"), html.Th("")])]
+    for k, name in enumerate(OBJECTIVES):
+        v = rec["f"][k]
+        ok = v <= 0
+        obj_rows.append(
+            html.Tr(
+                [
+                    html.Td(f"{name} = {defs[k]}"),
+                    html.Td(f"{_fmt(v)} {units[k]}", id=f"m-{name}", className="num"),
+                    html.Td("≤ 0"),
+                    html.Td("meets" if ok else "misses", className="pass" if ok else "fail"),
+                ]
+            )
+        )
+    met_rows = [html.Tr([html.Th("quantity"), html.Th("value")])]
+    for key, label in SHOWN:
+        if key in rec:
+            digits = 3 if key.endswith("_m_s") else 2
+            met_rows.append(
+                html.Tr(
+                    [html.Td(label), html.Td(f"{_fmt(rec[key], digits)} {_unit(key)}", id=f"m-{key}",
+                                             className="num")]
+                )
+            )  # fmt: skip
+    g_text = ", ".join(f"g{k + 1} = {v:.3f}" for k, v in enumerate(rec["g"]))
+    parts = [
+        html.Table(obj_rows, className="tbl"),
+        html.Table(met_rows, className="tbl"),
+    ]
+    acc_rows = []
+    for flag, label, keys in ACCEPTANCE:
+        if flag in rec:
+            vals = ", ".join(f"{_fmt(rec[k], 3)} {_unit(k)}" for k in keys if k in rec)
+            ok = bool(rec[flag])
+            acc_rows.append(
+                html.Tr([html.Td(label), html.Td(vals, className="num"),
+                         html.Td("pass" if ok else "fail", id=f"m-{flag}",
+                                 className="pass" if ok else "fail")])
+            )  # fmt: skip
+    side = [html.Div(f"dead-point constraints (≤ 0 assembles): {g_text}", className="label")]
+    if acc_rows:
+        ok = bool(rec.get("accepted", all(rec[f] for f, _, _ in ACCEPTANCE if f in rec)))
+        head = html.Tr([html.Th("acceptance"), html.Th("value"),
+                        html.Th("accepted" if ok else "not accepted", id="m-accepted",
+                                className="pass" if ok else "fail")])  # fmt: skip
+        side.insert(0, html.Table([head, *acc_rows], className="tbl"))
+    else:
+        side.insert(0, html.Div("acceptance criteria: not computed by this version of the model",
+                                className="label"))  # fmt: skip
+    parts.append(html.Div(side))
+    return parts
 
 
 _CSS = """

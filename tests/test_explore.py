@@ -512,3 +512,41 @@ def test_brushing_an_axis_filters_the_table(browser, server, front_root):
         float(c.text) for c in browser.find_elements(By.CSS_SELECTOR, "#front-table td[data-dash-column=f1]")
     ]
     assert shown and all(lo - 1e-3 <= v <= hi + 1e-3 for v in shown)
+
+
+def _cells(component) -> dict[str, str]:
+    """id -> text of every element with an id in a Dash component tree."""
+    out = {}
+
+    def walk(c):
+        if isinstance(c, (list, tuple)):
+            for x in c:
+                walk(x)
+            return
+        if not hasattr(c, "children"):
+            return
+        if getattr(c, "id", None):
+            out[c.id] = c.children if isinstance(c.children, str) else ""
+        walk(c.children)
+
+    walk(component)
+    return out
+
+
+def test_panel_shows_acceptance_as_pass_or_fail_when_the_record_has_it():
+    from study.explore import metrics_panel
+
+    _, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
+    plain = _cells(metrics_panel(rec))
+    assert plain["m-f1"] == f"{rec['f'][0]:.2f} mm" and plain["m-height_mm"] == f"{rec['height_mm']:.2f} mm"
+    assert not any(k.startswith("m-accept") for k in plain)  # works without the acceptance keys
+    # the keys the acceptance metrics add to the record (issue 11), one limit failed
+    extra = {
+        "swing_planting_range_deg": 4.7, "swing_planting_abs_max_deg": 2.4, "hole_width_max_mm": 1.12,
+        "accept_swing": True, "accept_hole": True, "accept_vx": True, "accept_transmission": False,
+        "accept_height": True, "accepted": False,
+    }  # fmt: skip
+    cells = _cells(metrics_panel({**rec, **extra}))
+    assert cells["m-accept_swing"] == "pass" and cells["m-accept_transmission"] == "fail"
+    assert cells["m-accepted"] == "not accepted"
+    assert cells["m-hole_width_max_mm"] == "1.12 mm"
