@@ -301,8 +301,13 @@ def browser(tmp_path_factory):
         "--window-size=1500,1200", f"--user-data-dir={tmp_path_factory.mktemp('chromium-profile')}",
     ):  # fmt: skip
         opts.add_argument(flag)
+    downloads = tmp_path_factory.mktemp("downloads")
+    opts.add_experimental_option(
+        "prefs", {"download.default_directory": str(downloads), "download.prompt_for_download": False}
+    )
     driver = webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=opts)
     driver.set_script_timeout(30)
+    driver.downloads = downloads  # where the page's downloads land
     yield driver
     driver.quit()
 
@@ -550,3 +555,50 @@ def test_panel_shows_acceptance_as_pass_or_fail_when_the_record_has_it():
     assert cells["m-accept_swing"] == "pass" and cells["m-accept_transmission"] == "fail"
     assert cells["m-accepted"] == "not accepted"
     assert cells["m-hole_width_max_mm"] == "1.12 mm"
+
+
+def test_slider_moves_the_design(browser, server):
+    """The slider's thumb driven from the keyboard (End: the upper bound): the field follows and
+    the metrics become the model's for the new design."""
+    from selenium.webdriver.common.keys import Keys
+
+    _load(browser, server)
+    x = named_design_deg("paper-x")
+    x[8] = UB[8]  # l9 at its upper bound, 100 mm
+    _, rec = evaluate_design(x, DEFAULT)
+    thumb = _field(browser, 8, "x-slider").find_element("css selector", "[role=slider]")
+    thumb.send_keys(Keys.END)
+    _wait(browser, lambda d: _field(d, 8).get_attribute("value") == f"{UB[8]:g}", what="the field")
+    want = f"{rec['height_mm']:.2f} mm"
+    _wait(browser, lambda d: _text(d, "m-height_mm") == want, what=f"H = {want}")
+    assert "(edited)" in _text(browser, "design-label")
+
+
+def test_export_of_the_shown_design(browser, server):
+    """--x string, TOML entry and the CSV download all describe the design on the page."""
+    _load(browser, server)
+    _type(browser, 13, "180")  # gamma
+    x = named_design_deg("paper-x")
+    x[13] = 180.0
+    _wait(browser, lambda d: x_option(x) in _text(d, "export-x"), what="the --x string")
+    entry = tomllib.loads(_text(browser, "export-toml"))
+    (name,) = entry
+    assert np.allclose([entry[name][c] for c in DESIGN_COLUMNS], x, rtol=1e-9, atol=0)
+    for old in browser.downloads.glob("*.csv"):
+        old.unlink()
+    browser.find_element("id", "export-csv-button").click()
+    target = browser.downloads / "path_of_P.csv"
+    _wait(browser, lambda d: target.exists() and target.stat().st_size > 0, what="the CSV download")
+    ev, _ = evaluate_design(x, DEFAULT)
+    got, want = pd.read_csv(target), path_table(ev)
+    assert list(got.columns) == list(want.columns)
+    assert np.allclose(got.to_numpy(), want.to_numpy(), rtol=1e-9, atol=1e-9)
+
+
+def test_page_and_command_line_show_the_same_numbers(capsys):
+    """The explorer's record is what `python -m study evaluate --json` prints (same configuration)."""
+    assert main(["evaluate", "--design", "paper", "--json"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    _, rec = evaluate_design(named_design_deg("paper"), load_settings(None))
+    cli.pop("name")
+    assert rec == cli
