@@ -40,6 +40,7 @@ from .designs import (
     named_design_deg,
     to_core,
 )
+from .files import read_table
 from .metrics import OBJECTIVES, Evaluation, Goals, Stages, evaluate
 from .summary import records
 
@@ -218,10 +219,7 @@ def load_fronts(root: Path) -> list[Front]:
         for sub in ("front", "pareto"):
             path = base / sub
             if path.is_dir() and any(path.rglob("*.parquet")):
-                try:
-                    df = pd.read_parquet(path)
-                except Exception as exc:
-                    raise InputError(f"cannot read the front {path}: {exc}") from None
+                df = read_table(path)  # names an unreadable file (InputError), no traceback
                 missing = [c for c in (*DESIGN_COLUMNS, *OBJECTIVES) if c not in df.columns]
                 if missing:
                     raise InputError(f"the front {path} lacks the columns {', '.join(missing)}")
@@ -266,27 +264,25 @@ def _front_dims(df: pd.DataFrame) -> list[tuple[str, str]]:
 def _table_columns(df: pd.DataFrame) -> list[str]:
     cols = ["row", *OBJECTIVES]
     extra = ("height_mm", "lower_width_mm", "top_width_mm", "accepted", "beats_paper_everywhere",
-             "dominates_paper", "meets_all_goals", "algorithm", "seed", "runs")  # fmt: skip
+             "dominates_paper", "meets_all_goals", "algorithm", "seed", "found_by")  # fmt: skip
     return cols + [c for c in extra if c in df.columns]
 
 
 def _table_rows(df: pd.DataFrame) -> list[dict]:
-    cols = _table_columns(df)
-    rows = []
-    for idx, r in df.iterrows():
-        row = {"id": int(idx), "row": int(idx)}
-        for c in cols[1:]:
-            v = r[c]
-            if isinstance(v, (bool, np.bool_)):
-                row[c] = "yes" if v else "no"
-            elif isinstance(v, (float, np.floating)):
-                row[c] = round(float(v), 3) if np.isfinite(v) else None
-            elif isinstance(v, (int, np.integer)):
-                row[c] = int(v)
-            else:
-                row[c] = str(v)
-        rows.append(row)
-    return rows
+    """Rows of the front table: numbers to 3 decimals, flags as yes/no, gaps as None."""
+    cols = _table_columns(df)[1:]
+    out = pd.DataFrame({"id": df.index.astype(int), "row": df.index.astype(int)}, index=df.index)
+    for c in cols:
+        v = df[c]
+        if pd.api.types.is_bool_dtype(v):
+            out[c] = np.where(v, "yes", "no")
+        elif pd.api.types.is_float_dtype(v):
+            out[c] = v.round(3)
+        elif pd.api.types.is_integer_dtype(v):
+            out[c] = v
+        else:
+            out[c] = v.astype(str)
+    return out.astype(object).where(out.notna(), None).to_dict("records")
 
 
 def _brushed(df: pd.DataFrame, dims: list[tuple[str, str]], brush: dict) -> pd.DataFrame:

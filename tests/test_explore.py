@@ -207,8 +207,11 @@ def test_fronts_are_found_and_bad_ones_named(tmp_path):
     write_parquet(df, tmp_path / "front" / "part.parquet", {})
     (f,) = load_fronts(tmp_path)
     assert f.path == tmp_path / "front"  # the global front wins over the run fronts
+    write_parquet(df.head(3), tmp_path / "engineering" / "front" / "part.parquet", {})
+    paper, eng = load_fronts(tmp_path)
+    assert eng.path == tmp_path / "engineering" / "front" and len(eng.frame) == 3
     (tmp_path / "front" / "part.parquet").write_bytes(b"PAR1 truncated")
-    with pytest.raises(InputError, match="cannot read the front"):
+    with pytest.raises(InputError, match="part.parquet"):
         load_fronts(tmp_path)
 
 
