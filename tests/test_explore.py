@@ -301,7 +301,8 @@ def browser(tmp_path_factory):
     for flag in (
         "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--window-size=1500,1200", f"--user-data-dir={tmp_path_factory.mktemp('chromium-profile')}",
+        "--disable-dev-shm-usage", "--window-size=1500,1200",
+        f"--user-data-dir={tmp_path_factory.mktemp('chromium-profile')}",
     ):  # fmt: skip
         opts.add_argument(flag)
     downloads = tmp_path_factory.mktemp("downloads")
