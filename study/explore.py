@@ -790,10 +790,16 @@ class Server:
         from werkzeug.serving import make_server
 
         logging.getLogger("werkzeug").setLevel(logging.WARNING)  # no line per request
-        try:
+        import socket
+
+        try:  # werkzeug prints and exits on a busy port: ask first, in one message
+            with socket.socket() as probe:
+                probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+                probe.bind(("127.0.0.1", int(port)))
             self._server = make_server("127.0.0.1", int(port), app.server, threaded=True)
-        except OSError as exc:
-            raise InputError(f"--port {port}: cannot listen on 127.0.0.1:{port} ({exc.strerror})") from None
+        except (OSError, SystemExit) as exc:
+            why = getattr(exc, "strerror", None) or "address in use"
+            raise InputError(f"--port {port}: cannot listen on 127.0.0.1:{port} ({why})") from None
         self.port = self._server.server_port
         self.url = f"http://127.0.0.1:{self.port}/"
         self._thread = threading.Thread(target=self._server.serve_forever, daemon=True)

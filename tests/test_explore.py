@@ -606,3 +606,15 @@ def test_page_and_command_line_show_the_same_numbers(capsys):
     _, rec = evaluate_design(named_design_deg("paper"), load_settings(None))
     cli.pop("name")
     assert rec == cli
+
+
+def test_port_in_use_is_one_message(capsys, tmp_path):
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        sock.listen()
+        port = sock.getsockname()[1]
+        assert main(["explore", "--port", str(port), "--data", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert f"--port {port}: cannot listen on 127.0.0.1:{port}" in err and "Traceback" not in err
