@@ -54,7 +54,7 @@ def _not_assemblable_note(ev: Evaluation, n: int) -> list[dict]:
         return []
     return [
         {
-            "text": "cannot be assembled over the whole cycle: a dyad reaches a dead point",
+            "text": "not assemblable: a dyad reaches a dead point",
             "xref": "paper",
             "yref": "paper",
             "x": 0.5,

@@ -618,3 +618,21 @@ def test_port_in_use_is_one_message(capsys, tmp_path):
         assert main(["explore", "--port", str(port), "--data", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert f"--port {port}: cannot listen on 127.0.0.1:{port}" in err and "Traceback" not in err
+
+
+def test_start_from_a_named_design(browser, server):
+    """Choosing x0 (fgoalattain's start, which cannot be assembled) loads its values and says why."""
+    from selenium.webdriver.common.by import By
+
+    _load(browser, server)
+    x0 = named_design_deg("x0")
+    _, rec = evaluate_design(x0, DEFAULT)
+    browser.find_element(By.ID, "start-design").click()
+    _wait(
+        browser, lambda d: d.find_elements(By.XPATH, "//*[@role='option']//*[normalize-space(text())='x0']")
+    )
+    browser.find_element(By.XPATH, "//*[@role='option']//*[normalize-space(text())='x0']").click()
+    _wait(browser, lambda d: _text(d, "failure") == failure_text(rec), what="x0's dead-point message")
+    assert _text(browser, "design-label") == "design: x0"
+    for k in range(len(DESIGN_COLUMNS)):
+        assert float(_field(browser, k).get_attribute("value")) == pytest.approx(x0[k], rel=1e-6)
