@@ -108,12 +108,12 @@ def generation_split(n_gen: int) -> dict[str, float]:
     split into evaluation and the rest. [s]"""
     from pymoo.optimize import minimize
 
-    from .campaign import load_config
-    from .problem import MechanismProblem
+    from .config import load_config
+    from .problem import make_problem
     from .search import make_algorithm
 
     cfg = load_config()
-    problem = MechanismProblem(samples=cfg["problem"]["samples"], compress=cfg["problem"].get("compress"))
+    problem = make_problem(cfg)
     initial = random_designs(cfg["nsga3"]["pop_size"], np.random.default_rng(0))
     alg = make_algorithm("nsga3", cfg, initial, problem)
     t = time.perf_counter()
