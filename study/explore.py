@@ -351,6 +351,11 @@ def _unit(key: str) -> str:
     return ""
 
 
+def _dom_id(kind: str, k: int) -> str:
+    """The DOM id Dash gives the pattern-matching id {"type": kind, "index": k}."""
+    return json.dumps({"index": k, "type": kind}, separators=(",", ":"))
+
+
 def build_app(settings: Settings = Settings()):
     """The Dash application of the explorer (not started). See the module's docstring."""
     import dash
@@ -378,7 +383,7 @@ def build_app(settings: Settings = Settings()):
             html.Div(
                 className="param",
                 children=[
-                    html.Label(col, htmlFor=json.dumps({"index": k, "type": "x-input"}), className="plabel"),
+                    html.Label(col, htmlFor=_dom_id("x-input", k), className="plabel"),
                     html.Div(
                         dcc.Slider(
                             id={"type": "x-slider", "index": k},
@@ -392,6 +397,8 @@ def build_app(settings: Settings = Settings()):
                         ),  # fmt: skip
                         className="pslider",
                     ),
+                    # a text field, not type="number": the browser would blank "abc" before the
+                    # explorer could say what is wrong with it
                     dcc.Input(
                         id={"type": "x-input", "index": k},
                         type="text",
