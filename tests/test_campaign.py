@@ -77,7 +77,7 @@ def test_baseline_and_recommended(campaign):
     assert list(base["method"]) == ["SLSQP", "COBYLA"]
     rec = pd.read_parquet(root / "recommended.parquet")
     assert len(rec) == 1 and "reason" in rec.columns and rec["reason"].iloc[0]
-    front = pd.read_parquet(root / "pareto")
+    front = pd.read_parquet(root / "front")  # chosen from the global Pareto front
     f = ["f1", "f2", "f3", "f4", "f5"]
     assert (np.abs(front[f].to_numpy() - rec[f].to_numpy()).max(axis=1) < 1e-12).any()
 
