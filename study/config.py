@@ -45,7 +45,7 @@ import numpy as np
 
 from .designs import InputError, bounds_deg, data_dir, named_design_deg
 from .kinematics import Mechanism
-from .metrics import DEG, Goals
+from .metrics import BANDS, DEG, Goals
 
 #: the paper's values of the model sections (sections 3.1, 3.2, 4), the defaults of every file
 MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
@@ -64,6 +64,7 @@ MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
         "upper_width_mm": 200.0,
         "theta10_min_deg": 285.0,
         "theta10_max_deg": 315.0,
+        "bands": "continuous",
     },
 }
 
@@ -185,6 +186,7 @@ def build_config(raw: Mapping, source: str = "") -> Config:
         upper_width=float(g["upper_width_mm"]),
         theta10_min=float(g["theta10_min_deg"]) * DEG,
         theta10_max=float(g["theta10_max_deg"]) * DEG,
+        bands=str(g["bands"]),
         min_transmission=(float(g["min_transmission_deg"]) * DEG if "min_transmission_deg" in g else None),
     )
     compress = settings["problem"].get("compress")
@@ -270,6 +272,8 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
                   " and within one turn of it")  # fmt: skip
     if goals["lower_band_mm"] >= goals["height_mm"]:
         raise bad("goals", "lower_band_mm", f"must be smaller than height_mm = {goals['height_mm']}")
+    if goals["bands"] not in BANDS:
+        raise bad("goals", "bands", f"is unknown; known: {', '.join(BANDS)}")
     if "min_transmission_deg" in goals and not (
         _number(goals["min_transmission_deg"]) and 0 < goals["min_transmission_deg"] < 90
     ):

@@ -135,3 +135,10 @@ def test_config_is_recorded_whole():
     assert raw["mechanism"]["forward_speed_m_s"] == 0.3 and raw["goals"]["height_mm"] == 300.0
     assert build_config(raw).as_dict() == raw  # what a result file records rebuilds the same config
     assert np.isclose(build_config(raw).goals.theta10_max, 315 * DEG)
+
+
+def test_band_definition(tmp_path):
+    assert load_config(TINY).goals.bands == "continuous"  # the study's default (issue 9)
+    assert load_config(tiny_with('[goals]\nbands = "sampled"\n', tmp_path)).goals.bands == "sampled"
+    with pytest.raises(InputError, match="bands = 'exact'"):
+        load_config(tiny_with('[goals]\nbands = "exact"\n', tmp_path))

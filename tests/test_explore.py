@@ -103,11 +103,15 @@ def test_path_csv_is_the_models_path():
         "crank_deg", "X_P_mm", "Y_P_mm", "theta10_deg", "vx_m_s", "vy_m_s", "ax_m_s2", "ay_m_s2",
     ]  # fmt: skip
     assert len(df) == DEFAULT.samples
-    assert df.Y_P_mm.max() - df.Y_P_mm.min() == pytest.approx(rec["height_mm"], abs=1e-9)
-    assert df.theta10_deg.min() == pytest.approx(rec["theta10_min_deg"] % 360, abs=1e-9)
-    i = int(np.argmin(df.Y_P_mm))  # the lowest point a: the record's vx there
-    assert df.crank_deg[i] == pytest.approx(rec["crank_at_lowest_deg"])
-    assert df.vx_m_s[i] == pytest.approx(rec["vx_at_lowest_m_s"], abs=1e-12)
+    # the samples' span is the continuous height H, up to what lies between samples (issue 9)
+    sampled_height = df.Y_P_mm.max() - df.Y_P_mm.min()
+    assert sampled_height <= rec["height_mm"] + 1e-9
+    assert sampled_height == pytest.approx(rec["height_mm"], abs=0.05)
+    assert df.theta10_deg.min() >= rec["theta10_min_deg"] % 360 - 1e-9
+    assert df.theta10_deg.min() == pytest.approx(rec["theta10_min_deg"] % 360, abs=0.01)
+    i = int(np.argmin(df.Y_P_mm))  # the sample nearest the lowest point a, located between samples
+    assert df.crank_deg[i] == pytest.approx(rec["crank_at_lowest_deg"], abs=360 / DEFAULT.samples)
+    assert df.vx_m_s[i] == pytest.approx(rec["vx_at_lowest_m_s"], abs=0.01)
 
 
 def test_failure_message_in_words():

@@ -112,9 +112,15 @@ def test_cycle_data_of_the_figures_agrees_with_the_metrics(ev):
     curves = cycle_curves(ev)
     cols = columns(ev)
     i_a = where["a, lowest"]
-    assert curves["vx_m_s"].iloc[i_a] == cols["vx_at_lowest_m_s"][0]
-    assert curves["ay_m_s2"].iloc[i_a] == cols["ay_at_lowest_m_s2"][0]
-    assert np.isclose(curves["psi_deg"].iloc[i_a], cols["swing_at_lowest_deg"][0])
+    kin = ev.kinematics  # the curves are the model's samples, in the edge's units
+    np.testing.assert_allclose(curves["vx_m_s"], kin.VX_P[0] / 1000, rtol=1e-12)
+    np.testing.assert_allclose(curves["ay_m_s2"], kin.aP.imag[0] / 1000, rtol=1e-12)
+    # the lowest point itself lies between samples (issue 9): its values are bracketed by the
+    # samples on either side of the nearest one
+    for curve, col in (("vx_m_s", "vx_at_lowest_m_s"), ("ay_m_s2", "ay_at_lowest_m_s2"),
+                       ("psi_deg", "swing_at_lowest_deg")):  # fmt: skip
+        near = curves[curve].iloc[[i_a - 1, i_a, i_a + 1]]
+        assert near.min() - 1e-9 <= cols[col][0] <= near.max() + 1e-9, col
     assert list(ev.metrics["H"]) == [cols["height_mm"][0]]
 
 
