@@ -150,7 +150,7 @@ def versions() -> dict[str, str]:
 # ---------------------------------------------------------------- Parquet
 
 
-def design_frame(x: np.ndarray, samples: int, f_paper: np.ndarray, chunk: int = 2_000) -> pd.DataFrame:
+def design_frame(x: np.ndarray, samples: int, f_paper: np.ndarray, chunk: int = 128) -> pd.DataFrame:
     """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name.
 
     Every value comes from the reference path (``study.metrics.evaluate``), in chunks of
@@ -298,9 +298,14 @@ def run_campaign(
             futures = [
                 client.submit(run_task, cfg, a, s, key=f"run-{a}-{s}-{chash}", pure=False) for a, s in todo
             ]
+            if not baseline_done(root, chash):  # last in the queue: it fills a worker's idle tail
+                futures.append(client.submit(baseline_task, cfg, key=f"baseline-{chash}", pure=False))
             bar = tqdm(total=len(todo), desc="runs", unit="run", disable=not progress)
             for fut in as_completed(futures):
                 task = fut.result()
+                if isinstance(task, pd.DataFrame):
+                    ensure_baseline(cfg, root, chash, task)
+                    continue
                 r = task.run
                 metas.append(store_run(root, cfg, chash, task))
                 bar.update(1)
@@ -319,19 +324,39 @@ def baseline_path(root: Path) -> Path:
     return root / "baseline" / "goal_attainment.parquet"
 
 
-def ensure_baseline(cfg: dict, root: Path, chash: str) -> pd.DataFrame:
-    """The paper's goal attainment solved again (``study.baseline``), stored once per config."""
+def baseline_frame(cfg: dict) -> pd.DataFrame:
+    """The paper's goal attainment solved again (``study.baseline``): its stored rows."""
     from .baseline import goal_attainment
 
-    path = baseline_path(root)
-    if path.exists() and read_meta(path).get("config_hash") == chash:
-        return pd.read_parquet(path)
     b = cfg["baseline"]
     samples = cfg["problem"]["samples"]
     results = goal_attainment(weights=b["weights"], maxiter=b["maxiter"], samples=samples)
     df = design_frame(np.array([r["x"] for r in results]), samples, paper_objectives(samples))
     for key in ("method", "attain_factor", "message", "evaluations"):
         df[key] = [r[key] for r in results]
+    return df
+
+
+def baseline_task(cfg: dict) -> pd.DataFrame:
+    """A Dask task: :func:`baseline_frame` on one core (numba kept to one thread)."""
+    import numba
+
+    numba.set_num_threads(1)
+    return baseline_frame(cfg)
+
+
+def baseline_done(root: Path, chash: str) -> bool:
+    path = baseline_path(root)
+    return path.exists() and read_meta(path).get("config_hash") == chash
+
+
+def ensure_baseline(cfg: dict, root: Path, chash: str, df: pd.DataFrame | None = None) -> pd.DataFrame:
+    """The baseline's rows, stored once per config; ``df``: already computed (by a task)."""
+    path = baseline_path(root)
+    if baseline_done(root, chash):
+        return pd.read_parquet(path)
+    if df is None:
+        df = baseline_frame(cfg)
     write_parquet(df, path, {"config_hash": chash, "config": cfg, "versions": versions()})
     return df
 
