@@ -6,7 +6,11 @@ Measures, in one run on one machine:
   populations 10..100,000 and 90, 360, 3,600 crank samples (full evaluation: f1..f5 and g);
 - peak memory per design of the kernel and of the reference (tracemalloc);
 - for one NSGA-III run of the default configuration, the wall time per generation split into
-  evaluation and everything else (pymoo's own bookkeeping).
+  evaluation and everything else (pymoo's own bookkeeping);
+- one complete default NSGA-III run (``study.search.run``: hybrid phase and NSGA-III, the
+  configuration ``data/study.toml``; ``--quick``: the same with a fifth of the generations) on
+  one core with one numba thread, as a campaign worker runs it: evaluations per second and where
+  its wall time goes (model, archive, DE step, pymoo, history, counters).
 
 The slower paths are measured on as many designs as fit a time budget and say so in the column
 ``n_measured``; a rate is designs / best-of-repeats wall time. Nothing here asserts a time.
@@ -133,6 +137,53 @@ def generation_split(n_gen: int) -> dict[str, float]:
     }
 
 
+#: components of a run's wall time, as ``study.search.run`` measures them: key -> label
+RUN_PARTS = {
+    "model_s": "model (compiled kernel)",
+    "archive_s": "archive merges",
+    "counters_s": "first-found counters, archive buffer",
+    "de_step_s": "DE step (hybrid phase, numpy)",
+    "pymoo_s": "pymoo (NSGA-III operators, survival)",
+    "history_s": "history records",
+}
+
+
+def run_split(quick: bool) -> dict:
+    """One default NSGA-III run on one core, one numba thread: rate and time split. [s, 1/s]"""
+    import copy
+
+    import numba
+
+    from .campaign import load_config
+    from .search import run
+
+    cfg = copy.deepcopy(load_config())
+    if quick:  # the same configuration, a fifth of the generations
+        for section in ("hybrid", "nsga3"):
+            cfg[section]["n_gen"] = max(2, cfg[section]["n_gen"] // 5)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        r = run(cfg, "nsga3", 1)
+    finally:
+        numba.set_num_threads(threads)
+    t = r.timings
+    out = {
+        "run_algorithm": "nsga3",
+        "run_hybrid_generations": cfg["hybrid"]["n_gen"],
+        "run_nsga3_generations": cfg["nsga3"]["n_gen"],
+        "run_evaluations": r.n_evals,
+        "run_wall_s": r.wall_s,
+        "run_evals_per_s": r.n_evals / r.wall_s,
+        "run_model_share": t["model_s"] / r.wall_s,
+        "run_archive_size": len(r.archive_X),
+    }
+    for key in RUN_PARTS:
+        out[f"run_{key}"] = t[key]
+    out["run_other_s"] = r.wall_s - sum(t[k] for k in RUN_PARTS)
+    return out
+
+
 def machine() -> dict:
     from .campaign import versions
 
@@ -156,6 +207,7 @@ def run_bench(quick: bool = False) -> tuple[pd.DataFrame, dict]:
         "loop_designs_per_s": pick("loop"),
         **memory(),
         **generation_split(10 if quick else 60),
+        **run_split(quick),
         **machine(),
         "quick": quick,
     }
@@ -184,6 +236,19 @@ def markdown(table: pd.DataFrame, summary: dict) -> str:
         f" evaluation {summary['generation_eval_s'] * 1e3:.1f} ms ({summary['evaluation_share']:.0%}),"
         f" the run's archive {summary['generation_archive_s'] * 1e3:.1f} ms and pymoo's bookkeeping"
         f" {summary['generation_other_s'] * 1e3:.1f} ms",
+        "",
+        f"One default NSGA-III run (seed 1, {summary['run_hybrid_generations']} hybrid and"
+        f" {summary['run_nsga3_generations']} NSGA-III generations, one core, one numba thread):"
+        f" {summary['run_evaluations']:,} evaluations in {summary['run_wall_s']:.1f} s,"
+        f" {summary['run_evals_per_s']:,.0f} evaluations/s; the model's share"
+        f" {summary['run_model_share']:.0%}; archive {summary['run_archive_size']:,} designs.",
+        "",
+        "| where a run's time goes | s | share |",
+        "|---|---:|---:|",
+        *(
+            f"| {label} | {summary[f'run_{key}']:.2f} | {summary[f'run_{key}'] / summary['run_wall_s']:.1%} |"
+            for key, label in {**RUN_PARTS, "other_s": "other (set-up, final front)"}.items()
+        ),
         "",
         "Designs per second (full evaluation of f1..f5 and g):",
         "",
