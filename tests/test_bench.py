@@ -22,6 +22,10 @@ def test_bench_quick_json(tmp_path):
         "loop_designs_per_s",
         "generation_eval_s",
         "generation_other_s",
+        "run_evals_per_s",
+        "run_model_share",
+        "run_model_s",
+        "run_pymoo_s",
         "cpu_count",
         "versions",
     ):
@@ -29,4 +33,10 @@ def test_bench_quick_json(tmp_path):
     assert summary["kernel_designs_per_s"] > 0 and summary["reference_designs_per_s"] > 0
     table = pd.read_parquet(tmp_path / "bench.parquet")
     assert set(table["method"]) == {"kernel", "reference", "loop"}
-    assert "Designs per second" in (tmp_path / "bench.md").read_text()
+    assert 0 < summary["run_model_share"] < 1 and summary["run_evals_per_s"] > 0
+    assert (
+        summary["run_evaluations"]
+        == 15 * 40 * summary["run_hybrid_generations"] + 145 * summary["run_nsga3_generations"]
+    )  # the quick run is the default configuration with fewer generations
+    text = (tmp_path / "bench.md").read_text()
+    assert "Designs per second" in text and "where a run's time goes" in text
