@@ -34,9 +34,12 @@ def test_bench_quick_json(tmp_path):
     table = pd.read_parquet(tmp_path / "bench.parquet")
     assert set(table["method"]) == {"kernel", "reference", "loop"}
     assert 0 < summary["run_model_share"] < 1 and summary["run_evals_per_s"] > 0
-    assert (
-        summary["run_evaluations"]
-        == 15 * 40 * summary["run_hybrid_generations"] + 145 * summary["run_nsga3_generations"]
-    )  # the quick run is the default configuration with fewer generations
+    from study.campaign import load_config
+    from study.search import hybrid_directions
+
+    c = load_config()  # the quick run is the default configuration with fewer generations
+    hybrid = len(hybrid_directions(c)) * c["hybrid"]["pop_size"] * summary["run_hybrid_generations"]
+    nsga3 = c["nsga3"]["pop_size"] * summary["run_nsga3_generations"]
+    assert summary["run_evaluations"] == hybrid + nsga3
     text = (tmp_path / "bench.md").read_text()
     assert "Designs per second" in text and "where a run's time goes" in text
