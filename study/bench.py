@@ -174,6 +174,7 @@ def run_split(quick: bool) -> dict:
         "run_nsga3_generations": cfg["nsga3"]["n_gen"],
         "run_evaluations": r.n_evals,
         "run_wall_s": r.wall_s,
+        "run_cpu_s": t["cpu_s"],  # the process's CPU time: wall_s on an otherwise idle core
         "run_evals_per_s": r.n_evals / r.wall_s,
         "run_model_share": t["model_s"] / r.wall_s,
         "run_archive_size": len(r.archive_X),
@@ -239,7 +240,8 @@ def markdown(table: pd.DataFrame, summary: dict) -> str:
         "",
         f"One default NSGA-III run (seed 1, {summary['run_hybrid_generations']} hybrid and"
         f" {summary['run_nsga3_generations']} NSGA-III generations, one core, one numba thread):"
-        f" {summary['run_evaluations']:,} evaluations in {summary['run_wall_s']:.1f} s,"
+        f" {summary['run_evaluations']:,} evaluations in {summary['run_wall_s']:.1f} s"
+        f" ({summary['run_cpu_s']:.1f} s CPU),"
         f" {summary['run_evals_per_s']:,.0f} evaluations/s; the model's share"
         f" {summary['run_model_share']:.0%}; archive {summary['run_archive_size']:,} designs.",
         "",

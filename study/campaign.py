@@ -208,6 +208,7 @@ class TaskResult:
     front: pd.DataFrame  #: ``design_frame`` of the run's final front
     archive: pd.DataFrame  #: ``design_frame`` of the run's archive
     frames_s: float  #: wall time spent building the two frames [s]
+    frames_cpu_s: float = 0.0  #: CPU time of the same [s]
 
 
 def run_task(cfg: dict, algorithm: str, seed: int) -> TaskResult:
@@ -219,11 +220,11 @@ def run_task(cfg: dict, algorithm: str, seed: int) -> TaskResult:
 
     numba.set_num_threads(1)
     r = run(cfg, algorithm, seed)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     samples = cfg["problem"]["samples"]
     f_paper = paper_objectives(samples)
     front, archive = design_frame(r.X, samples, f_paper), design_frame(r.archive_X, samples, f_paper)
-    return TaskResult(r, front, archive, time.perf_counter() - t)
+    return TaskResult(r, front, archive, time.perf_counter() - t, time.process_time() - c)
 
 
 def store_run(root: Path, cfg: dict, chash: str, task: TaskResult) -> dict:
@@ -234,6 +235,7 @@ def store_run(root: Path, cfg: dict, chash: str, task: TaskResult) -> dict:
         "algorithm": r.algorithm, "seed": r.seed, "config": cfg, "config_hash": chash,
         "versions": versions(), "evaluations": r.n_evals, "hybrid_evaluations": r.hybrid_evals,
         "wall_time_s": r.wall_s, "time_split_s": r.timings, "frames_time_s": task.frames_s,
+        "frames_cpu_s": task.frames_cpu_s,
         "evaluations_to_first_dominating_paper": r.first_dominating,
         "evaluations_to_first_meeting_all_goals": r.first_meeting_goals,
         "front_size": len(front), "archive_size": len(archive),

@@ -285,7 +285,7 @@ def hybrid_directions(cfg: dict) -> np.ndarray:
 
 def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     """One complete run: hybrid phase, then the NSGA generations. Deterministic in ``seed``."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     problem = MechanismProblem(samples=cfg["problem"]["samples"], compress=cfg["problem"].get("compress"))
     result = RunResult(algorithm=algorithm, seed=seed, X=np.empty((0, 14)), archive_X=np.empty((0, 14)))
     hist = _History(
@@ -332,5 +332,6 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
         "history_s": hist.seconds,
         "pymoo_s": (t4 - t3) - (spent - de_spent) - hist.seconds,
         "wall_s": result.wall_s,
+        "cpu_s": time.process_time() - c0,  # this process's CPU time: the run's cost on a busy machine
     }
     return result
