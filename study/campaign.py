@@ -57,7 +57,7 @@ def versions() -> dict[str, str]:
 # ---------------------------------------------------------------- Parquet
 
 
-def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 2_000) -> pd.DataFrame:
+def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 128) -> pd.DataFrame:
     """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name.
 
     Every value comes from the reference path (``study.metrics.evaluate``) with the model of
@@ -130,6 +130,7 @@ class TaskResult:
     front: pd.DataFrame  #: ``design_frame`` of the run's final front
     archive: pd.DataFrame  #: ``design_frame`` of the run's archive
     frames_s: float  #: wall time spent building the two frames [s]
+    frames_cpu_s: float = 0.0  #: CPU time of the same [s]
 
 
 def run_task(cfg: Config, algorithm: str, seed: int) -> TaskResult:
@@ -141,10 +142,10 @@ def run_task(cfg: Config, algorithm: str, seed: int) -> TaskResult:
 
     numba.set_num_threads(1)
     r = run(cfg, algorithm, seed)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
     front, archive = design_frame(r.X, cfg, f_paper), design_frame(r.archive_X, cfg, f_paper)
-    return TaskResult(r, front, archive, time.perf_counter() - t)
+    return TaskResult(r, front, archive, time.perf_counter() - t, time.process_time() - c)
 
 
 def store_run(root: Path, cfg: Config, task: TaskResult) -> dict:
@@ -156,6 +157,7 @@ def store_run(root: Path, cfg: Config, task: TaskResult) -> dict:
         "config_hash": run_hash(cfg, r.algorithm),
         "versions": versions(), "evaluations": r.n_evals, "hybrid_evaluations": r.hybrid_evals,
         "wall_time_s": r.wall_s, "time_split_s": r.timings, "frames_time_s": task.frames_s,
+        "frames_cpu_s": task.frames_cpu_s,
         "evaluations_to_first_dominating_paper": r.first_dominating,
         "evaluations_to_first_meeting_all_goals": r.first_meeting_goals,
         "front_size": len(front), "archive_size": len(archive),
@@ -218,7 +220,9 @@ def run_campaign(
             done = done_runs(study_root(root, c.study), c)
             a_s = [(a, s) for a in c["campaign"]["algorithms"] for s in c["campaign"]["seeds"]]
             tasks += [(c, a, s) for a, s in a_s if (a, s) not in done]
-        metas = _run_tasks(tasks, root, scheduler, workers, progress) if tasks else []
+        paper = next((c for c in studies if c.study == "paper"), None)
+        baseline = paper if paper is not None and not baseline_done(root, paper) else None
+        metas = _run_tasks(tasks, root, scheduler, workers, progress, baseline) if tasks else []
         for c in studies:
             r = study_root(root, c.study)
             if c.study == "paper":
@@ -230,8 +234,11 @@ def run_campaign(
     return metas
 
 
-def _run_tasks(tasks: list, root: Path, scheduler, workers, progress) -> list[dict]:
-    """Every (study config, algorithm, seed) as a Dask task; each result stored as it arrives."""
+def _run_tasks(
+    tasks: list, root: Path, scheduler, workers, progress, baseline: Config | None = None
+) -> list[dict]:
+    """Every (study config, algorithm, seed) as a Dask task, and the paper study's baseline when
+    ``baseline`` (its configuration) is given; each result stored as it arrives."""
     from dask.distributed import Client, LocalCluster, as_completed
     from tqdm import tqdm
 
@@ -251,10 +258,16 @@ def _run_tasks(tasks: list, root: Path, scheduler, workers, progress) -> list[di
             client.submit(run_task, c, a, s, key=f"run-{c.study}-{a}-{s}-{run_hash(c, a)}", pure=False): c
             for c, a, s in tasks
         }
+        if baseline is not None:  # last in the queue: it fills a worker's idle tail
+            futures[client.submit(baseline_task, baseline, key=f"baseline-{baseline_hash(baseline)}",
+                                  pure=False)] = baseline  # fmt: skip
         bar = tqdm(total=len(tasks), desc="runs", unit="run", disable=not progress)
         for fut in as_completed(futures):
             c = futures[fut]
             task = fut.result()
+            if isinstance(task, pd.DataFrame):
+                ensure_baseline(c, root, task)
+                continue
             r = task.run
             metas.append(store_run(study_root(root, c.study), c, task))
             bar.update(1)
@@ -300,18 +313,10 @@ def baseline_path(root: Path) -> Path:
     return root / "baseline" / "goal_attainment.parquet"
 
 
-def ensure_baseline(cfg: Config, root: Path) -> pd.DataFrame:
-    """The paper's goal attainment solved again (``study.baseline``), stored once per config."""
+def baseline_frame(cfg: Config) -> pd.DataFrame:
+    """The paper's goal attainment solved again (``study.baseline``): its stored rows."""
     from .baseline import goal_attainment
-    from .files import UnreadableResult
 
-    path = baseline_path(root)
-    bhash = baseline_hash(cfg)
-    try:
-        if path.exists() and read_meta(path).get("config_hash") == bhash:
-            return pd.read_parquet(path)
-    except UnreadableResult as exc:
-        print(f"warning: {exc}; the baseline is computed again", file=sys.stderr)
     b = cfg["baseline"]
     results = goal_attainment(
         weights=b["weights"], maxiter=b["maxiter"], samples=cfg.samples,
@@ -321,7 +326,39 @@ def ensure_baseline(cfg: Config, root: Path) -> pd.DataFrame:
     df = design_frame(np.array([r["x"] for r in results]), cfg, f_paper)
     for key in ("method", "attain_factor", "message", "evaluations"):
         df[key] = [r[key] for r in results]
-    write_parquet(df, path, {"config_hash": bhash, "config": cfg.as_dict(), "versions": versions()})
+    return df
+
+
+def baseline_task(cfg: Config) -> pd.DataFrame:
+    """A Dask task: :func:`baseline_frame` on one core (numba kept to one thread)."""
+    import numba
+
+    numba.set_num_threads(1)
+    return baseline_frame(cfg)
+
+
+def baseline_done(root: Path, cfg: Config) -> bool:
+    """True when the stored baseline was made with this configuration's model and settings."""
+    from .files import UnreadableResult
+
+    path = baseline_path(root)
+    try:
+        return path.exists() and read_meta(path).get("config_hash") == baseline_hash(cfg)
+    except UnreadableResult as exc:
+        print(f"warning: {exc}; the baseline is computed again", file=sys.stderr)
+        return False
+
+
+def ensure_baseline(cfg: Config, root: Path, df: pd.DataFrame | None = None) -> pd.DataFrame:
+    """The baseline's rows, stored once per configuration; ``df``: already computed (by a task)."""
+    path = baseline_path(root)
+    if df is None and baseline_done(root, cfg):
+        return pd.read_parquet(path)
+    if df is None:
+        df = baseline_frame(cfg)
+    write_parquet(
+        df, path, {"config_hash": baseline_hash(cfg), "config": cfg.as_dict(), "versions": versions()}
+    )
     return df
 
 
