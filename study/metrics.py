@@ -83,22 +83,69 @@ class Goals:
 
 @dataclass(frozen=True)
 class Stages:
-    """Crank-angle windows of the planting cycle (paper section 4).
+    """Crank-angle windows of the planting cycle (paper section 4), as offsets from an anchor.
+
+    The paper states its windows for its own design: planting at crank 99..117 deg around the
+    lowest point a (111 deg), the best receiving point c at 9 deg, receiving at 0..18 deg. As
+    offsets from a: planting a - 12 .. a + 6 deg, c = a - 102 deg, receiving c - 9 .. c + 9 deg.
+    Anchored to each design's own lowest point (``anchor=None``, the default) the stages follow
+    the design's timing; ``Stages.paper_fixed()`` (anchor 111 deg) gives the paper's fixed windows
+    for every design.
 
     Parameters
     ----------
+    anchor : float or None
+        None: each design's own lowest point a (its continuous crank angle, or the sample's with
+        ``bands="sampled"``); a crank angle: the same fixed windows for every design. [rad]
     planting : (float, float)
-        Crank window of the planting stage. [rad] (paper: 99..117 deg)
-    receiving : (float, float)
-        Crank window of the receiving stage. [rad] (paper: 0..18 deg)
+        Planting stage, offsets from the anchor. [rad] (paper: -12, +6 deg)
     receiving_point : float
-        Crank angle of the best receiving point c, where the swing angle is 0 by definition.
-        [rad] (paper: 9 deg)
+        Offset of c, the best receiving point, from the anchor; the swing angle is 0 at c by
+        definition. [rad] (paper: -102 deg)
+    receiving : (float, float)
+        Receiving stage, offsets from c. [rad] (paper: -9, +9 deg)
     """
 
-    planting: tuple[float, float] = (99.0 * DEG, 117.0 * DEG)
-    receiving: tuple[float, float] = (0.0, 18.0 * DEG)
-    receiving_point: float = 9.0 * DEG
+    anchor: float | None = None
+    planting: tuple[float, float] = (-12 * DEG, 6 * DEG)
+    receiving_point: float = -102 * DEG
+    receiving: tuple[float, float] = (-9 * DEG, 9 * DEG)
+
+    @classmethod
+    def paper_fixed(cls) -> Stages:
+        """The paper's fixed windows for every design: planting 99..117, c = 9, receiving 0..18 deg."""
+        return cls(anchor=111 * DEG)
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        if self.anchor is not None and not np.isfinite(self.anchor):
+            raise ValueError(f"Stages.anchor must be None or a finite crank angle, got {self.anchor!r}")
+        if not np.isfinite(self.receiving_point):
+            raise ValueError(f"Stages.receiving_point must be finite, got {self.receiving_point!r}")
+        for name in ("planting", "receiving"):
+            lo, hi = getattr(self, name)
+            if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi < lo + 2.0 * np.pi):
+                raise ValueError(
+                    f"Stages.{name} must be offsets lo < hi spanning less than a turn, got {(lo, hi)!r}"
+                )
+
+    def windows(self, theta3_lowest: np.ndarray) -> dict[str, np.ndarray]:
+        """The crank windows each design uses, from its lowest point's crank angle.
+
+        Returns ``planting_lo``, ``planting_hi``, ``receiving_lo``, ``receiving_hi`` (each window's
+        lower end in [0, 2 pi), its upper end the lower plus its width, so it may pass 2 pi) and
+        ``theta3_c`` (in [0, 2 pi)). [rad] (N,) each
+        """
+        self.validate()
+        a = np.asarray(theta3_lowest, dtype=np.float64)
+        a = a if self.anchor is None else np.full(a.shape, float(self.anchor))
+        c = a + self.receiving_point
+        out = {"theta3_c": c % (2.0 * np.pi)}
+        for name, base in (("planting", a), ("receiving", c)):
+            lo, hi = base + getattr(self, name)[0], base + getattr(self, name)[1]
+            turns = np.floor(lo / (2.0 * np.pi)) * (2.0 * np.pi)
+            out[f"{name}_lo"], out[f"{name}_hi"] = lo - turns, hi - turns
+        return out
 
 
 def band_window(extreme: np.ndarray, inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -162,20 +209,24 @@ def theta10_unwrapped(kin: Kinematics, centre: float = 300.0 * DEG) -> np.ndarra
     return th + 2.0 * np.pi * turns[:, None]
 
 
-def crank_window(theta3: np.ndarray, window: tuple[float, float]) -> np.ndarray:
-    """Samples whose crank angle lies in [lo, hi], taken on the circle (lo > hi wraps). [-]"""
+def crank_window(theta3: np.ndarray, window) -> np.ndarray:
+    """Samples whose crank angle lies in [lo, hi], taken on the circle (lo > hi wraps); lo and
+    hi may be (N, 1) arrays, one window per design. Ends are matched to 1e-12 rad. [-]"""
     lo, hi = window
     span = (hi - lo) % (2.0 * np.pi)
-    return ((theta3 - lo) % (2.0 * np.pi)) <= span + 1e-12
+    return ((theta3 - lo + 1e-12) % (2.0 * np.pi)) <= span + 2e-12
 
 
-def periodic_interp(values: np.ndarray, angle: float) -> np.ndarray:
-    """Linear interpolation of (N, M) cycle samples at one crank angle. [unit of values]"""
+def periodic_interp(values: np.ndarray, angle) -> np.ndarray:
+    """Linear interpolation of (N, M) cycle samples at one crank angle, or one per design (N,).
+    [unit of values]"""
     M = values.shape[1]
+    angle = np.broadcast_to(np.asarray(angle, dtype=np.float64), values.shape[:1])
     pos = (angle % (2.0 * np.pi)) / (2.0 * np.pi) * M
-    i = int(np.floor(pos)) % M
+    i = np.floor(pos).astype(np.int64) % M
     frac = pos - np.floor(pos)
-    return (1.0 - frac) * values[:, i] + frac * values[:, (i + 1) % M]
+    rows = np.arange(values.shape[0])
+    return (1.0 - frac) * values[rows, i] + frac * values[rows, (i + 1) % M]
 
 
 def _parabolic_extreme(y: np.ndarray, i: np.ndarray, sign: float) -> np.ndarray:
@@ -911,11 +962,21 @@ def hole_width(kin: Kinematics, depth: float) -> np.ndarray:
     return np.where(closed, width, np.nan)
 
 
-def swing_angle(kin: Kinematics, stages: Stages = Stages()) -> np.ndarray:
-    """The duckbill's swing angle psi = theta10 - theta10(c) over the cycle, c the best receiving
-    point (``stages.receiving_point``), theta10 continued along the cycle. [rad] (N, M)"""
+def swing_angle(kin: Kinematics, stages: Stages = Stages(), theta3_c: np.ndarray | None = None) -> np.ndarray:
+    """The duckbill's swing angle psi = theta10 - theta10(c) over the cycle samples, c the best
+    receiving point, theta10 continued along the cycle. [rad] (N, M)
+
+    ``theta3_c``: the crank angle of c per design (the metrics' ``theta3_c``) [rad]; None takes
+    it from ``stages``, anchored to the continuous lowest point where ``stages.anchor`` is None.
+    theta10(c) is then the closed form's value at c.
+    """
     th10 = np.unwrap(kin.theta10, axis=1)
-    return th10 - periodic_interp(th10, stages.receiving_point)[:, None]
+    if theta3_c is None and stages.anchor is not None:
+        return th10 - periodic_interp(th10, stages.windows(np.zeros(1))["theta3_c"][0])[:, None]
+    if theta3_c is None:
+        (_, t_lo, _), _ = cycle_extremes(kin, kin.Y_P, _q_Y)
+        theta3_c = stages.windows(t_lo)["theta3_c"]
+    return th10 - theta10_at(kin, th10, theta10_winding(kin, th10), np.asarray(theta3_c))[:, None]
 
 
 def stage_metrics(
@@ -933,7 +994,11 @@ def stage_metrics(
     a, 27.7 deg at the highest point b, -2.3..2.3 deg while planting and -2.4..2.2 deg while
     receiving.
 
-    Returns a dict of (N,) arrays [rad, mm/s, mm/s^2]: ``psi_lowest``, ``psi_highest``,
+    The windows follow ``stages``: anchored to each design's lowest point (the default) or fixed.
+
+    Returns a dict of (N,) arrays [rad, mm/s, mm/s^2]: ``planting_lo``, ``planting_hi``,
+    ``receiving_lo``, ``receiving_hi``, ``theta3_c`` (the crank windows used, see
+    ``Stages.windows``), ``psi_lowest``, ``psi_highest``,
     ``psi_planting_min``/``max``, ``psi_receiving_min``/``max``, ``VX_lowest``, ``VY_lowest``,
     ``AX_lowest``, ``AY_lowest``, ``mu_DEF_min``/``max``, ``mu_GHC_min``/``max``,
     ``min_transmission_DEF``/``GHC`` (min(mu, pi - mu) of each dyad), ``mu_min`` (of both),
@@ -958,17 +1023,14 @@ def stage_metrics(
 def _stage_metrics_continuous(kin: Kinematics, path: dict[str, np.ndarray], stages: Stages):
     N = kin.P.shape[0]
     rows = np.arange(N)
+    out = stages.windows(path["theta3_lowest"])
     th = np.unwrap(kin.theta10, axis=1)
     wind = theta10_winding(kin, th)
-    th_c = theta10_at(kin, th, wind, np.full(N, float(stages.receiving_point)))
-    out = {
-        "psi_lowest": theta10_at(kin, th, wind, path["theta3_lowest"]) - th_c,
-        "psi_highest": theta10_at(kin, th, wind, path["theta3_highest"]) - th_c,
-    }
-    for name, (lo, hi) in (("planting", stages.planting), ("receiving", stages.receiving)):
-        lo = np.full(N, float(lo))
-        hi = lo + (float(hi) - lo) % (2.0 * np.pi)
-        vmin, vmax = window_theta10(kin, th, wind, lo, hi)
+    th_c = theta10_at(kin, th, wind, out["theta3_c"])
+    out["psi_lowest"] = theta10_at(kin, th, wind, path["theta3_lowest"]) - th_c
+    out["psi_highest"] = theta10_at(kin, th, wind, path["theta3_highest"]) - th_c
+    for name in ("planting", "receiving"):
+        vmin, vmax = window_theta10(kin, th, wind, out[f"{name}_lo"], out[f"{name}_hi"])
         out[f"psi_{name}_min"], out[f"psi_{name}_max"] = vmin - th_c, vmax - th_c
     k = kin.at(rows, path["theta3_lowest"])
     out["VX_lowest"] = k.VX_P[:, 0]
@@ -980,12 +1042,15 @@ def _stage_metrics_continuous(kin: Kinematics, path: dict[str, np.ndarray], stag
 
 
 def _stage_metrics_sampled(kin: Kinematics, path: dict[str, np.ndarray], stages: Stages):
-    psi = swing_angle(kin, stages)
+    win = stages.windows(path["theta3_lowest"])
+    th10 = np.unwrap(kin.theta10, axis=1)
+    psi = th10 - periodic_interp(th10, win["theta3_c"])[:, None]
     rows = np.arange(psi.shape[0])
     i_lo, i_hi = path["i_lowest"], path["i_highest"]
-    out = {"psi_lowest": psi[rows, i_lo], "psi_highest": psi[rows, i_hi]}
-    for name, window in (("planting", stages.planting), ("receiving", stages.receiving)):
-        inside = crank_window(kin.theta3, window)
+    out = dict(win)
+    out.update({"psi_lowest": psi[rows, i_lo], "psi_highest": psi[rows, i_hi]})
+    for name in ("planting", "receiving"):
+        inside = crank_window(kin.theta3, (win[f"{name}_lo"][:, None], win[f"{name}_hi"][:, None]))
         out[f"psi_{name}_min"] = np.where(inside, psi, np.inf).min(axis=1)
         out[f"psi_{name}_max"] = np.where(inside, psi, -np.inf).max(axis=1)
     out["VX_lowest"] = kin.VX_P[rows, i_lo]

@@ -4,10 +4,11 @@ For the published design ``paper`` and the optimiser's vector ``paper-x`` every 
 ``data/paper_reported.toml`` is set beside this model's value and the relative difference. Every
 disagreement beyond 5 % gets an explanation whose numbers are computed here, never typed.
 
-Both definitions of the path metrics are shown (``Goals.bands``): the paper's, over whole crank
-samples at one per degree ("sampled", the columns the differences and notes refer to), and the
-continuous one the study uses ("continuous"), so the reader sees which of the paper's figures
-the sampled definition explains.
+The stages are the paper's fixed windows (``Stages.paper_fixed()``: planting at crank 99..117,
+c at 9, receiving at 0..18 deg). Both definitions of the path metrics are shown (``Goals.bands``):
+the paper's, over whole crank samples at one per degree ("sampled", the columns the differences
+and notes refer to), and the continuous one the study uses ("continuous"), so the reader sees
+which of the paper's figures the sampled definition explains.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ def model_values(
     the path metrics of definition ``bands`` ("sampled": the paper's; "continuous")."""
     rep = paper_reported()
     x = to_core(x_deg)[None, :]
-    ev = evaluate(x, mechanism, goals=Goals(bands=bands), samples=SAMPLES)
+    ev = evaluate(x, mechanism, goals=Goals(bands=bands), samples=SAMPLES, stages=Stages.paper_fixed())
     cols = {k: float(v[0]) for k, v in columns(ev).items()}
     kin = ev.kinematics
     th = kin.theta3[0]
@@ -209,8 +210,10 @@ def _vy_fast_neighbour(offset: int) -> float:
 def _swing_zero_in_planting() -> float:
     """Crank angle in the planting stage where paper-x's swing angle crosses 0. [deg]"""
     kin = solve(to_core(named_design_deg("paper-x")), crank_grid(FINE_SAMPLES))
-    psi = swing_angle(kin)[0]
-    planting = crank_window(kin.theta3, Stages().planting)[0]
+    fixed = Stages.paper_fixed()
+    psi = swing_angle(kin, fixed)[0]
+    win = fixed.windows(np.zeros(1))
+    planting = crank_window(kin.theta3, (win["planting_lo"][0], win["planting_hi"][0]))[0]
     k = int(np.argmin(np.where(planting, np.abs(psi), np.inf)))
     return float(np.degrees(kin.theta3[0, k]))
 

@@ -34,6 +34,11 @@ _COLUMNS: dict[str, tuple[str, float]] = {
     "mu_DEF_max": ("mu_DEF_max_deg", 180.0 / np.pi),
     "mu_GHC_min": ("mu_GHC_min_deg", 180.0 / np.pi),
     "mu_GHC_max": ("mu_GHC_max_deg", 180.0 / np.pi),
+    "planting_lo": ("crank_planting_start_deg", 180.0 / np.pi),
+    "planting_hi": ("crank_planting_end_deg", 180.0 / np.pi),
+    "receiving_lo": ("crank_receiving_start_deg", 180.0 / np.pi),
+    "receiving_hi": ("crank_receiving_end_deg", 180.0 / np.pi),
+    "theta3_c": ("crank_at_c_deg", 180.0 / np.pi),
 }
 
 

@@ -5,7 +5,7 @@ import pytest
 from conftest import random_designs
 
 from study.kinematics import solve
-from study.metrics import DEG, Goals, Stages, constraints, evaluate, hole_width, path_metrics
+from study.metrics import DEG, Goals, Stages, constraints, evaluate, hole_width, path_metrics, swing_angle
 
 # Reported by the paper for its optimiser's vector X (section 4).
 PAPER_HEIGHT_MM = 300.0  # "轨迹高度为 300 mm", rounded to the mm
@@ -15,7 +15,7 @@ PAPER_LOWEST_DEG, PAPER_HIGHEST_DEG = 111, 267
 
 
 SAMPLED = Goals(bands="sampled")
-PAPER_STAGES = Stages()
+PAPER_STAGES = Stages.paper_fixed()
 
 
 def test_paper_x_reference_values(paper_x):
@@ -59,8 +59,9 @@ def test_rounding_moves_d1_by_about_2mm(paper, paper_x):
 
 
 def test_swing_angle_at_highest_point(paper_x):
-    """Section 4: swing angle 27.7 deg at the highest point b (model within 0.2 deg)."""
-    m = evaluate(paper_x).metrics
+    """Section 4: swing angle 27.7 deg at the highest point b (model within 0.2 deg), with the
+    paper's reference c at crank 9 deg."""
+    m = evaluate(paper_x, stages=PAPER_STAGES).metrics
     assert np.degrees(m["psi_highest"][0]) == pytest.approx(27.7, abs=0.2)
 
 
@@ -547,3 +548,75 @@ def test_sampled_definition_reproduces_the_previous_values_exactly(samples):
 def test_bands_value_is_validated(paper_x):
     with pytest.raises(ValueError, match="'nearest'"):
         evaluate(paper_x, goals=Goals(bands="nearest"))
+
+
+# ---------------------------------------------------------------------------------------------
+# Issue 11, item 1: stages anchored to each design's lowest point
+# ---------------------------------------------------------------------------------------------
+
+
+def test_paper_fixed_stages_are_the_papers_windows():
+    w = Stages.paper_fixed().windows(np.array([0.3, 4.0]))  # the anchor ignores the lowest point
+    for key, deg in (("planting_lo", 99), ("planting_hi", 117), ("theta3_c", 9), ("receiving_lo", 0)):
+        np.testing.assert_allclose(np.degrees(w[key]) % 360 if key == "receiving_lo" else np.degrees(w[key]),
+                                   deg, atol=1e-9)  # fmt: skip
+    np.testing.assert_allclose(np.degrees(w["receiving_hi"] - w["receiving_lo"]), 18, atol=1e-9)
+
+
+def test_anchored_stages_follow_each_designs_lowest_point():
+    """The windows used are the lowest point's offsets, per design, on the circle."""
+    x = _assemblable_designs(60, seed=111)
+    m = evaluate(x).metrics
+    a = m["theta3_lowest"]
+    assert np.ptp(np.degrees(a)) > 90  # the lowest points spread over the cycle
+    turn = lambda d: (d + np.pi) % (2 * np.pi) - np.pi  # noqa: E731
+    np.testing.assert_allclose(turn(m["planting_lo"] - (a - 12 * DEG)), 0, atol=1e-12)
+    np.testing.assert_allclose(m["planting_hi"] - m["planting_lo"], 18 * DEG, atol=1e-12)
+    np.testing.assert_allclose(turn(m["theta3_c"] - (a - 102 * DEG)), 0, atol=1e-12)
+    np.testing.assert_allclose(turn(m["receiving_lo"] - (m["theta3_c"] - 9 * DEG)), 0, atol=1e-12)
+    assert np.all((m["planting_lo"] >= 0) & (m["planting_lo"] < 2 * np.pi))
+
+
+def _fine_swing(x, lo, hi, c, n=4001):
+    """Independent swing extremes: theta10 from kinematics.solve on a fine grid spanning the
+    window exactly, unwrapped, minus theta10 at c on the same branch. [rad]"""
+    th = np.linspace(lo, hi, n)
+    k = solve(x, th)
+    t10 = np.unwrap(k.theta10[0])
+    kc = solve(x, np.array([c]))
+    t10c = kc.theta10[0, 0]
+    t10c += 2 * np.pi * np.round((t10[0] - t10c) / (2 * np.pi))  # c and the window: < a turn apart
+    return t10.min() - t10c, t10.max() - t10c
+
+
+def test_swing_extremes_agree_with_an_independent_fine_grid():
+    """The continuous planting-stage swing extremes against theta10 from kinematics.solve on
+    4,001 points over each design's own window: within 1e-4 deg (the grid's own resolution)."""
+    x = _assemblable_designs(12, seed=5)
+    m = evaluate(x).metrics
+    for n in range(len(x)):
+        lo, hi = _fine_swing(x[n], m["planting_lo"][n], m["planting_hi"][n], m["theta3_c"][n])
+        assert np.degrees(m["psi_planting_min"][n]) == pytest.approx(np.degrees(lo), abs=1e-4)
+        assert np.degrees(m["psi_planting_max"][n]) == pytest.approx(np.degrees(hi), abs=1e-4)
+
+
+def test_swing_angle_is_zero_at_c(paper_x):
+    """psi(c) = 0 by definition: the swing angle over the samples, read at c, is 0."""
+    ev = evaluate(paper_x, samples=3600)
+    c = ev.metrics["theta3_c"][0]
+    psi = swing_angle(ev.kinematics, Stages())[0]
+    assert np.interp(c, ev.kinematics.theta3[0], psi) == pytest.approx(0.0, abs=1e-6)
+    assert np.degrees(c) == pytest.approx(110.693 - 102.0, abs=1e-3)
+
+
+@pytest.mark.parametrize(
+    "stages, field",
+    [
+        (Stages(planting=(6 * DEG, -12 * DEG)), "planting"),
+        (Stages(receiving=(0.0, 7.0)), "receiving"),
+        (Stages(anchor=float("nan")), "anchor"),
+    ],
+)
+def test_stages_are_validated(paper_x, stages, field):
+    with pytest.raises(ValueError, match=f"Stages.{field}"):
+        evaluate(paper_x, stages=stages)
