@@ -45,7 +45,7 @@ import numpy as np
 
 from .designs import InputError, bounds_deg, data_dir, named_design_deg
 from .kinematics import Mechanism
-from .metrics import BANDS, DEG, Goals
+from .metrics import BANDS, DEG, Goals, Stages
 
 #: the paper's values of the model sections (sections 3.1, 3.2, 4), the defaults of every file
 MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
@@ -65,6 +65,12 @@ MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
         "theta10_min_deg": 285.0,
         "theta10_max_deg": 315.0,
         "bands": "continuous",
+    },
+    "stages": {
+        "anchor": "lowest",
+        "planting_deg": [-12.0, 6.0],
+        "receiving_point_deg": -102.0,
+        "receiving_deg": [-9.0, 9.0],
     },
 }
 
@@ -106,6 +112,7 @@ class Config(Mapping):
     settings: Mapping[str, Mapping[str, Any]]
     mechanism: Mechanism
     goals: Goals
+    stages: Stages
     samples: int
     compress: tuple[float, ...] | None
     source: str = ""
@@ -135,7 +142,7 @@ class Config(Mapping):
     def model(self) -> dict[str, Any]:
         """The model objects as keyword arguments of ``study.metrics.evaluate`` and
         ``study.kernel.evaluate_fg``: ``evaluate(x, **cfg.model, samples=cfg.samples)``."""
-        return {"mechanism": self.mechanism, "goals": self.goals}
+        return {"mechanism": self.mechanism, "goals": self.goals, "stages": self.stages}
 
     def as_dict(self) -> dict[str, dict[str, Any]]:
         """The whole configuration, defaults filled, as plain data (recorded in every result)."""
@@ -189,11 +196,19 @@ def build_config(raw: Mapping, source: str = "") -> Config:
         bands=str(g["bands"]),
         min_transmission=(float(g["min_transmission_deg"]) * DEG if "min_transmission_deg" in g else None),
     )
+    st = settings["stages"]
+    stages = Stages(
+        anchor=None if st["anchor"] == "lowest" else float(st["anchor"]) * DEG,
+        planting=(float(st["planting_deg"][0]) * DEG, float(st["planting_deg"][1]) * DEG),
+        receiving_point=float(st["receiving_point_deg"]) * DEG,
+        receiving=(float(st["receiving_deg"][0]) * DEG, float(st["receiving_deg"][1]) * DEG),
+    )
     compress = settings["problem"].get("compress")
     return Config(
         settings=settings,
         mechanism=mechanism,
         goals=goals,
+        stages=stages,
         samples=int(settings["problem"]["samples"]),
         compress=None if compress is None else tuple(float(c) for c in compress),
         source=source,
@@ -278,6 +293,19 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
         _number(goals["min_transmission_deg"]) and 0 < goals["min_transmission_deg"] < 90
     ):
         raise bad("goals", "min_transmission_deg", "must lie between 0 and 90 deg")
+
+    # [stages] (paper 4)
+    stages = {**MODEL_DEFAULTS["stages"], **cfg.get("stages", {})}
+    if stages["anchor"] != "lowest" and not _number(stages["anchor"]):
+        raise bad("stages", "anchor", 'must be "lowest" or a crank angle in deg')
+    for key in ("planting_deg", "receiving_deg"):
+        v = stages[key]
+        if not (
+            isinstance(v, list) and len(v) == 2 and all(_number(e) for e in v) and v[0] < v[1] <= v[0] + 360
+        ):
+            raise bad("stages", key, "needs two offsets [from, to] in deg, from < to, within one turn")
+    if not _number(stages["receiving_point_deg"]):
+        raise bad("stages", "receiving_point_deg", "must be a number (deg)")
 
     # [problem]
     samples = need("problem", "samples")

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from .metrics import Evaluation, Goals, Stages
+from .metrics import Evaluation, Goals
 
 STYLE = {
     "figure.dpi": 110,
@@ -215,12 +215,13 @@ def cycle_diagram(
     return fig
 
 
-def _shade_stages(ax, stages: Stages):
-    for (lo, hi), name, color in (
-        (stages.planting, "planting", "tab:blue"),
-        (stages.receiving, "receiving", "tab:green"),
-    ):
-        ax.axvspan(np.degrees(lo), np.degrees(hi), color=color, alpha=0.12, label=f"{name} stage")
+def _shade_stages(ax, windows: dict[str, tuple[float, float]]):
+    """Shade the stage windows [deg] on a 0..360 crank axis; a window past 360 wraps to 0."""
+    for name, color in (("planting", "tab:blue"), ("receiving", "tab:green")):
+        lo, hi = windows[name]
+        spans = [(lo, min(hi, 360.0))] + ([(0.0, hi - 360.0)] if hi > 360.0 else [])
+        for k, (a, b) in enumerate(spans):
+            ax.axvspan(a, b, color=color, alpha=0.12, label=f"{name} stage" if k == 0 else None)
 
 
 def _not_assemblable_curves(ax, curves: pd.DataFrame) -> None:
@@ -229,14 +230,15 @@ def _not_assemblable_curves(ax, curves: pd.DataFrame) -> None:
         ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, color="firebrick")
 
 
-def swing_angle(curves: pd.DataFrame, ax=None, title: str | None = None, stages: Stages = Stages()):
+def swing_angle(curves: pd.DataFrame, ax=None, title: str | None = None, windows: dict | None = None):
     """The duckbill's swing angle psi (column ``psi_deg``) against the crank angle
     (``crank_deg``), planting and receiving stages shaded (paper Fig. 7). [deg]
 
     ``curves`` is one design's cycle table (``study.report.cycle_curves``).
     """
     fig, ax = _axes(ax, (5.5, 3.4))
-    _shade_stages(ax, stages)
+    if windows:
+        _shade_stages(ax, windows)
     ax.plot(curves["crank_deg"], curves["psi_deg"], color="k", lw=1.2, label="swing angle ψ")
     ax.set_xlabel("crank angle θ3 [deg]")
     ax.set_ylabel("swing angle ψ [deg]")
@@ -253,7 +255,7 @@ def velocity_acceleration(
     direction: str = "horizontal",
     ax=None,
     title: str | None = None,
-    stages: Stages = Stages(),
+    windows: dict | None = None,
 ):
     """Velocity [m/s] and acceleration [m/s^2] of P on the absolute path against the crank angle
     (paper Fig. 8 horizontal: columns ``vx_m_s``, ``ax_m_s2``; Fig. 9 vertical: ``vy_m_s``,
@@ -263,7 +265,8 @@ def velocity_acceleration(
     fig, ax = _axes(ax, (5.5, 3.4))
     axis = "x" if direction == "horizontal" else "y"
     crank = curves["crank_deg"]
-    _shade_stages(ax, stages)
+    if windows:
+        _shade_stages(ax, windows)
     ax.plot(crank, curves[f"v{axis}_m_s"], color="tab:blue", lw=1.2, label=f"{direction} velocity")
     ax.set_ylabel(f"{direction} velocity [m/s]", color="tab:blue")
     ax2 = ax.twinx()

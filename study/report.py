@@ -20,8 +20,9 @@ from .config import Config, run_hash
 from .decide import recommend
 from .designs import DESIGN_COLUMNS, InputError, design_deg_from_row, named_design_deg, to_core
 from .files import atomic_path, read_meta, read_table, write_text_atomic
-from .metrics import OBJECTIVES, Evaluation, Goals, Stages, evaluate, swing_angle
+from .metrics import OBJECTIVES, Evaluation, Goals, evaluate, swing_angle
 from .problem import paper_objectives
+from .summary import stage_windows_deg
 
 FIGURE_SAMPLES = 720  # crank samples for the drawings [-]
 F_COLS = ["f1", "f2", "f3", "f4", "f5"]
@@ -45,7 +46,7 @@ def _save(fig, path: Path) -> str:
     return path.name
 
 
-def cycle_curves(ev: Evaluation, n: int = 0, stages: Stages = Stages()) -> pd.DataFrame:
+def cycle_curves(ev: Evaluation, n: int = 0) -> pd.DataFrame:
     """One design's cycle as a table in human units: ``crank_deg``, ``x_mm``, ``y_mm`` (P on the
     absolute path), ``psi_deg`` (swing angle), ``vx_m_s``, ``vy_m_s``, ``ax_m_s2``, ``ay_m_s2``
     and ``assemblable``: the data of the swing and velocity figures."""
@@ -55,7 +56,7 @@ def cycle_curves(ev: Evaluation, n: int = 0, stages: Stages = Stages()) -> pd.Da
             "crank_deg": np.degrees(k.theta3[n]),
             "x_mm": k.X_P[n],
             "y_mm": k.Y_P[n],
-            "psi_deg": np.degrees(swing_angle(k, stages)[n]),
+            "psi_deg": np.degrees(swing_angle(k, theta3_c=ev.metrics["theta3_c"])[n]),
             "vx_m_s": k.VX_P[n] * 1e-3,
             "vy_m_s": k.VY_P[n] * 1e-3,
             "ax_m_s2": k.aP.real[n] * 1e-3,
@@ -71,31 +72,32 @@ def _nearest_sample(ev: Evaluation, angle: float, n: int = 0) -> int:
     return int(np.argmin(np.abs(d)))
 
 
-def stage_points(ev: Evaluation, n: int = 0, stages: Stages = Stages()) -> dict[str, int]:
+def stage_points(ev: Evaluation, n: int = 0) -> dict[str, int]:
     """Sample indices of the cycle's named positions, in the order of the cycle from the
     receiving point: c (best receiving point), the planting stage's start, a (lowest), its
-    end, b (highest), and the return half-way from b on to c. [-]"""
+    end, b (highest), and the return half-way from b on to c; each the sample nearest the
+    crank angle the metrics located it at. [-]"""
     m = ev.metrics
     th = ev.kinematics.theta3[n]
+    c = float(m["theta3_c"][n])
     i_b = int(m["i_highest"][n])
-    back = 0.5 * (th[i_b] + stages.receiving_point + 2 * np.pi)
+    back = 0.5 * (th[i_b] + c + 2 * np.pi)
     return {
-        "c, receiving": _nearest_sample(ev, stages.receiving_point, n),
-        "planting starts": _nearest_sample(ev, stages.planting[0], n),
+        "c, receiving": _nearest_sample(ev, c, n),
+        "planting starts": _nearest_sample(ev, float(m["planting_lo"][n]), n),
         "a, lowest": int(m["i_lowest"][n]),
-        "planting ends": _nearest_sample(ev, stages.planting[1], n),
+        "planting ends": _nearest_sample(ev, float(m["planting_hi"][n]), n),
         "b, highest": i_b,
         "return": _nearest_sample(ev, back, n),
     }
 
 
-def design_figures(
-    ev: Evaluation, out: Path, stem: str, label: str, gif: bool = True, stages: Stages = Stages()
-) -> dict[str, str]:
+def design_figures(ev: Evaluation, out: Path, stem: str, label: str, gif: bool = True) -> dict[str, str]:
     """The paper's figure set (its Figs. 5-9 and an animation) for one evaluated design."""
     plots.use_style()
-    curves = cycle_curves(ev, 0, stages)
-    where = stage_points(ev, 0, stages)
+    curves = cycle_curves(ev, 0)
+    where = stage_points(ev, 0)
+    windows = stage_windows_deg(ev.metrics, 0)
     positions = {f"{name}, θ3 = {curves['crank_deg'].iloc[i]:.0f}°": i for name, i in where.items()}
     c = {"c": where["c, receiving"]}
     names = {
@@ -107,12 +109,13 @@ def design_figures(
             out / f"{stem}_cycle.png",
         ),
         "swing": _save(
-            plots.swing_angle(curves, title=f"Swing angle: {label}", stages=stages), out / f"{stem}_swing.png"
+            plots.swing_angle(curves, title=f"Swing angle: {label}", windows=windows),
+            out / f"{stem}_swing.png",
         ),
     }
     for direction in ("horizontal", "vertical"):
         fig = plots.velocity_acceleration(
-            curves, direction, title=f"{direction.capitalize()} motion of P: {label}", stages=stages
+            curves, direction, title=f"{direction.capitalize()} motion of P: {label}", windows=windows
         )
         names[direction] = _save(fig, out / f"{stem}_{direction}.png")
     if gif:
@@ -277,22 +280,20 @@ def summary_section(res: Results, f_paper: np.ndarray) -> list[str]:
     return lines
 
 
-def paper_figures_section(res: Results, fig_dir: Path, goals: Goals, stages: Stages) -> list[str]:
+def paper_figures_section(res: Results, fig_dir: Path, goals: Goals) -> list[str]:
     """The paper's figures (Figs. 3, 5-9 and an animation) for paper-x and the recommended design."""
-    ev_paper = evaluate(
-        to_core(named_design_deg("paper-x")), **res.cfg.model, samples=FIGURE_SAMPLES, stages=stages
-    )
-    ev_rec = evaluate(_design(res.rec.iloc[0]), **res.cfg.model, samples=FIGURE_SAMPLES, stages=stages)
+    ev_paper = evaluate(to_core(named_design_deg("paper-x")), **res.cfg.model, samples=FIGURE_SAMPLES)
+    ev_rec = evaluate(_design(res.rec.iloc[0]), **res.cfg.model, samples=FIGURE_SAMPLES)
     figs = {
-        "paper": design_figures(ev_paper, fig_dir, "paper", "paper-x", stages=stages),
-        "recommended": design_figures(ev_rec, fig_dir, "recommended", "recommended design", stages=stages),
+        "paper": design_figures(ev_paper, fig_dir, "paper", "paper-x"),
+        "recommended": design_figures(ev_rec, fig_dir, "recommended", "recommended design"),
     }
     # three loci of different quality (paper Fig. 3): worst, middle and best d1 of the front
     order = res.paper.front.sort_values("f2")
     picks = [order.iloc[-1], order.iloc[len(order) // 2], order.iloc[0]]
     fig, axes = plt.subplots(1, 3, figsize=(10, 4.2))
     for ax, row, name in zip(axes, picks, ("I", "II", "III")):
-        ev = evaluate(_design(row), **res.cfg.model, samples=FIGURE_SAMPLES, stages=stages)
+        ev = evaluate(_design(row), **res.cfg.model, samples=FIGURE_SAMPLES)
         plots.locus(ev, ax=ax, title=f"locus {name} ({row['algorithm']} seed {row['seed']})", goals=goals)
     loci = _save(fig, fig_dir / "loci.png")
     md = [
@@ -423,7 +424,7 @@ ACCEPTANCE_ROWS = [
 ]  # fmt: skip
 
 
-def comparison_section(res: Results, goals: Goals, stages: Stages) -> list[str]:
+def comparison_section(res: Results) -> list[str]:
     """The paper's designs, the goal attainment baseline, each study's recommended design and the
     recommendation side by side, with the acceptance metrics and the verdicts; then the goal
     attainment runs."""
@@ -476,16 +477,16 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Co
     from .config import load_config
 
     cfg = cfg or load_config()
-    goals, stages = cfg.goals, Stages()
+    goals = cfg.goals
     plots.use_style()
     fig_dir = out / "figures"
     res = load_results(root, cfg)
     f_paper = paper_objectives(res.samples, cfg.mechanism, cfg.goals)
     md = summary_section(res, f_paper)
-    md += paper_figures_section(res, fig_dir, goals, stages)
+    md += paper_figures_section(res, fig_dir, goals)
     md += front_section(res, f_paper, fig_dir, goals)
     md += convergence_section(res, fig_dir)
-    md += comparison_section(res, goals, stages)
+    md += comparison_section(res)
     md += sensitivity_section(root, fig_dir)
     md += reproduction_section(out)
     return write_text_atomic(out / "report.md", "\n".join(md))

@@ -90,3 +90,14 @@ def records(ev: Evaluation) -> list[dict]:
             ]
         out.append(rec)
     return out
+
+
+def stage_windows_deg(metrics: dict, n: int = 0) -> dict[str, tuple[float, float]]:
+    """The crank windows of design ``n``'s planting and receiving stages, as the metrics located
+    them (``planting_lo`` .. ``receiving_hi``), each start in [0, 360) and its end after it (a
+    window may run past 360). [deg]"""
+    out = {}
+    for name in ("planting", "receiving"):
+        lo, hi = float(np.degrees(metrics[f"{name}_lo"][n])), float(np.degrees(metrics[f"{name}_hi"][n]))
+        out[name] = (lo % 360.0, lo % 360.0 + (hi - lo))
+    return out

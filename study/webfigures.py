@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from .metrics import Evaluation, Goals, Stages, swing_angle
+from .summary import stage_windows_deg
 
 #: Colours of the explorer's figures (the matplotlib tab10 ones the report uses).
 BLUE, RED, GREEN, GREY = "#1f77b4", "#d62728", "#2ca02c", "#7f7f7f"
@@ -66,21 +67,10 @@ def _not_assemblable_note(ev: Evaluation, n: int) -> list[dict]:
     ]
 
 
-def stage_windows(ev: Evaluation, stages: Stages, n: int = 0) -> dict[str, tuple[float, float]]:
-    """The crank windows of the planting and receiving stages of design ``n``. [deg]
-
-    Taken from the evaluation's metrics where the model anchors the stages to each design
-    (keys ``planting_lo`` .. ``receiving_hi``), else the fixed windows of ``stages``.
-    """
-    m = ev.metrics
-    out = {}
-    for name in ("planting", "receiving"):
-        if f"{name}_lo" in m and f"{name}_hi" in m:
-            lo, hi = float(m[f"{name}_lo"][n]), float(m[f"{name}_hi"][n])
-        else:
-            lo, hi = getattr(stages, name)
-        out[name] = (float(np.degrees(lo)) % 360.0, float(np.degrees(hi)) % 360.0)
-    return out
+def stage_windows(ev: Evaluation, stages: Stages | None = None, n: int = 0) -> dict[str, tuple[float, float]]:
+    """The crank windows of the planting and receiving stages of design ``n``, as the model
+    located them (``study.summary.stage_windows_deg``), start and end in [0, 360). [deg]"""
+    return {k: (lo, hi % 360.0) for k, (lo, hi) in stage_windows_deg(ev.metrics, n).items()}
 
 
 def _stage_shapes(windows: dict[str, tuple[float, float]], yref: str = "y") -> list[dict]:
@@ -255,7 +245,7 @@ def swing_figure(ev: Evaluation, stages: Stages = Stages(), n: int = 0) -> dict:
     planting and receiving stages shaded (paper Fig. 7). [deg]"""
     k = ev.kinematics
     crank = np.degrees(k.theta3[n])
-    psi = np.degrees(swing_angle(k, stages)[n])
+    psi = np.degrees(swing_angle(k, theta3_c=ev.metrics["theta3_c"])[n])
     windows = stage_windows(ev, stages, n)
     data = [
         {"type": "scatter", "mode": "lines", "x": _list(crank, 2), "y": _list(psi, 3),

@@ -81,6 +81,8 @@ def test_evaluate_follows_the_configuration(tmp_path):
         ("[goals]\ntheta10_max_deg = 280.0\n", "[goals] theta10_max_deg = 280.0"),
         ("[goals]\nlower_band_mm = 400.0\n", "[goals] lower_band_mm = 400.0"),
         ("[goals]\nmin_transmission_deg = 95.0\n", "min_transmission_deg = 95.0"),
+        ("[stages]\nanchor = 'highest'\n", "[stages] anchor = 'highest'"),
+        ("[stages]\nplanting_deg = [6.0, -12.0]\n", "[stages] planting_deg = [6.0, -12.0]"),
     ],
 )
 def test_one_message_per_bad_value(tmp_path, text, needle):
@@ -142,3 +144,14 @@ def test_band_definition(tmp_path):
     assert load_config(tiny_with('[goals]\nbands = "sampled"\n', tmp_path)).goals.bands == "sampled"
     with pytest.raises(InputError, match="bands = 'exact'"):
         load_config(tiny_with('[goals]\nbands = "exact"\n', tmp_path))
+
+
+def test_stages_from_the_configuration(tmp_path):
+    """Section 4's windows as offsets from the lowest point a; anchor = 111 (paper-x's a) gives
+    the paper's fixed windows for every design."""
+    from study.metrics import Stages
+
+    assert load_config(TINY).stages == Stages()  # anchored to each design's own lowest point
+    fixed = load_config(tiny_with("[stages]\nanchor = 111.0\n", tmp_path)).stages
+    assert fixed.anchor == pytest.approx(Stages.paper_fixed().anchor)
+    assert fixed.planting == pytest.approx(Stages().planting)
