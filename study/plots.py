@@ -528,3 +528,33 @@ def sobol_bars(sb: pd.DataFrame):
         ax.set_xlabel("index [-]", fontsize=7)
     axes.flat[0].legend(fontsize=6)
     return fig
+
+
+def planting_stage(stages: dict[str, pd.DataFrame]):
+    """The planting stage of several designs side by side (issue 11 item 7): the swing angle psi
+    against the crank angle from each design's lowest point a (left), and the absolute path of P
+    near a, relative to a (right), the planting stage drawn bold.
+
+    ``stages`` maps a label to a table with ``crank_from_lowest_deg``, ``psi_deg``, ``x_rel_mm``,
+    ``y_rel_mm`` and ``planting`` (bool: inside the design's planting window). [deg, mm]
+    """
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.0))
+    colors = ["k", "tab:red", "tab:blue", "tab:green"]
+    for (label, t), color in zip(stages.items(), colors):
+        p = t[t["planting"]]
+        ax1.plot(p["crank_from_lowest_deg"], p["psi_deg"], color=color, lw=1.6, label=label)
+        ax2.plot(t["x_rel_mm"], t["y_rel_mm"], color=color, lw=0.6, alpha=0.6)
+        ax2.plot(p["x_rel_mm"], p["y_rel_mm"], color=color, lw=2.0, label=f"{label}: planting stage")
+    for y in (-3.0, 3.0):
+        ax1.axhline(y, color="grey", lw=0.6, ls=":")
+    ax1.axvline(0.0, color="grey", lw=0.6)
+    ax1.set_xlabel("crank angle from the lowest point a [deg]")
+    ax1.set_ylabel("swing angle ψ [deg]")
+    ax1.set_title("swing angle while planting", fontsize=9)
+    ax1.legend(fontsize=7)
+    ax2.set_xlabel("X_P - X_P(a) [mm]")
+    ax2.set_ylabel("Y_P - Y_P(a) [mm]")
+    ax2.set_title("path of the duckbill's tip near the lowest point", fontsize=9)
+    ax2.set_ylim(bottom=-2.0)
+    ax2.legend(fontsize=7, loc="upper right")
+    return fig

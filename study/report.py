@@ -92,6 +92,30 @@ def stage_points(ev: Evaluation, n: int = 0) -> dict[str, int]:
     }
 
 
+def planting_table(ev: Evaluation, n: int = 0, depth: float = 60.0) -> pd.DataFrame:
+    """Design ``n`` around its lowest point a in human units: crank angle from a, swing angle,
+    the absolute path relative to a (one revolution centred on a, the part within ``depth`` [mm]
+    above a), and whether each sample lies in the planting window the metrics located. [deg, mm]"""
+    k, m = ev.kinematics, ev.metrics
+    a, lo, hi = (float(m[key][n]) for key in ("theta3_lowest", "planting_lo", "planting_hi"))
+    curves = cycle_curves(ev, n)
+    rel = np.angle(np.exp(1j * (k.theta3[n] - a)))  # crank angle from a, in (-pi, pi]
+    order = np.argsort(rel)
+    i_a = int(np.argmin(np.abs(rel)))
+    wraps = (k.theta3[n] - a) - rel  # whole turns: X_P continues by one spacing per revolution
+    X = k.X_P[n] - k.spacing * np.round(wraps / (2 * np.pi))
+    t = pd.DataFrame(
+        {
+            "crank_from_lowest_deg": np.degrees(rel),
+            "psi_deg": curves["psi_deg"].to_numpy(),
+            "x_rel_mm": X - X[i_a],
+            "y_rel_mm": k.Y_P[n] - float(m["Y_lowest"][n]),
+            "planting": (rel >= lo - a - 1e-12) & (rel <= hi - a + 1e-12),
+        }
+    ).iloc[order]
+    return t[t["y_rel_mm"] <= depth].reset_index(drop=True)
+
+
 def design_figures(ev: Evaluation, out: Path, stem: str, label: str, gif: bool = True) -> dict[str, str]:
     """The paper's figure set (its Figs. 5-9 and an animation) for one evaluated design."""
     plots.use_style()
@@ -296,7 +320,20 @@ def paper_figures_section(res: Results, fig_dir: Path, goals: Goals) -> list[str
         ev = evaluate(_design(row), **res.cfg.model, samples=FIGURE_SAMPLES)
         plots.locus(ev, ax=ax, title=f"locus {name} ({row['algorithm']} seed {row['seed']})", goals=goals)
     loci = _save(fig, fig_dir / "loci.png")
+    stage_fig = _save(
+        plots.planting_stage({"paper-x": planting_table(ev_paper), "recommended": planting_table(ev_rec)}),
+        fig_dir / "planting_stage.png",
+    )
     md = [
+        "## The planting stage: paper-x and the recommended design",
+        "",
+        "The seedling must stay upright while the duckbill plants it: the swing angle over each"
+        " design's own planting stage (crank a - 12 .. a + 6 deg around its lowest point a; the"
+        " dotted lines are the +-3 deg acceptance limit), and the path of the duckbill's tip near a"
+        " (bold: the planting stage).",
+        "",
+        _img(stage_fig, "swing angle and path while planting"),
+        "",
         "## The paper's figures, for the paper's design and the recommended design",
         "",
         "### Loci of different quality (Fig. 3)",
