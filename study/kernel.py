@@ -24,18 +24,25 @@ from .kinematics import Mechanism, as_design_array, crank_grid, plant_spacing
 from .metrics import (
     CROSSING_STEP,
     CROSSING_TOL,
+    HOLE_DEPTH_TOL,
     MARGIN_NEWTON,
     NEWTON_ITERATIONS,
     NEWTON_TOL,
     TAYLOR_STEP,
+    VX_STEP,
+    Acceptance,
     Goals,
+    Stages,
+    acceptance_margins,
     acute_transmission,
     check_bands,
+    hole_depth_nodes,
 )
 
 _TWO_PI = 2.0 * math.pi
 _JIT = {"cache": True, "error_model": "numpy"}
 _acute = nb.njit(inline="always", **_JIT)(acute_transmission)
+_margins = nb.njit(**_JIT)(acceptance_margins)
 
 # quantities of the crank angle refined between samples (``metrics._q_*``)
 _Y, _X, _TH10, _GC = 0, 1, 2, 3
@@ -406,6 +413,94 @@ def _mu(d, r0, r1):
 
 
 @nb.njit(**_JIT)
+def _theta10_sample(TH, wind, j):
+    """Unwrapped theta10 at the unwrapped sample index j (``metrics._theta10_samples``). [rad]"""
+    M = TH.shape[0]
+    return TH[j % M] + _TWO_PI * wind * (j // M)
+
+
+@nb.njit(**_JIT)
+def _theta10_at(prm, TH, wind, th):
+    """theta10 at crank angle th on the samples' branch (``metrics.theta10_at``). [rad]"""
+    j = int(math.floor(th / (_TWO_PI / TH.shape[0])))
+    return _q(prm, th, _TH10, _theta10_sample(TH, wind, j))[0]
+
+
+@nb.njit(**_JIT)
+def _window_theta10(prm, TH, wind, lo, hi, T, V):
+    """Extremes of theta10 over the crank window [lo, hi] (``metrics.window_theta10``). [rad]"""
+    M = TH.shape[0]
+    h = _TWO_PI / M
+    jf = int(math.floor(lo / h)) + 1
+    jl = int(math.ceil(hi / h)) - 1
+    cnt = max(jl - jf + 1, 0)
+    T[0], V[0] = lo, _q(prm, lo, _TH10, _theta10_sample(TH, wind, jf - 1))[0]
+    for s in range(1, cnt + 1):
+        j = jf + s - 1
+        T[s] = j * h
+        V[s] = _theta10_sample(TH, wind, j)
+    T[cnt + 1], V[cnt + 1] = hi, _q(prm, hi, _TH10, V[cnt])[0]
+    vmin, _, _, vmax, _, _ = _slot_extremes(prm, T, V, 0, cnt + 1, _TH10, True)
+    return vmin, vmax
+
+
+@nb.njit(**_JIT)
+def _branches(prm, Y, j0, level, spacing):
+    """Distance between the entry and exit branches at ``level`` and its derivative in the
+    level (``metrics._branches``). [mm], [-]"""
+    n_left, n_right = _run(Y, j0, level, True)
+    if n_left < 0:
+        return spacing, 0.0
+    t_in, _, t_out, _ = _edges(prm, Y, j0, level, True, n_left, n_right)
+    w, v = prm[16], prm[19]
+    P1, vP1, _, _, _, _, _, _, _, _ = _state(prm, t_in)
+    P2, vP2, _, _, _, _, _, _, _, _ = _state(prm, t_out)
+    width = (P2.real - v * (t_out / w)) - (P1.real - v * (t_in / w))
+    slope = (vP2.real - v) / vP2.imag - (vP1.real - v) / vP1.imag
+    return width, slope if math.isfinite(slope) else 0.0
+
+
+@nb.njit(**_JIT)
+def _hole_width(prm, Y, j0, y_lo, nodes, spacing):
+    """Largest |distance| between the branches over the depths ``nodes`` (``metrics.hole_width_max``). [mm]"""
+    K = nodes.shape[0]
+    W = np.empty(K)
+    dW = np.empty(K)
+    width = -1.0
+    for i in range(K):
+        W[i], dW[i] = _branches(prm, Y, j0, y_lo + nodes[i], spacing)
+        if abs(W[i]) > width:
+            width = abs(W[i])
+    for i in range(K - 1):
+        if not dW[i] * dW[i + 1] < 0:
+            continue
+        a, b, fa, fb = nodes[i], nodes[i + 1], dW[i], dW[i + 1]
+        side = 0.0
+        for _ in range(4 * NEWTON_ITERATIONS):
+            hd = (a * fb - b * fa) / (fb - fa)
+            if not (math.isfinite(hd) and hd >= a and hd <= b):
+                hd = 0.5 * (a + b)
+            _, f = _branches(prm, Y, j0, y_lo + hd, spacing)
+            left = np.sign(f) == np.sign(fa)
+            if left and side == 1.0:
+                fb = 0.5 * fb
+            if (not left) and side == -1.0:
+                fa = 0.5 * fa
+            if left:
+                a, fa = hd, f
+            else:
+                b, fb = hd, f
+            side = 1.0 if left else -1.0
+            if not (b - a > HOLE_DEPTH_TOL and f != 0):
+                break
+        for he in (a, b):  # both ends: w may jump inside the bracket (metrics._illinois_depth)
+            wv, _ = _branches(prm, Y, j0, y_lo + he, spacing)
+            if abs(wv) > width:
+                width = abs(wv)
+    return width
+
+
+@nb.njit(**_JIT)
 def _params(x, n, l10, omega, sE, sH, v, prm):
     l1, l2, l3, l4, l5, l6, l7, l8, l9 = x[n, 0], x[n, 1], x[n, 2], x[n, 3], x[n, 4], \
         x[n, 5], x[n, 6], x[n, 7], x[n, 8]  # fmt: skip
@@ -420,7 +515,9 @@ def _params(x, n, l10, omega, sE, sH, v, prm):
 
 
 @nb.njit(parallel=True, fastmath={"arcp", "contract"}, **_JIT)
-def _evaluate(x, c3, s3, l10, v, omega, spacing, sE, sH, goals, with_mu, F, G):
+def _evaluate(
+    x, c3, s3, l10, v, omega, spacing, sE, sH, goals, with_mu, with_acc, stage, limits, nodes, F, G
+):
     N = x.shape[0]
     M = c3.shape[0]
     dt = _TWO_PI / omega / M
@@ -514,15 +611,44 @@ def _evaluate(x, c3, s3, l10, v, omega, spacing, sE, sH, goals, with_mu, F, G):
         G[n, 1] = (df_max - (l4 + l5)) / (l4 + l5)
         G[n, 2] = (abs(l8 - l9) - gmin) / (l8 + l9)
         G[n, 3] = (gmax - (l8 + l9)) / (l8 + l9)
+        if not (with_mu or with_acc):
+            continue
+        # transmission angles: dyad 1 exact (|DF| range), dyad 2 from the refined |GC| extremes
+        gc_lo, _, _, gc_hi, _, _ = _cycle_extremes(prm, GC, 0.0, _GC, T, V)
+        m1 = _acute(_mu(df_min, l4, l5), _mu(df_max, l4, l5))
+        m2 = _acute(_mu(gc_lo, l9, l8), _mu(gc_hi, l9, l8))
+        k = 4
         if with_mu:
-            gc_lo, _, _, gc_hi, _, _ = _cycle_extremes(prm, GC, 0.0, _GC, T, V)
-            m1 = _acute(_mu(df_min, l4, l5), _mu(df_max, l4, l5))
-            m2 = _acute(_mu(gc_lo, l9, l8), _mu(gc_hi, l9, l8))
             G[n, 4] = (mu_req - min(m1, m2)) / (math.pi / 2.0)
+            k = 5
+        if with_acc:
+            # stages anchored to the lowest point (or fixed), as Stages.windows
+            anchor_none, anchor, p_lo, p_hi, rp = stage
+            a = t_lo if anchor_none else anchor
+            c = (a + rp) % _TWO_PI
+            lo = a + p_lo
+            turns = math.floor(lo / _TWO_PI) * _TWO_PI
+            lo, hi = lo - turns, a + p_hi - turns
+            th_c = _theta10_at(prm, TH, wind, c)
+            s_lo, s_hi = _window_theta10(prm, TH, wind, lo, hi, T, V)
+            s_lo, s_hi = s_lo - th_c, s_hi - th_c
+            hole = _hole_width(prm, Y, j_lo, y_lo, nodes, spacing)
+            _, vP, _, _, _, _, _, _, _, ok = _state(prm, t_lo)
+            vx = vP.real - v
+            if not ok:  # next to a dead point: the central difference (metrics.vx_at)
+                vx = (_x_at(prm, t_lo + VX_STEP) - _x_at(prm, t_lo - VX_STEP)) / (2.0 * VX_STEP) * omega
+            acc = _margins(max(abs(s_lo), abs(s_hi)), s_hi - s_lo, hole, vx, min(m1, m2), y_hi - y_lo, limits)
+            for i in range(6):
+                G[n, k + i] = acc[i]
 
 
 def evaluate_fg(
-    x: np.ndarray, mechanism: Mechanism = Mechanism(), goals: Goals = Goals(), samples: int = 360
+    x: np.ndarray,
+    mechanism: Mechanism = Mechanism(),
+    goals: Goals = Goals(),
+    samples: int = 360,
+    stages: Stages = Stages(),
+    acceptance: Acceptance | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """f1..f5 and g of N designs, as ``study.metrics.evaluate`` computes them, fast.
 
@@ -537,13 +663,19 @@ def evaluate_fg(
         reference's only).
     samples : int
         Crank samples per revolution. [-]
+    stages : Stages
+        The planting stage and the swing reference c (used with ``acceptance`` only).
+    acceptance : Acceptance or None
+        With limits, G gets the six acceptance constraints (``metrics.ACCEPTANCE``) after
+        g1..g4 (g5), as ``metrics.evaluate(..., acceptance=...)``; the horizontal velocity is
+        evaluated at the lowest point's crank angle only.
 
     Returns
     -------
     F : array (N, 5)
         [mm, mm, mm, deg, deg]
-    G : array (N, 4), or (N, 5) with ``goals.min_transmission``
-        [-]
+    G : array (N, 4), (N, 5) with ``goals.min_transmission``, plus 6 with ``acceptance``
+        [-] (``metrics.constraint_names(goals, acceptance)``)
     """
     x = np.ascontiguousarray(as_design_array(x))
     if check_bands(goals.bands) != "continuous":
@@ -555,11 +687,20 @@ def evaluate_fg(
         goals.theta10_max, goals.theta10_min,
         goals.min_transmission if with_mu else 0.0,
     )  # fmt: skip
+    with_acc = acceptance is not None
+    if with_acc:
+        stages.validate()
+    anchor = stages.anchor
+    stage = (anchor is None, 0.0 if anchor is None else float(anchor), float(stages.planting[0]),
+             float(stages.planting[1]), float(stages.receiving_point))  # fmt: skip
+    limits = acceptance.limits(mechanism.v) if with_acc else (1.0,) * 6
+    nodes = hole_depth_nodes(acceptance.hole_depths if with_acc else (60.0, 100.0))
     F = np.empty((x.shape[0], 5))
-    G = np.empty((x.shape[0], 5 if with_mu else 4))
+    G = np.empty((x.shape[0], 4 + with_mu + 6 * with_acc))
     m = mechanism
     _evaluate(
         x, np.cos(th3), np.sin(th3), float(m.l10), float(m.v), float(m.omega),
-        float(plant_spacing(m.v, m.omega)), float(m.sigma_E), float(m.sigma_H), g, with_mu, F, G,
+        float(plant_spacing(m.v, m.omega)), float(m.sigma_E), float(m.sigma_H), g, with_mu, with_acc,
+        stage, tuple(float(v) for v in limits), nodes, F, G,
     )  # fmt: skip
     return F, G

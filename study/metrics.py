@@ -266,6 +266,9 @@ CROSSING_TOL = 1e-10
 #: Newton steps are taken only where both dyads' margins (h/l)^2 are at least this: next to a
 #: dead point the derivatives are not finite or not accurate, and the bracketing steps decide.
 MARGIN_NEWTON = 1e-6
+#: Next to a dead point (``MARGIN_NEWTON``) VX_P at the lowest point is the central difference
+#: of X_P over +-VX_STEP [rad] of crank: the analytic velocity is not finite or not accurate there.
+VX_STEP = 1e-4
 #: A Newton step towards a stationary point shorter than this [rad] is the last; the value at
 #: its end is the second-order Taylor value, exact to the step cubed (~1e-12 times q'').
 TAYLOR_STEP = 1e-4
@@ -722,9 +725,17 @@ def _branches(kin: Kinematics, rows: np.ndarray, j0: np.ndarray, level: np.ndarr
     return w, dw
 
 
+def hole_depth_nodes(depths: tuple[float, float]) -> np.ndarray:
+    """Depths [mm] at which the hole width is first found: ``depths`` every HOLE_DEPTH_STEP."""
+    d0, d1 = (float(v) for v in depths)
+    return np.linspace(d0, d1, max(2, int(np.ceil((d1 - d0) / HOLE_DEPTH_STEP)) + 1))
+
+
 def _illinois_depth(kin, rows, j0, y_lo, a, b, fa, fb):
     """Depths in [a, b] where dw/dh = 0 (it changes sign: fa, fb), by the Illinois method.
-    Stops when the bracket is narrower than ``HOLE_DEPTH_TOL``. [mm] (K,)"""
+    Stops when the bracket is narrower than ``HOLE_DEPTH_TOL``. Returns the final bracket's two
+    ends [mm] (K,) each: where w itself jumps (the band around the lowest point merges with
+    another dip) the sign change is a jump, and w is taken on both sides of it."""
     a, b, fa, fb = (np.array(v, dtype=np.float64) for v in (a, b, fa, fb))
     hs = 0.5 * (a + b)
     side = np.zeros(rows.size)
@@ -745,7 +756,7 @@ def _illinois_depth(kin, rows, j0, y_lo, a, b, fa, fb):
         hs[active] = h
         a[active], b[active], fa[active], fb[active], side[active] = A, B, FA, FB, np.where(left, 1.0, -1.0)
         active = active[(B - A > HOLE_DEPTH_TOL) & (f != 0)]
-    return hs
+    return a, b
 
 
 def hole_width_max(
@@ -775,7 +786,7 @@ def hole_width_max(
         The largest |w| [mm] and the depth where it occurs [mm].
     """
     d0, d1 = (float(v) for v in depths)
-    nodes = np.linspace(d0, d1, max(2, int(np.ceil((d1 - d0) / HOLE_DEPTH_STEP)) + 1))
+    nodes = hole_depth_nodes((d0, d1))
     N = y_lo.size
     rows = np.arange(N)
     W = np.empty((N, nodes.size))
@@ -786,13 +797,13 @@ def hole_width_max(
     width, depth = np.abs(W[rows, best]), nodes[best]
     n, i = np.nonzero(dW[:, :-1] * dW[:, 1:] < 0)
     if n.size:
-        hs = _illinois_depth(kin, n, j_lo[n], y_lo[n], nodes[i], nodes[i + 1], dW[n, i], dW[n, i + 1])
-        w, _ = _branches(kin, n, j_lo[n], y_lo[n] + hs)
-        # a design may have several stationary depths: keep the largest
-        order = np.argsort(np.abs(w))
-        for k in order[np.abs(w[order]) > width[n[order]]]:
-            if abs(w[k]) > width[n[k]]:
-                width[n[k]], depth[n[k]] = abs(w[k]), hs[k]
+        ends = _illinois_depth(kin, n, j_lo[n], y_lo[n], nodes[i], nodes[i + 1], dW[n, i], dW[n, i + 1])
+        for hs in ends:
+            w, _ = _branches(kin, n, j_lo[n], y_lo[n] + hs)
+            # a design may have several stationary depths: keep the largest
+            for k in np.flatnonzero(np.abs(w) > width[n]):
+                if abs(w[k]) > width[n[k]]:
+                    width[n[k]], depth[n[k]] = abs(w[k]), hs[k]
     return width, depth
 
 
@@ -1033,12 +1044,26 @@ def _stage_metrics_continuous(kin: Kinematics, path: dict[str, np.ndarray], stag
         vmin, vmax = window_theta10(kin, th, wind, out[f"{name}_lo"], out[f"{name}_hi"])
         out[f"psi_{name}_min"], out[f"psi_{name}_max"] = vmin - th_c, vmax - th_c
     k = kin.at(rows, path["theta3_lowest"])
-    out["VX_lowest"] = k.VX_P[:, 0]
+    out["VX_lowest"] = vx_at(kin, path["theta3_lowest"], k)
     out["VY_lowest"] = k.VY_P[:, 0]
     out["AX_lowest"] = k.aP.real[:, 0]
     out["AY_lowest"] = k.aP.imag[:, 0]
     out.update(transmission_extremes(kin))
     return out
+
+
+def vx_at(kin: Kinematics, theta3: np.ndarray, k: Kinematics | None = None) -> np.ndarray:
+    """Absolute horizontal velocity of P at one crank angle per design: the analytic VX_P, or
+    next to a dead point the central difference of X_P over +-VX_STEP. [mm/s] (N,)"""
+    rows = np.arange(theta3.size)
+    k = kin.at(rows, theta3) if k is None else k
+    vx = k.VX_P[:, 0].copy()
+    bad = np.flatnonzero(~_newton_ok(k))
+    if bad.size:
+        xp = kin.at(bad, theta3[bad] + VX_STEP).X_P[:, 0]
+        xm = kin.at(bad, theta3[bad] - VX_STEP).X_P[:, 0]
+        vx[bad] = (xp - xm) / (2.0 * VX_STEP) * kin.omega
+    return vx
 
 
 def _stage_metrics_sampled(kin: Kinematics, path: dict[str, np.ndarray], stages: Stages):
@@ -1092,13 +1117,122 @@ def failure(kin: Kinematics, g: np.ndarray) -> list[dict | None]:
     return out
 
 
+#: Names of the acceptance constraints (issue 11), in order.
+ACCEPTANCE = ("a_swing_abs", "a_swing_range", "a_hole", "a_vx", "a_transmission", "a_height")
+
+
+@dataclass(frozen=True)
+class Acceptance:
+    """Practical limits a design must meet to be built (issue 11; core units).
+
+    Parameters
+    ----------
+    swing_abs_max : float
+        Largest |psi| over the planting stage: the seedling must stay upright. [rad] (3 deg;
+        paper-x -2.3..2.4 deg)
+    swing_range_max : float
+        Largest max - min of psi over the planting stage. [rad] (6 deg; paper-x 4.7 deg)
+    hole_width_max : float
+        Largest distance between the entry and exit branches over ``hole_depths``. [mm] (1.5 mm;
+        paper-x 1.12 mm in this model, the paper reports 0.15..0.91 mm)
+    hole_depths : (float, float)
+        Planting depths above the lowest point over which the hole width is taken. [mm] (60, 100)
+    vx_max_share : float
+        Largest |VX_P| at the lowest point as a share of the forward speed v. [-] (1/6: 0.05 m/s
+        at 0.3 m/s, zero-speed planting; the paper quotes 0.04 m/s)
+    min_transmission : float
+        Smallest acceptable min(mu, pi - mu) of each dyad over the cycle. [rad] (30 deg)
+    height_max : float
+        Largest path height H. [mm] (450 mm: 1.5 times the goal)
+    """
+
+    swing_abs_max: float = 3 * DEG
+    swing_range_max: float = 6 * DEG
+    hole_width_max: float = 1.5
+    hole_depths: tuple[float, float] = (60.0, 100.0)
+    vx_max_share: float = 1 / 6
+    min_transmission: float = 30 * DEG
+    height_max: float = 450.0
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        for name in ("swing_abs_max", "swing_range_max", "hole_width_max", "vx_max_share",
+                     "min_transmission", "height_max"):  # fmt: skip
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"Acceptance.{name} must be a positive finite number, got {value!r}")
+        d0, d1 = self.hole_depths
+        if not (np.isfinite(d0) and np.isfinite(d1) and 0 < d0 < d1):
+            raise ValueError(f"Acceptance.hole_depths must be 0 < lo < hi [mm], got {self.hole_depths!r}")
+
+    def limits(self, v: float) -> tuple[float, ...]:
+        """The six limits in the order of ``ACCEPTANCE``, the vx limit share * |v| [mm/s]."""
+        self.validate()
+        return (self.swing_abs_max, self.swing_range_max, self.hole_width_max,
+                self.vx_max_share * abs(v), self.min_transmission, self.height_max)  # fmt: skip
+
+
+def acceptance_margins(swing_abs, swing_range, hole, vx, mu_min, height, limits):
+    """The six graded acceptance margins, <= 0 passes: (value - limit) / scale, the scale of
+    each criterion its limit (the vx one at least 1 mm/s), the transmission margin reversed
+    (limit - value) / limit. Works on arrays and (compiled, in the kernel) on scalars. [-]"""
+    lim_abs, lim_range, lim_hole, lim_vx, lim_mu, lim_h = limits
+    return (
+        (swing_abs - lim_abs) / lim_abs,
+        (swing_range - lim_range) / lim_range,
+        (hole - lim_hole) / lim_hole,
+        (np.abs(vx) - lim_vx) / np.maximum(lim_vx, 1.0),
+        (lim_mu - mu_min) / lim_mu,
+        (height - lim_h) / lim_h,
+    )
+
+
+def acceptance_metrics(m: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The planting-stage swing range and largest |psi| from the stage metrics. [rad] (N,)"""
+    lo, hi = m["psi_planting_min"], m["psi_planting_max"]
+    return {"swing_planting_range": hi - lo, "swing_planting_abs_max": np.maximum(np.abs(lo), np.abs(hi))}
+
+
+def acceptance_constraints(metrics: dict[str, np.ndarray], acceptance: Acceptance, v: float) -> np.ndarray:
+    """The acceptance criteria as graded constraints, in the order of ``ACCEPTANCE``.
+
+    Parameters
+    ----------
+    metrics : dict
+        Path and stage metrics (``evaluate(...).metrics``, stages included). [mm, rad, mm/s]
+    acceptance : Acceptance
+        The limits.
+    v : float
+        Forward speed. [mm/s]
+
+    Returns
+    -------
+    array (N, 6)
+        [-], <= 0 passes; finite for every design, unassemblable ones included.
+    """
+    m = dict(metrics)
+    if "swing_planting_range" not in m:
+        m.update(acceptance_metrics(m))
+    mu = np.minimum(m["min_transmission_DEF"], m["min_transmission_GHC"])
+    cols = acceptance_margins(
+        m["swing_planting_abs_max"], m["swing_planting_range"], m["hole_width_max"], m["VX_lowest"], mu,
+        m["H"], acceptance.limits(v),
+    )  # fmt: skip
+    return np.stack(cols, axis=1)
+
+
+def constraint_names(goals: Goals = Goals(), acceptance: Acceptance | None = None) -> tuple[str, ...]:
+    """Names of the columns of G for these goals and (optional) acceptance limits."""
+    return goals.constraint_names + (ACCEPTANCE if acceptance is not None else ())
+
+
 @dataclass(frozen=True)
 class Evaluation:
     """Objectives, constraints and metrics of N designs (arrays (N,) unless noted)."""
 
     x: np.ndarray  #: the designs, (N, 14) [mm, rad]
     F: np.ndarray  #: goal functions f1..f5, (N, 5) [mm, mm, mm, deg, deg]
-    G: np.ndarray  #: constraints, (N, 4 or 5), <= 0 feasible [-]
+    G: np.ndarray  #: constraints g1..g4 (g5) (a_* with acceptance), <= 0 feasible [-]
     metrics: dict[str, np.ndarray]  #: path and stage metrics [mm, rad, mm/s, mm/s^2]
     kinematics: Kinematics
 
@@ -1114,6 +1248,7 @@ def evaluate(
     goals: Goals = Goals(),
     samples: int = 360,
     stages: Stages | None = Stages(),
+    acceptance: Acceptance | None = None,
 ) -> Evaluation:
     """Evaluate N designs: kinematics over one revolution, metrics, f1..f5 and g.
 
@@ -1127,12 +1262,30 @@ def evaluate(
     samples : int
         Crank samples over one revolution (paper: 360, one per degree). [-]
     stages : Stages or None
-        Stage windows for the swing-angle metrics; None skips those metrics.
+        Stage windows for the swing-angle and acceptance metrics; None skips those metrics
+        (unless ``acceptance`` is given: then the default ``Stages()``).
+    acceptance : Acceptance or None
+        With limits, G gets the six acceptance constraints (``ACCEPTANCE``) after g1..g4 (g5);
+        the hole width is taken over its ``hole_depths``.
+
+    Returns
+    -------
+    Evaluation
+        With stages the metrics also hold the acceptance metrics ``swing_planting_range``,
+        ``swing_planting_abs_max`` [rad], ``hole_width_max`` [mm].
     """
     x = as_design_array(x)
     check_bands(goals.bands)
+    if acceptance is not None:
+        acceptance.validate()
+        stages = Stages() if stages is None else stages
     kin = solve(x, crank_grid(samples), mechanism)
     m = path_metrics(kin, goals)
     if stages is not None:
-        m.update(stage_metrics(kin, m, stages, goals.bands))
-    return Evaluation(x=x, F=objectives(m, goals), G=constraints(x, kin, goals), metrics=m, kinematics=kin)
+        depths = (acceptance or Acceptance()).hole_depths
+        m.update(stage_metrics(kin, m, stages, goals.bands, depths))
+        m.update(acceptance_metrics(m))
+    G = constraints(x, kin, goals)
+    if acceptance is not None:
+        G = np.hstack([G, acceptance_constraints(m, acceptance, mechanism.v)])
+    return Evaluation(x=x, F=objectives(m, goals), G=G, metrics=m, kinematics=kin)

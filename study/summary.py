@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .designs import DESIGN_COLUMNS, from_core
-from .metrics import OBJECTIVES, Evaluation, failure
+from .metrics import ACCEPTANCE, OBJECTIVES, Acceptance, Evaluation, acceptance_constraints, failure
 
 #: metric key in the core -> (column name, factor from core units to the column's unit)
 _COLUMNS: dict[str, tuple[str, float]] = {
@@ -39,11 +39,31 @@ _COLUMNS: dict[str, tuple[str, float]] = {
     "receiving_lo": ("crank_receiving_start_deg", 180.0 / np.pi),
     "receiving_hi": ("crank_receiving_end_deg", 180.0 / np.pi),
     "theta3_c": ("crank_at_c_deg", 180.0 / np.pi),
+    "swing_planting_range": ("swing_planting_range_deg", 180.0 / np.pi),
+    "swing_planting_abs_max": ("swing_planting_abs_max_deg", 180.0 / np.pi),
+    "hole_width_max": ("hole_width_max_mm", 1.0),
+    "min_transmission_DEF": ("min_transmission_DEF_deg", 180.0 / np.pi),
+    "min_transmission_GHC": ("min_transmission_GHC_deg", 180.0 / np.pi),
+}
+
+#: accept_* verdict -> the acceptance margins it needs at or below 0
+VERDICTS: dict[str, tuple[str, ...]] = {
+    "accept_swing": ("a_swing_abs", "a_swing_range"),
+    "accept_hole": ("a_hole",),
+    "accept_vx": ("a_vx",),
+    "accept_transmission": ("a_transmission",),
+    "accept_height": ("a_height",),
 }
 
 
-def columns(ev: Evaluation) -> dict[str, np.ndarray]:
-    """Flat columns (N,) of an evaluation: design, f1..f5, g, metrics, flags. [units in names]"""
+def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dict[str, np.ndarray]:
+    """Flat columns (N,) of an evaluation: design, f1..f5, g, metrics, flags. [units in names]
+
+    Where the evaluation has its stage metrics and ``acceptance`` is given, also the six
+    acceptance margins ``a_*`` (``metrics.ACCEPTANCE``, <= 0 passes), one verdict per limit
+    (``accept_swing``: both swing limits, ``accept_hole``, ``accept_vx``,
+    ``accept_transmission``, ``accept_height``) and ``accepted``: all of them and assemblable.
+    """
     out: dict[str, np.ndarray] = {}
     x_deg = from_core(ev.x)
     for k, name in enumerate(DESIGN_COLUMNS):
@@ -56,11 +76,14 @@ def columns(ev: Evaluation) -> dict[str, np.ndarray]:
         if key in ev.metrics:
             out[name] = ev.metrics[key] * factor
     out["theta10_range_deg"] = out["theta10_max_deg"] - out["theta10_min_deg"]
-    if "mu_DEF_min" in ev.metrics:
-        for dyad in ("DEF", "GHC"):
-            lo, hi = out[f"mu_{dyad}_min_deg"], out[f"mu_{dyad}_max_deg"]
-            out[f"min_transmission_{dyad}_deg"] = np.minimum(lo, 180.0 - hi)
     out["assemblable"] = ev.assemblable
+    if acceptance is not None and "hole_width_max" in ev.metrics:
+        a = acceptance_constraints(ev.metrics, acceptance, ev.kinematics.v)
+        for k, name in enumerate(ACCEPTANCE):
+            out[name] = a[:, k]
+        for verdict, names in VERDICTS.items():
+            out[verdict] = np.all([out[n] <= 0 for n in names], axis=0)
+        out["accepted"] = np.all([out[v] for v in VERDICTS], axis=0) & ev.assemblable
     return out
 
 
@@ -77,6 +100,9 @@ def records(ev: Evaluation) -> list[dict]:
         }
         for name, values in cols.items():
             if name in DESIGN_COLUMNS or name == "assemblable":
+                continue
+            if values.dtype == bool:
+                rec[name] = bool(values[n])
                 continue
             if name in OBJECTIVES or (name.startswith("g") and name[1:].isdigit()):
                 continue

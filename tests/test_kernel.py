@@ -5,7 +5,7 @@ import pytest
 from conftest import random_designs
 
 from study.kernel import evaluate_fg
-from study.metrics import DEG, Goals, evaluate
+from study.metrics import DEG, Acceptance, Goals, Stages, evaluate
 
 RTOL = 1e-9
 
@@ -51,3 +51,18 @@ def test_kernel_computes_the_continuous_definition_only(paper_x):
         evaluate_fg(paper_x, goals=Goals(bands="sampled"))
     with pytest.raises(ValueError, match="'nearest'"):
         evaluate_fg(paper_x, goals=Goals(bands="nearest"))
+
+
+@pytest.mark.parametrize("stages", [Stages(), Stages.paper_fixed()], ids=["anchored", "fixed"])
+def test_kernel_acceptance_constraints_match_reference(stages, paper_x):
+    """With acceptance limits the kernel's G holds the same six graded columns as the reference,
+    for assemblable and unassemblable designs alike (and with g5)."""
+    x = np.vstack([paper_x, random_designs(800, seed=11)])
+    goals = Goals(min_transmission=30 * DEG)
+    ev = evaluate(x, goals=goals, stages=stages, acceptance=Acceptance())
+    F, G = evaluate_fg(x, goals=goals, stages=stages, acceptance=Acceptance())
+    assert G.shape == (len(x), 11) and np.all(np.isfinite(G))
+    np.testing.assert_allclose(F, ev.F, rtol=RTOL, atol=RTOL)
+    np.testing.assert_allclose(G, ev.G, rtol=RTOL, atol=RTOL)
+    assert 0.1 < ev.assemblable.mean() < 0.9
+    assert np.all(G[0, 5:] < 0)  # paper-x passes

@@ -4,8 +4,21 @@ import numpy as np
 import pytest
 from conftest import random_designs
 
-from study.kinematics import solve
-from study.metrics import DEG, Goals, Stages, constraints, evaluate, hole_width, path_metrics, swing_angle
+from study.kinematics import Kinematics, solve
+from study.metrics import (
+    ACCEPTANCE,
+    DEG,
+    Acceptance,
+    Goals,
+    Stages,
+    constraint_names,
+    constraints,
+    evaluate,
+    hole_width,
+    hole_width_max,
+    path_metrics,
+    swing_angle,
+)
 
 # Reported by the paper for its optimiser's vector X (section 4).
 PAPER_HEIGHT_MM = 300.0  # "轨迹高度为 300 mm", rounded to the mm
@@ -620,3 +633,158 @@ def test_swing_angle_is_zero_at_c(paper_x):
 def test_stages_are_validated(paper_x, stages, field):
     with pytest.raises(ValueError, match=f"Stages.{field}"):
         evaluate(paper_x, stages=stages)
+
+
+# ---------------------------------------------------------------------------------------------
+# Issue 11, item 1: acceptance metrics and graded acceptance constraints
+# ---------------------------------------------------------------------------------------------
+
+
+def test_acceptance_metrics_of_paper_x(paper_x):
+    """Hand-checked figures of paper-x (section 4 and issue 11): with the paper's fixed windows
+    the planting swing runs -2.26..2.40 deg; the smallest transmission angle at E is 30.0 deg;
+    the hole width is 1.12 mm, largest at 60 mm depth; |vx| at the lowest point is 0.016 m/s at
+    the sample 111 deg (sampled definition) and 0.0137 m/s at the continuous lowest point,
+    crank 110.69 deg."""
+    m = evaluate(paper_x, stages=PAPER_STAGES, acceptance=Acceptance()).metrics
+    assert np.degrees(m["psi_planting_min"][0]) == pytest.approx(-2.26, abs=0.01)
+    assert np.degrees(m["psi_planting_max"][0]) == pytest.approx(2.40, abs=0.01)
+    assert np.degrees(m["swing_planting_range"][0]) == pytest.approx(4.67, abs=0.01)
+    assert np.degrees(m["swing_planting_abs_max"][0]) == pytest.approx(2.40, abs=0.01)
+    assert np.degrees(m["min_transmission_DEF"][0]) == pytest.approx(30.0, abs=0.05)
+    assert np.degrees(m["min_transmission_GHC"][0]) == pytest.approx(60.3, abs=0.05)
+    assert m["hole_width_max"][0] == pytest.approx(1.12, abs=0.01)
+    assert m["hole_depth_at_max"][0] == pytest.approx(60.0)
+    assert abs(m["VX_lowest"][0]) * 1e-3 == pytest.approx(0.0137, abs=0.0002)
+    sampled = evaluate(paper_x, goals=SAMPLED, stages=PAPER_STAGES).metrics
+    assert abs(sampled["VX_lowest"][0]) * 1e-3 == pytest.approx(0.016, abs=0.0005)
+    # independently: the central difference of X_P at the continuous lowest point
+    a = m["theta3_lowest"][0]
+    k = solve(paper_x, np.array([a - 1e-5, a + 1e-5]))
+    assert m["VX_lowest"][0] == pytest.approx(np.diff(k.X_P[0])[0] / (2e-5 / (2 * np.pi)), rel=1e-6)
+
+
+def test_hole_width_sampled_and_continuous_agree(paper_x):
+    """The continuous hole width at the depth of its maximum against the sampled one at 36,000."""
+    m = evaluate(paper_x, acceptance=Acceptance()).metrics
+    k = solve(paper_x, np.arange(36000) * (2 * np.pi / 36000))
+    assert m["hole_width_max"][0] == pytest.approx(hole_width(k, m["hole_depth_at_max"][0])[0], abs=1e-3)
+
+
+class _Synthetic(Kinematics):
+    """A path P(theta3) given in closed form: Y = -100 cos(theta3) (one dip at theta3 = 0,
+    height 200 mm), absolute X = amp sin(k theta3) + 20 cos^2(theta3), the machine at rest (v = 0)."""
+
+    def at(self, rows, theta3):
+        return _synthetic(np.asarray(theta3, dtype=float)[:, None], self.amp_k)
+
+
+def _synthetic(th, amp_k):
+    amp, k = amp_k
+    X = amp * np.sin(k * th) + 20 * np.cos(th) ** 2
+    X1 = amp * k * np.cos(k * th) - 40 * np.cos(th) * np.sin(th)
+    X2 = -amp * k * k * np.sin(k * th) - 40 * np.cos(2 * th)
+    Y, Y1, Y2 = -100 * np.cos(th), 100 * np.sin(th), 100 * np.cos(th)
+    w = 2 * np.pi  # [rad/s]: d/dt = w d/dtheta
+    one = np.ones_like(th)
+    kin = _Synthetic(
+        theta3=th, t=th / w, B=0j * one[:, :1], C=0j * one[:, :1], D=0j * one, E=0j * one, F=0j * one,
+        G=0j * one, H=0j * one, P=X + 1j * Y, vP=w * (X1 + 1j * Y1), aP=w * w * (X2 + 1j * Y2),
+        omega9=0 * th, margin_DEF=one, margin_GHC=one, v=0.0, omega=w,
+    )  # fmt: skip
+    object.__setattr__(kin, "amp_k", amp_k)
+    return kin
+
+
+@pytest.mark.parametrize("samples", [90, 360])
+def test_hole_width_of_a_path_that_retraces_itself_is_zero(samples):
+    """Entry and exit branches at the same X for every depth: the hole width is 0. With the
+    exit branch moved by amp sin(4 theta3) the width is |2 amp sin(4 theta3)|, largest (2 amp)
+    at theta3 = 67.5 deg: depth 100 (1 - cos 67.5 deg) = 61.73 mm, inside 60..100 mm, where the
+    refinement must find it."""
+    th = np.arange(samples)[None, :] * (2 * np.pi / samples)
+    flat = _synthetic(th, (0.0, 4.0))
+    j, y = np.array([0]), np.array([-100.0])
+    width, _ = hole_width_max(flat, j, y, (60.0, 100.0))
+    assert width[0] == pytest.approx(0.0, abs=1e-9)
+    moved = _synthetic(th, (0.3, 4.0))
+    width, depth = hole_width_max(moved, j, y, (60.0, 100.0))
+    assert width[0] == pytest.approx(0.6, abs=1e-9)
+    assert depth[0] == pytest.approx(100 * (1 - np.cos(np.radians(67.5))), abs=1e-6)
+
+
+def test_swing_range_invariant_to_the_reference_turn():
+    """Moving c by a full turn (theta10(c) on another turn, 2 pi added) leaves the swing range
+    and the largest |psi| unchanged; the range does not depend on c at all."""
+    x = _assemblable_designs(20, seed=77)
+    base = evaluate(x, acceptance=Acceptance()).metrics
+    turned = evaluate(x, stages=Stages(receiving_point=(-102 + 360) * DEG), acceptance=Acceptance()).metrics
+    other = evaluate(x, stages=Stages(receiving_point=-60 * DEG), acceptance=Acceptance()).metrics
+    for key in ("swing_planting_range", "swing_planting_abs_max", "psi_planting_min", "psi_planting_max"):
+        np.testing.assert_allclose(turned[key], base[key], atol=1e-12)
+    np.testing.assert_allclose(other["swing_planting_range"], base["swing_planting_range"], atol=1e-12)
+
+
+def test_acceptance_constraints_graded_and_finite():
+    """Finite for every design, unassemblable ones included, and graded: no column takes one
+    value over many designs."""
+    x = random_designs(1500, seed=31)
+    ev = evaluate(x, acceptance=Acceptance())
+    a = ev.G[:, 4:]
+    assert a.shape == (1500, 6)
+    assert np.all(np.isfinite(a))
+    bad = ~ev.assemblable
+    assert bad.sum() > 200
+    for k in range(6):
+        assert np.unique(np.round(a[bad, k], 9)).size > 0.8 * bad.sum(), ACCEPTANCE[k]
+    assert constraint_names(Goals(), Acceptance()) == ("g1", "g2", "g3", "g4") + ACCEPTANCE
+
+
+def test_acceptance_margins_follow_their_definitions(paper_x):
+    acc = Acceptance()
+    ev = evaluate(paper_x, acceptance=acc)
+    m, a = ev.metrics, ev.G[0, 4:]
+    assert a[0] == pytest.approx((m["swing_planting_abs_max"][0] - 3 * DEG) / (3 * DEG))
+    assert a[1] == pytest.approx((m["swing_planting_range"][0] - 6 * DEG) / (6 * DEG))
+    assert a[2] == pytest.approx((m["hole_width_max"][0] - 1.5) / 1.5)
+    assert a[3] == pytest.approx((abs(m["VX_lowest"][0]) - 50.0) / 50.0)
+    mu = min(m["min_transmission_DEF"][0], m["min_transmission_GHC"][0])
+    assert a[4] == pytest.approx((30 * DEG - mu) / (30 * DEG))
+    assert a[5] == pytest.approx((m["H"][0] - 450.0) / 450.0)
+    assert np.all(a < 0)  # paper-x passes every limit (transmission by 0.03 deg)
+
+
+@pytest.mark.parametrize(
+    "acceptance, field",
+    [
+        (Acceptance(hole_depths=(100.0, 60.0)), "hole_depths"),
+        (Acceptance(swing_abs_max=-1.0), "swing_abs_max"),
+    ],
+)
+def test_acceptance_is_validated(paper_x, acceptance, field):
+    with pytest.raises(ValueError, match=f"Acceptance.{field}"):
+        evaluate(paper_x, acceptance=acceptance)
+
+
+def test_summary_columns_carry_the_acceptance_verdicts(paper_x):
+    """summary.columns: the acceptance metrics with units, the six margins and the verdicts;
+    paper-x is accepted, a design taller than 450 mm fails only where it must."""
+    from study.summary import VERDICTS, columns
+
+    x = random_designs(400, seed=12)
+    ev = evaluate(np.vstack([paper_x, x]))
+    cols = columns(ev)
+    for name in ("swing_planting_range_deg", "swing_planting_abs_max_deg", "hole_width_max_mm",
+                 "vx_at_lowest_m_s", "min_transmission_DEF_deg", "min_transmission_GHC_deg", "height_mm",
+                 *ACCEPTANCE, *VERDICTS, "accepted"):  # fmt: skip
+        assert name in cols, name
+    assert cols["accepted"][0]
+    tall = cols["height_mm"] > 450
+    assert tall.any() and not cols["accept_height"][tall].any() and not cols["accepted"][tall].any()
+    both = cols["accept_swing"] == ((cols["a_swing_abs"] <= 0) & (cols["a_swing_range"] <= 0))
+    assert both.all()
+    accepted = np.all([cols[v] for v in VERDICTS], axis=0) & cols["assemblable"]
+    np.testing.assert_array_equal(cols["accepted"], accepted)
+    assert np.degrees(ev.metrics["min_transmission_DEF"][0]) == pytest.approx(
+        cols["min_transmission_DEF_deg"][0]
+    )
