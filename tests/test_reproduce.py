@@ -47,3 +47,21 @@ def test_reported_height_d1_d2_lie_within_the_printing_precision_of_x():
     for r in printing_precision():
         assert r["min"] <= r["reported"] <= r["max"], r
         assert r["min"] <= r["at_x"] <= r["max"]
+
+
+def test_both_definitions_are_shown_and_the_sampled_one_explains_d2():
+    """The table has the sampled and the continuous definition for both designs; the paper's
+    d2 = 217 mm of paper-x is the sampled definition's (216.5 mm, within its rounding), while the
+    continuous path gives 218.0 mm; the height and d1 agree under both within 0.05 mm."""
+    from study.reproduce import render
+
+    rows, notes = reproduction()
+    by_key = {r["key"]: r for r in rows}
+    for r in rows:
+        for design in ("paper", "paper-x"):
+            assert np.isfinite(r[f"{design}_continuous"]) or not np.isfinite(r[design])
+    d2 = by_key["top_width_mm"]
+    assert abs(d2["paper-x"] - 217.0) <= 0.5 < abs(d2["paper-x_continuous"] - 217.0)
+    for key in ("height_mm", "lower_width_mm"):
+        assert abs(by_key[key]["paper-x"] - by_key[key]["paper-x_continuous"]) < 0.05
+    assert "paper-x continuous" in render(rows, notes)
