@@ -57,22 +57,38 @@ def versions() -> dict[str, str]:
 # ---------------------------------------------------------------- Parquet
 
 
+def reference_row(cfg: Config) -> pd.Series:
+    """Paper-x's columns at the configured operating point: the reference of
+    ``beats_paper_everywhere``."""
+    from .designs import named_design_deg
+
+    ev = evaluate(to_core(named_design_deg("paper-x")), **cfg.model, samples=cfg.samples)
+    return pd.DataFrame(columns(ev, cfg.acceptance)).iloc[0]
+
+
 def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 128) -> pd.DataFrame:
     """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name.
 
     Every value comes from the reference path (``study.metrics.evaluate``) with the model of
-    ``cfg``, in chunks of ``chunk`` designs (they bound the (chunk, samples) complex arrays'
-    memory; each design's values do not depend on the others in its chunk).
+    ``cfg``; the verdicts ``accepted`` (the limits of ``cfg.acceptance``), ``dominates_paper``,
+    ``meets_all_goals`` and ``beats_paper_everywhere`` (better than paper-x in f1..f5 and no worse
+    in each acceptance metric, ``study.fronts.no_worse_everywhere``), in chunks of ``chunk``
+    designs (they bound the (chunk, samples) complex arrays' memory; each design's values do not
+    depend on the others in its chunk).
     """
     empty = len(x) == 0
     if empty:  # the same columns, no rows: evaluate one placeholder design and drop it
         x = to_core(bounds_deg()[0])[None, :]
+    from .fronts import no_worse_everywhere
+
+    paper = reference_row(cfg)
     parts = []
     for start in range(0, len(x), chunk):
         ev = evaluate(x[start : start + chunk], **cfg.model, samples=cfg.samples)
-        df = pd.DataFrame(columns(ev))
+        df = pd.DataFrame(columns(ev, cfg.acceptance))
         df["dominates_paper"] = ev.assemblable & dominates(ev.F, f_paper)
         df["meets_all_goals"] = ev.assemblable & np.all(ev.F <= 0, axis=1)
+        df["beats_paper_everywhere"] = df["dominates_paper"] & no_worse_everywhere(df, paper)
         parts.append(df)
     df = parts[0] if len(parts) == 1 else pd.concat(parts, ignore_index=True)
     return df.iloc[:0] if empty else df
@@ -129,6 +145,7 @@ class TaskResult:
     run: RunResult
     front: pd.DataFrame  #: ``design_frame`` of the run's final front
     archive: pd.DataFrame  #: ``design_frame`` of the run's archive
+    everywhere: pd.DataFrame  #: ``design_frame`` of the designs beating paper-x everywhere
     frames_s: float  #: wall time spent building the two frames [s]
     frames_cpu_s: float = 0.0  #: CPU time of the same [s]
 
@@ -145,12 +162,13 @@ def run_task(cfg: Config, algorithm: str, seed: int) -> TaskResult:
     t, c = time.perf_counter(), time.process_time()
     f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
     front, archive = design_frame(r.X, cfg, f_paper), design_frame(r.archive_X, cfg, f_paper)
-    return TaskResult(r, front, archive, time.perf_counter() - t, time.process_time() - c)
+    everywhere = design_frame(r.everywhere_X, cfg, f_paper)
+    return TaskResult(r, front, archive, everywhere, time.perf_counter() - t, time.process_time() - c)
 
 
 def store_run(root: Path, cfg: Config, task: TaskResult) -> dict:
     """Write a run's archive, history and front (the front last: it marks the run done)."""
-    r, front, archive = task.run, task.front, task.archive
+    r, front, archive, everywhere = task.run, task.front, task.archive, task.everywhere
     f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
     meta = {
         "study": cfg.study, "algorithm": r.algorithm, "seed": r.seed, "config": cfg.as_dict(),
@@ -160,7 +178,9 @@ def store_run(root: Path, cfg: Config, task: TaskResult) -> dict:
         "frames_cpu_s": task.frames_cpu_s,
         "evaluations_to_first_dominating_paper": r.first_dominating,
         "evaluations_to_first_meeting_all_goals": r.first_meeting_goals,
-        "front_size": len(front), "archive_size": len(archive),
+        "evaluations_to_first_beating_paper_everywhere": r.first_everywhere,
+        "front_size": len(front), "archive_size": len(archive), "everywhere_size": len(everywhere),
+        "archive_accepted": int(archive["accepted"].sum()),
         "front_dominating_paper": int(front["dominates_paper"].sum()),
         "front_meeting_all_goals": int(front["meets_all_goals"].sum()),
         "archive_dominating_paper": int(archive["dominates_paper"].sum()),
@@ -174,6 +194,7 @@ def store_run(root: Path, cfg: Config, task: TaskResult) -> dict:
     ]
     snapshot_df = pd.concat(snaps, ignore_index=True) if snaps else pd.DataFrame()
     write_parquet(archive, run_dir(root, "archive", r.algorithm, r.seed) / "archive.parquet", meta)
+    write_parquet(everywhere, run_dir(root, "everywhere", r.algorithm, r.seed) / "everywhere.parquet", meta)
     write_parquet(snapshot_df, run_dir(root, "snapshots", r.algorithm, r.seed) / "snapshots.parquet", meta)
     write_parquet(history, run_dir(root, "history", r.algorithm, r.seed) / "history.parquet", meta)
     write_parquet(front, front_path(root, r.algorithm, r.seed), meta)
@@ -372,6 +393,7 @@ def finalise(cfg: Config, root: Path, chash: str) -> dict:
 
     archives = load_runs(root, "archive")
     front = global_front(archives)
+    everywhere = global_front(load_runs(root, "everywhere"))
     summary = {
         "study": cfg.study, "config_hash": chash, "inputs": _inputs_of_summary(cfg, root),
         "set": "global Pareto front: the non-dominated union of every run's archive",
@@ -380,7 +402,17 @@ def finalise(cfg: Config, root: Path, chash: str) -> dict:
         "front_designs": int(len(front)),
         "dominating_paper": int(front["dominates_paper"].sum()),
         "meeting_all_goals": int(front["meets_all_goals"].sum()),
+        "accepted": int(front["accepted"].sum()),
+        "beating_paper_everywhere": int(front["beats_paper_everywhere"].sum()),
+        "everywhere_designs": int(len(everywhere)),
+        "everywhere_set": "the non-dominated union of the runs' everywhere datasets",
+        "everywhere_meeting_all_goals": int(everywhere["meets_all_goals"].sum()),
     }  # fmt: skip
+    write_parquet(
+        everywhere,
+        root / "everywhere_front" / "everywhere_front.parquet",
+        {**summary, "config": cfg.as_dict()},
+    )
     write_parquet(
         front, root / "front" / "front.parquet", {**summary, "config": cfg.as_dict(), "versions": versions()}
     )

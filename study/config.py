@@ -45,7 +45,7 @@ import numpy as np
 
 from .designs import InputError, bounds_deg, data_dir, named_design_deg
 from .kinematics import Mechanism
-from .metrics import BANDS, DEG, Goals, Stages
+from .metrics import BANDS, DEG, Acceptance, Goals, Stages
 
 #: the paper's values of the model sections (sections 3.1, 3.2, 4), the defaults of every file
 MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
@@ -65,6 +65,15 @@ MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
         "theta10_min_deg": 285.0,
         "theta10_max_deg": 315.0,
         "bands": "continuous",
+    },
+    "acceptance": {
+        "swing_abs_max_deg": 3.0,
+        "swing_range_max_deg": 6.0,
+        "hole_width_max_mm": 1.5,
+        "hole_depths_mm": [60.0, 100.0],
+        "vx_max_share_of_forward_speed": 1.0 / 6.0,
+        "min_transmission_deg": 30.0,
+        "height_max_mm": 450.0,
     },
     "stages": {
         "anchor": "lowest",
@@ -113,6 +122,7 @@ class Config(Mapping):
     mechanism: Mechanism
     goals: Goals
     stages: Stages
+    acceptance: Acceptance
     samples: int
     compress: tuple[float, ...] | None
     source: str = ""
@@ -203,12 +213,23 @@ def build_config(raw: Mapping, source: str = "") -> Config:
         receiving_point=float(st["receiving_point_deg"]) * DEG,
         receiving=(float(st["receiving_deg"][0]) * DEG, float(st["receiving_deg"][1]) * DEG),
     )
+    ac = settings["acceptance"]
+    acceptance = Acceptance(
+        swing_abs_max=float(ac["swing_abs_max_deg"]) * DEG,
+        swing_range_max=float(ac["swing_range_max_deg"]) * DEG,
+        hole_width_max=float(ac["hole_width_max_mm"]),
+        hole_depths=(float(ac["hole_depths_mm"][0]), float(ac["hole_depths_mm"][1])),
+        vx_max_share=float(ac["vx_max_share_of_forward_speed"]),
+        min_transmission=float(ac["min_transmission_deg"]) * DEG,
+        height_max=float(ac["height_max_mm"]),
+    )
     compress = settings["problem"].get("compress")
     return Config(
         settings=settings,
         mechanism=mechanism,
         goals=goals,
         stages=stages,
+        acceptance=acceptance,
         samples=int(settings["problem"]["samples"]),
         compress=None if compress is None else tuple(float(c) for c in compress),
         source=source,
@@ -306,6 +327,18 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
             raise bad("stages", key, "needs two offsets [from, to] in deg, from < to, within one turn")
     if not _number(stages["receiving_point_deg"]):
         raise bad("stages", "receiving_point_deg", "must be a number (deg)")
+
+    # [acceptance] (issue 11: practical limits)
+    acc = {**MODEL_DEFAULTS["acceptance"], **cfg.get("acceptance", {})}
+    for key in ("swing_abs_max_deg", "swing_range_max_deg", "hole_width_max_mm",
+                "vx_max_share_of_forward_speed", "min_transmission_deg", "height_max_mm"):  # fmt: skip
+        if not _number(acc[key]) or acc[key] <= 0:
+            raise bad("acceptance", key, "must be a positive number")
+    if acc["min_transmission_deg"] >= 90:
+        raise bad("acceptance", "min_transmission_deg", "must lie below 90 deg")
+    d = acc["hole_depths_mm"]
+    if not (isinstance(d, list) and len(d) == 2 and all(_number(e) for e in d) and 0 < d[0] < d[1]):
+        raise bad("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to")
 
     # [problem]
     samples = need("problem", "samples")

@@ -11,6 +11,7 @@ Pure pandas/numpy on frames already read: no I/O here.
 from __future__ import annotations
 
 import moocore
+import numpy as np
 import pandas as pd
 
 F_COLS = ["f1", "f2", "f3", "f4", "f5"]
@@ -71,5 +72,30 @@ def no_worse_everywhere(df: pd.DataFrame, ref: pd.Series | dict) -> pd.Series:
     for col, (better, tie) in EVERYWHERE.items():
         v = df["vx_at_lowest_m_s"].abs() if col == "abs_vx_at_lowest_m_s" else df[col]
         r = abs(ref["vx_at_lowest_m_s"]) if col == "abs_vx_at_lowest_m_s" else ref[col]
+        ok &= (v <= r + tie) if better == "lower" else (v >= r - tie)
+    return ok
+
+
+#: the kernel's acceptance metrics (``study.kernel.KERNEL_METRICS``, core units) of each
+#: EVERYWHERE column, and the factor from core units to the column's
+KERNEL_COLUMNS = {
+    "swing_planting_abs_max_deg": (0, 180.0 / np.pi),
+    "swing_planting_range_deg": (1, 180.0 / np.pi),
+    "hole_width_max_mm": (2, 1.0),
+    "abs_vx_at_lowest_m_s": (3, 1e-3),
+    "min_transmission_DEF_deg": (4, 180.0 / np.pi),
+    "min_transmission_GHC_deg": (5, 180.0 / np.pi),
+}
+
+
+def no_worse_everywhere_core(A: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """:func:`no_worse_everywhere` on the kernel's acceptance metrics (N, 6) in core units, against
+    paper-x's (6,): the same test, the same ties. [bool] (N,)"""
+    ok = np.ones(len(A), dtype=bool)
+    for col, (better, tie) in EVERYWHERE.items():
+        k, factor = KERNEL_COLUMNS[col]
+        v, r = A[:, k] * factor, ref[k] * factor
+        if col == "abs_vx_at_lowest_m_s":
+            v, r = np.abs(v), abs(r)
         ok &= (v <= r + tie) if better == "lower" else (v >= r - tie)
     return ok

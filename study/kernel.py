@@ -516,7 +516,7 @@ def _params(x, n, l10, omega, sE, sH, v, prm):
 
 @nb.njit(parallel=True, fastmath={"arcp", "contract"}, **_JIT)
 def _evaluate(
-    x, c3, s3, l10, v, omega, spacing, sE, sH, goals, with_mu, with_acc, stage, limits, nodes, F, G
+    x, c3, s3, l10, v, omega, spacing, sE, sH, goals, with_mu, with_acc, stage, limits, nodes, F, G, A
 ):
     N = x.shape[0]
     M = c3.shape[0]
@@ -640,6 +640,13 @@ def _evaluate(
             acc = _margins(max(abs(s_lo), abs(s_hi)), s_hi - s_lo, hole, vx, min(m1, m2), y_hi - y_lo, limits)
             for i in range(6):
                 G[n, k + i] = acc[i]
+            A[n, 0], A[n, 1], A[n, 2] = max(abs(s_lo), abs(s_hi)), s_hi - s_lo, hole
+            A[n, 3], A[n, 4], A[n, 5] = vx, m1, m2
+
+
+#: the acceptance metrics ``evaluate_fg(..., metrics_out=...)`` fills, in order [rad, rad, mm, mm/s, rad, rad]
+KERNEL_METRICS = ("swing_planting_abs_max", "swing_planting_range", "hole_width_max", "VX_lowest",
+                  "min_transmission_DEF", "min_transmission_GHC")  # fmt: skip
 
 
 def evaluate_fg(
@@ -649,6 +656,7 @@ def evaluate_fg(
     samples: int = 360,
     stages: Stages = Stages(),
     acceptance: Acceptance | None = None,
+    metrics_out: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """f1..f5 and g of N designs, as ``study.metrics.evaluate`` computes them, fast.
 
@@ -669,6 +677,10 @@ def evaluate_fg(
         With limits, G gets the six acceptance constraints (``metrics.ACCEPTANCE``) after
         g1..g4 (g5), as ``metrics.evaluate(..., acceptance=...)``; the horizontal velocity is
         evaluated at the lowest point's crank angle only.
+    metrics_out : array (N, 6) or None
+        With ``acceptance``, filled with the acceptance metrics themselves (``KERNEL_METRICS``):
+        largest |psi| and range of psi over the planting stage [rad], the hole width [mm], VX_P at
+        the lowest point [mm/s], min(mu, pi - mu) of dyad DEF and of dyad GHC [rad].
 
     Returns
     -------
@@ -697,10 +709,13 @@ def evaluate_fg(
     nodes = hole_depth_nodes(acceptance.hole_depths if with_acc else (60.0, 100.0))
     F = np.empty((x.shape[0], 5))
     G = np.empty((x.shape[0], 4 + with_mu + 6 * with_acc))
+    if metrics_out is not None and (not with_acc or metrics_out.shape != (x.shape[0], 6)):
+        raise ValueError("metrics_out needs acceptance limits and shape (N, 6)")
+    A = metrics_out if metrics_out is not None else np.empty((x.shape[0] if with_acc else 1, 6))
     m = mechanism
     _evaluate(
         x, np.cos(th3), np.sin(th3), float(m.l10), float(m.v), float(m.omega),
         float(plant_spacing(m.v, m.omega)), float(m.sigma_E), float(m.sigma_H), g, with_mu, with_acc,
-        stage, tuple(float(v) for v in limits), nodes, F, G,
+        stage, tuple(float(v) for v in limits), nodes, F, G, A,
     )  # fmt: skip
     return F, G

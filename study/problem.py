@@ -16,9 +16,10 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from .designs import bounds_deg, named_design_deg, to_core
+from .fronts import no_worse_everywhere_core
 from .kernel import evaluate_fg
 from .kinematics import Mechanism
-from .metrics import Goals
+from .metrics import ACCEPTANCE, Acceptance, Goals, Stages
 
 
 def paper_objectives(
@@ -196,36 +197,71 @@ class MechanismProblem(Problem):
         mechanism: Mechanism = Mechanism(),
         goals: Goals = Goals(),
         compress: np.ndarray | None = None,
+        stages: Stages = Stages(),
+        acceptance: Acceptance = Acceptance(),
+        constrained: bool = False,
     ):
         lb, ub = (to_core(b) for b in bounds_deg())
-        super().__init__(n_var=14, n_obj=5, n_ieq_constr=len(goals.constraint_names), xl=lb, xu=ub)
+        self.n_dead = len(goals.constraint_names)
+        n_constr = self.n_dead + (len(ACCEPTANCE) if constrained else 0)
+        super().__init__(n_var=14, n_obj=5, n_ieq_constr=n_constr, xl=lb, xu=ub)
         self.samples, self.mechanism, self.goals = samples, mechanism, goals
+        self.stages, self.acceptance, self.constrained = stages, acceptance, constrained
         self.compress = None if compress is None else np.asarray(compress, dtype=float)
-        self.f_paper = paper_objectives(samples, mechanism, goals)
+        x_paper = to_core(named_design_deg("paper-x"))[None, :]
+        self.f_paper, _, self.a_paper = self._kernel(x_paper)
+        self.f_paper, self.a_paper = self.f_paper[0], self.a_paper[0]
         self.archive = Archive()
+        self.everywhere = Archive()  #: designs better than paper-x in f1..f5 and no worse in acceptance
         self.n_evals = 0
         self.model_s = 0.0  #: wall time in the model (kernel) [s]
         self.bookkeeping_s = 0.0  #: wall time in the first-found checks and buffering [s]
         self.first_dominating: int | None = None
         self.first_meeting_goals: int | None = None
+        self.first_everywhere: int | None = None
+
+    def _kernel(self, x: np.ndarray):
+        A = np.empty((x.shape[0], 6))
+        F, G = evaluate_fg(x, self.mechanism, self.goals, self.samples, self.stages, self.acceptance, A)
+        return F, G, A
 
     def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Evaluate and book-keep a batch (any caller: pymoo or the hybrid phase)."""
+        """Evaluate and book-keep a batch (any caller: pymoo or the hybrid phase).
+
+        Every evaluation computes the acceptance metrics too (the kernel's ``metrics_out``): the
+        constrained (engineering) study passes their graded margins to the search as constraints,
+        and every run keeps the designs that beat paper-x everywhere (better in f1..f5 and no worse
+        in each acceptance metric, ``study.fronts.no_worse_everywhere_core``) in its own archive.
+        Returns F and the constraints the search sees (g1..g4, plus the acceptance margins when
+        constrained).
+        """
         t0 = time.perf_counter()
-        F, G = evaluate_fg(x, self.mechanism, self.goals, self.samples)
+        F, G_all, A = self._kernel(x)
+        G = G_all if self.constrained else G_all[:, : self.n_dead]
         t1 = time.perf_counter()
         feasible = np.all(G <= 0, axis=1)
         k_dom = np.flatnonzero(feasible & dominates(F, self.f_paper))
         k_goal = np.flatnonzero(feasible & np.all(F <= 0, axis=1))
+        every = (
+            np.all(G_all[:, : self.n_dead] <= 0, axis=1)
+            & dominates(F, self.f_paper)
+            & no_worse_everywhere_core(A, self.a_paper)
+        )
         if self.first_dominating is None and k_dom.size:
             self.first_dominating = self.n_evals + int(k_dom[0]) + 1
         if self.first_meeting_goals is None and k_goal.size:
             self.first_meeting_goals = self.n_evals + int(k_goal[0]) + 1
+        if self.first_everywhere is None and every.any():
+            self.first_everywhere = self.n_evals + int(np.argmax(every)) + 1
         self.n_evals += x.shape[0]
-        merged = self.archive.merge_s
+        merged = self.archive.merge_s + self.everywhere.merge_s
         self.archive.add(x, F, G)
+        if every.any():
+            self.everywhere.add(x[every], F[every], G[every])
         self.model_s += t1 - t0
-        self.bookkeeping_s += time.perf_counter() - t1 - (self.archive.merge_s - merged)
+        self.bookkeeping_s += (
+            time.perf_counter() - t1 - (self.archive.merge_s + self.everywhere.merge_s - merged)
+        )
         return F, G
 
     def seen_by_algorithm(self, F: np.ndarray) -> np.ndarray:
@@ -250,5 +286,9 @@ class MechanismProblem(Problem):
 
 def make_problem(cfg) -> MechanismProblem:
     """The problem of a study configuration (``study.config.Config``): its operating point,
-    goals, sampling and compression. The one place where a configuration becomes a problem."""
-    return MechanismProblem(cfg.samples, cfg.mechanism, cfg.goals, compress=cfg.compress)
+    goals, stages, acceptance limits, sampling and compression; the engineering study searches
+    under the acceptance criteria. The one place where a configuration becomes a problem."""
+    return MechanismProblem(
+        cfg.samples, cfg.mechanism, cfg.goals, compress=cfg.compress, stages=cfg.stages,
+        acceptance=cfg.acceptance, constrained=cfg.constrained,
+    )  # fmt: skip

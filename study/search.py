@@ -46,11 +46,13 @@ class RunResult:
     seed: int
     X: np.ndarray  #: final non-dominated feasible designs, core units (n, 14)
     archive_X: np.ndarray  #: every non-dominated feasible design seen (m, 14)
+    everywhere_X: np.ndarray = field(default_factory=lambda: np.empty((0, 14)))  #: beating paper-x everywhere
     history: dict[str, list] = field(default_factory=dict)  #: per recorded generation
     snapshots: list[np.ndarray] = field(default_factory=list)  #: front F at each record
     n_evals: int = 0
     first_dominating: int | None = None
     first_meeting_goals: int | None = None
+    first_everywhere: int | None = None
     wall_s: float = 0.0
     hybrid_evals: int = 0
     timings: dict[str, float] = field(default_factory=dict)  #: where the wall time went [s]
@@ -319,6 +321,8 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     keep = nondominated(F) if len(F) else np.zeros(0, dtype=bool)
     result.X = X[keep]
     result.archive_X = problem.archive.X
+    result.everywhere_X = problem.everywhere.X
+    result.first_everywhere = problem.first_everywhere
     result.n_evals = problem.n_evals
     result.first_dominating = problem.first_dominating
     result.first_meeting_goals = problem.first_meeting_goals

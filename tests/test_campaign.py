@@ -41,7 +41,8 @@ REQUIRED = [
 @pytest.mark.slow
 def test_tiny_campaign_writes_a_loadable_dataset(campaign, cfg):
     root, metas = campaign
-    assert len(metas) == 4
+    assert len(metas) == 8  # 2 studies x 2 algorithms x 2 seeds
+    assert {m["study"] for m in metas} == {"paper", "engineering"}
     df = pd.read_parquet(root / "pareto")
     for col in REQUIRED:
         assert col in df.columns, col
@@ -244,7 +245,7 @@ def test_design_frame_in_chunks_equals_the_reference_at_once(cfg):
     ev = evaluate(x, samples=90)
     ref = pd.DataFrame(columns(ev))
     pd.testing.assert_frame_equal(chunked[ref.columns], ref)
-    assert list(chunked.columns) == [*ref.columns, "dominates_paper", "meets_all_goals"]
+    assert list(chunked.columns) == [*ref.columns, "dominates_paper", "meets_all_goals", "beats_paper_everywhere"]
     empty = design_frame(x[:0], cfg, f_paper, chunk=7)
     assert len(empty) == 0 and list(empty.columns) == list(whole.columns)
 
@@ -262,3 +263,24 @@ def test_stored_rows_are_the_reference_evaluation_of_their_designs(campaign, cfg
         ev = evaluate(x, samples=cfg["problem"]["samples"])
         np.testing.assert_allclose(df[["f1", "f2", "f3", "f4", "f5"]].to_numpy(), ev.F, rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(df[["g1", "g2", "g3", "g4"]].to_numpy(), ev.G, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.slow
+def test_engineering_study_searches_under_the_acceptance_criteria(campaign):
+    """Its archives hold only designs that pass every acceptance limit (checked on the stored
+    reference columns), its layout is the paper study's, and every row says whether it beats
+    paper-x everywhere."""
+    root, _ = campaign
+    eng = root / "engineering"
+    for kind in ("pareto", "archive", "history", "front", "everywhere"):
+        assert (eng / kind).is_dir(), kind
+    archive = pd.read_parquet(eng / "archive")
+    if len(archive):
+        assert archive["accepted"].all()
+        a_cols = [c for c in archive.columns if c.startswith("a_")]
+        assert len(a_cols) == 6 and (archive[a_cols] <= 1e-9).all().all()
+    for study_root in (root, eng):
+        front = pd.read_parquet(study_root / "front")
+        assert "beats_paper_everywhere" in front and "found_by" in front
+        every = pd.read_parquet(study_root / "everywhere")
+        assert every["beats_paper_everywhere"].all() if len(every) else True

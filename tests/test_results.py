@@ -18,7 +18,8 @@ TINY = Path(__file__).with_name("tiny_study.toml")
 
 def one_algorithm(cfg, seeds):
     raw = cfg.as_dict()
-    return build_config({**raw, "campaign": {**raw["campaign"], "algorithms": ["nsga2"], "seeds": seeds}})
+    campaign = {**raw["campaign"], "studies": ["paper"], "algorithms": ["nsga2"], "seeds": seeds}
+    return build_config({**raw, "campaign": campaign})
 
 
 @pytest.fixture(scope="module")
