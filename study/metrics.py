@@ -420,7 +420,7 @@ def _vertex(t0, t1, t2, v0, v1, v2):
     return np.where(np.isfinite(t) & (t >= t0) & (t <= t2), t, t1)
 
 
-def _extremes(kin, T, V, valid, quantity, pick=None):
+def _extremes(kin, T, V, valid, quantity, pick=None, rows=None):
     """Smallest and largest value of a crank function over the continuous interval spanned by
     the valid slots of T (crank angles, increasing, contiguous) with values V.
 
@@ -429,8 +429,9 @@ def _extremes(kin, T, V, valid, quantity, pick=None):
     at most an eighth of its second difference between samples, so a local extreme further than
     the sum of its differences to its neighbours from the extreme slot is skipped. The extreme
     is taken over the refined values and every slot (the end slots hold the interval's ends),
-    or the slots ``pick`` only. Returns ``(vmin, tmin, smin), (vmax, tmax, smax)``: values, crank angles
-    [rad] and the slot of each. (N,) each
+    or the slots ``pick`` only. ``rows``: the designs of the arrays' rows (default all).
+    Returns ``(vmin, tmin, smin), (vmax, tmax, smax)``: values, crank angles [rad] and the slot
+    of each. (N,) each
     """
     N, S = V.shape
     pick = valid if pick is None else pick
@@ -449,7 +450,8 @@ def _extremes(kin, T, V, valid, quantity, pick=None):
             continue
         t0, t1, t2 = T[n, s], T[n, s + 1], T[n, s + 2]
         start = _vertex(t0, t1, t2, V[n, s], V[n, s + 1], V[n, s + 2])
-        th, q = _newton_stationary(kin, n, start, t0, t2, quantity, V[n, s + 1], np.full(n.size, sign))
+        design = n if rows is None else rows[n]
+        th, q = _newton_stationary(kin, design, start, t0, t2, quantity, V[n, s + 1], np.full(n.size, sign))
         better = np.isfinite(q) & (sign * q < sign * V[n, s + 1])
         R[n[better], s[better] + 1] = q[better]
         RT[n[better], s[better] + 1] = th[better]
@@ -686,15 +688,7 @@ def window_x(kin: Kinematics, rows: np.ndarray, lo: np.ndarray, hi: np.ndarray):
     k = np.arange(rows.size)
     for s in (np.zeros(rows.size, dtype=np.int64), cnt + 1):
         V[k, s] = kin.at(rows, T[k, s]).X_P[:, 0]
-
-    class _Sub:  # the designs ``rows`` only, for the refinement
-        omega = kin.omega
-
-        @staticmethod
-        def at(r, theta):
-            return kin.at(rows[r], theta)
-
-    (vmin, _, _), (vmax, _, _) = _extremes(_Sub, T, V, valid, _q_X)
+    (vmin, _, _), (vmax, _, _) = _extremes(kin, T, V, valid, _q_X, rows=rows)
     return vmin, vmax
 
 
@@ -737,7 +731,6 @@ def _illinois_depth(kin, rows, j0, y_lo, a, b, fa, fb):
     ends [mm] (K,) each: where w itself jumps (the band around the lowest point merges with
     another dip) the sign change is a jump, and w is taken on both sides of it."""
     a, b, fa, fb = (np.array(v, dtype=np.float64) for v in (a, b, fa, fb))
-    hs = 0.5 * (a + b)
     side = np.zeros(rows.size)
     active = np.arange(rows.size)
     for _ in range(4 * NEWTON_ITERATIONS):
@@ -753,7 +746,6 @@ def _illinois_depth(kin, rows, j0, y_lo, a, b, fa, fb):
         FA = np.where(~left & (sd == -1), 0.5 * FA, FA)
         A, FA = np.where(left, h, A), np.where(left, f, FA)
         B, FB = np.where(left, B, h), np.where(left, FB, f)
-        hs[active] = h
         a[active], b[active], fa[active], fb[active], side[active] = A, B, FA, FB, np.where(left, 1.0, -1.0)
         active = active[(B - A > HOLE_DEPTH_TOL) & (f != 0)]
     return a, b
