@@ -252,6 +252,11 @@ def markdown(table: pd.DataFrame, summary: dict) -> str:
             for key, label in {**RUN_PARTS, "other_s": "other (set-up, final front)"}.items()
         ),
         "",
+        f"pymoo's part is {summary['run_pymoo_s'] / max(summary['run_nsga3_generations'], 1) * 1e3:.1f} ms"
+        f" per NSGA-III generation of {summary['nsga3_pop_size']} designs, mostly its per-individual"
+        " bookkeeping (Population.get/set, split_by_feasibility), which grows with the population, not"
+        " with the model; the model's share rises with larger evaluation batches per generation.",
+        "",
         "Designs per second (full evaluation of f1..f5 and g):",
         "",
         "| samples | population | kernel | reference | loop |",
