@@ -398,6 +398,14 @@ def front_section(res: Results, f_paper: np.ndarray, fig_dir: Path, goals: Goals
                 dict(zip(F_COLS, res.rec.iloc[0][F_COLS]), label="recommended"),
             ]
         )
+        if st.front.empty:
+            md += [
+                f"### The {name} study's global Pareto front",
+                "",
+                "It is empty: no run found a feasible design.",
+                "",
+            ]
+            continue
         shown, which = drawn_subset(st.front)
         pair = _save(plots.pair_plot(shown, marks, goals=goals), fig_dir / f"pairs_{name}.png")
         par = _save(
@@ -475,6 +483,8 @@ def comparison_section(res: Results) -> list[str]:
     best_base = base.loc[base["attain_factor"].idxmin()]
     rows.append((f"goal attainment ({best_base['method']})", _design(best_base)))
     for name, st in res.studies.items():  # the default rule on each study's own front
+        if st.front.empty:
+            continue
         rows.append((f"recommended, {name} study", _design(recommend(st.front)["row"].iloc[0])))
     rows.append(("recommended", _design(res.rec.iloc[0])))
     f_paper = paper_objectives(res.samples, res.cfg.mechanism, res.cfg.goals)
