@@ -65,9 +65,9 @@ FORCE:
 
 SENS := data/sensitivity/rounding.parquet
 $(SENS): $(PARETO) $(CORE) $(DATA)
-	$(PY) -m study sensitivity --design paper --design recommended
+	$(PY) -m study sensitivity --design paper --design recommended-paper --design recommended-engineering
 
-sensitivity: $(SENS) ## sweeps, tolerances and Sobol indices: paper and recommended designs
+sensitivity: $(SENS) ## sweeps, tolerances and Sobol indices: the paper's design and each study's recommended one
 
 REPORT := reports/report.md
 $(REPORT): $(PARETO) $(SENS) reports/reproduction.md $(CORE)
@@ -87,4 +87,5 @@ explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS
 
 clean: ## remove generated results (keeps the virtual environment)
 	rm -rf reports/*.md reports/figures data/pareto data/history data/archive data/snapshots \
-		data/baseline data/recommended.parquet data/sensitivity data/bench
+		data/baseline data/recommended.parquet data/sensitivity data/bench data/front data/everywhere \
+		data/everywhere_front data/engineering data/compare data/.lock

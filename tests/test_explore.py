@@ -550,6 +550,10 @@ def test_panel_shows_acceptance_as_pass_or_fail_when_the_record_has_it():
     from study.explore import metrics_panel
 
     _, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
+    # the model's record has the verdicts (issue 11): paper-x passes every limit
+    shown = _cells(metrics_panel(rec))
+    assert shown["m-accepted"] == "accepted" and shown["m-accept_transmission"] == "pass"
+    rec = {k: v for k, v in rec.items() if not k.startswith(("accept", "a_"))}
     plain = _cells(metrics_panel(rec))
     assert plain["m-f1"] == f"{rec['f'][0]:.2f} mm" and plain["m-height_mm"] == f"{rec['height_mm']:.2f} mm"
     assert not any(k.startswith("m-accept") for k in plain)  # works without the acceptance keys
