@@ -245,7 +245,8 @@ def test_design_frame_in_chunks_equals_the_reference_at_once(cfg):
     ev = evaluate(x, samples=90)
     ref = pd.DataFrame(columns(ev))
     pd.testing.assert_frame_equal(chunked[ref.columns], ref)
-    assert list(chunked.columns) == [*ref.columns, "dominates_paper", "meets_all_goals", "beats_paper_everywhere"]
+    verdicts = ["dominates_paper", "meets_all_goals", "beats_paper_everywhere"]
+    assert list(chunked.columns) == [*ref.columns, *verdicts]
     empty = design_frame(x[:0], cfg, f_paper, chunk=7)
     assert len(empty) == 0 and list(empty.columns) == list(whole.columns)
 
