@@ -15,7 +15,7 @@ DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
 
-.PHONY: FORCE help all venv test test-fast lint format reproduce pareto sensitivity report bench explore clean
+.PHONY: FORCE questions help all venv test test-fast lint format reproduce pareto sensitivity report bench explore clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -68,6 +68,12 @@ $(SENS): $(PARETO) $(CORE) $(DATA)
 	$(PY) -m study sensitivity --design paper --design recommended-paper --design recommended-engineering
 
 sensitivity: $(SENS) ## sweeps, tolerances and Sobol indices: the paper's design and each study's recommended one
+
+QUESTIONS := data/questions/questions.parquet
+$(QUESTIONS): $(STAMP) $(CORE) $(DATA) data/study.toml
+	$(PY) -m study questions
+
+questions: $(QUESTIONS) ## search on purpose for accepted designs meeting all goals (issue 11 item 6; minutes)
 
 REPORT := reports/report.md
 $(REPORT): $(PARETO) $(SENS) reports/reproduction.md $(CORE)

@@ -289,6 +289,22 @@ def cmd_choose(args) -> int:
     return 0
 
 
+def cmd_questions(args) -> int:
+    """Search on purpose for an accepted design meeting all goals, and for one beating paper-x
+    everywhere and meeting all goals (issue 11 item 6)."""
+    from pathlib import Path
+
+    from .questions import Settings, write_questions
+
+    cfg = _config(args)
+    if args.n_gen < 1:
+        raise InputError(f"--n-gen {args.n_gen} must be at least 1")
+    seeds = tuple(args.seed) if args.seed else Settings().seeds
+    path = write_questions(cfg, Path(args.data), Settings(seeds=seeds, n_gen=args.n_gen))
+    print(f"wrote {path}")
+    return 0
+
+
 CHOOSE_COLUMNS = (
     "score", *DESIGN_COLUMNS, "f1", "f2", "f3", "f4", "f5", "height_mm", "lower_width_mm", "top_width_mm",
     "swing_planting_range_deg", "hole_width_max_mm", "vx_at_lowest_m_s", "min_transmission_DEF_deg",
@@ -390,6 +406,13 @@ def build_parser() -> argparse.ArgumentParser:
     ch.add_argument("--top", type=int, default=5, help="how many designs to show (ranked rules)")
     ch.add_argument("--weights", default=None, help="pseudo-weights w1,...,w5")
     ch.set_defaults(func=cmd_choose)
+
+    q = sub.add_parser("questions", help="search on purpose for accepted designs meeting all goals")
+    q.add_argument("--config", default=None, help=CONFIG_HELP)
+    q.add_argument("--data", default="data", help="root folder (writes DATA/questions)")
+    q.add_argument("--seed", type=int, action="append", help="a seed (repeat; default 1, 2, 3)")
+    q.add_argument("--n-gen", type=int, default=300, help="DE generations per seed")
+    q.set_defaults(func=cmd_questions)
 
     return p
 

@@ -507,6 +507,18 @@ def comparison_section(res: Results) -> list[str]:
     ]
 
 
+def questions_section(root: Path) -> list[str]:
+    """The open questions of issue 11, answered from ``make questions`` (when it was run)."""
+    from .questions import summary_lines
+
+    path = root / "questions" / "questions.parquet"
+    head = ["## The open questions: an accepted design that meets all five goals?", ""]
+    if not path.exists():
+        return head + ["Not searched yet: run `make questions` (a few minutes), then `make report`.", ""]
+    df = read_table(path)
+    return head + summary_lines(df, read_meta(path)) + [""]
+
+
 def reproduction_section(out: Path) -> list[str]:
     """The reproduction table (``reproduction.md`` in ``out``, written first when missing)."""
     reproduction = out / "reproduction.md"
@@ -534,6 +546,7 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Co
     md += front_section(res, f_paper, fig_dir, goals)
     md += convergence_section(res, fig_dir)
     md += comparison_section(res)
+    md += questions_section(root)
     md += sensitivity_section(root, fig_dir)
     md += reproduction_section(out)
     return write_text_atomic(out / "report.md", "\n".join(md))

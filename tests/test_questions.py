@@ -1,0 +1,47 @@
+"""The open questions of issue 11 item 6: the targeted search and its answers."""
+
+import numpy as np
+import pytest
+
+from study.config import load_config
+from study.designs import bounds_deg, random_designs
+from study.fronts import no_worse_everywhere_core
+from study.questions import Settings, TargetProblem, pressed_bounds, run_questions, summary_lines
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return load_config()
+
+
+def test_no_worse_margins_are_the_everywhere_test(cfg):
+    """The graded constraints of question 2 hold exactly where the study's verdict does."""
+    p = TargetProblem(cfg, np.zeros(5), everywhere=True)
+    x = random_designs(400, np.random.default_rng(3))
+    _, _, A = p.inner._kernel(x)
+    margins = p.no_worse_margins(A)
+    assert np.isfinite(margins[np.isfinite(A).all(axis=1)]).all()
+    np.testing.assert_array_equal(np.all(margins <= 0, axis=1), no_worse_everywhere_core(A, p.inner.a_paper))
+
+
+def test_pressed_bounds():
+    lb, ub = bounds_deg()
+    x = 0.5 * (lb + ub)
+    assert pressed_bounds(x, lb, ub, 0.01) == []
+    x[3], x[13] = ub[3], lb[13] + 0.001 * (ub[13] - lb[13])
+    assert pressed_bounds(x, lb, ub, 0.01) == ["l4_mm<=", "gamma_deg>="]
+
+
+@pytest.mark.slow
+def test_a_small_search_answers_both_questions(cfg):
+    df = run_questions(cfg, Settings(seeds=(1,), n_gen=30))
+    assert set(df["question"]) <= {1, 2}
+    for _, r in df.iterrows():
+        assert r["evaluations"] > 0 and np.isfinite(r["asf"])
+        if r["feasible"]:
+            assert r["accepted"]  # the search holds the acceptance criteria as constraints
+        for i in range(1, 6):
+            assert r[f"miss_f{i}"] == pytest.approx(r[f"f{i}"] - r[f"target_f{i}"])
+    meta = {"settings": {"pop_size": 40, "n_gen": 30, "seeds": [1], "pressed": 0.01, "widen": 0.25}}
+    text = "\n".join(summary_lines(df, meta))
+    assert "Question 1" in text and "Question 2" in text
