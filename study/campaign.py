@@ -32,7 +32,7 @@ import pyarrow as pa
 
 from . import __version__
 from .config import Config, baseline_hash, config_hash, load_config, run_hash, validate_config  # noqa: F401
-from .designs import InputError, bounds_deg, to_core
+from .designs import DESIGN_COLUMNS, InputError, bounds_deg, to_core
 from .files import read_meta, write_parquet
 from .metrics import evaluate
 from .problem import dominates, paper_objectives
@@ -392,7 +392,7 @@ def finalise(cfg: Config, root: Path, chash: str) -> dict:
     from .fronts import global_front
 
     archives = load_runs(root, "archive")
-    front = global_front(archives)
+    front = with_tolerance_share(global_front(archives), cfg)
     everywhere = global_front(load_runs(root, "everywhere"))
     summary = {
         "study": cfg.study, "config_hash": chash, "inputs": _inputs_of_summary(cfg, root),
@@ -432,6 +432,26 @@ def finalise(cfg: Config, root: Path, chash: str) -> dict:
         write_parquet(hist, path, {**hmeta, "igd_plus_reference": "global Pareto front",
                                    "igd_plus_reference_size": int(len(F_front))})  # fmt: skip
     return summary
+
+
+def with_tolerance_share(front: pd.DataFrame, cfg: Config) -> pd.DataFrame:
+    """The front with ``tolerance_share``: for its accepted designs (at most
+    ``TOLERANCE_DESIGNS``, those nearest the goals by the ASF), the share of manufactured copies
+    within the tolerances that stay accepted (``study.sensitivity.tolerance_share``); NaN for the
+    others."""
+    from .decide import AchievementRule
+    from .sensitivity import TOLERANCE_DESIGNS, tolerance_share
+
+    front = front.copy()
+    front["tolerance_share"] = np.nan
+    acc = np.flatnonzero(front["accepted"].to_numpy()) if len(front) else np.zeros(0, dtype=int)
+    if len(acc) > TOLERANCE_DESIGNS:
+        order = AchievementRule().do(front.iloc[acc][F_COLS].to_numpy(dtype=float)).order
+        acc = acc[order[:TOLERANCE_DESIGNS]]
+    if len(acc):
+        x_deg = front.iloc[acc][list(DESIGN_COLUMNS)].to_numpy(dtype=float)
+        front.iloc[acc, front.columns.get_loc("tolerance_share")] = tolerance_share(x_deg, cfg)
+    return front
 
 
 def load_front(root: Path) -> pd.DataFrame:

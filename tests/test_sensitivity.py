@@ -113,3 +113,22 @@ def test_cli_bad_option_fails_before_work(tmp_path):
     )  # fmt: skip
     assert p.returncode == 2 and "--points" in p.stderr and "Traceback" not in p.stderr
     assert not (tmp_path / "sensitivity").exists()
+
+
+def test_tolerance_share_of_known_designs():
+    """paper-x passes every limit, its transmission angle at E only by 0.03 deg (30.03 against
+    30): many manufactured copies fall below it. x0 cannot be assembled: none is accepted. The
+    share is that of an independent count with the reference model on the same copies."""
+    from study.config import load_config
+    from study.metrics import evaluate
+    from study.sensitivity import TOLERANCE_SEED, tolerance_share
+
+    cfg = load_config()
+    share = tolerance_share(np.vstack([named_design_deg("paper-x"), named_design_deg("x0")]), cfg, n=32)
+    assert 0.0 < share[0] < 1.0 and share[1] == 0.0
+    rng = np.random.default_rng(TOLERANCE_SEED)
+    tol = np.array([0.1] * 9 + [0.1] * 5)
+    copies = named_design_deg("paper-x")[None, :] + rng.uniform(-1.0, 1.0, (32, 14)) * tol
+    ev = evaluate(to_core(copies), **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance)
+    ok = np.all(ev.G <= 0, axis=1) & ev.assemblable
+    assert share[0] == pytest.approx(ok.mean())
