@@ -469,14 +469,14 @@ def write_recommended(studies: list[Config], root: Path) -> dict:
     """The recommended design, chosen from the global fronts of all studies
     (``study.decide.recommend``), written to ``root/recommended.parquet`` with every study's
     counts and the reason in its metadata."""
-    from .decide import recommend
+    from .decide import default_rule, recommend
 
     fronts, metas = [], []
     for c in studies:
         r = study_root(root, c.study)
         fronts.append(load_front(r).assign(study=c.study))
         metas.append(read_meta(r / "front" / "front.parquet"))
-    rec = recommend(pd.concat(fronts, ignore_index=True))
+    rec = recommend(pd.concat(fronts, ignore_index=True), default_rule(studies[0]))
     paper = next((m for m in metas if m["study"] == "paper"), metas[0])
     summary = {
         **{k: paper[k] for k in COUNTS},
@@ -511,8 +511,9 @@ def load_fronts(root: Path) -> pd.DataFrame:
     return load_runs(root, "pareto")
 
 
-def recommend(fronts: pd.DataFrame) -> dict:
-    """The recommended design of a front (``study.decide.recommend`` with its default rule)."""
+def recommend(fronts: pd.DataFrame, cfg: Config) -> dict:
+    """The recommended design of a front (``study.decide.recommend`` with the default rule)."""
+    from .decide import default_rule
     from .decide import recommend as _recommend
 
-    return _recommend(fronts)
+    return _recommend(fronts, default_rule(cfg))

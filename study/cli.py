@@ -217,7 +217,7 @@ def cmd_sensitivity(args) -> int:
     targets = []
     for name in args.design or []:
         if name.startswith("recommended"):
-            targets.append((name, _recommended_deg(Path(args.data), name)))
+            targets.append((name, _recommended_deg(Path(args.data), name, cfg)))
         else:
             targets.append((name, named_design_deg(name)))
     for k, text in enumerate(args.x or []):
@@ -230,15 +230,16 @@ def cmd_sensitivity(args) -> int:
     return 0
 
 
-def _recommended_deg(root, name: str = "recommended") -> np.ndarray:
+def _recommended_deg(root, name: str = "recommended", cfg=None) -> np.ndarray:
     """``recommended`` (chosen from every study, data/recommended.parquet) or
     ``recommended-STUDY`` (the default rule on that study's global front). [mm, deg]"""
     import pandas as pd
 
     from .campaign import load_front, study_root
-    from .config import STUDIES
-    from .decide import recommend
+    from .config import STUDIES, load_config
+    from .decide import default_rule, recommend
 
+    cfg = cfg or load_config()
     if name == "recommended":
         path = root / "recommended.parquet"
         if not path.exists():
@@ -249,7 +250,7 @@ def _recommended_deg(root, name: str = "recommended") -> np.ndarray:
         raise InputError(
             f"--design {name!r}: expected recommended or recommended-STUDY ({', '.join(STUDIES)})"
         )
-    row = recommend(load_front(study_root(root, study)))["row"].iloc[0]
+    row = recommend(load_front(study_root(root, study)), default_rule(cfg))["row"].iloc[0]
     return design_deg_from_row(row, f"{name} of {study_root(root, study) / 'front'}")
 
 
@@ -257,10 +258,10 @@ def cmd_choose(args) -> int:
     """Choose from a stored global front without optimising again."""
     from pathlib import Path
 
-    from .decide import make_rule, recommend, select
+    from .decide import default_rule, make_rule, recommend, select
     from .files import read_table
 
-    _config(args)
+    cfg = _config(args)
     root = Path(args.data) if args.study == "paper" else Path(args.data) / args.study
     if args.top < 1:
         raise InputError(f"--top {args.top} must be at least 1")
@@ -277,7 +278,7 @@ def cmd_choose(args) -> int:
     if pool.empty:
         raise InputError(f"--where {args.where!r} leaves no design of the {len(front)} in {root / 'front'}")
     if args.rule == "recommended":
-        rec = recommend(pool)
+        rec = recommend(pool, default_rule(cfg))
         rows, reason = rec["row"], rec["reason"]
     else:
         ranking = make_rule(args.rule, weights).do(pool[["f1", "f2", "f3", "f4", "f5"]].to_numpy(dtype=float))

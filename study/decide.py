@@ -158,6 +158,14 @@ def select(front: pd.DataFrame, where: str | None) -> pd.DataFrame:
     return out
 
 
+def default_rule(cfg) -> AchievementRule:
+    """The study's default decision rule: the ASF to the goals with fixed scales in engineering
+    units, the hybrid phase's ``[hybrid] scales`` (10 mm, 10 mm, 20 mm, 10 deg, 10 deg by
+    default), so a miss of 1 mm in d1 weighs what a miss of 2 mm in d2 does, whatever the
+    spread of the front (the spread of a 40,000-design front is ruled by its far side)."""
+    return AchievementRule(scales=tuple(float(v) for v in cfg["hybrid"]["scales"]))
+
+
 #: the default rule's demand on robustness: share of tolerance Monte Carlo samples still accepted
 MIN_TOLERANCE_SHARE = 0.95
 

@@ -132,3 +132,15 @@ def test_choose_cli(tiny_results):
     for bad in (["--where", "height_mm <"], ["--rule", "nope"], ["--top", "0"], ["--study", "x"]):
         code, out, err = run(*bad)
         assert code == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1, (bad, err)
+
+
+def test_default_rule_weighs_misses_in_engineering_units(cfg):
+    """The default rule scales each objective by the study's scales (10 mm, 10 mm, 20 mm, 10 deg,
+    10 deg), not by the front's spread: a far-away design in f1 does not change the choice."""
+    from study.decide import default_rule
+
+    rule = default_rule(cfg)
+    assert rule.scales == tuple(cfg["hybrid"]["scales"])
+    F = candidates()[F_COLS].to_numpy()
+    far = np.vstack([F, [[-5000.0, 50.0, 50.0, 50.0, 50.0]]])
+    assert rule.do(F).order[0] == rule.do(far).order[0]
