@@ -86,8 +86,8 @@ def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 1
     for start in range(0, len(x), chunk):
         ev = evaluate(x[start : start + chunk], **cfg.model, samples=cfg.samples)
         df = pd.DataFrame(columns(ev, cfg.acceptance))
-        df["dominates_paper"] = ev.assemblable & dominates(ev.F, f_paper)
-        df["meets_all_goals"] = ev.assemblable & np.all(ev.F <= 0, axis=1)
+        df["dominates_paper"] = ev.assemblable & dominates(ev.f, f_paper)
+        df["meets_all_goals"] = ev.assemblable & np.all(ev.f <= 0, axis=1)
         df["beats_paper_everywhere"] = df["dominates_paper"] & no_worse_everywhere(df, paper)
         parts.append(df)
     df = parts[0] if len(parts) == 1 else pd.concat(parts, ignore_index=True)

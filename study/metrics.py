@@ -1223,15 +1223,15 @@ class Evaluation:
     """Objectives, constraints and metrics of N designs (arrays (N,) unless noted)."""
 
     x: np.ndarray  #: the designs, (N, 14) [mm, rad]
-    F: np.ndarray  #: goal functions f1..f5, (N, 5) [mm, mm, mm, deg, deg]
-    G: np.ndarray  #: constraints g1..g4 (g5) (a_* with acceptance), <= 0 feasible [-]
+    f: np.ndarray  #: goal functions f1..f5, (N, 5) [mm, mm, mm, deg, deg]
+    g: np.ndarray  #: constraints g1..g4 (g5) (a_* with acceptance), <= 0 feasible [-]
     metrics: dict[str, np.ndarray]  #: path and stage metrics [mm, rad, mm/s, mm/s^2]
     kinematics: Kinematics
 
     @property
     def assemblable(self) -> np.ndarray:
         """True where both dyads close strictly over the whole cycle (g1..g4 < 0). [-]"""
-        return np.all(self.G[:, :4] < 0, axis=1)
+        return np.all(self.g[:, :4] < 0, axis=1)
 
 
 def evaluate(
@@ -1280,4 +1280,4 @@ def evaluate(
     G = constraints(x, kin, goals)
     if acceptance is not None:
         G = np.hstack([G, acceptance_constraints(m, acceptance, mechanism.v)])
-    return Evaluation(x=x, F=objectives(m, goals), G=G, metrics=m, kinematics=kin)
+    return Evaluation(x=x, f=objectives(m, goals), g=G, metrics=m, kinematics=kin)

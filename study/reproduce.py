@@ -237,7 +237,7 @@ def printing_precision(goals: Goals = Goals()) -> list[dict]:
     sampled = dataclasses.replace(goals, bands="sampled")
     F = np.vstack(
         [
-            evaluate(X[k : k + 2000], goals=sampled, samples=SAMPLES, stages=None).F
+            evaluate(X[k : k + 2000], goals=sampled, samples=SAMPLES, stages=None).f
             for k in range(0, len(X), 2000)
         ]
     )

@@ -74,7 +74,7 @@ def _frame(x_deg: np.ndarray, samples: int, model: dict | None = None) -> pd.Dat
     df = pd.DataFrame(columns(ev))
     df[list(DESIGN_COLUMNS)] = x_deg  # as given, not through the deg -> rad -> deg round trip
     for k, name in enumerate(OBJECTIVES):
-        df[f"meets_{name}"] = df["assemblable"] & (ev.F[:, k] <= 0)
+        df[f"meets_{name}"] = df["assemblable"] & (ev.f[:, k] <= 0)
     return df
 
 

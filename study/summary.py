@@ -69,9 +69,9 @@ def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dic
     for k, name in enumerate(DESIGN_COLUMNS):
         out[name] = x_deg[:, k]
     for k, name in enumerate(OBJECTIVES):
-        out[name] = ev.F[:, k]
-    for k in range(ev.G.shape[1]):
-        out[f"g{k + 1}"] = ev.G[:, k]
+        out[name] = ev.f[:, k]
+    for k in range(ev.g.shape[1]):
+        out[f"g{k + 1}"] = ev.g[:, k]
     for key, (name, factor) in _COLUMNS.items():
         if key in ev.metrics:
             out[name] = ev.metrics[key] * factor
@@ -90,9 +90,9 @@ def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dic
 def records(ev: Evaluation) -> list[dict]:
     """One JSON-ready dict per design, with the keys the CLI promises."""
     cols = columns(ev)
-    fails = failure(ev.kinematics, ev.G)
+    fails = failure(ev.kinematics, ev.g)
     out = []
-    for n in range(ev.F.shape[0]):
+    for n in range(ev.f.shape[0]):
         rec = {
             "design": {name: float(cols[name][n]) for name in DESIGN_COLUMNS},
             "assemblable": bool(cols["assemblable"][n]),
@@ -107,8 +107,8 @@ def records(ev: Evaluation) -> list[dict]:
             if name in OBJECTIVES or (name.startswith("g") and name[1:].isdigit()):
                 continue
             rec[name] = float(values[n])
-        rec["f"] = [float(v) for v in ev.F[n]]
-        rec["g"] = [float(v) for v in ev.G[n]]
+        rec["f"] = [float(v) for v in ev.f[n]]
+        rec["g"] = [float(v) for v in ev.g[n]]
         if "min_transmission_DEF_deg" in cols:
             rec["min_transmission_angle_deg"] = [
                 float(cols["min_transmission_DEF_deg"][n]),

@@ -262,8 +262,8 @@ def test_stored_rows_are_the_reference_evaluation_of_their_designs(campaign, cfg
         df = pd.read_parquet(root / kind)
         x = to_core(df[list(DESIGN_COLUMNS)].to_numpy())
         ev = evaluate(x, samples=cfg["problem"]["samples"])
-        np.testing.assert_allclose(df[["f1", "f2", "f3", "f4", "f5"]].to_numpy(), ev.F, rtol=1e-9, atol=1e-9)
-        np.testing.assert_allclose(df[["g1", "g2", "g3", "g4"]].to_numpy(), ev.G, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(df[["f1", "f2", "f3", "f4", "f5"]].to_numpy(), ev.f, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(df[["g1", "g2", "g3", "g4"]].to_numpy(), ev.g, rtol=1e-9, atol=1e-9)
 
 
 @pytest.mark.slow

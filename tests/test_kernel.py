@@ -13,8 +13,8 @@ RTOL = 1e-9
 def _agree(x, samples, goals=Goals()):
     ev = evaluate(x, samples=samples, goals=goals, stages=None)
     F, G = evaluate_fg(x, goals=goals, samples=samples)
-    np.testing.assert_allclose(F, ev.F, rtol=RTOL, atol=RTOL)
-    np.testing.assert_allclose(G, ev.G, rtol=RTOL, atol=RTOL)
+    np.testing.assert_allclose(F, ev.f, rtol=RTOL, atol=RTOL)
+    np.testing.assert_allclose(G, ev.g, rtol=RTOL, atol=RTOL)
     return ev
 
 
@@ -62,7 +62,7 @@ def test_kernel_acceptance_constraints_match_reference(stages, paper_x):
     ev = evaluate(x, goals=goals, stages=stages, acceptance=Acceptance())
     F, G = evaluate_fg(x, goals=goals, stages=stages, acceptance=Acceptance())
     assert G.shape == (len(x), 11) and np.all(np.isfinite(G))
-    np.testing.assert_allclose(F, ev.F, rtol=RTOL, atol=RTOL)
-    np.testing.assert_allclose(G, ev.G, rtol=RTOL, atol=RTOL)
+    np.testing.assert_allclose(F, ev.f, rtol=RTOL, atol=RTOL)
+    np.testing.assert_allclose(G, ev.g, rtol=RTOL, atol=RTOL)
     assert 0.1 < ev.assemblable.mean() < 0.9
     assert np.all(G[0, 5:] < 0)  # paper-x passes

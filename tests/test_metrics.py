@@ -42,8 +42,8 @@ def test_paper_x_reference_values(paper_x):
     assert np.degrees(m["theta3_lowest"][0]) == pytest.approx(PAPER_LOWEST_DEG)
     assert np.degrees(m["theta3_highest"][0]) == pytest.approx(PAPER_HIGHEST_DEG)
     # Issue 4 reading of the goals for paper-x: f1 about +0.4 mm, f5 about +15 deg.
-    assert ev.F[0, 0] == pytest.approx(0.4, abs=0.05)
-    assert ev.F[0, 4] == pytest.approx(15.3, abs=0.1)
+    assert ev.f[0, 0] == pytest.approx(0.4, abs=0.05)
+    assert ev.f[0, 4] == pytest.approx(15.3, abs=0.1)
     assert ev.assemblable[0]
 
 
@@ -80,7 +80,7 @@ def test_swing_angle_at_highest_point(paper_x):
 
 def test_objectives_follow_their_definitions(paper_x):
     ev = evaluate(paper_x)
-    m, f = ev.metrics, ev.F[0]
+    m, f = ev.metrics, ev.f[0]
     assert f[0] == pytest.approx(300.0 - m["H"][0])
     assert f[1] == pytest.approx(m["d1"][0] - 20.0)
     assert f[2] == pytest.approx(200.0 - m["d2"][0])
@@ -153,15 +153,15 @@ def test_constraints_graded_for_unassemblable_designs():
     verdict agrees with an independent check: the triangles' margins on a fine crank grid."""
     x = random_designs(1500, seed=3)
     ev = evaluate(x, stages=None)
-    assert np.all(np.isfinite(ev.G)) and np.all(np.isfinite(ev.F))
+    assert np.all(np.isfinite(ev.g)) and np.all(np.isfinite(ev.f))
     fine = solve(x, np.arange(2000) * (2 * np.pi / 2000))
     margin = np.minimum(fine.margin_DEF, fine.margin_GHC).min(axis=1)
     bad = margin <= 0  # a dead point on the fine grid: the design cannot be assembled
     assert bad.sum() > 100
-    worst = ev.G[bad].max(axis=1)
+    worst = ev.g[bad].max(axis=1)
     assert np.all(worst >= 0)
     clear = margin > 1e-3  # well clear of a dead point everywhere on the fine grid
-    assert np.all(ev.G[clear].max(axis=1) < 0)
+    assert np.all(ev.g[clear].max(axis=1) < 0)
     assert np.unique(np.round(worst, 12)).size > 0.9 * bad.sum()  # graded, not one value
 
 
@@ -211,9 +211,9 @@ def test_hole_width_small_for_paper_x(paper_x):
 
 def test_transmission_angle_constraint_optional(paper_x):
     ev = evaluate(paper_x, goals=Goals(min_transmission=40 * DEG))
-    assert ev.G.shape == (1, 5)
-    assert ev.G[0, 4] > 0  # dyad DEF reaches 30 deg < 40 deg
-    assert evaluate(paper_x).G.shape == (1, 4)
+    assert ev.g.shape == (1, 5)
+    assert ev.g[0, 4] > 0  # dyad DEF reaches 30 deg < 40 deg
+    assert evaluate(paper_x).g.shape == (1, 4)
 
 
 def test_resolution_is_a_parameter(paper_x):
@@ -320,9 +320,9 @@ def test_objectives_continuous_along_a_segment(paper_x):
         ev = evaluate(xs, stages=None)
         assert not changes_for_real(evaluate(xs[::50], samples=3600, stages=None)).any()
         step = s[1] - s[0]
-        jumps = np.abs(np.diff(ev.F, axis=0)).max(axis=0)
+        jumps = np.abs(np.diff(ev.f, axis=0)).max(axis=0)
         assert np.all(jumps <= LIPSCHITZ[name] * step), (name, jumps / step)
-    F = evaluate(_segment(paper_x[0], e_l1, 0.05, 201)[1], goals=SAMPLED, stages=None).F
+    F = evaluate(_segment(paper_x[0], e_l1, 0.05, 201)[1], goals=SAMPLED, stages=None).f
     assert np.abs(np.diff(F, axis=0)).max() > LIPSCHITZ["l1"] * (0.1 / 200)
 
 
@@ -546,7 +546,7 @@ def test_sampled_definition_reproduces_the_previous_values_exactly(samples):
     ev = evaluate(x, goals=SAMPLED, samples=samples, stages=PAPER_STAGES)
     m = ev.metrics
     got = np.column_stack(
-        [ev.F]
+        [ev.f]
         + [m[k] for k in ("psi_planting_min", "psi_planting_max", "psi_receiving_min", "psi_receiving_max")]
         + [m[k] for k in ("VX_lowest", "mu_DEF_min", "mu_GHC_max")]
     )
@@ -730,7 +730,7 @@ def test_acceptance_constraints_graded_and_finite():
     value over many designs."""
     x = random_designs(1500, seed=31)
     ev = evaluate(x, acceptance=Acceptance())
-    a = ev.G[:, 4:]
+    a = ev.g[:, 4:]
     assert a.shape == (1500, 6)
     assert np.all(np.isfinite(a))
     bad = ~ev.assemblable
@@ -743,7 +743,7 @@ def test_acceptance_constraints_graded_and_finite():
 def test_acceptance_margins_follow_their_definitions(paper_x):
     acc = Acceptance()
     ev = evaluate(paper_x, acceptance=acc)
-    m, a = ev.metrics, ev.G[0, 4:]
+    m, a = ev.metrics, ev.g[0, 4:]
     assert a[0] == pytest.approx((m["swing_planting_abs_max"][0] - 3 * DEG) / (3 * DEG))
     assert a[1] == pytest.approx((m["swing_planting_range"][0] - 6 * DEG) / (6 * DEG))
     assert a[2] == pytest.approx((m["hole_width_max"][0] - 1.5) / 1.5)

@@ -92,7 +92,7 @@ def test_problem_shapes_and_bounds():
     p._evaluate(x, out)
     assert out["F"].shape == (50, 5) and out["G"].shape == (50, 4)
     ev = evaluate(x, samples=90, stages=None)
-    np.testing.assert_allclose(out["F"], ev.F, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(out["F"], ev.f, rtol=1e-9, atol=1e-9)
     assert p.n_evals == 50
 
 

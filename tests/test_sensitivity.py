@@ -26,7 +26,7 @@ def test_sweep_centre_is_the_baseline_exactly(sw):
     assert len(centre) == 14
     for _, row in centre.iterrows():
         np.testing.assert_array_equal(row[list(DESIGN_COLUMNS)].to_numpy(float), named_design_deg("paper"))
-        np.testing.assert_array_equal(row[F].to_numpy(float), base.F[0])
+        np.testing.assert_array_equal(row[F].to_numpy(float), base.f[0])
 
 
 def test_local_sensitivity_is_a_finite_difference_of_the_model(sw):
@@ -38,7 +38,7 @@ def test_local_sensitivity_is_a_finite_difference_of_the_model(sw):
         c = S.points // 2
         lo, hi = x0.copy(), x0.copy()
         lo[j], hi[j] = g.loc[c - 1, "value"], g.loc[c + 1, "value"]
-        Flo, Fhi = (evaluate(to_core(v), samples=S.samples).F[0] for v in (lo, hi))
+        Flo, Fhi = (evaluate(to_core(v), samples=S.samples).f[0] for v in (lo, hi))
         np.testing.assert_allclose(loc.loc[p, [f"d_{f}" for f in F]].to_numpy(float),
                                    (Fhi - Flo) / (hi[j] - lo[j]), rtol=1e-12)  # fmt: skip
 
@@ -130,5 +130,5 @@ def test_tolerance_share_of_known_designs():
     tol = np.array([0.1] * 9 + [0.1] * 5)
     copies = named_design_deg("paper-x")[None, :] + rng.uniform(-1.0, 1.0, (32, 14)) * tol
     ev = evaluate(to_core(copies), **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance)
-    ok = np.all(ev.G <= 0, axis=1) & ev.assemblable
+    ok = np.all(ev.g <= 0, axis=1) & ev.assemblable
     assert share[0] == pytest.approx(ok.mean())
