@@ -141,6 +141,27 @@ def cmd_pareto(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    from pathlib import Path
+
+    from .compare import run_compare, settings_from
+    from .report_compare import summary_lines
+
+    cfg = _config(args)
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers {args.workers} must be at least 1")
+    if args.seeds is not None and (
+        not args.seeds or min(args.seeds) < 0 or len(set(args.seeds)) != len(args.seeds)
+    ):
+        raise InputError(f"--seeds {args.seeds} must be distinct non-negative integers")
+    settings = settings_from(cfg, seeds=tuple(args.seeds) if args.seeds else None, budget=args.budget)
+    meta = run_compare(cfg, Path(args.data), settings, workers=args.workers, progress=not args.no_progress)
+    print(f"wrote {Path(args.data) / 'compare'} ({meta['wall_time_s']:.0f} s on {meta['workers']} workers)")
+    for line in summary_lines(Path(args.data)):
+        print(line)
+    return 0
+
+
 def cmd_bench(args) -> int:
     from .bench import as_json, write_bench
 
@@ -310,6 +331,17 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
     c.set_defaults(func=cmd_pareto)
+
+    cp = sub.add_parser("compare", help="every algorithm on an equal budget, several seeds (DIR/compare)")
+    cp.add_argument("--config", default=None, help=CONFIG_HELP)
+    cp.add_argument("--data", default="data", help="root folder of the results (writes DATA/compare)")
+    cp.add_argument("--seeds", type=int, nargs="+", default=None, help="seeds (default: [compare] seeds)")
+    cp.add_argument(
+        "--budget", type=int, default=None, help="evaluations per run (default: [compare] budget)"
+    )
+    cp.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+    cp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    cp.set_defaults(func=cmd_compare)
 
     b = sub.add_parser("bench", help="benchmark kernel, reference and loop; NSGA-III split")
     b.add_argument("--quick", action="store_true", help="smaller grid, under a minute")

@@ -68,7 +68,7 @@ MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
 
 #: sections a file may have; keys of the model sections are checked against MODEL_DEFAULTS
 SECTIONS = ("mechanism", "goals", "stages", "acceptance", "problem", "campaign", "hybrid", "nsga2",
-            "nsga3", "history", "baseline")  # fmt: skip
+            "nsga3", "history", "baseline", "compare")  # fmt: skip
 OPTIONAL_GOAL_KEYS = ("min_transmission_deg",)
 
 #: the modules whose code defines a run's results: a change to any of them makes old results stale
@@ -321,6 +321,10 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
     vector("hybrid", "scales", positive_values=True)
     if "baseline" in cfg:
         vector("baseline", "weights", positive_values=True)
+    if "compare" in cfg:  # the algorithm comparison (study.compare)
+        from .compare import validate_compare
+
+        validate_compare(cfg["compare"], where)
     lb, ub = bounds_deg()
     if np.any(lb > ub):
         k = int(np.argmax(lb > ub))

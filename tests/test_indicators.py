@@ -77,7 +77,10 @@ def test_value_in_unit_interval_and_never_falls_when_designs_join(a, b):
     hv_a = hv_beyond_paper(A, F_PAPER, IDEAL)
     hv_ab = hv_beyond_paper(np.vstack([A, B]), F_PAPER, IDEAL)
     assert 0.0 <= hv_a <= hv_ab + 1e-12 and hv_ab <= 1.0  # up to round-off of the volume sum
-    ind_a, ind_ab = archive_indicators(A, F_PAPER, IDEAL), archive_indicators(np.vstack([A, B]), F_PAPER, IDEAL)
+    ind_a, ind_ab = (
+        archive_indicators(A, F_PAPER, IDEAL),
+        archive_indicators(np.vstack([A, B]), F_PAPER, IDEAL),
+    )
     assert ind_a["hv_beyond_goals"] <= ind_ab["hv_beyond_goals"] + 1e-12
     assert ind_a["n_dominating_paper"] <= ind_ab["n_dominating_paper"]
 
