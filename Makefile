@@ -15,7 +15,7 @@ DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
 
-.PHONY: FORCE help all venv test test-fast lint format reproduce pareto sensitivity report bench clean
+.PHONY: FORCE help all venv test test-fast lint format reproduce pareto sensitivity report bench compare clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -75,6 +75,13 @@ data/bench/bench.md: $(STAMP) $(CORE) data/study.toml
 	$(PY) -m study bench --out data/bench
 
 bench: data/bench/bench.md ## designs per second of kernel, reference and loop; generation split
+
+# The algorithm comparison (issue 12): not part of `all` (it takes longer than the campaign)
+COMPARE := data/compare/runs.parquet
+$(COMPARE): $(STAMP) $(CORE) $(DATA) data/study.toml
+	$(PY) -m study compare --no-progress
+
+compare: $(COMPARE) ## every algorithm on an equal budget, 5 seeds: data/compare (see README for the time)
 
 clean: ## remove generated results (keeps the virtual environment)
 	rm -rf reports/*.md reports/figures data/pareto data/history data/archive data/snapshots \

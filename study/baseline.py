@@ -85,7 +85,7 @@ def goal_attainment(
     dead = {"type": "ineq", "fun": lambda z: -fg(z)[1]}
     out = []
     for method in ("SLSQP", "COBYLA"):
-        count["n"] = 0
+        before = 0 if method == "SLSQP" else count["n"]  # SLSQP also counts the start
         if method == "SLSQP":
             res = minimize(
                 lambda z: z[14], start, method="SLSQP", constraints=[attain, dead],
@@ -108,7 +108,7 @@ def goal_attainment(
                 "x": lb + z * span,
                 "attain_factor": float(np.max((F - goal) / w)),
                 "message": str(res.message),
-                "evaluations": int(count["n"]),
+                "evaluations": int(count["n"] - before),
             }
         )
     return out

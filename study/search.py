@@ -32,6 +32,7 @@ from pymoo.indicators.hv import HV
 from pymoo.optimize import minimize
 from pymoo.util.ref_dirs import get_reference_directions
 
+from .indicators import archive_indicators
 from .problem import MechanismProblem, make_problem, nondominated
 
 ALGORITHMS = ("nsga2", "nsga3")
@@ -93,6 +94,9 @@ class _History(Callback):
         )
         h.setdefault("n_nondominated", []).append(len(front))
         h.setdefault("archive_size", []).append(len(self.problem.archive.F))
+        # convergence measured on the archive (issue 12 item 3): never falls within a run
+        for key, value in archive_indicators(self.problem.archive.F, self.problem.f_paper, self.ideal).items():
+            h.setdefault(key, []).append(value)
         self.result.snapshots.append(front)
 
     def notify(self, algorithm):
