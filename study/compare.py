@@ -278,12 +278,10 @@ def _run_default(cfg, algorithm: str, seed: int, budget: int) -> CompareRun:
         from .search import hybrid_directions
 
         per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
-        h["n_gen"] = max(1, (budget - a["pop_size"]) // per_de_gen)
+        h["n_gen"] = max(1, math.ceil((budget - a["pop_size"]) / per_de_gen))
         a["n_gen"] = 1
     r = run(cfg.replace(hybrid=h, **{base: a}), base, seed)
-    hist = pd.DataFrame(r.history)
-    keep = ["evaluations", "hv_beyond_paper", "hv_beyond_goals", "n_dominating_paper", "n_meeting_all_goals"]
-    hist = hist[[k for k in keep if k in hist]] if len(hist) else pd.DataFrame(columns=keep)
+    hist = pd.DataFrame(r.archive_history)  # the archive's indicators, DE phase included
     return CompareRun(
         study="",
         algorithm=algorithm,
@@ -437,10 +435,12 @@ def run_task(
 
 
 def de_phase_end(hist: pd.DataFrame, de_evaluations: int | None) -> float:
-    """The archive's hv_beyond_paper at the end of the DE phase (its first record at or after the
-    phase's last evaluation), NaN for a run without a DE phase or without archive records."""
+    """The archive's hv_beyond_paper at the end of the DE phase (its last record of phase "de", or
+    the first record at or after the phase's last evaluation), NaN for a run without a DE phase."""
     if de_evaluations is None or "hv_beyond_paper" not in hist or not len(hist):
         return float("nan")
+    if "phase" in hist and (hist["phase"] == "de").any():
+        return float(hist.loc[hist["phase"] == "de", "hv_beyond_paper"].iloc[-1])
     after = hist[hist["evaluations"] >= de_evaluations]
     return float(after["hv_beyond_paper"].iloc[0]) if len(after) else float("nan")
 
