@@ -145,8 +145,11 @@ def settings_from(cfg, **override) -> Settings:
 
 
 def available_studies(cfg) -> list[str]:
-    """The studies the configuration defines: "paper", and "engineering" once it has one."""
-    return ["paper", "engineering"] if hasattr(cfg, "for_study") else ["paper"]
+    """The studies of the configuration: ``[campaign] studies`` (default ["paper"]) where the
+    configuration knows studies (``Config.for_study``), else ["paper"]."""
+    if not hasattr(cfg, "for_study"):
+        return ["paper"]
+    return list(cfg["campaign"].get("studies", ["paper"]))
 
 
 def study_config(cfg, study: str):
@@ -263,7 +266,8 @@ def run_one(cfg, study: str, algorithm: str, seed: int, settings: Settings) -> C
         run = _run_goal_attainment(scfg, seed, settings)
     else:
         run = _run_library(scfg, algorithm, seed, budget, settings.every, ideal)
-    run.study, run.budget, run.wall_s = study, budget, time.perf_counter() - t0
+    run.study, run.wall_s = study, time.perf_counter() - t0
+    run.budget = 0 if algorithm == "goal-attainment" else budget  # a local method: no budget
     return run
 
 
@@ -280,7 +284,10 @@ def _run_default(cfg, algorithm: str, seed: int, budget: int) -> CompareRun:
         per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
         h["n_gen"] = max(1, math.ceil((budget - a["pop_size"]) / per_de_gen))
         a["n_gen"] = 1
-    r = run(cfg.replace(hybrid=h, **{base: a}), base, seed)
+    scaled = cfg.replace(hybrid=h, **{base: a})
+    if getattr(cfg, "study", None) is not None and hasattr(scaled, "for_study"):
+        scaled = scaled.for_study(cfg.study)  # replace() rebuilds the paper's study
+    r = run(scaled, base, seed)
     hist = pd.DataFrame(r.archive_history)  # the archive's indicators, DE phase included
     return CompareRun(
         study="",

@@ -178,3 +178,18 @@ def test_a_small_comparison(cfg, tmp_path):
     text = "\n".join(lines)
     assert "| lib-agemoea2 |" in text and "(tmp_path / 'figures')" not in text
     assert (tmp_path / "figures" / "compare_hv_paper.png").stat().st_size > 0
+
+
+def test_a_default_run_records_its_archive_over_both_phases(cfg):
+    from study.compare import de_phase_end
+
+    s = Settings(seeds=(1,), budget=400, every=1)
+    r = run_one(cfg, "paper", "default-nsga2", 2, s)
+    h = r.history
+    phases = h["phase"].tolist()
+    assert phases[0] == "de" and phases[-1] == "nsga" and phases == sorted(phases)  # "de" < "nsga"
+    assert h.loc[h["phase"] == "de", "evaluations"].iloc[-1] == r.de_evaluations
+    assert (np.diff(h["evaluations"]) >= 0).all()
+    for col in ("hv_beyond_paper", "hv_beyond_goals", "n_dominating_paper", "n_meeting_all_goals"):
+        assert (np.diff(h[col].to_numpy(dtype=float)) >= -1e-12).all(), col  # the archive never loses
+    assert de_phase_end(h, r.de_evaluations) == h.loc[h["phase"] == "de", "hv_beyond_paper"].iloc[-1]
