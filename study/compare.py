@@ -63,7 +63,9 @@ INDICATOR_COLUMNS = (
     "n_accepted",
     "n_beats_paper_everywhere",
 )
-COMPARE_KEYS = ("seeds", "budget", "algorithms", "budgets", "every", "goal_attainment_maxiter", "studies")
+COMPARE_KEYS = (
+    "seeds", "budget", "algorithms", "budgets", "every", "goal_attainment_maxiter", "studies", "de_share",
+)  # fmt: skip
 
 
 # ---------------------------------------------------------------- settings
@@ -99,6 +101,9 @@ def validate_compare(c: dict, where: str = "configuration") -> None:
             raise InputError(f"{where}: [compare.budgets] unknown algorithm {a!r}")
         if not isinstance(v, int) or isinstance(v, bool) or v < 1:
             raise InputError(f"{where}: [compare.budgets] {a} = {v!r} must be a positive integer")
+    share = c.get("de_share", 0.5)
+    if not isinstance(share, (int, float)) or isinstance(share, bool) or not 0 < share < 1:
+        raise InputError(f"{where}: [compare] de_share = {share!r} must lie between 0 and 1")
     studies = c.get("studies", ["paper"])
     if (
         not isinstance(studies, list)
@@ -119,6 +124,7 @@ class Settings:
     every: int = 5  #: record the archive's indicators every this many generations [-]
     goal_attainment_maxiter: int = 100
     studies: tuple[str, ...] = ("paper",)
+    de_share: float | None = None  #: the default method's DE share of the budget (None: the study's)
 
     def budget_of(self, algorithm: str) -> int:
         return int(self.budgets.get(algorithm, self.budget))
@@ -137,6 +143,7 @@ def settings_from(cfg, **override) -> Settings:
         "every": int(c.get("every", Settings.every)),
         "goal_attainment_maxiter": int(c.get("goal_attainment_maxiter", Settings.goal_attainment_maxiter)),
         "studies": tuple(s for s in studies if s in available_studies(cfg)),
+        "de_share": c.get("de_share"),
     }
     s.update({k: v for k, v in override.items() if v is not None})
     if s["budget"] < 1:
@@ -161,20 +168,20 @@ def study_config(cfg, study: str):
     return cfg.for_study(study)
 
 
-def default_settings(cfg, algorithm: str, budget: int) -> tuple[dict, dict]:
+def default_settings(cfg, algorithm: str, budget: int, de_share: float | None = None) -> tuple[dict, dict]:
     """The ``[hybrid]`` and ``[nsgaX]`` sections of the default method scaled to ``budget``.
 
-    The study's own split between the DE phase and the NSGA generations is kept: the DE phase
-    gets the same share of ``budget`` as in the study's configuration (whole DE generations of all
-    directions), the NSGA generations the rest (rounded up to whole generations). With the study's
-    own budget (115,000 evaluations for NSGA-II, 126,250 for NSGA-III by default) nothing changes.
+    The DE phase gets ``de_share`` of ``budget`` (default: its share in the study's configuration,
+    0.78 for NSGA-II, 0.71 for NSGA-III) in whole DE generations of all directions, the NSGA
+    generations the rest (rounded up to whole generations). With the study's own budget (115,000
+    evaluations for NSGA-II, 126,250 for NSGA-III by default) and share nothing changes.
     """
     from .search import hybrid_directions
 
     h, a = dict(cfg["hybrid"]), dict(cfg[algorithm])
     per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
     de_evals, nsga_evals = per_de_gen * h["n_gen"], a["pop_size"] * a["n_gen"]
-    share = de_evals / max(1, de_evals + nsga_evals)
+    share = de_evals / max(1, de_evals + nsga_evals) if de_share is None else de_share
     h["n_gen"] = max(1, int(round(share * budget / per_de_gen)))
     a["n_gen"] = max(1, math.ceil((budget - h["n_gen"] * per_de_gen) / a["pop_size"]))
     return h, a
@@ -261,7 +268,7 @@ def run_one(cfg, study: str, algorithm: str, seed: int, settings: Settings) -> C
     budget = settings.budget_of(algorithm)
     ideal = np.asarray(scfg["history"]["ideal"], dtype=float)
     if algorithm in DEFAULTS or algorithm == "de-phase":
-        run = _run_default(scfg, algorithm, seed, budget)
+        run = _run_default(scfg, algorithm, seed, budget, settings.de_share)
     elif algorithm == "goal-attainment":
         run = _run_goal_attainment(scfg, seed, settings)
     else:
@@ -271,11 +278,11 @@ def run_one(cfg, study: str, algorithm: str, seed: int, settings: Settings) -> C
     return run
 
 
-def _run_default(cfg, algorithm: str, seed: int, budget: int) -> CompareRun:
+def _run_default(cfg, algorithm: str, seed: int, budget: int, de_share: float | None) -> CompareRun:
     from .search import run
 
     base = algorithm.removeprefix("default-") if algorithm in DEFAULTS else "nsga2"
-    h, a = default_settings(cfg, base, budget)
+    h, a = default_settings(cfg, base, budget, de_share)
     if algorithm == "de-phase":
         # the DE phase alone on the whole budget; the one NSGA generation left only evaluates the
         # DE phase's winners with random designs (the initial population), pop_size evaluations

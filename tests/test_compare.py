@@ -128,7 +128,7 @@ def test_settings_come_from_the_configuration(cfg):
 def test_same_seed_same_run(cfg, algorithm):
     s = Settings(seeds=(1,), budget=200, every=1, goal_attainment_maxiter=2)
     a, b = (run_one(cfg, "paper", algorithm, 3, s) for _ in range(2))
-    np.random.seed(99)  # the global state must not matter
+    np.random.seed(99)  # noqa: NPY002  (the global state must not matter)
     c = run_one(cfg, "paper", algorithm, 3, s)
     for r in (b, c):
         assert r.evaluations == a.evaluations
@@ -155,9 +155,9 @@ def test_a_small_comparison(cfg, tmp_path):
     meta = run_compare(cfg, tmp_path, s, workers=2, progress=False)
     runs = pd.read_parquet(tmp_path / "compare" / "runs.parquet")
     assert set(runs["algorithm"]) == set(ALGORITHMS)
-    for col in ("study", "algorithm", "seed", "evaluations", "hv_beyond_paper", "hv_beyond_goals", "igd_plus",
-                "n_dominating_paper", "n_meeting_all_goals", "n_accepted", "n_beats_paper_everywhere"):  # fmt: skip
-        assert col in runs
+    expected = ["study", "algorithm", "seed", "evaluations", "hv_beyond_paper", "hv_beyond_goals", "igd_plus"]
+    expected += ["n_dominating_paper", "n_meeting_all_goals", "n_accepted", "n_beats_paper_everywhere"]
+    assert set(expected) <= set(runs)
     assert runs.groupby("algorithm").size().drop("goal-attainment").eq(2).all()
     assert runs.loc[runs["algorithm"] == "goal-attainment", "seed"].tolist() == [0, 1, 2]  # x0, 2 random
     budgeted = runs[runs["algorithm"] != "goal-attainment"]
