@@ -184,7 +184,7 @@ def cmd_bench(args) -> int:
 def cmd_report(args) -> int:
     from pathlib import Path
 
-    _config(args)  # validated before anything is read or written
+    cfg = _config(args)  # validated before anything is read or written
     if args.design or args.x or args.row:
         from .report import single_design_report
 
@@ -192,7 +192,7 @@ def cmd_report(args) -> int:
             raise InputError("give --out DIR for a single design's figures")
         labels, x_deg = _row_design(args.row) if args.row else _designs_from_args(args)
 
-        names = single_design_report(to_core(x_deg[0]), Path(args.out), labels[0])
+        names = single_design_report(to_core(x_deg[0]), Path(args.out), labels[0], cfg)
         print(f"wrote {len(names)} figures of {labels[0]} into {args.out}")
         return 0
     from .report import build_report
@@ -200,7 +200,7 @@ def cmd_report(args) -> int:
     root = Path(args.data)
     if not (root / "recommended.parquet").exists():
         raise InputError(f"no study results under {root}: run `make pareto` first")
-    path = build_report(root, Path(args.out or "reports"))
+    path = build_report(root, Path(args.out or "reports"), cfg)
     print(f"wrote {path}")
     return 0
 
@@ -319,6 +319,21 @@ CHOOSE_COLUMNS = (
 CONFIG_HELP = "study configuration (default: study.toml in the data folder, see README)"
 
 
+def cmd_explore(args) -> int:
+    from .explore import load_settings, serve
+
+    try:
+        import dash  # noqa: F401
+    except ImportError:
+        raise InputError(
+            "the explorer needs its optional dependencies: pip install -e '.[explore]'"
+        ) from None
+    if not 0 <= args.port <= 65535:
+        raise InputError(f"--port {args.port} must be within 0..65535 (0: any free port)")
+    serve(load_settings(args.config, args.data), args.port)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m study", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -391,6 +406,12 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--parameters", default=None, help="comma-separated subset, e.g. l1_mm,gamma_deg")
     se.add_argument("--no-progress", action="store_true", help="no progress bar")
     se.set_defaults(func=cmd_sensitivity)
+
+    ex = sub.add_parser("explore", help="the interactive design explorer in the browser (127.0.0.1)")
+    ex.add_argument("--config", default=None, help=CONFIG_HELP)
+    ex.add_argument("--data", default="data", help="root folder of the stored results (fronts)")
+    ex.add_argument("--port", type=int, default=8050, help="port on 127.0.0.1 (0: any free port)")
+    ex.set_defaults(func=cmd_explore)
 
     ch = sub.add_parser("choose", help="choose designs from a stored global front (no optimisation)")
     ch.add_argument("--config", default=None, help=CONFIG_HELP)

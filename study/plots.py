@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from .metrics import Evaluation, Goals, Stages
+from .metrics import Evaluation, Goals
 
 STYLE = {
     "figure.dpi": 110,
@@ -215,12 +215,13 @@ def cycle_diagram(
     return fig
 
 
-def _shade_stages(ax, stages: Stages):
-    for (lo, hi), name, color in (
-        (stages.planting, "planting", "tab:blue"),
-        (stages.receiving, "receiving", "tab:green"),
-    ):
-        ax.axvspan(np.degrees(lo), np.degrees(hi), color=color, alpha=0.12, label=f"{name} stage")
+def _shade_stages(ax, windows: dict[str, tuple[float, float]]):
+    """Shade the stage windows [deg] on a 0..360 crank axis; a window past 360 wraps to 0."""
+    for name, color in (("planting", "tab:blue"), ("receiving", "tab:green")):
+        lo, hi = windows[name]
+        spans = [(lo, min(hi, 360.0))] + ([(0.0, hi - 360.0)] if hi > 360.0 else [])
+        for k, (a, b) in enumerate(spans):
+            ax.axvspan(a, b, color=color, alpha=0.12, label=f"{name} stage" if k == 0 else None)
 
 
 def _not_assemblable_curves(ax, curves: pd.DataFrame) -> None:
@@ -229,14 +230,15 @@ def _not_assemblable_curves(ax, curves: pd.DataFrame) -> None:
         ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, color="firebrick")
 
 
-def swing_angle(curves: pd.DataFrame, ax=None, title: str | None = None, stages: Stages = Stages()):
+def swing_angle(curves: pd.DataFrame, ax=None, title: str | None = None, windows: dict | None = None):
     """The duckbill's swing angle psi (column ``psi_deg``) against the crank angle
     (``crank_deg``), planting and receiving stages shaded (paper Fig. 7). [deg]
 
     ``curves`` is one design's cycle table (``study.report.cycle_curves``).
     """
     fig, ax = _axes(ax, (5.5, 3.4))
-    _shade_stages(ax, stages)
+    if windows:
+        _shade_stages(ax, windows)
     ax.plot(curves["crank_deg"], curves["psi_deg"], color="k", lw=1.2, label="swing angle ψ")
     ax.set_xlabel("crank angle θ3 [deg]")
     ax.set_ylabel("swing angle ψ [deg]")
@@ -253,7 +255,7 @@ def velocity_acceleration(
     direction: str = "horizontal",
     ax=None,
     title: str | None = None,
-    stages: Stages = Stages(),
+    windows: dict | None = None,
 ):
     """Velocity [m/s] and acceleration [m/s^2] of P on the absolute path against the crank angle
     (paper Fig. 8 horizontal: columns ``vx_m_s``, ``ax_m_s2``; Fig. 9 vertical: ``vy_m_s``,
@@ -263,7 +265,8 @@ def velocity_acceleration(
     fig, ax = _axes(ax, (5.5, 3.4))
     axis = "x" if direction == "horizontal" else "y"
     crank = curves["crank_deg"]
-    _shade_stages(ax, stages)
+    if windows:
+        _shade_stages(ax, windows)
     ax.plot(crank, curves[f"v{axis}_m_s"], color="tab:blue", lw=1.2, label=f"{direction} velocity")
     ax.set_ylabel(f"{direction} velocity [m/s]", color="tab:blue")
     ax2 = ax.twinx()
@@ -524,4 +527,34 @@ def sobol_bars(sb: pd.DataFrame):
         ax.set_title(o, fontsize=8)
         ax.set_xlabel("index [-]", fontsize=7)
     axes.flat[0].legend(fontsize=6)
+    return fig
+
+
+def planting_stage(stages: dict[str, pd.DataFrame]):
+    """The planting stage of several designs side by side (issue 11 item 7): the swing angle psi
+    against the crank angle from each design's lowest point a (left), and the absolute path of P
+    near a, relative to a (right), the planting stage drawn bold.
+
+    ``stages`` maps a label to a table with ``crank_from_lowest_deg``, ``psi_deg``, ``x_rel_mm``,
+    ``y_rel_mm`` and ``planting`` (bool: inside the design's planting window). [deg, mm]
+    """
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.0))
+    colors = ["k", "tab:red", "tab:blue", "tab:green"]
+    for (label, t), color in zip(stages.items(), colors):
+        p = t[t["planting"]]
+        ax1.plot(p["crank_from_lowest_deg"], p["psi_deg"], color=color, lw=1.6, label=label)
+        ax2.plot(t["x_rel_mm"], t["y_rel_mm"], color=color, lw=0.6, alpha=0.6)
+        ax2.plot(p["x_rel_mm"], p["y_rel_mm"], color=color, lw=2.0, label=f"{label}: planting stage")
+    for y in (-3.0, 3.0):
+        ax1.axhline(y, color="grey", lw=0.6, ls=":")
+    ax1.axvline(0.0, color="grey", lw=0.6)
+    ax1.set_xlabel("crank angle from the lowest point a [deg]")
+    ax1.set_ylabel("swing angle ψ [deg]")
+    ax1.set_title("swing angle while planting", fontsize=9)
+    ax1.legend(fontsize=7)
+    ax2.set_xlabel("X_P - X_P(a) [mm]")
+    ax2.set_ylabel("Y_P - Y_P(a) [mm]")
+    ax2.set_title("path of the duckbill's tip near the lowest point", fontsize=9)
+    ax2.set_ylim(bottom=-2.0)
+    ax2.legend(fontsize=7, loc="upper right")
     return fig
