@@ -397,21 +397,29 @@ def _run_goal_attainment(cfg, seed: int, settings: Settings) -> CompareRun:
 # ---------------------------------------------------------------- verdicts of the constrained study
 
 
-def verdict_counts(cfg, X: np.ndarray) -> dict[str, float]:
-    """``n_accepted`` and ``n_beats_paper_everywhere`` of an archive where the study's stored rows
-    carry those verdicts (``study.campaign.design_frame``); NaN where they do not exist yet."""
-    from .campaign import design_frame
-    from .problem import paper_objectives
+def verdict_counts(cfg, X: np.ndarray, F: np.ndarray) -> dict[str, float]:
+    """``n_accepted`` and ``n_beats_paper_everywhere`` of an archive, from the study's stored rows'
+    verdicts (``study.campaign.design_frame`` columns ``accepted`` and ``beats_paper_everywhere``);
+    NaN for a verdict the rows do not carry (yet).
 
-    nan = {"n_accepted": float("nan"), "n_beats_paper_everywhere": float("nan")}
+    Both are counted among the archive's designs that dominate paper-x or meet all five goals (the
+    reference path with the acceptance metrics takes about 6 ms per design, too slow for whole
+    archives): exact for ``beats_paper_everywhere`` (it implies dominating paper-x), a count of
+    the accepted designs of interest for ``accepted``.
+    """
+    from .campaign import design_frame
+    from .problem import dominates, paper_objectives
+
+    names = {"n_accepted": "accepted", "n_beats_paper_everywhere": "beats_paper_everywhere"}
     f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
-    probe = design_frame(X[:0], cfg, f_paper)
-    if "accepted" not in probe or not len(X):
-        return nan if "accepted" not in probe else {k: 0.0 for k in nan}
-    df = design_frame(X, cfg, f_paper)
+    X = X[dominates(F, f_paper) | np.all(F <= 0, axis=1)] if len(X) else X
+    columns = set(design_frame(X[:0], cfg, f_paper).columns)
+    if not any(c in columns for c in names.values()):
+        return {k: float("nan") for k in names}
+    df = design_frame(X, cfg, f_paper) if len(X) else None
     return {
-        "n_accepted": float(df["accepted"].sum()),
-        "n_beats_paper_everywhere": float(df["beats_paper_everywhere"].sum()),
+        k: (float("nan") if c not in columns else 0.0 if df is None else float(df[c].sum()))
+        for k, c in names.items()
     }
 
 
@@ -434,7 +442,7 @@ def run_task(
         "evaluations": r.evaluations,
         "budget": r.budget,
         **archive_indicators(r.archive_F, f_paper, ideal),
-        **verdict_counts(scfg, r.archive_X),
+        **verdict_counts(scfg, r.archive_X, r.archive_F),
         "evaluations_to_first_dominating_paper": r.first_dominating,
         "evaluations_to_first_meeting_all_goals": r.first_meeting_goals,
         "archive_size": len(r.archive_F),
