@@ -66,7 +66,7 @@ def comparison_table(runs: pd.DataFrame, summary: pd.DataFrame, study: str) -> l
     return lines
 
 
-def interpretation(runs: pd.DataFrame, study: str) -> list[str]:
+def interpretation(runs: pd.DataFrame, study: str, summary: pd.DataFrame | None = None) -> list[str]:
     """Sentences worded from the numbers: the ranking by median hv_beyond_paper, whether each
     default beats every library algorithm, and whether the NSGA generations add to the DE phase."""
     r = runs[runs["study"] == study]
@@ -84,6 +84,15 @@ def interpretation(runs: pd.DataFrame, study: str) -> list[str]:
             f"{d}: median {_fmt(med[d])}, {verdict} every plain library algorithm"
             f" (best of them {lib_best}, {_fmt(med[lib_best])})."
         )
+        if summary is not None:
+            s = summary[(summary["study"] == study) & (summary["indicator"] == "hv_beyond_paper")]
+            p = s.set_index("algorithm")[f"p_vs_{d.replace('-', '_')}"]
+            sig = [a for a in libs if a in p and p[a] < 0.05]
+            not_sig = [a for a in libs if a in p and not p[a] < 0.05]
+            out.append(
+                f"{d} against the library algorithms, Mann-Whitney U p < 0.05: {', '.join(sig) or 'none'};"
+                f" not significant over these seeds: {', '.join(not_sig) or 'none'}."
+            )
         if "de-phase" in med:
             rel = "above" if med[d] > med["de-phase"] else "not above"
             out.append(f"{d} is {rel} the DE phase alone on the whole budget ({_fmt(med['de-phase'])}).")
@@ -212,5 +221,5 @@ def compare_section(root: Path, fig_dir: Path) -> list[str]:
                 fig.savefig(tmp, dpi=120)
             plt.close(fig)
             lines += [f"![{name}]({fig_dir.name}/{name})", ""]
-        lines += ["- " + t for t in interpretation(runs, study)] + [""]
+        lines += ["- " + t for t in interpretation(runs, study, summary)] + [""]
     return lines
