@@ -85,7 +85,7 @@ MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
 
 #: sections a file may have; keys of the model sections are checked against MODEL_DEFAULTS
 SECTIONS = ("mechanism", "goals", "stages", "acceptance", "problem", "campaign", "hybrid", "nsga2",
-            "nsga3", "history", "baseline")  # fmt: skip
+            "nsga3", "history", "baseline", "compare")  # fmt: skip
 OPTIONAL_GOAL_KEYS = ("min_transmission_deg",)
 
 #: the studies of a campaign: the paper's problem, and the same under the acceptance criteria
@@ -405,6 +405,10 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
     vector("hybrid", "scales", positive_values=True)
     if "baseline" in cfg:
         vector("baseline", "weights", positive_values=True)
+    if "compare" in cfg:  # the algorithm comparison (study.compare)
+        from .compare import validate_compare
+
+        validate_compare(cfg["compare"], where)
     lb, ub = bounds_deg()
     if np.any(lb > ub):
         k = int(np.argmax(lb > ub))

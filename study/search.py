@@ -33,6 +33,7 @@ from pymoo.optimize import minimize
 from pymoo.util.ref_dirs import get_reference_directions
 
 from .designs import random_designs
+from .indicators import archive_indicators
 from .problem import MechanismProblem, make_problem, nondominated
 
 ALGORITHMS = ("nsga2", "nsga3")
@@ -55,6 +56,9 @@ class RunResult:
     first_everywhere: int | None = None
     wall_s: float = 0.0
     hybrid_evals: int = 0
+    #: the archive's indicators (study.indicators.archive_indicators) over the whole run, DE phase
+    #: included: ``phase`` ("de" or "nsga"), ``evaluations`` and one list per indicator
+    archive_history: dict[str, list] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)  #: where the wall time went [s]
 
 
@@ -147,6 +151,7 @@ def de_phase(
     scales: np.ndarray,
     n_gen: int,
     rng: np.random.Generator,
+    on_generation=None,
 ) -> np.ndarray:
     """Minimise ASF_d(x) = max_i f_i(x) / scales_d,i along D directions at once (DE/rand/1/bin).
 
@@ -163,6 +168,8 @@ def de_phase(
         Start populations. [mm, rad]
     scales : array (D, 5)
         w_d s per direction: the ASF's divisors. [mm, mm, mm, deg, deg]
+    on_generation : callable, optional
+        Called as ``on_generation(k)`` after the evaluation of generation k = 1 .. n_gen.
 
     Returns
     -------
@@ -183,7 +190,9 @@ def de_phase(
 
     X = start.copy()
     asf, cv = evaluate(X)
-    for _ in range(n_gen - 1):
+    if on_generation is not None:
+        on_generation(1)
+    for k in range(2, n_gen + 1):
         T = de_trials(X, lb, ub, rng)
         asf_t, cv_t = evaluate(T)
         feas, feas_t = cv <= 0, cv_t <= 0
@@ -192,6 +201,8 @@ def de_phase(
             dup = np.all(T[:, :, None, :] == X[:, None, :, :], axis=3).any(axis=2)
             better &= ~dup
         X[better], asf[better], cv[better] = T[better], asf_t[better], cv_t[better]
+        if on_generation is not None:
+            on_generation(k)
     winners = []
     for d in range(D):
         ok = np.flatnonzero(cv[d] <= 0)
@@ -203,6 +214,17 @@ def de_phase(
 def hv_normalise(F: np.ndarray, ideal: np.ndarray, nadir: np.ndarray) -> np.ndarray:
     """Map objectives into the fixed normalisation shared by all runs. [-]"""
     return (F - ideal) / (nadir - ideal)
+
+
+def record_archive(problem: MechanismProblem, ideal: np.ndarray, result: RunResult, phase: str) -> dict:
+    """Append the archive's indicators now to ``result.archive_history``; return them."""
+    ind = archive_indicators(problem.archive.F, problem.f_paper, ideal)
+    ah = result.archive_history
+    ah.setdefault("phase", []).append(phase)
+    ah.setdefault("evaluations", []).append(problem.n_evals)
+    for key, value in ind.items():
+        ah.setdefault(key, []).append(value)
+    return ind
 
 
 class _History(Callback):
@@ -225,6 +247,9 @@ class _History(Callback):
         )
         h.setdefault("n_nondominated", []).append(len(front))
         h.setdefault("archive_size", []).append(len(self.problem.archive.F))
+        # convergence measured on the archive (issue 12 item 3): never falls within a run
+        for key, value in record_archive(self.problem, self.ideal, self.result, "nsga").items():
+            h.setdefault(key, []).append(value)
         self.result.snapshots.append(front)
 
     def notify(self, algorithm):
@@ -301,8 +326,19 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     weights = hybrid_directions(cfg)
     start = np.array([random_designs(h["pop_size"], rng) for _ in weights])  # (D, P, 14)
     de_rng = np.random.default_rng(int(rng.integers(2**31)))
+    ideal, every = np.asarray(cfg["history"]["ideal"], dtype=float), cfg["history"]["every"]
+
+    de_record_s = [0.0]  # wall time of the DE phase's records, the archive's merges not included [s]
+
+    def on_de_generation(k: int) -> None:
+        if k == 1 or k % every == 0 or k == h["n_gen"]:
+            t, merged = time.perf_counter(), problem.archive.merge_s
+            record_archive(problem, ideal, result, "de")
+            de_record_s[0] += time.perf_counter() - t - (problem.archive.merge_s - merged)
+
     t1 = time.perf_counter()
-    winners = de_phase(problem, start, weights * np.asarray(h["scales"], dtype=float), h["n_gen"], de_rng)
+    scales = weights * np.asarray(h["scales"], dtype=float)
+    winners = de_phase(problem, start, scales, h["n_gen"], de_rng, on_generation=on_de_generation)
     t2 = time.perf_counter()
     de_spent = problem.model_s + problem.bookkeeping_s + problem.archive.merge_s
     result.hybrid_evals = problem.n_evals
@@ -332,8 +368,8 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
         "model_s": problem.model_s,
         "archive_s": problem.archive.merge_s,
         "counters_s": problem.bookkeeping_s,
-        "de_step_s": (t2 - t1) - de_spent,
-        "history_s": hist.seconds,
+        "de_step_s": (t2 - t1) - de_spent - de_record_s[0],
+        "history_s": hist.seconds + de_record_s[0],
         "pymoo_s": (t4 - t3) - (spent - de_spent) - hist.seconds,
         "wall_s": result.wall_s,
         "cpu_s": time.process_time() - c0,  # this process's CPU time: the run's cost on a busy machine
