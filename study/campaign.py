@@ -187,7 +187,12 @@ def store_run(root: Path, cfg: Config, task: TaskResult) -> dict:
         "archive_meeting_all_goals": int(archive["meets_all_goals"].sum()),
         "paper_f": f_paper,
     }  # fmt: skip
-    history = pd.DataFrame(r.history)
+    # convergence on the archive over the whole run: the DE phase's records, then the NSGA's
+    de = pd.DataFrame(r.archive_history)
+    de = de[de["phase"] != "nsga"] if "phase" in de else de
+    history = pd.concat(
+        [de.assign(phase="de"), pd.DataFrame(r.history).assign(phase="nsga")], ignore_index=True
+    )
     snaps = [
         pd.DataFrame(s, columns=[f"f{i + 1}" for i in range(5)]).assign(record=k)
         for k, s in enumerate(r.snapshots)

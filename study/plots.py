@@ -411,21 +411,23 @@ def parallel_coordinates(front: pd.DataFrame, columns: list[str], goals: dict[st
     return fig
 
 
-def convergence(history: pd.DataFrame, ax=None):
-    """Hypervolume (fixed normalisation) against evaluations per algorithm: median and the
-    spread (min..max) over seeds."""
+def convergence(history: pd.DataFrame, ax=None, indicator: str = "hv_beyond_paper"):
+    """An archive indicator (default: the hypervolume beyond paper-x, ``study.indicators``) against
+    evaluations per algorithm over the whole run, the DE phase included: median and the spread
+    (min..max) over seeds. Measured on each run's archive, so it never falls."""
     fig, ax = _axes(ax, (5.5, 3.6))
+    history = history.dropna(subset=[indicator])
     for algo, h in history.groupby("algorithm"):
         grid = np.linspace(h["evaluations"].min(), h["evaluations"].max(), 100)
         curves = []
         for _, r in h.groupby("seed"):
             r = r.sort_values("evaluations")
-            curves.append(np.interp(grid, r["evaluations"], r["hypervolume"]))
+            curves.append(np.interp(grid, r["evaluations"], r[indicator]))
         curves = np.array(curves)
         line = ax.plot(grid, np.median(curves, axis=0), label=f"{algo} (median of {len(curves)} seeds)")
         ax.fill_between(grid, curves.min(axis=0), curves.max(axis=0), color=line[0].get_color(), alpha=0.2)
     ax.set_xlabel("evaluations [-]")
-    ax.set_ylabel("hypervolume, fixed normalisation [-]")
+    ax.set_ylabel(f"archive's {indicator} [-]")
     ax.legend(fontsize=7)
     return fig
 

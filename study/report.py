@@ -22,6 +22,7 @@ from .designs import DESIGN_COLUMNS, InputError, design_deg_from_row, named_desi
 from .files import atomic_path, read_meta, read_table, write_text_atomic
 from .metrics import OBJECTIVES, Evaluation, Goals, evaluate, swing_angle
 from .problem import paper_objectives
+from .report_compare import compare_section
 from .summary import stage_windows_deg
 
 FIGURE_SAMPLES = 720  # crank samples for the drawings [-]
@@ -443,7 +444,11 @@ def convergence_section(res: Results, fig_dir: Path) -> list[str]:
     return [
         "## Convergence",
         "",
-        _img(conv, "hypervolume against evaluations"),
+        "The archive's hypervolume beyond paper-x (the share of the box from paper-x's f1..f5 to the"
+        " ideal corner that the archive dominates, `study.indicators`) over each whole run, the DE"
+        " phase included:",
+        "",
+        _img(conv, "hypervolume beyond paper-x against evaluations"),
         "",
         _img(first, "evaluations to the first design better than the paper's"),
         "",
@@ -548,6 +553,7 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Co
     md += convergence_section(res, fig_dir)
     md += comparison_section(res)
     md += questions_section(root)
+    md += compare_section(root, fig_dir)
     md += sensitivity_section(root, fig_dir)
     md += reproduction_section(out)
     return write_text_atomic(out / "report.md", "\n".join(md))
