@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from study.campaign import front_path, run_campaign
@@ -103,3 +104,42 @@ def test_nothing_to_do_touches_nothing_and_a_deleted_run_is_rebuilt(small, cfg):
     metas = run_campaign(cfg2, small, workers=1, progress=False)
     assert [(m["algorithm"], m["seed"]) for m in metas] == [("nsga2", 2)]
     assert rec.stat().st_mtime_ns > before
+
+
+@pytest.mark.slow
+def test_another_machine_end_to_end(tmp_path, cfg):
+    """Issue 14's example: 0.4 m/s, 80 r/min, a 250 mm path, from a configuration file through
+    evaluate, pareto (tiny budget) and report; every result records that configuration."""
+    from study.report import build_report
+
+    text = TINY.read_text().replace('studies = ["paper", "engineering"]', 'studies = ["paper"]')
+    text = text.replace('algorithms = ["nsga2", "nsga3"]', 'algorithms = ["nsga2"]').replace(
+        "seeds = [1, 2]", "seeds = [1]"
+    )
+    path = tmp_path / "mine.toml"
+    path.write_text(
+        text + "[mechanism]\nforward_speed_m_s = 0.4\ncrank_speed_r_min = 80.0\n[goals]\nheight_mm = 250.0\n"
+    )
+    root = tmp_path / "results"
+    for args in (
+        ["evaluate", "--design", "paper-x", "--json"],
+        ["pareto", "--no-progress", "--workers", "1"],
+    ):
+        p = subprocess.run(
+            [sys.executable, "-m", "study", *args, "--config", str(path),
+             *(["--data", str(root)] if args[0] == "pareto" else [])],
+            capture_output=True, text=True, timeout=600,
+        )  # fmt: skip
+        assert p.returncode == 0, p.stderr
+    meta = read_meta(front_path(root, "nsga2", 1))
+    assert (
+        meta["config"]["mechanism"]["crank_speed_r_min"] == 80.0
+        and meta["config"]["goals"]["height_mm"] == 250.0
+    )
+    front = read_table(root / "front")
+    assert len(front) > 0
+    np.testing.assert_allclose(front["f1"], 250.0 - front["height_mm"], atol=1e-9)
+    from study.config import load_config
+
+    report = build_report(root, tmp_path / "report", load_config(path))
+    assert "study in numbers" in report.read_text()
