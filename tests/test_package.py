@@ -133,6 +133,8 @@ def _run_notebook(cwd: Path, monkeypatch, results: Path | None = None):
 
     monkeypatch.setenv("PYTHONPATH", str(ROOT))
     monkeypatch.delenv("STUDY_DATA", raising=False)
+    # as in a notebook: the kernel's own inline backend (`make test` exports MPLBACKEND=Agg)
+    monkeypatch.delenv("MPLBACKEND", raising=False)
     if results is None:
         monkeypatch.delenv("STUDY_RESULTS", raising=False)
     else:
