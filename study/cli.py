@@ -238,7 +238,7 @@ def cmd_sensitivity(args) -> int:
     targets = []
     for name in args.design or []:
         if name.startswith("recommended"):
-            targets.append((name, _recommended_deg(Path(args.data), name)))
+            targets.append((name, _recommended_deg(Path(args.data), name, cfg)))
         else:
             targets.append((name, named_design_deg(name)))
     for k, text in enumerate(args.x or []):
@@ -251,15 +251,16 @@ def cmd_sensitivity(args) -> int:
     return 0
 
 
-def _recommended_deg(root, name: str = "recommended") -> np.ndarray:
+def _recommended_deg(root, name: str = "recommended", cfg=None) -> np.ndarray:
     """``recommended`` (chosen from every study, data/recommended.parquet) or
     ``recommended-STUDY`` (the default rule on that study's global front). [mm, deg]"""
     import pandas as pd
 
     from .campaign import load_front, study_root
-    from .config import STUDIES
-    from .decide import recommend
+    from .config import STUDIES, load_config
+    from .decide import default_rule, recommend
 
+    cfg = cfg or load_config()
     if name == "recommended":
         path = root / "recommended.parquet"
         if not path.exists():
@@ -270,7 +271,7 @@ def _recommended_deg(root, name: str = "recommended") -> np.ndarray:
         raise InputError(
             f"--design {name!r}: expected recommended or recommended-STUDY ({', '.join(STUDIES)})"
         )
-    row = recommend(load_front(study_root(root, study)))["row"].iloc[0]
+    row = recommend(load_front(study_root(root, study)), default_rule(cfg))["row"].iloc[0]
     return design_deg_from_row(row, f"{name} of {study_root(root, study) / 'front'}")
 
 
@@ -278,10 +279,10 @@ def cmd_choose(args) -> int:
     """Choose from a stored global front without optimising again."""
     from pathlib import Path
 
-    from .decide import make_rule, recommend, select
+    from .decide import default_rule, make_rule, recommend, select
     from .files import read_table
 
-    _config(args)
+    cfg = _config(args)
     root = Path(args.data) if args.study == "paper" else Path(args.data) / args.study
     if args.top < 1:
         raise InputError(f"--top {args.top} must be at least 1")
@@ -298,7 +299,7 @@ def cmd_choose(args) -> int:
     if pool.empty:
         raise InputError(f"--where {args.where!r} leaves no design of the {len(front)} in {root / 'front'}")
     if args.rule == "recommended":
-        rec = recommend(pool)
+        rec = recommend(pool, default_rule(cfg))
         rows, reason = rec["row"], rec["reason"]
     else:
         ranking = make_rule(args.rule, weights).do(pool[["f1", "f2", "f3", "f4", "f5"]].to_numpy(dtype=float))
@@ -307,6 +308,22 @@ def cmd_choose(args) -> int:
     shown = [c for c in CHOOSE_COLUMNS if c in rows.columns]
     print(f"{len(pool)} of {len(front)} designs of {root / 'front'} (the global Pareto front); {reason}")
     print(rows[shown].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    return 0
+
+
+def cmd_questions(args) -> int:
+    """Search on purpose for an accepted design meeting all goals, and for one beating paper-x
+    everywhere and meeting all goals (issue 11 item 6)."""
+    from pathlib import Path
+
+    from .questions import Settings, write_questions
+
+    cfg = _config(args)
+    if args.n_gen < 1:
+        raise InputError(f"--n-gen {args.n_gen} must be at least 1")
+    seeds = tuple(args.seed) if args.seed else Settings().seeds
+    path = write_questions(cfg, Path(args.data), Settings(seeds=seeds, n_gen=args.n_gen))
+    print(f"wrote {path}")
     return 0
 
 
@@ -422,6 +439,13 @@ def build_parser() -> argparse.ArgumentParser:
     ch.add_argument("--top", type=int, default=5, help="how many designs to show (ranked rules)")
     ch.add_argument("--weights", default=None, help="pseudo-weights w1,...,w5")
     ch.set_defaults(func=cmd_choose)
+
+    q = sub.add_parser("questions", help="search on purpose for accepted designs meeting all goals")
+    q.add_argument("--config", default=None, help=CONFIG_HELP)
+    q.add_argument("--data", default="data", help="root folder (writes DATA/questions)")
+    q.add_argument("--seed", type=int, action="append", help="a seed (repeat; default 1, 2, 3)")
+    q.add_argument("--n-gen", type=int, default=300, help="DE generations per seed")
+    q.set_defaults(func=cmd_questions)
 
     return p
 

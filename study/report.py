@@ -17,7 +17,7 @@ import pandas as pd
 
 from . import plots
 from .config import Config, run_hash
-from .decide import recommend
+from .decide import default_rule, recommend
 from .designs import DESIGN_COLUMNS, InputError, design_deg_from_row, named_design_deg, to_core
 from .files import atomic_path, read_meta, read_table, write_text_atomic
 from .metrics import OBJECTIVES, Evaluation, Goals, evaluate, swing_angle
@@ -398,6 +398,14 @@ def front_section(res: Results, f_paper: np.ndarray, fig_dir: Path, goals: Goals
                 dict(zip(F_COLS, res.rec.iloc[0][F_COLS]), label="recommended"),
             ]
         )
+        if st.front.empty:
+            md += [
+                f"### The {name} study's global Pareto front",
+                "",
+                "It is empty: no run found a feasible design.",
+                "",
+            ]
+            continue
         shown, which = drawn_subset(st.front)
         pair = _save(plots.pair_plot(shown, marks, goals=goals), fig_dir / f"pairs_{name}.png")
         par = _save(
@@ -475,7 +483,10 @@ def comparison_section(res: Results) -> list[str]:
     best_base = base.loc[base["attain_factor"].idxmin()]
     rows.append((f"goal attainment ({best_base['method']})", _design(best_base)))
     for name, st in res.studies.items():  # the default rule on each study's own front
-        rows.append((f"recommended, {name} study", _design(recommend(st.front)["row"].iloc[0])))
+        if st.front.empty:
+            continue
+        best = recommend(st.front, default_rule(res.cfg))["row"].iloc[0]
+        rows.append((f"recommended, {name} study", _design(best)))
     rows.append(("recommended", _design(res.rec.iloc[0])))
     f_paper = paper_objectives(res.samples, res.cfg.mechanism, res.cfg.goals)
     cols = design_frame(np.array([x for _, x in rows]), res.cfg, f_paper)
@@ -495,6 +506,18 @@ def comparison_section(res: Results) -> list[str]:
         _table(base[["method", "attain_factor", "evaluations", "message", *F_COLS, "assemblable"]]),
         "",
     ]
+
+
+def questions_section(root: Path) -> list[str]:
+    """The open questions of issue 11, answered from ``make questions`` (when it was run)."""
+    from .questions import summary_lines
+
+    path = root / "questions" / "questions.parquet"
+    head = ["## The open questions: an accepted design that meets all five goals?", ""]
+    if not path.exists():
+        return head + ["Not searched yet: run `make questions` (a few minutes), then `make report`.", ""]
+    df = read_table(path)
+    return head + summary_lines(df, read_meta(path)) + [""]
 
 
 def reproduction_section(out: Path) -> list[str]:
@@ -524,6 +547,7 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Co
     md += front_section(res, f_paper, fig_dir, goals)
     md += convergence_section(res, fig_dir)
     md += comparison_section(res)
+    md += questions_section(root)
     md += sensitivity_section(root, fig_dir)
     md += reproduction_section(out)
     return write_text_atomic(out / "report.md", "\n".join(md))
