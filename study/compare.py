@@ -176,11 +176,20 @@ def default_settings(cfg, algorithm: str, budget: int, de_share: float | None = 
     generations the rest (rounded up to whole generations). With the study's own budget (115,000
     evaluations for NSGA-II, 126,250 for NSGA-III by default) and share nothing changes.
     """
+    from pymoo.util.ref_dirs import get_reference_directions
+
     from .search import hybrid_directions
 
     h, a = dict(cfg["hybrid"]), dict(cfg[algorithm])
     per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
     de_evals, nsga_evals = per_de_gen * h["n_gen"], a["pop_size"] * a["n_gen"]
+    if getattr(cfg, "constrained", False) and h.get("everywhere_n_gen", 0) > 0:
+        # the engineering study's second DE phase keeps its share of the budget too
+        n_dirs = len(get_reference_directions("das-dennis", 5, n_partitions=h["everywhere_partitions"]))
+        per_gen = n_dirs * h["pop_size"]
+        every = per_gen * h["everywhere_n_gen"]
+        h["everywhere_n_gen"] = max(1, int(round(every / (every + de_evals + nsga_evals) * budget / per_gen)))
+        budget -= per_gen * h["everywhere_n_gen"]
     share = de_evals / max(1, de_evals + nsga_evals) if de_share is None else de_share
     h["n_gen"] = max(1, int(round(share * budget / per_de_gen)))
     a["n_gen"] = max(1, math.ceil((budget - h["n_gen"] * per_de_gen) / a["pop_size"]))

@@ -99,3 +99,19 @@ def no_worse_everywhere_core(A: np.ndarray, ref: np.ndarray) -> np.ndarray:
             v, r = np.abs(v), abs(r)
         ok &= (v <= r + tie) if better == "lower" else (v >= r - tie)
     return ok
+
+
+def no_worse_margins(A: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """ "No worse than paper-x" as graded constraints on the kernel's acceptance metrics (N, 6),
+    core units, against paper-x's (6,): (value - (paper-x's + tie)) / scale, reversed for the
+    transmission angles, the scale paper-x's value (at least the tie). <= 0 holds exactly where
+    :func:`no_worse_everywhere_core` does. [-] (N, 6)"""
+    cols = []
+    for col, (better, tie) in EVERYWHERE.items():
+        k, factor = KERNEL_COLUMNS[col]
+        v, r = A[:, k] * factor, ref[k] * factor
+        if col == "abs_vx_at_lowest_m_s":
+            v, r = np.abs(v), abs(r)
+        scale = max(abs(r), tie, 1e-3)
+        cols.append((v - r - tie) / scale if better == "lower" else (r - tie - v) / scale)
+    return np.stack(cols, axis=1)

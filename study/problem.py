@@ -237,6 +237,7 @@ class MechanismProblem(Problem):
         """
         t0 = time.perf_counter()
         F, G_all, A = self._kernel(x)
+        self.last_metrics = A  #: the batch's acceptance metrics (``kernel.KERNEL_METRICS``)
         G = G_all if self.constrained else G_all[:, : self.n_dead]
         t1 = time.perf_counter()
         feasible = np.all(G <= 0, axis=1)

@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 from .designs import DESIGN_COLUMNS, from_core
-from .fronts import EVERYWHERE, KERNEL_COLUMNS
+from .fronts import no_worse_margins
 from .problem import make_problem
 
 F_COLS = ["f1", "f2", "f3", "f4", "f5"]
@@ -60,18 +60,8 @@ class TargetProblem:
         self.n_evals = 0
 
     def no_worse_margins(self, A: np.ndarray) -> np.ndarray:
-        """Graded "no worse than paper-x" margins of the kernel's acceptance metrics, <= 0 holds:
-        (value - (paper-x's + tie)) / scale, reversed for the transmission angles. [-] (N, 6)"""
-        cols = []
-        ref = self.inner.a_paper
-        for col, (better, tie) in EVERYWHERE.items():
-            k, factor = KERNEL_COLUMNS[col]
-            v, r = A[:, k] * factor, ref[k] * factor
-            if col == "abs_vx_at_lowest_m_s":
-                v, r = np.abs(v), abs(r)
-            scale = max(abs(r), tie, 1e-3)
-            cols.append((v - r - tie) / scale if better == "lower" else (r - tie - v) / scale)
-        return np.stack(cols, axis=1)
+        """Graded "no worse than paper-x" margins (``study.fronts.no_worse_margins``). [-] (N, 6)"""
+        return no_worse_margins(A, self.inner.a_paper)
 
     def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         F, G, A = self.inner._kernel(x)

@@ -211,6 +211,23 @@ def de_phase(
     return np.array(winners) if winners else np.empty((0, n_var))
 
 
+class _BeyondPaper:
+    """The run's problem seen from paper-x: f - f_paper-x, under its constraints and "no worse than
+    paper-x" in each acceptance metric (``study.fronts.no_worse_margins``). Every evaluation goes
+    through the run's problem, so its archives and counters see it. Duck-types what
+    :func:`de_phase` reads."""
+
+    def __init__(self, problem: MechanismProblem):
+        self.problem, self.xl, self.xu, self.n_var = problem, problem.xl, problem.xu, problem.n_var
+
+    def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        from .fronts import no_worse_margins
+
+        F, G = self.problem.evaluate_fg(x)
+        margins = no_worse_margins(self.problem.last_metrics, self.problem.a_paper)
+        return F - self.problem.f_paper, np.hstack([G, margins])
+
+
 def hv_normalise(F: np.ndarray, ideal: np.ndarray, nadir: np.ndarray) -> np.ndarray:
     """Map objectives into the fixed normalisation shared by all runs. [-]"""
     return (F - ideal) / (nadir - ideal)
@@ -341,6 +358,17 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     winners = de_phase(problem, start, scales, h["n_gen"], de_rng, on_generation=on_de_generation)
     t2 = time.perf_counter()
     de_spent = problem.model_s + problem.bookkeeping_s + problem.archive.merge_s
+    if cfg.constrained and h.get("everywhere_n_gen", 0) > 0:
+        # the engineering study also aims straight at designs that beat paper-x everywhere
+        # (better in f1..f5, no worse in each acceptance metric): DE on f - f_paper-x under
+        # those constraints, along its own few directions, from random starts
+        u = get_reference_directions("das-dennis", 5, n_partitions=h["everywhere_partitions"])
+        w2 = h["direction_floor"] + (1.0 - h["direction_floor"]) * u
+        start2 = np.array([random_designs(h["pop_size"], rng) for _ in w2])
+        scales2 = w2 * np.asarray(h["scales"], dtype=float)
+        found = de_phase(_BeyondPaper(problem), start2, scales2, h["everywhere_n_gen"], de_rng)
+        if len(found):
+            winners = np.vstack([winners, found]) if len(winners) else found
     result.hybrid_evals = problem.n_evals
     if len(winners):
         initial[: len(winners)] = winners[:pop_size]

@@ -285,3 +285,23 @@ def test_engineering_study_searches_under_the_acceptance_criteria(campaign):
         assert "beats_paper_everywhere" in front and "found_by" in front
         every = pd.read_parquet(study_root / "everywhere")
         assert every["beats_paper_everywhere"].all() if len(every) else True
+
+
+def test_engineering_runs_aim_at_designs_beating_paper_x_everywhere(cfg):
+    """The engineering study's second DE phase (f - f_paper-x under the acceptance constraints and
+    "no worse than paper-x"): its evaluations count toward the run, and every design the run keeps
+    as beating paper-x everywhere is one by the stored rows' own verdict (reference model)."""
+    from study.campaign import design_frame
+    from study.problem import paper_objectives
+
+    raw = cfg.as_dict()
+    eng = cfg.replace(hybrid={**raw["hybrid"], "everywhere_n_gen": 4, "everywhere_partitions": 1})
+    eng = eng.for_study("engineering")
+    r = run(eng, "nsga2", 3)
+    h, a = eng["hybrid"], eng["nsga2"]
+    n_dirs = 5  # Das-Dennis, 5 objectives, 1 partition
+    hybrid = h["n_gen"] * h["pop_size"] * 5 + h["everywhere_n_gen"] * h["pop_size"] * n_dirs
+    assert r.hybrid_evals == hybrid and r.n_evals == hybrid + a["pop_size"] * a["n_gen"]
+    if len(r.everywhere_X):
+        rows = design_frame(r.everywhere_X, eng, paper_objectives(eng.samples, eng.mechanism, eng.goals))
+        assert rows["beats_paper_everywhere"].all()
