@@ -298,7 +298,13 @@ def _run_default(cfg, algorithm: str, seed: int, budget: int, de_share: float | 
         from .search import hybrid_directions
 
         per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
-        h["n_gen"] = max(1, math.ceil((budget - a["pop_size"]) / per_de_gen))
+        every = 0  # the engineering study's second DE phase keeps its (scaled) share
+        if getattr(cfg, "constrained", False) and h.get("everywhere_n_gen", 0) > 0:
+            from pymoo.util.ref_dirs import get_reference_directions
+
+            n_dirs = len(get_reference_directions("das-dennis", 5, n_partitions=h["everywhere_partitions"]))
+            every = n_dirs * h["pop_size"] * h["everywhere_n_gen"]
+        h["n_gen"] = max(1, math.ceil((budget - a["pop_size"] - every) / per_de_gen))
         a["n_gen"] = 1
     scaled = cfg.replace(hybrid=h, **{base: a})
     if getattr(cfg, "study", None) is not None and hasattr(scaled, "for_study"):
