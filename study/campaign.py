@@ -514,11 +514,3 @@ def load_runs(root: Path, kind: str) -> pd.DataFrame:
 def load_fronts(root: Path) -> pd.DataFrame:
     """Every run's final front as one DataFrame (``algorithm`` and ``seed`` from the partitions)."""
     return load_runs(root, "pareto")
-
-
-def recommend(fronts: pd.DataFrame, cfg: Config) -> dict:
-    """The recommended design of a front (``study.decide.recommend`` with the default rule)."""
-    from .decide import default_rule
-    from .decide import recommend as _recommend
-
-    return _recommend(fronts, default_rule(cfg))

@@ -176,16 +176,14 @@ def default_settings(cfg, algorithm: str, budget: int, de_share: float | None = 
     generations the rest (rounded up to whole generations). With the study's own budget (115,000
     evaluations for NSGA-II, 126,250 for NSGA-III by default) and share nothing changes.
     """
-    from pymoo.util.ref_dirs import get_reference_directions
-
-    from .search import hybrid_directions
+    from .search import everywhere_directions, hybrid_directions
 
     h, a = dict(cfg["hybrid"]), dict(cfg[algorithm])
     per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
     de_evals, nsga_evals = per_de_gen * h["n_gen"], a["pop_size"] * a["n_gen"]
     if getattr(cfg, "constrained", False) and h.get("everywhere_n_gen", 0) > 0:
         # the engineering study's second DE phase keeps its share of the budget too
-        n_dirs = len(get_reference_directions("das-dennis", 5, n_partitions=h["everywhere_partitions"]))
+        n_dirs = len(everywhere_directions(cfg))
         per_gen = n_dirs * h["pop_size"]
         every = per_gen * h["everywhere_n_gen"]
         h["everywhere_n_gen"] = max(1, int(round(every / (every + de_evals + nsga_evals) * budget / per_gen)))
@@ -295,14 +293,12 @@ def _run_default(cfg, algorithm: str, seed: int, budget: int, de_share: float | 
     if algorithm == "de-phase":
         # the DE phase alone on the whole budget; the one NSGA generation left only evaluates the
         # DE phase's winners with random designs (the initial population), pop_size evaluations
-        from .search import hybrid_directions
+        from .search import everywhere_directions, hybrid_directions
 
         per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
         every = 0  # the engineering study's second DE phase keeps its (scaled) share
         if getattr(cfg, "constrained", False) and h.get("everywhere_n_gen", 0) > 0:
-            from pymoo.util.ref_dirs import get_reference_directions
-
-            n_dirs = len(get_reference_directions("das-dennis", 5, n_partitions=h["everywhere_partitions"]))
+            n_dirs = len(everywhere_directions(cfg))
             every = n_dirs * h["pop_size"] * h["everywhere_n_gen"]
         h["n_gen"] = max(1, math.ceil((budget - a["pop_size"] - every) / per_de_gen))
         a["n_gen"] = 1

@@ -327,6 +327,15 @@ def hybrid_directions(cfg: dict) -> np.ndarray:
     return h["direction_floor"] + (1.0 - h["direction_floor"]) * u
 
 
+def everywhere_directions(cfg) -> np.ndarray:
+    """Weights w of the engineering study's second DE phase (aimed at designs beating paper-x
+    everywhere), one row per direction: Das-Dennis with ``[hybrid] everywhere_partitions``,
+    floored like the first phase's. [-]"""
+    h = cfg["hybrid"]
+    u = get_reference_directions("das-dennis", 5, n_partitions=h.get("everywhere_partitions", 1))
+    return h["direction_floor"] + (1.0 - h["direction_floor"]) * u
+
+
 def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     """One complete run: hybrid phase, then the NSGA generations. Deterministic in ``seed``."""
     t0, c0 = time.perf_counter(), time.process_time()
@@ -362,8 +371,7 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
         # the engineering study also aims straight at designs that beat paper-x everywhere
         # (better in f1..f5, no worse in each acceptance metric): DE on f - f_paper-x under
         # those constraints, along its own few directions, from random starts
-        u = get_reference_directions("das-dennis", 5, n_partitions=h["everywhere_partitions"])
-        w2 = h["direction_floor"] + (1.0 - h["direction_floor"]) * u
+        w2 = everywhere_directions(cfg)
         start2 = np.array([random_designs(h["pop_size"], rng) for _ in w2])
         scales2 = w2 * np.asarray(h["scales"], dtype=float)
         found = de_phase(_BeyondPaper(problem), start2, scales2, h["everywhere_n_gen"], de_rng)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .metrics import Evaluation, Goals, Stages, swing_angle
+from .metrics import Evaluation, Goals, swing_angle
 from .summary import stage_windows_deg
 
 #: Colours of the explorer's figures (the matplotlib tab10 ones the report uses).
@@ -67,7 +67,7 @@ def _not_assemblable_note(ev: Evaluation, n: int) -> list[dict]:
     ]
 
 
-def stage_windows(ev: Evaluation, stages: Stages | None = None, n: int = 0) -> dict[str, tuple[float, float]]:
+def stage_windows(ev: Evaluation, n: int = 0) -> dict[str, tuple[float, float]]:
     """The crank windows of the planting and receiving stages of design ``n``, as the model
     located them (``study.summary.stage_windows_deg``), start and end in [0, 360). [deg]"""
     return {k: (lo, hi % 360.0) for k, (lo, hi) in stage_windows_deg(ev.metrics, n).items()}
@@ -240,13 +240,13 @@ def mechanism_figure(ev: Evaluation, n: int = 0, step_deg: float = 5.0) -> dict:
     return {"data": data, "layout": layout, "frames": frames}
 
 
-def swing_figure(ev: Evaluation, stages: Stages = Stages(), n: int = 0) -> dict:
+def swing_figure(ev: Evaluation, n: int = 0) -> dict:
     """The duckbill's swing angle psi = theta10 - theta10(c) against the crank angle, with the
     planting and receiving stages shaded (paper Fig. 7). [deg]"""
     k = ev.kinematics
     crank = np.degrees(k.theta3[n])
     psi = np.degrees(swing_angle(k, theta3_c=ev.metrics["theta3_c"])[n])
-    windows = stage_windows(ev, stages, n)
+    windows = stage_windows(ev, n)
     data = [
         {"type": "scatter", "mode": "lines", "x": _list(crank, 2), "y": _list(psi, 3),
          "name": "swing angle ψ", "line": {"color": "black", "width": 1.5}},
@@ -267,12 +267,12 @@ def swing_figure(ev: Evaluation, stages: Stages = Stages(), n: int = 0) -> dict:
     return {"data": data, "layout": layout}
 
 
-def velocity_figure(ev: Evaluation, stages: Stages = Stages(), n: int = 0) -> dict:
+def velocity_figure(ev: Evaluation, n: int = 0) -> dict:
     """Horizontal and vertical velocity (top) and acceleration (bottom) of P on the absolute path
     against the crank angle, stages shaded (paper Fig. 8, 9). [m/s], [m/s^2]"""
     k = ev.kinematics
     crank = _list(np.degrees(k.theta3[n]), 2)
-    windows = stage_windows(ev, stages, n)
+    windows = stage_windows(ev, n)
     data = []
     for name, values, axis, color, dash in (
         ("horizontal velocity", k.VX_P[n] * 1e-3, "y", BLUE, "solid"),
