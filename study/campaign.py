@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import multiprocessing as mp
 import os
 import platform
 import sys
@@ -34,7 +35,8 @@ from . import __version__
 from .config import Config, baseline_hash, config_hash, load_config, run_hash, validate_config  # noqa: F401
 from .designs import DESIGN_COLUMNS, InputError, bounds_deg, to_core
 from .files import read_meta, write_parquet
-from .metrics import evaluate
+from .kernel import KERNEL_METRICS, evaluate_fg
+from .metrics import Evaluation, evaluate
 from .problem import dominates, paper_objectives
 from .search import RunResult, hv_normalise
 from .summary import columns
@@ -62,19 +64,36 @@ def reference_row(cfg: Config) -> pd.Series:
     ``beats_paper_everywhere``."""
     from .designs import named_design_deg
 
-    ev = evaluate(to_core(named_design_deg("paper-x")), **cfg.model, samples=cfg.samples)
+    ev = evaluate_rows(to_core(named_design_deg("paper-x"))[None, :], cfg)
     return pd.DataFrame(columns(ev, cfg.acceptance)).iloc[0]
 
 
-def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 128) -> pd.DataFrame:
+def evaluate_rows(x: np.ndarray, cfg: Config) -> Evaluation:
+    """The reference evaluation (``study.metrics.evaluate``) of N designs to store, with the
+    model of ``cfg`` and the hole width from the compiled kernel.
+
+    The hole width is about three quarters of the reference path's cost; the kernel computes
+    the same quantity (tested against ``metrics.hole_width_max``) over
+    ``cfg.acceptance.hole_depths``. With ``[goals] bands = "sampled"`` (which the kernel does
+    not compute) the reference computes it too.
+    """
+    hole = None
+    if cfg.goals.bands == "continuous":
+        acc = np.empty((len(x), len(KERNEL_METRICS)))
+        evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=acc)
+        hole = acc[:, KERNEL_METRICS.index("hole_width_max")]
+    return evaluate(x, **cfg.model, samples=cfg.samples, hole_width=hole)
+
+
+def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 256) -> pd.DataFrame:
     """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name.
 
-    Every value comes from the reference path (``study.metrics.evaluate``) with the model of
-    ``cfg``; the verdicts ``accepted`` (the limits of ``cfg.acceptance``), ``dominates_paper``,
-    ``meets_all_goals`` and ``beats_paper_everywhere`` (better than paper-x in f1..f5 and no worse
-    in each acceptance metric, ``study.fronts.no_worse_everywhere``), in chunks of ``chunk``
-    designs (they bound the (chunk, samples) complex arrays' memory; each design's values do not
-    depend on the others in its chunk).
+    Every value comes from the reference path with the model of ``cfg`` (``evaluate_rows``: the
+    hole width from the kernel); the verdicts ``accepted`` (the limits of ``cfg.acceptance``),
+    ``dominates_paper``, ``meets_all_goals`` and ``beats_paper_everywhere`` (better than paper-x
+    in f1..f5 and no worse in each acceptance metric, ``study.fronts.no_worse_everywhere``), in
+    chunks of ``chunk`` designs (they bound the (chunk, samples) complex arrays' memory; each
+    design's values do not depend on the others in its chunk).
     """
     empty = len(x) == 0
     if empty:  # the same columns, no rows: evaluate one placeholder design and drop it
@@ -84,7 +103,7 @@ def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 1
     paper = reference_row(cfg)
     parts = []
     for start in range(0, len(x), chunk):
-        ev = evaluate(x[start : start + chunk], **cfg.model, samples=cfg.samples)
+        ev = evaluate_rows(x[start : start + chunk], cfg)
         df = pd.DataFrame(columns(ev, cfg.acceptance))
         df["dominates_paper"] = ev.assemblable & dominates(ev.f, f_paper)
         df["meets_all_goals"] = ev.assemblable & np.all(ev.f <= 0, axis=1)
@@ -260,21 +279,38 @@ def run_campaign(
     return metas
 
 
+def local_cluster(n_workers: int):
+    """A Dask cluster on this machine for the study's tasks: ``n_workers`` processes of one
+    thread each, on the loopback interface, no dashboard.
+
+    The workers keep glibc's own memory settings. Dask starts its workers with
+    ``MALLOC_TRIM_THRESHOLD_=65536``, which hands freed memory back to the system at once and
+    fixes the allocator's mmap threshold: every large temporary array then costs fresh pages.
+    Measured on one run's archive (13,629 stored rows, ``design_frame``): 4.5 s with glibc's
+    defaults, 8.0 s (3.8 s of it in the kernel) with Dask's setting.
+    """
+    import dask
+    from dask.distributed import LocalCluster
+
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        return LocalCluster(
+            n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address=None, silence_logs=logging.ERROR,
+        )  # fmt: skip
+
+
 def _run_tasks(
     tasks: list, root: Path, scheduler, workers, progress, baseline: Config | None = None
 ) -> list[dict]:
     """Every (study config, algorithm, seed) as a Dask task, and the paper study's baseline when
     ``baseline`` (its configuration) is given; each result stored as it arrives."""
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import Client, as_completed
     from tqdm import tqdm
 
     cluster = None
     if scheduler is None:
         n = workers or max(1, min(os.cpu_count() or 1, len(tasks)))
-        cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address=None, silence_logs=logging.ERROR,
-        )  # fmt: skip
+        cluster = local_cluster(n)
         client = Client(cluster)
     else:
         client = Client(scheduler)
@@ -391,9 +427,6 @@ def ensure_baseline(cfg: Config, root: Path, df: pd.DataFrame | None = None) -> 
 def finalise(cfg: Config, root: Path, chash: str) -> dict:
     """A study's derived products: its global Pareto front (``front/front.parquet``, the counts
     in its metadata) and IGD+ of every history against it. Returns the study's summary."""
-    from pymoo.indicators.igd_plus import IGDPlus
-
-    from .files import read_table
     from .fronts import global_front
 
     archives = load_runs(root, "archive")
@@ -423,20 +456,40 @@ def finalise(cfg: Config, root: Path, chash: str) -> dict:
     )
     F_front = front[F_COLS].to_numpy()
     ideal, nadir = np.asarray(cfg["history"]["ideal"]), np.asarray(cfg["history"]["nadir"])
-    igd = IGDPlus(hv_normalise(F_front, ideal, nadir)) if len(F_front) else None
-    for path in sorted((root / "history").glob("algorithm=*/seed=*/history.parquet")):
-        hist = read_table(path)
-        hmeta = read_meta(path)
-        snap_path = run_dir(root, "snapshots", hmeta["algorithm"], hmeta["seed"]) / "snapshots.parquet"
-        snap = read_table(snap_path)
-        values = []
-        for k in range(len(hist)):
-            s = snap.loc[snap["record"] == k, F_COLS].to_numpy()
-            values.append(float(igd(hv_normalise(s, ideal, nadir))) if igd is not None and len(s) else np.nan)
-        hist["igd_plus"] = values
-        write_parquet(hist, path, {**hmeta, "igd_plus_reference": "global Pareto front",
-                                   "igd_plus_reference_size": int(len(F_front))})  # fmt: skip
+    paths = sorted((root / "history").glob("algorithm=*/seed=*/history.parquet"))
+    reference = hv_normalise(F_front, ideal, nadir)
+    jobs = [(path, root, reference, ideal, nadir) for path in paths]
+    if len(jobs) > 1 and (os.cpu_count() or 1) > 1 and "fork" in mp.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        # IGD+ against a front of tens of thousands of designs is most of this step: one
+        # process per core, each run's history on its own (the results do not depend on it)
+        workers = min(len(jobs), os.cpu_count() or 1)
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+            list(pool.map(_history_igd_plus, *zip(*jobs)))
+    else:
+        for job in jobs:
+            _history_igd_plus(*job)
     return summary
+
+
+def _history_igd_plus(path: Path, root: Path, reference: np.ndarray, ideal, nadir) -> None:
+    """Add ``igd_plus`` (of each record's front against the study's global Pareto front,
+    ``reference``, both normalised) to one run's history file."""
+    from pymoo.indicators.igd_plus import IGDPlus
+
+    from .files import read_table
+
+    hist, hmeta = read_table(path), read_meta(path)
+    snap = read_table(run_dir(root, "snapshots", hmeta["algorithm"], hmeta["seed"]) / "snapshots.parquet")
+    igd = IGDPlus(reference) if len(reference) else None
+    values = []
+    for k in range(len(hist)):
+        s = snap.loc[snap["record"] == k, F_COLS].to_numpy()
+        values.append(float(igd(hv_normalise(s, ideal, nadir))) if igd is not None and len(s) else np.nan)
+    hist["igd_plus"] = values
+    write_parquet(hist, path, {**hmeta, "igd_plus_reference": "global Pareto front",
+                               "igd_plus_reference_size": int(len(reference))})  # fmt: skip
 
 
 def with_tolerance_share(front: pd.DataFrame, cfg: Config) -> pd.DataFrame:

@@ -37,7 +37,6 @@ Layout (generated, never committed)::
 
 from __future__ import annotations
 
-import logging
 import math
 import os
 import time
@@ -574,10 +573,10 @@ def run_compare(
     dict
         The metadata written into every file: settings, configuration, versions, wall time.
     """
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import Client, as_completed
     from tqdm import tqdm
 
-    from .campaign import versions
+    from .campaign import local_cluster, versions
     from .config import config_hash
     from .files import results_lock, write_parquet
     from .problem import paper_objectives
@@ -588,14 +587,7 @@ def run_compare(
     results = []
     with results_lock(out):
         n = workers or max(1, min(os.cpu_count() or 1, len(todo)))
-        cluster = LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
+        cluster = local_cluster(n)
         client = Client(cluster)
         try:
             futures = [

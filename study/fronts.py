@@ -46,11 +46,14 @@ def global_front(archives: pd.DataFrame) -> pd.DataFrame:
     F = df[F_COLS].to_numpy(dtype=float)
     keep = moocore.is_nondominated(F, keep_weakly=True)  # duplicates of a front point all kept
     nd = df[keep].copy()
-    nd["_run"] = [run_label(a, s) for a, s in zip(nd["algorithm"], nd["seed"])]
-    nd["found_by"] = nd.groupby(F_COLS, sort=False)["_run"].transform(lambda r: " ".join(dict.fromkeys(r)))
+    nd["found_by"] = [run_label(a, s) for a, s in zip(nd["algorithm"], nd["seed"])]
+    shared = nd.duplicated(F_COLS, keep=False).to_numpy()  # found more than once: few rows
+    if shared.any():
+        runs = nd[shared].groupby(F_COLS, sort=False)["found_by"]
+        nd.loc[shared, "found_by"] = runs.transform(lambda r: " ".join(dict.fromkeys(r)))
     nd = nd[~nd.duplicated(F_COLS, keep="first")]
     nd["n_runs"] = nd["found_by"].str.count(" ") + 1
-    return nd.drop(columns="_run").sort_values(F_COLS, kind="stable").reset_index(drop=True)
+    return nd.sort_values(F_COLS, kind="stable").reset_index(drop=True)
 
 
 #: acceptance metrics of "no worse than paper-x", the direction that is better, and the tie within

@@ -988,6 +988,7 @@ def stage_metrics(
     stages: Stages = Stages(),
     bands: str = "continuous",
     depths: tuple[float, float] = HOLE_DEPTHS,
+    hole_width: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Swing angle, stage ranges and the state of P at the lowest point (paper section 4).
 
@@ -1011,15 +1012,22 @@ def stage_metrics(
     transmission extremes lie on the continuous path (``window_theta10``,
     ``transmission_extremes``); with ``"sampled"`` they are read off the samples (the paper's
     way; then the window holds the samples inside it). The hole width is always the continuous
-    one, taken from the lowest point the definition gives.
+    one, taken from the lowest point the definition gives. Given ``hole_width`` (N,) [mm], the
+    same designs' hole width computed elsewhere (the kernel's, which is tested against
+    ``hole_width_max``), it is taken as it is and ``hole_depth_at_max`` is NaN: the hole width
+    is most of this function's cost.
     """
     if check_bands(bands) == "continuous":
         out = _stage_metrics_continuous(kin, path, stages)
     else:
         out = _stage_metrics_sampled(kin, path, stages)
-    out["hole_width_max"], out["hole_depth_at_max"] = hole_width_max(
-        kin, path["i_lowest"], path["Y_lowest"], depths
-    )
+    if hole_width is None:
+        out["hole_width_max"], out["hole_depth_at_max"] = hole_width_max(
+            kin, path["i_lowest"], path["Y_lowest"], depths
+        )
+    else:
+        out["hole_width_max"] = np.asarray(hole_width, dtype=float).reshape(kin.P.shape[0])
+        out["hole_depth_at_max"] = np.full(kin.P.shape[0], np.nan)
     return out
 
 
@@ -1241,6 +1249,7 @@ def evaluate(
     samples: int = 360,
     stages: Stages | None = Stages(),
     acceptance: Acceptance | None = None,
+    hole_width: np.ndarray | None = None,
 ) -> Evaluation:
     """Evaluate N designs: kinematics over one revolution, metrics, f1..f5 and g.
 
@@ -1259,6 +1268,9 @@ def evaluate(
     acceptance : Acceptance or None
         With limits, G gets the six acceptance constraints (``ACCEPTANCE``) after g1..g4 (g5);
         the hole width is taken over its ``hole_depths``.
+    hole_width : array (N,) or None
+        The designs' hole width [mm] computed elsewhere (``stage_metrics``), for the
+        same ``acceptance.hole_depths``; None computes it here.
 
     Returns
     -------
@@ -1275,7 +1287,7 @@ def evaluate(
     m = path_metrics(kin, goals)
     if stages is not None:
         depths = (acceptance or Acceptance()).hole_depths
-        m.update(stage_metrics(kin, m, stages, goals.bands, depths))
+        m.update(stage_metrics(kin, m, stages, goals.bands, depths, hole_width))
         m.update(acceptance_metrics(m))
     G = constraints(x, kin, goals)
     if acceptance is not None:

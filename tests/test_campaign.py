@@ -251,6 +251,28 @@ def test_design_frame_in_chunks_equals_the_reference_at_once(cfg):
     assert len(empty) == 0 and list(empty.columns) == list(whole.columns)
 
 
+def test_stored_hole_width_is_the_reference_one_over_the_configured_depths(cfg):
+    """The stored rows take the hole width from the kernel (``evaluate_rows``): for designs that
+    can be assembled it equals the reference path's, also over depths other than the paper's."""
+    from study.campaign import design_frame
+    from study.metrics import Acceptance, evaluate
+    from study.problem import paper_objectives
+
+    x = random_designs(400, np.random.default_rng(8))
+    deeper = cfg.replace(acceptance={**cfg.as_dict()["acceptance"], "hole_depths_mm": [40.0, 120.0]})
+    widths = []
+    for c, depths in ((cfg, (60.0, 100.0)), (deeper, (40.0, 120.0))):
+        assert c.acceptance.hole_depths == depths
+        df = design_frame(x, c, paper_objectives(c.samples))
+        widths.append(df["hole_width_max_mm"].to_numpy())
+        ref = evaluate(x, **c.model, samples=c.samples, acceptance=Acceptance(hole_depths=depths))
+        ok = ref.assemblable
+        assert ok.sum() > 50
+        np.testing.assert_allclose(df["hole_width_max_mm"][ok], ref.metrics["hole_width_max"][ok], atol=1e-8)
+    paper, wide = widths[0][ok], widths[1][ok]  # a wider depth interval: never a smaller hole
+    assert np.all(wide >= paper - 1e-9) and np.any(wide > paper + 0.01)
+
+
 @pytest.mark.slow
 def test_stored_rows_are_the_reference_evaluation_of_their_designs(campaign, cfg):
     """The workers build the stored rows; they are the reference path's values of each design."""
@@ -264,6 +286,9 @@ def test_stored_rows_are_the_reference_evaluation_of_their_designs(campaign, cfg
         ev = evaluate(x, samples=cfg["problem"]["samples"])
         np.testing.assert_allclose(df[["f1", "f2", "f3", "f4", "f5"]].to_numpy(), ev.f, rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(df[["g1", "g2", "g3", "g4"]].to_numpy(), ev.g, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(
+            df["hole_width_max_mm"], ev.metrics["hole_width_max"], rtol=1e-9, atol=1e-9
+        )
 
 
 @pytest.mark.slow

@@ -42,6 +42,7 @@ def test_adding_a_seed_runs_only_the_new_one(small, cfg):
 
 @pytest.mark.slow
 def test_a_truncated_front_is_named_and_run_again(small, cfg, capsys):
+    run_campaign(one_algorithm(cfg, [1, 2]), small, workers=1, progress=False)  # both runs there
     path = front_path(small, "nsga2", 1)
     data = path.read_bytes()
     path.write_bytes(data[: len(data) // 3])  # as a full disk or a killed copy would leave it
