@@ -172,21 +172,21 @@ def default_settings(cfg, algorithm: str, budget: int, de_share: float | None = 
 
     The DE phase gets ``de_share`` of ``budget`` (default: its share in the study's configuration,
     0.78 for NSGA-II, 0.71 for NSGA-III) in whole DE generations of all directions, the NSGA
-    generations the rest (rounded up to whole generations). With the study's own budget (115,000
+    generations the rest (rounded up to whole generations); the engineering study's extra DE
+    phases (``study.search.extra_phases``) keep their shares. With the study's own budget (115,000
     evaluations for NSGA-II, 126,250 for NSGA-III by default) and share nothing changes.
     """
-    from .search import everywhere_directions, hybrid_directions
+    from .search import extra_phases, hybrid_directions
 
     h, a = dict(cfg["hybrid"]), dict(cfg[algorithm])
     per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
     de_evals, nsga_evals = per_de_gen * h["n_gen"], a["pop_size"] * a["n_gen"]
-    if getattr(cfg, "constrained", False) and h.get("everywhere_n_gen", 0) > 0:
-        # the engineering study's second DE phase keeps its share of the budget too
-        n_dirs = len(everywhere_directions(cfg))
-        per_gen = n_dirs * h["pop_size"]
-        every = per_gen * h["everywhere_n_gen"]
-        h["everywhere_n_gen"] = max(1, int(round(every / (every + de_evals + nsga_evals) * budget / per_gen)))
-        budget -= per_gen * h["everywhere_n_gen"]
+    # the engineering study's extra DE phases keep their shares of the budget too
+    extra = {key: n * h["pop_size"] for key, n in extra_phases(cfg).items()}  # evaluations per generation
+    total = de_evals + nsga_evals + sum(per_gen * h[key] for key, per_gen in extra.items())
+    for key, per_gen in extra.items():
+        h[key] = max(1, int(round(h[key] * budget / total)))
+    budget -= sum(per_gen * h[key] for key, per_gen in extra.items())
     share = de_evals / max(1, de_evals + nsga_evals) if de_share is None else de_share
     h["n_gen"] = max(1, int(round(share * budget / per_de_gen)))
     a["n_gen"] = max(1, math.ceil((budget - h["n_gen"] * per_de_gen) / a["pop_size"]))
@@ -292,14 +292,12 @@ def _run_default(cfg, algorithm: str, seed: int, budget: int, de_share: float | 
     if algorithm == "de-phase":
         # the DE phase alone on the whole budget; the one NSGA generation left only evaluates the
         # DE phase's winners with random designs (the initial population), pop_size evaluations
-        from .search import everywhere_directions, hybrid_directions
+        from .search import extra_phases, hybrid_directions
 
         per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
-        every = 0  # the engineering study's second DE phase keeps its (scaled) share
-        if getattr(cfg, "constrained", False) and h.get("everywhere_n_gen", 0) > 0:
-            n_dirs = len(everywhere_directions(cfg))
-            every = n_dirs * h["pop_size"] * h["everywhere_n_gen"]
-        h["n_gen"] = max(1, math.ceil((budget - a["pop_size"] - every) / per_de_gen))
+        # the engineering study's extra DE phases keep their (scaled) shares
+        extra = sum(n * h["pop_size"] * h[key] for key, n in extra_phases(cfg).items())
+        h["n_gen"] = max(1, math.ceil((budget - a["pop_size"] - extra) / per_de_gen))
         a["n_gen"] = 1
     scaled = cfg.replace(hybrid=h, **{base: a})
     if getattr(cfg, "study", None) is not None and hasattr(scaled, "for_study"):

@@ -403,10 +403,14 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
     if np.any(nadir <= ideal):
         raise bad("history", "nadir", f"must lie above ideal = {ideal.tolist()} in every objective")
     vector("hybrid", "scales", positive_values=True)
-    for key, least in (("everywhere_n_gen", 0), ("everywhere_partitions", 1)):
+    extra = (("everywhere_n_gen", 0), ("everywhere_partitions", 1), ("attainment_n_gen", 0),
+             ("attainment_populations", 0))  # fmt: skip
+    for key, least in extra:
         v = cfg["hybrid"].get(key, least)
         if not isinstance(v, int) or isinstance(v, bool) or v < least:
             raise bad("hybrid", key, f"must be an integer >= {least}")
+    if cfg["hybrid"].get("attainment_n_gen", 0) > 0 and cfg["hybrid"].get("attainment_populations", 0) > 0:
+        vector("hybrid", "attainment_scales", positive_values=True)
     if "baseline" in cfg:
         vector("baseline", "weights", positive_values=True)
     if "compare" in cfg:  # the algorithm comparison (study.compare)

@@ -336,6 +336,24 @@ def everywhere_directions(cfg) -> np.ndarray:
     return h["direction_floor"] + (1.0 - h["direction_floor"]) * u
 
 
+def extra_phases(cfg) -> dict[str, int]:
+    """The engineering study's DE phases after the first, each by the ``[hybrid]`` key of its
+    generations, with its number of populations (of ``[hybrid] pop_size`` each); empty for the
+    paper study and for a phase switched off (0 generations). [-]
+
+    - ``everywhere_n_gen``: aimed at designs beating paper-x everywhere (``_BeyondPaper``), one
+      population per direction of :func:`everywhere_directions`;
+    - ``attainment_n_gen``: aimed at the goals along one direction, ``attainment_scales``
+      (goal attainment: max_i f_i / s_i), ``attainment_populations`` independent populations.
+    """
+    h = cfg["hybrid"]
+    if not getattr(cfg, "constrained", False):
+        return {}
+    phases = {"everywhere_n_gen": len(everywhere_directions(cfg)),
+              "attainment_n_gen": h.get("attainment_populations", 0)}  # fmt: skip
+    return {k: n for k, n in phases.items() if h.get(k, 0) > 0 and n > 0}
+
+
 def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     """One complete run: hybrid phase, then the NSGA generations. Deterministic in ``seed``."""
     t0, c0 = time.perf_counter(), time.process_time()
@@ -356,18 +374,20 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
 
     de_record_s = [0.0]  # wall time of the DE phase's records, the archive's merges not included [s]
 
+    def record_de() -> None:
+        t, merged = time.perf_counter(), problem.archive.merge_s
+        record_archive(problem, ideal, result, "de")
+        de_record_s[0] += time.perf_counter() - t - (problem.archive.merge_s - merged)
+
     def on_de_generation(k: int) -> None:
         if k == 1 or k % every == 0 or k == h["n_gen"]:
-            t, merged = time.perf_counter(), problem.archive.merge_s
-            record_archive(problem, ideal, result, "de")
-            de_record_s[0] += time.perf_counter() - t - (problem.archive.merge_s - merged)
+            record_de()
 
     t1 = time.perf_counter()
     scales = weights * np.asarray(h["scales"], dtype=float)
     winners = de_phase(problem, start, scales, h["n_gen"], de_rng, on_generation=on_de_generation)
-    t2 = time.perf_counter()
-    de_spent = problem.model_s + problem.bookkeeping_s + problem.archive.merge_s
-    if cfg.constrained and h.get("everywhere_n_gen", 0) > 0:
+    extra = extra_phases(cfg)
+    if "everywhere_n_gen" in extra:
         # the engineering study also aims straight at designs that beat paper-x everywhere
         # (better in f1..f5, no worse in each acceptance metric): DE on f - f_paper-x under
         # those constraints, along its own few directions, from random starts
@@ -377,6 +397,19 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
         found = de_phase(_BeyondPaper(problem), start2, scales2, h["everywhere_n_gen"], de_rng)
         if len(found):
             winners = np.vstack([winners, found]) if len(winners) else found
+    if "attainment_n_gen" in extra:
+        # and at the goals along one goal-attainment direction, under the acceptance
+        # constraints, with independent populations from random starts
+        n = extra["attainment_n_gen"]
+        start3 = np.array([random_designs(h["pop_size"], rng) for _ in range(n)])
+        scales3 = np.tile(np.asarray(h["attainment_scales"], dtype=float), (n, 1))
+        found = de_phase(problem, start3, scales3, h["attainment_n_gen"], de_rng)
+        if len(found):
+            winners = np.vstack([winners, found]) if len(winners) else found
+    if extra:
+        record_de()  # the archive at the end of all DE phases
+    t2 = time.perf_counter()  # every DE phase, the engineering study's extra ones included
+    de_spent = problem.model_s + problem.bookkeeping_s + problem.archive.merge_s
     result.hybrid_evals = problem.n_evals
     if len(winners):
         initial[: len(winners)] = winners[:pop_size]

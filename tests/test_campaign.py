@@ -330,3 +330,23 @@ def test_engineering_runs_aim_at_designs_beating_paper_x_everywhere(cfg):
     if len(r.everywhere_X):
         rows = design_frame(r.everywhere_X, eng, paper_objectives(eng.samples, eng.mechanism, eng.goals))
         assert rows["beats_paper_everywhere"].all()
+
+
+def test_engineering_runs_aim_at_the_goals_along_the_attainment_direction(cfg):
+    """The third DE phase (``[hybrid] attainment_*``): its evaluations count toward the run, the
+    archive is recorded at the end of all DE phases, and the paper study has no such phase."""
+    raw = cfg.as_dict()
+    hybrid = {**raw["hybrid"], "attainment_n_gen": 4, "attainment_populations": 2,
+              "attainment_scales": [10.0, 1.0, 10.0, 1.0, 1.0]}  # fmt: skip
+    with_it = cfg.replace(hybrid=hybrid)
+    r = run(with_it.for_study("engineering"), "nsga2", 3)
+    h, a = with_it["hybrid"], with_it["nsga2"]
+    first = h["n_gen"] * h["pop_size"] * 5
+    assert r.hybrid_evals == first + 4 * h["pop_size"] * 2
+    assert r.n_evals == r.hybrid_evals + a["pop_size"] * a["n_gen"]
+    de = [e for p, e in zip(r.archive_history["phase"], r.archive_history["evaluations"]) if p == "de"]
+    assert de[-1] == r.hybrid_evals
+    assert run(with_it, "nsga2", 3).hybrid_evals == first  # the paper study: the first phase only
+    bad = {**hybrid, "attainment_scales": [10.0, 0.0, 10.0, 1.0, 1.0]}
+    with pytest.raises(InputError, match="attainment_scales"):
+        cfg.replace(hybrid=bad)

@@ -24,9 +24,10 @@ from study.designs import InputError
 
 
 def spent(cfg, algorithm, h, a):
-    from study.search import hybrid_directions
+    from study.search import extra_phases, hybrid_directions
 
-    return len(hybrid_directions(cfg)) * h["pop_size"] * h["n_gen"] + a["pop_size"] * a["n_gen"]
+    extra = sum(n * h["pop_size"] * h[key] for key, n in extra_phases(cfg).items())
+    return len(hybrid_directions(cfg)) * h["pop_size"] * h["n_gen"] + a["pop_size"] * a["n_gen"] + extra
 
 
 def test_the_study_budget_leaves_the_default_method_as_it_is():
@@ -37,6 +38,20 @@ def test_the_study_budget_leaves_the_default_method_as_it_is():
         h, a = default_settings(cfg, algorithm, budget)
         assert h["n_gen"] == cfg["hybrid"]["n_gen"] and a["n_gen"] == cfg[algorithm]["n_gen"]
         assert spent(cfg, algorithm, h, a) == budget
+
+
+def test_the_engineering_study_budget_keeps_its_extra_de_phases():
+    # data/study.toml: + 5 x 40 x 600 (everywhere) + 3 x 40 x 600 (attainment) = 192,000
+    eng = load_config().for_study("engineering")
+    for algorithm, budget in (("nsga2", 307_000), ("nsga3", 318_250)):
+        h, a = default_settings(eng, algorithm, budget)
+        for key in ("n_gen", "everywhere_n_gen", "attainment_n_gen"):
+            assert h[key] == eng["hybrid"][key]
+        assert a["n_gen"] == eng[algorithm]["n_gen"] and spent(eng, algorithm, h, a) == budget
+        h, a = default_settings(eng, algorithm, 60_000)  # each phase keeps its share
+        assert 60_000 <= spent(eng, algorithm, h, a) < 60_000 + a["pop_size"] + 15 * h["pop_size"]
+        for key in ("everywhere_n_gen", "attainment_n_gen"):
+            assert h[key] / eng["hybrid"][key] == pytest.approx(60_000 / budget, rel=0.05)
 
 
 @pytest.mark.parametrize("budget", [20_000, 30_001, 57_777])
