@@ -494,18 +494,19 @@ def _history_igd_plus(path: Path, root: Path, reference: np.ndarray, ideal, nadi
 
 def with_tolerance_share(front: pd.DataFrame, cfg: Config) -> pd.DataFrame:
     """The front with ``tolerance_share``: for its accepted designs (at most
-    ``TOLERANCE_DESIGNS``, those nearest the goals by the ASF), the share of manufactured copies
+    ``[robustness] max_designs``, those nearest the goals by the ASF), the share of manufactured copies
     within the tolerances that stay accepted (``study.sensitivity.tolerance_share``); NaN for the
     others."""
     from .decide import AchievementRule
-    from .sensitivity import TOLERANCE_DESIGNS, tolerance_share
+    from .sensitivity import tolerance_share
 
     front = front.copy()
     front["tolerance_share"] = np.nan
     acc = np.flatnonzero(front["accepted"].to_numpy()) if len(front) else np.zeros(0, dtype=int)
-    if len(acc) > TOLERANCE_DESIGNS:
+    most = int(cfg["robustness"]["max_designs"])
+    if len(acc) > most:
         order = AchievementRule().do(front.iloc[acc][F_COLS].to_numpy(dtype=float)).order
-        acc = acc[order[:TOLERANCE_DESIGNS]]
+        acc = acc[order[:most]]
     if len(acc):
         x_deg = front.iloc[acc][list(DESIGN_COLUMNS)].to_numpy(dtype=float)
         front.iloc[acc, front.columns.get_loc("tolerance_share")] = tolerance_share(x_deg, cfg)
@@ -527,14 +528,14 @@ def write_recommended(studies: list[Config], root: Path) -> dict:
     """The recommended design, chosen from the global fronts of all studies
     (``study.decide.recommend``), written to ``root/recommended.parquet`` with every study's
     counts and the reason in its metadata."""
-    from .decide import default_rule, recommend
+    from .decide import default_recommendation
 
     fronts, metas = [], []
     for c in studies:
         r = study_root(root, c.study)
         fronts.append(load_front(r).assign(study=c.study))
         metas.append(read_meta(r / "front" / "front.parquet"))
-    rec = recommend(pd.concat(fronts, ignore_index=True), default_rule(studies[0]))
+    rec = default_recommendation(pd.concat(fronts, ignore_index=True), studies[0])
     paper = next((m for m in metas if m["study"] == "paper"), metas[0])
     summary = {
         **{k: paper[k] for k in COUNTS},

@@ -258,7 +258,7 @@ def _recommended_deg(root, name: str = "recommended", cfg=None) -> np.ndarray:
 
     from .campaign import load_front, study_root
     from .config import STUDIES, load_config
-    from .decide import default_rule, recommend
+    from .decide import default_recommendation
 
     cfg = cfg or load_config()
     if name == "recommended":
@@ -271,7 +271,7 @@ def _recommended_deg(root, name: str = "recommended", cfg=None) -> np.ndarray:
         raise InputError(
             f"--design {name!r}: expected recommended or recommended-STUDY ({', '.join(STUDIES)})"
         )
-    row = recommend(load_front(study_root(root, study)), default_rule(cfg))["row"].iloc[0]
+    row = default_recommendation(load_front(study_root(root, study)), cfg)["row"].iloc[0]
     return design_deg_from_row(row, f"{name} of {study_root(root, study) / 'front'}")
 
 
@@ -279,7 +279,7 @@ def cmd_choose(args) -> int:
     """Choose from a stored global front without optimising again."""
     from pathlib import Path
 
-    from .decide import default_rule, make_rule, recommend, select
+    from .decide import default_recommendation, make_rule, select
     from .files import read_table
 
     cfg = _config(args)
@@ -299,7 +299,7 @@ def cmd_choose(args) -> int:
     if pool.empty:
         raise InputError(f"--where {args.where!r} leaves no design of the {len(front)} in {root / 'front'}")
     if args.rule == "recommended":
-        rec = recommend(pool, default_rule(cfg))
+        rec = default_recommendation(pool, cfg)
         rows, reason = rec["row"], rec["reason"]
     else:
         ranking = make_rule(args.rule, weights).do(pool[["f1", "f2", "f3", "f4", "f5"]].to_numpy(dtype=float))

@@ -184,7 +184,7 @@ def default_settings(cfg, algorithm: str, budget: int, de_share: float | None = 
     # the engineering study's extra DE phases keep their shares of the budget too
     extra = {key: n * h["pop_size"] for key, n in extra_phases(cfg).items()}  # evaluations per generation
     total = de_evals + nsga_evals + sum(per_gen * h[key] for key, per_gen in extra.items())
-    for key, per_gen in extra.items():
+    for key in extra:
         h[key] = max(1, int(round(h[key] * budget / total)))
     budget -= sum(per_gen * h[key] for key, per_gen in extra.items())
     share = de_evals / max(1, de_evals + nsga_evals) if de_share is None else de_share

@@ -47,7 +47,8 @@ from .designs import InputError, bounds_deg, data_dir, named_design_deg
 from .kinematics import Mechanism
 from .metrics import BANDS, DEG, Acceptance, Goals, Stages
 
-#: the paper's values of the model sections (sections 3.1, 3.2, 4), the defaults of every file
+#: the defaults of every file: the paper's values of the model sections (sections 3.1, 3.2, 4),
+#: and the practical limits and robustness check of issue 11
 MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
     "mechanism": {
         "forward_speed_m_s": 0.3,
@@ -75,6 +76,14 @@ MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
         "min_transmission_deg": 30.0,
         "height_max_mm": 450.0,
     },
+    "robustness": {
+        "length_tolerance_mm": 0.1,
+        "angle_tolerance_deg": 0.1,
+        "samples": 64,
+        "seed": 0,
+        "max_designs": 2000,
+        "min_share": 0.95,
+    },
     "stages": {
         "anchor": "lowest",
         "planting_deg": [-12.0, 6.0],
@@ -84,8 +93,8 @@ MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
 }
 
 #: sections a file may have; keys of the model sections are checked against MODEL_DEFAULTS
-SECTIONS = ("mechanism", "goals", "stages", "acceptance", "problem", "campaign", "hybrid", "nsga2",
-            "nsga3", "history", "baseline", "compare")  # fmt: skip
+SECTIONS = ("mechanism", "goals", "stages", "acceptance", "robustness", "problem", "campaign",
+            "hybrid", "nsga2", "nsga3", "history", "baseline", "compare")  # fmt: skip
 OPTIONAL_GOAL_KEYS = ("min_transmission_deg",)
 
 #: the studies of a campaign: the paper's problem, and the same under the acceptance criteria
@@ -339,6 +348,17 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
     d = acc["hole_depths_mm"]
     if not (isinstance(d, list) and len(d) == 2 and all(_number(e) for e in d) and 0 < d[0] < d[1]):
         raise bad("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to")
+
+    # [robustness] (issue 11: the tolerance Monte Carlo of the recommendation)
+    rob = {**MODEL_DEFAULTS["robustness"], **cfg.get("robustness", {})}
+    for key in ("length_tolerance_mm", "angle_tolerance_deg"):
+        if not _number(rob[key]) or rob[key] < 0:
+            raise bad("robustness", key, "must be a number >= 0")
+    for key, least in (("samples", 1), ("seed", 0), ("max_designs", 1)):
+        if not isinstance(rob[key], int) or isinstance(rob[key], bool) or rob[key] < least:
+            raise bad("robustness", key, f"must be an integer >= {least}")
+    if not _number(rob["min_share"]) or not 0 < rob["min_share"] <= 1:
+        raise bad("robustness", "min_share", "must lie in (0, 1]")
 
     # [problem]
     samples = need("problem", "samples")

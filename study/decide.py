@@ -166,8 +166,14 @@ def default_rule(cfg) -> AchievementRule:
     return AchievementRule(scales=tuple(float(v) for v in cfg["hybrid"]["scales"]))
 
 
-#: the default rule's demand on robustness: share of tolerance Monte Carlo samples still accepted
+#: the default rule's demand on robustness (``[robustness] min_share``): share of tolerance Monte
+#: Carlo samples still accepted
 MIN_TOLERANCE_SHARE = 0.95
+
+
+def default_recommendation(front: pd.DataFrame, cfg) -> dict:
+    """:func:`recommend` with the study's default rule and its ``[robustness] min_share``."""
+    return recommend(front, default_rule(cfg), float(cfg["robustness"]["min_share"]))
 
 
 def recommend(front: pd.DataFrame, rule=AchievementRule(), min_share: float = MIN_TOLERANCE_SHARE) -> dict:

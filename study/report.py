@@ -17,7 +17,7 @@ import pandas as pd
 
 from . import plots
 from .config import Config, run_hash
-from .decide import default_rule, recommend
+from .decide import default_recommendation
 from .designs import DESIGN_COLUMNS, InputError, design_deg_from_row, named_design_deg, to_core
 from .files import atomic_path, read_meta, read_table, write_text_atomic
 from .metrics import OBJECTIVES, Evaluation, Goals, evaluate, swing_angle
@@ -490,7 +490,7 @@ def comparison_section(res: Results) -> list[str]:
     for name, st in res.studies.items():  # the default rule on each study's own front
         if st.front.empty:
             continue
-        best = recommend(st.front, default_rule(res.cfg))["row"].iloc[0]
+        best = default_recommendation(st.front, res.cfg)["row"].iloc[0]
         rows.append((f"recommended, {name} study", _design(best)))
     rows.append(("recommended", _design(res.rec.iloc[0])))
     f_paper = paper_objectives(res.samples, res.cfg.mechanism, res.cfg.goals)

@@ -273,22 +273,12 @@ def run_sensitivity(
     return out
 
 
-#: the manufacturing tolerances of the recommendation's robustness check, its sample size per
-#: design, its seed, and how many accepted designs of a front it examines (nearest the goals)
-TOLERANCE_MM, TOLERANCE_DEG, TOLERANCE_SAMPLES, TOLERANCE_SEED, TOLERANCE_DESIGNS = 0.1, 0.1, 64, 0, 2000
-
-
-def tolerance_share(
-    x_deg: np.ndarray,
-    cfg,
-    n: int = TOLERANCE_SAMPLES,
-    tol_mm: float = TOLERANCE_MM,
-    tol_deg: float = TOLERANCE_DEG,
-    seed: int = TOLERANCE_SEED,
-) -> np.ndarray:
-    """Share of manufactured copies of each design that stay accepted: ``n`` copies per design,
-    every length within +-tol_mm and every angle within +-tol_deg (uniform, seeded), evaluated by
-    the kernel with the dead-point and acceptance constraints of ``cfg``. [-] (N,)
+def tolerance_share(x_deg: np.ndarray, cfg, n: int | None = None) -> np.ndarray:
+    """Share of manufactured copies of each design that stay accepted: ``n`` copies per design
+    (``[robustness] samples`` by default), every length within +-``length_tolerance_mm`` and every
+    angle within +-``angle_tolerance_deg`` (uniform, seeded with ``[robustness] seed``; the same
+    copies' errors for every design), evaluated by the kernel with the dead-point and acceptance
+    constraints of ``cfg``. [-] (N,)
 
     Parameters
     ----------
@@ -300,7 +290,10 @@ def tolerance_share(
     x_deg = np.atleast_2d(x_deg)
     if len(x_deg) == 0:
         return np.zeros(0)
-    rng = np.random.default_rng(seed)
+    r = cfg["robustness"]
+    n = int(r["samples"]) if n is None else n
+    rng = np.random.default_rng(r["seed"])
+    tol_mm, tol_deg = float(r["length_tolerance_mm"]), float(r["angle_tolerance_deg"])
     tol = np.array([tol_mm if c.endswith("_mm") else tol_deg for c in DESIGN_COLUMNS])
     e = rng.uniform(-1.0, 1.0, (n, tol.size)) * tol  # the same copies' errors for every design
     X = (x_deg[:, None, :] + e[None, :, :]).reshape(-1, tol.size)

@@ -83,6 +83,10 @@ def test_evaluate_follows_the_configuration(tmp_path):
         ("[goals]\nmin_transmission_deg = 95.0\n", "min_transmission_deg = 95.0"),
         ("[stages]\nanchor = 'highest'\n", "[stages] anchor = 'highest'"),
         ("[stages]\nplanting_deg = [6.0, -12.0]\n", "[stages] planting_deg = [6.0, -12.0]"),
+        ("[robustness]\nlength_tolerance_mm = -0.1\n", "[robustness] length_tolerance_mm = -0.1"),
+        ("[robustness]\nsamples = 0\n", "[robustness] samples = 0"),
+        ("[robustness]\nmin_share = 1.5\n", "[robustness] min_share = 1.5"),
+        ("[robustness]\ntolerance = 0.1\n", "unknown key [robustness] tolerance"),
     ],
 )
 def test_one_message_per_bad_value(tmp_path, text, needle):

@@ -121,14 +121,18 @@ def test_tolerance_share_of_known_designs():
     share is that of an independent count with the reference model on the same copies."""
     from study.config import load_config
     from study.metrics import evaluate
-    from study.sensitivity import TOLERANCE_SEED, tolerance_share
+    from study.sensitivity import tolerance_share
 
     cfg = load_config()
     share = tolerance_share(np.vstack([named_design_deg("paper-x"), named_design_deg("x0")]), cfg, n=32)
     assert 0.0 < share[0] < 1.0 and share[1] == 0.0
-    rng = np.random.default_rng(TOLERANCE_SEED)
+    assert cfg["robustness"]["length_tolerance_mm"] == 0.1 and cfg["robustness"]["angle_tolerance_deg"] == 0.1
+    rng = np.random.default_rng(cfg["robustness"]["seed"])
     tol = np.array([0.1] * 9 + [0.1] * 5)
     copies = named_design_deg("paper-x")[None, :] + rng.uniform(-1.0, 1.0, (32, 14)) * tol
     ev = evaluate(to_core(copies), **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance)
     ok = np.all(ev.g <= 0, axis=1) & ev.assemblable
     assert share[0] == pytest.approx(ok.mean())
+    tight = cfg.replace(robustness={**cfg.as_dict()["robustness"], "length_tolerance_mm": 0.0,
+                                    "angle_tolerance_deg": 0.0})  # fmt: skip
+    assert tolerance_share(named_design_deg("paper-x")[None, :], tight, n=8)[0] == 1.0  # exact copies
