@@ -41,6 +41,10 @@ class Settings:
     seeds: tuple[int, ...] = (1, 2, 3)
     n_gen: int = 300  #: DE generations: evaluations = directions x pop_size x (n_gen + 1)
     pop_size: int = 40
+    #: populations along the goal-attainment direction ``[hybrid] attainment_scales`` (the
+    #: engineering study's third DE phase), and their generations
+    attainment_populations: int = 3
+    attainment_n_gen: int = 1000
     widen: float = 0.25  #: share of a pressed bound's range added on its side [-]
     pressed: float = 0.01  #: within this share of the range of a bound, the design presses it [-]
 
@@ -97,7 +101,12 @@ def search(cfg, question: int, s: Settings, xl=None, xu=None) -> list[dict]:
         rng = np.random.default_rng(seed)
         D = len(scales)
         start = p.xl + rng.random((D, s.pop_size, p.n_var)) * (p.xu - p.xl)
-        winners = de_phase(p, start, scales, s.n_gen, rng)
+        winners = list(de_phase(p, start, scales, s.n_gen, rng))
+        n = s.attainment_populations if "attainment_scales" in cfg["hybrid"] else 0
+        if n and s.attainment_n_gen:  # the goal-attainment direction, as the engineering study's
+            start = p.xl + rng.random((n, s.pop_size, p.n_var)) * (p.xu - p.xl)
+            att = np.tile(np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float), (n, 1))
+            winners += list(de_phase(p, start, att, s.attainment_n_gen, rng))
         if len(winners) == 0:
             out.append({"seed": seed, "x": None, "evaluations": p.n_evals, "target": target})
             continue
@@ -202,7 +211,9 @@ def summary_lines(df: pd.DataFrame, meta: dict) -> list[str]:
             )
     lines.append(
         f"(DE/rand/1/bin from random starts along the hybrid phase's directions, {s['pop_size']} designs"
-        f" each, {s['n_gen']} generations, seeds {s['seeds']}; pressed: within {s['pressed']:.0%} of a"
+        f" each, {s['n_gen']} generations, and {s.get('attainment_populations', 0)} populations along the"
+        f" goal-attainment direction ([hybrid] attainment_scales), {s.get('attainment_n_gen', 0)}"
+        f" generations; seeds {s['seeds']}; pressed: within {s['pressed']:.0%} of a"
         f" bound's range; widened by {s['widen']:.0%} of the range on the pressed side.)"
     )
     return lines

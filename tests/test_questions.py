@@ -45,3 +45,17 @@ def test_a_small_search_answers_both_questions(cfg):
     meta = {"settings": {"pop_size": 40, "n_gen": 30, "seeds": [1], "pressed": 0.01, "widen": 0.25}}
     text = "\n".join(summary_lines(df, meta))
     assert "Question 1" in text and "Question 2" in text
+
+
+def test_the_search_also_follows_the_goal_attainment_direction(cfg):
+    """With ``[hybrid] attainment_scales`` the search adds its populations (as the engineering
+    study's third DE phase): their evaluations count, once per design."""
+    from study.questions import search
+
+    from dataclasses import replace
+
+    assert cfg["hybrid"]["attainment_scales"] == [10.0, 1.0, 10.0, 1.0, 1.0]
+    s = Settings(seeds=(1,), n_gen=3, pop_size=8, attainment_populations=0, attainment_n_gen=4)
+    plain = search(cfg, 1, s)[0]["evaluations"]
+    assert plain == 15 * 8 * 3  # 15 directions x 8 designs x 3 generations
+    assert search(cfg, 1, replace(s, attainment_populations=2))[0]["evaluations"] == plain + 2 * 8 * 4
