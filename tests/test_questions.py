@@ -50,9 +50,9 @@ def test_a_small_search_answers_both_questions(cfg):
 def test_the_search_also_follows_the_goal_attainment_direction(cfg):
     """With ``[hybrid] attainment_scales`` the search adds its populations (as the engineering
     study's third DE phase): their evaluations count, once per design."""
-    from study.questions import search
-
     from dataclasses import replace
+
+    from study.questions import search
 
     assert cfg["hybrid"]["attainment_scales"] == [10.0, 1.0, 10.0, 1.0, 1.0]
     s = Settings(seeds=(1,), n_gen=3, pop_size=8, attainment_populations=0, attainment_n_gen=4)
