@@ -253,6 +253,33 @@ def counts(front: pd.DataFrame) -> dict[str, int]:
     }
 
 
+def closest_to_goals_lines(res: Results) -> list[str]:
+    """Per study, the accepted design of its global front closest to meeting all five goals by
+    goal attainment along ``[hybrid] attainment_scales``: max_i f_i / s_i (<= 0 meets them all)."""
+    scales = res.cfg["hybrid"].get("attainment_scales")
+    if scales is None:
+        return []
+    s = np.asarray(scales, dtype=float)
+    lines = []
+    for name, st in res.studies.items():
+        acc = st.front[st.front["accepted"]] if "accepted" in st.front else st.front.iloc[:0]
+        if acc.empty:
+            lines.append(f"- {name} study: no accepted design in its global Pareto front.")
+            continue
+        m = np.max(acc[F_COLS].to_numpy(dtype=float) / s, axis=1)
+        best = acc.iloc[int(np.argmin(m))]
+        f = ", ".join(f"{best[c]:.2f}" for c in F_COLS)
+        lines.append(
+            f"- {name} study: the accepted design closest to meeting all five goals, by goal attainment"
+            f" max_i f_i / s_i with s = {s.tolist()} (`[hybrid] attainment_scales`; <= 0 meets all"
+            f" five): {m.min():.3f}, f = ({f}), path height {best['height_mm']:.0f} mm;"
+            f" {int((m <= 1.24).sum()):,} accepted designs of its global Pareto front reach 1.24 or"
+            " less (the value a plain goal-attainment search from random starts reached, 210,000"
+            " evaluations)."
+        )
+    return [*lines, ""]
+
+
 def summary_section(res: Results, f_paper: np.ndarray) -> list[str]:
     """The report's title and the study in numbers, every count from the global fronts."""
     table = (
@@ -288,6 +315,7 @@ def summary_section(res: Results, f_paper: np.ndarray) -> list[str]:
         "",
         _table(table),
         "",
+        *closest_to_goals_lines(res),
         f"**Recommended design** ({res.rec_meta.get('recommended_study', 'paper')} study):"
         f" {res.rec_meta['recommended']}.",
         "",

@@ -129,3 +129,26 @@ def test_cycle_diagram_draws_one_panel_per_position(ev):
     fig = plots.cycle_diagram(ev, positions=where)
     drawn = [ax for ax in fig.axes if ax.axison]
     assert [ax.get_title() for ax in drawn] == list(where)
+
+
+def test_closest_to_goals_is_the_smallest_goal_attainment_of_the_accepted_designs():
+    from types import SimpleNamespace
+
+    from study.report import closest_to_goals_lines
+
+    front = pd.DataFrame(
+        {
+            "f1": [-50.0, -80.0, -10.0],
+            "f2": [2.0, 0.5, -1.0],
+            "f3": [5.0, 8.0, -5.0],
+            "f4": [0.1, 0.2, -1.0],
+            "f5": [0.3, 0.7, -1.0],
+            "height_mm": [350.0, 380.0, 310.0],
+            "accepted": [True, True, False],
+        }  # fmt: skip
+    )  # measures: max(-5, 2, 0.5, 0.1, 0.3) = 2.0; max(-8, 0.5, 0.8, 0.2, 0.7) = 0.8; not accepted
+    res = SimpleNamespace(cfg={"hybrid": {"attainment_scales": [10.0, 1.0, 10.0, 1.0, 1.0]}},
+                          studies={"engineering": SimpleNamespace(front=front)})  # fmt: skip
+    line = closest_to_goals_lines(res)[0]
+    assert ": 0.800, f = (-80.00, 0.50, 8.00, 0.20, 0.70), path height 380 mm; 1 accepted" in line
+    assert closest_to_goals_lines(SimpleNamespace(cfg={"hybrid": {}}, studies={})) == []
