@@ -82,7 +82,9 @@ def evaluate_rows(x: np.ndarray, cfg: Config) -> Evaluation:
         acc = np.empty((len(x), len(KERNEL_METRICS)))
         evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=acc)
         hole = acc[:, KERNEL_METRICS.index("hole_width_max")]
-    return evaluate(x, **cfg.model, samples=cfg.samples, hole_width=hole)
+    return evaluate(
+        x, **cfg.model, samples=cfg.samples, hole_depths=cfg.acceptance.hole_depths, hole_width=hole
+    )
 
 
 def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 256) -> pd.DataFrame:
@@ -273,7 +275,7 @@ def run_campaign(
             if c.study == "paper":
                 ensure_baseline(c, r)
             if any(m["study"] == c.study for m in metas) or not _up_to_date(c, r):
-                finalise(c, r, config_hash(c))
+                finalise(c, r, config_hash(c), workers)
         if metas or not _recommended_up_to_date(studies, root):
             write_recommended(studies, root)
     return metas
@@ -287,7 +289,7 @@ def local_cluster(n_workers: int):
     ``MALLOC_TRIM_THRESHOLD_=65536``, which hands freed memory back to the system at once and
     fixes the allocator's mmap threshold: every large temporary array then costs fresh pages.
     Measured on one run's archive (13,629 stored rows, ``design_frame``): 4.5 s with glibc's
-    defaults, 8.0 s (3.8 s of it in the kernel) with Dask's setting.
+    defaults, 8.0 s (3.8 s of it system (OS) time) with Dask's setting.
     """
     import dask
     from dask.distributed import LocalCluster
@@ -343,10 +345,11 @@ def _run_tasks(
 
 
 def _inputs_of_summary(cfg: Config, root: Path) -> list:
-    """What a study's derived products (global front, IGD+) are computed from."""
+    """What a study's derived products (global front with its tolerance shares, IGD+) are
+    computed from: the runs, the baseline, and the ``[robustness]`` check."""
     runs = sorted(done_runs(root, cfg))
     extra = [baseline_hash(cfg)] if cfg.study == "paper" else []
-    return [[a, s, run_hash(cfg, a)] for a, s in runs] + extra
+    return [[a, s, run_hash(cfg, a)] for a, s in runs] + extra + [dict(cfg["robustness"])]
 
 
 def _meta_or_none(path: Path) -> dict | None:
@@ -424,9 +427,10 @@ def ensure_baseline(cfg: Config, root: Path, df: pd.DataFrame | None = None) -> 
     return df
 
 
-def finalise(cfg: Config, root: Path, chash: str) -> dict:
+def finalise(cfg: Config, root: Path, chash: str, workers: int | None = None) -> dict:
     """A study's derived products: its global Pareto front (``front/front.parquet``, the counts
-    in its metadata) and IGD+ of every history against it. Returns the study's summary."""
+    in its metadata) and IGD+ of every history against it (on ``workers`` processes, default
+    one per core). Returns the study's summary."""
     from .fronts import global_front
 
     archives = load_runs(root, "archive")
@@ -459,13 +463,14 @@ def finalise(cfg: Config, root: Path, chash: str) -> dict:
     paths = sorted((root / "history").glob("algorithm=*/seed=*/history.parquet"))
     reference = hv_normalise(F_front, ideal, nadir)
     jobs = [(path, root, reference, ideal, nadir) for path in paths]
-    if len(jobs) > 1 and (os.cpu_count() or 1) > 1 and "fork" in mp.get_all_start_methods():
+    workers = min(len(jobs), workers or os.cpu_count() or 1)
+    if workers > 1:
         from concurrent.futures import ProcessPoolExecutor
 
         # IGD+ against a front of tens of thousands of designs is most of this step: one
-        # process per core, each run's history on its own (the results do not depend on it)
-        workers = min(len(jobs), os.cpu_count() or 1)
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+        # process per worker, each run's history on its own (the results do not depend on it);
+        # fresh interpreters (spawn), not forks of a process that ran Dask's and Arrow's threads
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
             list(pool.map(_history_igd_plus, *zip(*jobs)))
     else:
         for job in jobs:
@@ -494,10 +499,10 @@ def _history_igd_plus(path: Path, root: Path, reference: np.ndarray, ideal, nadi
 
 def with_tolerance_share(front: pd.DataFrame, cfg: Config) -> pd.DataFrame:
     """The front with ``tolerance_share``: for its accepted designs (at most
-    ``[robustness] max_designs``, those nearest the goals by the ASF), the share of manufactured copies
+    ``[robustness] max_designs``, those the default rule ranks first), the share of manufactured copies
     within the tolerances that stay accepted (``study.sensitivity.tolerance_share``); NaN for the
     others."""
-    from .decide import AchievementRule
+    from .decide import default_rule
     from .sensitivity import tolerance_share
 
     front = front.copy()
@@ -505,7 +510,7 @@ def with_tolerance_share(front: pd.DataFrame, cfg: Config) -> pd.DataFrame:
     acc = np.flatnonzero(front["accepted"].to_numpy()) if len(front) else np.zeros(0, dtype=int)
     most = int(cfg["robustness"]["max_designs"])
     if len(acc) > most:
-        order = AchievementRule().do(front.iloc[acc][F_COLS].to_numpy(dtype=float)).order
+        order = default_rule(cfg).do(front.iloc[acc][F_COLS].to_numpy(dtype=float)).order
         acc = acc[order[:most]]
     if len(acc):
         x_deg = front.iloc[acc][list(DESIGN_COLUMNS)].to_numpy(dtype=float)

@@ -57,6 +57,7 @@ INDICATOR_COLUMNS = (
     "hv_beyond_paper",
     "hv_beyond_goals",
     "igd_plus",
+    "closest_to_goals",
     "n_dominating_paper",
     "n_meeting_all_goals",
     "n_accepted",
@@ -170,23 +171,23 @@ def study_config(cfg, study: str):
 def default_settings(cfg, algorithm: str, budget: int, de_share: float | None = None) -> tuple[dict, dict]:
     """The ``[hybrid]`` and ``[nsgaX]`` sections of the default method scaled to ``budget``.
 
-    The DE phase gets ``de_share`` of ``budget`` (default: its share in the study's configuration,
-    0.78 for NSGA-II, 0.71 for NSGA-III) in whole DE generations of all directions, the NSGA
-    generations the rest (rounded up to whole generations); the engineering study's extra DE
-    phases (``study.search.extra_phases``) keep their shares. With the study's own budget (115,000
-    evaluations for NSGA-II, 126,250 for NSGA-III by default) and share nothing changes.
+    The engineering study's extra DE phases (``study.search.extra_phases``) keep their shares of
+    ``budget``. Of the rest, the first DE phase gets ``de_share`` (default: its share in the
+    study's configuration, 0.78 for NSGA-II, 0.71 for NSGA-III) in whole DE generations of all
+    directions, the NSGA generations the remainder (rounded up to whole generations). With the
+    study's own budget (by default 115,000 evaluations for NSGA-II and 126,250 for NSGA-III in the
+    paper study, 307,000 and 318,250 in the engineering study) and share nothing changes.
     """
-    from .search import extra_phases, hybrid_directions
+    from .search import extra_evaluations, extra_phases, hybrid_directions
 
     h, a = dict(cfg["hybrid"]), dict(cfg[algorithm])
     per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
     de_evals, nsga_evals = per_de_gen * h["n_gen"], a["pop_size"] * a["n_gen"]
     # the engineering study's extra DE phases keep their shares of the budget too
-    extra = {key: n * h["pop_size"] for key, n in extra_phases(cfg).items()}  # evaluations per generation
-    total = de_evals + nsga_evals + sum(per_gen * h[key] for key, per_gen in extra.items())
-    for key in extra:
+    total = de_evals + nsga_evals + extra_evaluations(cfg)
+    for key in extra_phases(cfg):
         h[key] = max(1, int(round(h[key] * budget / total)))
-    budget -= sum(per_gen * h[key] for key, per_gen in extra.items())
+    budget -= extra_evaluations(cfg, h)
     share = de_evals / max(1, de_evals + nsga_evals) if de_share is None else de_share
     h["n_gen"] = max(1, int(round(share * budget / per_de_gen)))
     a["n_gen"] = max(1, math.ceil((budget - h["n_gen"] * per_de_gen) / a["pop_size"]))
@@ -292,11 +293,11 @@ def _run_default(cfg, algorithm: str, seed: int, budget: int, de_share: float | 
     if algorithm == "de-phase":
         # the DE phase alone on the whole budget; the one NSGA generation left only evaluates the
         # DE phase's winners with random designs (the initial population), pop_size evaluations
-        from .search import extra_phases, hybrid_directions
+        from .search import extra_evaluations, hybrid_directions
 
         per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
         # the engineering study's extra DE phases keep their (scaled) shares
-        extra = sum(n * h["pop_size"] * h[key] for key, n in extra_phases(cfg).items())
+        extra = extra_evaluations(cfg, h)
         h["n_gen"] = max(1, math.ceil((budget - a["pop_size"] - extra) / per_de_gen))
         a["n_gen"] = 1
     scaled = cfg.replace(hybrid=h, **{base: a})
@@ -435,7 +436,7 @@ def run_task(
     cfg, study: str, algorithm: str, seed: int, settings: Settings
 ) -> tuple[dict, pd.DataFrame, np.ndarray]:
     """A Dask task: one run, its row of indicators (IGD+ still missing), history and archive F."""
-    from .indicators import archive_indicators
+    from .indicators import archive_indicators, closest_to_goals
 
     r = run_one(cfg, study, algorithm, seed, settings)
     scfg = study_config(cfg, study)
@@ -450,6 +451,7 @@ def run_task(
         "evaluations": r.evaluations,
         "budget": r.budget,
         **archive_indicators(r.archive_F, f_paper, ideal),
+        "closest_to_goals": closest_to_goals(r.archive_F, attainment_scales(scfg)),
         **verdict_counts(scfg, r.archive_X, r.archive_F),
         "evaluations_to_first_dominating_paper": r.first_dominating,
         "evaluations_to_first_meeting_all_goals": r.first_meeting_goals,
@@ -462,6 +464,12 @@ def run_task(
     de_end = de_phase_end(hist, r.de_evaluations)
     row["hv_beyond_paper_de_end"] = de_end
     return row, hist, r.archive_F
+
+
+def attainment_scales(cfg) -> np.ndarray:
+    """The scales of the ``closest_to_goals`` indicator: ``[hybrid] attainment_scales`` (the
+    engineering study's goal-attainment direction), else 10, 1, 10, 1, 1. [mm, mm, mm, deg, deg]"""
+    return np.asarray(cfg["hybrid"].get("attainment_scales", [10.0, 1.0, 10.0, 1.0, 1.0]), dtype=float)
 
 
 def de_phase_end(hist: pd.DataFrame, de_evaluations: int | None) -> float:
@@ -491,13 +499,15 @@ def vargha_delaney_a(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def statistics(
-    runs: pd.DataFrame, indicators=("hv_beyond_paper", "hv_beyond_goals", "igd_plus")
+    runs: pd.DataFrame, indicators=("hv_beyond_paper", "hv_beyond_goals", "igd_plus", "closest_to_goals")
 ) -> pd.DataFrame:
     """Median, quartiles per (study, algorithm, indicator), and each algorithm against each default:
-    Vargha-Delaney A (of the algorithm over the default; for IGD+, lower is better: A < 0.5 means
-    the algorithm is better) and the two-sided Mann-Whitney U p-value (scipy)."""
+    Vargha-Delaney A (of the algorithm over the default; for IGD+ and closest_to_goals lower is
+    better: A < 0.5 means the algorithm is better) and the two-sided Mann-Whitney U p-value
+    (scipy)."""
     from scipy.stats import mannwhitneyu
 
+    indicators = [i for i in indicators if i in runs]  # results written before an indicator existed
     rows = []
     for (study, algorithm), g in runs.groupby(["study", "algorithm"], sort=False):
         for ind in indicators:

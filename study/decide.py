@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .config import MODEL_DEFAULTS
 from .designs import InputError
 
 F_COLS = ["f1", "f2", "f3", "f4", "f5"]
@@ -166,9 +167,9 @@ def default_rule(cfg) -> AchievementRule:
     return AchievementRule(scales=tuple(float(v) for v in cfg["hybrid"]["scales"]))
 
 
-#: the default rule's demand on robustness (``[robustness] min_share``): share of tolerance Monte
-#: Carlo samples still accepted
-MIN_TOLERANCE_SHARE = 0.95
+#: the default demand on robustness (``[robustness] min_share``): share of tolerance Monte Carlo
+#: samples still accepted
+MIN_TOLERANCE_SHARE = MODEL_DEFAULTS["robustness"]["min_share"]
 
 
 def default_recommendation(front: pd.DataFrame, cfg) -> dict:

@@ -116,6 +116,20 @@ def n_dominating(F: np.ndarray, reference: np.ndarray) -> int:
     return int(np.sum(np.all(F <= reference, axis=1) & np.any(F < reference, axis=1)))
 
 
+def closest_to_goals(F: np.ndarray, scales) -> float:
+    """How close the best of the designs F comes to meeting all five goals: the smallest
+    max_i f_i / s_i (goal attainment with the goals f = 0; <= 0 meets them all; lower is better).
+    NaN for no design. [-]
+
+    Parameters
+    ----------
+    scales : array (5,)
+        s, positive (``[hybrid] attainment_scales``: 10, 1, 10, 1, 1). [mm, mm, mm, deg, deg]
+    """
+    F = np.asarray(F, dtype=float).reshape(-1, 5)
+    return float(np.min(np.max(F / np.asarray(scales, dtype=float), axis=1))) if len(F) else float("nan")
+
+
 def n_meeting_goals(F: np.ndarray) -> int:
     """How many rows of F meet all five goals (every f <= 0). [-]"""
     F = np.asarray(F, dtype=float).reshape(-1, 5)

@@ -1249,6 +1249,7 @@ def evaluate(
     samples: int = 360,
     stages: Stages | None = Stages(),
     acceptance: Acceptance | None = None,
+    hole_depths: tuple[float, float] | None = None,
     hole_width: np.ndarray | None = None,
 ) -> Evaluation:
     """Evaluate N designs: kinematics over one revolution, metrics, f1..f5 and g.
@@ -1268,9 +1269,12 @@ def evaluate(
     acceptance : Acceptance or None
         With limits, G gets the six acceptance constraints (``ACCEPTANCE``) after g1..g4 (g5);
         the hole width is taken over its ``hole_depths``.
+    hole_depths : (float, float) or None
+        Planting depths of the hole width [mm]; None: those of ``acceptance`` (or the paper's,
+        60..100 mm, without it).
     hole_width : array (N,) or None
-        The designs' hole width [mm] computed elsewhere (``stage_metrics``), for the
-        same ``acceptance.hole_depths``; None computes it here.
+        The designs' hole width [mm] over those depths computed elsewhere (``stage_metrics``);
+        None computes it here.
 
     Returns
     -------
@@ -1286,7 +1290,7 @@ def evaluate(
     kin = solve(x, crank_grid(samples), mechanism)
     m = path_metrics(kin, goals)
     if stages is not None:
-        depths = (acceptance or Acceptance()).hole_depths
+        depths = (acceptance or Acceptance()).hole_depths if hole_depths is None else hole_depths
         m.update(stage_metrics(kin, m, stages, goals.bands, depths, hole_width))
         m.update(acceptance_metrics(m))
     G = constraints(x, kin, goals)

@@ -107,15 +107,16 @@ def search(cfg, question: int, s: Settings, xl=None, xu=None) -> list[dict]:
             start = p.xl + rng.random((n, s.pop_size, p.n_var)) * (p.xu - p.xl)
             att = np.tile(np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float), (n, 1))
             winners += list(de_phase(p, start, att, s.attainment_n_gen, rng))
+        searched = p.n_evals  # the search's evaluations (the winners' look below is not one)
         if len(winners) == 0:
-            out.append({"seed": seed, "x": None, "evaluations": p.n_evals, "target": target})
+            out.append({"seed": seed, "x": None, "evaluations": searched, "target": target})
             continue
         F, G = p.evaluate_fg(np.asarray(winners))
         feasible = np.all(G <= 0, axis=1)
         asf = np.max(F / np.asarray(cfg["hybrid"]["scales"]), axis=1)  # equal weights: the answer
         asf = np.where(feasible, asf, np.inf)
         k = int(np.argmin(asf))
-        out.append({"seed": seed, "x": np.asarray(winners)[k], "evaluations": p.n_evals, "target": target,
+        out.append({"seed": seed, "x": np.asarray(winners)[k], "evaluations": searched, "target": target,
                     "asf": float(asf[k]), "feasible": bool(feasible[k])})  # fmt: skip
     return out
 

@@ -272,10 +272,7 @@ def closest_to_goals_lines(res: Results) -> list[str]:
         lines.append(
             f"- {name} study: the accepted design closest to meeting all five goals, by goal attainment"
             f" max_i f_i / s_i with s = {s.tolist()} (`[hybrid] attainment_scales`; <= 0 meets all"
-            f" five): {m.min():.3f}, f = ({f}), path height {best['height_mm']:.0f} mm;"
-            f" {int((m <= 1.24).sum()):,} accepted designs of its global Pareto front reach 1.24 or"
-            " less (the value a plain goal-attainment search from random starts reached, 210,000"
-            " evaluations)."
+            f" five): {m.min():.3f}, f = ({f}), path height {best['height_mm']:.0f} mm."
         )
     return [*lines, ""]
 

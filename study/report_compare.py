@@ -42,7 +42,8 @@ def comparison_table(runs: pd.DataFrame, summary: pd.DataFrame, study: str) -> l
     r = runs[runs["study"] == study]
     head = (
         "| algorithm | runs | evaluations (median) | hv_beyond_paper median [IQR] | hv_beyond_goals median"
-        " | IGD+ median | better than paper-x (median) | meeting all goals (median) | A vs default-nsga2"
+        " | IGD+ median | closest to the goals median | better than paper-x (median) | meeting all goals"
+        " (median) | A vs default-nsga2"
         " (p) | A vs default-nsga3 (p) |"
     )
     lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
@@ -56,6 +57,7 @@ def comparison_table(runs: pd.DataFrame, summary: pd.DataFrame, study: str) -> l
             f"{_fmt(hv['median'])} [{_fmt(hv['q25'])}, {_fmt(hv['q75'])}]",
             _fmt(s.loc[(a, "hv_beyond_goals"), "median"]),
             _fmt(s.loc[(a, "igd_plus"), "median"]),
+            _fmt(s.loc[(a, "closest_to_goals"), "median"]) if (a, "closest_to_goals") in s.index else "-",
             f"{np.median(g['n_dominating_paper']):.0f}",
             f"{np.median(g['n_meeting_all_goals']):.0f}",
         ]
@@ -96,6 +98,15 @@ def interpretation(runs: pd.DataFrame, study: str, summary: pd.DataFrame | None 
         if "de-phase" in med:
             rel = "above" if med[d] > med["de-phase"] else "not above"
             out.append(f"{d} is {rel} the DE phase alone on the whole budget ({_fmt(med['de-phase'])}).")
+        if "closest_to_goals" in r and libs:
+            close = r.groupby("algorithm")["closest_to_goals"].median()
+            lib_close = min(libs, key=lambda a: close[a] if np.isfinite(close[a]) else np.inf)
+            rel = "closer" if close[d] < close[lib_close] else "NOT closer"
+            out.append(
+                f"{d}: its best design comes to max_i f_i / s_i = {_fmt(close[d])} of meeting all five"
+                f" goals (median), {rel} than every plain library algorithm (best of them {lib_close},"
+                f" {_fmt(close[lib_close])})."
+            )
         g = r[r["algorithm"] == d]
         if "hv_beyond_paper_de_end" in g and g["hv_beyond_paper_de_end"].notna().all():
             grew = int((g["hv_beyond_paper"] > g["hv_beyond_paper_de_end"]).sum())

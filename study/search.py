@@ -336,6 +336,11 @@ def everywhere_directions(cfg) -> np.ndarray:
     return h["direction_floor"] + (1.0 - h["direction_floor"]) * u
 
 
+def _join(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Two sets of winners (k, 14), either possibly empty, one after the other."""
+    return np.vstack([a, b]) if len(a) and len(b) else (a if len(a) else b)
+
+
 def extra_phases(cfg) -> dict[str, int]:
     """The engineering study's DE phases after the first, each by the ``[hybrid]`` key of its
     generations, with its number of populations (of ``[hybrid] pop_size`` each); empty for the
@@ -352,6 +357,13 @@ def extra_phases(cfg) -> dict[str, int]:
     phases = {"everywhere_n_gen": len(everywhere_directions(cfg)),
               "attainment_n_gen": h.get("attainment_populations", 0)}  # fmt: skip
     return {k: n for k, n in phases.items() if h.get(k, 0) > 0 and n > 0}
+
+
+def extra_evaluations(cfg, hybrid: dict | None = None) -> int:
+    """Evaluations of the engineering study's extra DE phases (:func:`extra_phases`) with the
+    generations of ``hybrid`` (default ``cfg["hybrid"]``). [-]"""
+    h = cfg["hybrid"] if hybrid is None else hybrid
+    return sum(n * h["pop_size"] * h[key] for key, n in extra_phases(cfg).items())
 
 
 def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
@@ -394,18 +406,16 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
         w2 = everywhere_directions(cfg)
         start2 = np.array([random_designs(h["pop_size"], rng) for _ in w2])
         scales2 = w2 * np.asarray(h["scales"], dtype=float)
-        found = de_phase(_BeyondPaper(problem), start2, scales2, h["everywhere_n_gen"], de_rng)
-        if len(found):
-            winners = np.vstack([winners, found]) if len(winners) else found
+        winners = _join(
+            winners, de_phase(_BeyondPaper(problem), start2, scales2, h["everywhere_n_gen"], de_rng)
+        )
     if "attainment_n_gen" in extra:
         # and at the goals along one goal-attainment direction, under the acceptance
         # constraints, with independent populations from random starts
         n = extra["attainment_n_gen"]
         start3 = np.array([random_designs(h["pop_size"], rng) for _ in range(n)])
         scales3 = np.tile(np.asarray(h["attainment_scales"], dtype=float), (n, 1))
-        found = de_phase(problem, start3, scales3, h["attainment_n_gen"], de_rng)
-        if len(found):
-            winners = np.vstack([winners, found]) if len(winners) else found
+        winners = _join(winners, de_phase(problem, start3, scales3, h["attainment_n_gen"], de_rng))
     if extra:
         record_de()  # the archive at the end of all DE phases
     t2 = time.perf_counter()  # every DE phase, the engineering study's extra ones included

@@ -260,8 +260,9 @@ def test_stored_hole_width_is_the_reference_one_over_the_configured_depths(cfg):
 
     x = random_designs(400, np.random.default_rng(8))
     deeper = cfg.replace(acceptance={**cfg.as_dict()["acceptance"], "hole_depths_mm": [40.0, 120.0]})
+    sampled = deeper.replace(goals={**cfg.as_dict()["goals"], "bands": "sampled"})  # no kernel there
     widths = []
-    for c, depths in ((cfg, (60.0, 100.0)), (deeper, (40.0, 120.0))):
+    for c, depths in ((cfg, (60.0, 100.0)), (deeper, (40.0, 120.0)), (sampled, (40.0, 120.0))):
         assert c.acceptance.hole_depths == depths
         df = design_frame(x, c, paper_objectives(c.samples))
         widths.append(df["hole_width_max_mm"].to_numpy())

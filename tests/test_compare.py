@@ -24,9 +24,9 @@ from study.designs import InputError
 
 
 def spent(cfg, algorithm, h, a):
-    from study.search import extra_phases, hybrid_directions
+    from study.search import extra_evaluations, hybrid_directions
 
-    extra = sum(n * h["pop_size"] * h[key] for key, n in extra_phases(cfg).items())
+    extra = extra_evaluations(cfg, h)
     return len(hybrid_directions(cfg)) * h["pop_size"] * h["n_gen"] + a["pop_size"] * a["n_gen"] + extra
 
 

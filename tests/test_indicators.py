@@ -126,3 +126,13 @@ def test_bad_box_and_bad_values_are_named():
         hv_beyond_paper(np.full((1, 5), np.nan), F_PAPER, IDEAL)
     with pytest.raises(InputError, match="5 values"):
         hv_in_box(np.zeros((1, 5)), np.zeros(4), IDEAL)
+
+
+def test_closest_to_goals_reference_values():
+    from study.indicators import closest_to_goals
+
+    s = [10.0, 1.0, 10.0, 1.0, 1.0]
+    F = np.array([[-50.0, 2.0, 5.0, 0.1, 0.3], [-80.0, 0.5, 8.0, 0.2, 0.7]])  # 2.0 and 0.8 by hand
+    assert closest_to_goals(F, s) == pytest.approx(0.8)
+    assert closest_to_goals(np.array([[-1.0, -2.0, -3.0, -0.5, -0.1]]), s) == pytest.approx(-0.1)  # all met
+    assert np.isnan(closest_to_goals(np.empty((0, 5)), s))

@@ -49,7 +49,7 @@ def test_a_small_search_answers_both_questions(cfg):
 
 def test_the_search_also_follows_the_goal_attainment_direction(cfg):
     """With ``[hybrid] attainment_scales`` the search adds its populations (as the engineering
-    study's third DE phase): their evaluations count, once per design."""
+    study's third DE phase): their evaluations count, with or without a winner."""
     from dataclasses import replace
 
     from study.questions import search

@@ -150,5 +150,5 @@ def test_closest_to_goals_is_the_smallest_goal_attainment_of_the_accepted_design
     res = SimpleNamespace(cfg={"hybrid": {"attainment_scales": [10.0, 1.0, 10.0, 1.0, 1.0]}},
                           studies={"engineering": SimpleNamespace(front=front)})  # fmt: skip
     line = closest_to_goals_lines(res)[0]
-    assert ": 0.800, f = (-80.00, 0.50, 8.00, 0.20, 0.70), path height 380 mm; 1 accepted" in line
+    assert ": 0.800, f = (-80.00, 0.50, 8.00, 0.20, 0.70), path height 380 mm." in line
     assert closest_to_goals_lines(SimpleNamespace(cfg={"hybrid": {}}, studies={})) == []
