@@ -65,6 +65,7 @@ INDICATOR_COLUMNS = (
 )
 COMPARE_KEYS = (
     "seeds", "budget", "algorithms", "budgets", "every", "goal_attainment_maxiter", "studies", "de_share",
+    "paper", "engineering",
 )  # fmt: skip
 
 
@@ -101,9 +102,19 @@ def validate_compare(c: dict, where: str = "configuration") -> None:
             raise InputError(f"{where}: [compare.budgets] unknown algorithm {a!r}")
         if not isinstance(v, int) or isinstance(v, bool) or v < 1:
             raise InputError(f"{where}: [compare.budgets] {a} = {v!r} must be a positive integer")
-    share = c.get("de_share", 0.5)
-    if not isinstance(share, (int, float)) or isinstance(share, bool) or not 0 < share < 1:
-        raise InputError(f"{where}: [compare] de_share = {share!r} must lie between 0 and 1")
+    for table, t in [("compare", c)] + [(f"compare.{s}", c[s]) for s in ("paper", "engineering") if s in c]:
+        if not isinstance(t, dict):
+            raise InputError(f"{where}: [{table}] must be a table")
+        if table != "compare":
+            for key in t:
+                if key not in ("budget", "de_share"):
+                    raise InputError(f"{where}: unknown key [{table}] {key}; known: budget, de_share")
+            v = t.get("budget", 1)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+                raise InputError(f"{where}: [{table}] budget = {v!r} must be a positive integer")
+        share = t.get("de_share", 0.5)
+        if not isinstance(share, (int, float)) or isinstance(share, bool) or not 0 < share < 1:
+            raise InputError(f"{where}: [{table}] de_share = {share!r} must lie between 0 and 1")
     studies = c.get("studies", ["paper"])
     if (
         not isinstance(studies, list)
@@ -125,9 +136,16 @@ class Settings:
     goal_attainment_maxiter: int = 100
     studies: tuple[str, ...] = ("paper",)
     de_share: float | None = None  #: the default method's DE share of the budget (None: the study's)
+    #: per study, a table that replaces ``budget`` and ``de_share`` (``[compare.engineering]``; a
+    #: table without ``de_share`` gives the study's own split)
+    per_study: dict = field(default_factory=dict)
 
-    def budget_of(self, algorithm: str) -> int:
-        return int(self.budgets.get(algorithm, self.budget))
+    def budget_of(self, algorithm: str, study: str = "paper") -> int:
+        """Evaluations of one run: the algorithm's own cap, else the study's, else ``budget``."""
+        return int(self.budgets.get(algorithm, self.per_study.get(study, {}).get("budget", self.budget)))
+
+    def de_share_of(self, study: str = "paper") -> float | None:
+        return self.per_study[study].get("de_share") if study in self.per_study else self.de_share
 
 
 def settings_from(cfg, **override) -> Settings:
@@ -144,7 +162,12 @@ def settings_from(cfg, **override) -> Settings:
         "goal_attainment_maxiter": int(c.get("goal_attainment_maxiter", Settings.goal_attainment_maxiter)),
         "studies": tuple(s for s in studies if s in available_studies(cfg)),
         "de_share": c.get("de_share"),
+        "per_study": {st: dict(c[st]) for st in ("paper", "engineering") if st in c},
     }
+    if override.get("budget") is not None:  # --budget: one budget for every study
+        s["per_study"] = {
+            st: {k: v for k, v in t.items() if k != "budget"} for st, t in s["per_study"].items()
+        }
     s.update({k: v for k, v in override.items() if v is not None})
     if s["budget"] < 1:
         raise InputError(f"--budget {s['budget']} must be at least 1")
@@ -272,10 +295,10 @@ def run_one(cfg, study: str, algorithm: str, seed: int, settings: Settings) -> C
     numba.set_num_threads(1)
     t0 = time.perf_counter()
     scfg = study_config(cfg, study)
-    budget = settings.budget_of(algorithm)
+    budget = settings.budget_of(algorithm, study)
     ideal = np.asarray(scfg["history"]["ideal"], dtype=float)
     if algorithm in DEFAULTS or algorithm == "de-phase":
-        run = _run_default(scfg, algorithm, seed, budget, settings.de_share)
+        run = _run_default(scfg, algorithm, seed, budget, settings.de_share_of(study))
     elif algorithm == "goal-attainment":
         run = _run_goal_attainment(scfg, seed, settings)
     else:

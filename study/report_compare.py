@@ -206,6 +206,21 @@ def compare_section(root: Path, fig_dir: Path) -> list[str]:
         f"Every algorithm ran on the same problem (`make_problem`, compressed objectives) with a budget of"
         f" {s['budget']:,} evaluations per run (pymoo stops at the end of the generation that reaches it;"
         f" the table gives what was spent), seeds {', '.join(map(str, s['seeds']))}."
+        + "".join(
+            f" In the {st} study the budget was {t['budget']:,} evaluations"
+            + (
+                f", the default method's DE phase {t['de_share']:.0%} of it."
+                if "de_share" in t
+                else " (the study's own run budget and split)."
+            )
+            for st, t in s.get("per_study", {}).items()
+            if "budget" in t
+        )
+        + (
+            f" The default method gave its DE phase {s['de_share']:.0%} of the budget."
+            if s.get("de_share") is not None
+            else ""
+        )
         + "".join(f" {a} had {v:,} evaluations." for a, v in s.get("budgets", {}).items())
         + " goal-attainment is the paper's method (SLSQP then COBYLA, f4 and f5 in rad, weights 0.2), seed 0"
         " from x0, the other seeds from random designs; it stops when its solvers converge.",

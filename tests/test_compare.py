@@ -1,5 +1,7 @@
 """The algorithm comparison (study.compare, python -m study compare): budgets, statistics, a small run."""
 
+import re
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -208,3 +210,24 @@ def test_a_default_run_records_its_archive_over_both_phases(cfg):
     for col in ("hv_beyond_paper", "hv_beyond_goals", "n_dominating_paper", "n_meeting_all_goals"):
         assert (np.diff(h[col].to_numpy(dtype=float)) >= -1e-12).all(), col  # the archive never loses
     assert de_phase_end(h, r.de_evaluations) == h.loc[h["phase"] == "de", "hv_beyond_paper"].iloc[-1]
+
+
+def test_a_study_table_replaces_the_budget_and_the_split():
+    """data/study.toml: the paper study at 60,000 with the DE phase at 0.6, the engineering study
+    at its own run budget and split; an algorithm's own cap wins; --budget is one for all."""
+    cfg = load_config()
+    s = settings_from(cfg)
+    assert (s.budget_of("lib-nsga2", "paper"), s.de_share_of("paper")) == (60_000, 0.6)
+    assert (s.budget_of("lib-nsga2", "engineering"), s.de_share_of("engineering")) == (318_250, None)
+    assert s.budget_of("lib-smsemoa", "engineering") == 6_000
+    h, a = default_settings(
+        cfg.for_study("engineering"), "nsga3", s.budget_of("default-nsga3", "engineering")
+    )
+    assert (h["n_gen"], a["n_gen"]) == (cfg["hybrid"]["n_gen"], cfg["nsga3"]["n_gen"])  # as in the campaign
+    one = settings_from(cfg, budget=3_000)
+    assert one.budget_of("lib-nsga2", "engineering") == one.budget_of("lib-nsga2", "paper") == 3_000
+    for bad, needle in (({"engineering": {"budget": 0}}, "[compare.engineering] budget = 0"),
+                        ({"engineering": {"seeds": [1]}}, "unknown key [compare.engineering] seeds"),
+                        ({"paper": {"de_share": 1.5}}, "[compare.paper] de_share = 1.5")):  # fmt: skip
+        with pytest.raises(InputError, match=re.escape(needle)):
+            validate_compare(bad)
