@@ -429,6 +429,8 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
         v = cfg["hybrid"].get(key, least)
         if not isinstance(v, int) or isinstance(v, bool) or v < least:
             raise bad("hybrid", key, f"must be an integer >= {least}")
+    if not isinstance(cfg["hybrid"].get("start_from_archive", False), bool):
+        raise bad("hybrid", "start_from_archive", "must be true or false")
     if cfg["hybrid"].get("attainment_n_gen", 0) > 0 and cfg["hybrid"].get("attainment_populations", 0) > 0:
         vector("hybrid", "attainment_scales", positive_values=True)
     if "baseline" in cfg:

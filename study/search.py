@@ -34,7 +34,7 @@ from pymoo.util.ref_dirs import get_reference_directions
 
 from .designs import random_designs
 from .indicators import archive_indicators
-from .problem import MechanismProblem, make_problem, nondominated
+from .problem import MechanismProblem, dominates, make_problem, nondominated
 
 ALGORITHMS = ("nsga2", "nsga3")
 
@@ -341,6 +341,21 @@ def _join(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.vstack([a, b]) if len(a) and len(b) else (a if len(a) else b)
 
 
+def archive_starts(initial: np.ndarray, k: int, problem: MechanismProblem, rng: np.random.Generator):
+    """The NSGA's initial population with its rows after the first ``k`` (the DE winners) taken
+    from the run's own archive: its designs better than paper-x in all five objectives, a random
+    choice (``rng``) where there are more than rows; random designs stay where there are fewer.
+    Only paper-x's objective values enter, never its design. [mm, rad] (pop_size, 14)"""
+    problem.archive.flush()
+    beyond = np.flatnonzero(dominates(problem.archive.F, problem.f_paper))
+    n = min(len(beyond), len(initial) - k)
+    if n <= 0:
+        return initial
+    out = initial.copy()
+    out[k : k + n] = problem.archive.X[rng.choice(beyond, n, replace=False)]
+    return out
+
+
 def extra_phases(cfg) -> dict[str, int]:
     """The engineering study's DE phases after the first, each by the ``[hybrid]`` key of its
     generations, with its number of populations (of ``[hybrid] pop_size`` each); empty for the
@@ -423,6 +438,8 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     result.hybrid_evals = problem.n_evals
     if len(winners):
         initial[: len(winners)] = winners[:pop_size]
+    if extra and h.get("start_from_archive", False):
+        initial = archive_starts(initial, len(winners), problem, rng)
 
     alg = make_algorithm(algorithm, cfg, initial, problem)
     t3 = time.perf_counter()

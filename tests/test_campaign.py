@@ -351,3 +351,26 @@ def test_engineering_runs_aim_at_the_goals_along_the_attainment_direction(cfg):
     bad = {**hybrid, "attainment_scales": [10.0, 0.0, 10.0, 1.0, 1.0]}
     with pytest.raises(InputError, match="attainment_scales"):
         cfg.replace(hybrid=bad)
+
+
+def test_archive_starts_take_only_the_runs_designs_beyond_paper_x():
+    from types import SimpleNamespace
+
+    from study.search import archive_starts
+
+    f_paper = np.array([0.0, -7.0, -18.0, -7.0, 15.0])
+    F = np.array([f_paper - 1.0, f_paper + 1.0, f_paper - [0, 1, 0, 0, 0], f_paper])  # rows 0, 2 beyond
+    X = np.arange(4 * 14, dtype=float).reshape(4, 14)
+    archive = SimpleNamespace(F=F, X=X, flush=lambda: None)
+    problem = SimpleNamespace(archive=archive, f_paper=f_paper)
+    initial = np.full((6, 14), -1.0)
+    out = archive_starts(initial, 3, problem, np.random.default_rng(1))
+    assert np.all(out[:3] == -1.0) and np.all(out[5] == -1.0)  # winners and the random rest kept
+    assert {tuple(r) for r in out[3:5]} == {tuple(X[0]), tuple(X[2])}
+    assert np.all(initial == -1.0)  # a new array
+    again = archive_starts(initial, 3, problem, np.random.default_rng(1))
+    assert np.array_equal(out, again)
+    none = SimpleNamespace(
+        archive=SimpleNamespace(F=F[[1, 3]], X=X[[1, 3]], flush=lambda: None), f_paper=f_paper
+    )
+    assert archive_starts(initial, 3, none, np.random.default_rng(1)) is initial
