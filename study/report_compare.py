@@ -217,8 +217,10 @@ def compare_section(root: Path, fig_dir: Path) -> list[str]:
             if "budget" in t
         )
         + (
-            f" The default method gave its DE phase {s['de_share']:.0%} of the budget."
+            f" In the {', '.join(others)} study the default method gave its DE phase"
+            f" {s['de_share']:.0%} of the budget."
             if s.get("de_share") is not None
+            and (others := [st for st in s["studies"] if st not in s.get("per_study", {})])
             else ""
         )
         + "".join(f" {a} had {v:,} evaluations." for a, v in s.get("budgets", {}).items())
