@@ -39,7 +39,7 @@ from .kernel import KERNEL_METRICS, evaluate_fg
 from .metrics import Evaluation, evaluate
 from .problem import dominates, paper_objectives
 from .search import RunResult, hv_normalise
-from .summary import columns
+from .summary import F_COLS, columns
 
 # ---------------------------------------------------------------- configuration
 # load_config, validate_config, config_hash live in study.config (imported above).
@@ -554,9 +554,6 @@ def write_recommended(studies: list[Config], root: Path) -> dict:
     write_parquet(rec["row"], root / "recommended.parquet", {**summary, "config": studies[0].as_dict(),
                                                               "versions": versions()})  # fmt: skip
     return summary
-
-
-F_COLS = ["f1", "f2", "f3", "f4", "f5"]
 
 
 def load_runs(root: Path, kind: str) -> pd.DataFrame:

@@ -47,11 +47,11 @@ import numpy as np
 import pandas as pd
 
 from .designs import InputError, named_design_deg, random_designs, to_core
+from .summary import F_COLS
 
 DEFAULTS = ("default-nsga2", "default-nsga3")
 LIBRARY = ("lib-nsga2", "lib-nsga3", "lib-unsga3", "lib-agemoea2", "lib-ctaea", "lib-smsemoa")
 ALGORITHMS = (*DEFAULTS, *LIBRARY, "de-phase", "goal-attainment")
-F_COLS = ["f1", "f2", "f3", "f4", "f5"]
 #: the indicators of every run (study.indicators), in the table's order
 INDICATOR_COLUMNS = (
     "hv_beyond_paper",
@@ -334,7 +334,7 @@ def _run_default(cfg, algorithm: str, seed: int, budget: int, de_share: float | 
         seed=seed,
         budget=budget,
         evaluations=r.n_evals,
-        archive_F=_archive_F(cfg, r.archive_X),
+        archive_F=r.archive_F,
         archive_X=r.archive_X,
         history=hist,
         first_dominating=r.first_dominating,
@@ -342,14 +342,6 @@ def _run_default(cfg, algorithm: str, seed: int, budget: int, de_share: float | 
         wall_s=r.wall_s,
         de_evaluations=r.hybrid_evals,
     )
-
-
-def _archive_F(cfg, X: np.ndarray) -> np.ndarray:
-    from .kernel import evaluate_fg
-
-    if not len(X):
-        return np.empty((0, 5))
-    return evaluate_fg(X, cfg.mechanism, cfg.goals, cfg.samples)[0]
 
 
 def _run_library(cfg, algorithm: str, seed: int, budget: int, every: int, ideal) -> CompareRun:

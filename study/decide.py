@@ -33,8 +33,7 @@ import pandas as pd
 
 from .config import MODEL_DEFAULTS
 from .designs import InputError
-
-F_COLS = ["f1", "f2", "f3", "f4", "f5"]
+from .summary import F_COLS
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ import moocore
 import numpy as np
 import pandas as pd
 
-F_COLS = ["f1", "f2", "f3", "f4", "f5"]
+from .summary import F_COLS
 
 
 def run_label(algorithm: str, seed: int) -> str:

@@ -358,13 +358,19 @@ def _edges(prm, Y, j0, level, below, n_left, n_right):
 
 
 @nb.njit(**_JIT)
-def _window_x(prm, X, spacing, lo, hi, T, V):
-    """Extremes of the absolute X_P over the crank window [lo, hi] (``metrics.window_x``)."""
-    M = X.shape[0]
+def _window_slots(M, lo, hi):
+    """The first sample strictly inside the crank window [lo, hi] and how many there are (the
+    slots of ``metrics._window_slots``). [-]"""
     h = _TWO_PI / M
     jf = int(math.floor(lo / h)) + 1
     jl = int(math.ceil(hi / h)) - 1
-    cnt = max(jl - jf + 1, 0)
+    return jf, max(jl - jf + 1, 0)
+
+
+@nb.njit(**_JIT)
+def _window_x(prm, X, spacing, lo, hi, T, V):
+    """Extremes of the absolute X_P over the crank window [lo, hi] (``metrics.window_x``)."""
+    jf, cnt = _window_slots(X.shape[0], lo, hi)
     T[0], V[0] = lo, _x_at(prm, lo)
     _fill_x(X, spacing, jf, cnt, T, V)
     T[cnt + 1], V[cnt + 1] = hi, _x_at(prm, hi)
@@ -429,11 +435,8 @@ def _theta10_at(prm, TH, wind, th):
 @nb.njit(**_JIT)
 def _window_theta10(prm, TH, wind, lo, hi, T, V):
     """Extremes of theta10 over the crank window [lo, hi] (``metrics.window_theta10``). [rad]"""
-    M = TH.shape[0]
-    h = _TWO_PI / M
-    jf = int(math.floor(lo / h)) + 1
-    jl = int(math.ceil(hi / h)) - 1
-    cnt = max(jl - jf + 1, 0)
+    h = _TWO_PI / TH.shape[0]
+    jf, cnt = _window_slots(TH.shape[0], lo, hi)
     T[0], V[0] = lo, _q(prm, lo, _TH10, _theta10_sample(TH, wind, jf - 1))[0]
     for s in range(1, cnt + 1):
         j = jf + s - 1

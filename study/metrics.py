@@ -573,14 +573,20 @@ def _path_metrics_continuous(kin: Kinematics, goals: Goals) -> dict[str, np.ndar
     (th_lo, _, _), (th_hi, _, _) = cycle_extremes(kin, th10, _q_theta10, theta10_winding(kin, th10))
     w1_lo, w1_hi, ends1 = band_continuous(kin, j_lo, t_lo, y_lo + goals.lower_band, True)
     w2_lo, w2_hi, ends2 = band_continuous(kin, j_hi, t_hi, y_hi - goals.upper_band, False)
+    out = _path_result((y_lo, t_lo, j_lo), (y_hi, t_hi, j_hi), (w1_lo, w1_hi), (w2_lo, w2_hi), th_lo, th_hi)
+    return {**out, "W1_ends": ends1, "W2_ends": ends2}
+
+
+def _path_result(lowest, highest, w1, w2, th_lo, th_hi) -> dict[str, np.ndarray]:
+    """The path metrics both band definitions return, from the lowest and highest points
+    (Y, crank angle, sample index), the bands' horizontal sides and theta10's extremes."""
+    (y_lo, t_lo, j_lo), (y_hi, t_hi, j_hi) = lowest, highest
     return {
         "H": y_hi - y_lo,
-        "d1": w1_hi - w1_lo,
-        "d2": w2_hi - w2_lo,
-        "W1_x": np.stack([w1_lo, w1_hi], axis=1),
-        "W2_x": np.stack([w2_lo, w2_hi], axis=1),
-        "W1_ends": ends1,
-        "W2_ends": ends2,
+        "d1": w1[1] - w1[0],
+        "d2": w2[1] - w2[0],
+        "W1_x": np.stack(w1, axis=1),
+        "W2_x": np.stack(w2, axis=1),
         "theta10_min": th_lo,
         "theta10_max": th_hi,
         "i_lowest": j_lo,
@@ -905,23 +911,10 @@ def path_metrics(kin: Kinematics, goals: Goals = Goals()) -> dict[str, np.ndarra
     y_hi = Y.max(axis=1)
     th10 = theta10_unwrapped(kin, 0.5 * (goals.theta10_min + goals.theta10_max))
     rows = np.arange(Y.shape[0])
-    w1_lo, w1_hi = band_limits(kin, i_lo, Y <= (y_lo + goals.lower_band)[:, None])
-    w2_lo, w2_hi = band_limits(kin, i_hi, Y >= (y_hi - goals.upper_band)[:, None])
-    return {
-        "H": y_hi - y_lo,
-        "d1": w1_hi - w1_lo,
-        "d2": w2_hi - w2_lo,
-        "W1_x": np.stack([w1_lo, w1_hi], axis=1),
-        "W2_x": np.stack([w2_lo, w2_hi], axis=1),
-        "theta10_min": th10.min(axis=1),
-        "theta10_max": th10.max(axis=1),
-        "i_lowest": i_lo,
-        "i_highest": i_hi,
-        "theta3_lowest": kin.theta3[rows, i_lo],
-        "theta3_highest": kin.theta3[rows, i_hi],
-        "Y_lowest": y_lo,
-        "Y_highest": y_hi,
-    }
+    w1 = band_limits(kin, i_lo, Y <= (y_lo + goals.lower_band)[:, None])
+    w2 = band_limits(kin, i_hi, Y >= (y_hi - goals.upper_band)[:, None])
+    lowest, highest = (y_lo, kin.theta3[rows, i_lo], i_lo), (y_hi, kin.theta3[rows, i_hi], i_hi)
+    return _path_result(lowest, highest, w1, w2, th10.min(axis=1), th10.max(axis=1))
 
 
 def hole_width(kin: Kinematics, depth: float) -> np.ndarray:

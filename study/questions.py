@@ -31,8 +31,6 @@ from .designs import DESIGN_COLUMNS, from_core
 from .fronts import no_worse_margins
 from .problem import make_problem
 
-F_COLS = ["f1", "f2", "f3", "f4", "f5"]
-
 
 @dataclass(frozen=True)
 class Settings:

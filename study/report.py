@@ -17,16 +17,15 @@ import pandas as pd
 
 from . import plots
 from .config import Config, run_hash
-from .decide import default_recommendation
+from .decide import AchievementRule, default_recommendation
 from .designs import DESIGN_COLUMNS, InputError, design_deg_from_row, named_design_deg, to_core
 from .files import atomic_path, read_meta, read_table, write_text_atomic
 from .metrics import OBJECTIVES, Evaluation, Goals, evaluate, swing_angle
 from .problem import paper_objectives
 from .report_compare import compare_section
-from .summary import stage_windows_deg
+from .summary import F_COLS, stage_windows_deg
 
 FIGURE_SAMPLES = 720  # crank samples for the drawings [-]
-F_COLS = ["f1", "f2", "f3", "f4", "f5"]
 
 #: line drawings that also get a vector copy (same name, .svg) for print
 VECTOR_COPIES = ("_path", "_cycle", "loci")
@@ -260,19 +259,20 @@ def closest_to_goals_lines(res: Results) -> list[str]:
     if scales is None:
         return []
     s = np.asarray(scales, dtype=float)
+    rule = AchievementRule(scales=tuple(s))  # goals f = 0: max_i f_i / s_i
     lines = []
     for name, st in res.studies.items():
         acc = st.front[st.front["accepted"]] if "accepted" in st.front else st.front.iloc[:0]
         if acc.empty:
             lines.append(f"- {name} study: no accepted design in its global Pareto front.")
             continue
-        m = np.max(acc[F_COLS].to_numpy(dtype=float) / s, axis=1)
-        best = acc.iloc[int(np.argmin(m))]
+        ranking = rule.do(acc[F_COLS].to_numpy(dtype=float))
+        best = acc.iloc[int(ranking.order[0])]
         f = ", ".join(f"{best[c]:.2f}" for c in F_COLS)
         lines.append(
             f"- {name} study: the accepted design closest to meeting all five goals, by goal attainment"
             f" max_i f_i / s_i with s = {s.tolist()} (`[hybrid] attainment_scales`; <= 0 meets all"
-            f" five): {m.min():.3f}, f = ({f}), path height {best['height_mm']:.0f} mm."
+            f" five): {ranking.score[0]:.3f}, f = ({f}), path height {best['height_mm']:.0f} mm."
         )
     return [*lines, ""]
 
@@ -400,11 +400,10 @@ DRAWN = 3000
 
 def drawn_subset(front: pd.DataFrame, n: int = DRAWN) -> tuple[pd.DataFrame, str]:
     """The designs of a front that a figure draws, and a sentence saying which: all of them, or
-    the ``n`` best by the default decision rule's ASF (the part of the front near the goals)."""
+    the ``n`` best by the ASF to the goals with each objective scaled by its spread over the
+    front (``decide.AchievementRule()``: the part of the front near the goals)."""
     if len(front) <= n:
         return front, f"all {len(front):,} designs of the global Pareto front"
-    from .decide import AchievementRule
-
     order = AchievementRule().do(front[F_COLS].to_numpy(dtype=float)).order[:n]
     return front.iloc[np.sort(order)], (
         f"the {n:,} of its {len(front):,} designs with the smallest achievement-scalarising value to"

@@ -47,6 +47,7 @@ class RunResult:
     seed: int
     X: np.ndarray  #: final non-dominated feasible designs, core units (n, 14)
     archive_X: np.ndarray  #: every non-dominated feasible design seen (m, 14)
+    archive_F: np.ndarray = field(default_factory=lambda: np.empty((0, 5)))  #: their f1..f5 (m, 5)
     everywhere_X: np.ndarray = field(default_factory=lambda: np.empty((0, 14)))  #: beating paper-x everywhere
     history: dict[str, list] = field(default_factory=dict)  #: per recorded generation
     snapshots: list[np.ndarray] = field(default_factory=list)  #: front F at each record
@@ -452,7 +453,7 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     X, F = X[feasible], F[feasible]
     keep = nondominated(F) if len(F) else np.zeros(0, dtype=bool)
     result.X = X[keep]
-    result.archive_X = problem.archive.X
+    result.archive_X, result.archive_F = problem.archive.X, problem.archive.F
     result.everywhere_X = problem.everywhere.X
     result.first_everywhere = problem.first_everywhere
     result.n_evals = problem.n_evals

@@ -11,6 +11,9 @@ import numpy as np
 from .designs import DESIGN_COLUMNS, from_core
 from .metrics import ACCEPTANCE, OBJECTIVES, Acceptance, Evaluation, acceptance_constraints, failure
 
+#: the objective columns f1..f5 of every stored row (a list, for pandas indexing)
+F_COLS = list(OBJECTIVES)
+
 #: metric key in the core -> (column name, factor from core units to the column's unit)
 _COLUMNS: dict[str, tuple[str, float]] = {
     "H": ("height_mm", 1.0),
