@@ -10,7 +10,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 export MPLBACKEND := Agg
 
-CORE := $(wildcard study/*.py)
+CORE := $(shell find study -name '*.py')
 DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
@@ -41,9 +41,10 @@ test: $(STAMP) ## run the whole test suite (installs Chromium for the browser te
 test-fast: $(STAMP) ## run the tests not marked slow
 	$(PY) -m pytest -m "not slow"
 
-lint: $(STAMP) ## ruff lint and format check
+lint: $(STAMP) ## ruff lint and format check; the layer contracts (import-linter)
 	$(VENV)/bin/ruff check study tests
 	$(VENV)/bin/ruff format --check study tests
+	$(VENV)/bin/lint-imports
 
 format: $(STAMP) ## ruff format
 	$(VENV)/bin/ruff format study tests

@@ -5,8 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import study.designs
-from study.designs import named_design_deg, to_core
+import study.search.problem
+from study.inputs.designs import named_design_deg
+from study.model.units import to_core
 
 
 @pytest.fixture(scope="session")
@@ -23,7 +24,7 @@ def paper():
 
 def random_designs(n: int, seed: int) -> np.ndarray:
     """n designs uniform within the paper's bounds lb, ub, core units (n, 14), from ``seed``."""
-    return study.designs.random_designs(n, np.random.default_rng(seed))
+    return study.search.problem.random_designs(n, np.random.default_rng(seed))
 
 
 TINY = Path(__file__).with_name("tiny_study.toml")
@@ -32,7 +33,7 @@ TINY = Path(__file__).with_name("tiny_study.toml")
 @pytest.fixture(scope="session")
 def cfg():
     """The tiny study configuration of the tests."""
-    from study.campaign import load_config
+    from study.inputs.config import load_config
 
     return load_config(TINY)
 
@@ -40,8 +41,8 @@ def cfg():
 @pytest.fixture(scope="session")
 def tiny_results(tmp_path_factory, cfg):
     """A tiny campaign and a small sensitivity study, shared read-only by the report tests."""
-    from study.campaign import run_campaign
-    from study.sensitivity import Settings, run_sensitivity
+    from study.experiments.campaign import run_campaign
+    from study.experiments.sensitivity import Settings, run_sensitivity
 
     root = tmp_path_factory.mktemp("tiny")
     run_campaign(cfg, root, workers=1, progress=False)

@@ -11,14 +11,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from study.campaign import (
-    front_path,
-    read_meta,
-    run_campaign,
-    validate_config,
-)
-from study.designs import DESIGN_COLUMNS, InputError, random_designs
-from study.search import run
+from study.errors import InputError
+from study.experiments.campaign import run_campaign
+from study.inputs.config import validate_config
+from study.model.units import DESIGN_COLUMNS
+from study.results.layout import Layout
+from study.results.store import read_meta
+from study.search.hybrid import run
+from study.search.problem import random_designs
 
 TINY = Path(__file__).with_name("tiny_study.toml")
 
@@ -50,7 +50,7 @@ def test_tiny_campaign_writes_a_loadable_dataset(campaign, cfg):
     assert set(df["seed"].astype(int)) == {1, 2}
     assert df[["f1", "f2", "f3", "f4", "f5"]].notna().all().all()
     assert (df[["g1", "g2", "g3", "g4"]] <= 0).all().all()  # fronts hold feasible designs only
-    meta = read_meta(front_path(root, "nsga2", 1))
+    meta = read_meta(Layout(root).study("paper").run_file("pareto", "nsga2", 1))
     for key in (
         "config",
         "versions",
@@ -86,8 +86,8 @@ def test_baseline_and_recommended(campaign):
 @pytest.mark.slow
 def test_resume_runs_only_what_is_missing(campaign, cfg):
     root, _ = campaign
-    missing = front_path(root, "nsga3", 2)
-    kept = front_path(root, "nsga2", 1)
+    missing = Layout(root).study("paper").run_file("pareto", "nsga3", 2)
+    kept = Layout(root).study("paper").run_file("pareto", "nsga2", 1)
     before = kept.stat().st_mtime_ns
     missing.unlink()  # as if the campaign had been killed before this run finished
     metas = run_campaign(cfg, root, workers=1, progress=False)
@@ -141,7 +141,8 @@ def test_bad_configuration_stops_before_any_run(cfg, edit, needle):
 
 
 def test_bounds_lb_above_ub_is_refused(tmp_path, monkeypatch, cfg):
-    import study.designs as designs
+
+    import study.inputs.designs as designs
 
     text = (designs.data_dir() / "designs.toml").read_text()
     text = text.replace("[lb]\n", "[lb]\n").replace("l1_mm = 150.0", "l1_mm = 260.0", 1)
@@ -172,7 +173,7 @@ def test_cli_bad_config_exit_2(tmp_path):
 
 
 def _de_problem():
-    from study.problem import MechanismProblem
+    from study.search.problem import MechanismProblem
 
     return MechanismProblem(samples=90)
 
@@ -180,7 +181,7 @@ def _de_problem():
 @settings(max_examples=30, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(1, 12), st.integers(1, 4))
 def test_de_trials_stay_within_bounds_and_take_a_donor_component(seed, pop, dirs):
-    from study.search import de_trials
+    from study.search.hybrid import de_trials
 
     p = _de_problem()
     rng = np.random.default_rng(seed)
@@ -194,7 +195,7 @@ def test_de_trials_stay_within_bounds_and_take_a_donor_component(seed, pop, dirs
 
 
 def test_de_phase_same_seed_same_result_and_never_worse(cfg):
-    from study.search import de_phase, hybrid_directions
+    from study.search.hybrid import de_phase, hybrid_directions
 
     w = hybrid_directions(cfg) * np.asarray(cfg["hybrid"]["scales"])
     D, P, n_gen = len(w), 12, 8
@@ -211,7 +212,7 @@ def test_de_phase_same_seed_same_result_and_never_worse(cfg):
     assert pa.n_evals == D * P * n_gen  # the start population counts as the first generation
     assert len(a) <= D
     # elitist replacement: each winner is feasible and no worse than its direction's best start
-    from study.kernel import evaluate_fg
+    from study.model.kernel import evaluate_fg
 
     F0, G0 = evaluate_fg(start.reshape(-1, 14), samples=90)
     asf0 = np.max(F0.reshape(D, P, 5) / w[:, None, :], axis=2)
@@ -231,10 +232,10 @@ def test_de_phase_same_seed_same_result_and_never_worse(cfg):
 
 
 def test_design_frame_in_chunks_equals_the_reference_at_once(cfg):
-    from study.campaign import design_frame
-    from study.metrics import evaluate
-    from study.problem import paper_objectives
-    from study.summary import columns
+    from study.model.metrics import evaluate
+    from study.model.records import columns
+    from study.results.rows import design_frame
+    from study.search.problem import paper_objectives
 
     x = random_designs(53, np.random.default_rng(4))
     f_paper = paper_objectives(90)
@@ -254,9 +255,9 @@ def test_design_frame_in_chunks_equals_the_reference_at_once(cfg):
 def test_stored_hole_width_is_the_reference_one_over_the_configured_depths(cfg):
     """The stored rows take the hole width from the kernel (``evaluate_rows``): for designs that
     can be assembled it equals the reference path's, also over depths other than the paper's."""
-    from study.campaign import design_frame
-    from study.metrics import Acceptance, evaluate
-    from study.problem import paper_objectives
+    from study.model.metrics import Acceptance, evaluate
+    from study.results.rows import design_frame
+    from study.search.problem import paper_objectives
 
     x = random_designs(400, np.random.default_rng(8))
     deeper = cfg.replace(acceptance={**cfg.as_dict()["acceptance"], "hole_depths_mm": [40.0, 120.0]})
@@ -277,8 +278,8 @@ def test_stored_hole_width_is_the_reference_one_over_the_configured_depths(cfg):
 @pytest.mark.slow
 def test_stored_rows_are_the_reference_evaluation_of_their_designs(campaign, cfg):
     """The workers build the stored rows; they are the reference path's values of each design."""
-    from study.designs import to_core
-    from study.metrics import evaluate
+    from study.model.metrics import evaluate
+    from study.model.units import to_core
 
     root, _ = campaign
     for kind in ("archive", "pareto"):
@@ -317,8 +318,8 @@ def test_engineering_runs_aim_at_designs_beating_paper_x_everywhere(cfg):
     """The engineering study's second DE phase (f - f_paper-x under the acceptance constraints and
     "no worse than paper-x"): its evaluations count toward the run, and every design the run keeps
     as beating paper-x everywhere is one by the stored rows' own verdict (reference model)."""
-    from study.campaign import design_frame
-    from study.problem import paper_objectives
+    from study.results.rows import design_frame
+    from study.search.problem import paper_objectives
 
     raw = cfg.as_dict()
     eng = cfg.replace(hybrid={**raw["hybrid"], "everywhere_n_gen": 4, "everywhere_partitions": 1})
@@ -356,7 +357,7 @@ def test_engineering_runs_aim_at_the_goals_along_the_attainment_direction(cfg):
 def test_archive_starts_take_only_the_runs_designs_beyond_paper_x():
     from types import SimpleNamespace
 
-    from study.search import archive_starts
+    from study.search.hybrid import archive_starts
 
     f_paper = np.array([0.0, -7.0, -18.0, -7.0, 15.0])
     F = np.array([f_paper - 1.0, f_paper + 1.0, f_paper - [0, 1, 0, 0, 0], f_paper])  # rows 0, 2 beyond

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from study.cli import main
+from study.app.cli import main
 
 PAPER_X = "198.2,50.7,29.5,196.2,106.5,52,391.1,410,97,45.206,241.1,3.38,8.308,172.575"
 
@@ -86,7 +86,8 @@ def _front(tmp_path, drop=None):
     """A two-row Parquet file with the design columns of `paper` and `paper-x`."""
     import pandas as pd
 
-    from study.designs import DESIGN_COLUMNS, named_design_deg
+    from study.inputs.designs import named_design_deg
+    from study.model.units import DESIGN_COLUMNS
 
     df = pd.DataFrame([named_design_deg("paper"), named_design_deg("paper-x")], columns=list(DESIGN_COLUMNS))
     df["f1"] = [1.0, 2.0]
@@ -96,8 +97,8 @@ def _front(tmp_path, drop=None):
 
 
 def test_row_of_a_parquet_file_is_its_design(tmp_path):
-    from study.cli import _recommended_deg, _row_design
-    from study.designs import named_design_deg
+    from study.app.cli import _recommended_deg, _row_design
+    from study.inputs.designs import named_design_deg
 
     path = _front(tmp_path)
     labels, x = _row_design(f"{path}:1")

@@ -1,4 +1,4 @@
-"""The algorithm comparison (study.compare, python -m study compare): budgets, statistics, a small run."""
+"""The algorithm comparison (study.experiments.compare, `study compare`): budgets, statistics, a run."""
 
 import re
 
@@ -9,24 +9,22 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.stats import mannwhitneyu
 
-from study.cli import main
-from study.compare import (
-    ALGORITHMS,
+from study.app.cli import main
+from study.errors import InputError
+from study.experiments.compare import (
     Settings,
     default_settings,
     run_compare,
     run_one,
     settings_from,
     statistics,
-    validate_compare,
     vargha_delaney_a,
 )
-from study.config import load_config
-from study.designs import InputError
+from study.inputs.config import COMPARE_ALGORITHMS, load_config, validate_compare
 
 
 def spent(cfg, algorithm, h, a):
-    from study.search import extra_evaluations, hybrid_directions
+    from study.search.hybrid import extra_evaluations, hybrid_directions
 
     extra = extra_evaluations(cfg, h)
     return len(hybrid_directions(cfg)) * h["pop_size"] * h["n_gen"] + a["pop_size"] * a["n_gen"] + extra
@@ -153,8 +151,8 @@ def test_same_seed_same_run(cfg, algorithm):
 
 
 def test_goal_attainment_counts_each_design_once(cfg):
-    from study.baseline import goal_attainment
-    from study.kernel import evaluate_fg
+    from study.model.kernel import evaluate_fg
+    from study.search.baseline import goal_attainment
 
     seen = []
 
@@ -171,7 +169,7 @@ def test_a_small_comparison(cfg, tmp_path):
     s = Settings(seeds=(1, 2), budget=300, every=1, goal_attainment_maxiter=2, budgets={"lib-smsemoa": 150})
     meta = run_compare(cfg, tmp_path, s, workers=2, progress=False)
     runs = pd.read_parquet(tmp_path / "compare" / "runs.parquet")
-    assert set(runs["algorithm"]) == set(ALGORITHMS)
+    assert set(runs["algorithm"]) == set(COMPARE_ALGORITHMS)
     expected = ["study", "algorithm", "seed", "evaluations", "hv_beyond_paper", "hv_beyond_goals", "igd_plus"]
     expected += ["n_dominating_paper", "n_meeting_all_goals", "n_accepted", "n_beats_paper_everywhere"]
     assert set(expected) <= set(runs)
@@ -189,7 +187,7 @@ def test_a_small_comparison(cfg, tmp_path):
     assert {"median", "iqr", "a_vs_default_nsga2", "p_vs_default_nsga3"} <= set(summary)
     assert meta["settings"]["budget"] == 300
 
-    from study.report_compare import compare_section
+    from study.documents.compare_section import compare_section
 
     lines = compare_section(tmp_path, tmp_path / "figures")
     text = "\n".join(lines)
@@ -198,7 +196,7 @@ def test_a_small_comparison(cfg, tmp_path):
 
 
 def test_a_default_run_records_its_archive_over_both_phases(cfg):
-    from study.compare import de_phase_end
+    from study.experiments.compare import de_phase_end
 
     s = Settings(seeds=(1,), budget=400, every=1)
     r = run_one(cfg, "paper", "default-nsga2", 2, s)

@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from study.config import build_config, load_config, run_hash
-from study.designs import InputError, data_dir
-from study.kinematics import Mechanism
-from study.metrics import DEG, Goals
+from study.errors import InputError
+from study.inputs.config import build_config, load_config, run_hash
+from study.inputs.designs import data_dir
+from study.model.kinematics import Mechanism
+from study.model.metrics import DEG, Goals
 
 TINY = Path(__file__).with_name("tiny_study.toml")
 OTHER_MACHINE = """
@@ -153,7 +154,7 @@ def test_band_definition(tmp_path):
 def test_stages_from_the_configuration(tmp_path):
     """Section 4's windows as offsets from the lowest point a; anchor = 111 (paper-x's a) gives
     the paper's fixed windows for every design."""
-    from study.metrics import Stages
+    from study.model.metrics import Stages
 
     assert load_config(TINY).stages == Stages()  # anchored to each design's own lowest point
     fixed = load_config(tiny_with("[stages]\nanchor = 111.0\n", tmp_path)).stages

@@ -9,9 +9,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from study.decide import AchievementRule, HighTradeoffRule, PseudoWeightRule, make_rule, recommend, select
-from study.designs import InputError
-from study.fronts import F_COLS, global_front
+from study.errors import InputError
+from study.results.decide import (
+    AchievementRule,
+    HighTradeoffRule,
+    PseudoWeightRule,
+    make_rule,
+    recommend,
+    select,
+)
+from study.results.fronts import F_COLS, global_front
 
 
 def brute_force_nondominated(F: np.ndarray) -> set[tuple]:
@@ -137,7 +144,7 @@ def test_choose_cli(tiny_results):
 def test_default_rule_weighs_misses_in_engineering_units(cfg):
     """The default rule scales each objective by the study's scales (10 mm, 10 mm, 20 mm, 10 deg,
     10 deg), not by the front's spread: a far-away design in f1 does not change the choice."""
-    from study.decide import default_rule
+    from study.results.decide import default_rule
 
     rule = default_rule(cfg)
     assert rule.scales == tuple(cfg["hybrid"]["scales"])

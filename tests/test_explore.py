@@ -21,18 +21,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from study import webfigures as wf
-from study.cli import main
-from study.designs import (
-    DESIGN_COLUMNS,
-    InputError,
-    bounds_deg,
-    from_core,
-    named_design_deg,
-    parse_design_deg,
-    random_designs,
-)
-from study.explore import (
+from study.app.cli import main
+from study.app.explore import (
     Settings,
     _brushed,
     _update_brush,
@@ -46,8 +36,13 @@ from study.explore import (
     toml_entry,
     x_option,
 )
-from study.files import write_parquet
-from study.metrics import OBJECTIVES, evaluate
+from study.errors import InputError
+from study.figures import web as wf
+from study.inputs.designs import bounds_deg, named_design_deg, parse_design_deg
+from study.model.metrics import OBJECTIVES, evaluate
+from study.model.units import DESIGN_COLUMNS, from_core
+from study.results.store import write_parquet
+from study.search.problem import random_designs
 
 LB, UB = bounds_deg()
 DEFAULT = Settings()
@@ -153,7 +148,7 @@ def test_mechanism_frames_follow_the_crank():
 
 
 def _core(name):
-    from study.designs import to_core
+    from study.model.units import to_core
 
     return to_core(named_design_deg(name))
 
@@ -263,9 +258,9 @@ CHROMIUM, CHROMEDRIVER = Path("/usr/bin/chromium"), Path("/usr/bin/chromedriver"
 
 
 def _tiny_front() -> pd.DataFrame:
-    """A few evaluated designs written as a front (study.summary's columns, units in the names):
+    """A few evaluated designs written as a front (study.model.records's columns, units in the names):
     paper-x and the assemblable ones of 200 random designs."""
-    from study.summary import columns
+    from study.model.records import columns
 
     x = np.vstack([random_designs(200, np.random.default_rng(7)), _core("paper-x")[None, :]])
     df = pd.DataFrame(columns(evaluate(x)))
@@ -281,7 +276,7 @@ def front_root(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def server(front_root):
-    from study.explore import Server, build_app
+    from study.app.explore import Server, build_app
 
     s = Server(build_app(Settings(data=front_root)), port=0).start()
     yield s
@@ -489,7 +484,7 @@ def test_open_a_front_design_in_the_design_view(browser, server, front_root, tmp
 
 
 def test_page_without_results_says_how_to_make_them(browser, tmp_path):
-    from study.explore import Server, build_app
+    from study.app.explore import Server, build_app
 
     s = Server(build_app(Settings(data=tmp_path)), port=0).start()
     try:
@@ -547,7 +542,7 @@ def _cells(component) -> dict[str, str]:
 
 
 def test_panel_shows_acceptance_as_pass_or_fail_when_the_record_has_it():
-    from study.explore import metrics_panel
+    from study.app.explore import metrics_panel
 
     _, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
     # the model's record has the verdicts (issue 11): paper-x passes every limit

@@ -1,12 +1,12 @@
-"""Indicators in the region of interest (study.indicators): analytic volumes, properties, bad input."""
+"""Indicators in the region of interest (study.search.indicators): analytic volumes, properties, bad input."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from study.designs import InputError
-from study.indicators import (
+from study.errors import InputError
+from study.search.indicators import (
     archive_indicators,
     box_normalise,
     hv_beyond_goals,
@@ -129,7 +129,7 @@ def test_bad_box_and_bad_values_are_named():
 
 
 def test_closest_to_goals_reference_values():
-    from study.indicators import closest_to_goals
+    from study.search.indicators import closest_to_goals
 
     s = [10.0, 1.0, 10.0, 1.0, 1.0]
     F = np.array([[-50.0, 2.0, 5.0, 0.1, 0.3], [-80.0, 0.5, 8.0, 0.2, 0.7]])  # 2.0 and 0.8 by hand

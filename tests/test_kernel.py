@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from conftest import random_designs
 
-from study.kernel import evaluate_fg
-from study.metrics import DEG, Acceptance, Goals, Stages, evaluate
+from study.model.kernel import evaluate_fg
+from study.model.metrics import DEG, Acceptance, Goals, Stages, evaluate
 
 RTOL = 1e-9
 
@@ -26,7 +26,8 @@ def test_kernel_matches_reference_on_random_designs(samples):
 
 
 def test_kernel_matches_reference_on_paper_designs(paper, paper_x):
-    from study.designs import named_design_deg, to_core
+    from study.inputs.designs import named_design_deg
+    from study.model.units import to_core
 
     x = np.vstack([paper, paper_x, to_core(named_design_deg("x0"))])
     _agree(x, 360)

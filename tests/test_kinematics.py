@@ -5,9 +5,10 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from study.designs import bounds_deg, to_core
-from study.kinematics import Mechanism, crank_grid, df_range, solve
-from study.metrics import evaluate
+from study.inputs.designs import bounds_deg
+from study.model.kinematics import Mechanism, crank_grid, df_range, solve
+from study.model.metrics import evaluate
+from study.model.units import to_core
 
 LB, UB = bounds_deg()
 
@@ -143,7 +144,7 @@ def test_df_range_bounds_sampled_distance(x):
 
 def test_non_assemblable_design_stays_finite():
     """x0 of the paper cannot close dyad GHC near crank 340 deg: positions stay finite."""
-    from study.designs import named_design_deg
+    from study.inputs.designs import named_design_deg
 
     x0 = to_core(named_design_deg("x0"))
     k = solve(x0, crank_grid(360))

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from conftest import random_designs
 
-from study.kinematics import Kinematics, solve
-from study.metrics import (
+from study.model.kinematics import Kinematics, solve
+from study.model.metrics import (
     ACCEPTANCE,
     DEG,
     Acceptance,
@@ -168,7 +168,8 @@ def test_constraints_graded_for_unassemblable_designs():
 def test_constraint_continuity_along_a_segment(paper_x):
     """Along a straight line from paper-x towards a non-assemblable design, max(g) changes
     by small steps: a continuous margin."""
-    from study.designs import named_design_deg, to_core
+    from study.inputs.designs import named_design_deg
+    from study.model.units import to_core
 
     x0 = to_core(named_design_deg("x0"))
     s = np.linspace(0, 1, 401)[:, None]
@@ -181,7 +182,7 @@ def test_constraint_continuity_along_a_segment(paper_x):
 def test_dyad_one_exact_between_samples():
     """A design whose |DF| leaves the feasible range only between samples is caught by g1/g2
     (exact range), while the samples alone would miss it."""
-    from study.kinematics import df_range
+    from study.model.kinematics import df_range
 
     x = random_designs(20000, seed=8)
     k = solve(x, np.arange(24) * (2 * np.pi / 24))
@@ -256,7 +257,7 @@ def changes_for_real(ev, near: float = 1.0, goals: Goals = Goals()) -> np.ndarra
 
 
 def _assemblable_designs(n: int, seed: int) -> np.ndarray:
-    from study.designs import random_designs as draw
+    from study.search.problem import random_designs as draw
 
     x = draw(40 * n, np.random.default_rng(seed))
     return x[evaluate(x, stages=None).assemblable][:n]
@@ -309,7 +310,8 @@ def test_objectives_continuous_along_a_segment(paper_x):
     a random direction in all 14 variables, +-1e-4 of each bound's span; 201 points) f1..f5
     change between neighbouring points by no more than L times the step (LIPSCHITZ); the
     sampled definition does not (its staircase)."""
-    from study.designs import bounds_deg, to_core
+    from study.inputs.designs import bounds_deg
+    from study.model.units import to_core
 
     lb, ub = (to_core(b) for b in bounds_deg())
     rng = np.random.default_rng(14)
@@ -328,7 +330,7 @@ def test_objectives_continuous_along_a_segment(paper_x):
 
 # f1..f5, psi planting min/max, psi receiving min/max [rad], VX at the lowest point [mm/s],
 # mu_DEF_min, mu_GHC_max [rad] of paper-x and six random assemblable designs
-# (study.designs.random_designs(400, np.random.default_rng(2026)), rows 0, 3, 8, 9, 12, 14),
+# (study.inputs.designs.random_designs(400, np.random.default_rng(2026)), rows 0, 3, 8, 9, 12, 14),
 # computed by the code at commit 6f266fa (before the continuous definition) with
 # evaluate(x, samples=360) and 90, default Goals and Stages (crank 99..117, 0..18, c = 9 deg).
 PINNED_SAMPLED = {
@@ -539,7 +541,9 @@ PINNED_SAMPLED = {
 def test_sampled_definition_reproduces_the_previous_values_exactly(samples):
     """bands="sampled" with the paper's fixed windows gives, bit for bit, what the code gave
     before the continuous definition (pinned above, with their source)."""
-    from study.designs import named_design_deg, random_designs, to_core
+    from study.inputs.designs import named_design_deg
+    from study.model.units import to_core
+    from study.search.problem import random_designs
 
     x = random_designs(400, np.random.default_rng(2026))[[0, 3, 8, 9, 12, 14]]
     x = np.vstack([to_core(named_design_deg("paper-x")), x])
@@ -769,7 +773,7 @@ def test_acceptance_is_validated(paper_x, acceptance, field):
 def test_summary_columns_carry_the_acceptance_verdicts(paper_x):
     """summary.columns: the acceptance metrics with units, the six margins and the verdicts;
     paper-x is accepted, a design taller than 450 mm fails only where it must."""
-    from study.summary import VERDICTS, columns
+    from study.model.records import VERDICTS, columns
 
     x = random_designs(400, seed=12)
     ev = evaluate(np.vstack([paper_x, x]))

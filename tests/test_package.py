@@ -28,7 +28,8 @@ def python(code: str, cwd: Path, **env: str) -> subprocess.CompletedProcess:
 def test_packaged_data_is_found_from_another_folder(tmp_path):
     """STUDY_DATA unset and no data/ in the working folder: the inputs come with the package."""
     p = python(
-        "import study.designs as d; print(d.data_dir()); print(d.named_design_deg('paper-x')[0])", tmp_path
+        "import study.inputs.designs as d; print(d.data_dir()); print(d.named_design_deg('paper-x')[0])",
+        tmp_path,
     )
     assert p.returncode == 0, p.stderr
     folder, l1 = p.stdout.split()
@@ -50,7 +51,7 @@ def _inputs_with_l1(folder: Path, l1: float) -> Path:
 def test_lookup_order_study_data_then_cwd_data_then_package(tmp_path):
     _inputs_with_l1(tmp_path / "work" / "data", 111.0)
     own = _inputs_with_l1(tmp_path / "own", 222.0)
-    code = "import study.designs as d; print(d.named_design_deg('paper-x')[0])"
+    code = "import study.inputs.designs as d; print(d.named_design_deg('paper-x')[0])"
     assert python(code, tmp_path / "work").stdout.split() == ["111.0"]
     assert python(code, tmp_path / "work", STUDY_DATA=str(own)).stdout.split() == ["222.0"]
     assert python(code, tmp_path).stdout.split() == ["198.2"]
@@ -70,7 +71,7 @@ def test_bad_study_data_is_one_line_exit_2(tmp_path):
     assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
 
 
-@pytest.mark.parametrize("module", ["study.plots", "study.report"])
+@pytest.mark.parametrize("module", ["study.figures.plots", "study.documents.report"])
 def test_import_keeps_the_matplotlib_backend(tmp_path, module):
     code = (
         "import matplotlib; before = matplotlib.get_backend();"
@@ -122,7 +123,7 @@ def test_wheel_carries_the_inputs_once(tmp_path):
         f"study/data/{n}" for n in sorted(INPUTS)
     ]
     assert not [n for n in names if n.endswith(".parquet")]
-    assert "study/cli.py" in names and any(
+    assert "study/app/cli.py" in names and any(
         n.endswith("licenses/LICENSE") or n.endswith("/LICENSE") for n in names
     )
 
@@ -175,7 +176,7 @@ def test_example_notebook_reads_the_fronts(tiny_results, tmp_path, monkeypatch):
 def test_atomic_path_renames_on_success_and_leaves_nothing_on_failure(tmp_path):
     import pandas as pd
 
-    from study.files import SCHEMA_VERSION, atomic_path, read_meta, write_parquet
+    from study.results.store import SCHEMA_VERSION, atomic_path, read_meta, write_parquet
 
     target = tmp_path / "sub" / "fig.png"
     with atomic_path(target) as tmp:

@@ -6,9 +6,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from study.designs import bounds_deg, to_core
-from study.metrics import evaluate
-from study.problem import Archive, MechanismProblem, dominates, nondominated
+from study.inputs.designs import bounds_deg
+from study.model.metrics import evaluate
+from study.model.units import to_core
+from study.search.problem import Archive, MechanismProblem, dominates, nondominated
 
 # ---------------------------------------------------------------- the reference definitions
 # The archive and the non-dominated filter as they were defined before moocore (issue 10): the

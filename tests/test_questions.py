@@ -3,10 +3,17 @@
 import numpy as np
 import pytest
 
-from study.config import load_config
-from study.designs import bounds_deg, random_designs
-from study.fronts import no_worse_everywhere_core
-from study.questions import Settings, TargetProblem, pressed_bounds, run_questions, summary_lines
+from study.experiments.questions import (
+    Settings,
+    TargetProblem,
+    pressed_bounds,
+    run_questions,
+    summary_lines,
+)
+from study.inputs.config import load_config
+from study.inputs.designs import bounds_deg
+from study.search.pareto import no_worse_everywhere_core
+from study.search.problem import random_designs
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +59,7 @@ def test_the_search_also_follows_the_goal_attainment_direction(cfg):
     study's third DE phase): their evaluations count, with or without a winner."""
     from dataclasses import replace
 
-    from study.questions import search
+    from study.experiments.questions import search
 
     assert cfg["hybrid"]["attainment_scales"] == [10.0, 1.0, 10.0, 1.0, 1.0]
     s = Settings(seeds=(1,), n_gen=3, pop_size=8, attainment_populations=0, attainment_n_gen=4)

@@ -6,10 +6,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from study import plots
-from study.designs import named_design_deg, to_core
-from study.metrics import evaluate
-from study.report import build_report, cycle_curves, single_design_report, stage_points
+from study.documents.report import build_report, cycle_curves, single_design_report, stage_points
+from study.figures import plots
+from study.inputs.designs import named_design_deg
+from study.model.metrics import evaluate
+from study.model.units import to_core
 
 
 @pytest.fixture(scope="module")
@@ -79,8 +80,8 @@ def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path,
 
 
 def test_report_refuses_results_of_another_configuration(tiny_results, tmp_path, cfg):
-    from study.config import build_config
-    from study.designs import InputError
+    from study.errors import InputError
+    from study.inputs.config import build_config
 
     other = build_config({**cfg.as_dict(), "mechanism": {"forward_speed_m_s": 0.4}})
     with pytest.raises(InputError, match="another configuration"):
@@ -102,7 +103,7 @@ def test_cycle_data_of_the_figures_agrees_with_the_metrics(ev):
     """The report layer hands the figures their data: the stage points are paper section 4's
     (c at 9 deg, a at 111 deg, b at 267 deg for paper-x at 90 samples: 4 deg steps), psi(c) = 0 by
     definition, and the velocity at a is the summary column's."""
-    from study.summary import columns
+    from study.model.records import columns
 
     where = stage_points(ev)
     crank = np.degrees(ev.kinematics.theta3[0])
@@ -134,7 +135,7 @@ def test_cycle_diagram_draws_one_panel_per_position(ev):
 def test_closest_to_goals_is_the_smallest_goal_attainment_of_the_accepted_designs():
     from types import SimpleNamespace
 
-    from study.report import closest_to_goals_lines
+    from study.documents.report import closest_to_goals_lines
 
     front = pd.DataFrame(
         {

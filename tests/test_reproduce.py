@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from study.designs import paper_reported
-from study.reproduce import RATE_KEYS, TOLERANCE, _explanations, reproduction, write_reproduction
+from study.documents.reproduce import RATE_KEYS, TOLERANCE, _explanations, reproduction, write_reproduction
+from study.inputs.designs import paper_reported
 
 
 def test_every_reported_figure_has_a_row_and_every_large_difference_a_note():
@@ -81,7 +81,7 @@ def test_write_is_atomic(tmp_path):
 def test_reported_height_d1_d2_lie_within_the_printing_precision_of_x():
     """Section 3.4 prints X to 0.1 mm and 0.001 rad; the section 4 figures (300, 12.8, 217 mm)
     are reached by vectors within half a digit of the printed X."""
-    from study.reproduce import printing_precision
+    from study.documents.reproduce import printing_precision
 
     for r in printing_precision():
         assert r["min"] <= r["reported"] <= r["max"], r
@@ -92,7 +92,7 @@ def test_both_definitions_are_shown_and_the_sampled_one_explains_d2():
     """The table has the sampled and the continuous definition for both designs; the paper's
     d2 = 217 mm of paper-x is the sampled definition's (216.5 mm, within its rounding), while the
     continuous path gives 218.0 mm; the height and d1 agree under both within 0.05 mm."""
-    from study.reproduce import render
+    from study.documents.reproduce import render
 
     rows, notes = reproduction()
     by_key = {r["key"]: r for r in rows}

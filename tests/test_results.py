@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from study.campaign import front_path, run_campaign
-from study.config import build_config
-from study.designs import InputError
-from study.files import read_meta, read_table, results_lock
+from study.errors import InputError
+from study.experiments.campaign import run_campaign
+from study.inputs.config import build_config
+from study.results.layout import Layout
+from study.results.store import read_meta, read_table, results_lock
 
 TINY = Path(__file__).with_name("tiny_study.toml")
 
@@ -32,18 +33,21 @@ def small(tmp_path_factory, cfg):
 
 @pytest.mark.slow
 def test_adding_a_seed_runs_only_the_new_one(small, cfg):
-    kept = front_path(small, "nsga2", 1)
+    kept = Layout(small).study("paper").run_file("pareto", "nsga2", 1)
     before = kept.stat().st_mtime_ns
     metas = run_campaign(one_algorithm(cfg, [1, 2]), small, workers=1, progress=False)
     assert [(m["algorithm"], m["seed"]) for m in metas] == [("nsga2", 2)]
     assert kept.stat().st_mtime_ns == before
-    assert read_meta(kept)["config_hash"] == read_meta(front_path(small, "nsga2", 2))["config_hash"]
+    assert (
+        read_meta(kept)["config_hash"]
+        == read_meta(Layout(small).study("paper").run_file("pareto", "nsga2", 2))["config_hash"]
+    )
 
 
 @pytest.mark.slow
 def test_a_truncated_front_is_named_and_run_again(small, cfg, capsys):
     run_campaign(one_algorithm(cfg, [1, 2]), small, workers=1, progress=False)  # both runs there
-    path = front_path(small, "nsga2", 1)
+    path = Layout(small).study("paper").run_file("pareto", "nsga2", 1)
     data = path.read_bytes()
     path.write_bytes(data[: len(data) // 3])  # as a full disk or a killed copy would leave it
     with pytest.raises(InputError, match="front.parquet"):
@@ -56,7 +60,7 @@ def test_a_truncated_front_is_named_and_run_again(small, cfg, capsys):
 
 @pytest.mark.slow
 def test_report_names_a_damaged_file_and_exits_2(small, tmp_path):
-    path = front_path(small, "nsga2", 2)
+    path = Layout(small).study("paper").run_file("pareto", "nsga2", 2)
     saved = path.read_bytes()
     path.write_bytes(b"not parquet at all")
     try:
@@ -81,7 +85,7 @@ def test_a_second_campaign_on_the_same_folder_is_refused(tmp_path, cfg):
 def test_the_lock_goes_with_its_holder(tmp_path):
     """A holder that dies (here: a process that exits) leaves no stale lock."""
     code = (
-        "import sys; from pathlib import Path; from study.files import results_lock\n"
+        "import sys; from pathlib import Path; from study.results.store import results_lock\n"
         f"with results_lock(Path({str(tmp_path)!r})): sys.exit(0)\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
@@ -101,7 +105,7 @@ def test_nothing_to_do_touches_nothing_and_a_deleted_run_is_rebuilt(small, cfg):
     assert rec.stat().st_mtime_ns == before
     import shutil
 
-    shutil.rmtree(front_path(small, "nsga2", 2).parent)
+    shutil.rmtree(Layout(small).study("paper").run_file("pareto", "nsga2", 2).parent)
     metas = run_campaign(cfg2, small, workers=1, progress=False)
     assert [(m["algorithm"], m["seed"]) for m in metas] == [("nsga2", 2)]
     assert rec.stat().st_mtime_ns > before
@@ -111,7 +115,7 @@ def test_nothing_to_do_touches_nothing_and_a_deleted_run_is_rebuilt(small, cfg):
 def test_another_machine_end_to_end(tmp_path, cfg):
     """Issue 14's example: 0.4 m/s, 80 r/min, a 250 mm path, from a configuration file through
     evaluate, pareto (tiny budget) and report; every result records that configuration."""
-    from study.report import build_report
+    from study.documents.report import build_report
 
     text = TINY.read_text().replace('studies = ["paper", "engineering"]', 'studies = ["paper"]')
     text = text.replace('algorithms = ["nsga2", "nsga3"]', 'algorithms = ["nsga2"]').replace(
@@ -132,7 +136,7 @@ def test_another_machine_end_to_end(tmp_path, cfg):
             capture_output=True, text=True, timeout=600,
         )  # fmt: skip
         assert p.returncode == 0, p.stderr
-    meta = read_meta(front_path(root, "nsga2", 1))
+    meta = read_meta(Layout(root).study("paper").run_file("pareto", "nsga2", 1))
     assert (
         meta["config"]["mechanism"]["crank_speed_r_min"] == 80.0
         and meta["config"]["goals"]["height_mm"] == 250.0
@@ -140,7 +144,7 @@ def test_another_machine_end_to_end(tmp_path, cfg):
     front = read_table(root / "front")
     assert len(front) > 0
     np.testing.assert_allclose(front["f1"], 250.0 - front["height_mm"], atol=1e-9)
-    from study.config import load_config
+    from study.inputs.config import load_config
 
     report = build_report(root, tmp_path / "report", load_config(path))
     assert "study in numbers" in report.read_text()

@@ -7,9 +7,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from study.designs import DESIGN_COLUMNS, InputError, named_design_deg, to_core
-from study.metrics import evaluate
-from study.sensitivity import Settings, intervals, local_table, monte_carlo, sobol, sweeps
+from study.errors import InputError
+from study.experiments.sensitivity import Settings, intervals, local_table, monte_carlo, sobol, sweeps
+from study.inputs.designs import named_design_deg
+from study.model.metrics import evaluate
+from study.model.units import DESIGN_COLUMNS, to_core
 
 S = Settings(points=9, mc_samples=50, sobol_n=8, samples=360)
 F = ["f1", "f2", "f3", "f4", "f5"]
@@ -67,8 +69,9 @@ def test_monte_carlo_is_reproducible_from_its_seed():
 def test_sobol_over_an_assemblable_box():
     """Saltelli's estimator needs a mechanism at every sample: the box shrinks until every sample
     of the recorded size can be assembled (checked independently with the reference model)."""
-    from study.designs import bounds_deg, to_core
-    from study.metrics import evaluate
+    from study.inputs.designs import bounds_deg
+    from study.model.metrics import evaluate
+    from study.model.units import to_core
 
     s = Settings(**{**S.__dict__, "span": 0.10})
     sb = sobol(named_design_deg("paper"), "paper", s)
@@ -119,9 +122,9 @@ def test_tolerance_share_of_known_designs():
     """paper-x passes every limit, its transmission angle at E only by 0.03 deg (30.03 against
     30): many manufactured copies fall below it. x0 cannot be assembled: none is accepted. The
     share is that of an independent count with the reference model on the same copies."""
-    from study.config import load_config
-    from study.metrics import evaluate
-    from study.sensitivity import tolerance_share
+    from study.experiments.sensitivity import tolerance_share
+    from study.inputs.config import load_config
+    from study.model.metrics import evaluate
 
     cfg = load_config()
     share = tolerance_share(np.vstack([named_design_deg("paper-x"), named_design_deg("x0")]), cfg, n=32)

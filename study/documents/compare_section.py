@@ -1,0 +1,255 @@
+"""The report's section on the algorithm comparison (``data/compare``, issue 12 item 5).
+
+Reads what ``python -m study compare`` wrote; computes nothing but the table, the figures and an
+interpretation worded from the numbers. ``compare_section(root, fig_dir)`` returns the section's
+Markdown lines (empty when no comparison has been run).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from study.inputs.config import COMPARE_ALGORITHMS, COMPARE_DEFAULTS, COMPARE_LIBRARY
+
+
+def _load(root: Path):
+    from study.results.store import read_meta, read_table
+
+    path = Path(root) / "compare" / "runs.parquet"
+    if not path.exists():
+        return None
+    runs = read_table(path)
+    summary = read_table(Path(root) / "compare" / "summary.parquet")
+    hist_path = Path(root) / "compare" / "history.parquet"
+    history = read_table(hist_path) if hist_path.exists() else pd.DataFrame()
+    return runs, summary, history, read_meta(path)
+
+
+def _fmt(v: float, digits: int = 2) -> str:
+    if v is None or not np.isfinite(v):
+        return "-"
+    if v == 0:
+        return "0"
+    return f"{v:.{digits}e}" if abs(v) < 1e-2 or abs(v) >= 1e4 else f"{v:.{digits + 1}g}"
+
+
+def comparison_table(runs: pd.DataFrame, summary: pd.DataFrame, study: str) -> list[str]:
+    """Markdown table of one study: per algorithm runs, evaluations, medians [IQR], A and p."""
+    s = summary[summary["study"] == study].set_index(["algorithm", "indicator"])
+    r = runs[runs["study"] == study]
+    head = (
+        "| algorithm | runs | evaluations (median) | hv_beyond_paper median [IQR] | hv_beyond_goals median"
+        " | IGD+ median | closest to the goals median | better than paper-x (median) | meeting all goals"
+        " (median) | A vs default-nsga2"
+        " (p) | A vs default-nsga3 (p) |"
+    )
+    lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
+    for a in [a for a in COMPARE_ALGORITHMS if a in set(r["algorithm"])]:
+        g = r[r["algorithm"] == a]
+        hv = s.loc[(a, "hv_beyond_paper")]
+        cells = [
+            a,
+            str(len(g)),
+            f"{int(np.median(g['evaluations'])):,}",
+            f"{_fmt(hv['median'])} [{_fmt(hv['q25'])}, {_fmt(hv['q75'])}]",
+            _fmt(s.loc[(a, "hv_beyond_goals"), "median"]),
+            _fmt(s.loc[(a, "igd_plus"), "median"]),
+            _fmt(s.loc[(a, "closest_to_goals"), "median"]) if (a, "closest_to_goals") in s.index else "-",
+            f"{np.median(g['n_dominating_paper']):.0f}",
+            f"{np.median(g['n_meeting_all_goals']):.0f}",
+        ]
+        for d in COMPARE_DEFAULTS:
+            key = d.replace("-", "_")
+            cells.append("-" if a == d else f"{hv[f'a_vs_{key}']:.2f} ({_fmt(hv[f'p_vs_{key}'], 1)})")
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def interpretation(runs: pd.DataFrame, study: str, summary: pd.DataFrame | None = None) -> list[str]:
+    """Sentences worded from the numbers: the ranking by median hv_beyond_paper, whether each
+    default beats every library algorithm, and whether the NSGA generations add to the DE phase."""
+    r = runs[runs["study"] == study]
+    med = r.groupby("algorithm")["hv_beyond_paper"].median()
+    out = []
+    best = med.idxmax()
+    out.append(f"Highest median hv_beyond_paper: {best} ({_fmt(med[best])}).")
+    libs = [a for a in COMPARE_LIBRARY if a in med]
+    for d in COMPARE_DEFAULTS:
+        if d not in med or not libs:
+            continue
+        lib_best = max(libs, key=lambda a: med[a])
+        verdict = "higher than" if med[d] > med[lib_best] else "NOT higher than"
+        out.append(
+            f"{d}: median {_fmt(med[d])}, {verdict} every plain library algorithm"
+            f" (best of them {lib_best}, {_fmt(med[lib_best])})."
+        )
+        if summary is not None:
+            s = summary[(summary["study"] == study) & (summary["indicator"] == "hv_beyond_paper")]
+            p = s.set_index("algorithm")[f"p_vs_{d.replace('-', '_')}"]
+            sig = [a for a in libs if a in p and p[a] < 0.05]
+            not_sig = [a for a in libs if a in p and not p[a] < 0.05]
+            out.append(
+                f"{d} against the library algorithms, Mann-Whitney U p < 0.05: {', '.join(sig) or 'none'};"
+                f" not significant over these seeds: {', '.join(not_sig) or 'none'}."
+            )
+        if "de-phase" in med:
+            rel = "above" if med[d] > med["de-phase"] else "not above"
+            out.append(f"{d} is {rel} the DE phase alone on the whole budget ({_fmt(med['de-phase'])}).")
+        if "closest_to_goals" in r and libs:
+            close = r.groupby("algorithm")["closest_to_goals"].median()
+            lib_close = min(libs, key=lambda a: close[a] if np.isfinite(close[a]) else np.inf)
+            rel = "closer" if close[d] < close[lib_close] else "NOT closer"
+            out.append(
+                f"{d}: its best design comes to max_i f_i / s_i = {_fmt(close[d])} of meeting all five"
+                f" goals (median), {rel} than every plain library algorithm (best of them {lib_close},"
+                f" {_fmt(close[lib_close])})."
+            )
+        g = r[r["algorithm"] == d]
+        if "hv_beyond_paper_de_end" in g and g["hv_beyond_paper_de_end"].notna().all():
+            grew = int((g["hv_beyond_paper"] > g["hv_beyond_paper_de_end"]).sum())
+            out.append(
+                f"{d}: in {grew} of {len(g)} runs the archive's hv_beyond_paper at the end is larger"
+                " than at the end of the DE phase (median"
+                f" {_fmt(g['hv_beyond_paper_de_end'].median())} -> {_fmt(g['hv_beyond_paper'].median())})."
+            )
+    return out
+
+
+def summary_lines(root: Path) -> list[str]:
+    """Short plain-text summary for the command line: median hv_beyond_paper per algorithm."""
+    loaded = _load(root)
+    if loaded is None:
+        return []
+    runs = loaded[0]
+    lines = []
+    for study, g in runs.groupby("study", sort=False):
+        med = g.groupby("algorithm")["hv_beyond_paper"].median()
+        cnt = g.groupby("algorithm")["n_dominating_paper"].median()
+        lines.append(f"{study}: median hv_beyond_paper (median designs better than paper-x)")
+        for a in [a for a in COMPARE_ALGORITHMS if a in med]:
+            lines.append(f"  {a:16s} {_fmt(med[a]):>10s}  ({cnt[a]:.0f})")
+        lines += ["  " + s for s in interpretation(runs, study)]
+    return lines
+
+
+# ---------------------------------------------------------------- figures
+
+
+def plot_hv_boxes(runs: pd.DataFrame, study: str, ax=None):
+    """Box plot of hv_beyond_paper per algorithm over the seeds, points overlaid. Returns the figure."""
+    import matplotlib.pyplot as plt
+
+    r = runs[runs["study"] == study]
+    algs = [a for a in COMPARE_ALGORITHMS if a in set(r["algorithm"])]
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9, 4))
+    else:
+        fig = ax.figure
+    data = [r.loc[r["algorithm"] == a, "hv_beyond_paper"].to_numpy() for a in algs]
+    ax.boxplot(data, showfliers=False)
+    for k, d in enumerate(data):
+        ax.plot(np.full(len(d), k + 1) + np.linspace(-0.1, 0.1, len(d)), d, "o", ms=3, color="k", alpha=0.6)
+    ax.set_xticks(range(1, len(algs) + 1), algs, rotation=30, ha="right")
+    ax.set_ylabel("hv_beyond_paper [-] (share of the box paper-x .. ideal)")
+    ax.set_title(f"{study}: archive hypervolume beyond paper-x per run, equal budget")
+    fig.tight_layout()
+    return fig
+
+
+def plot_convergence(history: pd.DataFrame, study: str, ax=None):
+    """The archive's hv_beyond_paper over evaluations, median over seeds per algorithm (never
+    falls within a run: it is measured on the archive). Returns the figure."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9, 4))
+    else:
+        fig = ax.figure
+    h = history[history["study"] == study] if len(history) else history
+    for a in [
+        a for a in COMPARE_ALGORITHMS if len(h) and a in set(h["algorithm"]) and a != "goal-attainment"
+    ]:
+        g = h[h["algorithm"] == a]
+        grid = np.linspace(0, g["evaluations"].max(), 60)
+        curves = []
+        for _, run in g.groupby("seed"):
+            run = run.sort_values("evaluations")
+            idx = np.searchsorted(run["evaluations"].to_numpy(), grid, side="right") - 1
+            vals = np.where(idx >= 0, run["hv_beyond_paper"].to_numpy()[np.maximum(idx, 0)], 0.0)
+            curves.append(vals)
+        ax.plot(grid, np.median(curves, axis=0), label=a, lw=2 if a in COMPARE_DEFAULTS else 1)
+    ax.set_xlabel("evaluations [-]")
+    ax.set_ylabel("archive hv_beyond_paper [-]")
+    ax.set_title(f"{study}: convergence on the archive (median over seeds)")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
+def compare_section(root: Path, fig_dir: Path) -> list[str]:
+    """The report section "Algorithm comparison": settings, one table and box plot per study,
+    the convergence figure and the interpretation. Empty when ``root/compare`` does not exist."""
+    import matplotlib.pyplot as plt
+
+    from study.results.store import atomic_path
+
+    loaded = _load(root)
+    if loaded is None:
+        return []
+    runs, summary, history, meta = loaded
+    s = meta["settings"]
+    fig_dir = Path(fig_dir)
+    lines = [
+        "## Algorithm comparison (equal budgets)",
+        "",
+        f"Every algorithm ran on the same problem (`make_problem`, compressed objectives) with a budget of"
+        f" {s['budget']:,} evaluations per run (pymoo stops at the end of the generation that reaches it;"
+        f" the table gives what was spent), seeds {', '.join(map(str, s['seeds']))}."
+        + "".join(
+            f" In the {st} study the budget was {t['budget']:,} evaluations"
+            + (
+                f", the default method's DE phase {t['de_share']:.0%} of it."
+                if "de_share" in t
+                else " (the study's own run budget and split)."
+            )
+            for st, t in s.get("per_study", {}).items()
+            if "budget" in t
+        )
+        + (
+            f" In the {', '.join(others)} study the default method gave its DE phase"
+            f" {s['de_share']:.0%} of the budget."
+            if s.get("de_share") is not None
+            and (others := [st for st in s["studies"] if st not in s.get("per_study", {})])
+            else ""
+        )
+        + "".join(f" {a} had {v:,} evaluations." for a, v in s.get("budgets", {}).items())
+        + " goal-attainment is the paper's method (SLSQP then COBYLA, f4 and f5 in rad, weights 0.2), seed 0"
+        " from x0, the other seeds from random designs; it stops when its solvers converge.",
+        "",
+        "Indicators on each run's archive (every non-dominated feasible design it evaluated):"
+        " `hv_beyond_paper` is the share of the box from paper-x's f1..f5 to the ideal corner"
+        f" {meta['box'][next(iter(meta['box']))]['ideal']} (objectives clipped there) that the archive"
+        " dominates; `hv_beyond_goals` the same for the box from f = 0; IGD+ is measured in the box beyond"
+        " paper-x against the non-dominated union of all runs' archives. A is Vargha-Delaney's A of the"
+        " algorithm's hv_beyond_paper over the default's (0.5 equal, below 0.29 a large effect in the"
+        " default's favour), p the two-sided Mann-Whitney U p-value.",
+        f"The comparison took {meta['wall_time_s'] / 60:.1f} min on {meta['workers']} workers.",
+        "",
+    ]
+    for study in dict.fromkeys(runs["study"]):
+        lines += [f"### Study `{study}`", ""]
+        lines += comparison_table(runs, summary, study) + [""]
+        for name, fn, data in (
+            (f"compare_hv_{study}.png", plot_hv_boxes, runs),
+            (f"compare_convergence_{study}.png", plot_convergence, history),
+        ):
+            fig = fn(data, study)
+            with atomic_path(fig_dir / name) as tmp:
+                fig.savefig(tmp, dpi=120)
+            plt.close(fig)
+            lines += [f"![{name}]({fig_dir.name}/{name})", ""]
+        lines += ["- " + t for t in interpretation(runs, study, summary)] + [""]
+    return lines

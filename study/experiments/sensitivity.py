@@ -1,0 +1,304 @@
+"""Sensitivity of a design: one-at-a-time sweeps, rounding, tolerances, Sobol indices.
+
+``python -m study sensitivity --design NAME`` (``make sensitivity`` for the paper's design and
+the recommended one) writes under ``data/sensitivity/``::
+
+    sweeps/baseline=NAME/sweeps.parquet        every evaluated sweep point
+    montecarlo/baseline=NAME/montecarlo.parquet every tolerance sample
+    sobol/baseline=NAME/sobol.parquet          first- and total-order indices with CIs
+    rounding.parquet                           the paper's rounded design against its X
+
+All randomness is seeded (the seed is stored in each file's metadata).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from study.errors import InputError
+from study.inputs.designs import bounds_deg, named_design_deg
+from study.model.metrics import OBJECTIVES, evaluate
+from study.model.records import columns
+from study.model.units import DESIGN_COLUMNS, to_core
+
+METRICS = ["height_mm", "lower_width_mm", "top_width_mm", "theta10_range_deg", *OBJECTIVES]
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Options of a sensitivity study (validated by :meth:`validate`, before any work).
+
+    span : fraction of each parameter's bound range swept either side of the baseline [-]
+    points : points per sweep (odd, so the baseline is the centre point) [-]
+    tol_mm, tol_deg : half-widths of the manufacturing tolerances [mm], [deg]
+    distribution : "uniform" (within +-tol) or "normal" (tol = 3 sigma)
+    mc_samples : Monte Carlo samples [-]; sobol_n : SALib base sample size (power of 2) [-]
+    seed : seed of every random draw [-]; samples : crank samples per revolution [-]
+    """
+
+    span: float = 0.10
+    points: int = 41
+    tol_mm: float = 0.1
+    tol_deg: float = 0.1
+    distribution: str = "uniform"
+    mc_samples: int = 2000
+    sobol_n: int = 256
+    seed: int = 0
+    samples: int = 360
+    parameters: tuple[str, ...] = DESIGN_COLUMNS
+
+    def validate(self) -> None:
+        if not (np.isfinite(self.span) and 0 < self.span <= 1):
+            raise InputError(f"--span {self.span} must be in (0, 1] (a fraction of the bound range)")
+        if self.points < 3 or self.points % 2 == 0:
+            raise InputError(f"--points {self.points} must be an odd number >= 3")
+        for name in ("tol_mm", "tol_deg"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise InputError(f"--{name.replace('_', '-')} {v} must be a non-negative number")
+        if self.distribution not in ("uniform", "normal"):
+            raise InputError(f"--distribution {self.distribution!r}: expected uniform or normal")
+        if self.mc_samples < 10:
+            raise InputError(f"--mc-samples {self.mc_samples} must be at least 10")
+        if self.sobol_n < 8 or self.sobol_n & (self.sobol_n - 1):
+            raise InputError(f"--sobol-n {self.sobol_n} must be a power of 2, at least 8")
+        for p in self.parameters:
+            if p not in DESIGN_COLUMNS:
+                raise InputError(f"unknown parameter {p!r}; known: {', '.join(DESIGN_COLUMNS)}")
+
+
+def _frame(x_deg: np.ndarray, samples: int, model: dict | None = None) -> pd.DataFrame:
+    ev = evaluate(to_core(x_deg), **(model or {}), samples=samples)
+    df = pd.DataFrame(columns(ev))
+    df[list(DESIGN_COLUMNS)] = x_deg  # as given, not through the deg -> rad -> deg round trip
+    for k, name in enumerate(OBJECTIVES):
+        df[f"meets_{name}"] = df["assemblable"] & (ev.f[:, k] <= 0)
+    return df
+
+
+def sweeps(
+    x0_deg: np.ndarray, name: str, s: Settings, progress: bool = False, model: dict | None = None
+) -> pd.DataFrame:
+    """One-at-a-time sweeps: each parameter alone over +-span of its bound range and over its
+    whole bound range, the other 13 fixed. Point (points // 2) of the local sweep is the baseline."""
+    from tqdm import tqdm
+
+    lb, ub = bounds_deg()
+    rng = ub - lb
+    out = []
+    for p in tqdm(s.parameters, desc=f"sweeps {name}", disable=not progress):
+        j = DESIGN_COLUMNS.index(p)
+        for span_name, values in (
+            ("local", x0_deg[j] + np.linspace(-s.span, s.span, s.points) * rng[j]),
+            ("bounds", np.linspace(lb[j], ub[j], s.points)),
+        ):
+            X = np.repeat(x0_deg[None, :], s.points, axis=0)
+            X[:, j] = values
+            if span_name == "local":
+                X[s.points // 2, j] = x0_deg[j]  # the centre point is the baseline, exactly
+            if DESIGN_COLUMNS[j].endswith("_mm"):
+                X[:, j] = np.maximum(X[:, j], 1e-6)  # lengths stay positive
+            df = _frame(X, s.samples, model)
+            df.insert(0, "value", X[:, j])
+            df.insert(0, "span", span_name)
+            df.insert(0, "parameter", p)
+            out.append(df)
+    df = pd.concat(out, ignore_index=True)
+    df.insert(0, "baseline", name)
+    return df
+
+
+def local_table(sw: pd.DataFrame, points: int) -> pd.DataFrame:
+    """Per parameter: derivative of each metric at the baseline (central difference over the
+    two sweep points beside it) [metric unit per mm or deg], and the same times the parameter's
+    bound range, the linearised change across the range, to rank parameters."""
+    lb, ub = bounds_deg()
+    rows = []
+    c = points // 2
+    for p, g in sw[sw["span"] == "local"].groupby("parameter", sort=False):
+        g = g.reset_index(drop=True)
+        h = g.loc[c + 1, "value"] - g.loc[c - 1, "value"]
+        j = DESIGN_COLUMNS.index(p)
+        row = {"parameter": p}
+        for m in METRICS:
+            d = (g.loc[c + 1, m] - g.loc[c - 1, m]) / h
+            row[f"d_{m}"] = d
+            row[f"range_{m}"] = d * (ub[j] - lb[j])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def intervals(sw: pd.DataFrame, base: pd.Series) -> pd.DataFrame:
+    """Per parameter, over its whole bound range: the interval around the baseline value in
+    which the design stays assemblable and keeps each goal it met at the baseline."""
+    rows = []
+    for p, g in sw[sw["span"] == "bounds"].groupby("parameter", sort=False):
+        g = g.sort_values("value").reset_index(drop=True)
+        v0 = base[p]
+        i0 = int(np.argmin(np.abs(g["value"].to_numpy() - v0)))
+        row = {"parameter": p, "baseline_value": v0}
+        conds = {"assemblable": g["assemblable"].to_numpy()}
+        for f in OBJECTIVES:
+            if bool(base[f"meets_{f}"]):
+                conds[f"keeps_{f}"] = g[f"meets_{f}"].to_numpy()
+        for name, ok in conds.items():
+            if not ok[i0]:
+                row[f"{name}_from"] = row[f"{name}_to"] = np.nan
+                continue
+            a = i0
+            while a > 0 and ok[a - 1]:
+                a -= 1
+            b = i0
+            while b < len(ok) - 1 and ok[b + 1]:
+                b += 1
+            row[f"{name}_from"], row[f"{name}_to"] = g.loc[a, "value"], g.loc[b, "value"]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def perturb(x0_deg: np.ndarray, s: Settings, n: int) -> np.ndarray:
+    """n designs around x0 within the tolerances (seeded). [mm, deg] (n, 14)"""
+    rng = np.random.default_rng(s.seed)
+    tol = np.array([s.tol_mm if c.endswith("_mm") else s.tol_deg for c in DESIGN_COLUMNS])
+    if s.distribution == "uniform":
+        e = rng.uniform(-1.0, 1.0, (n, tol.size))
+    else:
+        e = rng.normal(0.0, 1.0 / 3.0, (n, tol.size))
+    return x0_deg[None, :] + e * tol
+
+
+def monte_carlo(x0_deg: np.ndarray, name: str, s: Settings, model: dict | None = None) -> pd.DataFrame:
+    """Tolerance samples around the design and their metrics."""
+    df = _frame(perturb(x0_deg, s, s.mc_samples), s.samples, model)
+    df.insert(0, "baseline", name)
+    return df
+
+
+#: how the Sobol box shrinks until every Saltelli sample can be assembled, and how often at most
+SOBOL_SHRINK, SOBOL_TRIES = 0.7, 12
+
+
+def sobol(x0_deg: np.ndarray, name: str, s: Settings, model: dict | None = None) -> pd.DataFrame:
+    """Sobol first- and total-order indices (SALib: Saltelli sampling, Jansen/Saltelli estimator)
+    of f1..f5, with their 95 % confidence intervals, over a box around the design in which every
+    sample can be assembled.
+
+    Why that box. Saltelli's estimator needs the model's value at every point of its sample
+    matrices; an unassemblable design has no f1..f5 (the model's continued values are not a
+    mechanism's), and dropping those rows breaks the estimator's pairing of the matrices. So the
+    box starts at +-span of each bound range and shrinks by ``SOBOL_SHRINK`` until the whole
+    sample (the same seed and size) is assemblable; the half-width used is stored
+    (``box_span``) and the report states it. A design that is not assemblable itself has no box:
+    an empty frame is returned.
+    """
+    from SALib.analyze import sobol as sobol_analyze
+    from SALib.sample import sobol as sobol_sample
+
+    from study.model.kernel import evaluate_fg
+
+    lb, ub = bounds_deg()
+    span = s.span
+    for _ in range(SOBOL_TRIES):
+        half = span * (ub - lb)
+        problem = {
+            "num_vars": 14,
+            "names": list(DESIGN_COLUMNS),
+            "bounds": [[x0_deg[j] - half[j], x0_deg[j] + half[j]] for j in range(14)],
+        }
+        X = sobol_sample.sample(problem, s.sobol_n, calc_second_order=False, seed=s.seed)
+        X[:, :9] = np.maximum(X[:, :9], 1e-6)
+        F, G = evaluate_fg(to_core(X), **(model or {}), samples=s.samples)
+        if np.all(G[:, :4] < 0):
+            break
+        span *= SOBOL_SHRINK
+    else:
+        return pd.DataFrame(columns=["baseline", "output", "parameter", "S1", "S1_conf", "ST", "ST_conf",
+                                     "n_samples", "box_span"])  # fmt: skip
+    rows = []
+    for k, out_name in enumerate(OBJECTIVES):
+        y = F[:, k]
+        if np.ptp(y) == 0:
+            res = {key: np.zeros(14) for key in ("S1", "S1_conf", "ST", "ST_conf")}
+        else:
+            res = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=s.seed)
+        for j, p in enumerate(DESIGN_COLUMNS):
+            rows.append(
+                {
+                    "baseline": name, "output": out_name, "parameter": p,
+                    "S1": res["S1"][j], "S1_conf": res["S1_conf"][j],
+                    "ST": res["ST"][j], "ST_conf": res["ST_conf"][j],
+                    "n_samples": len(X), "box_span": span,
+                }
+            )  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def rounding(samples: int = 360, model: dict | None = None) -> pd.DataFrame:
+    """The paper's rounded design against its unrounded vector X, metric by metric."""
+    df = _frame(np.vstack([named_design_deg("paper"), named_design_deg("paper-x")]), samples, model)
+    cols = [c for c in df.columns if c.endswith(("_mm", "_deg")) or c in OBJECTIVES]
+    t = df[cols].T
+    t.columns = ["paper", "paper-x"]
+    t["difference"] = t["paper"] - t["paper-x"]
+    t["relative"] = t["difference"] / t["paper-x"].abs().where(t["paper-x"] != 0)
+    return t.reset_index().rename(columns={"index": "quantity"})
+
+
+def run_sensitivity(
+    x0_deg: np.ndarray, name: str, s: Settings, root: Path, progress: bool = True, cfg=None
+) -> dict:
+    """All analyses for one baseline design, written under root/sensitivity, with the model of
+    the study configuration ``cfg`` (``study.inputs.config.Config``; None: the paper's defaults)."""
+    from study.results.store import write_parquet
+
+    s.validate()
+    model = cfg.model if cfg is not None else {}
+    meta = {"baseline": name, "design_deg": x0_deg.tolist(), "settings": asdict(s),
+            "config": cfg.as_dict() if cfg is not None else None}  # fmt: skip
+    base = root / "sensitivity"
+    out = {}
+    sw = sweeps(x0_deg, name, s, progress, model)
+    out["sweeps"] = write_parquet(sw, base / "sweeps" / f"baseline={name}" / "sweeps.parquet", meta)
+    mc = monte_carlo(x0_deg, name, s, model)
+    out["montecarlo"] = write_parquet(
+        mc, base / "montecarlo" / f"baseline={name}" / "montecarlo.parquet", meta
+    )
+    sb = sobol(x0_deg, name, s, model)
+    out["sobol"] = write_parquet(sb, base / "sobol" / f"baseline={name}" / "sobol.parquet", meta)
+    out["rounding"] = write_parquet(
+        rounding(s.samples, model), base / "rounding.parquet", {"samples": s.samples, **meta}
+    )
+    return out
+
+
+def tolerance_share(x_deg: np.ndarray, cfg, n: int | None = None) -> np.ndarray:
+    """Share of manufactured copies of each design that stay accepted: ``n`` copies per design
+    (``[robustness] samples`` by default), every length within +-``length_tolerance_mm`` and every
+    angle within +-``angle_tolerance_deg`` (uniform, seeded with ``[robustness] seed``; the same
+    copies' errors for every design), evaluated by the kernel with the dead-point and acceptance
+    constraints of ``cfg``. [-] (N,)
+
+    Parameters
+    ----------
+    x_deg : array (N, 14)
+        Designs. [mm, deg]
+    """
+    from study.model.kernel import evaluate_fg
+
+    x_deg = np.atleast_2d(x_deg)
+    if len(x_deg) == 0:
+        return np.zeros(0)
+    r = cfg["robustness"]
+    n = int(r["samples"]) if n is None else n
+    rng = np.random.default_rng(r["seed"])
+    tol_mm, tol_deg = float(r["length_tolerance_mm"]), float(r["angle_tolerance_deg"])
+    tol = np.array([tol_mm if c.endswith("_mm") else tol_deg for c in DESIGN_COLUMNS])
+    e = rng.uniform(-1.0, 1.0, (n, tol.size)) * tol  # the same copies' errors for every design
+    X = (x_deg[:, None, :] + e[None, :, :]).reshape(-1, tol.size)
+    _, G = evaluate_fg(to_core(X), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages, cfg.acceptance)
+    ok = np.all(G <= 0, axis=1) & np.all(G[:, :4] < 0, axis=1)
+    return ok.reshape(len(x_deg), n).mean(axis=1)

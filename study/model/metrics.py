@@ -1,0 +1,1292 @@
+"""Trajectory metrics, the five goal functions and the dead-point constraints (paper 3.2, 3.3).
+
+Pure numpy: no I/O, no pandas, no plotting. Units inside: mm, rad, s; the goal functions f4, f5
+are in degrees, as the problem states them (f1..f3 in mm).
+
+Every function here reads a :class:`~study.model.kinematics.Kinematics` sampled uniformly over one
+revolution starting at theta3 = 0 (``kinematics.crank_grid``), so sample i sits at crank angle
+2 pi i / M and the sample after M - 1 is sample 0 of the next revolution. All windows are taken
+on that circle: a band around the lowest point may straddle theta3 = 0, and the absolute path is
+then continued across the revolution (X_P of the previous revolution is shifted by the plant
+spacing), never cut.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from study.model.kinematics import Kinematics, Mechanism, as_design_array, crank_grid, df_range, solve
+
+DEG = np.pi / 180.0
+
+#: Names of the goal functions and constraints, in order.
+OBJECTIVES = ("f1", "f2", "f3", "f4", "f5")
+CONSTRAINTS = ("g1", "g2", "g3", "g4")
+#: The two definitions of the path metrics (``Goals.bands``).
+BANDS = ("continuous", "sampled")
+
+
+def check_bands(bands: str) -> str:
+    """Return ``bands`` if it names a definition of the path metrics, else raise ValueError."""
+    if bands not in BANDS:
+        raise ValueError(f"bands must be 'continuous' or 'sampled', got {bands!r}")
+    return bands
+
+
+@dataclass(frozen=True)
+class Goals:
+    """Goal values of paper section 3.2 and the bands that define d1 and d2.
+
+    Parameters
+    ----------
+    height : float
+        Required path height H. [mm] (f1 = height - H)
+    lower_band : float
+        Band above the lowest point over which d1 is measured (rectangle W1). [mm]
+    lower_width : float
+        Largest acceptable d1. [mm] (f2 = d1 - lower_width)
+    upper_band : float
+        Band below the highest point over which d2 is measured (rectangle W2). [mm]
+    upper_width : float
+        Smallest acceptable d2. [mm] (f3 = upper_width - d2)
+    theta10_max, theta10_min : float
+        Window of the duckbill angle theta10. [rad] (f4 = max theta10 - theta10_max,
+        f5 = theta10_min - min theta10, both reported in degrees)
+    min_transmission : float or None
+        Optional extra constraint g5: smallest acceptable transmission angle of both dyads,
+        min(mu, pi - mu) over the cycle. [rad] None (the paper's set-up) leaves it out.
+    bands : str
+        How the path metrics are located. "continuous" (default): the extreme points, band
+        edges, horizontal extremes, theta10 and transmission extremes and stage windows on the
+        continuous path, between the crank samples, so that they converge as the sampling is
+        refined and change continuously with the design. "sampled": the paper's definition,
+        over whole crank samples (j1, j2, k1, k2 are sample indices; section 3.2).
+    """
+
+    height: float = 300.0
+    lower_band: float = 200.0
+    lower_width: float = 20.0
+    upper_band: float = 25.0
+    upper_width: float = 200.0
+    theta10_max: float = 315.0 * DEG
+    theta10_min: float = 285.0 * DEG
+    min_transmission: float | None = None
+    bands: str = "continuous"
+
+    @property
+    def constraint_names(self) -> tuple[str, ...]:
+        """Names of the constraint columns produced with these goals."""
+        return CONSTRAINTS + (("g5",) if self.min_transmission is not None else ())
+
+
+@dataclass(frozen=True)
+class Stages:
+    """Crank-angle windows of the planting cycle (paper section 4), as offsets from an anchor.
+
+    The paper states its windows for its own design: planting at crank 99..117 deg around the
+    lowest point a (111 deg), the best receiving point c at 9 deg, receiving at 0..18 deg. As
+    offsets from a: planting a - 12 .. a + 6 deg, c = a - 102 deg, receiving c - 9 .. c + 9 deg.
+    Anchored to each design's own lowest point (``anchor=None``, the default) the stages follow
+    the design's timing; ``Stages.paper_fixed()`` (anchor 111 deg) gives the paper's fixed windows
+    for every design.
+
+    Parameters
+    ----------
+    anchor : float or None
+        None: each design's own lowest point a (its continuous crank angle, or the sample's with
+        ``bands="sampled"``); a crank angle: the same fixed windows for every design. [rad]
+    planting : (float, float)
+        Planting stage, offsets from the anchor. [rad] (paper: -12, +6 deg)
+    receiving_point : float
+        Offset of c, the best receiving point, from the anchor; the swing angle is 0 at c by
+        definition. [rad] (paper: -102 deg)
+    receiving : (float, float)
+        Receiving stage, offsets from c. [rad] (paper: -9, +9 deg)
+    """
+
+    anchor: float | None = None
+    planting: tuple[float, float] = (-12 * DEG, 6 * DEG)
+    receiving_point: float = -102 * DEG
+    receiving: tuple[float, float] = (-9 * DEG, 9 * DEG)
+
+    @classmethod
+    def paper_fixed(cls) -> Stages:
+        """The paper's fixed windows for every design: planting 99..117, c = 9, receiving 0..18 deg."""
+        return cls(anchor=111 * DEG)
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        if self.anchor is not None and not np.isfinite(self.anchor):
+            raise ValueError(f"Stages.anchor must be None or a finite crank angle, got {self.anchor!r}")
+        if not np.isfinite(self.receiving_point):
+            raise ValueError(f"Stages.receiving_point must be finite, got {self.receiving_point!r}")
+        for name in ("planting", "receiving"):
+            lo, hi = getattr(self, name)
+            if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi < lo + 2.0 * np.pi):
+                raise ValueError(
+                    f"Stages.{name} must be offsets lo < hi spanning less than a turn, got {(lo, hi)!r}"
+                )
+
+    def windows(self, theta3_lowest: np.ndarray) -> dict[str, np.ndarray]:
+        """The crank windows each design uses, from its lowest point's crank angle.
+
+        Returns ``planting_lo``, ``planting_hi``, ``receiving_lo``, ``receiving_hi`` (each window's
+        lower end in [0, 2 pi), its upper end the lower plus its width, so it may pass 2 pi) and
+        ``theta3_c`` (in [0, 2 pi)). [rad] (N,) each
+        """
+        self.validate()
+        a = np.asarray(theta3_lowest, dtype=np.float64)
+        a = a if self.anchor is None else np.full(a.shape, float(self.anchor))
+        c = a + self.receiving_point
+        out = {"theta3_c": c % (2.0 * np.pi)}
+        for name, base in (("planting", a), ("receiving", c)):
+            lo, hi = base + getattr(self, name)[0], base + getattr(self, name)[1]
+            turns = np.floor(lo / (2.0 * np.pi)) * (2.0 * np.pi)
+            out[f"{name}_lo"], out[f"{name}_hi"] = lo - turns, hi - turns
+        return out
+
+
+def band_window(extreme: np.ndarray, inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The contiguous run of ``inside`` samples around each design's extreme sample.
+
+    The run is bounded by the nearest outside sample on each side, taken on the circle, so it
+    may straddle theta3 = 0 and be up to M - 1 samples long; if every sample is inside, the run
+    is one whole revolution centred on the extreme.
+
+    Parameters
+    ----------
+    extreme : int array (N,)
+        Sample index of the lowest (or highest) point. [-]
+    inside : bool array (N, M)
+        Samples within the band. [-]
+
+    Returns
+    -------
+    idx : int array (N, 2M - 1)
+        Unwrapped sample indices extreme - (M - 1) .. extreme + (M - 1) (take ``idx % M`` to read
+        a cycle array; ``idx // M`` counts revolutions from the sampled one). [-]
+    window : bool array (N, 2M - 1)
+        True on the contiguous run j1..j2 (or k1..k2) that contains the extreme. [-]
+    """
+    N, M = inside.shape
+    k = np.arange(-(M - 1), M)
+    idx = extreme[:, None] + k[None, :]
+    m = np.take_along_axis(inside, idx % M, axis=1)
+    out_left = ~m[:, : M - 1][:, ::-1]  # offsets -1, -2, ..., -(M - 1)
+    out_right = ~m[:, M:]  # offsets +1, ..., M - 1
+    everywhere = ~out_right.any(axis=1)
+    n_left = np.where(everywhere, M // 2, out_left.argmax(axis=1))
+    n_right = np.where(everywhere, M - 1 - M // 2, out_right.argmax(axis=1))
+    window = (k >= -n_left[:, None]) & (k <= n_right[:, None])
+    return idx, window
+
+
+def absolute_x(kin: Kinematics, idx: np.ndarray) -> np.ndarray:
+    """X_P at unwrapped sample indices, continued across revolutions (one plant spacing each). [mm]"""
+    M = kin.P.shape[1]
+    return np.take_along_axis(kin.X_P, idx % M, axis=1) - kin.spacing * (idx // M)
+
+
+def band_limits(kin: Kinematics, extreme: np.ndarray, inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest and largest X_P over the run of ``inside`` around ``extreme``: the horizontal
+    sides of the rectangle W1 (or W2). [mm] (N,) each"""
+    idx, window = band_window(extreme, inside)
+    X = absolute_x(kin, idx)
+    return np.where(window, X, np.inf).min(axis=1), np.where(window, X, -np.inf).max(axis=1)
+
+
+def theta10_unwrapped(kin: Kinematics, centre: float = 300.0 * DEG) -> np.ndarray:
+    """theta10 continued along the cycle, on the turn whose cycle mean is nearest ``centre``.
+
+    theta10 of the paper's design runs about 270..308 deg, across no branch cut, but random
+    designs may straddle 0/360 deg. Unwrapping along the cycle and then choosing the turn
+    nearest the goal window's centre keeps f4 and f5 continuous in the design. [rad]
+    """
+    th = np.unwrap(kin.theta10, axis=1)
+    turns = np.round((centre - th.mean(axis=1)) / (2.0 * np.pi))
+    return th + 2.0 * np.pi * turns[:, None]
+
+
+def crank_window(theta3: np.ndarray, window) -> np.ndarray:
+    """Samples whose crank angle lies in [lo, hi], taken on the circle (lo > hi wraps); lo and
+    hi may be (N, 1) arrays, one window per design. Ends are matched to 1e-12 rad. [-]"""
+    lo, hi = window
+    span = (hi - lo) % (2.0 * np.pi)
+    return ((theta3 - lo + 1e-12) % (2.0 * np.pi)) <= span + 2e-12
+
+
+def periodic_interp(values: np.ndarray, angle) -> np.ndarray:
+    """Linear interpolation of (N, M) cycle samples at one crank angle, or one per design (N,).
+    [unit of values]"""
+    M = values.shape[1]
+    angle = np.broadcast_to(np.asarray(angle, dtype=np.float64), values.shape[:1])
+    pos = (angle % (2.0 * np.pi)) / (2.0 * np.pi) * M
+    i = np.floor(pos).astype(np.int64) % M
+    frac = pos - np.floor(pos)
+    rows = np.arange(values.shape[0])
+    return (1.0 - frac) * values[rows, i] + frac * values[rows, (i + 1) % M]
+
+
+def _parabolic_extreme(y: np.ndarray, i: np.ndarray, sign: float) -> np.ndarray:
+    """Extreme of a sampled periodic curve refined by a parabola through 3 samples.
+
+    ``sign`` = +1 refines a minimum, -1 a maximum. Never worse than the sample itself.
+    """
+    M = y.shape[1]
+    rows = np.arange(y.shape[0])
+    y0 = y[rows, i]
+    ym = y[rows, (i - 1) % M]
+    yp = y[rows, (i + 1) % M]
+    curv = ym - 2.0 * y0 + yp
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = y0 - (yp - ym) ** 2 / (8.0 * curv)
+    ok = np.isfinite(vertex) & (sign * curv > 0)
+    vertex = np.where(ok, vertex, y0)
+    return np.minimum(y0, vertex) if sign > 0 else np.maximum(y0, vertex)
+
+
+# ---------------------------------------------------------------------------------------------
+# The continuous path (issue 9): extremes and crossings located between the samples.
+#
+# Every quantity q(theta3) used below is smooth wherever both dyads close, and the closed form
+# gives it, with its first and second crank derivatives, at any crank angle
+# (``Kinematics.at``). The samples only bracket: a local extreme of the samples brackets a
+# stationary point (refined by Newton's method on q' = 0 with the analytic q''), a sign change
+# of q - level brackets a crossing (refined by Newton's method on q - level, safeguarded by
+# bisection). Each refinement stays inside its bracket and is never worse than the samples, so
+# the result is finite for every design, also where a dyad cannot close.
+# ---------------------------------------------------------------------------------------------
+
+#: Newton iterations at most, and the step [rad] below which a refinement has converged.
+NEWTON_ITERATIONS, NEWTON_TOL = 16, 1e-12
+#: A crossing of a level is found when the path is this close to it. [mm]
+CROSSING_TOL = 1e-10
+#: Newton steps are taken only where both dyads' margins (h/l)^2 are at least this: next to a
+#: dead point the derivatives are not finite or not accurate, and the bracketing steps decide.
+MARGIN_NEWTON = 1e-6
+#: Next to a dead point (``MARGIN_NEWTON``) VX_P at the lowest point is the central difference
+#: of X_P over +-VX_STEP [rad] of crank: the analytic velocity is not finite or not accurate there.
+VX_STEP = 1e-4
+#: A Newton step towards a stationary point shorter than this [rad] is the last; the value at
+#: its end is the second-order Taylor value, exact to the step cubed (~1e-12 times q'').
+TAYLOR_STEP = 1e-4
+#: A Newton step towards a crossing shorter than this [rad] is the last, corrected to second
+#: order (Chebyshev's method): the crossing is then exact to the step cubed (~1e-15 rad).
+CROSSING_STEP = 1e-5
+
+
+def _newton_ok(k: Kinematics) -> np.ndarray:
+    """Where the derivatives at these (K, 1) kinematics can be trusted for a Newton step. [-]"""
+    return np.minimum(k.margin_DEF[:, 0], k.margin_GHC[:, 0]) >= MARGIN_NEWTON
+
+
+def _q_Y(k: Kinematics, ref: np.ndarray):
+    """Y_P and its first two crank derivatives. [mm, mm/rad, mm/rad^2] (K,)"""
+    w = k.omega
+    return k.Y_P[:, 0], k.VY_P[:, 0] / w, k.aP.imag[:, 0] / (w * w)
+
+
+def _q_X(k: Kinematics, ref: np.ndarray):
+    """X_P (continued across revolutions) and its first two crank derivatives. [mm, ...] (K,)"""
+    w = k.omega
+    return k.X_P[:, 0], k.VX_P[:, 0] / w, k.aP.real[:, 0] / (w * w)
+
+
+def _q_theta10(k: Kinematics, ref: np.ndarray):
+    """theta10 on the turn nearest ``ref`` and its first two crank derivatives. [rad, -, 1/rad]"""
+    w = k.omega
+    raw = k.theta10[:, 0]
+    th = raw + 2.0 * np.pi * np.round((ref - raw) / (2.0 * np.pi))
+    return th, k.omega9[:, 0] / w, k.alpha9[:, 0] / (w * w)
+
+
+def _q_GC(k: Kinematics, ref: np.ndarray):
+    """|GC| and its first two crank derivatives (C is fixed). [mm, mm/rad, mm/rad^2] (K,)"""
+    w = k.omega
+    d = (k.G - k.C)[:, 0]
+    vG, aG = k.vG[:, 0], k.aG[:, 0]
+    r = np.abs(d)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r1 = (d.conjugate() * vG).real / r
+        r2 = ((vG * vG.conjugate()).real + (d.conjugate() * aG).real - r1 * r1) / r
+    return r, r1 / w, r2 / (w * w)
+
+
+def _newton_stationary(kin, rows, th, lo, hi, quantity, ref, sign):
+    """Stationary points q'(theta) = 0 by Newton's method, kept inside [lo, hi].
+
+    ``sign`` +1 looks for minima (q'' > 0), -1 for maxima. An iteration that would leave the
+    bracket, meet the wrong curvature or a non-finite value, or start next to a dead point
+    (``MARGIN_NEWTON``), stops at the last angle evaluated. A step shorter than
+    ``TAYLOR_STEP`` is the last: q there is q - q'^2 / (2 q'') (exact to the step cubed).
+    Returns the angles [rad] and q there. (K,) each
+    """
+    th = np.array(th, dtype=np.float64)
+    val = np.full(rows.size, np.nan)
+    active = np.arange(rows.size)
+    for _ in range(NEWTON_ITERATIONS):
+        if active.size == 0:
+            break
+        k = kin.at(rows[active], th[active])
+        q, q1, q2 = quantity(k, ref[active])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = q1 / q2
+        new = th[active] - step
+        ok = np.isfinite(new) & (sign[active] * q2 > 0) & (new >= lo[active]) & (new <= hi[active])
+        ok &= _newton_ok(k)
+        small = ok & (np.abs(step) <= TAYLOR_STEP)
+        val[active] = np.where(ok, q - 0.5 * q1 * step, q)
+        th[active] = np.where(ok, new, th[active])
+        active = active[ok & ~small]
+    if active.size:
+        val[active] = quantity(kin.at(rows[active], th[active]), ref[active])[0]
+    return th, val
+
+
+def _iqi(t0, t1, t2, f0, f1, f2):
+    """Inverse quadratic interpolation: the root of the parabola t(f) through three points."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (
+            t0 * f1 * f2 / ((f0 - f1) * (f0 - f2))
+            + t1 * f0 * f2 / ((f1 - f0) * (f1 - f2))
+            + t2 * f0 * f1 / ((f2 - f0) * (f2 - f1))
+        )
+
+
+def _newton_crossing(kin, rows, a, b, fa, fb, level, t2=None, f2=None):
+    """Crossings Y_P(theta) = level in [a, b], where Y_P - level changes sign (fa, fb: its
+    values at a and b), and X_P there.
+
+    Newton's method, and where a Newton step would leave the bracket or start next to a dead
+    point (``MARGIN_NEWTON``) an Illinois step of false position; the bracket shrinks every
+    iteration. Stops when |Y_P - level| <= ``CROSSING_TOL``, the bracket is narrower than
+    ``NEWTON_TOL``, or a Newton step is shorter than ``TAYLOR_STEP`` (then X_P at its end is
+    the second-order Taylor value, exact to the step cubed). The first guess is the inverse
+    quadratic interpolation through (a, fa), (b, fb) and a third sample (t2, f2), else false
+    position. -> angles [rad], X_P [mm] (K,)"""
+    a, b, fa, fb = (np.array(v, dtype=np.float64) for v in (a, b, fa, fb))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        th = (a * fb - b * fa) / (fb - fa)
+    if t2 is not None:
+        q = _iqi(a, b, t2, fa, fb, f2)
+        th = np.where(np.isfinite(q) & (q > np.minimum(a, b)) & (q < np.maximum(a, b)), q, th)
+    th = np.where(np.isfinite(th), th, 0.5 * (a + b))
+    xval = np.full(rows.size, np.nan)
+    side = np.zeros(rows.size)
+    active = np.arange(rows.size)
+    for _ in range(4 * NEWTON_ITERATIONS):
+        if active.size == 0:
+            break
+        k = kin.at(rows[active], th[active])
+        q, q1, q2 = _q_Y(k, level[active])
+        x, x1, x2 = _q_X(k, level[active])
+        f = q - level[active]
+        t, A, B, FA, FB, sd = th[active], a[active], b[active], fa[active], fb[active], side[active]
+        left = np.sign(f) == np.sign(FA)
+        FB = np.where(left & (sd == 1), 0.5 * FB, FB)  # Illinois: the end kept twice is halved
+        FA = np.where(~left & (sd == -1), 0.5 * FA, FA)
+        A, FA = np.where(left, t, A), np.where(left, f, FA)
+        B, FB = np.where(left, B, t), np.where(left, FB, f)
+        sd = np.where(left, 1.0, -1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = t - f / q1
+            falsi = (A * FB - B * FA) / (FB - FA)
+        lo, hi = np.minimum(A, B), np.maximum(A, B)
+        use = np.isfinite(newton) & (newton > lo) & (newton < hi) & _newton_ok(k)
+        new = np.where(use, newton, falsi)
+        new = np.where(np.isfinite(new) & (new >= lo) & (new <= hi), new, 0.5 * (lo + hi))
+        exact = (np.abs(f) <= CROSSING_TOL) | (hi - lo <= NEWTON_TOL)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dt = (newton - t) * (1.0 + 0.5 * (q2 / q1) * (newton - t))  # Chebyshev
+        taylor = ~exact & use & (np.abs(newton - t) <= CROSSING_STEP) & np.isfinite(dt)
+        new = np.where(taylor, t + dt, new)
+        th[active] = np.where(exact, t, new)
+        xval[active] = np.where(exact, x, np.where(taylor, x + dt * (x1 + 0.5 * dt * x2), np.nan))
+        a[active], b[active], fa[active], fb[active], side[active] = A, B, FA, FB, sd
+        active = active[~(exact | taylor)]
+    if active.size:
+        xval[active] = _q_X(kin.at(rows[active], th[active]), None)[0]
+    return th, xval
+
+
+def _vertex(t0, t1, t2, v0, v1, v2):
+    """Abscissa of the parabola's vertex through three points; t1 where it is not defined."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        num = (t1 - t0) ** 2 * (v1 - v2) - (t1 - t2) ** 2 * (v1 - v0)
+        den = (t1 - t0) * (v1 - v2) - (t1 - t2) * (v1 - v0)
+        t = t1 - 0.5 * num / den
+    return np.where(np.isfinite(t) & (t >= t0) & (t <= t2), t, t1)
+
+
+def _extremes(kin, T, V, valid, quantity, pick=None, rows=None):
+    """Smallest and largest value of a crank function over the continuous interval spanned by
+    the valid slots of T (crank angles, increasing, contiguous) with values V.
+
+    Every interior slot that is a local extreme of its neighbours brackets a stationary point,
+    which is refined unless it cannot reach the extreme of the slots: a smooth function gains
+    at most an eighth of its second difference between samples, so a local extreme further than
+    the sum of its differences to its neighbours from the extreme slot is skipped. The extreme
+    is taken over the refined values and every slot (the end slots hold the interval's ends),
+    or the slots ``pick`` only. ``rows``: the designs of the arrays' rows (default all).
+    Returns ``(vmin, tmin, smin), (vmax, tmax, smax)``: values, crank angles [rad] and the slot
+    of each. (N,) each
+    """
+    N, S = V.shape
+    pick = valid if pick is None else pick
+    inner = valid[:, :-2] & valid[:, 1:-1] & valid[:, 2:]
+    Vl, Vc, Vr = V[:, :-2], V[:, 1:-1], V[:, 2:]
+    flat = (Vc == Vl) & (Vc == Vr)
+    reach = np.abs(Vl - Vc) + np.abs(Vr - Vc)
+    best_min = np.where(pick, V, np.inf).min(axis=1)[:, None]
+    best_max = np.where(pick, V, -np.inf).max(axis=1)[:, None]
+    is_min = inner & (Vc <= Vl) & (Vc <= Vr) & ~flat & (Vc - best_min <= reach)
+    is_max = inner & (Vc >= Vl) & (Vc >= Vr) & ~flat & (best_max - Vc <= reach)
+    R, RT = V.copy(), T.copy()
+    for cand, sign in ((is_min, 1.0), (is_max, -1.0)):
+        n, s = np.nonzero(cand)
+        if n.size == 0:
+            continue
+        t0, t1, t2 = T[n, s], T[n, s + 1], T[n, s + 2]
+        start = _vertex(t0, t1, t2, V[n, s], V[n, s + 1], V[n, s + 2])
+        design = n if rows is None else rows[n]
+        th, q = _newton_stationary(kin, design, start, t0, t2, quantity, V[n, s + 1], np.full(n.size, sign))
+        better = np.isfinite(q) & (sign * q < sign * V[n, s + 1])
+        R[n[better], s[better] + 1] = q[better]
+        RT[n[better], s[better] + 1] = th[better]
+    rows = np.arange(N)
+    smin = np.where(pick, R, np.inf).argmin(axis=1)
+    smax = np.where(pick, R, -np.inf).argmax(axis=1)
+    return (R[rows, smin], RT[rows, smin], smin), (R[rows, smax], RT[rows, smax], smax)
+
+
+def _cycle_slots(kin: Kinematics, values: np.ndarray, winding: np.ndarray | None = None):
+    """Slots of one whole periodic revolution: samples -1..M (unwrapped), so that every sample
+    0..M-1 has both neighbours. ``winding``: turns [-] a non-periodic angle adds per
+    revolution. -> T [rad], V, valid, pick (the samples 0..M-1 only), idx (unwrapped sample
+    index). (N, M + 2) each"""
+    N, M = values.shape
+    idx = np.broadcast_to(np.arange(-1, M + 1), (N, M + 2))
+    V = values[:, idx[0] % M] + (0.0 if winding is None else 2.0 * np.pi * winding[:, None] * (idx // M))
+    pick = np.ones((N, M + 2), dtype=bool)
+    pick[:, [0, -1]] = False
+    return idx * (2.0 * np.pi / M), V, np.ones((N, M + 2), dtype=bool), pick, idx
+
+
+def cycle_extremes(kin: Kinematics, values: np.ndarray, quantity, winding: np.ndarray | None = None):
+    """Continuous smallest and largest value over one revolution of a periodic crank function
+    sampled on ``crank_grid`` as ``values`` (N, M).
+
+    Returns ``(vmin, theta_min, j_min), (vmax, theta_max, j_max)``: values, crank angles in
+    [0, 2 pi) [rad] and the sample index next to each [-]. (N,) each
+    """
+    M = values.shape[1]
+    T, V, valid, pick, idx = _cycle_slots(kin, values, winding)
+    out = []
+    rows = np.arange(values.shape[0])
+    for v, t, s in _extremes(kin, T, V, valid, quantity, pick):
+        out.append((v, t % (2.0 * np.pi), idx[rows, s] % M))
+    return tuple(out)
+
+
+def _run_slots(kin: Kinematics, j0: np.ndarray, level: np.ndarray, below: bool, rows=None):
+    """The contiguous run of samples around j0 on the side ``below`` (or above) ``level``,
+    its ends located on the continuous path.
+
+    Returns T [rad] (unwrapped crank angles: the two end slots hold the crossings), valid (the
+    run and its two ends), idx (unwrapped sample indices), first, last (slots of the run's
+    first and last sample) and ``everywhere`` (no crossing: the run is one revolution, its
+    end slots are samples). (N, 2M - 1) arrays and (N,) ones. ``rows``: only these designs
+    (then j0 and level are theirs and the arrays have one row per entry of ``rows``).
+    """
+    rows = np.arange(kin.P.shape[0]) if rows is None else rows
+    Y = kin.Y_P[rows]
+    N, M = Y.shape
+    inside = Y <= level[:, None] if below else Y >= level[:, None]
+    idx, window = band_window(j0, inside)
+    L = window.shape[1]
+    first = window.argmax(axis=1)
+    last = L - 1 - window[:, ::-1].argmax(axis=1)
+    everywhere = (last - first) >= M - 1
+    h = 2.0 * np.pi / M
+    T = idx * h
+    ends_x = np.full((N, 2), np.nan)
+    n = np.flatnonzero(~everywhere)
+    if n.size:
+        Yw = np.take_along_axis(Y, idx % M, axis=1)
+        for e, (s_out, s_in) in enumerate(((first[n] - 1, first[n]), (last[n] + 1, last[n]))):
+            lv = level[n]
+            j3 = (idx[n, s_in] + (s_in - s_out)) % M  # the next sample inwards, for the first guess
+            T[n, s_out], ends_x[n, e] = _newton_crossing(
+                kin, rows[n], T[n, s_out], T[n, s_in], Yw[n, s_out] - lv, Yw[n, s_in] - lv, lv,
+                2.0 * T[n, s_in] - T[n, s_out], Y[n, j3] - lv,
+            )  # fmt: skip
+    slot = np.arange(L)[None, :]
+    lo = np.where(everywhere, first, first - 1)
+    valid = (slot >= lo[:, None]) & (slot <= (last + 1)[:, None])
+    return T, valid, idx, first, last, everywhere, ends_x
+
+
+def band_continuous(kin: Kinematics, j0: np.ndarray, theta0: np.ndarray, level: np.ndarray, below: bool):
+    """Horizontal sides of the rectangle W1 (``below``) or W2 on the continuous path.
+
+    The band is the contiguous stretch of the path around the extreme near sample j0 on the
+    inner side of ``level``; its ends are the crossings of ``level``, and its horizontal
+    extremes are taken at the ends or where VX_P = 0 between them. Where the whole path lies
+    inside the band (no crossing) the band is the revolution centred on the extreme at crank
+    angle ``theta0``.
+
+    Returns
+    -------
+    lo, hi : arrays (N,)
+        Smallest and largest X_P over the band. [mm]
+    ends : array (N, 2)
+        Crank angles of the band's ends (unwrapped: the left end may be negative). [rad]
+    """
+    N, M = kin.Y_P.shape
+    T, valid, idx, first, last, everywhere, ends_x = _run_slots(kin, j0, level, below)
+    V = absolute_x(kin, idx)
+    rows = np.arange(N)
+    n = np.flatnonzero(~everywhere)
+    for e, s in enumerate((first[n] - 1, last[n] + 1)):
+        V[n, s] = ends_x[n, e]
+    (lo, _, _), (hi, _, _) = _extremes(kin, T, V, valid, _q_X)
+    ends = np.stack([T[rows, first - 1], T[rows, last + 1]], axis=1)
+    e = np.flatnonzero(everywhere)
+    if e.size:
+        ends[e, 0], ends[e, 1] = theta0[e] - np.pi, theta0[e] + np.pi
+        lo[e], hi[e] = window_x(kin, e, ends[e, 0], ends[e, 1])
+    return lo, hi, ends
+
+
+def theta10_winding(kin: Kinematics, th: np.ndarray) -> np.ndarray:
+    """Whole turns the unwrapped theta10 ``th`` (N, M) gains over one revolution. [-] (N,)"""
+    raw = kin.theta10
+    last_step = (raw[:, 0] - raw[:, -1] + np.pi) % (2.0 * np.pi) - np.pi
+    return np.round((th[:, -1] + last_step - th[:, 0]) / (2.0 * np.pi))
+
+
+def _path_metrics_continuous(kin: Kinematics, goals: Goals) -> dict[str, np.ndarray]:
+    (y_lo, t_lo, j_lo), (y_hi, t_hi, j_hi) = cycle_extremes(kin, kin.Y_P, _q_Y)
+    th10 = theta10_unwrapped(kin, 0.5 * (goals.theta10_min + goals.theta10_max))
+    (th_lo, _, _), (th_hi, _, _) = cycle_extremes(kin, th10, _q_theta10, theta10_winding(kin, th10))
+    w1_lo, w1_hi, ends1 = band_continuous(kin, j_lo, t_lo, y_lo + goals.lower_band, True)
+    w2_lo, w2_hi, ends2 = band_continuous(kin, j_hi, t_hi, y_hi - goals.upper_band, False)
+    out = _path_result((y_lo, t_lo, j_lo), (y_hi, t_hi, j_hi), (w1_lo, w1_hi), (w2_lo, w2_hi), th_lo, th_hi)
+    return {**out, "W1_ends": ends1, "W2_ends": ends2}
+
+
+def _path_result(lowest, highest, w1, w2, th_lo, th_hi) -> dict[str, np.ndarray]:
+    """The path metrics both band definitions return, from the lowest and highest points
+    (Y, crank angle, sample index), the bands' horizontal sides and theta10's extremes."""
+    (y_lo, t_lo, j_lo), (y_hi, t_hi, j_hi) = lowest, highest
+    return {
+        "H": y_hi - y_lo,
+        "d1": w1[1] - w1[0],
+        "d2": w2[1] - w2[0],
+        "W1_x": np.stack(w1, axis=1),
+        "W2_x": np.stack(w2, axis=1),
+        "theta10_min": th_lo,
+        "theta10_max": th_hi,
+        "i_lowest": j_lo,
+        "i_highest": j_hi,
+        "theta3_lowest": t_lo,
+        "theta3_highest": t_hi,
+        "Y_lowest": y_lo,
+        "Y_highest": y_hi,
+    }
+
+
+def transmission_angle(d: np.ndarray, r0: np.ndarray, r1: np.ndarray) -> np.ndarray:
+    """Transmission angle of a dyad with links r0, r1 whose free ends are d apart: the angle
+    opposite d, arccos((r0^2 + r1^2 - d^2) / (2 r0 r1)). Past a dead point (the cosine outside
+    [-1, 1]) it is continued linearly below 0 and above pi, so margins stay graded. [rad]"""
+    c = (r0 * r0 + r1 * r1 - d * d) / (2.0 * r0 * r1)
+    return np.arccos(np.clip(c, -1.0, 1.0)) - np.maximum(c - 1.0, 0.0) + np.maximum(-1.0 - c, 0.0)
+
+
+def acute_transmission(mu_min, mu_max):
+    """The smallest of min(mu, pi - mu) over a cycle, from the cycle's extremes of mu.
+
+    The one definition of the transmission-angle margin (metrics, summary and kernel use it;
+    min_j min(mu_j, pi - mu_j) = min(min mu, pi - max mu) exactly). [rad]
+    """
+    return np.minimum(mu_min, np.pi - mu_max)
+
+
+def transmission_extremes(kin: Kinematics) -> dict[str, np.ndarray]:
+    """Continuous extremes of both transmission angles over the revolution. [rad] (N,) each
+
+    The angle at E is monotone in |DF| and the angle at H in |GC| (law of cosines), so their
+    extremes are those of the distances: exact for |DF| (``df_range``), refined between samples
+    for |GC|.
+    """
+    x = kin.x
+    l4, l5, l8, l9 = x[:, 3], x[:, 4], x[:, 7], x[:, 8]
+    df_min, df_max = df_range(x)
+    (gc_min, _, _), (gc_max, _, _) = cycle_extremes(kin, np.abs(kin.G - kin.C), _q_GC)
+    out = {
+        "mu_DEF_min": transmission_angle(df_min, l4, l5),
+        "mu_DEF_max": transmission_angle(df_max, l4, l5),
+        "mu_GHC_min": transmission_angle(gc_min, l9, l8),
+        "mu_GHC_max": transmission_angle(gc_max, l9, l8),
+    }
+    for dyad in ("DEF", "GHC"):
+        out[f"min_transmission_{dyad}"] = acute_transmission(out[f"mu_{dyad}_min"], out[f"mu_{dyad}_max"])
+    out["mu_min"] = np.minimum(out["min_transmission_DEF"], out["min_transmission_GHC"])
+    return out
+
+
+def _theta10_samples(th: np.ndarray, winding: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Unwrapped theta10 at unwrapped sample indices (continued by ``winding`` turns). [rad]"""
+    M = th.shape[1]
+    return np.take_along_axis(th, idx % M, axis=1) + 2.0 * np.pi * winding[:, None] * (idx // M)
+
+
+def theta10_at(kin: Kinematics, th: np.ndarray, winding: np.ndarray, theta3: np.ndarray) -> np.ndarray:
+    """theta10 at one crank angle per design (any turn), on the unwrapped branch of ``th``. [rad]"""
+    M = th.shape[1]
+    j = np.floor(theta3 / (2.0 * np.pi / M)).astype(np.int64)
+    ref = _theta10_samples(th, winding, j[:, None])[:, 0]
+    return _q_theta10(kin.at(np.arange(th.shape[0]), theta3), ref)[0]
+
+
+def _window_slots(M: int, lo: np.ndarray, hi: np.ndarray):
+    """Slots of the crank window [lo, hi] (per design, any turn, lo <= hi < lo + 2 pi): slot 0
+    holds lo, slots 1..cnt the samples strictly inside, slot cnt + 1 holds hi.
+    -> T [rad], idx (unwrapped sample index of each slot), valid, cnt. (N, S) and (N,)"""
+    h = 2.0 * np.pi / M
+    jf = np.floor(lo / h).astype(np.int64) + 1
+    jl = np.ceil(hi / h).astype(np.int64) - 1
+    cnt = np.maximum(jl - jf + 1, 0)
+    slot = np.arange(int(cnt.max()) + 2)[None, :]
+    idx = jf[:, None] - 1 + slot
+    T = idx * h
+    rows = np.arange(lo.size)
+    T[:, 0] = lo
+    T[rows, cnt + 1] = hi
+    return T, idx, slot <= (cnt + 1)[:, None], cnt
+
+
+def window_theta10(kin, th, winding, lo, hi):
+    """Continuous extremes of theta10 over the crank window [lo, hi] (per design, any turn,
+    lo <= hi < lo + 2 pi): the window's ends evaluated on the closed form, stationary points
+    between samples refined. [rad] -> (min, max), (N,) each"""
+    N, M = th.shape
+    T, idx, valid, cnt = _window_slots(M, lo, hi)
+    V = _theta10_samples(th, winding, idx)
+    rows = np.arange(N)
+    for s in (np.zeros(N, dtype=np.int64), cnt + 1):
+        ref = V[rows, np.maximum(s - 1, 0)]
+        V[rows, s] = _q_theta10(kin.at(rows, T[rows, s]), ref)[0]
+    (vmin, _, _), (vmax, _, _) = _extremes(kin, T, V, valid, _q_theta10)
+    return vmin, vmax
+
+
+def window_x(kin: Kinematics, rows: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """Continuous extremes of the absolute X_P over the crank window [lo, hi] of the designs
+    ``rows`` (any turn). [mm] -> (min, max), (K,) each"""
+    M = kin.P.shape[1]
+    T, idx, valid, cnt = _window_slots(M, lo, hi)
+    Xs = kin.X_P[rows]
+    V = np.take_along_axis(Xs, idx % M, axis=1) - kin.spacing * (idx // M)
+    k = np.arange(rows.size)
+    for s in (np.zeros(rows.size, dtype=np.int64), cnt + 1):
+        V[k, s] = kin.at(rows, T[k, s]).X_P[:, 0]
+    (vmin, _, _), (vmax, _, _) = _extremes(kin, T, V, valid, _q_X, rows=rows)
+    return vmin, vmax
+
+
+#: depth step [mm] of the grid that brackets the hole width's stationary points before refinement
+HOLE_DEPTH_STEP = 2.5
+#: the stationary depth is refined to this bracket width [mm]
+HOLE_DEPTH_TOL = 1e-9
+#: planting depths over which the hole width is taken (paper section 4) [mm]
+HOLE_DEPTHS = (60.0, 100.0)
+
+
+def _branches(kin: Kinematics, rows: np.ndarray, j0: np.ndarray, level: np.ndarray):
+    """Entry and exit crossings of ``level`` by the path around the lowest sample j0, for the
+    designs ``rows``: the horizontal distance w = X_exit - X_entry [mm] and dw/d(level) [-].
+    Where the path stays below the level the whole revolution, w is one plant spacing (the
+    limit as the level reaches the highest point) and dw/d(level) is 0. (K,) each"""
+    T, _, _, first, last, everywhere, _ = _run_slots(kin, j0, level, True, rows)
+    w = np.full(rows.size, kin.spacing)
+    dw = np.zeros(rows.size)
+    n = np.flatnonzero(~everywhere)
+    if n.size:
+        ins = kin.at(rows[n], T[n, first[n] - 1])
+        out = kin.at(rows[n], T[n, last[n] + 1])
+        w[n] = out.X_P[:, 0] - ins.X_P[:, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = out.VX_P[:, 0] / out.VY_P[:, 0] - ins.VX_P[:, 0] / ins.VY_P[:, 0]
+        dw[n] = np.where(np.isfinite(slope), slope, 0.0)
+    return w, dw
+
+
+def hole_depth_nodes(depths: tuple[float, float]) -> np.ndarray:
+    """Depths [mm] at which the hole width is first found: ``depths`` every HOLE_DEPTH_STEP."""
+    d0, d1 = (float(v) for v in depths)
+    return np.linspace(d0, d1, max(2, int(np.ceil((d1 - d0) / HOLE_DEPTH_STEP)) + 1))
+
+
+def _illinois_depth(kin, rows, j0, y_lo, a, b, fa, fb):
+    """Depths in [a, b] where dw/dh = 0 (it changes sign: fa, fb), by the Illinois method.
+    Stops when the bracket is narrower than ``HOLE_DEPTH_TOL``. Returns the final bracket's two
+    ends [mm] (K,) each: where w itself jumps (the band around the lowest point merges with
+    another dip) the sign change is a jump, and w is taken on both sides of it."""
+    a, b, fa, fb = (np.array(v, dtype=np.float64) for v in (a, b, fa, fb))
+    side = np.zeros(rows.size)
+    active = np.arange(rows.size)
+    for _ in range(4 * NEWTON_ITERATIONS):
+        if active.size == 0:
+            break
+        A, B, FA, FB, sd = a[active], b[active], fa[active], fb[active], side[active]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            h = (A * FB - B * FA) / (FB - FA)
+        h = np.where(np.isfinite(h) & (h >= A) & (h <= B), h, 0.5 * (A + B))
+        _, f = _branches(kin, rows[active], j0[active], y_lo[active] + h)
+        left = np.sign(f) == np.sign(FA)
+        FB = np.where(left & (sd == 1), 0.5 * FB, FB)
+        FA = np.where(~left & (sd == -1), 0.5 * FA, FA)
+        A, FA = np.where(left, h, A), np.where(left, f, FA)
+        B, FB = np.where(left, B, h), np.where(left, FB, f)
+        a[active], b[active], fa[active], fb[active], side[active] = A, B, FA, FB, np.where(left, 1.0, -1.0)
+        active = active[(B - A > HOLE_DEPTH_TOL) & (f != 0)]
+    return a, b
+
+
+def hole_width_max(
+    kin: Kinematics, j_lo: np.ndarray, y_lo: np.ndarray, depths: tuple[float, float] = HOLE_DEPTHS
+) -> tuple[np.ndarray, np.ndarray]:
+    """Largest horizontal distance between the entry and exit branches of the absolute path
+    over planting depths ``depths`` above the lowest point (paper section 4), on the
+    continuous path.
+
+    The distance w(h) between the branches at depth h is found at depths every
+    ``HOLE_DEPTH_STEP`` mm (each crossing refined on the closed form); where dw/dh changes
+    sign between two of them the stationary depth is refined (Illinois method on dw/dh, the
+    branches' slopes VX/VY). The largest |w| over those and the interval's ends is returned.
+
+    Parameters
+    ----------
+    j_lo : int array (N,)
+        Sample index next to the lowest point. [-]
+    y_lo : array (N,)
+        Height of the lowest point. [mm]
+    depths : (float, float)
+        Planting depths, lowest first. [mm]
+
+    Returns
+    -------
+    width, depth : arrays (N,)
+        The largest |w| [mm] and the depth where it occurs [mm].
+    """
+    d0, d1 = (float(v) for v in depths)
+    nodes = hole_depth_nodes((d0, d1))
+    N = y_lo.size
+    rows = np.arange(N)
+    W = np.empty((N, nodes.size))
+    dW = np.empty((N, nodes.size))
+    for i, d in enumerate(nodes):
+        W[:, i], dW[:, i] = _branches(kin, rows, j_lo, y_lo + d)
+    best = np.abs(W).argmax(axis=1)
+    width, depth = np.abs(W[rows, best]), nodes[best]
+    n, i = np.nonzero(dW[:, :-1] * dW[:, 1:] < 0)
+    if n.size:
+        ends = _illinois_depth(kin, n, j_lo[n], y_lo[n], nodes[i], nodes[i + 1], dW[n, i], dW[n, i + 1])
+        for hs in ends:
+            w, _ = _branches(kin, n, j_lo[n], y_lo[n] + hs)
+            # a design may have several stationary depths: keep the largest
+            for k in np.flatnonzero(np.abs(w) > width[n]):
+                if abs(w[k]) > width[n[k]]:
+                    width[n[k]], depth[n[k]] = abs(w[k]), hs[k]
+    return width, depth
+
+
+def constraints(x: np.ndarray, kin: Kinematics, goals: Goals = Goals()) -> np.ndarray:
+    """Dead-point constraints g1..g4 (paper 3.3), normalised margins, g <= 0 feasible.
+
+    The paper asks that the triangles DEF and GHC exist at every crank position:
+
+        g1 = (|l4 - l5| - |DF|) / (l4 + l5)     g2 = (|DF| - (l4 + l5)) / (l4 + l5)
+        g3 = (|l8 - l9| - |GC|) / (l8 + l9)     g4 = (|GC| - (l8 + l9)) / (l8 + l9)
+
+    each taken at its worst over the revolution. The paper's printed g(1), g(2) are these
+    inequalities squared (|DF| = |l4 e(theta4) + l5 e(theta5)|); its g(3), g(4) are garbled in the
+    OCR and are derived here the same way for dyad 2, whose links are GH = l9 and CH = l8, so the
+    triangle is G H C with |GC| = |l8 e(theta8) + l9 e(theta9)|.
+
+    For dyad 1 the extremes of |DF| over the continuous revolution are exact (``df_range``); for
+    dyad 2 the extremes of |GC| are the sampled ones refined by a parabola through the three
+    samples around each. Where dyad 1 fails, G is continued with DEF collinear, so g3, g4 stay
+    graded. The optional g5 = (mu_min_required - mu_min) / (pi / 2), mu_min the smaller of
+    min(mu, pi - mu) over both dyads' transmission angles (continuous extremes, or over the
+    samples with ``goals.bands == "sampled"``).
+
+    Returns
+    -------
+    array (N, 4) or (N, 5)
+        [-] (dimensionless)
+    """
+    x = as_design_array(x)
+    l4, l5, l8, l9 = x[:, 3], x[:, 4], x[:, 7], x[:, 8]
+    df_min, df_max = df_range(x)
+    gc = np.abs(kin.G - kin.C)
+    gc_min = _parabolic_extreme(gc, gc.argmin(axis=1), +1.0)
+    gc_max = _parabolic_extreme(gc, gc.argmax(axis=1), -1.0)
+    g = [
+        (np.abs(l4 - l5) - df_min) / (l4 + l5),
+        (df_max - (l4 + l5)) / (l4 + l5),
+        (np.abs(l8 - l9) - gc_min) / (l8 + l9),
+        (gc_max - (l8 + l9)) / (l8 + l9),
+    ]
+    if goals.min_transmission is not None:
+        if check_bands(goals.bands) == "sampled":
+            mu = min_transmission(kin)
+        else:
+            mu = transmission_extremes(kin)["mu_min"]
+        g.append((goals.min_transmission - mu) / (np.pi / 2.0))
+    return np.stack(g, axis=1)
+
+
+def min_transmission(kin: Kinematics) -> np.ndarray:
+    """Smallest of min(mu, pi - mu) over the samples and both dyads. [rad] (N,)"""
+    per_dyad = [acute_transmission(mu.min(axis=1), mu.max(axis=1)) for mu in transmission(kin)]
+    return np.minimum(*per_dyad)
+
+
+def transmission(kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
+    """Transmission angles of dyad DEF (at E) and dyad GHC (at H). [rad] (N, M) each"""
+    return kin.transmission_DEF, kin.transmission_GHC
+
+
+def objectives(m: dict[str, np.ndarray], goals: Goals = Goals()) -> np.ndarray:
+    """The five goal functions f1..f5 (paper 3.2), all to be minimised.
+
+    f1 = height - H, f2 = d1 - lower_width, f3 = upper_width - d2 [mm];
+    f4 = max theta10 - theta10_max, f5 = theta10_min - min theta10 [deg].
+
+    Parameters
+    ----------
+    m : dict
+        Metrics from :func:`path_metrics` (``H``, ``d1``, ``d2``, ``theta10_min``,
+        ``theta10_max``). [mm], [rad]
+
+    Returns
+    -------
+    array (N, 5)
+        [mm, mm, mm, deg, deg]
+    """
+    return np.stack(
+        [
+            goals.height - m["H"],
+            m["d1"] - goals.lower_width,
+            goals.upper_width - m["d2"],
+            (m["theta10_max"] - goals.theta10_max) / DEG,
+            (goals.theta10_min - m["theta10_min"]) / DEG,
+        ],
+        axis=1,
+    )
+
+
+def path_metrics(kin: Kinematics, goals: Goals = Goals()) -> dict[str, np.ndarray]:
+    """The metrics the goal functions need: H, d1, d2, theta10 range, extreme points.
+
+    Returns a dict of (N,) arrays: ``H`` [mm], ``d1`` [mm] (width over j1..j2), ``d2`` [mm]
+    (width over k1..k2), ``W1_x``, ``W2_x`` (N, 2) the horizontal sides of the rectangles W1 and
+    W2 on the absolute path [mm], ``theta10_min``, ``theta10_max`` [rad], ``i_lowest``, ``i_highest``
+    (sample index of a and b, or the sample next to them) [-], ``theta3_lowest``,
+    ``theta3_highest`` [rad], ``Y_lowest``, ``Y_highest`` [mm]. With the continuous definition
+    (``goals.bands``, the default) also ``W1_ends``, ``W2_ends`` (N, 2): the crank angles where
+    the bands' edges cross the path (the first may be negative: the previous revolution) [rad].
+    """
+    if check_bands(goals.bands) == "continuous":
+        return _path_metrics_continuous(kin, goals)
+    Y = kin.Y_P
+    i_lo = Y.argmin(axis=1)
+    i_hi = Y.argmax(axis=1)
+    y_lo = Y.min(axis=1)
+    y_hi = Y.max(axis=1)
+    th10 = theta10_unwrapped(kin, 0.5 * (goals.theta10_min + goals.theta10_max))
+    rows = np.arange(Y.shape[0])
+    w1 = band_limits(kin, i_lo, Y <= (y_lo + goals.lower_band)[:, None])
+    w2 = band_limits(kin, i_hi, Y >= (y_hi - goals.upper_band)[:, None])
+    lowest, highest = (y_lo, kin.theta3[rows, i_lo], i_lo), (y_hi, kin.theta3[rows, i_hi], i_hi)
+    return _path_result(lowest, highest, w1, w2, th10.min(axis=1), th10.max(axis=1))
+
+
+def hole_width(kin: Kinematics, depth: float) -> np.ndarray:
+    """Horizontal distance between the entry and exit crossings of the line ``depth`` above
+    the lowest point (the hole the duckbill opens at that planting depth).
+
+    The crossings are interpolated linearly between the samples on either side; resolve finer
+    with more samples. NaN where the line does not cross the path on both sides.
+
+    Parameters
+    ----------
+    depth : float
+        Height of the line above the lowest point. [mm]
+
+    Returns
+    -------
+    array (N,)
+        [mm]
+    """
+    Y = kin.Y_P
+    M = Y.shape[1]
+    i_lo = Y.argmin(axis=1)
+    level = Y.min(axis=1) + depth
+    idx, window = band_window(i_lo, Y <= level[:, None])
+    X = absolute_x(kin, idx)
+    Yw = np.take_along_axis(Y, idx % M, axis=1)
+    L = window.shape[1]
+    first = window.argmax(axis=1)
+    last = L - 1 - window[:, ::-1].argmax(axis=1)
+    rows = np.arange(Y.shape[0])
+    closed = (last - first) < M - 1  # a whole revolution inside: no crossing
+    f0, l0 = np.maximum(first - 1, 0), np.minimum(last + 1, L - 1)
+
+    def cross(i_out, i_in):
+        y0, y1 = Yw[rows, i_out], Yw[rows, i_in]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = (level - y0) / (y1 - y0)
+        return X[rows, i_out] + u * (X[rows, i_in] - X[rows, i_out])
+
+    width = np.abs(cross(l0, last) - cross(f0, first))
+    return np.where(closed, width, np.nan)
+
+
+def swing_angle(kin: Kinematics, stages: Stages = Stages(), theta3_c: np.ndarray | None = None) -> np.ndarray:
+    """The duckbill's swing angle psi = theta10 - theta10(c) over the cycle samples, c the best
+    receiving point, theta10 continued along the cycle. [rad] (N, M)
+
+    ``theta3_c``: the crank angle of c per design (the metrics' ``theta3_c``) [rad]; None takes
+    it from ``stages``, anchored to the continuous lowest point where ``stages.anchor`` is None.
+    theta10(c) is then the closed form's value at c.
+    """
+    th10 = np.unwrap(kin.theta10, axis=1)
+    if theta3_c is None and stages.anchor is not None:
+        return th10 - periodic_interp(th10, stages.windows(np.zeros(1))["theta3_c"][0])[:, None]
+    if theta3_c is None:
+        (_, t_lo, _), _ = cycle_extremes(kin, kin.Y_P, _q_Y)
+        theta3_c = stages.windows(t_lo)["theta3_c"]
+    return th10 - theta10_at(kin, th10, theta10_winding(kin, th10), np.asarray(theta3_c))[:, None]
+
+
+def stage_metrics(
+    kin: Kinematics,
+    path: dict[str, np.ndarray],
+    stages: Stages = Stages(),
+    bands: str = "continuous",
+    depths: tuple[float, float] = HOLE_DEPTHS,
+    hole_width: np.ndarray | None = None,
+) -> dict[str, np.ndarray]:
+    """Swing angle, stage ranges and the state of P at the lowest point (paper section 4).
+
+    The swing angle of the duckbill is psi = theta10 - theta10(c): its turn away from the
+    attitude it has at the best receiving point c. With it the paper's statements of section 4
+    can be compared: psi(c) = 0 by definition, and the paper reports psi = 0 at the lowest point
+    a, 27.7 deg at the highest point b, -2.3..2.3 deg while planting and -2.4..2.2 deg while
+    receiving.
+
+    The windows follow ``stages``: anchored to each design's lowest point (the default) or fixed.
+
+    Returns a dict of (N,) arrays [rad, mm/s, mm/s^2]: ``planting_lo``, ``planting_hi``,
+    ``receiving_lo``, ``receiving_hi``, ``theta3_c`` (the crank windows used, see
+    ``Stages.windows``), ``psi_lowest``, ``psi_highest``,
+    ``psi_planting_min``/``max``, ``psi_receiving_min``/``max``, ``VX_lowest``, ``VY_lowest``,
+    ``AX_lowest``, ``AY_lowest``, ``mu_DEF_min``/``max``, ``mu_GHC_min``/``max``,
+    ``min_transmission_DEF``/``GHC`` (min(mu, pi - mu) of each dyad), ``mu_min`` (of both),
+    ``hole_width_max`` [mm] and ``hole_depth_at_max`` [mm] (``hole_width_max``, over ``depths``).
+
+    With ``bands="continuous"`` (the default) the windows' ends, the lowest point and the
+    transmission extremes lie on the continuous path (``window_theta10``,
+    ``transmission_extremes``); with ``"sampled"`` they are read off the samples (the paper's
+    way; then the window holds the samples inside it). The hole width is always the continuous
+    one, taken from the lowest point the definition gives. Given ``hole_width`` (N,) [mm], the
+    same designs' hole width computed elsewhere (the kernel's, which is tested against
+    ``hole_width_max``), it is taken as it is and ``hole_depth_at_max`` is NaN: the hole width
+    is most of this function's cost.
+    """
+    if check_bands(bands) == "continuous":
+        out = _stage_metrics_continuous(kin, path, stages)
+    else:
+        out = _stage_metrics_sampled(kin, path, stages)
+    if hole_width is None:
+        out["hole_width_max"], out["hole_depth_at_max"] = hole_width_max(
+            kin, path["i_lowest"], path["Y_lowest"], depths
+        )
+    else:
+        out["hole_width_max"] = np.asarray(hole_width, dtype=float).reshape(kin.P.shape[0])
+        out["hole_depth_at_max"] = np.full(kin.P.shape[0], np.nan)
+    return out
+
+
+def _stage_metrics_continuous(kin: Kinematics, path: dict[str, np.ndarray], stages: Stages):
+    N = kin.P.shape[0]
+    rows = np.arange(N)
+    out = stages.windows(path["theta3_lowest"])
+    th = np.unwrap(kin.theta10, axis=1)
+    wind = theta10_winding(kin, th)
+    th_c = theta10_at(kin, th, wind, out["theta3_c"])
+    out["psi_lowest"] = theta10_at(kin, th, wind, path["theta3_lowest"]) - th_c
+    out["psi_highest"] = theta10_at(kin, th, wind, path["theta3_highest"]) - th_c
+    for name in ("planting", "receiving"):
+        vmin, vmax = window_theta10(kin, th, wind, out[f"{name}_lo"], out[f"{name}_hi"])
+        out[f"psi_{name}_min"], out[f"psi_{name}_max"] = vmin - th_c, vmax - th_c
+    k = kin.at(rows, path["theta3_lowest"])
+    out["VX_lowest"] = vx_at(kin, path["theta3_lowest"], k)
+    out["VY_lowest"] = k.VY_P[:, 0]
+    out["AX_lowest"] = k.aP.real[:, 0]
+    out["AY_lowest"] = k.aP.imag[:, 0]
+    out.update(transmission_extremes(kin))
+    return out
+
+
+def vx_at(kin: Kinematics, theta3: np.ndarray, k: Kinematics | None = None) -> np.ndarray:
+    """Absolute horizontal velocity of P at one crank angle per design: the analytic VX_P, or
+    next to a dead point the central difference of X_P over +-VX_STEP. [mm/s] (N,)"""
+    rows = np.arange(theta3.size)
+    k = kin.at(rows, theta3) if k is None else k
+    vx = k.VX_P[:, 0].copy()
+    bad = np.flatnonzero(~_newton_ok(k))
+    if bad.size:
+        xp = kin.at(bad, theta3[bad] + VX_STEP).X_P[:, 0]
+        xm = kin.at(bad, theta3[bad] - VX_STEP).X_P[:, 0]
+        vx[bad] = (xp - xm) / (2.0 * VX_STEP) * kin.omega
+    return vx
+
+
+def _stage_metrics_sampled(kin: Kinematics, path: dict[str, np.ndarray], stages: Stages):
+    win = stages.windows(path["theta3_lowest"])
+    th10 = np.unwrap(kin.theta10, axis=1)
+    psi = th10 - periodic_interp(th10, win["theta3_c"])[:, None]
+    rows = np.arange(psi.shape[0])
+    i_lo, i_hi = path["i_lowest"], path["i_highest"]
+    out = dict(win)
+    out.update({"psi_lowest": psi[rows, i_lo], "psi_highest": psi[rows, i_hi]})
+    for name in ("planting", "receiving"):
+        inside = crank_window(kin.theta3, (win[f"{name}_lo"][:, None], win[f"{name}_hi"][:, None]))
+        out[f"psi_{name}_min"] = np.where(inside, psi, np.inf).min(axis=1)
+        out[f"psi_{name}_max"] = np.where(inside, psi, -np.inf).max(axis=1)
+    out["VX_lowest"] = kin.VX_P[rows, i_lo]
+    out["VY_lowest"] = kin.VY_P[rows, i_lo]
+    out["AX_lowest"] = kin.aP.real[rows, i_lo]
+    out["AY_lowest"] = kin.aP.imag[rows, i_lo]
+    mu1, mu2 = transmission(kin)
+    out["mu_DEF_min"], out["mu_DEF_max"] = mu1.min(axis=1), mu1.max(axis=1)
+    out["mu_GHC_min"], out["mu_GHC_max"] = mu2.min(axis=1), mu2.max(axis=1)
+    for dyad in ("DEF", "GHC"):
+        out[f"min_transmission_{dyad}"] = acute_transmission(out[f"mu_{dyad}_min"], out[f"mu_{dyad}_max"])
+    out["mu_min"] = min_transmission(kin)
+    return out
+
+
+def failure(kin: Kinematics, g: np.ndarray) -> list[dict | None]:
+    """Which dyad cannot be assembled, and over which crank angles, per design.
+
+    Dyad 1 is checked on the exact continuous |DF| range (g1, g2) and dyad 2 on the refined
+    |GC| extremes (g3, g4). Where a dyad fails, the crank angles of its first failing sample and
+    the share of failing samples are given. [deg] None for an assemblable design.
+    """
+    out: list[dict | None] = []
+    samples = {"DEF": kin.margin_DEF <= 0, "GHC": kin.margin_GHC <= 0}
+    for n in range(g.shape[0]):
+        result = None
+        for dyad, cols in (("DEF", (0, 1)), ("GHC", (2, 3))):
+            if np.any(g[n, list(cols)] >= 0):
+                bad = samples[dyad][n]
+                first = float(np.degrees(kin.theta3[n, bad.argmax()])) if bad.any() else None
+                result = {
+                    "dyad": dyad,
+                    "crank_deg": first,
+                    "share_of_cycle": float(bad.mean()),
+                    "reason": "dead point between samples" if first is None else "cannot close",
+                }
+                break
+        out.append(result)
+    return out
+
+
+#: Names of the acceptance constraints (issue 11), in order.
+ACCEPTANCE = ("a_swing_abs", "a_swing_range", "a_hole", "a_vx", "a_transmission", "a_height")
+
+
+@dataclass(frozen=True)
+class Acceptance:
+    """Practical limits a design must meet to be built (issue 11; core units).
+
+    Parameters
+    ----------
+    swing_abs_max : float
+        Largest |psi| over the planting stage: the seedling must stay upright. [rad] (3 deg;
+        paper-x -2.3..2.4 deg)
+    swing_range_max : float
+        Largest max - min of psi over the planting stage. [rad] (6 deg; paper-x 4.7 deg)
+    hole_width_max : float
+        Largest distance between the entry and exit branches over ``hole_depths``. [mm] (1.5 mm;
+        paper-x 1.12 mm in this model, the paper reports 0.15..0.91 mm)
+    hole_depths : (float, float)
+        Planting depths above the lowest point over which the hole width is taken. [mm] (60, 100)
+    vx_max_share : float
+        Largest |VX_P| at the lowest point as a share of the forward speed v. [-] (1/6: 0.05 m/s
+        at 0.3 m/s, zero-speed planting; the paper quotes 0.04 m/s)
+    min_transmission : float
+        Smallest acceptable min(mu, pi - mu) of each dyad over the cycle. [rad] (30 deg)
+    height_max : float
+        Largest path height H. [mm] (450 mm: 1.5 times the goal)
+    """
+
+    swing_abs_max: float = 3 * DEG
+    swing_range_max: float = 6 * DEG
+    hole_width_max: float = 1.5
+    hole_depths: tuple[float, float] = (60.0, 100.0)
+    vx_max_share: float = 1 / 6
+    min_transmission: float = 30 * DEG
+    height_max: float = 450.0
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad field."""
+        for name in ("swing_abs_max", "swing_range_max", "hole_width_max", "vx_max_share",
+                     "min_transmission", "height_max"):  # fmt: skip
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"Acceptance.{name} must be a positive finite number, got {value!r}")
+        d0, d1 = self.hole_depths
+        if not (np.isfinite(d0) and np.isfinite(d1) and 0 < d0 < d1):
+            raise ValueError(f"Acceptance.hole_depths must be 0 < lo < hi [mm], got {self.hole_depths!r}")
+
+    def limits(self, v: float) -> tuple[float, ...]:
+        """The six limits in the order of ``ACCEPTANCE``, the vx limit share * |v| [mm/s]."""
+        self.validate()
+        return (self.swing_abs_max, self.swing_range_max, self.hole_width_max,
+                self.vx_max_share * abs(v), self.min_transmission, self.height_max)  # fmt: skip
+
+
+def acceptance_margins(swing_abs, swing_range, hole, vx, mu_min, height, limits):
+    """The six graded acceptance margins, <= 0 passes: (value - limit) / scale, the scale of
+    each criterion its limit (the vx one at least 1 mm/s), the transmission margin reversed
+    (limit - value) / limit. Works on arrays and (compiled, in the kernel) on scalars. [-]"""
+    lim_abs, lim_range, lim_hole, lim_vx, lim_mu, lim_h = limits
+    return (
+        (swing_abs - lim_abs) / lim_abs,
+        (swing_range - lim_range) / lim_range,
+        (hole - lim_hole) / lim_hole,
+        (np.abs(vx) - lim_vx) / np.maximum(lim_vx, 1.0),
+        (lim_mu - mu_min) / lim_mu,
+        (height - lim_h) / lim_h,
+    )
+
+
+def acceptance_metrics(m: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The planting-stage swing range and largest |psi| from the stage metrics. [rad] (N,)"""
+    lo, hi = m["psi_planting_min"], m["psi_planting_max"]
+    return {"swing_planting_range": hi - lo, "swing_planting_abs_max": np.maximum(np.abs(lo), np.abs(hi))}
+
+
+def acceptance_constraints(metrics: dict[str, np.ndarray], acceptance: Acceptance, v: float) -> np.ndarray:
+    """The acceptance criteria as graded constraints, in the order of ``ACCEPTANCE``.
+
+    Parameters
+    ----------
+    metrics : dict
+        Path and stage metrics (``evaluate(...).metrics``, stages included). [mm, rad, mm/s]
+    acceptance : Acceptance
+        The limits.
+    v : float
+        Forward speed. [mm/s]
+
+    Returns
+    -------
+    array (N, 6)
+        [-], <= 0 passes; finite for every design, unassemblable ones included.
+    """
+    m = dict(metrics)
+    if "swing_planting_range" not in m:
+        m.update(acceptance_metrics(m))
+    mu = np.minimum(m["min_transmission_DEF"], m["min_transmission_GHC"])
+    cols = acceptance_margins(
+        m["swing_planting_abs_max"], m["swing_planting_range"], m["hole_width_max"], m["VX_lowest"], mu,
+        m["H"], acceptance.limits(v),
+    )  # fmt: skip
+    return np.stack(cols, axis=1)
+
+
+def constraint_names(goals: Goals = Goals(), acceptance: Acceptance | None = None) -> tuple[str, ...]:
+    """Names of the columns of G for these goals and (optional) acceptance limits."""
+    return goals.constraint_names + (ACCEPTANCE if acceptance is not None else ())
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Objectives, constraints and metrics of N designs (arrays (N,) unless noted)."""
+
+    x: np.ndarray  #: the designs, (N, 14) [mm, rad]
+    f: np.ndarray  #: goal functions f1..f5, (N, 5) [mm, mm, mm, deg, deg]
+    g: np.ndarray  #: constraints g1..g4 (g5) (a_* with acceptance), <= 0 feasible [-]
+    metrics: dict[str, np.ndarray]  #: path and stage metrics [mm, rad, mm/s, mm/s^2]
+    kinematics: Kinematics
+
+    @property
+    def assemblable(self) -> np.ndarray:
+        """True where both dyads close strictly over the whole cycle (g1..g4 < 0). [-]"""
+        return np.all(self.g[:, :4] < 0, axis=1)
+
+
+def evaluate(
+    x: np.ndarray,
+    mechanism: Mechanism = Mechanism(),
+    goals: Goals = Goals(),
+    samples: int = 360,
+    stages: Stages | None = Stages(),
+    acceptance: Acceptance | None = None,
+    hole_depths: tuple[float, float] | None = None,
+    hole_width: np.ndarray | None = None,
+) -> Evaluation:
+    """Evaluate N designs: kinematics over one revolution, metrics, f1..f5 and g.
+
+    This is the readable reference path; ``study.model.kernel`` computes F and G faster and is tested
+    against it.
+
+    Parameters
+    ----------
+    x : array (N, 14) or (14,)
+        Designs (l1..l9 [mm], theta1, theta2, alpha, beta, gamma [rad]).
+    samples : int
+        Crank samples over one revolution (paper: 360, one per degree). [-]
+    stages : Stages or None
+        Stage windows for the swing-angle and acceptance metrics; None skips those metrics
+        (unless ``acceptance`` is given: then the default ``Stages()``).
+    acceptance : Acceptance or None
+        With limits, G gets the six acceptance constraints (``ACCEPTANCE``) after g1..g4 (g5);
+        the hole width is taken over its ``hole_depths``.
+    hole_depths : (float, float) or None
+        Planting depths of the hole width [mm]; None: those of ``acceptance`` (or the paper's,
+        60..100 mm, without it).
+    hole_width : array (N,) or None
+        The designs' hole width [mm] over those depths computed elsewhere (``stage_metrics``);
+        None computes it here.
+
+    Returns
+    -------
+    Evaluation
+        With stages the metrics also hold the acceptance metrics ``swing_planting_range``,
+        ``swing_planting_abs_max`` [rad], ``hole_width_max`` [mm].
+    """
+    x = as_design_array(x)
+    check_bands(goals.bands)
+    if acceptance is not None:
+        acceptance.validate()
+        stages = Stages() if stages is None else stages
+    kin = solve(x, crank_grid(samples), mechanism)
+    m = path_metrics(kin, goals)
+    if stages is not None:
+        depths = (acceptance or Acceptance()).hole_depths if hole_depths is None else hole_depths
+        m.update(stage_metrics(kin, m, stages, goals.bands, depths, hole_width))
+        m.update(acceptance_metrics(m))
+    G = constraints(x, kin, goals)
+    if acceptance is not None:
+        G = np.hstack([G, acceptance_constraints(m, acceptance, mechanism.v)])
+    return Evaluation(x=x, f=objectives(m, goals), g=G, metrics=m, kinematics=kin)

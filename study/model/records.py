@@ -1,0 +1,139 @@
+"""Human-facing view of an evaluation: one flat record per design, units in every name.
+
+This is the edge between the core (mm, rad, mm/s) and users (mm, deg, m/s, m/s^2). The CLI,
+the Parquet writers and the report all take their columns from :func:`records`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from study.model.metrics import (
+    ACCEPTANCE,
+    OBJECTIVES,
+    Acceptance,
+    Evaluation,
+    acceptance_constraints,
+    failure,
+)
+from study.model.units import DESIGN_COLUMNS, from_core
+
+#: the objective columns f1..f5 of every stored row (a list, for pandas indexing)
+F_COLS = list(OBJECTIVES)
+
+#: metric key in the core -> (column name, factor from core units to the column's unit)
+_COLUMNS: dict[str, tuple[str, float]] = {
+    "H": ("height_mm", 1.0),
+    "d1": ("lower_width_mm", 1.0),
+    "d2": ("top_width_mm", 1.0),
+    "theta10_min": ("theta10_min_deg", 180.0 / np.pi),
+    "theta10_max": ("theta10_max_deg", 180.0 / np.pi),
+    "theta3_lowest": ("crank_at_lowest_deg", 180.0 / np.pi),
+    "theta3_highest": ("crank_at_highest_deg", 180.0 / np.pi),
+    "psi_lowest": ("swing_at_lowest_deg", 180.0 / np.pi),
+    "psi_highest": ("swing_at_highest_deg", 180.0 / np.pi),
+    "psi_planting_min": ("swing_planting_min_deg", 180.0 / np.pi),
+    "psi_planting_max": ("swing_planting_max_deg", 180.0 / np.pi),
+    "psi_receiving_min": ("swing_receiving_min_deg", 180.0 / np.pi),
+    "psi_receiving_max": ("swing_receiving_max_deg", 180.0 / np.pi),
+    "VX_lowest": ("vx_at_lowest_m_s", 1e-3),
+    "VY_lowest": ("vy_at_lowest_m_s", 1e-3),
+    "AX_lowest": ("ax_at_lowest_m_s2", 1e-3),
+    "AY_lowest": ("ay_at_lowest_m_s2", 1e-3),
+    "mu_DEF_min": ("mu_DEF_min_deg", 180.0 / np.pi),
+    "mu_DEF_max": ("mu_DEF_max_deg", 180.0 / np.pi),
+    "mu_GHC_min": ("mu_GHC_min_deg", 180.0 / np.pi),
+    "mu_GHC_max": ("mu_GHC_max_deg", 180.0 / np.pi),
+    "planting_lo": ("crank_planting_start_deg", 180.0 / np.pi),
+    "planting_hi": ("crank_planting_end_deg", 180.0 / np.pi),
+    "receiving_lo": ("crank_receiving_start_deg", 180.0 / np.pi),
+    "receiving_hi": ("crank_receiving_end_deg", 180.0 / np.pi),
+    "theta3_c": ("crank_at_c_deg", 180.0 / np.pi),
+    "swing_planting_range": ("swing_planting_range_deg", 180.0 / np.pi),
+    "swing_planting_abs_max": ("swing_planting_abs_max_deg", 180.0 / np.pi),
+    "hole_width_max": ("hole_width_max_mm", 1.0),
+    "min_transmission_DEF": ("min_transmission_DEF_deg", 180.0 / np.pi),
+    "min_transmission_GHC": ("min_transmission_GHC_deg", 180.0 / np.pi),
+}
+
+#: accept_* verdict -> the acceptance margins it needs at or below 0
+VERDICTS: dict[str, tuple[str, ...]] = {
+    "accept_swing": ("a_swing_abs", "a_swing_range"),
+    "accept_hole": ("a_hole",),
+    "accept_vx": ("a_vx",),
+    "accept_transmission": ("a_transmission",),
+    "accept_height": ("a_height",),
+}
+
+
+def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dict[str, np.ndarray]:
+    """Flat columns (N,) of an evaluation: design, f1..f5, g, metrics, flags. [units in names]
+
+    Where the evaluation has its stage metrics and ``acceptance`` is given, also the six
+    acceptance margins ``a_*`` (``metrics.ACCEPTANCE``, <= 0 passes), one verdict per limit
+    (``accept_swing``: both swing limits, ``accept_hole``, ``accept_vx``,
+    ``accept_transmission``, ``accept_height``) and ``accepted``: all of them and assemblable.
+    """
+    out: dict[str, np.ndarray] = {}
+    x_deg = from_core(ev.x)
+    for k, name in enumerate(DESIGN_COLUMNS):
+        out[name] = x_deg[:, k]
+    for k, name in enumerate(OBJECTIVES):
+        out[name] = ev.f[:, k]
+    for k in range(ev.g.shape[1]):
+        out[f"g{k + 1}"] = ev.g[:, k]
+    for key, (name, factor) in _COLUMNS.items():
+        if key in ev.metrics:
+            out[name] = ev.metrics[key] * factor
+    out["theta10_range_deg"] = out["theta10_max_deg"] - out["theta10_min_deg"]
+    out["assemblable"] = ev.assemblable
+    if acceptance is not None and "hole_width_max" in ev.metrics:
+        a = acceptance_constraints(ev.metrics, acceptance, ev.kinematics.v)
+        for k, name in enumerate(ACCEPTANCE):
+            out[name] = a[:, k]
+        for verdict, names in VERDICTS.items():
+            out[verdict] = np.all([out[n] <= 0 for n in names], axis=0)
+        out["accepted"] = np.all([out[v] for v in VERDICTS], axis=0) & ev.assemblable
+    return out
+
+
+def records(ev: Evaluation) -> list[dict]:
+    """One JSON-ready dict per design, with the keys the CLI promises."""
+    cols = columns(ev)
+    fails = failure(ev.kinematics, ev.g)
+    out = []
+    for n in range(ev.f.shape[0]):
+        rec = {
+            "design": {name: float(cols[name][n]) for name in DESIGN_COLUMNS},
+            "assemblable": bool(cols["assemblable"][n]),
+            "failure": fails[n],
+        }
+        for name, values in cols.items():
+            if name in DESIGN_COLUMNS or name == "assemblable":
+                continue
+            if values.dtype == bool:
+                rec[name] = bool(values[n])
+                continue
+            if name in OBJECTIVES or (name.startswith("g") and name[1:].isdigit()):
+                continue
+            rec[name] = float(values[n])
+        rec["f"] = [float(v) for v in ev.f[n]]
+        rec["g"] = [float(v) for v in ev.g[n]]
+        if "min_transmission_DEF_deg" in cols:
+            rec["min_transmission_angle_deg"] = [
+                float(cols["min_transmission_DEF_deg"][n]),
+                float(cols["min_transmission_GHC_deg"][n]),
+            ]
+        out.append(rec)
+    return out
+
+
+def stage_windows_deg(metrics: dict, n: int = 0) -> dict[str, tuple[float, float]]:
+    """The crank windows of design ``n``'s planting and receiving stages, as the metrics located
+    them (``planting_lo`` .. ``receiving_hi``), each start in [0, 360) and its end after it (a
+    window may run past 360). [deg]"""
+    out = {}
+    for name in ("planting", "receiving"):
+        lo, hi = float(np.degrees(metrics[f"{name}_lo"][n])), float(np.degrees(metrics[f"{name}_hi"][n]))
+        out[name] = (lo % 360.0, lo % 360.0 + (hi - lo))
+    return out

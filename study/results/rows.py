@@ -1,0 +1,72 @@
+"""The stored rows: the columns of N designs, with their verdicts, as every result file holds them.
+
+Every value comes from the reference model (``study.model.metrics.evaluate``) with the model of
+the configuration, the hole width from the compiled kernel; units in every column name
+(``study.model.records``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from study.inputs.config import Config
+from study.inputs.designs import bounds_deg, named_design_deg
+from study.model.kernel import KERNEL_METRICS, evaluate_fg
+from study.model.metrics import Evaluation, evaluate
+from study.model.records import columns
+from study.model.units import to_core
+from study.results.fronts import no_worse_everywhere
+from study.search.problem import dominates
+
+
+def reference_row(cfg: Config) -> pd.Series:
+    """Paper-x's columns at the configured operating point: the reference of
+    ``beats_paper_everywhere``."""
+    ev = evaluate_rows(to_core(named_design_deg("paper-x"))[None, :], cfg)
+    return pd.DataFrame(columns(ev, cfg.acceptance)).iloc[0]
+
+
+def evaluate_rows(x: np.ndarray, cfg: Config) -> Evaluation:
+    """The reference evaluation (``study.model.metrics.evaluate``) of N designs to store, with the
+    model of ``cfg`` and the hole width from the compiled kernel.
+
+    The hole width is about three quarters of the reference path's cost; the kernel computes
+    the same quantity (tested against ``metrics.hole_width_max``) over
+    ``cfg.acceptance.hole_depths``. With ``[goals] bands = "sampled"`` (which the kernel does
+    not compute) the reference computes it too.
+    """
+    hole = None
+    if cfg.goals.bands == "continuous":
+        acc = np.empty((len(x), len(KERNEL_METRICS)))
+        evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=acc)
+        hole = acc[:, KERNEL_METRICS.index("hole_width_max")]
+    return evaluate(
+        x, **cfg.model, samples=cfg.samples, hole_depths=cfg.acceptance.hole_depths, hole_width=hole
+    )
+
+
+def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 256) -> pd.DataFrame:
+    """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name.
+
+    Every value comes from the reference path with the model of ``cfg`` (``evaluate_rows``: the
+    hole width from the kernel); the verdicts ``accepted`` (the limits of ``cfg.acceptance``),
+    ``dominates_paper``, ``meets_all_goals`` and ``beats_paper_everywhere`` (better than paper-x
+    in f1..f5 and no worse in each acceptance metric, ``study.results.fronts.no_worse_everywhere``), in
+    chunks of ``chunk`` designs (they bound the (chunk, samples) complex arrays' memory; each
+    design's values do not depend on the others in its chunk).
+    """
+    empty = len(x) == 0
+    if empty:  # the same columns, no rows: evaluate one placeholder design and drop it
+        x = to_core(bounds_deg()[0])[None, :]
+    paper = reference_row(cfg)
+    parts = []
+    for start in range(0, len(x), chunk):
+        ev = evaluate_rows(x[start : start + chunk], cfg)
+        df = pd.DataFrame(columns(ev, cfg.acceptance))
+        df["dominates_paper"] = ev.assemblable & dominates(ev.f, f_paper)
+        df["meets_all_goals"] = ev.assemblable & np.all(ev.f <= 0, axis=1)
+        df["beats_paper_everywhere"] = df["dominates_paper"] & no_worse_everywhere(df, paper)
+        parts.append(df)
+    df = parts[0] if len(parts) == 1 else pd.concat(parts, ignore_index=True)
+    return df.iloc[:0] if empty else df

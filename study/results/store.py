@@ -1,0 +1,194 @@
+"""Atomic file writing and the study metadata in Parquet files (the shell's I/O helpers).
+
+Every product is written to a unique temporary file beside its target, flushed to disk and
+renamed: whole or not at all, and two writers never share a temporary name.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import platform
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from study import __version__
+from study.errors import InputError
+
+META_KEY = b"study"
+#: version of the layout of result files; written into every result's study metadata.
+#: 2: study metadata carries ``schema_version`` (files without it are version 1).
+SCHEMA_VERSION = 2
+
+
+@contextmanager
+def atomic_path(path: Path) -> Iterator[Path]:
+    """A unique temporary path beside ``path`` to write to; renamed onto ``path`` on success.
+
+    The temporary file keeps the target's suffix (so writers that infer a format from it, such
+    as matplotlib or Pillow, still do), is flushed to disk before the rename, and is removed
+    when the block raises.
+
+    Parameters
+    ----------
+    path : Path
+        The target file; its folder is created when missing.
+
+    Yields
+    ------
+    Path
+        The temporary file to write.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}")
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        _fsync(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    _fsync_dir(path.parent)
+
+
+def _fsync(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _fsync_dir(folder: Path) -> None:
+    """Make the rename itself durable (where the platform allows a folder to be synced)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_parquet(df: pd.DataFrame, path: Path, meta: dict) -> Path:
+    """Write ``df`` with ``meta`` (JSON, plus ``schema_version``) in the file metadata, atomically."""
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    meta = {**meta, "schema_version": SCHEMA_VERSION}
+    table = table.replace_schema_metadata(
+        {
+            **(table.schema.metadata or {}),
+            META_KEY: json.dumps(meta, default=_json_default).encode(),
+        }
+    )
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
+    return path
+
+
+class UnreadableResult(InputError):
+    """A result file that exists but cannot be read (truncated, not Parquet, no study metadata)."""
+
+
+def read_meta(path: Path) -> dict:
+    """The study metadata stored in a Parquet file; UnreadableResult naming the file if it has none."""
+    try:
+        return json.loads(pq.read_schema(path).metadata[META_KEY])
+    except FileNotFoundError:
+        raise
+    except Exception as exc:  # pyarrow raises several kinds for a damaged file
+        raise UnreadableResult(f"result file {str(path)!r} cannot be read ({_short(exc)})") from None
+
+
+def read_table(path: Path) -> pd.DataFrame:
+    """A Parquet file or folder of files as one DataFrame; UnreadableResult naming the first file
+    that cannot be read, never a pyarrow traceback."""
+    path = Path(path)
+    files = sorted(path.rglob("*.parquet")) if path.is_dir() else [path]
+    for f in files:
+        read_meta(f)
+    try:
+        return pd.read_parquet(path)
+    except FileNotFoundError:
+        raise InputError(f"result {str(path)!r} does not exist: run `make pareto` first") from None
+    except Exception as exc:
+        raise UnreadableResult(f"result {str(path)!r} cannot be read ({_short(exc)})") from None
+
+
+def _short(exc: Exception) -> str:
+    return str(exc).strip().splitlines()[0][:200] if str(exc).strip() else type(exc).__name__
+
+
+def _json_default(o):
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, np.floating):
+        return float(o)
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o))
+
+
+def write_text_atomic(path: Path, text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary file and a rename: whole or not at all."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return path
+
+
+@contextlib.contextmanager
+def results_lock(root: Path):
+    """Hold the lock of a results folder while a campaign writes into it.
+
+    An advisory ``fcntl`` lock on ``root/.lock``: released by the system when the holder ends,
+    however it ends, so a killed campaign leaves no stale lock. A second campaign on the same
+    folder gets InputError at once, naming the holder (process id, host, start time).
+    """
+    import fcntl
+    import socket
+    import time
+
+    root.mkdir(parents=True, exist_ok=True)
+    path = root / ".lock"
+    fh = open(path, "a+")
+    try:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            raise InputError(
+                f"results folder {str(root)!r} is in use by {holder}; wait for it or pass --out DIR"
+            ) from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()} on {socket.gethostname()} since {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
+        fh.flush()
+        yield path
+    finally:
+        fh.close()
+
+
+def versions() -> dict[str, str]:
+    """The versions of the study and the libraries that shape its results (file metadata)."""
+    import numba
+    import pymoo
+
+    return {
+        "study": __version__, "pymoo": pymoo.__version__, "numpy": np.__version__,
+        "numba": numba.__version__, "pandas": pd.__version__, "pyarrow": pa.__version__,
+        "python": platform.python_version(),
+    }  # fmt: skip

@@ -1,0 +1,469 @@
+"""One optimisation run: a goal-attainment hybrid phase, then NSGA-II or NSGA-III (pymoo).
+
+Why a hybrid phase. Plain NSGA-II and NSGA-III from random starts spread their fronts over the
+huge range the five objectives span within the bounds (f2 alone runs from -20 to several hundred
+mm) and do not reach the small region where every goal is met. The phase below aims a few
+independent searches at the goals first, each along its own direction, and gives the NSGA its
+winners together with random designs; the NSGA then spreads them into a front. The problem is
+unchanged: five objectives, the paper's bounds, no goal turned into a constraint, no seeding with
+the paper's design. All designs evaluated in either phase count toward the run's evaluations.
+
+Hybrid phase. For each direction u of a Das-Dennis set in 5-D, with weights
+w = floor + (1 - floor) u, differential evolution (DE/rand/1/bin with pymoo's DE operators and
+replacement, :func:`de_phase`) minimises the achievement scalarising function
+ASF(x) = max_i f_i(x) / (w_i s_i) (goals 0, scales s from the configuration) under the same
+constraints g <= 0, starting from random designs drawn with the run's seed. The directions'
+populations are independent but step together: one generation of all of them is one
+evaluation of every trial design (15 x 40 = 600 in the default configuration).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.algorithms.moo.nsga3 import NSGA3
+from pymoo.algorithms.moo.rnsga2 import RNSGA2
+from pymoo.algorithms.moo.rnsga3 import RNSGA3
+from pymoo.core.callback import Callback
+from pymoo.indicators.hv import HV
+from pymoo.optimize import minimize
+from pymoo.util.ref_dirs import get_reference_directions
+
+from study.inputs.config import ALGORITHMS
+from study.search.indicators import archive_indicators
+from study.search.problem import MechanismProblem, dominates, make_problem, nondominated, random_designs
+
+
+@dataclass
+class RunResult:
+    """Everything a run produced, as arrays (the campaign writes them)."""
+
+    algorithm: str
+    seed: int
+    X: np.ndarray  #: final non-dominated feasible designs, core units (n, 14)
+    archive_X: np.ndarray  #: every non-dominated feasible design seen (m, 14)
+    archive_F: np.ndarray = field(default_factory=lambda: np.empty((0, 5)))  #: their f1..f5 (m, 5)
+    everywhere_X: np.ndarray = field(default_factory=lambda: np.empty((0, 14)))  #: beating paper-x everywhere
+    history: dict[str, list] = field(default_factory=dict)  #: per recorded generation
+    snapshots: list[np.ndarray] = field(default_factory=list)  #: front F at each record
+    n_evals: int = 0
+    first_dominating: int | None = None
+    first_meeting_goals: int | None = None
+    first_everywhere: int | None = None
+    wall_s: float = 0.0
+    hybrid_evals: int = 0
+    #: the archive's indicators (study.search.indicators.archive_indicators) over the whole run, DE phase
+    #: included: ``phase`` ("de" or "nsga"), ``evaluations`` and one list per indicator
+    archive_history: dict[str, list] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)  #: where the wall time went [s]
+
+
+#: pymoo 0.6.2's DE defaults (``pymoo.algorithms.soo.nonconvex.de.Variant``): F = 0.5 for every
+#: trial (no dither, no jitter), and polynomial mutation (eta 20) of 10 % of the trials, each
+#: variable with probability 1 / n_var, at least one; the crossover rate CR is the study's 0.9.
+DE_F = 0.5
+DE_CR = 0.9
+DE_MUTATION_PROB = 0.1
+DE_MUTATION_ETA = 20.0
+
+
+def _polynomial_mutation(X: np.ndarray, lb: np.ndarray, ub: np.ndarray, rng: np.random.Generator) -> None:
+    """pymoo's PM with DE's settings, in place on the rows of X (n, n_var) it picks."""
+    n, n_var = X.shape
+    rows = np.flatnonzero(rng.random(n) <= DE_MUTATION_PROB)
+    if not rows.size:
+        return
+    mut = rng.random((rows.size, n_var)) < min(0.5, 1.0 / n_var)
+    none = ~mut.any(axis=1)
+    mut[np.flatnonzero(none), rng.integers(n_var, size=int(none.sum()))] = True
+    r, j = np.nonzero(mut)
+    x, lo, hi = X[rows[r], j], lb[j], ub[j]
+    d1, d2 = (x - lo) / (hi - lo), (hi - x) / (hi - lo)
+    u = rng.random(x.shape)
+    p = 1.0 / (DE_MUTATION_ETA + 1.0)
+    e = DE_MUTATION_ETA + 1.0
+    low = u <= 0.5
+    dq = np.where(
+        low,
+        (2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1) ** e) ** p - 1.0,
+        1.0 - (2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2) ** e) ** p,
+    )
+    X[rows[r], j] = np.clip(x + dq * (hi - lo), lo, hi)
+
+
+def de_trials(X: np.ndarray, lb: np.ndarray, ub: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """DE/rand/1/bin trial vectors of D independent populations at once, as pymoo's DE makes them.
+
+    For target i: donor = x_r0 + F (x_r1 - x_r2), r0, r1, r2 distinct and not i (drawn with
+    replacement only when the population has fewer than 4 members); a donor component outside
+    the bounds is drawn uniformly between the bound and x_r0 (pymoo's ``repair_random_init``);
+    binomial crossover with CR takes at least one component from the donor; then pymoo's
+    polynomial mutation of DE (see ``DE_MUTATION_PROB``).
+
+    Parameters
+    ----------
+    X : array (D, P, n_var)
+        D populations of P designs each. [core units]
+    lb, ub : array (n_var,)
+        Bounds. [core units]
+
+    Returns
+    -------
+    array (D, P, n_var)
+        The trial designs, within the bounds. [core units]
+    """
+    D, P, n_var = X.shape
+    keys = rng.random((D, P, P))
+    keys[:, np.arange(P), np.arange(P)] = np.inf  # the target itself comes last
+    order = np.argsort(keys, axis=2)
+    others = max(P - 1, 1)
+    r = order[:, :, [k % others for k in range(3)]]  # (D, P, 3)
+    d = np.arange(D)[:, None]
+    base, a, b = X[d, r[..., 0]], X[d, r[..., 1]], X[d, r[..., 2]]
+    donor = base + DE_F * (a - b)
+    low, high = donor < lb, donor > ub
+    if low.any():
+        donor[low] = (lb + rng.random(donor.shape) * (base - lb))[low]
+    if high.any():
+        donor[high] = (ub - rng.random(donor.shape) * (ub - base))[high]
+    cross = rng.random((D, P, n_var)) < DE_CR
+    none = ~cross.any(axis=2)
+    dd, pp = np.nonzero(none)
+    cross[dd, pp, rng.integers(n_var, size=dd.size)] = True
+    trial = np.where(cross, donor, X)
+    flat = trial.reshape(D * P, n_var)
+    _polynomial_mutation(flat, lb, ub, rng)
+    return flat.reshape(D, P, n_var)
+
+
+def _violation(G: np.ndarray) -> np.ndarray:
+    """pymoo's constraint violation: the sum of the positive g. [-]"""
+    return np.maximum(G, 0.0).sum(axis=-1)
+
+
+def de_phase(
+    problem: MechanismProblem,
+    start: np.ndarray,
+    scales: np.ndarray,
+    n_gen: int,
+    rng: np.random.Generator,
+    on_generation=None,
+) -> np.ndarray:
+    """Minimise ASF_d(x) = max_i f_i(x) / scales_d,i along D directions at once (DE/rand/1/bin).
+
+    Every generation evaluates all D x P trial designs in one call of ``problem.evaluate_fg``
+    (so the run's archive and counters see them all). Replacement as pymoo's DE: a trial
+    replaces its target if it is feasible and the target is not, if both are infeasible and its
+    constraint violation is smaller, or if both are feasible and its ASF is smaller; never a
+    trial equal to a member of its population. ``n_gen`` counts the start population as the
+    first generation, as pymoo does.
+
+    Parameters
+    ----------
+    start : array (D, P, 14)
+        Start populations. [mm, rad]
+    scales : array (D, 5)
+        w_d s per direction: the ASF's divisors. [mm, mm, mm, deg, deg]
+    on_generation : callable, optional
+        Called as ``on_generation(k)`` after the evaluation of generation k = 1 .. n_gen.
+
+    Returns
+    -------
+    array (k, 14)
+        Per direction (in order), the best feasible design of the last population (smallest
+        ASF, the first on ties); a direction without a feasible design gives none. [mm, rad]
+    """
+    D, P, n_var = start.shape
+    if n_gen < 1 or P < 1:
+        return np.empty((0, n_var))
+    lb, ub = problem.xl, problem.xu
+
+    def evaluate(X):
+        F, G = problem.evaluate_fg(X.reshape(D * P, n_var))
+        asf = np.max(F.reshape(D, P, -1) / scales[:, None, :], axis=2)
+        cv = _violation(G).reshape(D, P)
+        return asf, cv
+
+    X = start.copy()
+    asf, cv = evaluate(X)
+    if on_generation is not None:
+        on_generation(1)
+    for k in range(2, n_gen + 1):
+        T = de_trials(X, lb, ub, rng)
+        asf_t, cv_t = evaluate(T)
+        feas, feas_t = cv <= 0, cv_t <= 0
+        better = (~feas & ~feas_t & (cv_t < cv)) | (~feas & feas_t) | (feas & feas_t & (asf_t < asf))
+        if better.any():  # pymoo never lets a duplicate of a population member in
+            dup = np.all(T[:, :, None, :] == X[:, None, :, :], axis=3).any(axis=2)
+            better &= ~dup
+        X[better], asf[better], cv[better] = T[better], asf_t[better], cv_t[better]
+        if on_generation is not None:
+            on_generation(k)
+    winners = []
+    for d in range(D):
+        ok = np.flatnonzero(cv[d] <= 0)
+        if ok.size:
+            winners.append(X[d, ok[np.argmin(asf[d, ok])]])
+    return np.array(winners) if winners else np.empty((0, n_var))
+
+
+class _BeyondPaper:
+    """The run's problem seen from paper-x: f - f_paper-x, under its constraints and "no worse than
+    paper-x" in each acceptance metric (``study.results.fronts.no_worse_margins``). Every evaluation goes
+    through the run's problem, so its archives and counters see it. Duck-types what
+    :func:`de_phase` reads."""
+
+    def __init__(self, problem: MechanismProblem):
+        self.problem, self.xl, self.xu, self.n_var = problem, problem.xl, problem.xu, problem.n_var
+
+    def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        from study.search.pareto import no_worse_margins
+
+        F, G = self.problem.evaluate_fg(x)
+        margins = no_worse_margins(self.problem.last_metrics, self.problem.a_paper)
+        return F - self.problem.f_paper, np.hstack([G, margins])
+
+
+def hv_normalise(F: np.ndarray, ideal: np.ndarray, nadir: np.ndarray) -> np.ndarray:
+    """Map objectives into the fixed normalisation shared by all runs. [-]"""
+    return (F - ideal) / (nadir - ideal)
+
+
+def record_archive(problem: MechanismProblem, ideal: np.ndarray, result: RunResult, phase: str) -> dict:
+    """Append the archive's indicators now to ``result.archive_history``; return them."""
+    ind = archive_indicators(problem.archive.F, problem.f_paper, ideal)
+    ah = result.archive_history
+    ah.setdefault("phase", []).append(phase)
+    ah.setdefault("evaluations", []).append(problem.n_evals)
+    for key, value in ind.items():
+        ah.setdefault(key, []).append(value)
+    return ind
+
+
+class _History(Callback):
+    def __init__(self, problem: MechanismProblem, every: int, ideal, nadir, result: RunResult):
+        super().__init__()
+        self.problem, self.every, self.result = problem, every, result
+        self.ideal, self.nadir = np.asarray(ideal), np.asarray(nadir)
+        self.hv = HV(ref_point=np.full(5, 1.1))
+        self.seconds = 0.0  #: wall time spent recording [s]
+
+    def record(self, n_gen: int, F: np.ndarray, G: np.ndarray) -> None:
+        feasible = np.all(G <= 0, axis=1)
+        front = F[feasible]
+        front = front[nondominated(front)] if front.size else front
+        h = self.result.history
+        h.setdefault("generation", []).append(n_gen)
+        h.setdefault("evaluations", []).append(self.problem.n_evals)
+        h.setdefault("hypervolume", []).append(
+            float(self.hv(hv_normalise(front, self.ideal, self.nadir))) if len(front) else 0.0
+        )
+        h.setdefault("n_nondominated", []).append(len(front))
+        h.setdefault("archive_size", []).append(len(self.problem.archive.F))
+        # convergence measured on the archive (issue 12 item 3): never falls within a run
+        for key, value in record_archive(self.problem, self.ideal, self.result, "nsga").items():
+            h.setdefault(key, []).append(value)
+        self.result.snapshots.append(front)
+
+    def notify(self, algorithm):
+        if algorithm.n_gen % self.every == 0 or algorithm.n_gen == 1:
+            t, merged = time.perf_counter(), self.problem.archive.merge_s
+            pop = algorithm.pop
+            self.record(algorithm.n_gen, self.problem.raw(pop.get("F")), pop.get("G"))
+            # the archive's merge (for its size) is counted as the archive's time
+            self.seconds += time.perf_counter() - t - (self.problem.archive.merge_s - merged)
+
+
+def make_algorithm(name: str, cfg: dict, initial: np.ndarray, problem: MechanismProblem):
+    """NSGA-II or NSGA-III, plain or aimed at the goal point, started from ``initial``.
+
+    ``variant = "reference-point"`` uses pymoo's R-NSGA-II (crowding replaced by the distance to
+    the goal point f = 0, epsilon clustering) and R-NSGA-III (reference directions shrunk around
+    the goal point by ``mu``); pymoo's default operators (SBX, polynomial mutation) otherwise.
+    """
+    c = cfg[name] if name in ALGORITHMS else {}
+    goal = problem.seen_by_algorithm(aspiration_points(cfg, problem.f_paper))
+    if name == "nsga2":
+        if c.get("variant", "plain") == "reference-point":
+            return RNSGA2(
+                ref_points=goal, epsilon=c["epsilon"], normalization=c["normalization"],
+                pop_size=c["pop_size"], sampling=initial,
+            )  # fmt: skip
+        return NSGA2(pop_size=c["pop_size"], sampling=initial)
+    if name == "nsga3":
+        ref_dirs = get_reference_directions("das-dennis", 5, n_partitions=c["n_partitions"])
+        if c.get("variant", "plain") == "reference-point":
+            return RNSGA3(ref_points=goal, pop_per_ref_point=len(ref_dirs), mu=c["mu"], sampling=initial)
+        return NSGA3(ref_dirs=ref_dirs, pop_size=c["pop_size"], sampling=initial)
+    raise ValueError(f"unknown algorithm {name!r}; known: {', '.join(ALGORITHMS)}")
+
+
+def aspiration_points(cfg: dict, f_paper: np.ndarray) -> np.ndarray:
+    """Reference points of the reference-point variants. [mm, mm, mm, deg, deg] (k, 5)
+
+    ``aspiration`` lies beyond the goals (f = 0) in every objective; ``beyond_paper`` is a
+    margin below the paper's own objective values (its design evaluated by this model), so the
+    algorithms also aim at designs that are better than the paper's in all five objectives.
+    Only objective values enter, never the paper's design itself.
+    """
+    c = cfg["campaign"]
+    points = [np.asarray(c["aspiration"], dtype=float)]
+    if "beyond_paper" in c:
+        points.append(f_paper - np.asarray(c["beyond_paper"], dtype=float))
+    return np.array(points)
+
+
+def hybrid_directions(cfg: dict) -> np.ndarray:
+    """Weights w of the hybrid phase, one row per direction. [-]"""
+    h = cfg["hybrid"]
+    u = get_reference_directions("das-dennis", 5, n_partitions=h["directions_partitions"])
+    return h["direction_floor"] + (1.0 - h["direction_floor"]) * u
+
+
+def everywhere_directions(cfg) -> np.ndarray:
+    """Weights w of the engineering study's second DE phase (aimed at designs beating paper-x
+    everywhere), one row per direction: Das-Dennis with ``[hybrid] everywhere_partitions``,
+    floored like the first phase's. [-]"""
+    h = cfg["hybrid"]
+    u = get_reference_directions("das-dennis", 5, n_partitions=h.get("everywhere_partitions", 1))
+    return h["direction_floor"] + (1.0 - h["direction_floor"]) * u
+
+
+def _join(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Two sets of winners (k, 14), either possibly empty, one after the other."""
+    return np.vstack([a, b]) if len(a) and len(b) else (a if len(a) else b)
+
+
+def archive_starts(initial: np.ndarray, k: int, problem: MechanismProblem, rng: np.random.Generator):
+    """The NSGA's initial population with its rows after the first ``k`` (the DE winners) taken
+    from the run's own archive: its designs better than paper-x in all five objectives, a random
+    choice (``rng``) where there are more than rows; random designs stay where there are fewer.
+    Only paper-x's objective values enter, never its design. [mm, rad] (pop_size, 14)"""
+    problem.archive.flush()
+    beyond = np.flatnonzero(dominates(problem.archive.F, problem.f_paper))
+    n = min(len(beyond), len(initial) - k)
+    if n <= 0:
+        return initial
+    out = initial.copy()
+    out[k : k + n] = problem.archive.X[rng.choice(beyond, n, replace=False)]
+    return out
+
+
+def extra_phases(cfg) -> dict[str, int]:
+    """The engineering study's DE phases after the first, each by the ``[hybrid]`` key of its
+    generations, with its number of populations (of ``[hybrid] pop_size`` each); empty for the
+    paper study and for a phase switched off (0 generations). [-]
+
+    - ``everywhere_n_gen``: aimed at designs beating paper-x everywhere (``_BeyondPaper``), one
+      population per direction of :func:`everywhere_directions`;
+    - ``attainment_n_gen``: aimed at the goals along one direction, ``attainment_scales``
+      (goal attainment: max_i f_i / s_i), ``attainment_populations`` independent populations.
+    """
+    h = cfg["hybrid"]
+    if not getattr(cfg, "constrained", False):
+        return {}
+    phases = {"everywhere_n_gen": len(everywhere_directions(cfg)),
+              "attainment_n_gen": h.get("attainment_populations", 0)}  # fmt: skip
+    return {k: n for k, n in phases.items() if h.get(k, 0) > 0 and n > 0}
+
+
+def extra_evaluations(cfg, hybrid: dict | None = None) -> int:
+    """Evaluations of the engineering study's extra DE phases (:func:`extra_phases`) with the
+    generations of ``hybrid`` (default ``cfg["hybrid"]``). [-]"""
+    h = cfg["hybrid"] if hybrid is None else hybrid
+    return sum(n * h["pop_size"] * h[key] for key, n in extra_phases(cfg).items())
+
+
+def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
+    """One complete run: hybrid phase, then the NSGA generations. Deterministic in ``seed``."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    problem = make_problem(cfg)
+    result = RunResult(algorithm=algorithm, seed=seed, X=np.empty((0, 14)), archive_X=np.empty((0, 14)))
+    hist = _History(
+        problem, cfg["history"]["every"], cfg["history"]["ideal"], cfg["history"]["nadir"], result
+    )
+    rng = np.random.default_rng(seed)
+    pop_size = cfg[algorithm]["pop_size"]
+    initial = random_designs(pop_size, rng)
+
+    h = cfg["hybrid"]
+    weights = hybrid_directions(cfg)
+    start = np.array([random_designs(h["pop_size"], rng) for _ in weights])  # (D, P, 14)
+    de_rng = np.random.default_rng(int(rng.integers(2**31)))
+    ideal, every = np.asarray(cfg["history"]["ideal"], dtype=float), cfg["history"]["every"]
+
+    de_record_s = [0.0]  # wall time of the DE phase's records, the archive's merges not included [s]
+
+    def record_de() -> None:
+        t, merged = time.perf_counter(), problem.archive.merge_s
+        record_archive(problem, ideal, result, "de")
+        de_record_s[0] += time.perf_counter() - t - (problem.archive.merge_s - merged)
+
+    def on_de_generation(k: int) -> None:
+        if k == 1 or k % every == 0 or k == h["n_gen"]:
+            record_de()
+
+    t1 = time.perf_counter()
+    scales = weights * np.asarray(h["scales"], dtype=float)
+    winners = de_phase(problem, start, scales, h["n_gen"], de_rng, on_generation=on_de_generation)
+    extra = extra_phases(cfg)
+    if "everywhere_n_gen" in extra:
+        # the engineering study also aims straight at designs that beat paper-x everywhere
+        # (better in f1..f5, no worse in each acceptance metric): DE on f - f_paper-x under
+        # those constraints, along its own few directions, from random starts
+        w2 = everywhere_directions(cfg)
+        start2 = np.array([random_designs(h["pop_size"], rng) for _ in w2])
+        scales2 = w2 * np.asarray(h["scales"], dtype=float)
+        winners = _join(
+            winners, de_phase(_BeyondPaper(problem), start2, scales2, h["everywhere_n_gen"], de_rng)
+        )
+    if "attainment_n_gen" in extra:
+        # and at the goals along one goal-attainment direction, under the acceptance
+        # constraints, with independent populations from random starts
+        n = extra["attainment_n_gen"]
+        start3 = np.array([random_designs(h["pop_size"], rng) for _ in range(n)])
+        scales3 = np.tile(np.asarray(h["attainment_scales"], dtype=float), (n, 1))
+        winners = _join(winners, de_phase(problem, start3, scales3, h["attainment_n_gen"], de_rng))
+    if extra:
+        record_de()  # the archive at the end of all DE phases
+    t2 = time.perf_counter()  # every DE phase, the engineering study's extra ones included
+    de_spent = problem.model_s + problem.bookkeeping_s + problem.archive.merge_s
+    result.hybrid_evals = problem.n_evals
+    if len(winners):
+        initial[: len(winners)] = winners[:pop_size]
+    if extra and h.get("start_from_archive", False):
+        initial = archive_starts(initial, len(winners), problem, rng)
+
+    alg = make_algorithm(algorithm, cfg, initial, problem)
+    t3 = time.perf_counter()
+    res = minimize(problem, alg, ("n_gen", cfg[algorithm]["n_gen"]), seed=seed, callback=hist)
+    problem.archive.flush()
+    t4 = time.perf_counter()
+    pop = res.pop
+    F, G, X = problem.raw(pop.get("F")), pop.get("G"), pop.get("X")
+    feasible = np.all(G <= 0, axis=1)
+    X, F = X[feasible], F[feasible]
+    keep = nondominated(F) if len(F) else np.zeros(0, dtype=bool)
+    result.X = X[keep]
+    result.archive_X, result.archive_F = problem.archive.X, problem.archive.F
+    result.everywhere_X = problem.everywhere.X
+    result.first_everywhere = problem.first_everywhere
+    result.n_evals = problem.n_evals
+    result.first_dominating = problem.first_dominating
+    result.first_meeting_goals = problem.first_meeting_goals
+    result.wall_s = time.perf_counter() - t0
+    spent = problem.model_s + problem.bookkeeping_s + problem.archive.merge_s
+    result.timings = {
+        "model_s": problem.model_s,
+        "archive_s": problem.archive.merge_s,
+        "counters_s": problem.bookkeeping_s,
+        "de_step_s": (t2 - t1) - de_spent - de_record_s[0],
+        "history_s": hist.seconds + de_record_s[0],
+        "pymoo_s": (t4 - t3) - (spent - de_spent) - hist.seconds,
+        "wall_s": result.wall_s,
+        "cpu_s": time.process_time() - c0,  # this process's CPU time: the run's cost on a busy machine
+    }
+    return result

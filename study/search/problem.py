@@ -1,0 +1,306 @@
+"""The five-objective problem for pymoo, with a run's archive and evaluation counters.
+
+Variables are the core's design vector (l1..l9 [mm], theta1, theta2, alpha, beta, gamma [rad])
+within the paper's bounds lb, ub (section 3.4); objectives f1..f5 [mm, mm, mm, deg, deg]; the
+dead-point constraints g1..g4 <= 0 (graded, so pymoo never sees ties of a constant penalty).
+One call evaluates the whole population through the compiled kernel.
+"""
+
+from __future__ import annotations
+
+import time
+
+import moocore
+import numba as nb
+import numpy as np
+from pymoo.core.problem import Problem
+
+from study.inputs.designs import bounds_deg, named_design_deg
+from study.model.kernel import evaluate_fg
+from study.model.kinematics import Mechanism
+from study.model.metrics import ACCEPTANCE, Acceptance, Goals, Stages
+from study.model.units import to_core
+from study.search.pareto import no_worse_everywhere_core
+
+
+def random_designs(n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` designs drawn uniformly within the paper's bounds lb, ub, core units. (n, 14) [mm, rad]
+
+    The one definition of a random design: tests, the benchmark and the search's random starts
+    all draw through it, from a generator the caller seeds.
+    """
+    lb, ub = (to_core(b) for b in bounds_deg())
+    return lb + rng.random((n, lb.size)) * (ub - lb)
+
+
+def paper_objectives(
+    samples: int = 360, mechanism: Mechanism = Mechanism(), goals: Goals = Goals()
+) -> np.ndarray:
+    """f1..f5 of the paper's design (its vector X, ``paper-x``) in this model, at the given
+    operating point and goals: the reference of dominance and of the reference points. (5,)"""
+    return evaluate_fg(to_core(named_design_deg("paper-x")), mechanism, goals, samples)[0][0]
+
+
+def dominates(F: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Rows of F that Pareto-dominate ``ref`` (no worse in all, better in one). (N,) bool"""
+    return np.all(F <= ref, axis=1) & np.any(F < ref, axis=1)
+
+
+def nondominated(F: np.ndarray) -> np.ndarray:
+    """Mask of the non-dominated rows of F (duplicates all kept). (N,) bool
+
+    A row is dominated when another row is no worse in every column and better in one; equal
+    rows do not dominate each other. Computed by moocore (Kung's algorithm, O(N log^3 N) in 5-D).
+    """
+    F = np.asarray(F, dtype=float)
+    if len(F) == 0:
+        return np.zeros(0, dtype=bool)
+    return moocore.is_nondominated(F, keep_weakly=True)
+
+
+def first_of_duplicates(F: np.ndarray) -> np.ndarray:
+    """Indices of the first occurrence of every distinct row of F, in their order. (k,) int"""
+    if len(F) == 0:
+        return np.zeros(0, dtype=int)
+    _, first = np.unique(F, axis=0, return_index=True)
+    first.sort()
+    return first
+
+
+@nb.njit(cache=True)
+def _covered5(PT: np.ndarray, QT: np.ndarray, strict: bool) -> np.ndarray:
+    """For each column q of QT (5, n_q): is there a column p of PT (5, n_p) with p <= q in every
+    row (and, with ``strict``, p != q)? Both sorted by their first row, so each q scans only the
+    columns of PT whose first value is not larger, in branch-free blocks (they vectorise) until
+    one covers it. ``<=`` is False with NaN: NaN never dominates, as with numpy."""
+    n_p, n_q = PT.shape[1], QT.shape[1]
+    out = np.zeros(n_q, dtype=np.bool_)
+    r0, r1, r2, r3, r4 = PT[0], PT[1], PT[2], PT[3], PT[4]
+    end = 0
+    for i in range(n_q):
+        q0, q1, q2, q3, q4 = QT[0, i], QT[1, i], QT[2, i], QT[3, i], QT[4, i]
+        while end < n_p and r0[end] <= q0:
+            end += 1
+        for lo in range(0, end, 512):
+            hi = min(lo + 512, end)
+            s = 0
+            if strict:
+                for j in range(lo, hi):
+                    le = (r0[j] <= q0) & (r1[j] <= q1) & (r2[j] <= q2) & (r3[j] <= q3) & (r4[j] <= q4)
+                    ne = (r0[j] != q0) | (r1[j] != q1) | (r2[j] != q2) | (r3[j] != q3) | (r4[j] != q4)
+                    s += le & ne
+            else:
+                for j in range(lo, hi):
+                    s += (r0[j] <= q0) & (r1[j] <= q1) & (r2[j] <= q2) & (r3[j] <= q3) & (r4[j] <= q4)
+            if s:
+                out[i] = True
+                break
+    return out
+
+
+def covered(P: np.ndarray, Q: np.ndarray, strict: bool) -> np.ndarray:
+    """Rows of Q (n_q, 5) weakly dominated by (``strict``: dominated by) a row of P. (n_q,) bool"""
+    if len(P) == 0 or len(Q) == 0:
+        return np.zeros(len(Q), dtype=bool)
+    p, q = np.argsort(P[:, 0], kind="stable"), np.argsort(Q[:, 0], kind="stable")
+    out = np.empty(len(Q), dtype=bool)
+    out[q] = _covered5(np.ascontiguousarray(P[p].T), np.ascontiguousarray(Q[q].T), strict)
+    return out
+
+
+class Archive:
+    """Every non-dominated feasible design a run has seen (pymoo keeps only ``pop_size``).
+
+    Definition: of all feasible designs added so far (every g <= 0), those that no other feasible
+    design dominates in f1..f5; of designs with exactly equal f1..f5 the first one added stays.
+    Rows are in the order they were first added.
+
+    Batches are buffered and merged every ``merge_every`` feasible designs (and whenever ``X``,
+    ``F``, ``G`` or ``len`` is read, or :meth:`flush` is called). A merge filters the buffer
+    among itself (moocore), then compares the survivors with the archive only where one could
+    dominate the other (the first objective ordered), never the archive with itself.
+
+    Parameters
+    ----------
+    merge_every : int
+        Buffered feasible designs that trigger a merge. [-]
+    """
+
+    def __init__(self, merge_every: int = 4096) -> None:
+        self.merge_every = int(merge_every)
+        self._X = np.empty((0, 14))
+        self._F = np.empty((0, 5))
+        self._G: np.ndarray | None = None  # (0, K) once the first batch says K
+        self._pending: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self._n_pending = 0
+        self.merge_s = 0.0  #: wall time spent merging [s]
+
+    def add(self, X: np.ndarray, F: np.ndarray, G: np.ndarray) -> None:
+        """Buffer a batch (designs (N, 14), objectives (N, 5), constraints (N, K)); merge when due."""
+        if self._G is None:  # the first batch fixes the widths
+            self._X, self._F = np.empty((0, X.shape[1])), np.empty((0, F.shape[1]))
+            self._G = np.empty((0, G.shape[1]))
+        feasible = np.all(G <= 0, axis=1)
+        if feasible.any():
+            self._pending.append((X[feasible], F[feasible], G[feasible]))
+            self._n_pending += int(feasible.sum())
+        if self._n_pending >= self.merge_every:
+            self.flush()
+
+    def flush(self) -> None:
+        """Merge every buffered design into the archive."""
+        if not self._pending:
+            return
+        t0 = time.perf_counter()
+        X, F, G = (np.concatenate(parts) for parts in zip(*self._pending))
+        self._pending, self._n_pending = [], 0
+        keep = np.flatnonzero(nondominated(F))  # the buffer among itself
+        keep = keep[first_of_duplicates(F[keep])]
+        X, F, G = X[keep], F[keep], G[keep]
+        if F.shape[1] == 5:
+            new = ~covered(self._F, F, strict=False)  # dominated by, or equal to, an archive row
+            X, F, G = X[new], F[new], G[new]
+            stay = ~covered(F, self._F, strict=True)  # archive rows a new row dominates
+        else:  # any other number of objectives: the union, filtered by moocore
+            union = np.concatenate([self._F, F])
+            idx = np.flatnonzero(nondominated(union))
+            idx = idx[first_of_duplicates(union[idx])]
+            stay, new = idx[idx < len(self._F)], idx[idx >= len(self._F)] - len(self._F)
+            X, F, G = X[new], F[new], G[new]
+        self._X = np.concatenate([self._X[stay], X])
+        self._F = np.concatenate([self._F[stay], F])
+        self._G = np.concatenate([self._G[stay], G])
+        self.merge_s += time.perf_counter() - t0
+
+    @property
+    def X(self) -> np.ndarray:
+        """Designs of the archive, core units. (m, 14) [mm, rad]"""
+        self.flush()
+        return self._X
+
+    @property
+    def F(self) -> np.ndarray:
+        """Their f1..f5. (m, 5) [mm, mm, mm, deg, deg]"""
+        self.flush()
+        return self._F
+
+    @property
+    def G(self) -> np.ndarray:
+        """Their constraints, all <= 0. (m, K) [-]"""
+        self.flush()
+        return self._G if self._G is not None else np.empty((0, 0))
+
+    def __len__(self) -> int:
+        self.flush()
+        return len(self._F)
+
+
+class MechanismProblem(Problem):
+    """pymoo problem: 14 variables, f1..f5, g1..g4, whole population per call.
+
+    Counts evaluations and notes when the first design dominating the paper's and the first
+    meeting all goals (every f <= 0) appeared; keeps an :class:`Archive`.
+    """
+
+    def __init__(
+        self,
+        samples: int = 360,
+        mechanism: Mechanism = Mechanism(),
+        goals: Goals = Goals(),
+        compress: np.ndarray | None = None,
+        stages: Stages = Stages(),
+        acceptance: Acceptance = Acceptance(),
+        constrained: bool = False,
+    ):
+        lb, ub = (to_core(b) for b in bounds_deg())
+        self.n_dead = len(goals.constraint_names)
+        n_constr = self.n_dead + (len(ACCEPTANCE) if constrained else 0)
+        super().__init__(n_var=14, n_obj=5, n_ieq_constr=n_constr, xl=lb, xu=ub)
+        self.samples, self.mechanism, self.goals = samples, mechanism, goals
+        self.stages, self.acceptance, self.constrained = stages, acceptance, constrained
+        self.compress = None if compress is None else np.asarray(compress, dtype=float)
+        x_paper = to_core(named_design_deg("paper-x"))[None, :]
+        self.f_paper, _, self.a_paper = self._kernel(x_paper)
+        self.f_paper, self.a_paper = self.f_paper[0], self.a_paper[0]
+        self.archive = Archive()
+        self.everywhere = Archive()  #: designs better than paper-x in f1..f5 and no worse in acceptance
+        self.n_evals = 0
+        self.model_s = 0.0  #: wall time in the model (kernel) [s]
+        self.bookkeeping_s = 0.0  #: wall time in the first-found checks and buffering [s]
+        self.first_dominating: int | None = None
+        self.first_meeting_goals: int | None = None
+        self.first_everywhere: int | None = None
+
+    def _kernel(self, x: np.ndarray):
+        A = np.empty((x.shape[0], 6))
+        F, G = evaluate_fg(x, self.mechanism, self.goals, self.samples, self.stages, self.acceptance, A)
+        return F, G, A
+
+    def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Evaluate and book-keep a batch (any caller: pymoo or the hybrid phase).
+
+        Every evaluation computes the acceptance metrics too (the kernel's ``metrics_out``): the
+        constrained (engineering) study passes their graded margins to the search as constraints,
+        and every run keeps the designs that beat paper-x everywhere (better in f1..f5 and no worse
+        in each acceptance metric, ``study.results.fronts.no_worse_everywhere_core``) in its own archive.
+        Returns F and the constraints the search sees (g1..g4, plus the acceptance margins when
+        constrained).
+        """
+        t0 = time.perf_counter()
+        F, G_all, A = self._kernel(x)
+        self.last_metrics = A  #: the batch's acceptance metrics (``kernel.KERNEL_METRICS``)
+        G = G_all if self.constrained else G_all[:, : self.n_dead]
+        t1 = time.perf_counter()
+        feasible = np.all(G <= 0, axis=1)
+        k_dom = np.flatnonzero(feasible & dominates(F, self.f_paper))
+        k_goal = np.flatnonzero(feasible & np.all(F <= 0, axis=1))
+        every = (
+            np.all(G_all[:, : self.n_dead] <= 0, axis=1)
+            & dominates(F, self.f_paper)
+            & no_worse_everywhere_core(A, self.a_paper)
+        )
+        if self.first_dominating is None and k_dom.size:
+            self.first_dominating = self.n_evals + int(k_dom[0]) + 1
+        if self.first_meeting_goals is None and k_goal.size:
+            self.first_meeting_goals = self.n_evals + int(k_goal[0]) + 1
+        if self.first_everywhere is None and every.any():
+            self.first_everywhere = self.n_evals + int(np.argmax(every)) + 1
+        self.n_evals += x.shape[0]
+        merged = self.archive.merge_s + self.everywhere.merge_s
+        self.archive.add(x, F, G)
+        if every.any():
+            self.everywhere.add(x[every], F[every], G[every])
+        self.model_s += t1 - t0
+        self.bookkeeping_s += (
+            time.perf_counter() - t1 - (self.archive.merge_s + self.everywhere.merge_s - merged)
+        )
+        return F, G
+
+    def seen_by_algorithm(self, F: np.ndarray) -> np.ndarray:
+        """The objectives as the algorithm sees them: f, or c asinh(f / c) with ``compress``.
+
+        asinh is strictly increasing, so dominance (and the Pareto set) is unchanged (in floating
+        point up to values a few ulp apart, which may round to one); it only
+        changes distances: within about c of the goals f stays as it is, far from them it is
+        compressed logarithmically, so crowding and normalisation are not ruled by the huge
+        range of the far side (f2 alone spans hundreds of mm within the bounds).
+        """
+        return F if self.compress is None else self.compress * np.arcsinh(F / self.compress)
+
+    def raw(self, F_seen: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`seen_by_algorithm`: back to f1..f5. [mm, mm, mm, deg, deg]"""
+        return F_seen if self.compress is None else self.compress * np.sinh(F_seen / self.compress)
+
+    def _evaluate(self, x, out, *args, **kwargs):
+        F, out["G"] = self.evaluate_fg(x)
+        out["F"] = self.seen_by_algorithm(F)
+
+
+def make_problem(cfg) -> MechanismProblem:
+    """The problem of a study configuration (``study.inputs.config.Config``): its operating point,
+    goals, stages, acceptance limits, sampling and compression; the engineering study searches
+    under the acceptance criteria. The one place where a configuration becomes a problem."""
+    return MechanismProblem(
+        cfg.samples, cfg.mechanism, cfg.goals, compress=cfg.compress, stages=cfg.stages,
+        acceptance=cfg.acceptance, constrained=cfg.constrained,
+    )  # fmt: skip
