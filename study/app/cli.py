@@ -10,12 +10,14 @@ import argparse
 import json
 import os
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from study.errors import InputError
 from study.inputs.designs import design_deg_from_row, named_design_deg, parse_design_deg
 from study.model.units import DESIGN_COLUMNS, to_core
+from study.results.layout import Layout, check_output_dir
 
 
 class _Parser(argparse.ArgumentParser):
@@ -126,7 +128,7 @@ def cmd_pareto(args) -> int:
         progress=not args.no_progress,
     )  # fmt: skip
 
-    rec = read_meta(Path(args.data) / "recommended.parquet")
+    rec = read_meta(Layout(args.data).recommended)
     print(f"{len(metas)} new runs")
     for study, m in rec["studies"].items():
         print(
@@ -193,7 +195,7 @@ def cmd_report(args) -> int:
     from study.documents.report import build_report
 
     root = Path(args.data)
-    if not (root / "recommended.parquet").exists():
+    if not Layout(root).recommended.exists():
         raise InputError(f"no study results under {root}: run `make pareto` first")
     path = build_report(root, Path(args.out or "reports"), cfg)
     print(f"wrote {path}")
@@ -366,7 +368,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("reproduce", help="write the reproduction table of the paper")
     r.add_argument("--out", default="reports/reproduction.md", help="output Markdown file")
-    r.set_defaults(func=cmd_reproduce)
+    r.set_defaults(func=cmd_reproduce, writes=lambda a: [("output file", Path(a.out))])
 
     c = sub.add_parser("pareto", help="run the NSGA-II/III campaign (Dask) into DIR/pareto ...")
     c.add_argument("--config", default=None, help=CONFIG_HELP)
@@ -374,7 +376,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     c.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
-    c.set_defaults(func=cmd_pareto)
+    c.set_defaults(func=cmd_pareto, writes=lambda a: _study_folders(a.data))
 
     cp = sub.add_parser("compare", help="every algorithm on an equal budget, several seeds (DIR/compare)")
     cp.add_argument("--config", default=None, help=CONFIG_HELP)
@@ -385,13 +387,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cp.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     cp.add_argument("--no-progress", action="store_true", help="no progress bar")
-    cp.set_defaults(func=cmd_compare)
+    cp.set_defaults(
+        func=cmd_compare, writes=lambda a: [(_RESULTS, Path(a.data)), (_RESULTS, Layout(a.data).compare)]
+    )
 
     b = sub.add_parser("bench", help="benchmark kernel, reference and loop; NSGA-III split")
     b.add_argument("--quick", action="store_true", help="smaller grid, under a minute")
     b.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     b.add_argument("--out", default="data/bench", help="output folder")
-    b.set_defaults(func=cmd_bench)
+    b.set_defaults(func=cmd_bench, writes=lambda a: [("output folder", Path(a.out))])
 
     rp = sub.add_parser("report", help="build reports/report.md, or one design's figures")
     rp.add_argument("--config", default=None, help=CONFIG_HELP)
@@ -400,7 +404,10 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--design", action="append", help="a named design: its figure set only")
     rp.add_argument("--x", action="append", help="a design l1,...,gamma (mm, deg): its figures")
     rp.add_argument("--row", default=None, help="FILE.parquet:INDEX, a row of a front")
-    rp.set_defaults(func=cmd_report)
+    rp.set_defaults(
+        func=cmd_report,
+        writes=lambda a: [(_RESULTS, Path(a.data))] + ([("output folder", Path(a.out or "reports"))]),
+    )
 
     se = sub.add_parser("sensitivity", help="sweeps, tolerances and Sobol indices of a design")
     se.add_argument("--design", action="append", help="a named design, or 'recommended'")
@@ -418,7 +425,10 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--samples", type=_samples, default=360, help="crank samples per revolution")
     se.add_argument("--parameters", default=None, help="comma-separated subset, e.g. l1_mm,gamma_deg")
     se.add_argument("--no-progress", action="store_true", help="no progress bar")
-    se.set_defaults(func=cmd_sensitivity)
+    se.set_defaults(
+        func=cmd_sensitivity,
+        writes=lambda a: [(_RESULTS, Path(a.data)), (_RESULTS, Layout(a.data).sensitivity)],
+    )
 
     ex = sub.add_parser("explore", help="the interactive design explorer in the browser (127.0.0.1)")
     ex.add_argument("--config", default=None, help=CONFIG_HELP)
@@ -434,16 +444,49 @@ def build_parser() -> argparse.ArgumentParser:
     ch.add_argument("--where", default=None, help="a pandas query on the front, e.g. 'height_mm < 350'")
     ch.add_argument("--top", type=int, default=5, help="how many designs to show (ranked rules)")
     ch.add_argument("--weights", default=None, help="pseudo-weights w1,...,w5")
-    ch.set_defaults(func=cmd_choose)
+    ch.set_defaults(func=cmd_choose, writes=lambda a: [(_RESULTS, Path(a.data))])
 
     q = sub.add_parser("questions", help="search on purpose for accepted designs meeting all goals")
     q.add_argument("--config", default=None, help=CONFIG_HELP)
     q.add_argument("--data", default="data", help="root folder (writes DATA/questions)")
     q.add_argument("--seed", type=int, action="append", help="a seed (repeat; default 1, 2, 3)")
     q.add_argument("--n-gen", type=int, default=300, help="DE generations per seed")
-    q.set_defaults(func=cmd_questions)
+    q.set_defaults(
+        func=cmd_questions,
+        writes=lambda a: [(_RESULTS, Path(a.data)), (_RESULTS, Layout(a.data).questions.parent)],
+    )
 
     return p
+
+
+_RESULTS = "results folder"
+
+
+def _study_folders(data: str) -> list[tuple[str, Path]]:
+    """The results folder and every study folder and per-run dataset a campaign writes into."""
+    from study.inputs.config import STUDIES
+    from study.results.layout import RUN_FILES
+
+    layout = Layout(data)
+    folders = [(_RESULTS, layout.root)]
+    for study in STUDIES:
+        folder = layout.study(study)
+        folders += [(_RESULTS, folder.root)] + [(_RESULTS, folder.dataset(kind)) for kind in RUN_FILES]
+        folders += [(_RESULTS, folder.front.parent), (_RESULTS, folder.baseline.parent)]
+    return folders
+
+
+def _check_folders(args) -> None:
+    """Before any work: every folder the command writes into is, or can become, a writable
+    folder (``study.results.layout.check_output_dir``); an output file's folder likewise, and
+    the file itself is not a folder. InputError names the first that is not."""
+    for what, path in getattr(args, "writes", lambda a: [])(args):
+        if what == "output file":
+            if path.is_dir():
+                raise InputError(f"output file {str(path)!r} is a folder")
+            check_output_dir(path.parent, f"output file {str(path)!r}: folder")
+        else:
+            check_output_dir(path, what)
 
 
 #: exit status after the reader closed the pipe (as a Unix tool killed by SIGPIPE: 128 + 13)
@@ -457,6 +500,7 @@ def main(argv: list[str] | None = None) -> int:
     matplotlib.use("Agg")  # the command line draws into files only
     try:
         args = build_parser().parse_args(argv)
+        _check_folders(args)
         status = int(args.func(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
         return status

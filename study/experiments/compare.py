@@ -591,17 +591,9 @@ def run_compare(
             },
         }
         for row, _, F in results:
-            path = (
-                out
-                / "archive"
-                / f"study={row['study']}"
-                / f"algorithm={row['algorithm']}"
-                / f"seed={row['seed']}"
-            )
-            path = path / "archive.parquet"
             write_parquet(
                 pd.DataFrame(F, columns=F_COLS),
-                path,
+                Layout(root).compare_archive(row["study"], row["algorithm"], row["seed"]),
                 {"study": row["study"], "algorithm": row["algorithm"], "seed": row["seed"]},
             )
         history = pd.concat([r[1] for r in results if len(r[1])], ignore_index=True)

@@ -110,6 +110,11 @@ class Layout:
         """The algorithm comparison's folder (``runs.parquet`` written last)."""
         return self.root / "compare"
 
+    def compare_archive(self, study: str, algorithm: str, seed: int) -> Path:
+        """One comparison run's archive (its objective vectors)."""
+        run = f"study={study}/algorithm={algorithm}/seed={int(seed)}"
+        return self.compare / "archive" / run / "archive.parquet"
+
     @property
     def questions(self) -> Path:
         """The open questions' table."""
