@@ -350,6 +350,11 @@ def cmd_explore(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser: one block per command, in the order of ``--help``.
+
+    Long because it is declarative: each block names a command, its options and the folders it
+    writes (checked before any work, :func:`_check_folders`); one place lists them all.
+    """
     p = _Parser(prog="python -m study", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 

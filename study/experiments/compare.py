@@ -534,6 +534,10 @@ def run_compare(
 ) -> dict:
     """Run every (study, algorithm, seed) of ``settings`` as Dask tasks; write ``root/compare``.
 
+    The files (archives, history, summary, then ``runs.parquet``, which marks the comparison done)
+    are written from one metadata dictionary built from every run: the function is long because
+    it keeps that one dictionary beside the writes that share it.
+
     Returns
     -------
     dict

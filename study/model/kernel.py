@@ -521,6 +521,15 @@ def _params(x, n, l10, omega, sE, sH, v, prm):
 def _evaluate(
     x, c3, s3, l10, v, omega, spacing, sE, sH, goals, with_mu, with_acc, stage, limits, nodes, F, G, A
 ):
+    """The compiled body of :func:`evaluate_fg`: one parallel loop over the designs, writing F, G
+    and A in place.
+
+    Why one function: numba parallelises the loop over designs (``prange``) only within one
+    function, and each design's scratch arrays (the cycle's samples) are allocated once per
+    design inside it; the steps it runs in order (joint positions over the cycle, the path's
+    extremes and bands, theta10, the transmission angles, the stage and acceptance metrics) are
+    each a helper of this module, so what remains here is their sequence.
+    """
     N = x.shape[0]
     M = c3.shape[0]
     dt = _TWO_PI / omega / M

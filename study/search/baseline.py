@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from study.inputs.designs import bounds_deg, named_design_deg
 from study.model.kernel import evaluate_fg
@@ -54,6 +55,12 @@ def goal_attainment(
     list of dict
         ``method``, ``x`` (core units, (14,)), ``attain_factor`` gamma [-], ``message``,
         ``evaluations``.
+
+    Notes
+    -----
+    One function for the paper's whole set-up (section 3.4): the attainment reformulation, its
+    constraints and both solvers share the closure over the evaluation and its counter; split,
+    each piece would take the same six arguments.
     """
     lb, ub = (to_core(b) for b in bounds_deg())
     span = ub - lb
@@ -85,31 +92,35 @@ def goal_attainment(
     attain = {"type": "ineq", "fun": lambda z: goal + z[14] * w - fg(z)[0]}
     dead = {"type": "ineq", "fun": lambda z: -fg(z)[1]}
     out = []
-    for method in ("SLSQP", "COBYLA"):
-        before = 0 if method == "SLSQP" else count["n"]  # SLSQP also counts the start
-        if method == "SLSQP":
-            res = minimize(
-                lambda z: z[14], start, method="SLSQP", constraints=[attain, dead],
-                bounds=[(0.0, 1.0)] * 14 + [(None, None)], options={"maxiter": maxiter, "eps": 1e-3},
-            )  # fmt: skip
-        else:
-            box = [
-                {"type": "ineq", "fun": lambda z: z[:14]},
-                {"type": "ineq", "fun": lambda z: 1.0 - z[:14]},
-            ]
-            res = minimize(
-                lambda z: z[14], start, method="COBYLA", constraints=[attain, dead, *box],
-                options={"maxiter": 20 * maxiter, "rhobeg": 0.05},
-            )  # fmt: skip
-        z = np.clip(res.x[:14], 0.0, 1.0)
-        F, _ = fg(z)
-        out.append(
-            {
-                "method": method,
-                "x": lb + z * span,
-                "attain_factor": float(np.max((F - goal) / w)),
-                "message": str(res.message),
-                "evaluations": int(count["n"] - before),
-            }
-        )
+    # SLSQP's path from the unassemblable x0 is chaotic: the order of BLAS's sums (which its
+    # thread count sets) moved its end point between runs of the same code (docs/decisions.md);
+    # one BLAS thread makes it one path
+    with threadpool_limits(1):
+        for method in ("SLSQP", "COBYLA"):
+            before = 0 if method == "SLSQP" else count["n"]  # SLSQP also counts the start
+            if method == "SLSQP":
+                res = minimize(
+                    lambda z: z[14], start, method="SLSQP", constraints=[attain, dead],
+                    bounds=[(0.0, 1.0)] * 14 + [(None, None)], options={"maxiter": maxiter, "eps": 1e-3},
+                )  # fmt: skip
+            else:
+                box = [
+                    {"type": "ineq", "fun": lambda z: z[:14]},
+                    {"type": "ineq", "fun": lambda z: 1.0 - z[:14]},
+                ]
+                res = minimize(
+                    lambda z: z[14], start, method="COBYLA", constraints=[attain, dead, *box],
+                    options={"maxiter": 20 * maxiter, "rhobeg": 0.05},
+                )  # fmt: skip
+            z = np.clip(res.x[:14], 0.0, 1.0)
+            F, _ = fg(z)
+            out.append(
+                {
+                    "method": method,
+                    "x": lb + z * span,
+                    "attain_factor": float(np.max((F - goal) / w)),
+                    "message": str(res.message),
+                    "evaluations": int(count["n"] - before),
+                }
+            )
     return out

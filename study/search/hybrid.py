@@ -175,6 +175,11 @@ def de_phase(
     array (k, 14)
         Per direction (in order), the best feasible design of the last population (smallest
         ASF, the first on ties); a direction without a feasible design gives none. [mm, rad]
+
+    Notes
+    -----
+    One function: mutation, crossover, evaluation and replacement of all D populations are one
+    vectorised generation; split, the (D, P, 14) state would travel through every piece.
     """
     D, P, n_var = start.shape
     if n_gen < 1 or P < 1:
@@ -378,7 +383,13 @@ def extra_evaluations(cfg, hybrid: dict | None = None) -> int:
 
 
 def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
-    """One complete run: hybrid phase, then the NSGA generations. Deterministic in ``seed``."""
+    """One complete run: hybrid phase, then the NSGA generations. Deterministic in ``seed``.
+
+    Why it is long: it is the run's script, in the order the run takes (random starts, the DE
+    phases, the archive starts, the NSGA generations, the result), and every draw from the run's
+    one generator happens here in that order; moving a step out would hide which draw comes
+    first, and the order is what keeps a seed's results the same.
+    """
     t0, c0 = time.perf_counter(), time.process_time()
     problem = make_problem(cfg)
     result = RunResult(algorithm=algorithm, seed=seed, X=np.empty((0, 14)), archive_X=np.empty((0, 14)))
