@@ -1,0 +1,263 @@
+"""Fast kinetostatics: the compiled (numba) twin of the reference ``study.model.dynamics``.
+
+For N designs at the operating point it computes, over one crank turn, the two crank torques, the
+eight pin forces, the shaking force and moment, the drive power and the kinetic energy, and
+returns their peaks (``DYNAMICS_METRICS``). The equations are the reference's: every moving
+link a uniform slender bar between its joint centres, DE+DG and GH+GP (with the planting unit)
+rigid bodies, the soil's vertical reaction on P below the surface, both cranks at the same
+constant speed; Newton-Euler solved one Assur group at a
+time (dyad GHC, dyad DEF, the two cranks), each group a 2x2 system for the pin force at its
+outer joint of the first link (moments about the inner joint), the rest from force balances.
+
+Units: the kinematics in mm, rad, s as in the core; the dynamics in SI inside each sample
+(positions converted to m), results in N, N m, W, J.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from study.model.dynamics import MassModel
+from study.model.kinematics import Mechanism, as_design_array, crank_grid
+
+_JIT = {"cache": True, "error_model": "numpy"}
+
+#: the kernel's dynamics metrics, in the order of its output columns [SI units]
+DYNAMICS_METRICS = (
+    "drive_torque_peak", "drive_torque_min", "drive_torque_max", "drive_torque_rms",
+    "drive_torque_reversals", "crank_torque_peak_AD", "crank_torque_peak_BF", "pin_force_peak",
+    "pin_force_peak_A", "pin_force_peak_B", "pin_force_peak_C", "pin_force_peak_D",
+    "pin_force_peak_E", "pin_force_peak_F", "pin_force_peak_G", "pin_force_peak_H",
+    "shaking_force_peak", "shaking_moment_peak", "drive_power_peak", "kinetic_energy_fluctuation",
+)  # fmt: skip
+_K = len(DYNAMICS_METRICS)
+_MM = 1e-3  # m per mm
+
+
+@nb.njit(inline="always", **_JIT)
+def _cross(p, q):
+    return p.real * q.imag - p.imag * q.real
+
+
+@nb.njit(inline="always", **_JIT)
+def _dyad(P0, P1, r0, r1, sigma):
+    d = P1 - P0
+    dist = abs(d)
+    a = (r0 * r0 - r1 * r1 + dist * dist) / (2.0 * dist)
+    margin = (r0 * r0 - a * a) / (r0 * r0)
+    h = r0 * math.sqrt(max(margin, 0.0))
+    return P0 + (a + 1j * sigma * h) * (d / dist), margin
+
+
+@nb.njit(inline="always", **_JIT)
+def _rates(Q, P0, vP0, aP0, P1, vP1, aP1):
+    """Angular velocities and accelerations of both links P0-Q and P1-Q of a dyad
+    (``kinematics._dyad_rates``). [rad/s], [rad/s^2]"""
+    u = 1j * (Q - P0)
+    w = -1j * (Q - P1)
+    det = _cross(u, w)
+    rhs = vP1 - vP0
+    w0 = _cross(rhs, w) / det
+    w1 = _cross(u, rhs) / det
+    rhs = aP1 - aP0 + w0 * w0 * (Q - P0) - w1 * w1 * (Q - P1)
+    return w0, w1, _cross(rhs, w) / det, _cross(u, rhs) / det
+
+
+@nb.njit(inline="always", **_JIT)
+def _solve2(u, w, a, b):
+    """The plane vector X with u x X = a and w x X = b (Cramer's rule)."""
+    det = _cross(u, w)
+    return complex((a * w.real - b * u.real) / det, (a * w.imag - b * u.imag) / det)
+
+
+@nb.njit(inline="always", **_JIT)
+def _bar(m, r0, r1, a0, a1, alpha, L, g, Q):
+    """A uniform bar of mass m from r0 to r1 (accelerations a0, a1, angular acceleration alpha):
+    its d'Alembert load (m (g - a_c)) and that load's moment about Q, minus I alpha; SI."""
+    c = 0.5 * (r0 + r1)
+    load = m * (complex(0.0, -g) - 0.5 * (a0 + a1))
+    inertia = m * L * L / 12.0
+    return load, _cross(c - Q, load) - inertia * alpha
+
+
+@nb.njit(parallel=True, **_JIT)
+def _dynamics(x, c3, s3, l10, omega, sE, sH, mass, out):
+    rho, m_unit, offset, I_unit, g = mass[0], mass[1], mass[2] * _MM, mass[3], mass[4]
+    soil, depth = mass[5], mass[6] * _MM
+    N, M = x.shape[0], c3.shape[0]
+    w = omega
+    for n in nb.prange(N):
+        l1, l2, l3, l4, l5 = x[n, 0] * _MM, x[n, 1] * _MM, x[n, 2] * _MM, x[n, 3] * _MM, x[n, 4] * _MM
+        l6, l7, l8, l9 = x[n, 5] * _MM, x[n, 6] * _MM, x[n, 7] * _MM, x[n, 8] * _MM
+        th1, th2, al, be, ga = x[n, 9], x[n, 10], x[n, 11], x[n, 12], x[n, 13]
+        L10 = l10 * _MM
+        m3, m6, m4, m5, m7, m8, m9, m10 = rho * l3, rho * l6, rho * l4, rho * l5, rho * l7, \
+            rho * l8, rho * l9, rho * L10  # fmt: skip
+        B = l1 * complex(math.cos(th1), math.sin(th1))
+        C = l2 * complex(math.cos(th2), math.sin(th2))
+        eg = complex(math.cos(ga), math.sin(ga))
+        k7 = (l7 / l4) * complex(math.cos(al), math.sin(al))
+        k10 = (L10 / l9) * complex(math.cos(be), math.sin(be))
+        s = offset / L10
+        m_all = m3 + m6 + m4 + m5 + m7 + m8 + m9 + m10 + m_unit
+        down = complex(0.0, -g)
+        W3, W6, W4, W5, W7, W8, W9, W10, Wu = m3 * down, m6 * down, m4 * down, m5 * down, \
+            m7 * down, m8 * down, m9 * down, m10 * down, m_unit * down  # fmt: skip
+        T = np.empty(M)
+        peaks = np.zeros(_K)
+        surface = -np.inf  # the soil surface, above the lowest sampled point of P [m]
+        if soil != 0.0:
+            y_low = np.inf
+            for i in range(M):
+                e3 = complex(c3[i], s3[i])
+                D = l3 * e3
+                E, _ = _dyad(D, B + l6 * e3 * eg, l4, l5, sE)
+                G = D + k7 * (E - D)
+                H, _ = _dyad(G, C, l9, l8, sH)
+                y_low = min(y_low, (G + k10 * (H - G)).imag)
+            surface = y_low + depth
+        t_min, t_max, t_sq, p_max = np.inf, -np.inf, 0.0, 0.0
+        e_min, e_max = np.inf, -np.inf
+        ok = True
+        for i in range(M):
+            e3 = complex(c3[i], s3[i])
+            D = l3 * e3
+            vD, aD = 1j * w * D, -w * w * D
+            BF = l6 * e3 * eg
+            F = B + BF
+            vF, aF = 1j * w * BF, -w * w * BF
+            E, mg1 = _dyad(D, F, l4, l5, sE)
+            w4, w5, a4, a5 = _rates(E, D, vD, aD, F, vF, aF)
+            DG = k7 * (E - D)
+            G = D + DG
+            vG, aG = vD + 1j * w4 * DG, aD + (1j * a4 - w4 * w4) * DG
+            vE, aE = vD + 1j * w4 * (E - D), aD + (1j * a4 - w4 * w4) * (E - D)
+            H, mg2 = _dyad(G, C, l9, l8, sH)
+            if not (mg1 > 0.0 and mg2 > 0.0):
+                ok = False
+                break
+            zero = 0j
+            w9, w8, a9, a8 = _rates(H, G, vG, aG, C, zero, zero)
+            GP = k10 * (H - G)
+            P = G + GP
+            vH, aH = vG + 1j * w9 * (H - G), aG + (1j * a9 - w9 * w9) * (H - G)
+            vP, aP = vG + 1j * w9 * GP, aG + (1j * a9 - w9 * w9) * GP
+            U = G + s * GP  # the planting unit's centre
+            vU, aU = vG + s * (vP - vG), aG + s * (aP - aG)
+
+            # dyad GHC: bodies GHP (bars GH, GP and the unit) and the rocker CH; moments about H
+            L5a, M5a = _bar(m9, G, H, aG, aH, a9, l9, g, H)
+            L5b, M5b = _bar(m10, G, P, aG, aP, a9, L10, g, H)
+            L5u = m_unit * (complex(0.0, -g) - aU)
+            lift = complex(0.0, soil) if P.imag < surface else 0j
+            L5 = L5a + L5b + L5u + lift
+            M5 = M5a + M5b + _cross(U - H, L5u) - I_unit * a9 + _cross(P - H, lift)
+            L6, M6 = _bar(m8, C, H, zero, aH, a8, l8, g, H)
+            XG = _solve2(G - H, C - H, -M5, M6 - _cross(C - H, L5 + L6))  # on GHP at G, from DEG
+            XH = -XG - L5  # on GHP at H, from the rocker
+            XC = -XG - L5 - L6  # on the rocker at C, from the frame
+
+            # dyad DEF: body DEG (bars DE, DG; carries -XG at G) and the link EF; moments about E
+            L3a, M3a = _bar(m4, D, E, aD, aE, a4, l4, g, E)
+            L3b, M3b = _bar(m7, D, G, aD, aG, a4, l7, g, E)
+            L3 = L3a + L3b - XG
+            M3 = M3a + M3b + _cross(G - E, -XG)
+            L4, M4 = _bar(m5, E, F, aE, aF, a5, l5, g, E)
+            YD = _solve2(D - E, F - E, -M3, M4 - _cross(F - E, L3 + L4))  # on DEG at D, from AD
+            YE = -YD - L3  # on DEG at E, from EF
+            YF = -YD - L3 - L4  # on EF at F, from the crank BF
+
+            # the cranks, each with -Y at its outer joint and the drive's couple
+            L1, M1 = _bar(m3, 0j, D, zero, aD, 0.0, l3, g, 0j)
+            L2, M2 = _bar(m6, B, F, zero, aF, 0.0, l6, g, B)
+            T_AD = _cross(D, YD) - M1
+            T_BF = _cross(F - B, YF) - M2
+            ZA = YD - L1  # on AD at A, from the frame
+            ZB = YF - L2  # on BF at B, from the frame
+
+            t = T_AD + T_BF
+            T[i] = t
+            t_min, t_max, t_sq = min(t_min, t), max(t_max, t), t_sq + t * t
+            p_max = max(p_max, t * w)
+            peaks[5] = max(peaks[5], abs(T_AD))
+            peaks[6] = max(peaks[6], abs(T_BF))
+            for k, f in enumerate((ZA, ZB, XC, YD, YE, YF, XG, XH)):
+                peaks[8 + k] = max(peaks[8 + k], abs(f))
+            # on the frame: -Z_A, -Z_B, -X_C and the drive's reaction couple -T, less the weights
+            Sh = -(ZA + ZB + XC) - complex(0.0, -g) * m_all
+            peaks[16] = max(peaks[16], abs(Sh))
+            Ms = _cross(B, -ZB) + _cross(C, -XC) - t - (
+                _cross(0.5 * D, W3) + _cross(B + 0.5 * BF, W6) + _cross(0.5 * (D + E), W4)
+                + _cross(0.5 * (D + G), W7) + _cross(0.5 * (E + F), W5) + _cross(0.5 * (G + H), W9)
+                + _cross(0.5 * (G + P), W10) + _cross(U, Wu) + _cross(0.5 * (C + H), W8)
+            )  # fmt: skip
+            peaks[17] = max(peaks[17], abs(Ms))
+            ke = 0.5 * (
+                m3 * abs(0.5 * vD) ** 2 + m3 * l3 * l3 / 12.0 * w * w
+                + m6 * abs(0.5 * vF) ** 2 + m6 * l6 * l6 / 12.0 * w * w
+                + m4 * abs(0.5 * (vD + vE)) ** 2 + m7 * abs(0.5 * (vD + vG)) ** 2
+                + (m4 * l4 * l4 + m7 * l7 * l7) / 12.0 * w4 * w4
+                + m5 * abs(0.5 * (vE + vF)) ** 2 + m5 * l5 * l5 / 12.0 * w5 * w5
+                + m9 * abs(0.5 * (vG + vH)) ** 2 + m10 * abs(0.5 * (vG + vP)) ** 2 + m_unit * abs(vU) ** 2
+                + ((m9 * l9 * l9 + m10 * L10 * L10) / 12.0 + I_unit) * w9 * w9
+                + m8 * abs(0.5 * vH) ** 2 + m8 * l8 * l8 / 12.0 * w8 * w8
+            )  # fmt: skip
+            e_min, e_max = min(e_min, ke), max(e_max, ke)
+        if not ok:
+            out[n, :] = np.nan
+            continue
+        reversals = 0
+        for i in range(M):
+            if (T[i] > 0.0) != (T[i - 1] > 0.0):
+                reversals += 1
+        out[n, 0] = max(abs(t_min), abs(t_max))
+        out[n, 1], out[n, 2], out[n, 3] = t_min, t_max, math.sqrt(t_sq / M)
+        out[n, 4] = reversals
+        out[n, 5], out[n, 6] = peaks[5], peaks[6]
+        out[n, 7] = peaks[8:16].max()
+        out[n, 8:16] = peaks[8:16]
+        out[n, 16], out[n, 17] = peaks[16], peaks[17]
+        out[n, 18], out[n, 19] = p_max, e_max - e_min
+
+
+def dynamics_metrics(
+    x: np.ndarray, mechanism: Mechanism, mass: MassModel = MassModel(), samples: int = 360
+) -> np.ndarray:
+    """The peaks of ``DYNAMICS_METRICS`` of N designs over one turn at the operating point.
+
+    Parameters
+    ----------
+    x : array (N, 14) or (14,)
+        Designs (l1..l9 [mm], theta1, theta2, alpha, beta, gamma [rad]).
+    mechanism : Mechanism
+        l10 [mm], the crank speed omega [rad/s] and the assembly modes (the forward speed does
+        not enter the dynamics).
+    mass : MassModel
+        The mass model (``study.model.dynamics``).
+    samples : int
+        Crank samples per turn; peaks are taken over the samples. [-]
+
+    Returns
+    -------
+    array (N, 20)
+        Columns ``DYNAMICS_METRICS``: torques [N m], forces [N], power [W], energy [J], reversals
+        [-]; NaN for a design that cannot be assembled over the whole turn.
+    """
+    x = as_design_array(x)
+    th = crank_grid(samples)
+    out = np.empty((x.shape[0], _K))
+    m = mechanism
+    _dynamics(x, np.cos(th), np.sin(th), float(m.l10), float(m.omega), float(m.sigma_E),
+              float(m.sigma_H), _mass_vector(mass), out)  # fmt: skip
+    return out
+
+
+def _mass_vector(mass: MassModel) -> np.ndarray:
+    """The mass model as the kernel takes it. [kg/m, kg, mm, kg m^2, m/s^2, N, mm]"""
+    return np.array([
+        mass.link_mass_kg_per_m, mass.planting_unit_mass_kg, mass.planting_unit_offset_mm,
+        mass.planting_unit_inertia_kg_m2, mass.gravity_m_s2, mass.soil_force_N, mass.soil_depth_mm,
+    ], dtype=np.float64)  # fmt: skip
