@@ -275,6 +275,20 @@ def test_agrees_with_independent_reference(designs):
             _assert_close(getattr(loads, name)[i], ref[name], 1e-4, f"design {i} {name}")
 
 
+def test_agrees_with_independent_reference_near_the_limit():
+    """The random design (of the same draw) with the smallest transmission angle above 10 deg."""
+    x = random_designs(200, 19)
+    clear = np.flatnonzero(clear_of_dead_points(x))
+    mu = transmission_extremes(solve(x[clear], crank_grid(360)))["mu_min"]
+    x = x[clear[np.argmin(mu)]]
+    assert np.degrees(mu.min()) < 12.0
+    th = crank_grid(72)
+    loads = kinetostatics(solve(x, th)).at_speed()
+    ref = reference(x, th, OMEGA, MassModel())
+    for name in ("T_AD", "T_BF") + tuple(f"F_{p}" for p in PINS):
+        _assert_close(getattr(loads, name)[0], ref[name], 1e-4, name)
+
+
 def test_independent_reference_sees_the_difference():
     """The reference is not blind: another mass model changes its answer beyond the tolerance."""
     x = _random_clear(1)[0]

@@ -61,7 +61,19 @@ crank speed is the inertia part times (omega' / omega)^2 (``Kinetostatics.at_spe
 planting rate follows without solving again.
 
 At a dead point (a dyad's links collinear) the pin forces are infinite; the results there are
-inf or nan, as the kinematics' angular velocities are.
+inf or nan, as the kinematics' angular velocities are. Not modelled: friction in the pins, a
+chain's pull on the bearings, elastic links, the drive's own inertia.
+
+Checks (``tests/test_dynamics.py``)
+-----------------------------------
+The mechanism has one degree of freedom and the drive is its only source of work (no soil force),
+so (T_AD + T_BF) omega = d(kinetic + potential)/dt at every crank angle, and the drive does no net
+work over a turn. Quasi-statically (the gravity part alone) this reads T_g dtheta3 = dV: the
+gravity part of the drive torque is +dV/dtheta3, with the sign of the conventions above (the
+drive's torque on the cranks, counter-clockwise positive, the cranks turning counter-clockwise).
+The frame pins less the weight carry -sum m a = -M a_cm. An independent reference
+(``tests/dynamics_reference.py``: positions closed afresh, differenced numerically, the 18 x 18
+system solved at once) agrees on every torque and pin force.
 """
 
 from __future__ import annotations
@@ -416,7 +428,11 @@ def kinetostatics(kin: Kinematics, mass: MassModel = MassModel()) -> Kinetostati
     Kinetostatics
         Gravity, soil and inertia parts [N m, N]; ``at_speed(omega)`` combines them.
     """
-    body = bodies(kin, mass)
+    return _kinetostatics(kin, mass, bodies(kin, mass))
+
+
+def _kinetostatics(kin: Kinematics, mass: MassModel, body: dict[str, Body]) -> Kinetostatics:
+    """``kinetostatics`` with the bodies already computed."""
     shape = kin.D.shape
     joints = {p: np.broadcast_to(getattr(kin, p) * MM, shape) for p in PINS}
     g = mass.gravity_m_s2
@@ -447,9 +463,13 @@ def energies(kin: Kinematics, mass: MassModel = MassModel()) -> tuple[np.ndarray
     of A). [J] (N, S) each, at the kinematics' crank speed (the kinetic energy scales with its
     square).
     """
-    body = bodies(kin, mass)
+    return _energies(bodies(kin, mass), mass.gravity_m_s2)
+
+
+def _energies(body: dict[str, Body], g: float) -> tuple[np.ndarray, np.ndarray]:
+    """Kinetic and potential energy of the bodies [J]; ``g`` [m/s^2]."""
     kinetic = sum(0.5 * (b.mass * np.abs(b.v) ** 2 + b.inertia * b.omega**2) for b in body.values())
-    potential = sum(b.mass * mass.gravity_m_s2 * b.c.imag for b in body.values())
+    potential = sum(b.mass * g * b.c.imag for b in body.values())
     return kinetic, potential
 
 
@@ -489,7 +509,8 @@ def cycle_metrics(
         max(0, max (T_AD + T_BF) omega) [W]; ``kinetic_energy_fluctuation_J`` max - min of the
         kinetic energy over the turn [J].
     """
-    ks = kinetostatics(kin, mass)
+    body = bodies(kin, mass)
+    ks = _kinetostatics(kin, mass, body)
     omega = ks.omega if omega is None else float(omega)
     loads = ks.at_speed(omega)
     T = loads.drive_torque
@@ -509,7 +530,7 @@ def cycle_metrics(
     out["shaking_force_peak_N"] = _peak(ks.shaking_force(loads))
     out["shaking_moment_peak_N_m"] = _peak(ks.shaking_moment(loads))
     out["drive_power_peak_W"] = np.maximum(np.max(T, axis=-1) * omega, 0.0)
-    kinetic, _ = energies(kin, mass)
+    kinetic, _ = _energies(body, mass.gravity_m_s2)
     kinetic = kinetic * (omega / ks.omega) ** 2
     out["kinetic_energy_fluctuation_J"] = np.max(kinetic, axis=-1) - np.min(kinetic, axis=-1)
     return out
