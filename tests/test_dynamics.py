@@ -315,6 +315,18 @@ def test_energy_balance_for_random_designs(x, rate_factor):
     assert _power_balance_error(x[None, :], samples=36, omega=OMEGA * rate_factor)[0] < 1e-6
 
 
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(design())
+def test_independent_reference_for_random_designs(x):
+    """Property: the 18 x 18 reference agrees on the torques and pin forces to 1e-4 relative."""
+    assume(bool(clear_of_dead_points(x[None, :])[0]))
+    th = crank_grid(24)
+    loads = kinetostatics(solve(x, th)).at_speed()
+    ref = reference(x, th, OMEGA, MassModel())
+    for name in ("T_AD", "T_BF") + tuple(f"F_{p}" for p in PINS):
+        _assert_close(getattr(loads, name)[0], ref[name], 1e-4, name)
+
+
 # --- the metrics ---------------------------------------------------------------------------------
 
 KEYS = (
@@ -349,6 +361,28 @@ def test_metrics_keys_shapes_and_consistency(designs):
     alone = evaluate_dynamics(designs[1:2])
     for key in KEYS:
         np.testing.assert_allclose(m[key][1], alone[key][0], rtol=1e-12, err_msg=key)
+
+
+def test_designs_that_cannot_be_assembled_get_nan(designs):
+    """No number for a mechanism that cannot be built; the other rows of the batch unchanged."""
+    x = random_designs(60, 3)
+    bad = x[~np.asarray(evaluate(x, stages=None).assemblable)][:3]
+    kin = solve(np.vstack([designs, bad]), crank_grid(90))
+    assert not np.any(np.all(kin.assembled[len(designs) :], axis=1))
+    m = evaluate_dynamics(np.vstack([designs, bad]), samples=90)
+    alone = evaluate_dynamics(designs, samples=90)
+    for key in KEYS:
+        assert np.all(np.isnan(m[key][len(designs) :])), key
+        np.testing.assert_array_equal(m[key][: len(designs)], alone[key], err_msg=key)
+    loads = kinetostatics(kin).at_speed()
+    np.testing.assert_array_equal(np.isnan(loads.drive_torque), ~kin.assembled)
+
+
+def test_metrics_need_one_whole_turn(paper_x):
+    with pytest.raises(ValueError, match="evenly spread over one revolution"):
+        cycle_metrics(solve(paper_x, crank_grid(90)[:45]))
+    with pytest.raises(ValueError, match="omega"):
+        cycle_metrics(solve(paper_x, crank_grid(90)), omega=-1.0)
 
 
 def test_kinetic_energy_fluctuation_matches_the_energy_curve(designs):

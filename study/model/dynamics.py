@@ -60,9 +60,10 @@ velocities scale with omega and the accelerations with omega^2, so the inertia p
 crank speed is the inertia part times (omega' / omega)^2 (``Kinetostatics.at_speed``): any
 planting rate follows without solving again.
 
-At a dead point (a dyad's links collinear) the pin forces are infinite; the results there are
-inf or nan, as the kinematics' angular velocities are. Not modelled: friction in the pins, a
-chain's pull on the bearings, elastic links, the drive's own inertia.
+At a dead point (a dyad's links collinear) the pin forces grow without bound. Where a dyad
+cannot be assembled (``Kinematics.assembled`` False: the kinematics continues it with collinear
+links) the torques and pin forces are nan, and so is every metric of that design. Not modelled:
+friction in the pins, a chain's pull on the bearings, elastic links, the drive's own inertia.
 
 Checks (``tests/test_dynamics.py``)
 -----------------------------------
@@ -288,6 +289,10 @@ class Loads:
             raise ValueError(f"unknown pin {name!r}; pins: {', '.join(PINS)}")
         return getattr(self, f"F_{name}")
 
+    def where(self, valid: np.ndarray) -> Loads:
+        """The same loads, nan wherever ``valid`` (broadcast to (N, S)) is False."""
+        return Loads(**{f.name: np.where(valid, getattr(self, f.name), np.nan) for f in fields(self)})
+
     def combine(self, other: Loads, factor: float = 1.0) -> Loads:
         """self + factor x other, field by field (the parts are linear in their loads)."""
         return Loads(
@@ -413,7 +418,8 @@ def _soil_lift(kin: Kinematics, mass: MassModel) -> np.ndarray:
 
 
 def kinetostatics(kin: Kinematics, mass: MassModel = MassModel()) -> Kinetostatics:
-    """Crank torques and pin forces of N designs at every crank sample, in three parts.
+    """Crank torques and pin forces of N designs at every crank sample, in three parts; nan at
+    the samples where the mechanism cannot be assembled.
 
     Parameters
     ----------
@@ -447,10 +453,11 @@ def _kinetostatics(kin: Kinematics, mass: MassModel, body: dict[str, Body]) -> K
 
     weight = sum(-1j * g * b.mass for b in body.values())
     weight_moment = sum(_cross(b.c, -1j * g * b.mass) for b in body.values())
+    assembled = kin.assembled
+    parts = (_solve_groups(body, joints, part).where(assembled) for part in (gravity, soil, inertia))
+    gravity, soil, inertia = parts
     return Kinetostatics(
-        gravity=_solve_groups(body, joints, gravity),
-        soil=_solve_groups(body, joints, soil),
-        inertia=_solve_groups(body, joints, inertia),
+        gravity=gravity, soil=soil, inertia=inertia,
         omega=float(kin.omega), weight=weight, weight_moment=weight_moment + zero,
         B=kin.B * MM, C=kin.C * MM,
     )  # fmt: skip
@@ -483,7 +490,8 @@ def cycle_metrics(
 ) -> dict[str, np.ndarray]:
     """Per-design dynamics metrics over one revolution.
 
-    Peaks, extremes and the rms are taken over the samples (not refined between them).
+    Peaks, extremes and the rms are taken over the samples (not refined between them). A design
+    that cannot be assembled at every sample (``Kinematics.assembled``) gets nan in every metric.
 
     Parameters
     ----------
@@ -498,17 +506,29 @@ def cycle_metrics(
     Returns
     -------
     dict of (N,) arrays
-        ``drive_torque_peak_N_m`` largest |T_AD + T_BF| [N m]; ``drive_torque_min_N_m``,
-        ``drive_torque_max_N_m`` [N m]; ``drive_torque_rms_N_m`` [N m]; ``drive_torque_reversals``
-        sign changes of T_AD + T_BF per turn (backlash in the coupling; a sample of exactly zero
-        counts as negative) [-]; ``crank_torque_peak_AD_N_m``, ``crank_torque_peak_BF_N_m``
-        largest |T_AD|, |T_BF| [N m]; ``pin_force_peak_N`` largest pin force over all pins [N]
-        and ``pin_force_peak_<pin>_N`` for each of A..H [N]; ``shaking_force_peak_N`` largest
-        |F_A + F_B + F_C - weight| [N]; ``shaking_moment_peak_N_m`` largest |shaking moment
-        about A| [N m]; ``drive_power_peak_W`` largest power the drive delivers,
-        max(0, max (T_AD + T_BF) omega) [W]; ``kinetic_energy_fluctuation_J`` max - min of the
-        kinetic energy over the turn [J].
+        - ``drive_torque_peak_N_m``: largest |T_AD + T_BF| [N m]
+        - ``drive_torque_min_N_m``, ``drive_torque_max_N_m``: extremes of T_AD + T_BF [N m]
+        - ``drive_torque_rms_N_m``: root mean square of T_AD + T_BF over the turn [N m]
+        - ``drive_torque_reversals``: sign changes of T_AD + T_BF per turn (backlash in the
+          coupling; a sample of exactly zero counts as negative; a float, for the nan of the
+          designs that cannot be assembled) [-]
+        - ``crank_torque_peak_AD_N_m``, ``crank_torque_peak_BF_N_m``: largest |T_AD|, |T_BF| [N m]
+        - ``pin_force_peak_N``: largest pin force over all pins [N]
+        - ``pin_force_peak_<pin>_N`` for each pin A..H: largest |F_pin| [N]
+        - ``shaking_force_peak_N``: largest |F_A + F_B + F_C - weight| [N]
+        - ``shaking_moment_peak_N_m``: largest |shaking moment about A| [N m]
+        - ``drive_power_peak_W``: largest power the drive delivers, max(0, max (T_AD + T_BF) omega)
+          [W]
+        - ``kinetic_energy_fluctuation_J``: max - min of the kinetic energy over the turn (what a
+          flywheel would have to absorb) [J]
     """
+    th = np.broadcast_to(kin.theta3, kin.D.shape)
+    step = 2.0 * np.pi / th.shape[-1]
+    if not np.allclose(np.diff(th, axis=-1), step, rtol=0.0, atol=1e-9):
+        raise ValueError(
+            f"cycle_metrics needs {th.shape[-1]} crank samples evenly spread over one revolution "
+            "(kinematics.crank_grid)"
+        )
     body = bodies(kin, mass)
     ks = _kinetostatics(kin, mass, body)
     omega = ks.omega if omega is None else float(omega)
@@ -533,7 +553,8 @@ def cycle_metrics(
     kinetic, _ = _energies(body, mass.gravity_m_s2)
     kinetic = kinetic * (omega / ks.omega) ** 2
     out["kinetic_energy_fluctuation_J"] = np.max(kinetic, axis=-1) - np.min(kinetic, axis=-1)
-    return out
+    defined = np.all(kin.assembled, axis=-1)
+    return {key: np.where(defined, value, np.nan) for key, value in out.items()}
 
 
 def evaluate_dynamics(
