@@ -25,13 +25,14 @@ from study.model.kinematics import Mechanism, as_design_array, crank_grid
 
 _JIT = {"cache": True, "error_model": "numpy"}
 
-#: the kernel's dynamics metrics, in the order of its output columns [SI units]
+#: the kernel's dynamics metrics, in the order of its output columns (``dynamics.cycle_metrics``'s
+#: keys, units in the names)
 DYNAMICS_METRICS = (
-    "drive_torque_peak", "drive_torque_min", "drive_torque_max", "drive_torque_rms",
-    "drive_torque_reversals", "crank_torque_peak_AD", "crank_torque_peak_BF", "pin_force_peak",
-    "pin_force_peak_A", "pin_force_peak_B", "pin_force_peak_C", "pin_force_peak_D",
-    "pin_force_peak_E", "pin_force_peak_F", "pin_force_peak_G", "pin_force_peak_H",
-    "shaking_force_peak", "shaking_moment_peak", "drive_power_peak", "kinetic_energy_fluctuation",
+    "drive_torque_peak_N_m", "drive_torque_min_N_m", "drive_torque_max_N_m", "drive_torque_rms_N_m",
+    "drive_torque_reversals", "crank_torque_peak_AD_N_m", "crank_torque_peak_BF_N_m", "pin_force_peak_N",
+    "pin_force_peak_A_N", "pin_force_peak_B_N", "pin_force_peak_C_N", "pin_force_peak_D_N",
+    "pin_force_peak_E_N", "pin_force_peak_F_N", "pin_force_peak_G_N", "pin_force_peak_H_N",
+    "shaking_force_peak_N", "shaking_moment_peak_N_m", "drive_power_peak_W", "kinetic_energy_fluctuation_J",
 )  # fmt: skip
 _K = len(DYNAMICS_METRICS)
 _MM = 1e-3  # m per mm
