@@ -18,6 +18,8 @@ def test_bench_quick_json(tmp_path):
     summary = json.loads(p.stdout)
     for key in (
         "kernel_designs_per_s",
+        "kernel_acceptance_designs_per_s",
+        "kernel_dynamics_designs_per_s",
         "reference_designs_per_s",
         "loop_designs_per_s",
         "generation_eval_s",

@@ -1,7 +1,8 @@
 """Benchmark: where the time goes (``make bench`` -> data/bench/, ``python -m study bench``).
 
 Measures, in one run on one machine:
-- designs per second of the compiled kernel (``study.model.kernel``), the numpy reference
+- designs per second of the compiled kernel (``study.model.kernel``; with the acceptance metrics;
+  the compiled dynamics ``study.model.kernel_dynamics``), the numpy reference
   (``study.model.metrics.evaluate``) and a plain per-design Python loop over the reference, for
   populations 10..100,000 and 90, 360, 3,600 crank samples (full evaluation: f1..f5 and g);
 - peak memory per design of the kernel and of the reference (tracemalloc);
@@ -95,6 +96,30 @@ def throughput(quick: bool) -> pd.DataFrame:
                     }
                 )
     return pd.DataFrame(rows)
+
+
+def model_rates(n: int = 10_000, samples: int = 360) -> dict[str, float]:
+    """Designs per second of the three compiled parts at population ``n``: f and g alone, f and g
+    with the acceptance metrics (the engineering study's evaluation), and the dynamics
+    (``study.model.kernel_dynamics``) with the default mass model."""
+    from study.model.dynamics import MassModel
+    from study.model.kernel import KERNEL_METRICS
+    from study.model.kernel_dynamics import dynamics_metrics
+    from study.model.kinematics import Mechanism
+    from study.model.metrics import Acceptance
+
+    x = _designs(n, seed=5)
+    acc = np.empty((n, len(KERNEL_METRICS)))
+    calls = {
+        "kernel_designs_per_s": lambda: evaluate_fg(x, samples=samples),
+        "kernel_acceptance_designs_per_s": lambda: evaluate_fg(
+            x, samples=samples, acceptance=Acceptance(), metrics_out=acc
+        ),
+        "kernel_dynamics_designs_per_s": lambda: dynamics_metrics(x, Mechanism(), MassModel(), samples),
+    }
+    for call in calls.values():  # compile (or load the cache) outside the timings
+        call()
+    return {key: _rate(call, n, repeats=3) for key, call in calls.items()}
 
 
 def memory(n: int = 1_000, samples: int = 360) -> dict[str, float]:
@@ -200,7 +225,7 @@ def run_bench(quick: bool = False) -> tuple[pd.DataFrame, dict]:
         table.query("method == @m and population == 10000 and samples == 360")["designs_per_s"].iloc[0]
     )
     summary = {
-        "kernel_designs_per_s": pick("kernel"),
+        **model_rates(),
         "reference_designs_per_s": pick("reference"),
         "loop_designs_per_s": pick("loop"),
         **memory(),
@@ -226,6 +251,9 @@ def markdown(table: pd.DataFrame, summary: dict) -> str:
         f"- kernel / reference at population 10,000, 360 samples: {summary['kernel_over_reference']:.1f}x"
         f" ({summary['kernel_designs_per_s']:,.0f} vs {summary['reference_designs_per_s']:,.0f} designs/s;"
         f" per-design loop {summary['loop_designs_per_s']:,.0f} designs/s)",
+        f"- compiled, population 10,000, 360 samples: f and g {summary['kernel_designs_per_s']:,.0f},"
+        f" with the acceptance metrics {summary['kernel_acceptance_designs_per_s']:,.0f}, the dynamics"
+        f" {summary['kernel_dynamics_designs_per_s']:,.0f} designs/s",
         f"- peak memory per design (population 1,000, 360 samples): kernel"
         f" {summary['kernel_bytes_per_design']:,.0f} B,"
         f" reference {summary['reference_bytes_per_design']:,.0f} B",
