@@ -75,13 +75,18 @@ def _solve2(u, w, a, b):
 
 
 @nb.njit(inline="always", **_JIT)
-def _bar(m, r0, r1, a0, a1, alpha, L, g, Q):
-    """A uniform bar of mass m from r0 to r1 (accelerations a0, a1, angular acceleration alpha):
+def _bar(m, r0, r1, a0, a1, I_alpha, g, Q):
+    """A uniform bar of mass m from r0 to r1 (accelerations a0, a1; I alpha about its centre):
     its d'Alembert load (m (g - a_c)) and that load's moment about Q, minus I alpha; SI."""
     c = 0.5 * (r0 + r1)
     load = m * (complex(0.0, -g) - 0.5 * (a0 + a1))
-    inertia = m * L * L / 12.0
-    return load, _cross(c - Q, load) - inertia * alpha
+    return load, _cross(c - Q, load) - I_alpha
+
+
+@nb.njit(inline="always", **_JIT)
+def _sq(z):
+    """|z|^2 of a plane vector given as a complex number."""
+    return z.real * z.real + z.imag * z.imag
 
 
 @nb.njit(parallel=True, **_JIT)
@@ -104,9 +109,14 @@ def _dynamics(x, c3, s3, l10, omega, sE, sH, mass, out):
         k10 = (L10 / l9) * complex(math.cos(be), math.sin(be))
         s = offset / L10
         m_all = m3 + m6 + m4 + m5 + m7 + m8 + m9 + m10 + m_unit
-        down = complex(0.0, -g)
-        W3, W6, W4, W5, W7, W8, W9, W10, Wu = m3 * down, m6 * down, m4 * down, m5 * down, \
-            m7 * down, m8 * down, m9 * down, m10 * down, m_unit * down  # fmt: skip
+        # moments of inertia about the centres [kg m^2]: the cranks, DEG, EF, GHP, CH
+        I3, I6, I5, I8 = m3 * l3 * l3 / 12.0, m6 * l6 * l6 / 12.0, m5 * l5 * l5 / 12.0, m8 * l8 * l8 / 12.0
+        I4, I7, I9, I10 = (
+            m4 * l4 * l4 / 12.0,
+            m7 * l7 * l7 / 12.0,
+            m9 * l9 * l9 / 12.0,
+            m10 * L10 * L10 / 12.0,
+        )
         T = np.empty(M)
         peaks = np.zeros(_K)
         surface = -np.inf  # the soil surface, above the lowest sampled point of P [m]
@@ -150,30 +160,30 @@ def _dynamics(x, c3, s3, l10, omega, sE, sH, mass, out):
             vU, aU = vG + s * (vP - vG), aG + s * (aP - aG)
 
             # dyad GHC: bodies GHP (bars GH, GP and the unit) and the rocker CH; moments about H
-            L5a, M5a = _bar(m9, G, H, aG, aH, a9, l9, g, H)
-            L5b, M5b = _bar(m10, G, P, aG, aP, a9, L10, g, H)
+            L5a, M5a = _bar(m9, G, H, aG, aH, I9 * a9, g, H)
+            L5b, M5b = _bar(m10, G, P, aG, aP, I10 * a9, g, H)
             L5u = m_unit * (complex(0.0, -g) - aU)
             lift = complex(0.0, soil) if P.imag < surface else 0j
             L5 = L5a + L5b + L5u + lift
             M5 = M5a + M5b + _cross(U - H, L5u) - I_unit * a9 + _cross(P - H, lift)
-            L6, M6 = _bar(m8, C, H, zero, aH, a8, l8, g, H)
+            L6, M6 = _bar(m8, C, H, zero, aH, I8 * a8, g, H)
             XG = _solve2(G - H, C - H, -M5, M6 - _cross(C - H, L5 + L6))  # on GHP at G, from DEG
             XH = -XG - L5  # on GHP at H, from the rocker
             XC = -XG - L5 - L6  # on the rocker at C, from the frame
 
             # dyad DEF: body DEG (bars DE, DG; carries -XG at G) and the link EF; moments about E
-            L3a, M3a = _bar(m4, D, E, aD, aE, a4, l4, g, E)
-            L3b, M3b = _bar(m7, D, G, aD, aG, a4, l7, g, E)
+            L3a, M3a = _bar(m4, D, E, aD, aE, I4 * a4, g, E)
+            L3b, M3b = _bar(m7, D, G, aD, aG, I7 * a4, g, E)
             L3 = L3a + L3b - XG
             M3 = M3a + M3b + _cross(G - E, -XG)
-            L4, M4 = _bar(m5, E, F, aE, aF, a5, l5, g, E)
+            L4, M4 = _bar(m5, E, F, aE, aF, I5 * a5, g, E)
             YD = _solve2(D - E, F - E, -M3, M4 - _cross(F - E, L3 + L4))  # on DEG at D, from AD
             YE = -YD - L3  # on DEG at E, from EF
             YF = -YD - L3 - L4  # on EF at F, from the crank BF
 
             # the cranks, each with -Y at its outer joint and the drive's couple
-            L1, M1 = _bar(m3, 0j, D, zero, aD, 0.0, l3, g, 0j)
-            L2, M2 = _bar(m6, B, F, zero, aF, 0.0, l6, g, B)
+            L1, M1 = _bar(m3, 0j, D, zero, aD, 0.0, g, 0j)
+            L2, M2 = _bar(m6, B, F, zero, aF, 0.0, g, B)
             T_AD = _cross(D, YD) - M1
             T_BF = _cross(F - B, YF) - M2
             ZA = YD - L1  # on AD at A, from the frame
@@ -185,26 +195,28 @@ def _dynamics(x, c3, s3, l10, omega, sE, sH, mass, out):
             p_max = max(p_max, t * w)
             peaks[5] = max(peaks[5], abs(T_AD))
             peaks[6] = max(peaks[6], abs(T_BF))
-            for k, f in enumerate((ZA, ZB, XC, YD, YE, YF, XG, XH)):
-                peaks[8 + k] = max(peaks[8 + k], abs(f))
+            # squared magnitudes here, their roots once per design
+            peaks[8] = max(peaks[8], _sq(ZA))
+            peaks[9] = max(peaks[9], _sq(ZB))
+            peaks[10] = max(peaks[10], _sq(XC))
+            peaks[11] = max(peaks[11], _sq(YD))
+            peaks[12] = max(peaks[12], _sq(YE))
+            peaks[13] = max(peaks[13], _sq(YF))
+            peaks[14] = max(peaks[14], _sq(XG))
+            peaks[15] = max(peaks[15], _sq(XH))
             # on the frame: -Z_A, -Z_B, -X_C and the drive's reaction couple -T, less the weights
-            Sh = -(ZA + ZB + XC) - complex(0.0, -g) * m_all
-            peaks[16] = max(peaks[16], abs(Sh))
-            Ms = _cross(B, -ZB) + _cross(C, -XC) - t - (
-                _cross(0.5 * D, W3) + _cross(B + 0.5 * BF, W6) + _cross(0.5 * (D + E), W4)
-                + _cross(0.5 * (D + G), W7) + _cross(0.5 * (E + F), W5) + _cross(0.5 * (G + H), W9)
-                + _cross(0.5 * (G + P), W10) + _cross(U, Wu) + _cross(0.5 * (C + H), W8)
-            )  # fmt: skip
+            peaks[16] = max(peaks[16], _sq(-(ZA + ZB + XC) + complex(0.0, g * m_all)))
+            x_weights = (m3 * 0.5 * D.real + m6 * (B.real + 0.5 * BF.real) + m4 * 0.5 * (D.real + E.real)
+                         + m7 * 0.5 * (D.real + G.real) + m5 * 0.5 * (E.real + F.real)
+                         + m9 * 0.5 * (G.real + H.real) + m10 * 0.5 * (G.real + P.real) + m_unit * U.real
+                         + m8 * 0.5 * (C.real + H.real))  # fmt: skip
+            Ms = _cross(B, -ZB) + _cross(C, -XC) - t + g * x_weights
             peaks[17] = max(peaks[17], abs(Ms))
             ke = 0.5 * (
-                m3 * abs(0.5 * vD) ** 2 + m3 * l3 * l3 / 12.0 * w * w
-                + m6 * abs(0.5 * vF) ** 2 + m6 * l6 * l6 / 12.0 * w * w
-                + m4 * abs(0.5 * (vD + vE)) ** 2 + m7 * abs(0.5 * (vD + vG)) ** 2
-                + (m4 * l4 * l4 + m7 * l7 * l7) / 12.0 * w4 * w4
-                + m5 * abs(0.5 * (vE + vF)) ** 2 + m5 * l5 * l5 / 12.0 * w5 * w5
-                + m9 * abs(0.5 * (vG + vH)) ** 2 + m10 * abs(0.5 * (vG + vP)) ** 2 + m_unit * abs(vU) ** 2
-                + ((m9 * l9 * l9 + m10 * L10 * L10) / 12.0 + I_unit) * w9 * w9
-                + m8 * abs(0.5 * vH) ** 2 + m8 * l8 * l8 / 12.0 * w8 * w8
+                0.25 * (m3 * _sq(vD) + m6 * _sq(vF) + m4 * _sq(vD + vE) + m7 * _sq(vD + vG)
+                        + m5 * _sq(vE + vF) + m9 * _sq(vG + vH) + m10 * _sq(vG + vP) + m8 * _sq(vH))
+                + m_unit * _sq(vU) + (I3 + I6) * w * w + (I4 + I7) * w4 * w4 + I5 * w5 * w5
+                + (I9 + I10 + I_unit) * w9 * w9 + I8 * w8 * w8
             )  # fmt: skip
             e_min, e_max = min(e_min, ke), max(e_max, ke)
         if not ok:
@@ -218,6 +230,8 @@ def _dynamics(x, c3, s3, l10, omega, sE, sH, mass, out):
         out[n, 1], out[n, 2], out[n, 3] = t_min, t_max, math.sqrt(t_sq / M)
         out[n, 4] = reversals
         out[n, 5], out[n, 6] = peaks[5], peaks[6]
+        for k in range(8, 17):
+            peaks[k] = math.sqrt(peaks[k])
         out[n, 7] = peaks[8:16].max()
         out[n, 8:16] = peaks[8:16]
         out[n, 16], out[n, 17] = peaks[16], peaks[17]
