@@ -15,7 +15,7 @@ DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
 
-.PHONY: FORCE questions help all venv test test-fast lint format reproduce pareto sensitivity report bench compare explore clean
+.PHONY: FORCE questions help all venv chromium screenshots test test-fast lint format reproduce pareto sensitivity report bench compare explore clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -31,11 +31,15 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP) ## create the virtual environment and install the package
 
-test: $(STAMP) ## run the whole test suite (installs Chromium for the browser tests if missing)
+# Debian's Chromium and its driver, for the explorer's browser tests and its pictures: installed
+# from apt where missing (as root). An order-only prerequisite: it never makes a file out of date.
+chromium: ## install Debian's chromium and chromium-driver where missing (apt-get, as root)
 	@if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then \
-		echo "installing chromium and chromium-driver (Debian) for the explorer's browser tests"; \
+		echo "installing chromium and chromium-driver (Debian) for the explorer in a headless browser"; \
 		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium chromium-driver; \
 	fi
+
+test: $(STAMP) | chromium ## run the whole test suite (installs Chromium for the browser tests if missing)
 	$(PY) -m pytest
 
 test-fast: $(STAMP) ## run the tests not marked slow
@@ -98,6 +102,16 @@ EXPLORE_ARGS ?=
 explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS="--port N --data DIR")
 	$(PY) -c "import dash, plotly" 2>/dev/null || $(PY) -m pip install --quiet -e ".[explore]"
 	$(PY) -m study explore $(EXPLORE_ARGS)
+
+# Pictures of the explorer for the manual, made in headless Chromium (never captured by hand)
+EXPLORER := $(CORE) $(wildcard study/app/explorer/assets/*) $(DATA) data/study.toml
+docs/images/explorer.png: $(STAMP) $(EXPLORER) | chromium
+	$(PY) -m study explore --screenshot $@
+
+docs/images/explorer-front.png: $(PARETO) $(EXPLORER) | chromium
+	$(PY) -m study explore --view front --screenshot $@
+
+screenshots: docs/images/explorer.png docs/images/explorer-front.png ## docs/images/explorer.png (design view of paper-x) and explorer-front.png (runs pareto first)
 
 clean: ## remove generated results (keeps the virtual environment)
 	rm -rf reports/*.md reports/figures data/pareto data/history data/archive data/snapshots \

@@ -9,8 +9,8 @@ in CI (CI=true): `make test` installs it.
 from __future__ import annotations
 
 import json
+import operator
 import os
-import shutil
 import statistics
 import tomllib
 from pathlib import Path
@@ -22,20 +22,18 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from study.app.cli import main
-from study.app.explore import (
-    Settings,
-    _brushed,
-    _update_brush,
+from study.app.explorer.design import (
+    ExplorerSettings,
     evaluate_design,
     failure_text,
-    front_subset,
-    load_fronts,
     load_settings,
     parse_value,
     path_table,
     toml_entry,
     x_option,
 )
+from study.app.explorer.fronts import brushed, explorer_fronts, front_subset, update_brush
+from study.app.explorer.screenshot import missing_browser
 from study.errors import InputError
 from study.figures import web as wf
 from study.inputs.designs import bounds_deg, named_design_deg, parse_design_deg
@@ -45,7 +43,7 @@ from study.results.store import write_parquet
 from study.search.problem import random_designs
 
 LB, UB = bounds_deg()
-DEFAULT = Settings()
+DEFAULT = ExplorerSettings()
 
 
 # ---------------------------------------------------------------- functions
@@ -185,33 +183,33 @@ def test_front_subset_rule(n, limit, seed, with_acceptance):
 def test_brushing_keeps_rows_inside_every_range():
     df = _front(200, 3)
     dims = [(f, f) for f in OBJECTIVES]
-    brush = _update_brush({}, [{"dimensions[0].constraintrange": [[-5.0, 5.0]]}, [0]])
-    brush = _update_brush(brush, [{"dimensions[2].constraintrange": [[[-20.0, -1.0], [2.0, 8.0]]]}, [0]])
-    shown = _brushed(df, dims, brush)
+    brush = update_brush({}, [{"dimensions[0].constraintrange": [[-5.0, 5.0]]}, [0]])
+    brush = update_brush(brush, [{"dimensions[2].constraintrange": [[[-20.0, -1.0], [2.0, 8.0]]]}, [0]])
+    shown = brushed(df, dims, brush)
     assert len(shown) > 0
     assert shown.f1.between(-5, 5).all()
     assert (shown.f3.between(-20, -1) | shown.f3.between(2, 8)).all()
     outside = df.drop(shown.index)
     assert not (outside.f1.between(-5, 5) & (outside.f3.between(-20, -1) | outside.f3.between(2, 8))).any()
-    cleared = _update_brush(brush, [{"dimensions[0].constraintrange": None}, [0]])
+    cleared = update_brush(brush, [{"dimensions[0].constraintrange": None}, [0]])
     assert set(cleared) == {"2"}
 
 
 def test_fronts_are_found_and_bad_ones_named(tmp_path):
-    assert load_fronts(tmp_path) == []
+    assert explorer_fronts(tmp_path) == []
     df = _tiny_front()
     write_parquet(df, tmp_path / "pareto" / "algorithm=nsga2" / "seed=1" / "front.parquet", {})
-    (f,) = load_fronts(tmp_path)
+    (f,) = explorer_fronts(tmp_path)
     assert f.path == tmp_path / "pareto" and len(f.frame) == len(df)
     write_parquet(df, tmp_path / "front" / "part.parquet", {})
-    (f,) = load_fronts(tmp_path)
+    (f,) = explorer_fronts(tmp_path)
     assert f.path == tmp_path / "front"  # the global front wins over the run fronts
     write_parquet(df.head(3), tmp_path / "engineering" / "front" / "part.parquet", {})
-    paper, eng = load_fronts(tmp_path)
+    paper, eng = explorer_fronts(tmp_path)
     assert eng.path == tmp_path / "engineering" / "front" and len(eng.frame) == 3
     (tmp_path / "front" / "part.parquet").write_bytes(b"PAR1 truncated")
     with pytest.raises(InputError, match="part.parquet"):
-        load_fronts(tmp_path)
+        explorer_fronts(tmp_path)
 
 
 def test_settings_follow_the_configuration(tmp_path):
@@ -254,8 +252,6 @@ def test_cli_bad_options_exit_2(args, words, capsys):
 
 # ---------------------------------------------------------------- the page in a browser
 
-CHROMIUM, CHROMEDRIVER = Path("/usr/bin/chromium"), Path("/usr/bin/chromedriver")
-
 
 def _tiny_front() -> pd.DataFrame:
     """A few evaluated designs written as a front (study.model.records's columns, units in the names):
@@ -276,39 +272,26 @@ def front_root(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def server(front_root):
-    from study.app.explore import Server, build_app
+    from study.app.explorer.server import Server, build_app
 
-    s = Server(build_app(Settings(data=front_root)), port=0).start()
+    s = Server(build_app(ExplorerSettings(data=front_root)), port=0).start()
     yield s
     s.stop()
 
 
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory):
-    missing = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not p.exists()]
+    missing = missing_browser()
     if missing:
-        msg = f"browser tests need {' and '.join(missing)} (apt-get install chromium chromium-driver)"
+        need = " and ".join(map(str, missing))
+        msg = f"browser tests need {need} (apt-get install chromium chromium-driver)"
         if os.environ.get("CI"):
             pytest.fail(msg)
         pytest.skip(msg)
-    from selenium import webdriver
-    from selenium.webdriver.chrome.options import Options
-    from selenium.webdriver.chrome.service import Service
+    from study.app.explorer.screenshot import chromium_driver
 
-    opts = Options()
-    opts.binary_location = str(CHROMIUM)
-    for flag in (
-        "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--disable-dev-shm-usage", "--window-size=1500,1200",
-        f"--user-data-dir={tmp_path_factory.mktemp('chromium-profile')}",
-    ):  # fmt: skip
-        opts.add_argument(flag)
     downloads = tmp_path_factory.mktemp("downloads")
-    opts.add_experimental_option(
-        "prefs", {"download.default_directory": str(downloads), "download.prompt_for_download": False}
-    )
-    driver = webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=opts)
+    driver = chromium_driver(tmp_path_factory.mktemp("chromium-profile"), (1500, 1200), downloads)
     driver.set_script_timeout(30)
     driver.downloads = downloads  # where the page's downloads land
     yield driver
@@ -478,15 +461,12 @@ def test_open_a_front_design_in_the_design_view(browser, server, front_root, tmp
     shot = tmp_path / "explorer.png"
     browser.save_screenshot(str(shot))
     assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and shot.stat().st_size > 20_000
-    keep = os.environ.get("EXPLORER_SCREENSHOT")  # make the README's image: EXPLORER_SCREENSHOT=docs/...
-    if keep:
-        shutil.copy(shot, keep)
 
 
 def test_page_without_results_says_how_to_make_them(browser, tmp_path):
-    from study.app.explore import Server, build_app
+    from study.app.explorer.server import Server, build_app
 
-    s = Server(build_app(Settings(data=tmp_path)), port=0).start()
+    s = Server(build_app(ExplorerSettings(data=tmp_path)), port=0).start()
     try:
         _load(browser, s)
         assert "make pareto" in browser.find_element("id", "no-results").get_attribute("textContent")
@@ -542,7 +522,7 @@ def _cells(component) -> dict[str, str]:
 
 
 def test_panel_shows_acceptance_as_pass_or_fail_when_the_record_has_it():
-    from study.app.explore import metrics_panel
+    from study.app.explorer.panel import metrics_panel
 
     _, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
     # the model's record has the verdicts (issue 11): paper-x passes every limit
@@ -639,3 +619,220 @@ def test_start_from_a_named_design(browser, server):
     assert _text(browser, "design-label") == "design: x0"
     for k in range(len(DESIGN_COLUMNS)):
         assert float(_field(browser, k).get_attribute("value")) == pytest.approx(x0[k], rel=1e-6)
+
+
+# ---------------------------------------------------------------- the acceptance verdicts
+
+
+def test_panel_rows_are_the_models_verdicts():
+    """One row of the panel per verdict the model's record has (study.model.records.VERDICTS)."""
+    from study.app.explorer.panel import VERDICT_ROWS
+    from study.model.records import VERDICTS
+
+    assert [flag for flag, _, _ in VERDICT_ROWS] == list(VERDICTS)
+    _, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
+    for _, _, keys in VERDICT_ROWS:
+        assert all(k in rec for k in keys)
+
+
+def test_design_view_of_paper_x_shows_the_models_verdicts(browser, server):
+    """The page opens at paper-x with the acceptance table of the current model: every verdict of
+    its record, the metrics behind them, and no word of verdicts not computed."""
+    from study.app.explorer.panel import NO_VERDICTS, VERDICT_ROWS
+
+    _load(browser, server)
+    assert _text(browser, "design-label") == "design: paper-x"
+    _, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
+    for flag, _, _ in VERDICT_ROWS:
+        assert _text(browser, f"m-{flag}") == ("pass" if rec[flag] else "fail")
+    assert _text(browser, "m-accepted") == ("accepted" if rec["accepted"] else "not accepted")
+    assert _text(browser, "m-hole_width_max_mm") == f"{rec['hole_width_max_mm']:.2f} mm"
+    page = browser.find_element("id", "metrics").text
+    assert NO_VERDICTS not in page and "not computed" not in page
+    # f3 of the continuous top band (issue 9), not the one-degree sampling's
+    assert _text(browser, "m-f3") == f"{rec['f'][2]:.2f} mm"
+
+
+# ---------------------------------------------------------------- the state machine of a change
+
+
+def test_design_change_follows_the_trigger():
+    from study.app.explorer.callbacks import design_change
+
+    KEEP = object()
+    starts = {"paper-x": named_design_deg("paper-x"), "x0": named_design_deg("x0")}
+    design = {"x_deg": list(starts["paper-x"]), "label": "paper-x"}
+    args = (starts, LB, UB, KEEP)
+    n = len(DESIGN_COLUMNS)
+    # the first call shows the stored design and changes nothing
+    assert design_change(None, [0] * n, [""] * n, "paper-x", None, design, *args) == (
+        [KEEP] * n, [KEEP] * n, [KEEP] * n, design,
+    )  # fmt: skip
+    # a named design: every slider and field, no message
+    sliders, fields, msgs, new = design_change("start-design", None, None, "x0", None, design, *args)
+    assert new == {"x_deg": list(starts["x0"]), "label": "x0"} and msgs == [""] * n
+    assert fields == [f"{v:.6g}" for v in starts["x0"]]
+    assert all(LB[k] <= v <= UB[k] for k, v in enumerate(sliders))
+    # a slider: its field follows, the label says edited (once)
+    moved = list(design["x_deg"])
+    moved[8] = UB[8]
+    sliders, fields, msgs, new = design_change(
+        {"type": "x-slider", "index": 8}, moved, [""] * n, "paper-x", None, design, *args
+    )
+    assert new["x_deg"][8] == UB[8] and new["label"] == "paper-x (edited)"
+    assert fields[8] == f"{UB[8]:g}" and fields.count(KEEP) == n - 1 and sliders == [KEEP] * n
+    again = design_change({"type": "x-slider", "index": 8}, moved, [""] * n, "paper-x", None, new, *args)
+    assert again[3]["label"] == "paper-x (edited)"
+    # a bad typed value: refused, reported beside its field
+    typed = [""] * n
+    typed[3] = "abc"
+    sliders, fields, msgs, new = design_change(
+        {"type": "x-input", "index": 3}, moved, typed, "paper-x", None, design, *args
+    )
+    assert new is None and "l4_mm = 'abc'" in msgs[3] and "last valid one" in msgs[3]
+    # a front row opened
+    opened = {"x_deg": list(starts["x0"]), "label": "paper's problem, front row 7"}
+    assert design_change("open-request", None, None, "paper-x", opened, design, *args)[3] == opened
+
+
+# ---------------------------------------------------------------- the page's assets
+
+
+def test_style_sheet_and_script_are_served(server):
+    """Dash serves study/app/explorer/assets/ (assets_folder) and the page links both files."""
+    from urllib.request import urlopen
+
+    with urlopen(server.url, timeout=10) as r:
+        html = r.read().decode()
+    assert "/assets/style.css" in html and "/assets/explorer.js" in html
+    with urlopen(server.url + "assets/style.css", timeout=10) as r:
+        assert r.status == 200 and ".design-view" in r.read().decode()
+    with urlopen(server.url + "assets/explorer.js", timeout=10) as r:
+        assert r.status == 200 and "resizeShown" in r.read().decode()
+
+
+@pytest.mark.slow
+def test_wheel_ships_the_explorers_assets(tmp_path):
+    """`pip install .` carries the explorer's package and its assets/ (package data)."""
+    import subprocess
+    import sys
+    import zipfile
+
+    root = Path(__file__).parents[1]
+    src = tmp_path / "src"
+    src.mkdir()
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        (src / name).write_bytes((root / name).read_bytes())
+    for f in root.joinpath("study").rglob("*"):
+        if f.is_file() and "__pycache__" not in f.parts:
+            (src / f.relative_to(root)).parent.mkdir(parents=True, exist_ok=True)
+            (src / f.relative_to(root)).write_bytes(f.read_bytes())
+    (src / "data").mkdir()
+    for f in root.joinpath("data").glob("*.toml"):
+        (src / "data" / f.name).write_bytes(f.read_bytes())
+    p = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
+         "-w", str(tmp_path), "."],
+        cwd=src, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    (wheel,) = tmp_path.glob("study-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    for name in ("server.py", "callbacks.py", "layout.py", "assets/style.css", "assets/explorer.js"):
+        assert f"study/app/explorer/{name}" in names
+
+
+# ---------------------------------------------------------------- the front view's width
+
+
+def test_front_figure_takes_the_views_width_once_shown(browser, server):
+    """The parallel coordinates are drawn while the front view is hidden; once it shows they take
+    its width, not Plotly's default 700 px (assets/explorer.js)."""
+    from selenium.webdriver.common.by import By
+
+    _load(browser, server)
+    browser.find_element(By.XPATH, "//*[@id='tabs']//*[text()='Front']").click()
+    width = "const gd = document.querySelector('#front-parcoords .js-plotly-plot');" \
+        " return [gd._fullLayout.width, gd.parentElement.clientWidth];"  # fmt: skip
+    _wait(browser, lambda d: d.find_element(By.ID, "front-view").is_displayed(), what="the front view")
+    _wait(browser, lambda d: abs(operator.sub(*d.execute_script(width))) < 2, what="the full width")
+    assert browser.execute_script(width)[1] > 1000
+
+
+# ---------------------------------------------------------------- pictures by a command
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    """Width and height of a PNG from its header (the IHDR chunk). [px]"""
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR", f"{path} is not a PNG"
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def _not_blank(path: Path) -> None:
+    """A picture of a page, not an empty one: many shades, dark text on a light page."""
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(path)[..., :3]
+    grey = img.mean(axis=2)
+    assert grey.std() > 0.05  # a blank page has none
+    assert (grey < 0.3).mean() > 0.005 and (grey > 0.9).mean() > 0.5  # text on white
+    assert len(np.unique((img * 255).astype(np.uint8).reshape(-1, 3), axis=0)) > 200
+
+
+@pytest.mark.parametrize("view", ["design", "front"])
+def test_screenshot_command_writes_a_png_of_the_view(browser, front_root, tmp_path, capsys, view):
+    """`python -m study explore --screenshot FILE`: a PNG of the requested size, of a rendered page,
+    its folder created, no temporary file left; --view front shows the front view."""
+    shot = tmp_path / "images" / f"{view}.png"
+    args = ["explore", "--data", str(front_root), "--screenshot", str(shot), "--size", "1200x900"]
+    assert main([*args, "--view", view]) == 0
+    assert f"wrote {shot}" in capsys.readouterr().out
+    assert _png_size(shot) == (1200, 900)
+    _not_blank(shot)
+    assert [p.name for p in shot.parent.iterdir()] == [shot.name]
+
+
+def test_screenshot_default_size_is_the_manuals(browser, tmp_path):
+    """Without --size the picture is the manual's 1400x1000 (the design view needs no results)."""
+    from study.app.explorer.screenshot import WINDOW
+
+    shot = tmp_path / "explorer.png"
+    assert main(["explore", "--data", str(tmp_path), "--screenshot", str(shot)]) == 0
+    assert _png_size(shot) == WINDOW == (1400, 1000)
+    _not_blank(shot)
+
+
+def test_screenshot_without_a_browser_is_one_message_exit_2(monkeypatch, tmp_path, capsys):
+    from study.app.explorer import screenshot
+
+    monkeypatch.setattr(screenshot, "CHROMIUM", tmp_path / "no-chromium")
+    shot = tmp_path / "out" / "shot.png"
+    assert main(["explore", "--data", str(tmp_path), "--screenshot", str(shot)]) == 2
+    err = capsys.readouterr().err
+    assert str(tmp_path / "no-chromium") in err and "apt-get install chromium chromium-driver" in err
+    assert "Traceback" not in err and err.count("\n") == 1
+    assert not shot.parent.exists()  # nothing made
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--view", "front"], ["--view and --size", "--screenshot FILE"]),
+        (["--size", "1400x1000"], ["--view and --size", "--screenshot FILE"]),
+        (["--screenshot", "{tmp}/a.png", "--size", "big"], ["--size", "'big'", "WIDTHxHEIGHT"]),
+        (["--screenshot", "{tmp}/a.png", "--size", "100x100"], ["--size 100x100", "200..8000"]),
+        (["--screenshot", "{tmp}/a.png", "--view", "side"], ["--view", "'side'"]),
+        (["--screenshot", "{tmp}/a.png", "--view", "front"], ["--view front", "no fronts", "make pareto"]),
+        (["--screenshot", "{tmp}"], ["is a folder"]),
+        (["--screenshot", "{tmp}/file.txt/a.png"], ["file.txt is a file, not a folder"]),
+    ],
+)
+def test_screenshot_bad_options_exit_2(args, words, tmp_path, capsys):
+    (tmp_path / "file.txt").write_text("not a folder")
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    assert main(["explore", "--data", str(tmp_path), *args]) == 2
+    err = capsys.readouterr().err
+    for w in words:
+        assert w in err
+    assert "Traceback" not in err

@@ -333,18 +333,43 @@ CONFIG_HELP = "study configuration (default: study.toml in the data folder, see 
 
 
 def cmd_explore(args) -> int:
-    from study.app.explore import load_settings, serve
-
     try:
         import dash  # noqa: F401
     except ImportError:
         raise InputError(
             "the explorer needs its optional dependencies: pip install -e '.[explore]'"
         ) from None
-    if not 0 <= args.port <= 65535:
-        raise InputError(f"--port {args.port} must be within 0..65535 (0: any free port)")
-    serve(load_settings(args.config, args.data), args.port)
+    from study.app.explorer.design import load_settings
+
+    if args.screenshot is None:
+        if args.view is not None or args.size is not None:
+            raise InputError("--view and --size describe a picture: give --screenshot FILE too")
+        if not 0 <= args.port <= 65535:
+            raise InputError(f"--port {args.port} must be within 0..65535 (0: any free port)")
+        from study.app.explorer.server import serve
+
+        serve(load_settings(args.config, args.data), args.port)
+        return 0
+    from study.app.explorer.screenshot import WINDOW, ScreenshotError, save_screenshot
+
+    try:
+        path = save_screenshot(
+            load_settings(args.config, args.data), args.screenshot, args.view or "design", args.size or WINDOW
+        )
+    except ScreenshotError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    print(f"wrote {path}")
     return 0
+
+
+def _window_size(text: str) -> tuple[int, int]:
+    """WIDTHxHEIGHT in pixels, e.g. 1400x1000."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give WIDTHxHEIGHT in px, e.g. 1400x1000") from None
+    return w, h
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -424,6 +449,12 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--config", default=None, help=CONFIG_HELP)
     ex.add_argument("--data", default="data", help="root folder of the stored results (fronts)")
     ex.add_argument("--port", type=int, default=8050, help="port on 127.0.0.1 (0: any free port)")
+    ex.add_argument(
+        "--screenshot", default=None, metavar="FILE",
+        help="save a PNG of the page to FILE (headless Chromium on a free port) instead of serving",
+    )  # fmt: skip
+    ex.add_argument("--view", default=None, choices=("design", "front"), help="the view of --screenshot")
+    ex.add_argument("--size", type=_window_size, default=None, help="picture WIDTHxHEIGHT [px], 1400x1000")
     ex.set_defaults(func=cmd_explore)
 
     ch = sub.add_parser("choose", help="choose designs from a stored global front (no optimisation)")

@@ -1,0 +1,34 @@
+"""The design explorer: a local web application over the model (``python -m study explore``).
+
+A shell like the command line: every number it shows comes from :func:`study.model.metrics.evaluate`
+and :func:`study.model.records.records` (what ``python -m study evaluate --json`` prints), every figure
+from :mod:`study.figures.web`; the callbacks hold no model code of their own.
+
+Framework: Dash (Plotly). Its callbacks are plain Python functions of the page's values, so they
+stay one call into the package each; the figures are interactive Plotly charts (zoom, hover, a
+crank-angle slider and animation that run in the browser without a round trip); the parallel
+coordinates brush natively; the server is a Flask application that binds to 127.0.0.1 and starts
+in a thread, so a browser test (and ``--screenshot``) can drive it.
+
+Views
+-----
+Design view: the 14 parameters as sliders with number fields within the paper's bounds, starting
+at a named design (or a front row); each change is evaluated at once. Front view: the global
+Pareto front of each study as parallel coordinates with brushing, a sortable table of the brushed
+designs and "open in design view". Export: a ``--x`` string, a TOML entry for
+``data/designs.toml`` and the path of P as CSV.
+
+Modules, in the order a request goes through them
+--------------------------------------------------
+- :mod:`~study.app.explorer.design`: the settings, one design evaluated, typed values, exports;
+- :mod:`~study.app.explorer.fronts`: the stored fronts, the subset drawn, brushing, table rows;
+- :mod:`~study.app.explorer.panel`: the metrics panel of one record;
+- :mod:`~study.app.explorer.layout`: the page (header, design view, front view);
+- :mod:`~study.app.explorer.callbacks`: what each change of the page calls;
+- :mod:`~study.app.explorer.server`: the application assembled, served on 127.0.0.1;
+- :mod:`~study.app.explorer.screenshot`: headless Chromium, the pictures of the manual;
+- ``assets/style.css``: the page's style sheet, served by Dash.
+
+Dash and Selenium are imported where they are used, so ``design`` and ``fronts`` import without
+the optional dependencies.
+"""

@@ -1,0 +1,292 @@
+"""What each change of the explorer's page calls: thin callbacks over the model and the figures.
+
+:class:`ExplorerCallbacks` holds what the page was built from (settings, starting designs,
+fronts, bounds) and has one method per callback; :func:`register` wires them to the page's ids
+(:mod:`study.app.explorer.layout`). Each method is one call into the model
+(:func:`~study.app.explorer.design.evaluate_design`) or the stored fronts, then the plotting
+functions of :mod:`study.figures.web`; the one decision of its own, which design a change leads
+to, is the pure function :func:`design_change`.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from study.app.explorer.design import (
+    ExplorerSettings,
+    evaluate_design,
+    failure_text,
+    parse_value,
+    path_table,
+    toml_entry,
+    x_option,
+)
+from study.app.explorer.fronts import (
+    Front,
+    brush_summary,
+    brushed,
+    front_axes,
+    front_subset,
+    front_summary,
+    table_columns,
+    table_rows,
+    update_brush,
+)
+from study.app.explorer.panel import metrics_panel
+from study.errors import InputError
+from study.figures import web as wf
+from study.model.metrics import Evaluation
+from study.model.units import DESIGN_COLUMNS
+
+#: Evaluations kept for the CSV export and repeated designs (one per slider position revisited).
+CACHE_SIZE = 64
+
+
+def edited_label(label: str) -> str:
+    """The label of a design changed by hand: ``LABEL (edited)``, once."""
+    return label if label.endswith("(edited)") else f"{label} (edited)"
+
+
+def design_change(trigger, sliders, inputs, start, opened, design, starts, lb, ub, keep):
+    """The new (sliders, fields, messages, design) after one change of the design view.
+
+    Parameters
+    ----------
+    trigger : str, dict or None
+        What changed: ``"start-design"`` (a named design chosen), ``"open-request"`` (a front
+        row opened), a pattern-matching id ``{"type": "x-slider" | "x-input", "index": k}``, or
+        None (the page's first call).
+    sliders, inputs : list
+        The 14 slider values [mm, deg] and the 14 typed texts.
+    start : str
+        The chosen named design.
+    opened : dict or None
+        The front row to open: ``{"x_deg": [...], "label": ...}``.
+    design : dict
+        The design shown: ``{"x_deg": [...], "label": ...}``. [mm, deg]
+    starts : dict
+        The named designs. [mm, deg]
+    lb, ub : array (14,)
+        The paper's bounds. [mm, deg]
+    keep : object
+        What leaves a component as it is (``dash.no_update``).
+
+    Returns
+    -------
+    tuple
+        New slider values, field texts and messages (lists of 14, ``keep`` where unchanged) and
+        the new design; the design is None when the change is refused (a bad typed value,
+        reported beside its field: the last valid design stays shown).
+    """
+    n = len(DESIGN_COLUMNS)
+    if trigger == "start-design":
+        return _whole_design(starts[start], start, lb, ub)
+    if trigger == "open-request":
+        return _whole_design(np.asarray(opened["x_deg"], dtype=float), opened["label"], lb, ub)
+    if not isinstance(trigger, dict):  # the first call: show the stored design
+        return [keep] * n, [keep] * n, [keep] * n, design
+    k = int(trigger["index"])
+    x = list(design["x_deg"])
+    label = edited_label(design["label"])
+    msgs = [keep] * n
+    msgs[k] = ""
+    if trigger["type"] == "x-slider":
+        x[k] = float(sliders[k])
+        fields = [keep] * n
+        fields[k] = f"{x[k]:.6g}"
+        return [keep] * n, fields, msgs, {"x_deg": x, "label": label}
+    try:
+        x[k] = parse_value(DESIGN_COLUMNS[k], inputs[k], lb[k], ub[k])
+    except InputError as exc:
+        msgs[k] = f"{exc}; the design shown is the last valid one"
+        return [keep] * n, [keep] * n, msgs, None
+    new_sliders = [keep] * n
+    new_sliders[k] = x[k]
+    return new_sliders, [keep] * n, msgs, {"x_deg": x, "label": label}
+
+
+def _whole_design(x: np.ndarray, label: str, lb: np.ndarray, ub: np.ndarray) -> tuple:
+    """Every slider (within the bounds ``lb..ub``) and field set to the design ``x``, no message.
+    [mm, deg]"""
+    sliders = [float(np.clip(v, lb[k], ub[k])) for k, v in enumerate(x)]
+    return sliders, [f"{v:.6g}" for v in x], [""] * len(x), {"x_deg": [float(v) for v in x], "label": label}
+
+
+class ExplorerCallbacks:
+    """The callbacks of one page, over what it was built from.
+
+    Parameters
+    ----------
+    settings : ExplorerSettings
+        What designs are evaluated with.
+    starts : dict
+        The named designs of the "start from" list. [mm, deg]
+    fronts : list of Front
+        The stored fronts of the front view (may be empty).
+    bounds : (array, array)
+        The paper's bounds lb, ub of the 14 parameters. [mm, deg]
+    """
+
+    def __init__(self, settings: ExplorerSettings, starts: dict, fronts: list[Front], bounds):
+        self.settings = settings
+        self.starts = starts
+        self.fronts = fronts
+        self.lb, self.ub = bounds
+        self.evaluated = lru_cache(maxsize=CACHE_SIZE)(self._evaluate)
+
+    def _evaluate(self, x: tuple[float, ...]) -> tuple[Evaluation, dict]:
+        return evaluate_design(np.array(x), self.settings)
+
+    @staticmethod
+    def tab(tab: str) -> tuple[dict, dict]:
+        """Show the chosen view, hide the other."""
+        show, hide = {"display": "flex"}, {"display": "none"}
+        return (show, hide) if tab == "design" else (hide, {"display": "block"})
+
+    def update(self, sliders, inputs, start, opened, design):
+        """One change of the design (slider, field, named design, front row): keep sliders and
+        fields in step, evaluate, redraw; all in one round trip."""
+        import dash
+        from dash import ctx
+
+        sliders, fields, msgs, new = design_change(
+            ctx.triggered_id, sliders, inputs, start, opened, design, self.starts, self.lb, self.ub,
+            dash.no_update,
+        )  # fmt: skip
+        if new is None:
+            return (sliders, fields, msgs, dash.no_update) + (dash.no_update,) * 10
+        return (sliders, fields, msgs, new) + self.view(new)
+
+    def view(self, design: dict) -> tuple:
+        """Evaluate the design and draw it: one call into the model, then the figures and the
+        exports."""
+        x = tuple(float(v) for v in design["x_deg"])
+        ev, rec = self.evaluated(x)
+        goals = self.settings.goals
+        msg = failure_text(rec)
+        return (
+            metrics_panel(rec, goals),
+            msg or "",
+            {"display": "block"} if msg else {"display": "none"},
+            wf.path_figure(ev, goals),
+            wf.mechanism_figure(ev),
+            wf.swing_figure(ev),
+            wf.velocity_figure(ev),
+            f'--x "{x_option(np.array(x))}"',
+            toml_entry("my-design", np.array(x), f"design explorer, from {design['label']}"),
+            f"design: {design['label']}",
+        )
+
+    def csv(self, _clicks, design):
+        """The path of P of the design shown, as a download."""
+        from dash import dcc
+
+        ev, _rec = self.evaluated(tuple(float(v) for v in design["x_deg"]))
+        return dcc.send_data_frame(path_table(ev).to_csv, "path_of_P.csv", index=False)
+
+    def front(self, i):
+        """The parallel coordinates of the chosen study's front and the line above them."""
+        f = self.fronts[int(i)]
+        sub = front_subset(f.frame)
+        return wf.front_parcoords(sub, front_axes(sub)), front_summary(f, sub)
+
+    def table(self, restyle, i, brush):
+        """The table of the brushed designs (a new study clears the brush)."""
+        from dash import ctx
+
+        sub = front_subset(self.fronts[int(i)].frame)
+        axes = front_axes(sub)
+        brush = {} if ctx.triggered_id == "front-study" else update_brush(brush, restyle)
+        shown = brushed(sub, axes, brush)
+        cols = [{"name": c, "id": c} for c in table_columns(sub)]
+        return table_rows(shown), cols, [], brush, brush_summary(axes, brush, len(shown), len(sub))
+
+    def open(self, _clicks, ids, i):
+        """Open the selected front row in the design view."""
+        import dash
+
+        if not ids:
+            return dash.no_update, dash.no_update, "select a design in the table first"
+        f = self.fronts[int(i)]
+        row = int(ids[0])
+        x = f.frame.loc[row, list(DESIGN_COLUMNS)].to_numpy(dtype=float)
+        return {"x_deg": [float(v) for v in x], "label": f"{f.name}, front row {row}"}, "design", ""
+
+
+def register(app, cb: ExplorerCallbacks) -> None:
+    """Wire the callbacks to the page's ids: the tabs, the design view and, with fronts, the
+    front view."""
+    from dash import ClientsideFunction, Input, Output
+
+    views = (Output("design-view", "style"), Output("front-view", "style"))
+    app.callback(*views, Input("tabs", "value"))(cb.tab)
+    # in the browser (assets/explorer.js): a view's figures take its width once it shows
+    for view in ("design-view", "front-view"):
+        resize = ClientsideFunction("explorer", "resizeShown")
+        app.clientside_callback(resize, Output(f"{view}-shown", "data"), Input(view, "style"))
+    _register_design_view(app, cb)
+    if cb.fronts:
+        _register_front_view(app, cb)
+
+
+def _register_design_view(app, cb: ExplorerCallbacks) -> None:
+    """A change of the design redraws the whole view in one round trip; the CSV on a click."""
+    from dash import ALL, Input, Output, State
+
+    app.callback(
+        Output({"type": "x-slider", "index": ALL}, "value"),
+        Output({"type": "x-input", "index": ALL}, "value"),
+        Output({"type": "x-msg", "index": ALL}, "children"),
+        Output("design", "data"),
+        Output("metrics", "children"),
+        Output("failure", "children"),
+        Output("failure", "style"),
+        Output("fig-path", "figure"),
+        Output("fig-mechanism", "figure"),
+        Output("fig-swing", "figure"),
+        Output("fig-velocity", "figure"),
+        Output("export-x", "children"),
+        Output("export-toml", "children"),
+        Output("design-label", "children"),
+        Input({"type": "x-slider", "index": ALL}, "value"),
+        Input({"type": "x-input", "index": ALL}, "value"),
+        Input("start-design", "value"),
+        Input("open-request", "data"),
+        State("design", "data"),
+    )(cb.update)
+    app.callback(
+        Output("export-csv", "data"),
+        Input("export-csv-button", "n_clicks"),
+        State("design", "data"),
+        prevent_initial_call=True,
+    )(cb.csv)
+
+
+def _register_front_view(app, cb: ExplorerCallbacks) -> None:
+    """The chosen study's figure, the brushed table, and "open in design view"."""
+    from dash import Input, Output, State
+
+    app.callback(
+        Output("front-parcoords", "figure"), Output("front-count", "children"), Input("front-study", "value")
+    )(cb.front)
+    app.callback(
+        Output("front-table", "data"),
+        Output("front-table", "columns"),
+        Output("front-table", "selected_rows"),
+        Output("front-brush", "data"),
+        Output("front-selected", "children"),
+        Input("front-parcoords", "restyleData"),
+        Input("front-study", "value"),
+        State("front-brush", "data"),
+    )(cb.table)
+    app.callback(
+        Output("open-request", "data"),
+        Output("tabs", "value"),
+        Output("open-msg", "children"),
+        Input("open-design", "n_clicks"),
+        State("front-table", "selected_row_ids"),
+        State("front-study", "value"),
+        prevent_initial_call=True,
+    )(cb.open)

@@ -1,0 +1,143 @@
+"""The design view's metrics panel: the tables of one record (:func:`study.model.records.records`).
+
+Each value cell has the id ``m-KEY`` (``m-f1``, ``m-height_mm``, ``m-accept_swing``,
+``m-accepted``), which the browser tests read.
+"""
+
+from __future__ import annotations
+
+import math
+
+from study.model.metrics import OBJECTIVES, Goals
+
+#: Metrics of the record shown in the design view: (record key, label).
+SHOWN_METRICS = (
+    ("height_mm", "path height H"),
+    ("lower_width_mm", "d1, width of the lower band"),
+    ("top_width_mm", "d2, width of the top band"),
+    ("theta10_min_deg", "smallest θ10"),
+    ("theta10_max_deg", "largest θ10"),
+    ("crank_at_lowest_deg", "crank angle at the lowest point a"),
+    ("crank_at_highest_deg", "crank angle at the highest point b"),
+    ("swing_planting_min_deg", "smallest swing ψ while planting"),
+    ("swing_planting_max_deg", "largest swing ψ while planting"),
+    ("swing_receiving_min_deg", "smallest swing ψ while receiving"),
+    ("swing_receiving_max_deg", "largest swing ψ while receiving"),
+    ("vx_at_lowest_m_s", "horizontal velocity at a"),
+    ("vy_at_lowest_m_s", "vertical velocity at a"),
+    ("min_transmission_DEF_deg", "smallest transmission angle at E"),
+    ("min_transmission_GHC_deg", "smallest transmission angle at H"),
+    ("swing_planting_range_deg", "swing range while planting"),
+    ("swing_planting_abs_max_deg", "largest |ψ| while planting"),
+    ("hole_width_max_mm", "largest hole width (60..100 mm)"),
+)
+
+#: The acceptance verdicts of a record (:data:`study.model.records.VERDICTS`, one row each) as
+#: the panel shows them: (verdict key, label, the record's metrics behind it).
+VERDICT_ROWS = (
+    ("accept_swing", "swing while planting", ("swing_planting_range_deg", "swing_planting_abs_max_deg")),
+    ("accept_hole", "hole width at 60..100 mm depth", ("hole_width_max_mm",)),
+    ("accept_vx", "horizontal velocity at the lowest point", ("vx_at_lowest_m_s",)),
+    ("accept_transmission", "transmission angles", ("min_transmission_DEF_deg", "min_transmission_GHC_deg")),
+    ("accept_height", "path height", ("height_mm",)),
+)  # fmt: skip
+
+#: Shown instead of the acceptance table when a record has no verdicts: the model computes them
+#: only with stage windows (``evaluate(..., stages=None)`` skips the stage metrics).
+NO_VERDICTS = "acceptance criteria: not in this record (evaluated without stage windows)"
+
+
+def number_text(v, digits: int = 2) -> str:
+    """A value to ``digits`` decimals (a value that rounds to zero as 0, without a sign); ``-``
+    for a gap (None or not finite)."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    text = f"{v:.{digits}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0 else text
+
+
+def unit_of(key: str) -> str:
+    """The unit a record key's suffix names (``_mm``: mm, ``_deg``: °, ``_m_s``: m/s, ...)."""
+    for suffix, unit in (("_mm", "mm"), ("_deg", "°"), ("_m_s2", "m/s²"), ("_m_s", "m/s")):
+        if key.endswith(suffix):
+            return unit
+    return ""
+
+
+def metrics_panel(rec: dict, goals: Goals = Goals()) -> list:
+    """The design view's tables of one record: f1..f5 against their goals, the path and stage
+    metrics, the acceptance criteria as pass/fail where the record has them, and g1..g4.
+    [units in the cells]"""
+    from dash import html
+
+    return [
+        html.Table(_objective_rows(rec, goals), className="tbl"),
+        html.Table(_metric_rows(rec), className="tbl"),
+        html.Div([_acceptance_table(rec), _constraints_line(rec)]),
+    ]
+
+
+def _objective_rows(rec: dict, goals: Goals) -> list:
+    from dash import html
+
+    defs = (
+        f"{goals.height:g} - H", f"d1 - {goals.lower_width:g}", f"{goals.upper_width:g} - d2",
+        f"max θ10 - {math.degrees(goals.theta10_max):g}",
+        f"{math.degrees(goals.theta10_min):g} - min θ10",
+    )  # fmt: skip
+    units = ("mm", "mm", "mm", "°", "°")
+    rows = [html.Tr([html.Th("objective"), html.Th("value"), html.Th("goal"), html.Th("")])]
+    for k, name in enumerate(OBJECTIVES):
+        v = rec["f"][k]
+        ok = v <= 0
+        rows.append(
+            html.Tr(
+                [
+                    html.Td(f"{name} = {defs[k]}"),
+                    html.Td(f"{number_text(v)} {units[k]}", id=f"m-{name}", className="num"),
+                    html.Td("≤ 0"),
+                    html.Td("meets" if ok else "misses", className="pass" if ok else "fail"),
+                ]
+            )
+        )
+    return rows
+
+
+def _metric_rows(rec: dict) -> list:
+    from dash import html
+
+    rows = [html.Tr([html.Th("quantity"), html.Th("value")])]
+    for key, label in SHOWN_METRICS:
+        if key in rec:
+            digits = 3 if key.endswith("_m_s") else 2
+            value = f"{number_text(rec[key], digits)} {unit_of(key)}"
+            rows.append(html.Tr([html.Td(label), html.Td(value, id=f"m-{key}", className="num")]))
+    return rows
+
+
+def _acceptance_table(rec: dict):
+    """The verdicts with their metrics and the overall one (``m-accepted``); without verdicts in
+    the record, :data:`NO_VERDICTS`."""
+    from dash import html
+
+    rows = []
+    for flag, label, keys in VERDICT_ROWS:
+        if flag in rec:
+            vals = ", ".join(f"{number_text(rec[k], 3)} {unit_of(k)}" for k in keys if k in rec)
+            ok = bool(rec[flag])
+            verdict = html.Td("pass" if ok else "fail", id=f"m-{flag}", className="pass" if ok else "fail")
+            rows.append(html.Tr([html.Td(label), html.Td(vals, className="num"), verdict]))
+    if not rows:
+        return html.Div(NO_VERDICTS, className="label")
+    ok = bool(rec.get("accepted", all(rec[f] for f, _, _ in VERDICT_ROWS if f in rec)))
+    overall = html.Th(
+        "accepted" if ok else "not accepted", id="m-accepted", className="pass" if ok else "fail"
+    )
+    return html.Table([html.Tr([html.Th("acceptance"), html.Th("value"), overall]), *rows], className="tbl")
+
+
+def _constraints_line(rec: dict):
+    from dash import html
+
+    g_text = ", ".join(f"g{k + 1} = {v:.3f}" for k, v in enumerate(rec["g"]))
+    return html.Div(f"dead-point constraints (≤ 0 assembles): {g_text}", className="label")
