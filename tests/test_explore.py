@@ -794,12 +794,12 @@ def test_screenshot_command_writes_a_png_of_the_view(browser, front_root, tmp_pa
 
 
 def test_screenshot_default_size_is_the_manuals(browser, tmp_path):
-    """Without --size the picture is the manual's 1400x1000 (the design view needs no results)."""
+    """Without --size the picture is the manual's 1400x1140 (the design view needs no results)."""
     from study.app.explorer.screenshot import WINDOW
 
     shot = tmp_path / "explorer.png"
     assert main(["explore", "--data", str(tmp_path), "--screenshot", str(shot)]) == 0
-    assert _png_size(shot) == WINDOW == (1400, 1000)
+    assert _png_size(shot) == WINDOW == (1400, 1140)
     _not_blank(shot)
 
 

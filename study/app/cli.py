@@ -454,7 +454,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="save a PNG of the page to FILE (headless Chromium on a free port) instead of serving",
     )  # fmt: skip
     ex.add_argument("--view", default=None, choices=("design", "front"), help="the view of --screenshot")
-    ex.add_argument("--size", type=_window_size, default=None, help="picture WIDTHxHEIGHT [px], 1400x1000")
+    ex.add_argument(
+        "--size", type=_window_size, default=None, help="picture WIDTHxHEIGHT [px], default 1400x1140"
+    )
     ex.set_defaults(func=cmd_explore)
 
     ch = sub.add_parser("choose", help="choose designs from a stored global front (no optimisation)")

@@ -226,16 +226,16 @@ def mechanism_figure(ev: Evaluation, n: int = 0, step_deg: float = 5.0) -> dict:
         annotations=_not_assemblable_note(ev, n),
         showlegend=False,
         sliders=[{"active": 0, "steps": steps, "currentvalue": {"prefix": "crank angle θ3 = ", "suffix": "°"},
-                  "pad": {"t": 40}, "len": 0.85, "x": 0.15}],
+                  "pad": {"t": 60}, "len": 0.85, "x": 0.15}],  # below the x axis' title
         updatemenus=[{"type": "buttons", "showactive": False, "x": 0.0, "y": 0.0, "xanchor": "left",
-                      "yanchor": "top", "pad": {"t": 45}, "buttons": [
+                      "yanchor": "top", "pad": {"t": 65}, "buttons": [
                           {"label": "▶", "method": "animate", "args": [None, {
                               "frame": {"duration": 60, "redraw": False}, "fromcurrent": True,
                               "transition": {"duration": 0}, "mode": "immediate"}]},
                           {"label": "❚❚", "method": "animate", "args": [[None], {
                               "frame": {"duration": 0, "redraw": False}, "mode": "immediate"}]},
                       ]}],
-        margin={"l": 60, "r": 20, "t": 40, "b": 90},
+        margin={"l": 60, "r": 20, "t": 40, "b": 110},
     )  # fmt: skip
     return {"data": data, "layout": layout, "frames": frames}
 

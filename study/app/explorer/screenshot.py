@@ -29,8 +29,9 @@ CHROMIUM_FLAGS = (
 #: The views a picture can show, as the tab that shows them.
 VIEWS = {"design": "Design", "front": "Front"}
 
-#: The size of the pictures of the manual (``make screenshots``). [px]
-WINDOW = (1400, 1000)
+#: The size of the pictures of the manual (``make screenshots``): the design view's controls,
+#: tables and first row of figures (the path of P, the mechanism with its crank slider). [px]
+WINDOW = (1400, 1140)
 
 
 class ScreenshotError(RuntimeError):
