@@ -649,6 +649,12 @@ def test_design_view_of_paper_x_shows_the_models_verdicts(browser, server):
     assert _text(browser, "m-hole_width_max_mm") == f"{rec['hole_width_max_mm']:.2f} mm"
     page = browser.find_element("id", "metrics").text
     assert NO_VERDICTS not in page and "not computed" not in page
+    from study.model.metrics import Acceptance  # the depths evaluate takes the hole width over
+
+    lo, hi = Acceptance().hole_depths
+    assert (
+        f"hole width at {lo:g}..{hi:g} mm depth" in page and f"largest hole width ({lo:g}..{hi:g} mm)" in page
+    )
     # f3 of the continuous top band (issue 9), not the one-degree sampling's
     assert _text(browser, "m-f3") == f"{rec['f'][2]:.2f} mm"
 

@@ -455,7 +455,11 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     ex.add_argument("--view", default=None, choices=("design", "front"), help="the view of --screenshot")
     ex.add_argument(
-        "--size", type=_window_size, default=None, help="picture WIDTHxHEIGHT [px], default 1400x1140"
+        "--size",
+        type=_window_size,
+        default=None,
+        metavar="WxH",
+        help="picture WIDTHxHEIGHT [px], default 1400x1140",
     )
     ex.set_defaults(func=cmd_explore)
 

@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import math
 
-from study.model.metrics import OBJECTIVES, Goals
+from study.model.metrics import OBJECTIVES, Acceptance, Goals
 
-#: Metrics of the record shown in the design view: (record key, label).
+#: Metrics of the record shown in the design view: (record key, label; ``{depths}``: the planting
+#: depths of the hole width).
 SHOWN_METRICS = (
     ("height_mm", "path height H"),
     ("lower_width_mm", "d1, width of the lower band"),
@@ -29,14 +30,14 @@ SHOWN_METRICS = (
     ("min_transmission_GHC_deg", "smallest transmission angle at H"),
     ("swing_planting_range_deg", "swing range while planting"),
     ("swing_planting_abs_max_deg", "largest |ψ| while planting"),
-    ("hole_width_max_mm", "largest hole width (60..100 mm)"),
+    ("hole_width_max_mm", "largest hole width ({depths})"),
 )
 
 #: The acceptance verdicts of a record (:data:`study.model.records.VERDICTS`, one row each) as
 #: the panel shows them: (verdict key, label, the record's metrics behind it).
 VERDICT_ROWS = (
     ("accept_swing", "swing while planting", ("swing_planting_range_deg", "swing_planting_abs_max_deg")),
-    ("accept_hole", "hole width at 60..100 mm depth", ("hole_width_max_mm",)),
+    ("accept_hole", "hole width at {depths} depth", ("hole_width_max_mm",)),
     ("accept_vx", "horizontal velocity at the lowest point", ("vx_at_lowest_m_s",)),
     ("accept_transmission", "transmission angles", ("min_transmission_DEF_deg", "min_transmission_GHC_deg")),
     ("accept_height", "path height", ("height_mm",)),
@@ -64,16 +65,22 @@ def unit_of(key: str) -> str:
     return ""
 
 
-def metrics_panel(rec: dict, goals: Goals = Goals()) -> list:
+def metrics_panel(rec: dict, goals: Goals = Goals(), hole_depths: tuple[float, float] | None = None) -> list:
     """The design view's tables of one record: f1..f5 against their goals, the path and stage
     metrics, the acceptance criteria as pass/fail where the record has them, and g1..g4.
-    [units in the cells]"""
+
+    ``hole_depths`` are the planting depths [mm] the record's hole width was taken over, for the
+    labels; None: those :func:`study.model.metrics.evaluate` takes without limits
+    (``Acceptance().hole_depths``). [units in the cells]
+    """
     from dash import html
 
+    lo, hi = Acceptance().hole_depths if hole_depths is None else hole_depths
+    depths = f"{lo:g}..{hi:g} mm"
     return [
         html.Table(_objective_rows(rec, goals), className="tbl"),
-        html.Table(_metric_rows(rec), className="tbl"),
-        html.Div([_acceptance_table(rec), _constraints_line(rec)]),
+        html.Table(_metric_rows(rec, depths), className="tbl"),
+        html.Div([_acceptance_table(rec, depths), _constraints_line(rec)]),
     ]
 
 
@@ -103,7 +110,7 @@ def _objective_rows(rec: dict, goals: Goals) -> list:
     return rows
 
 
-def _metric_rows(rec: dict) -> list:
+def _metric_rows(rec: dict, depths: str) -> list:
     from dash import html
 
     rows = [html.Tr([html.Th("quantity"), html.Th("value")])]
@@ -111,11 +118,12 @@ def _metric_rows(rec: dict) -> list:
         if key in rec:
             digits = 3 if key.endswith("_m_s") else 2
             value = f"{number_text(rec[key], digits)} {unit_of(key)}"
-            rows.append(html.Tr([html.Td(label), html.Td(value, id=f"m-{key}", className="num")]))
+            cell = html.Td(value, id=f"m-{key}", className="num")
+            rows.append(html.Tr([html.Td(label.format(depths=depths)), cell]))
     return rows
 
 
-def _acceptance_table(rec: dict):
+def _acceptance_table(rec: dict, depths: str):
     """The verdicts with their metrics and the overall one (``m-accepted``); without verdicts in
     the record, :data:`NO_VERDICTS`."""
     from dash import html
@@ -126,7 +134,9 @@ def _acceptance_table(rec: dict):
             vals = ", ".join(f"{number_text(rec[k], 3)} {unit_of(k)}" for k in keys if k in rec)
             ok = bool(rec[flag])
             verdict = html.Td("pass" if ok else "fail", id=f"m-{flag}", className="pass" if ok else "fail")
-            rows.append(html.Tr([html.Td(label), html.Td(vals, className="num"), verdict]))
+            rows.append(
+                html.Tr([html.Td(label.format(depths=depths)), html.Td(vals, className="num"), verdict])
+            )
     if not rows:
         return html.Div(NO_VERDICTS, className="label")
     ok = bool(rec.get("accepted", all(rec[f] for f, _, _ in VERDICT_ROWS if f in rec)))
