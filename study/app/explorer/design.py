@@ -19,6 +19,7 @@ from study.inputs.designs import design_names, named_design_deg
 from study.model.metrics import Evaluation, Goals, Stages, evaluate
 from study.model.records import records
 from study.model.units import DESIGN_COLUMNS, to_core
+from study.results.layout import Layout
 
 #: The named design the design view starts from (when ``data/designs.toml`` has it).
 START_DESIGN = "paper-x"
@@ -147,7 +148,7 @@ def starting_designs(root: Path) -> dict[str, np.ndarray]:
     """The named designs of ``data/designs.toml`` and, when results exist, the recommended one.
     [mm, deg]"""
     out = {name: named_design_deg(name) for name in design_names()}
-    rec = root / "recommended.parquet"
+    rec = Layout(root).recommended
     if rec.is_file():
         try:
             df = pd.read_parquet(rec)
