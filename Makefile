@@ -15,7 +15,7 @@ DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
 
-.PHONY: FORCE questions help all venv test test-fast lint format reproduce pareto sensitivity report bench compare explore clean
+.PHONY: FORCE questions help all venv test test-fast lint format reproduce pareto sensitivity report bench compare explore docs clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
@@ -99,7 +99,13 @@ explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS
 	$(PY) -c "import dash, plotly" 2>/dev/null || $(PY) -m pip install --quiet -e ".[explore]"
 	$(PY) -m study explore $(EXPLORE_ARGS)
 
+# The documentation site: docs/*.md, the API reference from the docstrings, the explorer's picture
+# (docs/images/explorer.png, made by `make screenshots`, not committed). --strict: a broken link or
+# a docstring warning fails the build.
+docs: screenshots $(STAMP) ## the documentation site in site/ (mkdocs build --strict)
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site
+
 clean: ## remove generated results (keeps the virtual environment)
 	rm -rf reports/*.md reports/figures data/pareto data/history data/archive data/snapshots \
 		data/baseline data/recommended.parquet data/sensitivity data/bench data/front data/everywhere \
-		data/everywhere_front data/engineering data/compare data/.lock
+		data/everywhere_front data/engineering data/compare data/.lock site

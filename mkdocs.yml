@@ -1,0 +1,100 @@
+# The documentation site: `make docs` (mkdocs build --strict into site/, not committed).
+site_name: study
+site_description: Multi-objective design of the double five-bar planting mechanism of a rapeseed transplanter
+repo_name: study
+docs_dir: docs
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.highlight
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            heading_level: 2
+            show_signature_annotations: true
+            separate_signature: true
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+    absolute_links: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: warn
+    unrecognized_links: warn
+nav:
+  - Home: index.md
+  - User guide:
+      - Model and nomenclature: model.md
+      - Configuration: configuration.md
+      - Results and their columns: results.md
+      - Method: method.md
+      - Comparison: comparison.md
+      - Explorer: explorer.md
+      - Performance: performance.md
+  - Developer guide:
+      - Architecture: architecture.md
+      - Decisions: decisions.md
+  - API reference:
+      - Overview: api/index.md
+      - study: api/study.md
+      - study.app: api/study.app.md
+      - study.app.cli: api/study.app.cli.md
+      - study.app.explore: api/study.app.explore.md
+      - study.documents: api/study.documents.md
+      - study.documents.compare_section: api/study.documents.compare_section.md
+      - study.documents.report: api/study.documents.report.md
+      - study.documents.reproduce: api/study.documents.reproduce.md
+      - study.errors: api/study.errors.md
+      - study.experiments: api/study.experiments.md
+      - study.experiments.bench: api/study.experiments.bench.md
+      - study.experiments.campaign: api/study.experiments.campaign.md
+      - study.experiments.compare: api/study.experiments.compare.md
+      - study.experiments.questions: api/study.experiments.questions.md
+      - study.experiments.sensitivity: api/study.experiments.sensitivity.md
+      - study.experiments.tasks: api/study.experiments.tasks.md
+      - study.figures: api/study.figures.md
+      - study.figures.plots: api/study.figures.plots.md
+      - study.figures.web: api/study.figures.web.md
+      - study.inputs: api/study.inputs.md
+      - study.inputs.config: api/study.inputs.config.md
+      - study.inputs.designs: api/study.inputs.designs.md
+      - study.model: api/study.model.md
+      - study.model.kernel: api/study.model.kernel.md
+      - study.model.kinematics: api/study.model.kinematics.md
+      - study.model.metrics: api/study.model.metrics.md
+      - study.model.records: api/study.model.records.md
+      - study.model.units: api/study.model.units.md
+      - study.results: api/study.results.md
+      - study.results.decide: api/study.results.decide.md
+      - study.results.fronts: api/study.results.fronts.md
+      - study.results.layout: api/study.results.layout.md
+      - study.results.rows: api/study.results.rows.md
+      - study.results.store: api/study.results.store.md
+      - study.search: api/study.search.md
+      - study.search.baseline: api/study.search.baseline.md
+      - study.search.hybrid: api/study.search.hybrid.md
+      - study.search.indicators: api/study.search.indicators.md
+      - study.search.pareto: api/study.search.pareto.md
+      - study.search.problem: api/study.search.problem.md

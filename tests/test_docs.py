@@ -1,0 +1,287 @@
+"""The manual and the documentation site (issue 18 items 4 and 6): the site builds with
+``mkdocs build --strict``, every public module has an API page, and what the README and the docs
+show works: every ``python`` block runs, every command of a ``sh`` block runs with exit 0 (the
+long ones on the tiny fixture configuration). docs/index.md, "How the examples are checked",
+says which example is run how; ``REWRITES`` below is the same list in code.
+"""
+
+from __future__ import annotations
+
+import os
+import pkgutil
+import re
+import shlex
+import shutil
+import struct
+import subprocess
+import sys
+import zlib
+from pathlib import Path
+
+import pytest
+
+import study
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+TINY = Path(__file__).with_name("tiny_study.toml")
+SCREENSHOT = Path("images") / "explorer.png"  # made by `make screenshots`, not committed
+PAGES = [ROOT / "README.md", *sorted(DOCS.glob("*.md"))]
+
+
+# --- the site --------------------------------------------------------------------------------
+
+
+def _png(path: Path, width: int = 8, height: int = 8) -> None:
+    """A grey placeholder PNG (stands in for the screenshot a test build has not taken)."""
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    raw = b"".join(b"\x00" + b"\x80" * width for _ in range(height))
+    header = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", header)
+        + chunk(b"IDAT", zlib.compress(raw))
+        + chunk(b"IEND", b"")
+    )
+
+
+def _mkdocs() -> str:
+    exe = Path(sys.executable).with_name("mkdocs")
+    if not exe.exists():
+        pytest.fail("mkdocs is not installed: the `docs` extra (pip install -e '.[docs]')")
+    return str(exe)
+
+
+def test_the_site_builds_with_strict(tmp_path):
+    """A broken link, a missing page in the nav or a docstring warning fails the build. Built from
+    a copy of docs/ and mkdocs.yml, with a placeholder for the screenshot where it is missing."""
+    work = tmp_path / "work"
+    shutil.copytree(DOCS, work / "docs")
+    shutil.copy(ROOT / "mkdocs.yml", work / "mkdocs.yml")
+    if not (work / "docs" / SCREENSHOT).exists():
+        _png(work / "docs" / SCREENSHOT)
+    env = {**os.environ, "NO_MKDOCS_2_WARNING": "1", "PYTHONPATH": str(ROOT)}
+    site = tmp_path / "site"
+    p = subprocess.run(
+        [_mkdocs(), "build", "--strict", "--site-dir", str(site)],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert (site / "index.html").exists() and (site / "api" / "study.model.metrics" / "index.html").exists()
+
+
+def public_modules() -> set[str]:
+    """Every module of the package without a leading underscore in its name, and not __main__."""
+    names = {"study"}
+    for m in pkgutil.walk_packages(study.__path__, "study."):
+        if not any(part.startswith("_") for part in m.name.split(".")):
+            names.add(m.name)
+    return names
+
+
+def test_every_public_module_has_an_api_page_and_every_page_a_module():
+    pages = {p.stem: p for p in (DOCS / "api").glob("*.md") if p.stem != "index"}
+    modules = public_modules()
+    assert sorted(modules - set(pages)) == [], "modules without docs/api/<module>.md"
+    assert sorted(set(pages) - modules) == [], "API pages of no module"
+    for name, page in pages.items():
+        assert f"::: {name}\n" in page.read_text(), f"{page} does not render {name}"
+    nav = (ROOT / "mkdocs.yml").read_text()
+    missing = [name for name in pages if f"api/{name}.md" not in nav]
+    assert missing == [], "API pages left out of the nav of mkdocs.yml"
+
+
+# --- the examples ----------------------------------------------------------------------------
+
+
+def fenced_blocks(path: Path, lang: str) -> list[tuple[int, str]]:
+    """The fenced blocks ```lang of a Markdown file: (line of the fence, text)."""
+    out, block, start = [], None, 0
+    for i, line in enumerate(path.read_text().splitlines(), 1):
+        stripped = line.strip()
+        if block is None:
+            if stripped == f"```{lang}":
+                block, start = [], i
+        elif stripped == "```":
+            out.append((start, "\n".join(block) + "\n"))
+            block = None
+        else:
+            block.append(line)
+    return out
+
+
+def example_files() -> dict[str, str]:
+    """Files the pages show as ```toml blocks whose first line is ``# NAME.toml``: the commands
+    beside them use them, so the test writes them into the working folder."""
+    files = {}
+    for page in PAGES:
+        for _, text in fenced_blocks(page, "toml"):
+            first = text.splitlines()[0].strip()
+            if re.fullmatch(r"# [\w.-]+\.toml", first):
+                files[first[2:]] = text
+    return files
+
+
+def python_examples():
+    for page in PAGES:
+        for line, text in fenced_blocks(page, "python"):
+            yield pytest.param(text, id=f"{page.relative_to(ROOT)}:{line}")
+
+
+def shell_commands():
+    """Every command line of the ```sh blocks, but `make` (the Makefile's own recipes)."""
+    for page in PAGES:
+        for line, text in fenced_blocks(page, "sh"):
+            for k, command in enumerate(text.splitlines()):
+                words = shlex.split(command, comments=True)
+                if not words or words[0] == "make":
+                    continue
+                yield f"{page.relative_to(ROOT)}:{line + 1 + k}", words
+
+
+#: How each command of the docs is run (docs/index.md says the same for the reader): the options
+#: given here replace the page's (the tiny configuration, folders in the test's tmp folder,
+#: smaller sizes); "slow" ones need the tiny results or take more than a few seconds.
+REWRITES: dict[str, tuple[bool, dict[str, str | list[str] | None]]] = {
+    "evaluate": (False, {}),
+    "reproduce": (False, {"--out": "{tmp}/reproduction.md"}),
+    "choose": (True, {}),
+    "report": (True, {"--config": str(TINY), "--data": "{data}", "--out": "{tmp}/out"}),
+    "pareto": (
+        True,
+        {"--config": str(TINY), "--data": "{tmp}/results", "--workers": "1", "--no-progress": None},
+    ),
+    "compare": (
+        True,
+        {
+            "--config": str(TINY),
+            "--data": "{tmp}/results",
+            "--seeds": ["1"],
+            "--budget": "300",
+            "--workers": "1",
+            "--no-progress": None,
+        },
+    ),
+    "questions": (True, {"--config": str(TINY), "--data": "{tmp}/results", "--seed": "1", "--n-gen": "3"}),
+    "sensitivity": (
+        True,
+        {
+            "--data": "{data}",  # --design recommended reads DATA/recommended.parquet
+            "--points": "5",
+            "--mc-samples": "20",
+            "--sobol-n": "8",
+            "--samples": "90",
+            "--no-progress": None,
+        },
+    ),
+    "bench": (True, {"--out": "{tmp}/bench", "--quick": None}),
+}
+NOT_RUN = {"explore": "a server: tests/test_explore.py drives it in a browser"}
+#: the commands that fail today only because another change is not in yet
+PENDING = {
+    ("--config", "mine.toml"): "config partial files: other helper",
+}
+#: programs other than the package's that the pages show, and why they are not run here
+OTHER_PROGRAMS = {
+    "pip": "installs: tests/test_package.py builds and installs the wheel",
+    ".venv/bin/pip": "installs: tests/test_package.py builds and installs the wheel",
+    ".venv/bin/lint-imports": "tests/test_layers.py checks the contracts",
+    ".venv/bin/pytest": "the test suite itself",
+    ".venv/bin/mkdocs": "test_the_site_builds_with_strict above",
+    "/usr/bin/time": "a measurement (docs/decisions.md)",
+}
+
+
+def rewrite(words: list[str], replace: dict, tmp: Path, data: Path) -> list[str]:
+    """``words`` with the options of ``replace`` set: the page's values dropped, these added."""
+    aliases = {"--out": "--data"} if words[0] == "pareto" else {}  # pareto takes either spelling
+    out, i = [], 0
+    while i < len(words):
+        key = words[i].split("=", 1)[0]
+        i += 1
+        if aliases.get(key, key) in replace:
+            if "=" not in words[i - 1]:
+                while i < len(words) and not words[i].startswith("--"):
+                    i += 1  # the page's values of that option
+            continue
+        out.append(words[i - 1])
+    for key, value in replace.items():
+        out.append(key)
+        if value is not None:
+            out.extend(v.format(tmp=tmp, data=data) for v in (value if isinstance(value, list) else [value]))
+    return out
+
+
+def commands():
+    for where, words in shell_commands():
+        if words[0] in ("python", ".venv/bin/python", "python3") and words[1:3] == ["-m", "study"]:
+            args = words[3:]
+        else:
+            assert words[0] in OTHER_PROGRAMS, f"{where}: `{words[0]}` is neither study nor listed"
+            yield pytest.param(
+                words, None, False, id=where, marks=pytest.mark.skip(reason=OTHER_PROGRAMS[words[0]])
+            )
+            continue
+        sub = args[0]
+        if sub in NOT_RUN:
+            yield pytest.param(args, None, False, id=where, marks=pytest.mark.skip(reason=NOT_RUN[sub]))
+            continue
+        assert sub in REWRITES, f"{where}: no rule for `study {sub}` in tests/test_docs.py"
+        slow, replace = REWRITES[sub]
+        if sub == "report" and any(a in args for a in ("--design", "--x", "--row")):
+            replace = {"--out": "{tmp}/figures"}  # one design's figures
+        marks = [pytest.mark.slow] if slow else []
+        for (option, value), reason in PENDING.items():
+            if option in args and args[args.index(option) + 1] == value and option not in replace:
+                marks.append(pytest.mark.xfail(strict=True, reason=reason))
+        yield pytest.param(args, replace, slow, id=where, marks=marks)
+
+
+@pytest.fixture(scope="module")
+def results_copy(tiny_results, tmp_path_factory):
+    """A private copy of the tiny results, as the examples' ``data/`` (commands may write)."""
+    copy = tmp_path_factory.mktemp("docs") / "data"
+    shutil.copytree(tiny_results, copy)
+    return copy
+
+
+def workdir(tmp: Path, data: Path | None) -> Path:
+    """The examples' working folder: ``data/`` the results, the pages' example files."""
+    cwd = tmp / "cwd"
+    cwd.mkdir()
+    if data is not None:
+        (cwd / "data").symlink_to(data, target_is_directory=True)
+    for name, text in example_files().items():
+        (cwd / name).write_text(text)
+    return cwd
+
+
+def run(argv: list[str], cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k not in ("STUDY_DATA", "STUDY_RESULTS")}
+    env.update(MPLBACKEND="Agg", PYTHONPATH=str(ROOT))
+    return subprocess.run(argv, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("code", list(python_examples()))
+def test_python_example_runs(code, results_copy, tmp_path):
+    cwd = workdir(tmp_path, results_copy)
+    p = run([sys.executable, "-c", code], cwd)
+    assert p.returncode == 0, p.stderr
+
+
+@pytest.mark.parametrize("args, replace, slow", list(commands()))
+def test_shell_command_runs(args, replace, slow, request, tmp_path):
+    data = request.getfixturevalue("results_copy") if slow else None
+    cwd = workdir(tmp_path, data)
+    argv = rewrite(args, replace, tmp_path, data or tmp_path) if replace else args
+    p = run([sys.executable, "-m", "study", *argv], cwd)
+    assert p.returncode == 0, f"study {' '.join(argv)}\n{p.stdout[-2000:]}\n{p.stderr[-4000:]}"
