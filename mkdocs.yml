@@ -27,7 +27,7 @@ plugins:
           options:
             docstring_style: numpy
             show_source: false
-            show_root_heading: true
+            show_root_heading: false
             show_root_full_path: true
             members_order: source
             heading_level: 2
@@ -59,42 +59,50 @@ nav:
   - API reference:
       - Overview: api/index.md
       - study: api/study.md
-      - study.app: api/study.app.md
-      - study.app.cli: api/study.app.cli.md
-      - study.app.explore: api/study.app.explore.md
-      - study.documents: api/study.documents.md
-      - study.documents.compare_section: api/study.documents.compare_section.md
-      - study.documents.report: api/study.documents.report.md
-      - study.documents.reproduce: api/study.documents.reproduce.md
       - study.errors: api/study.errors.md
-      - study.experiments: api/study.experiments.md
-      - study.experiments.bench: api/study.experiments.bench.md
-      - study.experiments.campaign: api/study.experiments.campaign.md
-      - study.experiments.compare: api/study.experiments.compare.md
-      - study.experiments.questions: api/study.experiments.questions.md
-      - study.experiments.sensitivity: api/study.experiments.sensitivity.md
-      - study.experiments.tasks: api/study.experiments.tasks.md
-      - study.figures: api/study.figures.md
-      - study.figures.plots: api/study.figures.plots.md
-      - study.figures.web: api/study.figures.web.md
-      - study.inputs: api/study.inputs.md
-      - study.inputs.config: api/study.inputs.config.md
-      - study.inputs.designs: api/study.inputs.designs.md
-      - study.model: api/study.model.md
-      - study.model.kernel: api/study.model.kernel.md
-      - study.model.kinematics: api/study.model.kinematics.md
-      - study.model.metrics: api/study.model.metrics.md
-      - study.model.records: api/study.model.records.md
-      - study.model.units: api/study.model.units.md
-      - study.results: api/study.results.md
-      - study.results.decide: api/study.results.decide.md
-      - study.results.fronts: api/study.results.fronts.md
-      - study.results.layout: api/study.results.layout.md
-      - study.results.rows: api/study.results.rows.md
-      - study.results.store: api/study.results.store.md
-      - study.search: api/study.search.md
-      - study.search.baseline: api/study.search.baseline.md
-      - study.search.hybrid: api/study.search.hybrid.md
-      - study.search.indicators: api/study.search.indicators.md
-      - study.search.pareto: api/study.search.pareto.md
-      - study.search.problem: api/study.search.problem.md
+      - study.model:
+          - study.model: api/study.model.md
+          - study.model.kernel: api/study.model.kernel.md
+          - study.model.kinematics: api/study.model.kinematics.md
+          - study.model.metrics: api/study.model.metrics.md
+          - study.model.records: api/study.model.records.md
+          - study.model.units: api/study.model.units.md
+      - study.inputs:
+          - study.inputs: api/study.inputs.md
+          - study.inputs.config: api/study.inputs.config.md
+          - study.inputs.designs: api/study.inputs.designs.md
+      - study.figures:
+          - study.figures: api/study.figures.md
+          - study.figures.plots: api/study.figures.plots.md
+          - study.figures.web: api/study.figures.web.md
+      - study.search:
+          - study.search: api/study.search.md
+          - study.search.baseline: api/study.search.baseline.md
+          - study.search.hybrid: api/study.search.hybrid.md
+          - study.search.indicators: api/study.search.indicators.md
+          - study.search.pareto: api/study.search.pareto.md
+          - study.search.problem: api/study.search.problem.md
+      - study.results:
+          - study.results: api/study.results.md
+          - study.results.decide: api/study.results.decide.md
+          - study.results.fronts: api/study.results.fronts.md
+          - study.results.layout: api/study.results.layout.md
+          - study.results.rows: api/study.results.rows.md
+          - study.results.store: api/study.results.store.md
+      - study.experiments:
+          - study.experiments: api/study.experiments.md
+          - study.experiments.bench: api/study.experiments.bench.md
+          - study.experiments.campaign: api/study.experiments.campaign.md
+          - study.experiments.compare: api/study.experiments.compare.md
+          - study.experiments.questions: api/study.experiments.questions.md
+          - study.experiments.sensitivity: api/study.experiments.sensitivity.md
+          - study.experiments.tasks: api/study.experiments.tasks.md
+      - study.documents:
+          - study.documents: api/study.documents.md
+          - study.documents.compare_section: api/study.documents.compare_section.md
+          - study.documents.report: api/study.documents.report.md
+          - study.documents.reproduce: api/study.documents.reproduce.md
+      - study.app:
+          - study.app: api/study.app.md
+          - study.app.cli: api/study.app.cli.md
+          - study.app.explore: api/study.app.explore.md
