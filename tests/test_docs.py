@@ -285,3 +285,16 @@ def test_shell_command_runs(args, replace, slow, request, tmp_path):
     argv = rewrite(args, replace, tmp_path, data or tmp_path) if replace else args
     p = run([sys.executable, "-m", "study", *argv], cwd)
     assert p.returncode == 0, f"study {' '.join(argv)}\n{p.stdout[-2000:]}\n{p.stderr[-4000:]}"
+
+
+def test_the_configurations_decisions_are_on_the_decisions_page():
+    """data/study.toml names its decisions by the headings of docs/decisions.md; no key is left
+    without its comment line above it."""
+    headings = set(re.findall(r"^## (.+)$", (DOCS / "decisions.md").read_text(), flags=re.M))
+    text = (ROOT / "data" / "study.toml").read_text()
+    named = set(re.findall(r'decision "([^"]+)"', text.replace("\n# ", " ")))
+    assert named and sorted(named - headings) == []
+    lines = text.splitlines()
+    for k, line in enumerate(lines):
+        if re.match(r"^[\w-]+ = ", line):
+            assert lines[k - 1].startswith("#"), f"data/study.toml: no comment above {line}"
