@@ -62,7 +62,9 @@ nav:
       - study.errors: api/study.errors.md
       - study.model:
           - study.model: api/study.model.md
+          - study.model.dynamics: api/study.model.dynamics.md
           - study.model.kernel: api/study.model.kernel.md
+          - study.model.kernel_dynamics: api/study.model.kernel_dynamics.md
           - study.model.kinematics: api/study.model.kinematics.md
           - study.model.metrics: api/study.model.metrics.md
           - study.model.records: api/study.model.records.md
@@ -105,4 +107,12 @@ nav:
       - study.app:
           - study.app: api/study.app.md
           - study.app.cli: api/study.app.cli.md
-          - study.app.explore: api/study.app.explore.md
+          - study.app.explorer:
+              - study.app.explorer: api/study.app.explorer.md
+              - study.app.explorer.callbacks: api/study.app.explorer.callbacks.md
+              - study.app.explorer.design: api/study.app.explorer.design.md
+              - study.app.explorer.fronts: api/study.app.explorer.fronts.md
+              - study.app.explorer.layout: api/study.app.explorer.layout.md
+              - study.app.explorer.panel: api/study.app.explorer.panel.md
+              - study.app.explorer.screenshot: api/study.app.explorer.screenshot.md
+              - study.app.explorer.server: api/study.app.explorer.server.md
