@@ -5,16 +5,25 @@ import json
 import math
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from study.errors import InputError
-from study.inputs.config import build_config, load_config, run_hash
+from study.inputs.config import (
+    MODEL_DEFAULTS,
+    ROBUSTNESS_DEFAULTS,
+    build_config,
+    check_seeds,
+    load_config,
+    packaged_path,
+    run_hash,
+)
 from study.inputs.designs import data_dir
 from study.model.kinematics import Mechanism
-from study.model.metrics import DEG, Goals
+from study.model.metrics import DEG, Acceptance, Goals, Stages
 
 TINY = Path(__file__).with_name("tiny_study.toml")
 OTHER_MACHINE = """
@@ -160,3 +169,103 @@ def test_stages_from_the_configuration(tmp_path):
     fixed = load_config(tiny_with("[stages]\nanchor = 111.0\n", tmp_path)).stages
     assert fixed.anchor == pytest.approx(Stages.paper_fixed().anchor)
     assert fixed.planting == pytest.approx(Stages().planting)
+
+
+# ---------------------------------------------------------------- a file needs only what differs (issue 18)
+
+
+def run_study(*args, cwd=None):
+    p = subprocess.run([sys.executable, "-m", "study", *args], capture_output=True, text=True, timeout=120,
+                       cwd=cwd)  # fmt: skip
+    return p.returncode, p.stdout, p.stderr
+
+
+def test_a_file_for_another_machine_needs_only_what_differs(tmp_path):
+    """The README's three-key file: every other key takes the packaged study.toml's value, and the
+    three take effect (80/60 times the speeds, f1 measured from 250 mm)."""
+    path = tmp_path / "machine.toml"
+    path.write_text(OTHER_MACHINE)
+    cfg, packaged = load_config(path), load_config(packaged_path())
+    assert cfg.mechanism.v == pytest.approx(400.0) and cfg.goals.height == 250.0
+    for section in ("problem", "campaign", "hybrid", "nsga2", "nsga3", "history", "baseline", "compare"):
+        assert cfg[section] == packaged[section], section
+    assert cfg["mechanism"]["duckbill_length_mm"] == packaged["mechanism"]["duckbill_length_mm"]
+    code, out, err = run_study("evaluate", "--config", str(path), "--design", "paper-x", "--json")
+    assert code == 0, err
+    _, base, _ = run_study("evaluate", "--design", "paper-x", "--json", cwd=tmp_path)
+    other, paper = json.loads(out), json.loads(base)
+    assert other["vx_at_lowest_m_s"] == pytest.approx(paper["vx_at_lowest_m_s"] * 80 / 60, rel=1e-9)
+    assert other["f"][0] == pytest.approx(250.0 - other["height_mm"], abs=1e-9)
+    assert other["f"][0] != pytest.approx(paper["f"][0])
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("[hybrid]\npop_sise = 20\n", "unknown key [hybrid] pop_sise"),
+        ("[nsga2]\nngen = 20\n", "unknown key [nsga2] ngen"),
+        ("[compare.engineering]\nbudgets = 20\n", "unknown key [compare.engineering] budgets"),
+        ("[machine]\nforward_speed_m_s = 0.4\n", "unknown section [machine]"),
+    ],
+)
+def test_a_typo_is_refused_not_a_default(tmp_path, text, needle):
+    path = tmp_path / "machine.toml"
+    path.write_text(OTHER_MACHINE + text)
+    code, out, err = run_study("evaluate", "--config", str(path), "--design", "paper-x")
+    assert code == 2 and out == ""
+    assert needle in err and str(path) in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_the_packaged_file_gives_the_same_config():
+    """Merged over itself, the packaged study.toml gives exactly the configuration it gave read on
+    its own (as before the merge); it states every key, and its model sections say what the
+    default model objects say."""
+    path = packaged_path()
+    with open(path, "rb") as fh:
+        raw = tomllib.load(fh)
+    assert load_config(path) == build_config(raw, str(path))
+    assert load_config(path).as_dict() == raw
+    for section, defaults in MODEL_DEFAULTS.items():
+        assert raw[section] == defaults, section
+
+
+def test_defaults_are_defined_once():
+    """The file-unit defaults are the default model objects' fields: built back, the same objects."""
+    cfg = build_config({s: load_config(TINY).as_dict()[s] for s in ("problem", "campaign", "hybrid",
+                        "nsga2", "nsga3", "history")})  # fmt: skip
+    assert cfg.mechanism == Mechanism() and cfg.goals == Goals()
+    assert cfg.stages == Stages() and cfg.acceptance == Acceptance()
+    assert cfg["robustness"] == ROBUSTNESS_DEFAULTS
+    from study.results.decide import MIN_TOLERANCE_SHARE
+
+    assert MIN_TOLERANCE_SHARE == ROBUSTNESS_DEFAULTS["min_share"]
+
+
+@pytest.mark.parametrize("seeds", [[], [1, 1], [-1], [1.0], [True], "1", None])
+def test_one_seeds_rule(seeds):
+    with pytest.raises(InputError, match="--seeds .* must be distinct non-negative integers"):
+        check_seeds(seeds, "--seeds")
+    assert check_seeds([3, 1, 2], "--seeds") == (3, 1, 2)
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("[campaign]\nseeds = [1, 1]\n", "[campaign] seeds = [1, 1] must be distinct non-negative integers"),
+        ("[compare]\nseeds = [-2]\n", "[compare] seeds = [-2] must be distinct non-negative integers"),
+        ("[hybrid]\neverywhere_n_gen = 1.5\n", "[hybrid] everywhere_n_gen = 1.5 must be an integer >= 0"),
+        ("[hybrid]\nstart_from_archive = 1\n", "[hybrid] start_from_archive = 1 must be true or false"),
+        ("[baseline]\nmaxiter = 0\n", "[baseline] maxiter = 0 must be an integer >= 1"),
+        ("[compare.budgets]\nlib-nsga2 = 0\n", "[compare.budgets] lib-nsga2 = 0 must be an integer >= 1"),
+        ("[compare]\nde_share = 1.0\n", "[compare] de_share = 1.0 must lie between 0 and 1"),
+        ("[acceptance]\nhole_depths_mm = [0.0, 100.0]\n", "[acceptance] hole_depths_mm = [0.0, 100.0]"),
+        ("[problem]\nsamples = 4\n", "[problem] samples = 4 must be an integer >= 8"),
+    ],
+)
+def test_one_message_per_bad_value_of_the_search(tmp_path, text, needle):
+    path = tmp_path / "machine.toml"
+    path.write_text(text)
+    with pytest.raises(InputError) as err:
+        load_config(path)
+    assert needle in str(err.value) and str(path) in str(err.value)

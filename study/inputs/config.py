@@ -1,7 +1,9 @@
 """The study configuration: read once, validated once, passed down as one frozen object.
 
-``data/study.toml`` (or any file given with ``--config``) has these sections; every key has the
-paper's value as its default, so a file needs only what it changes:
+``data/study.toml`` (or any file given with ``--config``) has these sections. A file needs only
+what it changes: it is merged, table by table and key by key, over the study.toml installed with
+the package (:func:`packaged_defaults`), whose model sections hold the paper's values; an unknown
+section or key is refused, so a typo never falls back to a default.
 
 - ``[mechanism]`` the operating point and the assembly mode (paper section 3.1):
   ``forward_speed_m_s`` (0.3), ``crank_speed_r_min`` (60), ``duckbill_length_mm`` (l10, 300),
@@ -17,7 +19,13 @@ paper's value as its default, so a file needs only what it changes:
 - ``[acceptance]`` the practical limits a design must pass to be ``accepted`` (issue 11);
 - ``[problem]`` ``samples`` (crank samples per revolution) and ``compress`` (what the algorithms
   see); ``[campaign]``, ``[hybrid]``, ``[nsga2]``, ``[nsga3]``, ``[history]``, ``[baseline]`` the
-  search (see ``study.search.hybrid``).
+  search (see ``study.search.hybrid``); ``[robustness]`` the tolerance check of the recommendation;
+  ``[compare]`` the algorithm comparison (``study.experiments.compare``).
+
+Defaults are defined once: those of the model sections are the fields of the default model
+objects (``Mechanism()``, ``Goals()``, ``Stages()``, ``Acceptance()``), read in the file's units
+into :data:`MODEL_DEFAULTS`; [robustness]'s are :data:`ROBUSTNESS_DEFAULTS`. The packaged
+study.toml states the same values (a test checks it) and every other key's.
 
 Validation happens here and only here: one :class:`~study.inputs.designs.InputError` naming the file,
 the section, the key and the bad value. The model objects (:class:`~study.model.kinematics.Mechanism`,
@@ -31,6 +39,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -44,59 +53,90 @@ from typing import Any
 import numpy as np
 
 from study.errors import InputError
-from study.inputs.designs import bounds_deg, data_dir, named_design_deg
+from study.inputs.designs import bounds_deg, data_dir, named_design_deg, packaged_data_dir
 from study.model.kinematics import Mechanism
 from study.model.metrics import BANDS, DEG, Acceptance, Goals, Stages
 
-#: the defaults of every file: the paper's values of the model sections (sections 3.1, 3.2, 4),
-#: and the practical limits and robustness check of issue 11
-MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
-    "mechanism": {
-        "forward_speed_m_s": 0.3,
-        "crank_speed_r_min": 60.0,
-        "duckbill_length_mm": 300.0,
-        "sigma_E": -1,
-        "sigma_H": 1,
-    },
-    "goals": {
-        "height_mm": 300.0,
-        "lower_band_mm": 200.0,
-        "lower_width_mm": 20.0,
-        "upper_band_mm": 25.0,
-        "upper_width_mm": 200.0,
-        "theta10_min_deg": 285.0,
-        "theta10_max_deg": 315.0,
-        "bands": "continuous",
-    },
-    "acceptance": {
-        "swing_abs_max_deg": 3.0,
-        "swing_range_max_deg": 6.0,
-        "hole_width_max_mm": 1.5,
-        "hole_depths_mm": [60.0, 100.0],
-        "vx_max_share_of_forward_speed": 1.0 / 6.0,
-        "min_transmission_deg": 30.0,
-        "height_max_mm": 450.0,
-    },
-    "robustness": {
-        "length_tolerance_mm": 0.1,
-        "angle_tolerance_deg": 0.1,
-        "samples": 64,
-        "seed": 0,
-        "max_designs": 2000,
-        "min_share": 0.95,
-    },
-    "stages": {
-        "anchor": "lowest",
-        "planting_deg": [-12.0, 6.0],
-        "receiving_point_deg": -102.0,
-        "receiving_deg": [-9.0, 9.0],
-    },
+# ---------------------------------------------------------------- the schema
+
+
+def _deg(angle: float) -> float:
+    """An angle of the core [rad] as the file writes it [deg], rounded to 1e-9 deg so that the
+    default 30 deg reads 30.0 and not 29.999999999999996."""
+    return round(angle / DEG, 9)
+
+
+#: unit of a file's value -> (to the model object's unit, back to the file's)
+UNITS: dict[str, tuple[Any, Any]] = {
+    "mm": (float, float),
+    "-": (float, float),
+    "sign": (int, int),
+    "name": (str, str),
+    "m/s": (lambda v: 1000.0 * float(v), lambda v: v / 1000.0),  # core: mm/s
+    "r/min": (lambda v: 2.0 * math.pi * (float(v) / 60.0), lambda w: w / (2.0 * math.pi) * 60.0),  # rad/s
+    "deg": (lambda v: float(v) * DEG, _deg),
+    "mm pair": (lambda v: (float(v[0]), float(v[1])), list),
+    "deg pair": (lambda v: (float(v[0]) * DEG, float(v[1]) * DEG), lambda t: [_deg(t[0]), _deg(t[1])]),
+    "anchor": (lambda v: None if v == "lowest" else float(v) * DEG,
+               lambda a: "lowest" if a is None else _deg(a)),
+}  # fmt: skip
+
+#: the model sections: file key -> (field of the model object it sets, unit of the file's value)
+MODEL_KEYS: dict[str, tuple[type, dict[str, tuple[str, str]]]] = {
+    "mechanism": (Mechanism, {
+        "forward_speed_m_s": ("v", "m/s"), "crank_speed_r_min": ("omega", "r/min"),
+        "duckbill_length_mm": ("l10", "mm"), "sigma_E": ("sigma_E", "sign"), "sigma_H": ("sigma_H", "sign"),
+    }),
+    "goals": (Goals, {
+        "height_mm": ("height", "mm"), "lower_band_mm": ("lower_band", "mm"),
+        "lower_width_mm": ("lower_width", "mm"), "upper_band_mm": ("upper_band", "mm"),
+        "upper_width_mm": ("upper_width", "mm"), "theta10_min_deg": ("theta10_min", "deg"),
+        "theta10_max_deg": ("theta10_max", "deg"), "bands": ("bands", "name"),
+    }),
+    "acceptance": (Acceptance, {
+        "swing_abs_max_deg": ("swing_abs_max", "deg"), "swing_range_max_deg": ("swing_range_max", "deg"),
+        "hole_width_max_mm": ("hole_width_max", "mm"), "hole_depths_mm": ("hole_depths", "mm pair"),
+        "vx_max_share_of_forward_speed": ("vx_max_share", "-"),
+        "min_transmission_deg": ("min_transmission", "deg"), "height_max_mm": ("height_max", "mm"),
+    }),
+    "stages": (Stages, {
+        "anchor": ("anchor", "anchor"), "planting_deg": ("planting", "deg pair"),
+        "receiving_point_deg": ("receiving_point", "deg"), "receiving_deg": ("receiving", "deg pair"),
+    }),
+}  # fmt: skip
+#: keys of the model sections a file may leave out without a default (absent: not used)
+OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
+
+#: the tolerance Monte Carlo of the recommendation (issue 11; ``study.experiments.sensitivity``
+#: and ``study.results.decide``): the one place of its defaults, as the file writes them
+ROBUSTNESS_DEFAULTS: dict[str, Any] = {
+    "length_tolerance_mm": 0.1,
+    "angle_tolerance_deg": 0.1,
+    "samples": 64,
+    "seed": 0,
+    "max_designs": 2000,
+    "min_share": 0.95,
 }
 
-#: sections a file may have; keys of the model sections are checked against MODEL_DEFAULTS
-SECTIONS = ("mechanism", "goals", "stages", "acceptance", "robustness", "problem", "campaign",
-            "hybrid", "nsga2", "nsga3", "history", "baseline", "compare")  # fmt: skip
-OPTIONAL_GOAL_KEYS = ("min_transmission_deg",)
+
+def _file_defaults(section: str) -> dict[str, Any]:
+    """A model section's defaults as the file writes them: the default model object's fields
+    (the paper's values, defined once, in ``study.model``) in the file's units."""
+    cls, keys = MODEL_KEYS[section]
+    default = cls()
+    return {key: UNITS[unit][1](getattr(default, field)) for key, (field, unit) in keys.items()}
+
+
+#: the defaults of the model sections and [robustness] (a key a file or a table built in code
+#: leaves out takes these): the paper's values of sections 3.1, 3.2 and 4, and the practical
+#: limits and robustness check of issue 11
+MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
+    "mechanism": _file_defaults("mechanism"),
+    "goals": _file_defaults("goals"),
+    "acceptance": _file_defaults("acceptance"),
+    "robustness": ROBUSTNESS_DEFAULTS,
+    "stages": _file_defaults("stages"),
+}
 
 #: the studies of a campaign: the paper's problem, and the same under the acceptance criteria
 STUDIES = ("paper", "engineering")
@@ -117,6 +157,29 @@ COMPARE_KEYS = (
     "seeds", "budget", "algorithms", "budgets", "every", "goal_attainment_maxiter", "studies", "de_share",
     "paper", "engineering",
 )  # fmt: skip
+#: keys of a study's own table of the comparison, ``[compare.paper]`` and ``[compare.engineering]``
+COMPARE_STUDY_KEYS = ("budget", "de_share")
+
+#: the keys each section may have, in the order of the sections of a file
+KEYS: dict[str, tuple[str, ...]] = {
+    "mechanism": tuple(MODEL_KEYS["mechanism"][1]),
+    "goals": (*MODEL_KEYS["goals"][1], *OPTIONAL_KEYS["goals"]),
+    "stages": tuple(MODEL_KEYS["stages"][1]),
+    "acceptance": tuple(MODEL_KEYS["acceptance"][1]),
+    "robustness": tuple(ROBUSTNESS_DEFAULTS),
+    "problem": ("samples", "compress"),
+    "campaign": ("studies", "algorithms", "seeds", "aspiration", "beyond_paper"),
+    "hybrid": ("directions_partitions", "direction_floor", "pop_size", "n_gen", "scales", "everywhere_n_gen",
+               "everywhere_partitions", "attainment_n_gen", "attainment_populations", "attainment_scales",
+               "start_from_archive"),
+    "nsga2": ("variant", "epsilon", "normalization", "pop_size", "n_gen"),
+    "nsga3": ("variant", "n_partitions", "mu", "pop_size", "n_gen"),
+    "history": ("every", "ideal", "nadir"),
+    "baseline": ("weights", "maxiter"),
+    "compare": COMPARE_KEYS,
+}  # fmt: skip
+#: sections a file may have
+SECTIONS = tuple(KEYS)
 
 #: settings that choose which runs to do, not what a run gives: outside the hash
 RUN_LIST_KEYS = ("algorithms", "seeds", "studies")
@@ -190,71 +253,85 @@ class Config(Mapping):
         return build_config(raw, self.source)
 
 
-def load_config(path: str | os.PathLike | None = None) -> Config:
-    """Read and validate a study configuration (``study.toml`` in the data folder by default)."""
-    path = Path(path) if path else data_dir() / "study.toml"
+def _read_toml(path: Path) -> dict:
     try:
         with open(path, "rb") as fh:
-            raw = tomllib.load(fh)
+            return tomllib.load(fh)
     except FileNotFoundError:
         raise InputError(f"configuration file {str(path)!r} does not exist") from None
     except IsADirectoryError:
         raise InputError(f"configuration file {str(path)!r} is a folder") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"configuration file {str(path)!r} is not valid TOML: {exc}") from None
-    return build_config(raw, str(path))
+
+
+def packaged_path() -> Path:
+    """The study.toml installed with the package: every key a file may leave out, with its value."""
+    return packaged_data_dir() / "study.toml"
+
+
+@functools.lru_cache(maxsize=1)
+def _packaged() -> dict:
+    raw = _read_toml(packaged_path())
+    validate_config(raw, str(packaged_path()))  # a fault of the package is named as its own
+    return raw
+
+
+def packaged_defaults() -> dict:
+    """The tables of the packaged study.toml (:func:`packaged_path`), validated: the default of
+    every key of a configuration file. [units in the key names]"""
+    return copy.deepcopy(_packaged())
+
+
+def merge(base: Mapping, over: Mapping) -> dict:
+    """``over`` on top of ``base``, table by table and key by key (a table inside a table, as
+    ``[compare.engineering]``, too); lists and values are replaced whole."""
+    out = copy.deepcopy(dict(base))
+    for key, value in over.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def load_config(path: str | os.PathLike | None = None) -> Config:
+    """Read and validate a study configuration (``study.toml`` in the data folder by default).
+
+    The file needs only what differs from the packaged study.toml (:func:`packaged_defaults`):
+    it is merged over it table by table, key by key. The packaged file is the base, not the
+    data folder's, so that a file means the same on every machine and from every folder. An
+    unknown section or key is refused, so a typo never falls back to a default.
+    """
+    path = Path(path) if path else data_dir() / "study.toml"
+    raw = _read_toml(path)
+    _check_names(raw, _where(str(path)))  # before the merge: a typo is the file's own
+    return build_config(merge(packaged_defaults(), raw), str(path))
+
+
+def _model_object(section: str, table: Mapping):
+    cls, keys = MODEL_KEYS[section]
+    keys = {**keys, **{k: v for k, v in OPTIONAL_KEYS.get(section, {}).items() if k in table}}
+    return cls(**{field: UNITS[unit][0](table[key]) for key, (field, unit) in keys.items()})
 
 
 def build_config(raw: Mapping, source: str = "") -> Config:
-    """Validate a configuration given as tables (as read from TOML) and build its objects."""
+    """Validate a configuration given as tables (as read from TOML) and build its objects.
+
+    A key of a model section or of ``[robustness]`` left out takes :data:`MODEL_DEFAULTS`; the
+    search sections must be whole (:func:`load_config` merges a file over the packaged one)."""
     raw = copy.deepcopy(dict(raw))
     validate_config(raw, source)
     settings = {s: dict(raw.get(s, {})) for s in SECTIONS if s in raw or s in MODEL_DEFAULTS}
     for section, defaults in MODEL_DEFAULTS.items():
         settings[section] = {**defaults, **settings.get(section, {})}
-    m, g = settings["mechanism"], settings["goals"]
-    mechanism = Mechanism(
-        l10=float(m["duckbill_length_mm"]),
-        v=1000.0 * float(m["forward_speed_m_s"]),
-        omega=2.0 * math.pi * (float(m["crank_speed_r_min"]) / 60.0),
-        sigma_E=int(m["sigma_E"]),
-        sigma_H=int(m["sigma_H"]),
-    )
-    goals = Goals(
-        height=float(g["height_mm"]),
-        lower_band=float(g["lower_band_mm"]),
-        lower_width=float(g["lower_width_mm"]),
-        upper_band=float(g["upper_band_mm"]),
-        upper_width=float(g["upper_width_mm"]),
-        theta10_min=float(g["theta10_min_deg"]) * DEG,
-        theta10_max=float(g["theta10_max_deg"]) * DEG,
-        bands=str(g["bands"]),
-        min_transmission=(float(g["min_transmission_deg"]) * DEG if "min_transmission_deg" in g else None),
-    )
-    st = settings["stages"]
-    stages = Stages(
-        anchor=None if st["anchor"] == "lowest" else float(st["anchor"]) * DEG,
-        planting=(float(st["planting_deg"][0]) * DEG, float(st["planting_deg"][1]) * DEG),
-        receiving_point=float(st["receiving_point_deg"]) * DEG,
-        receiving=(float(st["receiving_deg"][0]) * DEG, float(st["receiving_deg"][1]) * DEG),
-    )
-    ac = settings["acceptance"]
-    acceptance = Acceptance(
-        swing_abs_max=float(ac["swing_abs_max_deg"]) * DEG,
-        swing_range_max=float(ac["swing_range_max_deg"]) * DEG,
-        hole_width_max=float(ac["hole_width_max_mm"]),
-        hole_depths=(float(ac["hole_depths_mm"][0]), float(ac["hole_depths_mm"][1])),
-        vx_max_share=float(ac["vx_max_share_of_forward_speed"]),
-        min_transmission=float(ac["min_transmission_deg"]) * DEG,
-        height_max=float(ac["height_max_mm"]),
-    )
     compress = settings["problem"].get("compress")
     return Config(
         settings=settings,
-        mechanism=mechanism,
-        goals=goals,
-        stages=stages,
-        acceptance=acceptance,
+        mechanism=_model_object("mechanism", settings["mechanism"]),
+        goals=_model_object("goals", settings["goals"]),
+        stages=_model_object("stages", settings["stages"]),
+        acceptance=_model_object("acceptance", settings["acceptance"]),
         samples=int(settings["problem"]["samples"]),
         compress=None if compress is None else tuple(float(c) for c in compress),
         source=source,
@@ -263,192 +340,162 @@ def build_config(raw: Mapping, source: str = "") -> Config:
 
 # ---------------------------------------------------------------- validation
 
+_MISSING = object()
 
-def _number(v: Any) -> bool:
+
+def is_integer(v: Any) -> bool:
+    """An integer of the file (not a bool, which Python counts as one)."""
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def is_number(v: Any) -> bool:
+    """A finite number of the file (an integer or a float, not a bool)."""
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+SEEDS_RULE = "must be distinct non-negative integers"
+
+
+def check_seeds(seeds: Any, label: str) -> tuple[int, ...]:
+    """The one rule for a list of seeds (``[campaign] seeds``, ``[compare] seeds``, the command
+    line's ``--seeds`` and ``--seed``): at least one, each an integer >= 0, none twice. Raise
+    InputError ``"{label} {seeds!r} must be distinct non-negative integers"``."""
+    if (
+        not isinstance(seeds, (list, tuple))
+        or not seeds
+        or not all(is_integer(s) and s >= 0 for s in seeds)
+        or len(set(seeds)) != len(seeds)
+    ):
+        raise InputError(f"{label} {seeds!r} {SEEDS_RULE}")
+    return tuple(seeds)
+
+
+def _where(source: str) -> str:
+    return f"configuration {source}" if source else "configuration"
+
+
+class _Checks:
+    """The checks of one configuration: each refuses a bad value with one message naming the
+    file, the section, the key and the value. ``section`` may name a table inside a table
+    (``"compare.engineering"``); a key left out takes ``default``, else is missing."""
+
+    def __init__(self, cfg: Mapping, where: str):
+        self.cfg, self.where = cfg, where
+
+    def table(self, section: str) -> Mapping:
+        t = self.cfg
+        for part in section.split("."):
+            t = t.get(part, {}) if isinstance(t, Mapping) else {}
+        return t
+
+    def fail(self, section: str, key: str, value: Any, why: str) -> InputError:
+        return InputError(f"{self.where}: [{section}] {key} = {value!r} {why}")
+
+    def value(self, section: str, key: str, default: Any = _MISSING) -> Any:
+        table = self.table(section)
+        if key in table:
+            return table[key]
+        if default is _MISSING:
+            default = MODEL_DEFAULTS.get(section, {}).get(key, _MISSING)
+        if default is _MISSING:
+            raise InputError(f"{self.where}: missing [{section}] {key}")
+        return default
+
+    def integer(self, section: str, key: str, least: int, default: Any = _MISSING) -> int:
+        v = self.value(section, key, default)
+        if not is_integer(v) or v < least:
+            raise self.fail(section, key, v, f"must be an integer >= {least}")
+        return v
+
+    def number(self, section: str, key: str, why: str = "must be a number", ok=None, default: Any = _MISSING):
+        """A finite number, and ``ok(value)`` when given."""
+        v = self.value(section, key, default)
+        if not is_number(v) or (ok is not None and not ok(v)):
+            raise self.fail(section, key, v, why)
+        return v
+
+    def positive(self, section: str, key: str, default: Any = _MISSING) -> float:
+        """The one "positive finite number" check."""
+        v = self.value(section, key, default)
+        if not is_number(v) or v <= 0:
+            raise self.fail(section, key, v, "must be a positive number")
+        return v
+
+    def numbers(self, section: str, key: str, n: int = 5, positive: bool = False) -> np.ndarray:
+        v = self.value(section, key)
+        if not isinstance(v, list) or len(v) != n or not all(is_number(e) for e in v):
+            raise self.fail(section, key, v, f"needs {n} numbers")
+        if positive and min(v) <= 0:
+            raise self.fail(section, key, v, f"needs {n} positive numbers")
+        return np.asarray(v, dtype=float)
+
+    def window(self, section: str, key: str, why: str, turn: float = 360.0, least: float = -math.inf):
+        """Two numbers [from, to] with least < from < to <= from + turn."""
+        v = self.value(section, key)
+        if not (isinstance(v, list) and len(v) == 2 and all(is_number(e) for e in v)
+                and least < v[0] < v[1] <= v[0] + turn):  # fmt: skip
+            raise self.fail(section, key, v, why)
+        return v
+
+    def choice(self, section: str, key: str, options, default: Any = _MISSING, why: str | None = None):
+        v = self.value(section, key, default)
+        if v not in options:
+            raise self.fail(section, key, v, why or f"is unknown; known: {', '.join(map(str, options))}")
+        return v
+
+    def flag(self, section: str, key: str, default: Any = _MISSING) -> bool:
+        v = self.value(section, key, default)
+        if not isinstance(v, bool):
+            raise self.fail(section, key, v, "must be true or false")
+        return v
+
+    def names(self, section: str, key: str, options, what: str, default: Any = _MISSING) -> list:
+        """A list of at least one name out of ``options``."""
+        v = self.value(section, key, default)
+        if not isinstance(v, list) or not v:
+            raise self.fail(section, key, v, f"must be a list of {what} out of {', '.join(options)}")
+        return v
+
+    def seeds(self, section: str, key: str, default: Any = _MISSING) -> tuple[int, ...]:
+        return check_seeds(self.value(section, key, default), f"{self.where}: [{section}] {key} =")
+
+
+def _check_names(cfg: Mapping, where: str) -> None:
+    """Every section and every key known (the tables of a comparison's studies too)."""
+    for section, table in cfg.items():
+        if section not in SECTIONS:
+            raise InputError(f"{where}: unknown section [{section}]; known: {', '.join(SECTIONS)}")
+        if not isinstance(table, Mapping):
+            raise InputError(f"{where}: [{section}] must be a table")
+        tables = [(section, table, KEYS[section])]
+        if section == "compare":
+            tables += [(f"compare.{s}", table[s], COMPARE_STUDY_KEYS) for s in STUDIES if s in table]
+        for name, t, known in tables:
+            if not isinstance(t, Mapping):
+                raise InputError(f"{where}: [{name}] must be a table")
+            for key in t:
+                if key not in known:
+                    raise InputError(
+                        f"{where}: unknown key [{name}] {key}; known: {', '.join(sorted(known))}"
+                    )
 
 
 def validate_config(cfg: Mapping, source: str = "") -> None:
     """Raise InputError naming the first bad setting (file, section, key, value), before any run."""
-    from pymoo.util.ref_dirs import get_reference_directions
-
-    where = f"configuration {source}" if source else "configuration"
-
-    def bad(section: str, key: str, why: str) -> InputError:
-        value = cfg.get(section, {}).get(key, "(missing)")
-        return InputError(f"{where}: [{section}] {key} = {value!r} {why}")
-
-    def need(section, key):
-        try:
-            return cfg[section][key]
-        except (KeyError, TypeError):
-            raise InputError(f"{where}: missing [{section}] {key}") from None
-
-    def positive(section, key):
-        v = cfg.get(section, {}).get(key, MODEL_DEFAULTS.get(section, {}).get(key))
-        if not _number(v) or v <= 0:
-            raise bad(section, key, "must be a positive number")
-        return v
-
-    def vector(section, key, n=5, positive_values=False):
-        v = need(section, key)
-        if not isinstance(v, list) or len(v) != n or not all(_number(e) for e in v):
-            raise bad(section, key, f"needs {n} numbers")
-        if positive_values and min(v) <= 0:
-            raise bad(section, key, f"needs {n} positive numbers")
-        return np.asarray(v, dtype=float)
-
-    for section in cfg:
-        if section not in SECTIONS:
-            raise InputError(f"{where}: unknown section [{section}]; known: {', '.join(SECTIONS)}")
-        if not isinstance(cfg[section], Mapping):
-            raise InputError(f"{where}: [{section}] must be a table")
-    for section, defaults in MODEL_DEFAULTS.items():
-        allowed = set(defaults) | (set(OPTIONAL_GOAL_KEYS) if section == "goals" else set())
-        for key in cfg.get(section, {}):
-            if key not in allowed:
-                raise InputError(
-                    f"{where}: unknown key [{section}] {key}; known: {', '.join(sorted(allowed))}"
-                )
-
-    # [mechanism] (paper 3.1)
-    for key in ("forward_speed_m_s", "crank_speed_r_min", "duckbill_length_mm"):
-        positive("mechanism", key)
-    for key in ("sigma_E", "sigma_H"):
-        if cfg.get("mechanism", {}).get(key, -1) not in (-1, 1):
-            raise bad("mechanism", key, "must be -1 or +1")
-    # [goals] (paper 3.2)
-    for key in ("height_mm", "lower_band_mm", "upper_band_mm", "upper_width_mm"):
-        positive("goals", key)
-    goals = {**MODEL_DEFAULTS["goals"], **cfg.get("goals", {})}
-    if not _number(goals["lower_width_mm"]) or goals["lower_width_mm"] < 0:
-        raise bad("goals", "lower_width_mm", "must be a non-negative number")
-    for key in ("theta10_min_deg", "theta10_max_deg"):
-        if not _number(goals[key]):
-            raise bad("goals", key, "must be a number (deg)")
-    if not goals["theta10_min_deg"] < goals["theta10_max_deg"] <= goals["theta10_min_deg"] + 360.0:
-        raise bad("goals", "theta10_max_deg", f"must lie above theta10_min_deg = {goals['theta10_min_deg']}"
-                  " and within one turn of it")  # fmt: skip
-    if goals["lower_band_mm"] >= goals["height_mm"]:
-        raise bad("goals", "lower_band_mm", f"must be smaller than height_mm = {goals['height_mm']}")
-    if goals["bands"] not in BANDS:
-        raise bad("goals", "bands", f"is unknown; known: {', '.join(BANDS)}")
-    if "min_transmission_deg" in goals and not (
-        _number(goals["min_transmission_deg"]) and 0 < goals["min_transmission_deg"] < 90
-    ):
-        raise bad("goals", "min_transmission_deg", "must lie between 0 and 90 deg")
-
-    # [stages] (paper 4)
-    stages = {**MODEL_DEFAULTS["stages"], **cfg.get("stages", {})}
-    if stages["anchor"] != "lowest" and not _number(stages["anchor"]):
-        raise bad("stages", "anchor", 'must be "lowest" or a crank angle in deg')
-    for key in ("planting_deg", "receiving_deg"):
-        v = stages[key]
-        if not (
-            isinstance(v, list) and len(v) == 2 and all(_number(e) for e in v) and v[0] < v[1] <= v[0] + 360
-        ):
-            raise bad("stages", key, "needs two offsets [from, to] in deg, from < to, within one turn")
-    if not _number(stages["receiving_point_deg"]):
-        raise bad("stages", "receiving_point_deg", "must be a number (deg)")
-
-    # [acceptance] (issue 11: practical limits)
-    acc = {**MODEL_DEFAULTS["acceptance"], **cfg.get("acceptance", {})}
-    for key in ("swing_abs_max_deg", "swing_range_max_deg", "hole_width_max_mm",
-                "vx_max_share_of_forward_speed", "min_transmission_deg", "height_max_mm"):  # fmt: skip
-        if not _number(acc[key]) or acc[key] <= 0:
-            raise bad("acceptance", key, "must be a positive number")
-    if acc["min_transmission_deg"] >= 90:
-        raise bad("acceptance", "min_transmission_deg", "must lie below 90 deg")
-    d = acc["hole_depths_mm"]
-    if not (isinstance(d, list) and len(d) == 2 and all(_number(e) for e in d) and 0 < d[0] < d[1]):
-        raise bad("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to")
-
-    # [robustness] (issue 11: the tolerance Monte Carlo of the recommendation)
-    rob = {**MODEL_DEFAULTS["robustness"], **cfg.get("robustness", {})}
-    for key in ("length_tolerance_mm", "angle_tolerance_deg"):
-        if not _number(rob[key]) or rob[key] < 0:
-            raise bad("robustness", key, "must be a number >= 0")
-    for key, least in (("samples", 1), ("seed", 0), ("max_designs", 1)):
-        if not isinstance(rob[key], int) or isinstance(rob[key], bool) or rob[key] < least:
-            raise bad("robustness", key, f"must be an integer >= {least}")
-    if not _number(rob["min_share"]) or not 0 < rob["min_share"] <= 1:
-        raise bad("robustness", "min_share", "must lie in (0, 1]")
-
-    # [problem]
-    samples = need("problem", "samples")
-    if not isinstance(samples, int) or isinstance(samples, bool) or samples < 8:
-        raise bad("problem", "samples", "must be an integer >= 8")
-    if cfg["problem"].get("compress") is not None:
-        vector("problem", "compress", positive_values=True)
-    for key in cfg["problem"]:
-        if key not in ("samples", "compress"):
-            raise InputError(f"{where}: unknown key [problem] {key}; known: compress, samples")
-
-    # the search
-    algorithms = need("campaign", "algorithms")
-    if not isinstance(algorithms, list) or not algorithms:
-        raise bad("campaign", "algorithms", f"must be a list of algorithms out of {', '.join(ALGORITHMS)}")
-    for a in algorithms:
-        if a not in ALGORITHMS:
-            raise InputError(f"{where}: unknown algorithm {a!r}; known: {', '.join(ALGORITHMS)}")
-    studies = cfg["campaign"].get("studies", ["paper"])
-    if not isinstance(studies, list) or not studies or any(s not in STUDIES for s in studies):
-        raise bad("campaign", "studies", f"must be a list of studies out of {', '.join(STUDIES)}")
-    seeds = need("campaign", "seeds")
-    if (
-        not isinstance(seeds, list)
-        or not seeds
-        or any(not isinstance(s, int) or isinstance(s, bool) or s < 0 for s in seeds)
-        or len(set(seeds)) != len(seeds)
-    ):
-        raise bad("campaign", "seeds", "must be distinct non-negative integers")
-    for section in [*algorithms, "hybrid"]:
-        for key in ("pop_size", "n_gen"):
-            v = need(section, key)
-            if not isinstance(v, int) or isinstance(v, bool) or v < (1 if key == "pop_size" else 0):
-                raise bad(
-                    section, key, "must be a non-negative integer" + (" >= 1" if key == "pop_size" else "")
-                )
-    for a in algorithms:
-        variant = cfg[a].get("variant", "plain")
-        if variant not in VARIANTS:
-            raise bad(a, "variant", f"is unknown; known: {', '.join(VARIANTS)}")
-    for key in ("aspiration", "beyond_paper"):
-        if key in cfg["campaign"]:
-            vector("campaign", key)
-    n_points = 1 + ("beyond_paper" in cfg["campaign"])
-    if "nsga3" in algorithms:
-        c = cfg["nsga3"]
-        n_part = need("nsga3", "n_partitions")
-        if not isinstance(n_part, int) or n_part < 1:
-            raise bad("nsga3", "n_partitions", "must be an integer >= 1")
-        n_dirs = len(get_reference_directions("das-dennis", 5, n_partitions=n_part))
-        if c.get("variant", "plain") == "reference-point":
-            expected = n_points * n_dirs + 5
-            if c["pop_size"] != expected:
-                raise bad("nsga3", "pop_size", f"but R-NSGA-III with {n_points} reference points x"
-                          f" {n_dirs} directions + 5 has {expected}")  # fmt: skip
-        elif c["pop_size"] < n_dirs:
-            raise bad("nsga3", "pop_size", f"is smaller than its {n_dirs} reference directions")
-    every = need("history", "every")
-    if not isinstance(every, int) or every < 1:
-        raise bad("history", "every", "must be an integer >= 1")
-    ideal, nadir = vector("history", "ideal"), vector("history", "nadir")
-    if np.any(nadir <= ideal):
-        raise bad("history", "nadir", f"must lie above ideal = {ideal.tolist()} in every objective")
-    vector("hybrid", "scales", positive_values=True)
-    extra = (("everywhere_n_gen", 0), ("everywhere_partitions", 1), ("attainment_n_gen", 0),
-             ("attainment_populations", 0))  # fmt: skip
-    for key, least in extra:
-        v = cfg["hybrid"].get(key, least)
-        if not isinstance(v, int) or isinstance(v, bool) or v < least:
-            raise bad("hybrid", key, f"must be an integer >= {least}")
-    if not isinstance(cfg["hybrid"].get("start_from_archive", False), bool):
-        raise bad("hybrid", "start_from_archive", "must be true or false")
-    if cfg["hybrid"].get("attainment_n_gen", 0) > 0 and cfg["hybrid"].get("attainment_populations", 0) > 0:
-        vector("hybrid", "attainment_scales", positive_values=True)
+    where = _where(source)
+    _check_names(cfg, where)
+    c = _Checks(cfg, where)
+    _check_mechanism(c)
+    _check_goals(c)
+    _check_stages(c)
+    _check_acceptance(c)
+    _check_robustness(c)
+    _check_problem(c)
+    algorithms = _check_campaign(c)
+    _check_search(c, algorithms)
     if "baseline" in cfg:
-        vector("baseline", "weights", positive_values=True)
+        c.numbers("baseline", "weights", positive=True)
+        c.integer("baseline", "maxiter", 1, default=1)
     if "compare" in cfg:  # the algorithm comparison (study.experiments.compare)
         validate_compare(cfg["compare"], where)
     lb, ub = bounds_deg()
@@ -457,59 +504,160 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
         raise InputError(f"bounds: lb > ub for variable {k + 1} ({lb[k]} > {ub[k]})")
 
 
-def validate_compare(c: dict, where: str = "configuration") -> None:
-    """Raise InputError naming the first bad key of a ``[compare]`` table."""
-    for key in c:
-        if key not in COMPARE_KEYS:
-            raise InputError(f"{where}: unknown key [compare] {key}; known: {', '.join(COMPARE_KEYS)}")
-    seeds = c.get("seeds", [1])
-    if (
-        not isinstance(seeds, list)
-        or not seeds
-        or any(not isinstance(s, int) or isinstance(s, bool) or s < 0 for s in seeds)
-        or len(set(seeds)) != len(seeds)
-    ):
-        raise InputError(f"{where}: [compare] seeds = {seeds!r} must be distinct non-negative integers")
-    for key in ("budget", "every", "goal_attainment_maxiter"):
-        v = c.get(key, 1)
-        if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-            raise InputError(f"{where}: [compare] {key} = {v!r} must be a positive integer")
-    algorithms = c.get("algorithms", list(COMPARE_ALGORITHMS))
-    if not isinstance(algorithms, list) or not algorithms:
-        raise InputError(
-            f"{where}: [compare] algorithms = {algorithms!r} must be a list out of"
-            f" {', '.join(COMPARE_ALGORITHMS)}"
+def _check_mechanism(c: _Checks) -> None:
+    """[mechanism] (paper 3.1)."""
+    for key in ("forward_speed_m_s", "crank_speed_r_min", "duckbill_length_mm"):
+        c.positive("mechanism", key)
+    for key in ("sigma_E", "sigma_H"):
+        c.choice("mechanism", key, (-1, 1), why="must be -1 or +1")
+
+
+def _check_goals(c: _Checks) -> None:
+    """[goals] (paper 3.2)."""
+    for key in ("height_mm", "lower_band_mm", "upper_band_mm", "upper_width_mm"):
+        c.positive("goals", key)
+    c.number("goals", "lower_width_mm", "must be a non-negative number", ok=lambda v: v >= 0)
+    lo, hi = (c.number("goals", k, "must be a number (deg)") for k in ("theta10_min_deg", "theta10_max_deg"))
+    if not lo < hi <= lo + 360.0:
+        raise c.fail(
+            "goals", "theta10_max_deg", hi, f"must lie above theta10_min_deg = {lo} and within one turn of it"
         )
+    height = c.value("goals", "height_mm")
+    if c.value("goals", "lower_band_mm") >= height:
+        raise c.fail("goals", "lower_band_mm", c.value("goals", "lower_band_mm"),
+                     f"must be smaller than height_mm = {height}")  # fmt: skip
+    c.choice("goals", "bands", BANDS)
+    if "min_transmission_deg" in c.table("goals"):
+        v = c.value("goals", "min_transmission_deg")
+        if not (is_number(v) and 0 < v < 90):
+            raise c.fail("goals", "min_transmission_deg", v, "must lie between 0 and 90 deg")
+
+
+def _check_stages(c: _Checks) -> None:
+    """[stages] (paper 4)."""
+    anchor = c.value("stages", "anchor")
+    if anchor != "lowest" and not is_number(anchor):
+        raise c.fail("stages", "anchor", anchor, 'must be "lowest" or a crank angle in deg')
+    for key in ("planting_deg", "receiving_deg"):
+        c.window("stages", key, "needs two offsets [from, to] in deg, from < to, within one turn")
+    c.number("stages", "receiving_point_deg", "must be a number (deg)")
+
+
+def _check_acceptance(c: _Checks) -> None:
+    """[acceptance] (issue 11: practical limits)."""
+    for key in ("swing_abs_max_deg", "swing_range_max_deg", "hole_width_max_mm",
+                "vx_max_share_of_forward_speed", "min_transmission_deg", "height_max_mm"):  # fmt: skip
+        c.positive("acceptance", key)
+    if c.value("acceptance", "min_transmission_deg") >= 90:
+        raise c.fail("acceptance", "min_transmission_deg", c.value("acceptance", "min_transmission_deg"),
+                     "must lie below 90 deg")  # fmt: skip
+    c.window("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to",
+             turn=math.inf, least=0.0)  # fmt: skip
+
+
+def _check_robustness(c: _Checks) -> None:
+    """[robustness] (issue 11: the tolerance Monte Carlo of the recommendation)."""
+    for key in ("length_tolerance_mm", "angle_tolerance_deg"):
+        c.number("robustness", key, "must be a number >= 0", ok=lambda v: v >= 0)
+    for key, least in (("samples", 1), ("seed", 0), ("max_designs", 1)):
+        c.integer("robustness", key, least)
+    c.number("robustness", "min_share", "must lie in (0, 1]", ok=lambda v: 0 < v <= 1)
+
+
+def _check_problem(c: _Checks) -> None:
+    """[problem]: the crank samples and the compression the algorithms see."""
+    c.integer("problem", "samples", 8)
+    if c.table("problem").get("compress") is not None:
+        c.numbers("problem", "compress", positive=True)
+
+
+def _check_campaign(c: _Checks) -> list[str]:
+    """[campaign]: which runs (algorithms, studies, seeds) and the reference points; returns the
+    algorithms."""
+    algorithms = c.names("campaign", "algorithms", ALGORITHMS, "algorithms")
+    for a in algorithms:
+        if a not in ALGORITHMS:
+            raise InputError(f"{c.where}: unknown algorithm {a!r}; known: {', '.join(ALGORITHMS)}")
+    studies = c.names("campaign", "studies", STUDIES, "studies", default=["paper"])
+    if any(s not in STUDIES for s in studies):
+        raise c.fail("campaign", "studies", studies, f"must be a list of studies out of {', '.join(STUDIES)}")
+    c.seeds("campaign", "seeds")
+    for key in ("aspiration", "beyond_paper"):
+        if key in c.table("campaign"):
+            c.numbers("campaign", key)
+    return algorithms
+
+
+def _check_search(c: _Checks, algorithms: list[str]) -> None:
+    """[hybrid], the algorithms' sections and [history]: sizes, scales, reference directions."""
+    for section in [*algorithms, "hybrid"]:
+        c.integer(section, "pop_size", 1)
+        c.integer(section, "n_gen", 0)
+    for a in algorithms:
+        c.choice(a, "variant", VARIANTS, default="plain")
+    if "nsga3" in algorithms:
+        _check_nsga3(c, n_points=1 + ("beyond_paper" in c.table("campaign")))
+    c.integer("history", "every", 1)
+    ideal, nadir = c.numbers("history", "ideal"), c.numbers("history", "nadir")
+    if np.any(nadir <= ideal):
+        raise c.fail("history", "nadir", c.value("history", "nadir"),
+                     f"must lie above ideal = {ideal.tolist()} in every objective")  # fmt: skip
+    c.numbers("hybrid", "scales", positive=True)
+    for key, least in (("everywhere_n_gen", 0), ("everywhere_partitions", 1), ("attainment_n_gen", 0),
+                       ("attainment_populations", 0)):  # fmt: skip
+        c.integer("hybrid", key, least, default=least)
+    c.flag("hybrid", "start_from_archive", default=False)
+    h = c.table("hybrid")
+    if h.get("attainment_n_gen", 0) > 0 and h.get("attainment_populations", 0) > 0:
+        c.numbers("hybrid", "attainment_scales", positive=True)
+
+
+def _check_nsga3(c: _Checks, n_points: int) -> None:
+    """[nsga3]: its population against its Das-Dennis reference directions (R-NSGA-III: one set
+    per reference point, and 5 more)."""
+    from pymoo.util.ref_dirs import get_reference_directions
+
+    n_dirs = len(
+        get_reference_directions("das-dennis", 5, n_partitions=c.integer("nsga3", "n_partitions", 1))
+    )
+    pop_size = c.value("nsga3", "pop_size")
+    if c.value("nsga3", "variant", "plain") == "reference-point":
+        expected = n_points * n_dirs + 5
+        if pop_size != expected:
+            raise c.fail("nsga3", "pop_size", pop_size, f"but R-NSGA-III with {n_points} reference points x"
+                         f" {n_dirs} directions + 5 has {expected}")  # fmt: skip
+    elif pop_size < n_dirs:
+        raise c.fail("nsga3", "pop_size", pop_size, f"is smaller than its {n_dirs} reference directions")
+
+
+def validate_compare(c: Mapping, where: str = "configuration") -> None:
+    """Raise InputError naming the first bad key of a ``[compare]`` table."""
+    _check_names({"compare": c}, where)
+    k = _Checks({"compare": c}, where)
+    k.seeds("compare", "seeds", default=[1])
+    for key in ("budget", "every", "goal_attainment_maxiter"):
+        k.integer("compare", key, 1, default=1)
+    algorithms = k.names("compare", "algorithms", COMPARE_ALGORITHMS, "algorithms",
+                         default=list(COMPARE_ALGORITHMS))  # fmt: skip
     for a in algorithms:
         if a not in COMPARE_ALGORITHMS:
             raise InputError(
                 f"{where}: [compare] unknown algorithm {a!r}; known: {', '.join(COMPARE_ALGORITHMS)}"
             )
-    for a, v in dict(c.get("budgets", {})).items():
+    budgets = k.value("compare", "budgets", {})
+    if not isinstance(budgets, Mapping):
+        raise InputError(f"{where}: [compare.budgets] must be a table")
+    for a in budgets:
         if a not in COMPARE_ALGORITHMS:
             raise InputError(f"{where}: [compare.budgets] unknown algorithm {a!r}")
-        if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-            raise InputError(f"{where}: [compare.budgets] {a} = {v!r} must be a positive integer")
-    for table, t in [("compare", c)] + [(f"compare.{s}", c[s]) for s in ("paper", "engineering") if s in c]:
-        if not isinstance(t, dict):
-            raise InputError(f"{where}: [{table}] must be a table")
+        k.integer("compare.budgets", a, 1)
+    for table in ["compare"] + [f"compare.{s}" for s in STUDIES if s in c]:
         if table != "compare":
-            for key in t:
-                if key not in ("budget", "de_share"):
-                    raise InputError(f"{where}: unknown key [{table}] {key}; known: budget, de_share")
-            v = t.get("budget", 1)
-            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-                raise InputError(f"{where}: [{table}] budget = {v!r} must be a positive integer")
-        share = t.get("de_share", 0.5)
-        if not isinstance(share, (int, float)) or isinstance(share, bool) or not 0 < share < 1:
-            raise InputError(f"{where}: [{table}] de_share = {share!r} must lie between 0 and 1")
-    studies = c.get("studies", ["paper"])
-    if (
-        not isinstance(studies, list)
-        or not studies
-        or any(s not in ("paper", "engineering") for s in studies)
-    ):
-        raise InputError(f"{where}: [compare] studies = {studies!r} must be a list out of paper, engineering")
+            k.integer(table, "budget", 1, default=1)
+        k.number(table, "de_share", "must lie between 0 and 1", ok=lambda v: 0 < v < 1, default=0.5)
+    studies = k.names("compare", "studies", STUDIES, "studies", default=["paper"])
+    if any(s not in STUDIES for s in studies):
+        raise k.fail("compare", "studies", studies, f"must be a list out of {', '.join(STUDIES)}")
 
 
 # ---------------------------------------------------------------- what makes results comparable
