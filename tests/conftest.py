@@ -42,10 +42,10 @@ def cfg():
 def tiny_results(tmp_path_factory, cfg):
     """A tiny campaign and a small sensitivity study, shared read-only by the report tests."""
     from study.experiments.campaign import run_campaign
-    from study.experiments.sensitivity import Settings, run_sensitivity
+    from study.experiments.sensitivity import SensitivitySettings, run_sensitivity
 
     root = tmp_path_factory.mktemp("tiny")
     run_campaign(cfg, root, workers=1, progress=False)
-    s = Settings(points=5, mc_samples=20, sobol_n=8, samples=90)
+    s = SensitivitySettings(points=5, mc_samples=20, sobol_n=8, samples=90)
     run_sensitivity(named_design_deg("paper"), "paper", s, root, progress=False)
     return root

@@ -12,7 +12,7 @@ from scipy.stats import mannwhitneyu
 from study.app.cli import main
 from study.errors import InputError
 from study.experiments.compare import (
-    Settings,
+    CompareSettings,
     default_settings,
     run_compare,
     run_one,
@@ -141,7 +141,7 @@ def test_settings_come_from_the_configuration(cfg):
 
 @pytest.mark.parametrize("algorithm", ["lib-nsga2", "default-nsga3", "goal-attainment"])
 def test_same_seed_same_run(cfg, algorithm):
-    s = Settings(seeds=(1,), budget=200, every=1, goal_attainment_maxiter=2)
+    s = CompareSettings(seeds=(1,), budget=200, every=1, goal_attainment_maxiter=2)
     a, b = (run_one(cfg, "paper", algorithm, 3, s) for _ in range(2))
     np.random.seed(99)  # noqa: NPY002  (the global state must not matter)
     c = run_one(cfg, "paper", algorithm, 3, s)
@@ -166,7 +166,9 @@ def test_goal_attainment_counts_each_design_once(cfg):
 
 @pytest.mark.slow
 def test_a_small_comparison(cfg, tmp_path):
-    s = Settings(seeds=(1, 2), budget=300, every=1, goal_attainment_maxiter=2, budgets={"lib-smsemoa": 150})
+    s = CompareSettings(
+        seeds=(1, 2), budget=300, every=1, goal_attainment_maxiter=2, budgets={"lib-smsemoa": 150}
+    )
     meta = run_compare(cfg, tmp_path, s, workers=2, progress=False)
     runs = pd.read_parquet(tmp_path / "compare" / "runs.parquet")
     assert set(runs["algorithm"]) == set(COMPARE_ALGORITHMS)
@@ -198,7 +200,7 @@ def test_a_small_comparison(cfg, tmp_path):
 def test_a_default_run_records_its_archive_over_both_phases(cfg):
     from study.experiments.compare import de_phase_end
 
-    s = Settings(seeds=(1,), budget=400, every=1)
+    s = CompareSettings(seeds=(1,), budget=400, every=1)
     r = run_one(cfg, "paper", "default-nsga2", 2, s)
     h = r.history
     phases = h["phase"].tolist()

@@ -132,13 +132,30 @@ def test_choose_cli(tiny_results):
     code, out, err = run("--rule", "asf", "--top", "3")
     assert code == 0, err
     assert "global Pareto front" in out and len(out.strip().splitlines()) == 5  # summary, header, 3 rows
-    code, out, err = run()
+    code, out, err = run("--study", "paper")  # an option: from one study's front, as before
     assert code == 0, err
-    rec = pd.read_parquet(tiny_results / "recommended.parquet")
-    assert f"{rec['f1'].iloc[0]:.4g}" in out  # the default rule chooses the stored recommended design
+    assert "global Pareto front" in out and len(out.strip().splitlines()) == 3  # summary, header, 1 row
     for bad in (["--where", "height_mm <"], ["--rule", "nope"], ["--top", "0"], ["--study", "x"]):
         code, out, err = run(*bad)
         assert code == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1, (bad, err)
+
+
+@pytest.mark.slow
+def test_choose_with_no_options_is_the_recommendation(tiny_results):
+    """``study choose`` with no options prints the design of ROOT/recommended.parquet: the same
+    rule over the same fronts (every study's), with its reason."""
+    from study.app.cli import _choose_table
+
+    p = subprocess.run(
+        [sys.executable, "-m", "study", "choose", "--data", str(tiny_results)],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    rec = pd.read_parquet(tiny_results / "recommended.parquet")
+    first, *table = p.stdout.strip().splitlines()
+    assert first.startswith("the recommendation") and first.endswith(rec["reason"].iloc[0])
+    assert table == _choose_table(rec).splitlines()
+    assert "study" in table[0]
 
 
 def test_default_rule_weighs_misses_in_engineering_units(cfg):

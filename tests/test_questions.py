@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from study.experiments.questions import (
-    Settings,
+    QuestionsSettings,
     TargetProblem,
     pressed_bounds,
     run_questions,
@@ -41,7 +41,7 @@ def test_pressed_bounds():
 
 @pytest.mark.slow
 def test_a_small_search_answers_both_questions(cfg):
-    df = run_questions(cfg, Settings(seeds=(1,), n_gen=30))
+    df = run_questions(cfg, QuestionsSettings(seeds=(1,), n_gen=30))
     assert set(df["question"]) <= {1, 2}
     for _, r in df.iterrows():
         assert r["evaluations"] > 0 and np.isfinite(r["asf"])
@@ -62,7 +62,7 @@ def test_the_search_also_follows_the_goal_attainment_direction(cfg):
     from study.experiments.questions import search
 
     assert cfg["hybrid"]["attainment_scales"] == [10.0, 1.0, 10.0, 1.0, 1.0]
-    s = Settings(seeds=(1,), n_gen=3, pop_size=8, attainment_populations=0, attainment_n_gen=4)
+    s = QuestionsSettings(seeds=(1,), n_gen=3, pop_size=8, attainment_populations=0, attainment_n_gen=4)
     plain = search(cfg, 1, s)[0]["evaluations"]
     assert plain == 15 * 8 * 3  # 15 directions x 8 designs x 3 generations
     assert search(cfg, 1, replace(s, attainment_populations=2))[0]["evaluations"] == plain + 2 * 8 * 4

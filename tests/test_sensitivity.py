@@ -8,12 +8,19 @@ import pandas as pd
 import pytest
 
 from study.errors import InputError
-from study.experiments.sensitivity import Settings, intervals, local_table, monte_carlo, sobol, sweeps
+from study.experiments.sensitivity import (
+    SensitivitySettings,
+    intervals,
+    local_table,
+    monte_carlo,
+    sobol,
+    sweeps,
+)
 from study.inputs.designs import named_design_deg
 from study.model.metrics import evaluate
 from study.model.units import DESIGN_COLUMNS, to_core
 
-S = Settings(points=9, mc_samples=50, sobol_n=8, samples=360)
+S = SensitivitySettings(points=9, mc_samples=50, sobol_n=8, samples=360)
 F = ["f1", "f2", "f3", "f4", "f5"]
 
 
@@ -60,7 +67,7 @@ def test_monte_carlo_is_reproducible_from_its_seed():
     x = named_design_deg("paper")
     a, b = monte_carlo(x, "p", S), monte_carlo(x, "p", S)
     pd.testing.assert_frame_equal(a, b)
-    c = monte_carlo(x, "p", Settings(**{**S.__dict__, "seed": 1}))
+    c = monte_carlo(x, "p", SensitivitySettings(**{**S.__dict__, "seed": 1}))
     assert not np.array_equal(a["height_mm"], c["height_mm"])
     lengths = a[[c for c in DESIGN_COLUMNS if c.endswith("_mm")]].to_numpy() - x[:9]
     assert np.abs(lengths).max() <= S.tol_mm + 1e-12
@@ -73,7 +80,7 @@ def test_sobol_over_an_assemblable_box():
     from study.model.metrics import evaluate
     from study.model.units import to_core
 
-    s = Settings(**{**S.__dict__, "span": 0.10})
+    s = SensitivitySettings(**{**S.__dict__, "span": 0.10})
     sb = sobol(named_design_deg("paper"), "paper", s)
     assert set(sb["output"]) == set(F)
     # Saltelli sampling without second-order indices takes N (D + 2) samples (SALib docs)
@@ -105,7 +112,7 @@ def test_no_sobol_box_around_an_unassemblable_design():
 )  # fmt: skip
 def test_bad_options(kw, needle):
     with pytest.raises(InputError, match=needle):
-        Settings(**kw).validate()
+        SensitivitySettings(**kw).validate()
 
 
 def test_cli_bad_option_fails_before_work(tmp_path):

@@ -143,14 +143,13 @@ def cmd_compare(args) -> int:
 
     from study.documents.compare_section import summary_lines
     from study.experiments.compare import run_compare, settings_from
+    from study.inputs.config import check_seeds
 
     cfg = _config(args)
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers {args.workers} must be at least 1")
-    if args.seeds is not None and (
-        not args.seeds or min(args.seeds) < 0 or len(set(args.seeds)) != len(args.seeds)
-    ):
-        raise InputError(f"--seeds {args.seeds} must be distinct non-negative integers")
+    if args.seeds is not None:
+        check_seeds(args.seeds, "--seeds")
     settings = settings_from(cfg, seeds=tuple(args.seeds) if args.seeds else None, budget=args.budget)
     meta = run_compare(cfg, Path(args.data), settings, workers=args.workers, progress=not args.no_progress)
     print(f"wrote {Path(args.data) / 'compare'} ({meta['wall_time_s']:.0f} s on {meta['workers']} workers)")
@@ -220,11 +219,11 @@ def _row_design(spec: str):
 def cmd_sensitivity(args) -> int:
     from pathlib import Path
 
-    from study.experiments.sensitivity import Settings, run_sensitivity
+    from study.experiments.sensitivity import SensitivitySettings, run_sensitivity
 
     cfg = _config(args)  # validated before any work
     params = tuple(p.strip() for p in args.parameters.split(",")) if args.parameters else None
-    s = Settings(
+    s = SensitivitySettings(
         span=args.span, points=args.points, tol_mm=args.tol_mm, tol_deg=args.tol_deg,
         distribution=args.distribution, mc_samples=args.mc_samples, sobol_n=args.sobol_n,
         seed=args.seed, samples=args.samples, **({"parameters": params} if params else {}),
@@ -272,16 +271,20 @@ def _recommended_deg(root, name: str = "recommended", cfg=None) -> np.ndarray:
 
 
 def cmd_choose(args) -> int:
-    """Choose from a stored global front without optimising again."""
+    """Choose from stored global fronts without optimising again: with no options the
+    recommendation itself, else from one study's front by a rule."""
     from pathlib import Path
 
     from study.results.decide import default_recommendation, make_rule, select
-    from study.results.store import read_table
+    from study.results.layout import Layout
 
     cfg = _config(args)
-    root = Path(args.data) if args.study == "paper" else Path(args.data) / args.study
-    if args.top < 1:
-        raise InputError(f"--top {args.top} must be at least 1")
+    if all(getattr(args, key) is None for key in CHOOSE_OPTIONS):
+        return _print_recommendation(Layout(Path(args.data)), cfg)
+    study, rule, top = args.study or "paper", args.rule or "recommended", 5 if args.top is None else args.top
+    folder = Layout(Path(args.data)).study(study)
+    if top < 1:
+        raise InputError(f"--top {top} must be at least 1")
     weights = None
     if args.weights:
         try:
@@ -290,21 +293,42 @@ def cmd_choose(args) -> int:
             raise InputError(f"--weights {args.weights!r}: expected 5 comma-separated numbers") from None
         if len(weights) != 5:
             raise InputError(f"--weights {args.weights!r}: expected 5 comma-separated numbers")
-    front = read_table(root / "front")
+    front = folder.load_front()
     pool = select(front, args.where)
     if pool.empty:
-        raise InputError(f"--where {args.where!r} leaves no design of the {len(front)} in {root / 'front'}")
-    if args.rule == "recommended":
+        raise InputError(
+            f"--where {args.where!r} leaves no design of the {len(front)} in {folder.front.parent}"
+        )
+    if rule == "recommended":
         rec = default_recommendation(pool, cfg)
         rows, reason = rec["row"], rec["reason"]
     else:
-        ranking = make_rule(args.rule, weights).do(pool[["f1", "f2", "f3", "f4", "f5"]].to_numpy(dtype=float))
-        rows = pool.iloc[ranking.order[: args.top]].assign(score=ranking.score[: args.top])
+        ranking = make_rule(rule, weights).do(pool[["f1", "f2", "f3", "f4", "f5"]].to_numpy(dtype=float))
+        rows = pool.iloc[ranking.order[:top]].assign(score=ranking.score[:top])
         reason = ranking.reason
-    shown = [c for c in CHOOSE_COLUMNS if c in rows.columns]
-    print(f"{len(pool)} of {len(front)} designs of {root / 'front'} (the global Pareto front); {reason}")
-    print(rows[shown].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    print(f"{len(pool)} of {len(front)} designs of {folder.front.parent} (the global Pareto front); {reason}")
+    print(_choose_table(rows))
     return 0
+
+
+def _print_recommendation(layout, cfg) -> int:
+    """The recommendation (``study.results.decide.recommend_over_studies``, as the campaign
+    writes ``ROOT/recommended.parquet``) over the global fronts of ``[campaign] studies``."""
+    from study.results.decide import recommend_over_studies
+
+    studies = list(cfg["campaign"].get("studies", ["paper"]))
+    fronts = layout.study_fronts(studies)
+    rec = recommend_over_studies(fronts, cfg)
+    n = sum(len(f) for f in fronts.values())
+    print(f"the recommendation, from the global Pareto fronts of the {' and '.join(studies)} studies"
+          f" ({n} designs); {rec['reason']}")  # fmt: skip
+    print(_choose_table(rec["row"]))
+    return 0
+
+
+def _choose_table(rows) -> str:
+    shown = [c for c in ("study", *CHOOSE_COLUMNS) if c in rows.columns]
+    return rows[shown].to_string(index=False, float_format=lambda v: f"{v:.4g}")
 
 
 def cmd_questions(args) -> int:
@@ -312,13 +336,14 @@ def cmd_questions(args) -> int:
     everywhere and meeting all goals (issue 11 item 6)."""
     from pathlib import Path
 
-    from study.experiments.questions import Settings, write_questions
+    from study.experiments.questions import QuestionsSettings, write_questions
+    from study.inputs.config import check_seeds
 
     cfg = _config(args)
     if args.n_gen < 1:
         raise InputError(f"--n-gen {args.n_gen} must be at least 1")
-    seeds = tuple(args.seed) if args.seed else Settings().seeds
-    path = write_questions(cfg, Path(args.data), Settings(seeds=seeds, n_gen=args.n_gen))
+    seeds = check_seeds(args.seed, "--seed") if args.seed else QuestionsSettings().seeds
+    path = write_questions(cfg, Path(args.data), QuestionsSettings(seeds=seeds, n_gen=args.n_gen))
     print(f"wrote {path}")
     return 0
 
@@ -328,6 +353,8 @@ CHOOSE_COLUMNS = (
     "swing_planting_range_deg", "hole_width_max_mm", "vx_at_lowest_m_s", "min_transmission_DEF_deg",
     "min_transmission_GHC_deg", "accepted", "meets_all_goals", "dominates_paper", "found_by",
 )  # fmt: skip
+#: the options of ``choose`` that choose from one study's front; with none, the recommendation
+CHOOSE_OPTIONS = ("study", "rule", "where", "top", "weights")
 
 CONFIG_HELP = "study configuration (default: study.toml in the data folder, see README)"
 
@@ -426,13 +453,23 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--port", type=int, default=8050, help="port on 127.0.0.1 (0: any free port)")
     ex.set_defaults(func=cmd_explore)
 
-    ch = sub.add_parser("choose", help="choose designs from a stored global front (no optimisation)")
+    ch = sub.add_parser(
+        "choose",
+        help="choose designs from the stored global fronts (no optimisation); with no options, the"
+        " recommendation itself (DIR/recommended.parquet's rule over every study's front)",
+    )
     ch.add_argument("--config", default=None, help=CONFIG_HELP)
     ch.add_argument("--data", default="data", help="root folder of the stored results")
-    ch.add_argument("--study", default="paper", choices=("paper", "engineering"), help="which study's front")
-    ch.add_argument("--rule", default="recommended", help="recommended, asf, pseudo-weights or high-tradeoff")
+    ch.add_argument(
+        "--study", default=None, choices=("paper", "engineering"), help="which study's front (default paper)"
+    )
+    ch.add_argument(
+        "--rule", default=None, help="recommended (default), asf, pseudo-weights or high-tradeoff"
+    )
     ch.add_argument("--where", default=None, help="a pandas query on the front, e.g. 'height_mm < 350'")
-    ch.add_argument("--top", type=int, default=5, help="how many designs to show (ranked rules)")
+    ch.add_argument(
+        "--top", type=int, default=None, help="how many designs to show (ranked rules, default 5)"
+    )
     ch.add_argument("--weights", default=None, help="pseudo-weights w1,...,w5")
     ch.set_defaults(func=cmd_choose)
 

@@ -367,16 +367,13 @@ COUNTS = ("runs", "archive_rows", "front_designs", "dominating_paper", "meeting_
 
 def write_recommended(studies: list[Config], layout: Layout) -> dict:
     """The recommended design, chosen from the global fronts of all studies
-    (``study.results.decide.recommend``), written to ``root/recommended.parquet`` with every study's
-    counts and the reason in its metadata."""
-    from study.results.decide import default_recommendation
+    (``study.results.decide.recommend_over_studies``, which ``study choose`` with no options
+    calls too), written to ``root/recommended.parquet`` with every study's counts and the reason
+    in its metadata."""
+    from study.results.decide import recommend_over_studies
 
-    fronts, metas = [], []
-    for c in studies:
-        r = layout.study(c.study)
-        fronts.append(r.load_front().assign(study=c.study))
-        metas.append(read_meta(r.front))
-    rec = default_recommendation(pd.concat(fronts, ignore_index=True), studies[0])
+    rec = recommend_over_studies(layout.study_fronts([c.study for c in studies]), studies[0])
+    metas = [read_meta(layout.study(c.study).front) for c in studies]
     paper = next((m for m in metas if m["study"] == "paper"), metas[0])
     summary = {
         **{k: paper[k] for k in COUNTS},

@@ -68,7 +68,7 @@ INDICATOR_COLUMNS = (
 
 
 @dataclass(frozen=True)
-class Settings:
+class CompareSettings:
     """What one comparison runs (from ``[compare]``, overridable on the command line)."""
 
     seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
@@ -91,18 +91,20 @@ class Settings:
         return self.per_study[study].get("de_share") if study in self.per_study else self.de_share
 
 
-def settings_from(cfg, **override) -> Settings:
+def settings_from(cfg, **override) -> CompareSettings:
     """The comparison's settings: ``[compare]`` of the configuration, then ``override`` (not None)."""
     c = dict(cfg.settings.get("compare", {}))
     validate_compare(c)
     studies = c.get("studies", available_studies(cfg))
     s = {
-        "seeds": tuple(c.get("seeds", Settings.seeds)),
-        "budget": int(c.get("budget", Settings.budget)),
+        "seeds": tuple(c.get("seeds", CompareSettings.seeds)),
+        "budget": int(c.get("budget", CompareSettings.budget)),
         "algorithms": tuple(c.get("algorithms", COMPARE_ALGORITHMS)),
         "budgets": dict(c.get("budgets", {})),
-        "every": int(c.get("every", Settings.every)),
-        "goal_attainment_maxiter": int(c.get("goal_attainment_maxiter", Settings.goal_attainment_maxiter)),
+        "every": int(c.get("every", CompareSettings.every)),
+        "goal_attainment_maxiter": int(
+            c.get("goal_attainment_maxiter", CompareSettings.goal_attainment_maxiter)
+        ),
         "studies": tuple(s for s in studies if s in available_studies(cfg)),
         "de_share": c.get("de_share"),
         "per_study": {st: dict(c[st]) for st in ("paper", "engineering") if st in c},
@@ -114,7 +116,7 @@ def settings_from(cfg, **override) -> Settings:
     s.update({k: v for k, v in override.items() if v is not None})
     if s["budget"] < 1:
         raise InputError(f"--budget {s['budget']} must be at least 1")
-    return Settings(**s)
+    return CompareSettings(**s)
 
 
 def available_studies(cfg) -> list[str]:
@@ -231,7 +233,7 @@ class _ArchiveHistory:
         self.rows.append({"evaluations": self.problem.n_evals, **ind})
 
 
-def run_one(cfg, study: str, algorithm: str, seed: int, settings: Settings) -> CompareRun:
+def run_one(cfg, study: str, algorithm: str, seed: int, settings: CompareSettings) -> CompareRun:
     """One comparison run, deterministic in ``seed`` (a Dask task: one core, one numba thread)."""
     import numba
 
@@ -319,7 +321,7 @@ def goal_attainment_start(seed: int) -> np.ndarray:
     return random_designs(1, np.random.default_rng(seed))[0]
 
 
-def _run_goal_attainment(cfg, seed: int, settings: Settings) -> CompareRun:
+def _run_goal_attainment(cfg, seed: int, settings: CompareSettings) -> CompareRun:
     from study.model.metrics import DEG
     from study.search.baseline import goal_attainment
     from study.search.indicators import archive_indicators
@@ -391,7 +393,7 @@ def verdict_counts(cfg, X: np.ndarray, F: np.ndarray) -> dict[str, float]:
 
 
 def run_task(
-    cfg, study: str, algorithm: str, seed: int, settings: Settings
+    cfg, study: str, algorithm: str, seed: int, settings: CompareSettings
 ) -> tuple[dict, pd.DataFrame, np.ndarray]:
     """A Dask task: one run, its row of indicators (IGD+ still missing), history and archive F."""
     from study.search.indicators import archive_indicators, closest_to_goals
@@ -518,7 +520,7 @@ def add_igd_plus(runs: pd.DataFrame, archives: dict) -> pd.DataFrame:
 # ---------------------------------------------------------------- the comparison
 
 
-def tasks(settings: Settings) -> list[tuple[str, str, int]]:
+def tasks(settings: CompareSettings) -> list[tuple[str, str, int]]:
     """(study, algorithm, seed) of every run, slowest algorithms first (better packing on workers)."""
     order = {"lib-smsemoa": 0, "lib-agemoea2": 1}
     out = []
@@ -530,7 +532,7 @@ def tasks(settings: Settings) -> list[tuple[str, str, int]]:
 
 
 def run_compare(
-    cfg, root: Path, settings: Settings, workers: int | None = None, progress: bool = True
+    cfg, root: Path, settings: CompareSettings, workers: int | None = None, progress: bool = True
 ) -> dict:
     """Run every (study, algorithm, seed) of ``settings`` as Dask tasks; write ``root/compare``.
 

@@ -33,7 +33,7 @@ from study.search.problem import make_problem
 
 
 @dataclass(frozen=True)
-class Settings:
+class QuestionsSettings:
     """Budget of the search (per question, bounds and seed) and what is widened."""
 
     seeds: tuple[int, ...] = (1, 2, 3)
@@ -86,7 +86,7 @@ def pressed_bounds(x_deg: np.ndarray, lb: np.ndarray, ub: np.ndarray, share: flo
     return out
 
 
-def search(cfg, question: int, s: Settings, xl=None, xu=None) -> list[dict]:
+def search(cfg, question: int, s: QuestionsSettings, xl=None, xu=None) -> list[dict]:
     """The best design of each seed for one question, within bounds (xl, xu) [core units]."""
     from study.search.hybrid import de_phase, hybrid_directions
 
@@ -119,7 +119,7 @@ def search(cfg, question: int, s: Settings, xl=None, xu=None) -> list[dict]:
     return out
 
 
-def run_questions(cfg, s: Settings = Settings()) -> pd.DataFrame:
+def run_questions(cfg, s: QuestionsSettings = QuestionsSettings()) -> pd.DataFrame:
     """Both questions within the paper's bounds, then with the bounds the best design of the
     first pass presses against widened; the best design of every seed, with its stored columns."""
     from study.results.rows import design_frame
@@ -164,7 +164,7 @@ def run_questions(cfg, s: Settings = Settings()) -> pd.DataFrame:
     return df
 
 
-def write_questions(cfg, root, s: Settings = Settings()):
+def write_questions(cfg, root, s: QuestionsSettings = QuestionsSettings()):
     """Run both questions and write ``root/questions/questions.parquet`` (settings and seeds in
     its metadata)."""
     from dataclasses import asdict

@@ -29,7 +29,7 @@ METRICS = ["height_mm", "lower_width_mm", "top_width_mm", "theta10_range_deg", *
 
 
 @dataclass(frozen=True)
-class Settings:
+class SensitivitySettings:
     """Options of a sensitivity study (validated by :meth:`validate`, before any work).
 
     span : fraction of each parameter's bound range swept either side of the baseline [-]
@@ -81,7 +81,7 @@ def _frame(x_deg: np.ndarray, samples: int, model: dict | None = None) -> pd.Dat
 
 
 def sweeps(
-    x0_deg: np.ndarray, name: str, s: Settings, progress: bool = False, model: dict | None = None
+    x0_deg: np.ndarray, name: str, s: SensitivitySettings, progress: bool = False, model: dict | None = None
 ) -> pd.DataFrame:
     """One-at-a-time sweeps: each parameter alone over +-span of its bound range and over its
     whole bound range, the other 13 fixed. Point (points // 2) of the local sweep is the baseline."""
@@ -160,7 +160,7 @@ def intervals(sw: pd.DataFrame, base: pd.Series) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def perturb(x0_deg: np.ndarray, s: Settings, n: int) -> np.ndarray:
+def perturb(x0_deg: np.ndarray, s: SensitivitySettings, n: int) -> np.ndarray:
     """n designs around x0 within the tolerances (seeded). [mm, deg] (n, 14)"""
     rng = np.random.default_rng(s.seed)
     tol = np.array([s.tol_mm if c.endswith("_mm") else s.tol_deg for c in DESIGN_COLUMNS])
@@ -171,7 +171,9 @@ def perturb(x0_deg: np.ndarray, s: Settings, n: int) -> np.ndarray:
     return x0_deg[None, :] + e * tol
 
 
-def monte_carlo(x0_deg: np.ndarray, name: str, s: Settings, model: dict | None = None) -> pd.DataFrame:
+def monte_carlo(
+    x0_deg: np.ndarray, name: str, s: SensitivitySettings, model: dict | None = None
+) -> pd.DataFrame:
     """Tolerance samples around the design and their metrics."""
     df = _frame(perturb(x0_deg, s, s.mc_samples), s.samples, model)
     df.insert(0, "baseline", name)
@@ -182,7 +184,7 @@ def monte_carlo(x0_deg: np.ndarray, name: str, s: Settings, model: dict | None =
 SOBOL_SHRINK, SOBOL_TRIES = 0.7, 12
 
 
-def sobol(x0_deg: np.ndarray, name: str, s: Settings, model: dict | None = None) -> pd.DataFrame:
+def sobol(x0_deg: np.ndarray, name: str, s: SensitivitySettings, model: dict | None = None) -> pd.DataFrame:
     """Sobol first- and total-order indices (SALib: Saltelli sampling, Jansen/Saltelli estimator)
     of f1..f5, with their 95 % confidence intervals, over a box around the design in which every
     sample can be assembled.
@@ -249,7 +251,7 @@ def rounding(samples: int = 360, model: dict | None = None) -> pd.DataFrame:
 
 
 def run_sensitivity(
-    x0_deg: np.ndarray, name: str, s: Settings, root: Path, progress: bool = True, cfg=None
+    x0_deg: np.ndarray, name: str, s: SensitivitySettings, root: Path, progress: bool = True, cfg=None
 ) -> dict:
     """All analyses for one baseline design, written under root/sensitivity, with the model of
     the study configuration ``cfg`` (``study.inputs.config.Config``; None: the paper's defaults)."""

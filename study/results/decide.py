@@ -26,6 +26,7 @@ Rules
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -174,6 +175,14 @@ MIN_TOLERANCE_SHARE = MODEL_DEFAULTS["robustness"]["min_share"]
 def default_recommendation(front: pd.DataFrame, cfg) -> dict:
     """:func:`recommend` with the study's default rule and its ``[robustness] min_share``."""
     return recommend(front, default_rule(cfg), float(cfg["robustness"]["min_share"]))
+
+
+def recommend_over_studies(fronts: Mapping[str, pd.DataFrame], cfg) -> dict:
+    """The recommendation of a campaign (``ROOT/recommended.parquet``): :func:`default_recommendation`
+    over the union of every study's global front, in the order given, each row with its
+    ``study``; the rule and the robustness demand of ``cfg``."""
+    union = pd.concat([front.assign(study=study) for study, front in fronts.items()], ignore_index=True)
+    return default_recommendation(union, cfg)
 
 
 def recommend(front: pd.DataFrame, rule=AchievementRule(), min_share: float = MIN_TOLERANCE_SHARE) -> dict:

@@ -100,6 +100,10 @@ class Layout:
         ``pandas.read_parquet("data/pareto")`` stays the paper's), the others in ``root/NAME``."""
         return StudyFolder(self.root if name == "paper" else self.root / name)
 
+    def study_fronts(self, studies) -> dict[str, pd.DataFrame]:
+        """The global Pareto front of each of ``studies`` (names), in their order."""
+        return {name: self.study(name).load_front() for name in studies}
+
     @property
     def recommended(self) -> Path:
         """The recommended design, chosen over every study's global front."""
