@@ -20,8 +20,8 @@ from study.errors import InputError
 from study.figures import plots
 from study.inputs.config import Config, run_hash
 from study.inputs.designs import design_deg_from_row, named_design_deg
-from study.model.metrics import OBJECTIVES, Evaluation, Goals, evaluate, swing_angle
-from study.model.records import F_COLS, stage_windows_deg
+from study.model.metrics import OBJECTIVES, Evaluation, Goals, evaluate
+from study.model.records import F_COLS, cycle_columns, stage_windows_deg
 from study.model.units import DESIGN_COLUMNS, to_core
 from study.results.decide import AchievementRule, default_recommendation
 from study.results.layout import Layout, StudyFolder
@@ -50,23 +50,10 @@ def _save(fig, path: Path) -> str:
 
 
 def cycle_curves(ev: Evaluation, n: int = 0) -> pd.DataFrame:
-    """One design's cycle as a table in human units: ``crank_deg``, ``x_mm``, ``y_mm`` (P on the
-    absolute path), ``psi_deg`` (swing angle), ``vx_m_s``, ``vy_m_s``, ``ax_m_s2``, ``ay_m_s2``
-    and ``assemblable``: the data of the swing and velocity figures."""
-    k = ev.kinematics
-    return pd.DataFrame(
-        {
-            "crank_deg": np.degrees(k.theta3[n]),
-            "x_mm": k.X_P[n],
-            "y_mm": k.Y_P[n],
-            "psi_deg": np.degrees(swing_angle(k, theta3_c=ev.metrics["theta3_c"])[n]),
-            "vx_m_s": k.VX_P[n] * 1e-3,
-            "vy_m_s": k.VY_P[n] * 1e-3,
-            "ax_m_s2": k.aP.real[n] * 1e-3,
-            "ay_m_s2": k.aP.imag[n] * 1e-3,
-            "assemblable": bool(ev.assemblable[n]),
-        }
-    )
+    """One design's cycle table (``study.model.records.cycle_columns``: ``crank_deg``,
+    ``X_P_mm``, ``Y_P_mm``, ``theta10_deg``, ``psi_deg``, ``vx_m_s``, ``vy_m_s``, ``ax_m_s2``,
+    ``ay_m_s2``) as a frame, with ``assemblable``: the data of the swing and velocity figures."""
+    return pd.DataFrame({**cycle_columns(ev, n), "assemblable": bool(ev.assemblable[n])})
 
 
 def _nearest_sample(ev: Evaluation, angle: float, n: int = 0) -> int:

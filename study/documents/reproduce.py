@@ -22,7 +22,7 @@ import numpy as np
 from study.inputs.designs import named_design_deg, paper_reported
 from study.model.kinematics import Mechanism, crank_grid, solve
 from study.model.metrics import DEG, Goals, Stages, crank_window, evaluate, hole_width, swing_angle
-from study.model.records import columns
+from study.model.records import columns, cycle_columns, depths_label
 from study.model.units import to_core
 from study.results.store import write_text_atomic
 
@@ -57,13 +57,14 @@ def model_values(
     out["spacing_mm"] = mechanism.spacing
     out["ay_at_lowest_m_s2"] = cols["ay_at_lowest_m_s2"]
     i99, i117 = (int(round(a * SAMPLES / 360.0)) for a in (99, 117))
-    out["vx_at_99_m_s"] = kin.VX_P[0, i99] * 1e-3
-    out["vx_at_117_m_s"] = kin.VX_P[0, i117] * 1e-3
-    out["ax_at_99_m_s2"] = kin.aP.real[0, i99] * 1e-3
-    out["ax_at_117_m_s2"] = kin.aP.real[0, i117] * 1e-3
+    cycle = cycle_columns(ev)
+    out["vx_at_99_m_s"] = float(cycle["vx_m_s"][i99])
+    out["vx_at_117_m_s"] = float(cycle["vx_m_s"][i117])
+    out["ax_at_99_m_s2"] = float(cycle["ax_m_s2"][i99])
+    out["ax_at_117_m_s2"] = float(cycle["ax_m_s2"][i117])
     inside = crank_window(th, (0.0, 18.0 * DEG))
-    out["vy_receiving_min_m_s"] = kin.VY_P[0, inside].min() * 1e-3
-    out["vy_receiving_max_m_s"] = kin.VY_P[0, inside].max() * 1e-3
+    out["vy_receiving_min_m_s"] = float(cycle["vy_m_s"][inside].min())
+    out["vy_receiving_max_m_s"] = float(cycle["vy_m_s"][inside].max())
     widths = hole_widths(x, mechanism, rep["hole"]["depth_min_mm"], rep["hole"]["depth_max_mm"])
     out["hole_width_min_mm"] = float(np.nanmin(widths[1]))
     out["hole_width_max_mm"] = float(np.nanmax(widths[1]))
@@ -155,7 +156,8 @@ def _explanations(rows: list[dict], values: dict) -> dict[str, str]:
             coarse = np.isclose(d % 10.0, 0.0)
             out[key] = (
                 "The entry and exit branches of paper-x's path cross each other at a depth of"
-                f" {d[np.nanargmin(w)]:.1f} mm, where their distance is 0; over depths 60..100 mm it"
+                f" {d[np.nanargmin(w)]:.1f} mm, where their distance is 0; over depths"
+                f" {depths_label((rep['hole']['depth_min_mm'], rep['hole']['depth_max_mm']))} it"
                 f" runs {_fmt(np.nanmin(w))}..{_fmt(np.nanmax(w))} mm (fine grid of {FINE_SAMPLES}"
                 " crank samples). At the depths 60, 70, 80, 90, 100 mm it is "
                 + ", ".join(_fmt(v) for v in w[coarse])

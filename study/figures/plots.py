@@ -234,7 +234,8 @@ def swing_angle(curves: pd.DataFrame, ax=None, title: str | None = None, windows
     """The duckbill's swing angle psi (column ``psi_deg``) against the crank angle
     (``crank_deg``), planting and receiving stages shaded (paper Fig. 7). [deg]
 
-    ``curves`` is one design's cycle table (``study.documents.report.cycle_curves``).
+    ``curves`` is one design's cycle table (``study.model.records.cycle_columns``, as a frame:
+    ``study.documents.report.cycle_curves``).
     """
     fig, ax = _axes(ax, (5.5, 3.4))
     if windows:
@@ -259,7 +260,7 @@ def velocity_acceleration(
 ):
     """Velocity [m/s] and acceleration [m/s^2] of P on the absolute path against the crank angle
     (paper Fig. 8 horizontal: columns ``vx_m_s``, ``ax_m_s2``; Fig. 9 vertical: ``vy_m_s``,
-    ``ay_m_s2``), from one design's cycle table (``study.documents.report.cycle_curves``)."""
+    ``ay_m_s2``), from one design's cycle table (``study.model.records.cycle_columns``)."""
     if direction not in ("horizontal", "vertical"):
         raise ValueError(f"direction must be 'horizontal' or 'vertical', got {direction!r}")
     fig, ax = _axes(ax, (5.5, 3.4))

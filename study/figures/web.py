@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from study.model.metrics import Evaluation, Goals, swing_angle
-from study.model.records import stage_windows_deg
+from study.model.metrics import Evaluation, Goals
+from study.model.records import cycle_columns, stage_windows_deg
 
 #: Colours of the explorer's figures (the matplotlib tab10 ones the report uses).
 BLUE, RED, GREEN, GREY = "#1f77b4", "#d62728", "#2ca02c", "#7f7f7f"
@@ -243,9 +243,8 @@ def mechanism_figure(ev: Evaluation, n: int = 0, step_deg: float = 5.0) -> dict:
 def swing_figure(ev: Evaluation, n: int = 0) -> dict:
     """The duckbill's swing angle psi = theta10 - theta10(c) against the crank angle, with the
     planting and receiving stages shaded (paper Fig. 7). [deg]"""
-    k = ev.kinematics
-    crank = np.degrees(k.theta3[n])
-    psi = np.degrees(swing_angle(k, theta3_c=ev.metrics["theta3_c"])[n])
+    cycle = cycle_columns(ev, n)
+    crank, psi = cycle["crank_deg"], cycle["psi_deg"]
     windows = stage_windows(ev, n)
     data = [
         {"type": "scatter", "mode": "lines", "x": _list(crank, 2), "y": _list(psi, 3),
@@ -270,15 +269,15 @@ def swing_figure(ev: Evaluation, n: int = 0) -> dict:
 def velocity_figure(ev: Evaluation, n: int = 0) -> dict:
     """Horizontal and vertical velocity (top) and acceleration (bottom) of P on the absolute path
     against the crank angle, stages shaded (paper Fig. 8, 9). [m/s], [m/s^2]"""
-    k = ev.kinematics
-    crank = _list(np.degrees(k.theta3[n]), 2)
+    cycle = cycle_columns(ev, n)
+    crank = _list(cycle["crank_deg"], 2)
     windows = stage_windows(ev, n)
     data = []
     for name, values, axis, color, dash in (
-        ("horizontal velocity", k.VX_P[n] * 1e-3, "y", BLUE, "solid"),
-        ("vertical velocity", k.VY_P[n] * 1e-3, "y", RED, "solid"),
-        ("horizontal acceleration", k.aP.real[n] * 1e-3, "y2", BLUE, "dot"),
-        ("vertical acceleration", k.aP.imag[n] * 1e-3, "y2", RED, "dot"),
+        ("horizontal velocity", cycle["vx_m_s"], "y", BLUE, "solid"),
+        ("vertical velocity", cycle["vy_m_s"], "y", RED, "solid"),
+        ("horizontal acceleration", cycle["ax_m_s2"], "y2", BLUE, "dot"),
+        ("vertical acceleration", cycle["ay_m_s2"], "y2", RED, "dot"),
     ):
         data.append(
             {"type": "scatter", "mode": "lines", "x": crank, "y": _list(values, 4), "name": name,

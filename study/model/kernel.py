@@ -25,6 +25,7 @@ from study.model.metrics import (
     CROSSING_STEP,
     CROSSING_TOL,
     HOLE_DEPTH_TOL,
+    HOLE_DEPTHS,
     MARGIN_NEWTON,
     NEWTON_ITERATIONS,
     NEWTON_TOL,
@@ -709,7 +710,7 @@ def evaluate_fg(
     stage = (anchor is None, 0.0 if anchor is None else float(anchor), float(stages.planting[0]),
              float(stages.planting[1]), float(stages.receiving_point))  # fmt: skip
     limits = acceptance.limits(mechanism.v) if with_acc else (1.0,) * 6
-    nodes = hole_depth_nodes(acceptance.hole_depths if with_acc else (60.0, 100.0))
+    nodes = hole_depth_nodes(acceptance.hole_depths if with_acc else HOLE_DEPTHS)
     F = np.empty((x.shape[0], 5))
     G = np.empty((x.shape[0], 4 + with_mu + 6 * with_acc))
     if metrics_out is not None and (not with_acc or metrics_out.shape != (x.shape[0], 6)):

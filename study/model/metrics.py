@@ -702,7 +702,8 @@ def window_x(kin: Kinematics, rows: np.ndarray, lo: np.ndarray, hi: np.ndarray):
 HOLE_DEPTH_STEP = 2.5
 #: the stationary depth is refined to this bracket width [mm]
 HOLE_DEPTH_TOL = 1e-9
-#: planting depths over which the hole width is taken (paper section 4) [mm]
+#: planting depths over which the hole width is taken (paper section 4): the one place of the
+#: 60..100 mm (``Acceptance.hole_depths`` and ``[acceptance] hole_depths_mm`` default to it) [mm]
 HOLE_DEPTHS = (60.0, 100.0)
 
 
@@ -1142,7 +1143,7 @@ class Acceptance:
     swing_abs_max: float = 3 * DEG
     swing_range_max: float = 6 * DEG
     hole_width_max: float = 1.5
-    hole_depths: tuple[float, float] = (60.0, 100.0)
+    hole_depths: tuple[float, float] = HOLE_DEPTHS
     vx_max_share: float = 1 / 6
     min_transmission: float = 30 * DEG
     height_max: float = 450.0

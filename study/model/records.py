@@ -1,7 +1,9 @@
 """Human-facing view of an evaluation: one flat record per design, units in every name.
 
 This is the edge between the core (mm, rad, mm/s) and users (mm, deg, m/s, m/s^2). The CLI,
-the Parquet writers and the report all take their columns from :func:`records`.
+the Parquet writers and the report all take their columns from :func:`records`; the report's
+figures, the explorer's figures and tables take one design's values over the crank cycle from
+:func:`cycle_columns`.
 """
 
 from __future__ import annotations
@@ -10,11 +12,13 @@ import numpy as np
 
 from study.model.metrics import (
     ACCEPTANCE,
+    HOLE_DEPTHS,
     OBJECTIVES,
     Acceptance,
     Evaluation,
     acceptance_constraints,
     failure,
+    swing_angle,
 )
 from study.model.units import DESIGN_COLUMNS, from_core
 
@@ -137,3 +141,37 @@ def stage_windows_deg(metrics: dict, n: int = 0) -> dict[str, tuple[float, float
         lo, hi = float(np.degrees(metrics[f"{name}_lo"][n])), float(np.degrees(metrics[f"{name}_hi"][n]))
         out[name] = (lo % 360.0, lo % 360.0 + (hi - lo))
     return out
+
+
+def cycle_columns(ev: Evaluation, n: int = 0) -> dict[str, np.ndarray]:
+    """Design ``n``'s values over the crank cycle, one array (M,) per column, in human units: the
+    one cycle table (the report's and the explorer's figures and tables take theirs from it).
+
+    ``crank_deg`` (theta3), ``X_P_mm``, ``Y_P_mm`` (P on the absolute path), ``theta10_deg`` (in
+    [0, 360)), ``psi_deg`` (the swing angle theta10 - theta10(c); where the evaluation has its stage
+    metrics), ``vx_m_s``, ``vy_m_s``, ``ax_m_s2``, ``ay_m_s2`` (P on the absolute path).
+    [deg, mm, m/s, m/s^2]
+    """
+    k = ev.kinematics
+    out = {
+        "crank_deg": np.degrees(k.theta3[n]),
+        "X_P_mm": k.X_P[n],
+        "Y_P_mm": k.Y_P[n],
+        "theta10_deg": np.degrees(k.theta10[n]) % 360.0,
+    }
+    if "theta3_c" in ev.metrics:
+        out["psi_deg"] = np.degrees(swing_angle(k, theta3_c=ev.metrics["theta3_c"])[n])
+    out.update(
+        {
+            "vx_m_s": k.VX_P[n] * 1e-3,
+            "vy_m_s": k.VY_P[n] * 1e-3,
+            "ax_m_s2": k.aP.real[n] * 1e-3,
+            "ay_m_s2": k.aP.imag[n] * 1e-3,
+        }
+    )
+    return out
+
+
+def depths_label(depths: tuple[float, float] = HOLE_DEPTHS) -> str:
+    """Planting depths as the documents and the explorer write them: ``"60..100 mm"``. [mm]"""
+    return f"{depths[0]:g}..{depths[1]:g} mm"
