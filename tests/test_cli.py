@@ -72,6 +72,8 @@ def test_table_output(capsys):
         (["evaluate"], "--design"),
         (["evaluate", "--design", "paper", "--samples", "3"], "--samples"),
         (["frobnicate"], "frobnicate"),
+        (["compare", "--seeds", "1", "1"], "--seeds [1, 1] must be distinct non-negative integers"),
+        (["questions", "--seed", "-1"], "--seed [-1] must be distinct non-negative integers"),
     ],
 )
 def test_bad_input_one_line_exit_2(args, needle):

@@ -375,6 +375,9 @@ def cmd_explore(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """Every command and its options, in the order of ``--help``: one flat table (a line per
+    option), longer than a function should be because cutting it up would only scatter the
+    table the reader compares with the help text."""
     p = _Parser(prog="python -m study", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -457,6 +460,10 @@ def build_parser() -> argparse.ArgumentParser:
         "choose",
         help="choose designs from the stored global fronts (no optimisation); with no options, the"
         " recommendation itself (DIR/recommended.parquet's rule over every study's front)",
+        description="With no options: the recommendation itself, the design of DIR/recommended.parquet"
+        " (the same rule, study.results.decide.recommend_over_studies, over the global fronts of every"
+        " study of [campaign] studies). With --study, --rule, --where, --top or --weights: designs"
+        " of one study's global front (default the paper study's, by the recommended rule).",
     )
     ch.add_argument("--config", default=None, help=CONFIG_HELP)
     ch.add_argument("--data", default="data", help="root folder of the stored results")

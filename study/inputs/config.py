@@ -450,7 +450,7 @@ class _Checks:
         return v
 
     def names(self, section: str, key: str, options, what: str, default: Any = _MISSING) -> list:
-        """A list of at least one name out of ``options``."""
+        """A list of at least one name (the caller names a name not among ``options``)."""
         v = self.value(section, key, default)
         if not isinstance(v, list) or not v:
             raise self.fail(section, key, v, f"must be a list of {what} out of {', '.join(options)}")

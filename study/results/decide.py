@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from study.errors import InputError
-from study.inputs.config import MODEL_DEFAULTS
+from study.inputs.config import ROBUSTNESS_DEFAULTS
 from study.model.records import F_COLS
 
 
@@ -169,7 +169,7 @@ def default_rule(cfg) -> AchievementRule:
 
 #: the default demand on robustness (``[robustness] min_share``): share of tolerance Monte Carlo
 #: samples still accepted
-MIN_TOLERANCE_SHARE = MODEL_DEFAULTS["robustness"]["min_share"]
+MIN_TOLERANCE_SHARE = ROBUSTNESS_DEFAULTS["min_share"]
 
 
 def default_recommendation(front: pd.DataFrame, cfg) -> dict:
