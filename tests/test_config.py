@@ -240,6 +240,12 @@ def test_defaults_are_defined_once():
     from study.results.decide import MIN_TOLERANCE_SHARE
 
     assert MIN_TOLERANCE_SHARE == ROBUSTNESS_DEFAULTS["min_share"]
+    from study.model.metrics import HOLE_DEPTHS
+    from study.model.records import depths_label
+
+    assert Acceptance().hole_depths is HOLE_DEPTHS  # the 60..100 mm planting depths, typed once
+    assert MODEL_DEFAULTS["acceptance"]["hole_depths_mm"] == list(HOLE_DEPTHS)
+    assert depths_label() == "60..100 mm" and depths_label((40.0, 120.5)) == "40..120.5 mm"
 
 
 @pytest.mark.parametrize("seeds", [[], [1, 1], [-1], [1.0], [True], "1", None])

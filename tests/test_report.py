@@ -36,6 +36,24 @@ def test_design_figures_write_images(ev, tmp_path):
     assert (tmp_path / "anim.gif").stat().st_size > 1_000
 
 
+def test_one_cycle_table(ev):
+    """The report's cycle frame and the web figures draw the values of the one cycle table,
+    ``study.model.records.cycle_columns`` (issue 18)."""
+    from study.figures import web
+    from study.model.records import cycle_columns
+
+    cycle = cycle_columns(ev)
+    assert list(cycle) == ["crank_deg", "X_P_mm", "Y_P_mm", "theta10_deg", "psi_deg", "vx_m_s", "vy_m_s",
+                           "ax_m_s2", "ay_m_s2"]  # fmt: skip
+    curves = cycle_curves(ev)
+    assert list(curves.columns) == [*cycle, "assemblable"]
+    for name, values in cycle.items():
+        np.testing.assert_array_equal(curves[name].to_numpy(), values)
+    assert web.swing_figure(ev)["data"][0]["y"] == web._list(cycle["psi_deg"], 3)
+    drawn = [trace["y"] for trace in web.velocity_figure(ev)["data"]]
+    assert drawn == [web._list(cycle[c], 4) for c in ("vx_m_s", "vy_m_s", "ax_m_s2", "ay_m_s2")]
+
+
 def test_figures_accept_an_axes(ev):
     import matplotlib.pyplot as plt
 
