@@ -186,9 +186,7 @@ REWRITES: dict[str, tuple[bool, dict[str, str | list[str] | None]]] = {
 }
 NOT_RUN = {"explore": "a server: tests/test_explore.py drives it in a browser"}
 #: the commands that fail today only because another change is not in yet
-PENDING = {
-    ("--config", "mine.toml"): "config partial files: other helper",
-}
+PENDING: dict[tuple[str, str], str] = {}
 #: programs other than the package's that the pages show, and why they are not run here
 OTHER_PROGRAMS = {
     "pip": "installs: tests/test_package.py builds and installs the wheel",
