@@ -26,7 +26,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip 2>&1 | grep -v '^WARNING: Location' || true
 	$(PY) -m pip install --quiet -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' || true
-	$(PY) -c "import study, numpy, pandas, pymoo, numba, dask.distributed, pytest, hypothesis, threadpoolctl"
+	$(PY) -c "import study, numpy, pandas, pymoo, numba, dask.distributed, pytest, hypothesis"
 	touch $@
 
 venv: $(STAMP) ## create the virtual environment and install the package
