@@ -214,10 +214,8 @@ def test_fronts_are_found_and_bad_ones_named(tmp_path):
 
 def test_settings_follow_the_configuration(tmp_path):
     """The page evaluates with the configuration's model: another forward speed changes vx."""
-    text = (Path(__file__).parents[1] / "data" / "study.toml").read_text()
-    assert "forward_speed_m_s = 0.3 " in text
-    cfg = tmp_path / "study.toml"
-    cfg.write_text(text.replace("forward_speed_m_s = 0.3 ", "forward_speed_m_s = 0.4 ", 1))
+    cfg = tmp_path / "study.toml"  # a file needs only what differs from the packaged one
+    cfg.write_text("[mechanism]\nforward_speed_m_s = 0.4\n")
     try:
         s = load_settings(str(cfg), tmp_path)
     except InputError as exc:  # the key's name is the configuration's; say which one it refused
