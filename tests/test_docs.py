@@ -223,14 +223,9 @@ def commands():
         if words[0] in ("python", ".venv/bin/python", "python3") and words[1:3] == ["-m", "study"]:
             args = words[3:]
         else:
-            assert words[0] in OTHER_PROGRAMS, f"{where}: `{words[0]}` is neither study nor listed"
-            yield pytest.param(
-                words, None, False, id=where, marks=pytest.mark.skip(reason=OTHER_PROGRAMS[words[0]])
-            )
-            continue
+            continue  # another program: test_every_command_is_run_or_covered_elsewhere
         sub = args[0]
         if sub in NOT_RUN:
-            yield pytest.param(args, None, False, id=where, marks=pytest.mark.skip(reason=NOT_RUN[sub]))
             continue
         assert sub in REWRITES, f"{where}: no rule for `study {sub}` in tests/test_docs.py"
         slow, replace = REWRITES[sub]
@@ -283,6 +278,17 @@ def test_shell_command_runs(args, replace, slow, request, tmp_path):
     argv = rewrite(args, replace, tmp_path, data or tmp_path) if replace else args
     p = run([sys.executable, "-m", "study", *argv], cwd)
     assert p.returncode == 0, f"study {' '.join(argv)}\n{p.stdout[-2000:]}\n{p.stderr[-4000:]}"
+
+
+def test_every_command_is_run_or_covered_elsewhere():
+    """A command of the pages that test_shell_command_runs does not run is another program or a
+    server, each with the test that covers it (OTHER_PROGRAMS, NOT_RUN)."""
+    for where, words in shell_commands():
+        if words[0] in ("python", ".venv/bin/python", "python3") and words[1:3] == ["-m", "study"]:
+            sub = words[3]
+            assert sub in REWRITES or sub in NOT_RUN, f"{where}: no rule for `study {sub}`"
+        else:
+            assert words[0] in OTHER_PROGRAMS, f"{where}: `{words[0]}` is neither study nor listed"
 
 
 def test_the_configurations_decisions_are_on_the_decisions_page():
