@@ -15,18 +15,18 @@ DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
 
-.PHONY: FORCE questions help all venv test test-fast lint format reproduce pareto sensitivity report bench compare explore clean
+.PHONY: FORCE questions help all venv test test-fast lint format reproduce pareto sensitivity report sheet bench compare explore clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
 
-all: report ## the main job end to end: reproduce, pareto, sensitivity, report
+all: report sheet ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
 
 $(STAMP): pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip 2>&1 | grep -v '^WARNING: Location' || true
 	$(PY) -m pip install --quiet -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' || true
-	$(PY) -c "import study, numpy, pandas, pymoo, numba, dask.distributed, pytest, hypothesis, threadpoolctl"
+	$(PY) -c "import study, numpy, pandas, pymoo, numba, dask.distributed, pytest, hypothesis, threadpoolctl, ezdxf"
 	touch $@
 
 venv: $(STAMP) ## create the virtual environment and install the package
@@ -82,6 +82,14 @@ $(REPORT): $(PARETO) $(SENS) reports/reproduction.md $(CORE)
 
 report: $(REPORT) ## reports/report.md and reports/figures (runs what is missing first)
 
+# The workshop sheet of the recommended design (issue 21): drawing (DXF, SVG), dimensions as made,
+# tolerances; replaced whole when the recommendation, the code or the configuration changes
+SHEET := reports/sheet/sheet.md
+$(SHEET): $(PARETO) $(CORE) $(DATA) data/study.toml
+	$(PY) -m study sheet --design recommended --out reports/sheet --overwrite
+
+sheet: $(SHEET) ## the recommended design's workshop sheet: reports/sheet (DXF, SVG, dimensions, tolerances)
+
 data/bench/bench.md: $(STAMP) $(CORE) data/study.toml
 	$(PY) -m study bench --out data/bench
 
@@ -100,6 +108,6 @@ explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS
 	$(PY) -m study explore $(EXPLORE_ARGS)
 
 clean: ## remove generated results (keeps the virtual environment)
-	rm -rf reports/*.md reports/figures data/pareto data/history data/archive data/snapshots \
+	rm -rf reports/*.md reports/figures reports/sheet data/pareto data/history data/archive data/snapshots \
 		data/baseline data/recommended.parquet data/sensitivity data/bench data/front data/everywhere \
 		data/everywhere_front data/engineering data/compare data/.lock

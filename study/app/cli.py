@@ -325,6 +325,43 @@ def cmd_questions(args) -> int:
     return 0
 
 
+def cmd_sheet(args) -> int:
+    """The workshop sheet of one design: drawing (DXF, SVG), dimensions as made, tolerances."""
+    from study.documents.sheet import Source, check_sheet_dir, row_source, write_sheet
+    from study.experiments.manufacture import SheetSettings
+
+    cfg = _config(args)
+    s = SheetSettings.from_config(
+        cfg, step_mm=args.step_mm, step_deg=args.step_deg, tolerance_samples=args.tolerance_samples,
+        seed=args.seed,
+    )  # fmt: skip
+    given = [(k, v) for k in ("design", "row", "x") for v in (getattr(args, k) or [])]
+    if len(given) != 1:
+        raise InputError(
+            f"give exactly one design: --design NAME, --row FILE:INDEX or --x VALUES (got {len(given)})"
+        )
+    out = check_sheet_dir(Path(args.out), args.overwrite)  # before any work
+    kind, value = given[0]
+    if kind == "row":
+        _, x_deg = _row_design(value)
+        source = row_source(value)
+    elif kind == "x":
+        x_deg, source = parse_design_deg(value)[None, :], Source("--x", [("given", f"--x {value}")])
+    elif value.startswith("recommended"):
+        from study.documents.sheet import recommended_source
+
+        x_deg = _recommended_deg(Path(args.data), value, cfg)[None, :]
+        source = recommended_source(Path(args.data), value)
+    else:
+        from study.inputs.designs import design_source
+
+        x_deg = named_design_deg(value)[None, :]
+        source = Source(value, [("named design", f"{value} (data/designs.toml): {design_source(value)}")])
+    write_sheet(x_deg[0], source, cfg, s, out, overwrite=args.overwrite)
+    print(f"wrote the sheet of {source.label} into {out}")
+    return 0
+
+
 CHOOSE_COLUMNS = (
     "score", *DESIGN_COLUMNS, "f1", "f2", "f3", "f4", "f5", "height_mm", "lower_width_mm", "top_width_mm",
     "swing_planting_range_deg", "hole_width_max_mm", "vx_at_lowest_m_s", "min_transmission_DEF_deg",
@@ -460,6 +497,28 @@ def build_parser() -> argparse.ArgumentParser:
         func=cmd_questions,
         writes=lambda a: [(_RESULTS, Path(a.data)), (_RESULTS, Layout(a.data).questions.parent)],
     )
+
+    sh = sub.add_parser(
+        "sheet", help="the workshop sheet of one design: DXF/SVG drawing, dimensions, tolerances"
+    )
+    sh.add_argument("--design", action="append", help="a named design, recommended or recommended-STUDY")
+    sh.add_argument("--row", action="append", help="FILE.parquet:INDEX, a row of a front")
+    sh.add_argument("--x", action="append", help="a design l1,...,gamma (mm, deg)")
+    sh.add_argument("--config", default=None, help=CONFIG_HELP)
+    sh.add_argument("--data", default="data", help="root folder of the stored results (for recommended)")
+    sh.add_argument("--out", required=True, help="output folder (new or empty)")
+    sh.add_argument("--overwrite", action="store_true", help="replace a previous sheet in --out")
+    sh.add_argument("--step-mm", type=float, default=None, help="length step [mm] (default: [sheet] step_mm)")
+    sh.add_argument(
+        "--step-deg", type=float, default=None, help="angle step [deg] (default: [sheet] step_deg)"
+    )
+    sh.add_argument(
+        "--tolerance-samples", type=int, default=None, help="Monte Carlo copies (default: [sheet])"
+    )
+    sh.add_argument(
+        "--seed", type=int, default=None, help="seed of the copies' errors (default: [sheet] seed)"
+    )
+    sh.set_defaults(func=cmd_sheet, writes=lambda a: [("output folder", Path(a.out))])
 
     return p
 

@@ -275,12 +275,21 @@ def run_sensitivity(
     return out
 
 
-def tolerance_share(x_deg: np.ndarray, cfg, n: int | None = None) -> np.ndarray:
-    """Share of manufactured copies of each design that stay accepted: ``n`` copies per design
-    (``[robustness] samples`` by default), every length within +-``length_tolerance_mm`` and every
-    angle within +-``angle_tolerance_deg`` (uniform, seeded with ``[robustness] seed``; the same
-    copies' errors for every design), evaluated by the kernel with the dead-point and acceptance
-    constraints of ``cfg``. [-] (N,)
+def copy_errors(seed: int, n: int) -> np.ndarray:
+    """The unit errors of ``n`` manufactured copies, uniform in [-1, 1] per design variable
+    (seeded); a copy of design x with tolerances t is x + e * t. [-] (n, 14)
+
+    The one draw of the tolerance Monte Carlo: :func:`tolerance_share` and the workshop sheet's
+    tolerances (``study.experiments.manufacture``) take their copies from it, so the same seed
+    gives the same copies in both.
+    """
+    return np.random.default_rng(seed).uniform(-1.0, 1.0, (n, len(DESIGN_COLUMNS)))
+
+
+def accepted_kernel(x_deg: np.ndarray, cfg) -> np.ndarray:
+    """Whether each design is assemblable and meets every acceptance criterion of ``cfg``,
+    evaluated by the compiled kernel (dead-point constraints strictly below 0, the acceptance
+    margins at or below 0). (N,) bool
 
     Parameters
     ----------
@@ -289,16 +298,29 @@ def tolerance_share(x_deg: np.ndarray, cfg, n: int | None = None) -> np.ndarray:
     """
     from study.model.kernel import evaluate_fg
 
+    _, G = evaluate_fg(to_core(x_deg), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages, cfg.acceptance)
+    return np.all(G <= 0, axis=1) & np.all(G[:, :4] < 0, axis=1)
+
+
+def tolerance_share(x_deg: np.ndarray, cfg, n: int | None = None) -> np.ndarray:
+    """Share of manufactured copies of each design that stay accepted: ``n`` copies per design
+    (``[robustness] samples`` by default), every length within +-``length_tolerance_mm`` and every
+    angle within +-``angle_tolerance_deg`` (uniform, seeded with ``[robustness] seed``; the same
+    copies' errors for every design, :func:`copy_errors`), evaluated by the kernel with the
+    dead-point and acceptance constraints of ``cfg`` (:func:`accepted_kernel`). [-] (N,)
+
+    Parameters
+    ----------
+    x_deg : array (N, 14)
+        Designs. [mm, deg]
+    """
     x_deg = np.atleast_2d(x_deg)
     if len(x_deg) == 0:
         return np.zeros(0)
     r = cfg["robustness"]
     n = int(r["samples"]) if n is None else n
-    rng = np.random.default_rng(r["seed"])
     tol_mm, tol_deg = float(r["length_tolerance_mm"]), float(r["angle_tolerance_deg"])
     tol = np.array([tol_mm if c.endswith("_mm") else tol_deg for c in DESIGN_COLUMNS])
-    e = rng.uniform(-1.0, 1.0, (n, tol.size)) * tol  # the same copies' errors for every design
+    e = copy_errors(r["seed"], n) * tol  # the same copies' errors for every design
     X = (x_deg[:, None, :] + e[None, :, :]).reshape(-1, tol.size)
-    _, G = evaluate_fg(to_core(X), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages, cfg.acceptance)
-    ok = np.all(G <= 0, axis=1) & np.all(G[:, :4] < 0, axis=1)
-    return ok.reshape(len(x_deg), n).mean(axis=1)
+    return accepted_kernel(X, cfg).reshape(len(x_deg), n).mean(axis=1)

@@ -1,0 +1,594 @@
+"""The workshop sheet of one design (``python -m study sheet``, ``make sheet``; issue 21).
+
+Writes into one folder, all or nothing (a temporary folder beside it, renamed at the end)::
+
+    mechanism.dxf   the mechanism to scale at the lowest point a and the receiving point c
+                    (units mm; layers in ``study.figures.drawing``)
+    mechanism.svg   the same drawing (the DXF rendered by ezdxf), 1:1 in mm
+    sheet.md        one page: where the design came from, the 14 parameters as made beside
+                    the exact ones, the made design's metrics and verdicts, the nearest
+                    accepted rounding where plain rounding breaks acceptance, the pivots and
+                    their height above the soil, the tolerances, the figures
+    sheet.html      the same page, self-contained (figures as data URIs)
+    sheet.json      every number of the page, for programs (the explorer, the tests)
+    path.png, swing.png   the figures of the made design (sheet.md links them)
+
+The design as made is re-evaluated by the reference model (``study.model.metrics.evaluate``)
+with the study configuration: it is the one that will be built. The rounding and tolerance
+searches are ``study.experiments.manufacture``'s.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import importlib.util
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from study import __version__
+from study.documents.report import FIGURE_SAMPLES, cycle_curves, stage_points
+from study.errors import InputError
+from study.experiments.manufacture import Rounding, SheetSettings, Tolerances, find_tolerances, round_design
+from study.figures import plots
+from study.figures.drawing import LAYERS, Skeleton, mechanism_dxf, svg_text
+from study.inputs.config import Config
+from study.model.kinematics import DESIGN_VARIABLES, crank_grid, solve
+from study.model.metrics import Evaluation, evaluate, failure
+from study.model.records import VERDICTS, columns, stage_windows_deg
+from study.model.units import DESIGN_COLUMNS, to_core
+from study.results.layout import check_output_dir
+
+#: every file the sheet writes; a folder holding anything else is never overwritten
+SHEET_FILES = ("mechanism.dxf", "mechanism.svg", "sheet.md", "sheet.html", "sheet.json", "path.png",
+               "swing.png")  # fmt: skip
+#: the two poses of the drawing: layer suffix -> the metric of its crank angle
+POSES = {"POSE_A": "theta3_lowest", "POSE_C": "theta3_c"}
+SYMBOLS = {"theta1": "θ1", "theta2": "θ2", "alpha": "α", "beta": "β", "gamma": "γ"}
+
+
+@dataclass(frozen=True)
+class Source:
+    """Where a design came from: a short label and (key, value) lines of provenance."""
+
+    label: str
+    lines: list[tuple[str, str]] = field(default_factory=list)
+
+
+#: the columns of a stored row that say where it came from
+ROW_PROVENANCE = ("study", "algorithm", "seed", "found_by", "n_runs", "generation", "score", "reason")
+
+
+def row_source(spec: str) -> Source:
+    """The provenance of ``FILE.parquet:INDEX`` (the CLI has read the design already): the file,
+    the row, and its study, run and reason columns where the file has them."""
+    import pandas as pd
+
+    path, _, index = spec.rpartition(":")
+    row = pd.read_parquet(path).iloc[int(index)]
+    lines = [("file", path), ("row", index)]
+    lines += [(c, str(row[c])) for c in ROW_PROVENANCE if c in row.index]
+    return Source(f"{Path(path).name}:{index}", lines)
+
+
+def recommended_source(root: Path, name: str) -> Source:
+    """The provenance of ``recommended`` (``data/recommended.parquet``: its study, runs and the
+    reason of the choice) or ``recommended-STUDY`` (the default rule on that study's front)."""
+    from study.results.layout import Layout
+    from study.results.store import read_meta
+
+    layout = Layout(root)
+    if name != "recommended":
+        study = name.removeprefix("recommended-")
+        return Source(name, [("chosen", f"the default rule on the {study} study's global front"),
+                             ("file", str(layout.study(study).front))])  # fmt: skip
+    source = row_source(f"{layout.recommended}:0")
+    meta = read_meta(layout.recommended)
+    lines = [(k, v) for k, v in source.lines if k != "reason"]
+    if "recommended" in meta:
+        lines.append(("why", str(meta["recommended"])))
+    return Source("recommended", lines)
+
+
+# ---------------------------------------------------------------- the output folder
+
+
+def check_sheet_dir(out: Path, overwrite: bool = False) -> Path:
+    """Before any work: ``out`` is, or can become, a folder; if it exists it is empty, or with
+    ``overwrite`` holds only the sheet's own files. InputError naming the folder otherwise."""
+    out = Path(out)
+    check_output_dir(out, "output folder")
+    if out.is_dir():
+        present = sorted(p.name for p in out.iterdir())
+        if present and not overwrite:
+            raise InputError(
+                f"output folder {str(out)!r} is not empty (give --overwrite to replace the sheet)"
+            )
+        foreign = [n for n in present if n not in SHEET_FILES]
+        if foreign:
+            raise InputError(
+                f"output folder {str(out)!r} holds files the sheet did not write ({', '.join(foreign[:3])}):"
+                " not replaced"
+            )
+    check_output_dir(out.parent if out.parent != out else out, "output folder's parent")
+    return out
+
+
+def _publish(tmp: Path, out: Path) -> None:
+    """Move the finished temporary folder onto ``out`` (replacing a previous sheet)."""
+    if out.exists():
+        old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old."))
+        os.replace(out, old / out.name)
+        try:
+            os.replace(tmp, out)
+        except BaseException:
+            os.replace(old / out.name, out)
+            raise
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(tmp, out)
+
+
+# ---------------------------------------------------------------- the content
+
+
+@dataclass(frozen=True)
+class SheetData:
+    """Everything the sheet shows, computed (``compute_sheet``)."""
+
+    source: Source
+    settings: SheetSettings
+    rounding: Rounding
+    evaluations: dict[str, dict]  #: "exact", "nearest", "made" -> human-unit columns of one design
+    tolerances: Tolerances | None
+    pivots: dict[str, tuple[float, float]]  #: A, B, C of the made design [mm]
+    lowest_y: float  #: y of P's lowest point in the frame [mm]
+    depths: tuple[float, float]  #: [acceptance] hole_depths_mm [mm]
+    skeleton: Skeleton
+    made_evaluation: Evaluation  #: the made design at FIGURE_SAMPLES, for the figures
+    config_source: str
+
+
+def _one(ev: Evaluation, cfg: Config) -> dict:
+    cols = columns(ev, cfg.acceptance)
+    return {k: (bool(v[0]) if v.dtype == bool else float(v[0])) for k, v in cols.items()}
+
+
+def _fmt_param(j: int, v: float) -> str:
+    return f"{v:.1f} mm" if j < 9 else f"{v:.1f}°"
+
+
+def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettings) -> SheetData:
+    """Round the design, re-evaluate it, find its tolerances and lay out its drawing.
+
+    Raises InputError when the design, or its rounding as made, cannot be assembled: a drawing
+    of it would be meaningless.
+    """
+    x_deg = np.asarray(x_deg, dtype=float)
+    exact = evaluate(to_core(x_deg), **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance)
+    if not exact.assemblable[0]:
+        raise InputError(f"design {source.label} cannot be assembled ({_failure(exact)}): no sheet for it")
+    r = round_design(x_deg, cfg, s)
+    evs = {"exact": exact}
+    for key, x in (("nearest", r.nearest), ("made", r.made)):
+        evs[key] = evaluate(to_core(x), **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance)
+    if not evs["made"].assemblable[0]:
+        raise InputError(
+            f"design {source.label} rounded to {s.step_mm:g} mm / {s.step_deg:g}° cannot be assembled"
+            f" ({_failure(evs['made'])}) and no floor/ceiling rounding is accepted: no sheet for it"
+        )
+    made = evs["made"]
+    tol = find_tolerances(r.made, cfg, s) if r.made_accepted else None
+    x_made = to_core(r.made)
+    th = np.array([[float(made.metrics[key][0]) for key in POSES.values()]])
+    poses = solve(x_made, th, cfg.mechanism)
+    loop = solve(x_made, crank_grid(FIGURE_SAMPLES), cfg.mechanism)
+    y_low = float(made.metrics["Y_lowest"][0])
+    depths = tuple(float(d) for d in cfg.acceptance.hole_depths)
+    params = [(SYMBOLS.get(n, n), _fmt_param(j, v)) for j, (n, v) in enumerate(zip(DESIGN_VARIABLES, r.made))]
+    params.append(("l10", f"{cfg.mechanism.l10:.1f} mm (duckbill GP, fixed)"))
+    sk = Skeleton.from_kinematics(
+        poses, tuple(POSES), loop, {f"soil surface, planting depth {d:g} mm": y_low + d for d in depths},
+        params, f"{source.label}: as made, steps {s.step_mm:g} mm / {s.step_deg:g}°",
+    )  # fmt: skip
+    B, C = complex(poses.B[0, 0]), complex(poses.C[0, 0])
+    return SheetData(
+        source=source, settings=s, rounding=r, evaluations={k: _one(v, cfg) for k, v in evs.items()},
+        tolerances=tol, pivots={"A": (0.0, 0.0), "B": (B.real, B.imag), "C": (C.real, C.imag)},
+        lowest_y=y_low, depths=depths, skeleton=sk,
+        made_evaluation=evaluate(x_made, **cfg.model, samples=FIGURE_SAMPLES, acceptance=cfg.acceptance),
+        config_source=cfg.source or "(built in code)",
+    )  # fmt: skip
+
+
+def _failure(ev: Evaluation) -> str:
+    f = failure(ev.kinematics, ev.g)[0]
+    if f is None:
+        return "a dead point between samples"
+    at = f"at crank {f['crank_deg']:.0f}°" if f["crank_deg"] is not None else "between crank samples"
+    return f"dyad {f['dyad']} cannot close {at}, over {f['share_of_cycle']:.0%} of the cycle"
+
+
+# ---------------------------------------------------------------- the page as blocks
+
+#: the criteria of the verdict columns, in words
+CRITERIA = {
+    "accept_swing": "swing angle over the planting stage",
+    "accept_hole": "hole width",
+    "accept_vx": "horizontal speed at the lowest point",
+    "accept_transmission": "transmission angles",
+    "accept_height": "path height",
+}
+#: the metric rows: column, label, limit or goal (from the configuration), format
+METRIC_ROWS = [
+    ("height_mm", "path height H [mm]", "goal >= {height_mm}, limit <= {height_max_mm}", "{:.2f}"),
+    ("lower_width_mm", "lower width d1 [mm]", "goal <= {lower_width_mm}", "{:.2f}"),
+    ("top_width_mm", "top width d2 [mm]", "goal >= {upper_width_mm}", "{:.2f}"),
+    ("theta10_min_deg", "min θ10 [deg]", "goal >= {theta10_min_deg}", "{:.2f}"),
+    ("theta10_max_deg", "max θ10 [deg]", "goal <= {theta10_max_deg}", "{:.2f}"),
+    ("f1", "f1 [mm]", "<= 0 meets the goal", "{:.3f}"),
+    ("f2", "f2 [mm]", "<= 0", "{:.3f}"),
+    ("f3", "f3 [mm]", "<= 0", "{:.3f}"),
+    ("f4", "f4 [deg]", "<= 0", "{:.3f}"),
+    ("f5", "f5 [deg]", "<= 0", "{:.3f}"),
+    ("swing_planting_min_deg", "min swing ψ, planting stage [deg]", "|ψ| <= {swing_abs_max_deg}", "{:.2f}"),
+    ("swing_planting_max_deg", "max swing ψ, planting stage [deg]", "|ψ| <= {swing_abs_max_deg}", "{:.2f}"),
+    ("swing_planting_range_deg", "swing range, planting stage [deg]", "<= {swing_range_max_deg}", "{:.2f}"),
+    ("hole_width_max_mm", "hole width, {d0:g}..{d1:g} mm deep [mm]", "<= {hole_width_max_mm}", "{:.3f}"),
+    ("vx_at_lowest_m_s", "horizontal speed at a [m/s]", "|vx| <= {vx_limit:.3f}", "{:.4f}"),
+    ("min_transmission_DEF_deg", "min transmission angle DEF [deg]", ">= {min_transmission_deg}", "{:.3f}"),
+    ("min_transmission_GHC_deg", "min transmission angle GHC [deg]", ">= {min_transmission_deg}", "{:.3f}"),
+]
+
+
+#: constraint column -> what a workshop reads (``metrics.constraint_names``)
+LIMITS = {
+    "g1": "dead point DEF",
+    "g2": "dead point DEF",
+    "g3": "dead point GHC",
+    "g4": "dead point GHC",
+    "g5": "transmission angle (goal)",
+    "a_swing_abs": "swing angle |ψ|",
+    "a_swing_range": "swing range",
+    "a_hole": "hole width",
+    "a_vx": "speed at a",
+    "a_transmission": "transmission angle",
+    "a_height": "path height",
+}
+
+
+def _limits(cfg_settings: dict, v_m_s: float) -> dict:
+    a, g = cfg_settings["acceptance"], cfg_settings["goals"]
+    d0, d1 = a["hole_depths_mm"]
+    return {**a, **g, "d0": d0, "d1": d1, "vx_limit": a["vx_max_share_of_forward_speed"] * abs(v_m_s)}
+
+
+def _broken(ev: dict) -> list[str]:
+    return [CRITERIA[k] for k in VERDICTS if not ev.get(k, True)] + (
+        [] if ev["assemblable"] else ["assembly"]
+    )
+
+
+def _verdict(ev: dict) -> str:
+    if ev["accepted"]:
+        return "accepted"
+    return "not accepted: " + ", ".join(_broken(ev))
+
+
+def blocks(d: SheetData, cfg: Config) -> list[tuple]:
+    """The page as a list of blocks: ("h1"|"h2"|"p", text), ("table", header, rows),
+    ("img", file name, alt text). Markdown and HTML are written from the same list."""
+    s, r, ev = d.settings, d.rounding, d.evaluations
+    out: list[tuple] = [("h1", f"Workshop sheet: {d.source.label}")]
+    prov = [*d.source.lines, ("configuration", d.config_source), ("model", f"study {__version__}"),
+            ("crank samples", f"{cfg.samples} per revolution")]  # fmt: skip
+    out.append(("table", ["where the design came from", ""], [[k, v] for k, v in prov]))
+    # the verdict first
+    made_words = (
+        f"The design as made (every length rounded to {s.step_mm:g} mm, every angle to {s.step_deg:g}°)"
+        f" is **{_verdict(ev['made'])}** (the exact design: {_verdict(ev['exact'])})."
+    )
+    out.append(("p", made_words))
+    if r.nearest_accepted:
+        same = np.array_equal(r.nearest, r.exact)
+        out.append(("p", "The exact design is on the steps already: it is made as given." if same else
+                    "Rounding each parameter to its nearest step keeps the design accepted; that is what is"
+                    " made."))  # fmt: skip
+    else:
+        broken = ", ".join(_broken(ev["nearest"]))
+        if r.made_accepted:
+            changes = "; ".join(f"{DESIGN_VARIABLES[j]} {r.nearest[j]:g} → {r.made[j]:g}" for j in r.changed)
+            out.append(("p", (
+                f"Rounding to the nearest step breaks acceptance ({broken}). The nearest accepted rounding,"
+                f" among the {r.candidates:,} floor/ceiling choices ({r.accepted_candidates:,} of them"
+                f" accepted), changes {len(r.changed)} parameter(s) from the nearest rounding: {changes}"
+                f" (fewest changes first, then {r.rule}: {r.asf:.4g}). That is what is made."
+            )))  # fmt: skip
+        else:
+            out.append(("p", (
+                f"Rounding to the nearest step breaks acceptance ({broken}), and none of the"
+                f" {r.candidates:,} floor/ceiling choices is accepted: the nearest rounding is drawn, and"
+                " no tolerance can keep it accepted."
+            )))  # fmt: skip
+    # the parameters
+    out.append(("h2", "The 14 parameters as made"))
+    rows = []
+    for j, name in enumerate(DESIGN_VARIABLES):
+        unit = "mm" if j < 9 else "deg"
+        change = r.made[j] - r.exact[j]
+        rows.append([SYMBOLS.get(name, name), unit, f"{r.exact[j]:.4f}", f"{r.nearest[j]:.1f}",
+                     f"**{r.made[j]:.1f}**", f"{change:+.4f}"])  # fmt: skip
+    rows.append(["l10", "mm", f"{cfg.mechanism.l10:.4f}", "", f"**{cfg.mechanism.l10:.1f}**", "fixed"])
+    out.append(("table", ["parameter", "unit", "exact", "nearest step", "as made", "made - exact"], rows))
+    # metrics
+    out.append(("h2", "Metrics and verdicts (re-evaluated for the design as made)"))
+    lim = _limits(cfg.as_dict(), cfg.mechanism.v * 1e-3)
+    keys = ["exact", "made"] + (["nearest"] if not r.nearest_accepted else [])
+    head = ["quantity", "goal or limit", "exact", "as made"] + (
+        ["nearest step"] if "nearest" in keys[2:] else []
+    )
+    rows = []
+    for col, label, rule, fmt in METRIC_ROWS:
+        rows.append([label.format(**lim), rule.format(**lim), *(fmt.format(ev[k][col]) for k in keys)])
+    for verdict, words in CRITERIA.items():
+        rows.append([f"verdict: {words}", "", *("pass" if ev[k][verdict] else "**fails**" for k in keys)])
+    rows.append(["**accepted**", "all of them, assemblable", *("**yes**" if ev[k]["accepted"] else "**no**"
+                                                               for k in keys)])  # fmt: skip
+    out.append(("table", head, rows))
+    # pivots and the soil
+    out.append(("h2", "Pivots on the frame and their height above the soil"))
+    out.append(("p", (
+        "Frame coordinates of the design as made: origin the crank pivot A, x against the machine's"
+        " travel (the machine moves towards -x), y up. [mm] The lowest point of P is at the planting"
+        f" depth below the soil surface; P's lowest point is at y = {d.lowest_y:.2f} mm."
+    )))  # fmt: skip
+    heights = [(dep, -(d.lowest_y + dep)) for dep in d.depths]
+    head = ["pivot", "x [mm]", "y [mm]"] + [f"above soil, depth {dep:g} mm [mm]" for dep, _ in heights]
+    rows = [[name, f"{x:.2f}", f"{y:.2f}", *(f"{y + h:.1f}" for _, h in heights)] for name, (x, y) in
+            d.pivots.items()]  # fmt: skip
+    out.append(("table", head, rows))
+    a_lo, a_hi = heights[-1][1], heights[0][1]
+    out.append(("p", (
+        f"Mount the crank pivot A {a_lo:.1f} .. {a_hi:.1f} mm above the soil surface for planting depths"
+        f" of {d.depths[1]:g} .. {d.depths[0]:g} mm."
+    )))  # fmt: skip
+    # tolerances
+    out.append(
+        (
+            "h2",
+            f"Tolerances for {d.tolerances.min_share if d.tolerances else s.min_share:.0%} accepted copies",
+        )
+    )
+    out += _tolerance_blocks(d)
+    # loads and adjustments
+    out.append(("h2", "Masses, loads and adjustments"))
+    dyn = importlib.util.find_spec("study.model.dynamics") is not None
+    out.append(("p", (
+        "Link masses, peak pin forces and the drive torque: "
+        + ("study.model.dynamics is present, but this sheet does not read it yet." if dyn
+           else "not in this model version (it has no mass model).")
+        + " The spacing range and the adjustment settings per plant spacing: not in this model version"
+        f" (one operating point: {cfg.settings['mechanism']['forward_speed_m_s']:g} m/s,"
+        f" {cfg.settings['mechanism']['crank_speed_r_min']:g} r/min, plant spacing"
+        f" {cfg.mechanism.spacing:.0f} mm)."
+    )))  # fmt: skip
+    # drawing and figures
+    out.append(("h2", "Drawing"))
+    layers = ", ".join(LAYERS)
+    out.append(("p", (
+        "mechanism.dxf (units mm) and mechanism.svg (the same drawing, 1:1): the mechanism at the lowest"
+        " point a (solid, layers *_POSE_A) and at the receiving point c (dashed, layers *_POSE_C), the"
+        f" path of P relative to the frame and the soil surfaces. DXF layers: {layers}."
+    )))  # fmt: skip
+    out.append(("img", "mechanism.svg", "the mechanism as made, to scale"))
+    out.append(("h2", "Path and swing angle of the design as made"))
+    out.append(("img", "path.png", "absolute path of P"))
+    out.append(("img", "swing.png", "swing angle of the duckbill"))
+    return out
+
+
+def _tolerance_blocks(d: SheetData) -> list[tuple]:
+    t = d.tolerances
+    if t is None:
+        return [("p", "The design as made is not accepted: no tolerance keeps it accepted.")]
+    out = [("p", (
+        f"From {t.samples:,} manufactured copies (seed {t.seed}; each dimension's error uniform within"
+        " ±tolerance), evaluated with the compiled kernel; the same copies at every trial tolerance"
+        f" (common random numbers). Each tolerance is located by bisection on the share to"
+        f" {t.resolution[0]:g} mm / {t.resolution[-1]:g}°: the share is >= {t.min_share:.0%} at the stated"
+        " tolerance and below it one resolution step further. All together: every dimension made to one"
+        f" common factor k = {t.factor:.3f} times its one-at-a-time tolerance keeps"
+        f" {t.share_together:.1%} of the copies accepted ({t.share_together_above:.1%} at k + 0.001)."
+    ))]  # fmt: skip
+    rows = []
+    order = np.argsort(t.one_at_a_time / np.where(t.resolution > 0, t.resolution, 1.0), kind="stable")
+    for j in order:
+        unit = "mm" if j < 9 else "deg"
+        one = f"± {t.one_at_a_time[j]:.3f}" + (" (or more: the search's cap)" if t.capped[j] else "")
+        above = "" if t.capped[j] else f"{t.share_above[j]:.1%}"
+        rows.append([SYMBOLS.get(DESIGN_VARIABLES[j], DESIGN_VARIABLES[j]), unit, f"{t.design[j]:.1f}", one,
+                     f"{t.share[j]:.1%}", above, LIMITS.get(t.limited_by[j], t.limited_by[j]),
+                     f"± {t.together[j]:.3f}"])  # fmt: skip
+    out.append(("table", ["dimension", "unit", "as made", "one at a time", "share accepted", "one step wider",
+                          "limited by", "all together"], rows))  # fmt: skip
+    j = int(order[0])
+    out.append(("p", (
+        f"The tightest: {DESIGN_VARIABLES[j]} ± {t.one_at_a_time[j]:.3f} {'mm' if j < 9 else 'deg'} alone,"
+        f" ± {t.together[j]:.3f} with all others made to tolerance too."
+    )))  # fmt: skip
+    return out
+
+
+# ---------------------------------------------------------------- writing
+
+
+def _markdown(bl: list[tuple]) -> str:
+    lines: list[str] = []
+    for b in bl:
+        kind = b[0]
+        if kind == "h1":
+            lines += [f"# {b[1]}", ""]
+        elif kind == "h2":
+            lines += [f"## {b[1]}", ""]
+        elif kind == "p":
+            lines += [b[1], ""]
+        elif kind == "table":
+            head, rows = b[1], b[2]
+            lines.append("| " + " | ".join(head) + " |")
+            lines.append("|" + "|".join("---" for _ in head) + "|")
+            lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
+            lines.append("")
+        elif kind == "img":
+            lines += [f"![{b[2]}]({b[1]})", ""]
+    return "\n".join(lines)
+
+
+def _inline(text: str) -> str:
+    """HTML of a text with **bold** spans."""
+    parts = html.escape(text).split("**")
+    return "".join(f"<b>{p}</b>" if k % 2 else p for k, p in enumerate(parts))
+
+
+MIME = {".png": "image/png", ".svg": "image/svg+xml"}
+CSS = """
+body { font-family: "DejaVu Sans", Arial, sans-serif; max-width: 60em; margin: 1.5em auto; padding: 0 1em;
+       color: #111; font-size: 14px; }
+h1 { font-size: 1.5em; border-bottom: 2px solid #333; } h2 { font-size: 1.15em; margin-top: 1.6em; }
+table { border-collapse: collapse; margin: 0.5em 0; } td, th { border: 1px solid #bbb; padding: 2px 8px; }
+th { background: #eee; text-align: left; } td { font-variant-numeric: tabular-nums; }
+img { max-width: 100%; border: 1px solid #ddd; margin: 0.4em 0; }
+@media print { body { max-width: none; } h2 { break-after: avoid; } img { break-inside: avoid; } }
+"""
+
+
+def _html(bl: list[tuple], folder: Path, title: str) -> str:
+    body: list[str] = []
+    for b in bl:
+        kind = b[0]
+        if kind in ("h1", "h2"):
+            body.append(f"<{kind}>{_inline(b[1])}</{kind}>")
+        elif kind == "p":
+            body.append(f"<p>{_inline(b[1])}</p>")
+        elif kind == "table":
+            head = "".join(f"<th>{_inline(h)}</th>" for h in b[1])
+            rows = "".join(
+                "<tr>" + "".join(f"<td>{_inline(str(c))}</td>" for c in row) + "</tr>" for row in b[2]
+            )
+            body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+        elif kind == "img":
+            path = folder / b[1]
+            data = base64.b64encode(path.read_bytes()).decode("ascii")
+            body.append(f'<img src="data:{MIME[path.suffix]};base64,{data}" alt="{html.escape(b[2])}">')
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>{html.escape(title)}</title><style>{CSS}</style></head>\n<body>\n"
+        + "\n".join(body)
+        + "\n</body></html>\n"
+    )
+
+
+def _save_png(fig, path: Path) -> None:
+    fig.savefig(path, metadata={"Software": None})
+    plt.close(fig)
+
+
+def sheet_json(d: SheetData) -> dict:
+    """Every number of the sheet as plain data."""
+    r, t = d.rounding, d.tolerances
+    out = {
+        "source": {"label": d.source.label, **dict(d.source.lines)},
+        "configuration": d.config_source,
+        "settings": {k: getattr(d.settings, k) for k in d.settings.__dataclass_fields__},
+        "design": {
+            col: {"exact": float(r.exact[j]), "nearest": float(r.nearest[j]), "made": float(r.made[j])}
+            for j, col in enumerate(DESIGN_COLUMNS)
+        },
+        "nearest_accepted": r.nearest_accepted,
+        "made_accepted": r.made_accepted,
+        "changed_from_nearest": [DESIGN_COLUMNS[j] for j in r.changed],
+        "rounding_candidates": r.candidates,
+        "rounding_candidates_accepted": r.accepted_candidates,
+        "made_asf": r.asf,
+        "evaluations": d.evaluations,
+        "pivots_mm": {k: list(v) for k, v in d.pivots.items()},
+        "lowest_y_mm": d.lowest_y,
+        "height_of_A_above_soil_mm": {f"{dep:g}": -(d.lowest_y + dep) for dep in d.depths},
+        "poses_crank_deg": d.skeleton.cranks_deg,
+    }
+    if t is not None:
+        out["tolerances"] = {
+            "samples": t.samples, "seed": t.seed, "min_share": t.min_share, "factor": t.factor,
+            "share_together": t.share_together, "share_together_above": t.share_together_above,
+            "dimensions": {
+                col: {"one_at_a_time": float(t.one_at_a_time[j]), "share": float(t.share[j]),
+                      "share_above": None if t.capped[j] else float(t.share_above[j]),
+                      "capped": bool(t.capped[j]), "together": float(t.together[j]),
+                      "limited_by": t.limited_by[j],
+                      "resolution": float(t.resolution[j])}
+                for j, col in enumerate(DESIGN_COLUMNS)
+            },
+        }  # fmt: skip
+    return out
+
+
+def write_sheet(
+    x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettings, out: Path, overwrite: bool = False
+) -> list[Path]:
+    """Compute the sheet of one design and write it into ``out``, all or nothing.
+
+    Parameters
+    ----------
+    x_deg : (14,)
+        The design. [mm, deg]
+    source : Source
+        Where it came from (printed on the sheet).
+    cfg : Config
+        The study configuration (model, acceptance limits, crank samples).
+    s : SheetSettings
+        Steps, tolerance Monte Carlo.
+    out : Path
+        The folder; it must not exist, be empty, or (``overwrite``) hold only a previous sheet.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    out = check_sheet_dir(Path(out), overwrite)
+    d = compute_sheet(x_deg, source, cfg, s)  # InputError here leaves nothing behind
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp."))
+    umask = os.umask(0)
+    os.umask(umask)
+    tmp.chmod(0o777 & ~umask)  # mkdtemp's folder is private; the sheet's is an ordinary one
+    try:
+        doc = mechanism_dxf(d.skeleton)
+        doc.saveas(tmp / "mechanism.dxf")
+        (tmp / "mechanism.svg").write_text(svg_text(doc), encoding="utf-8")
+        plots.use_style()
+        ev = d.made_evaluation
+        curves = cycle_curves(ev, 0)
+        c = {"c": stage_points(ev, 0)["c, receiving"]}
+        windows = stage_windows_deg(ev.metrics, 0)
+        title = f"{source.label} as made"
+        _save_png(plots.absolute_path(ev, title=f"Absolute path of P: {title}", points=c), tmp / "path.png")
+        _save_png(
+            plots.swing_angle(curves, title=f"Swing angle: {title}", windows=windows), tmp / "swing.png"
+        )
+        bl = blocks(d, cfg)
+        (tmp / "sheet.md").write_text(_markdown(bl), encoding="utf-8")
+        (tmp / "sheet.html").write_text(_html(bl, tmp, f"Workshop sheet: {source.label}"), encoding="utf-8")
+        (tmp / "sheet.json").write_text(json.dumps(sheet_json(d), indent=2, ensure_ascii=False) + "\n",
+                                        encoding="utf-8")  # fmt: skip
+        _publish(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return [out / name for name in SHEET_FILES]

@@ -1,0 +1,400 @@
+"""A design as the workshop makes it: rounded to a manufacturing step, the nearest accepted
+rounding where plain rounding breaks acceptance, and the tolerance each dimension needs
+(issue 21; the sheet, ``study.documents.sheet``, puts them on one page).
+
+Lengths in mm and angles in degrees throughout (the human-facing design vector,
+``study.model.units.DESIGN_COLUMNS``); the compiled kernel evaluates every candidate and every
+manufactured copy, with the model, acceptance limits and crank samples of the study
+configuration.
+
+Tolerances. A manufactured copy of design x with tolerances t is x + e t, e uniform in
+[-1, 1] per dimension (``study.experiments.sensitivity.copy_errors``: one seeded draw of
+``[sheet] tolerance_samples`` copies). The share of copies that stay accepted is a step function
+of t; with the same draw at every trial tolerance (common random numbers) each copy's error
+direction is fixed and only its size grows, so the share falls as t grows wherever the accepted
+region around x is star-shaped along those directions (it is, near an accepted design), and a
+bisection on it converges to one edge. Each tolerance is located on a grid of
+``resolution_mm`` / ``resolution_deg``: the share is >= ``min_share`` at the stated tolerance and
+below it one resolution step further (:class:`Tolerances` keeps both shares), unless the search
+reached its cap ``max_tolerance_mm`` / ``max_tolerance_deg`` with the share still held.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from study.errors import InputError
+from study.experiments.sensitivity import accepted_kernel, copy_errors
+from study.model.kernel import evaluate_fg
+from study.model.metrics import constraint_names
+from study.model.units import DESIGN_COLUMNS, to_core
+from study.results.decide import default_rule
+
+#: the lengths' positions in the design vector (the others are angles)
+IS_LENGTH = np.array([c.endswith("_mm") for c in DESIGN_COLUMNS])
+
+
+@dataclass(frozen=True)
+class SheetSettings:
+    """The ``[sheet]`` section of the study configuration (issue 21).
+
+    Parameters
+    ----------
+    step_mm : float
+        Manufacturing step of the nine lengths l1..l9. [mm] (0.5)
+    step_deg : float
+        Manufacturing step of the five angles theta1, theta2, alpha, beta, gamma. [deg] (0.5)
+    tolerance_samples : int
+        Manufactured copies of the tolerance Monte Carlo: the share is resolved to 1 / this. [-]
+        (1000: 0.1 %)
+    seed : int
+        Seed of the copies' errors. [-] (0)
+    min_share : float
+        Share of copies that must stay accepted. [-] (0.95)
+    resolution_mm, resolution_deg : float
+        Grid on which each tolerance is located by bisection. [mm], [deg] (0.001)
+    max_tolerance_mm, max_tolerance_deg : float
+        Largest tolerance searched: a dimension that holds the share at this tolerance is
+        reported as ">= cap". [mm], [deg] (5.0)
+    """
+
+    step_mm: float = 0.5
+    step_deg: float = 0.5
+    tolerance_samples: int = 1000
+    seed: int = 0
+    min_share: float = 0.95
+    resolution_mm: float = 0.001
+    resolution_deg: float = 0.001
+    max_tolerance_mm: float = 5.0
+    max_tolerance_deg: float = 5.0
+
+    @classmethod
+    def from_config(cls, cfg, **overrides) -> SheetSettings:
+        """The settings of ``cfg.settings["sheet"]`` (defaults for missing keys), then the
+        non-None ``overrides`` (command-line options, named ``--step-mm`` ... in errors),
+        validated: one InputError naming the first bad key and its value."""
+        raw = dict(getattr(cfg, "settings", {}).get("sheet", {}) or {}) if cfg is not None else {}
+        where = f"configuration {cfg.source}" if getattr(cfg, "source", "") else "configuration"
+        known = {f.name for f in fields(cls)}
+        for key in raw:
+            if key not in known:
+                raise InputError(f"{where}: unknown key [sheet] {key}; known: {', '.join(sorted(known))}")
+        labels = {key: f"{where}: [sheet] {key}" for key in known}
+        for key, value in overrides.items():
+            if key not in known:
+                raise TypeError(f"unknown sheet setting {key!r}")
+            if value is not None:
+                raw[key] = value
+                labels[key] = "--" + key.replace("_", "-")
+        values = {f.name: raw.get(f.name, f.default) for f in fields(cls)}
+        _validate(values, labels)
+        return cls(
+            **{k: (int(v) if k in ("tolerance_samples", "seed") else float(v)) for k, v in values.items()}
+        )
+
+    @property
+    def steps(self) -> np.ndarray:
+        """The manufacturing step of each design variable. [mm, deg] (14,)"""
+        return np.where(IS_LENGTH, self.step_mm, self.step_deg)
+
+    @property
+    def resolutions(self) -> np.ndarray:
+        """The tolerance grid of each design variable. [mm, deg] (14,)"""
+        return np.where(IS_LENGTH, self.resolution_mm, self.resolution_deg)
+
+    @property
+    def caps(self) -> np.ndarray:
+        """The largest tolerance searched for each design variable. [mm, deg] (14,)"""
+        return np.where(IS_LENGTH, self.max_tolerance_mm, self.max_tolerance_deg)
+
+
+def _validate(values: Mapping, labels: Mapping) -> None:
+    def bad(key: str, why: str) -> InputError:
+        return InputError(f"{labels[key]} = {values[key]!r} {why}")
+
+    def number(v) -> bool:
+        return isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool)
+
+    for key in ("step_mm", "step_deg", "resolution_mm", "resolution_deg", "max_tolerance_mm",
+                "max_tolerance_deg"):  # fmt: skip
+        v = values[key]
+        if not (number(v) and math.isfinite(v) and v > 0):
+            raise bad(key, "must be a positive finite number")
+    for key in ("tolerance_samples", "seed"):
+        v = values[key]
+        if not (number(v) and math.isfinite(v) and float(v) == int(v)):
+            raise bad(key, "must be an integer")
+    if values["tolerance_samples"] < 20:
+        raise bad("tolerance_samples", "must be at least 20")
+    if values["seed"] < 0:
+        raise bad("seed", "must be a non-negative integer")
+    v = values["min_share"]
+    if not (number(v) and 0 < v < 1):
+        raise bad("min_share", "must be a share strictly between 0 and 1")
+    for unit in ("mm", "deg"):
+        if values[f"resolution_{unit}"] >= values[f"max_tolerance_{unit}"]:
+            raise bad(f"resolution_{unit}", f"must be smaller than max_tolerance_{unit}")
+
+
+# ---------------------------------------------------------------- rounding
+
+
+def _grid(x_deg: np.ndarray, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Nearest (half away from zero up), floor and ceiling multiples of ``steps``; a value
+    within 1e-9 steps of a multiple is that multiple (no spurious floor/ceiling pair). [mm, deg]"""
+    k = np.asarray(x_deg, dtype=float) / steps
+    on = np.abs(k - np.round(k)) < 1e-9
+    lo = np.where(on, np.round(k), np.floor(k))
+    hi = np.where(on, np.round(k), np.ceil(k))
+    near = np.where(on, np.round(k), np.floor(k + 0.5))
+    return near * steps, lo * steps, hi * steps
+
+
+@dataclass(frozen=True)
+class Rounding:
+    """A design rounded to the manufacturing steps, and the accepted rounding nearest to that.
+
+    Attributes
+    ----------
+    exact : (14,)
+        The design as given. [mm, deg]
+    nearest : (14,)
+        Each variable rounded to its nearest step (halves up). [mm, deg]
+    nearest_accepted : bool
+        Whether ``nearest`` is assemblable and accepted (kernel).
+    made : (14,)
+        What is built: ``nearest`` when it is accepted, else the accepted floor/ceiling choice
+        with the fewest changes from ``nearest`` (ties: the smallest achievement value to the
+        goals, ``study.results.decide.default_rule``); ``nearest`` when no choice is accepted.
+    made_accepted : bool
+        Whether ``made`` is accepted.
+    candidates, accepted_candidates : int
+        Floor/ceiling choices evaluated (2^k, k the variables not on a step already) and how
+        many of them are accepted.
+    asf : float
+        The achievement value of ``made`` to the goals. [-]
+    rule : str
+        The rule's description.
+    """
+
+    exact: np.ndarray
+    nearest: np.ndarray
+    nearest_accepted: bool
+    made: np.ndarray
+    made_accepted: bool
+    candidates: int
+    accepted_candidates: int
+    asf: float
+    rule: str
+
+    @property
+    def changed(self) -> list[int]:
+        """Positions where ``made`` differs from ``nearest``. [-]"""
+        return [int(j) for j in np.flatnonzero(self.made != self.nearest)]
+
+
+#: at most this many floor/ceiling choices are evaluated in one kernel call (memory)
+CANDIDATE_BATCH = 1 << 14
+
+
+def round_design(x_deg: np.ndarray, cfg, s: SheetSettings) -> Rounding:
+    """Round a design to the steps of ``s``; where the nearest rounding breaks acceptance,
+    search every floor/ceiling choice of the variables (2^14 = 16,384 at most, evaluated at once
+    by the compiled kernel) for the accepted one with the fewest changes from the nearest
+    rounding, ties broken by the smallest achievement value to the goals.
+
+    Parameters
+    ----------
+    x_deg : (14,)
+        The design. [mm, deg]
+    cfg : study.inputs.config.Config
+        Model, acceptance limits and crank samples; ``[hybrid] scales`` for the achievement value.
+    s : SheetSettings
+        The steps.
+    """
+    x_deg = np.asarray(x_deg, dtype=float)
+    nearest, lo, hi = _grid(x_deg, s.steps)
+    free = np.flatnonzero(lo != hi)
+    bits = (np.arange(1 << free.size)[:, None] >> np.arange(free.size)[None, :]) & 1
+    X = np.repeat(nearest[None, :], len(bits), axis=0)
+    X[:, free] = np.where(bits == 1, hi[free], lo[free])
+    ok = np.concatenate([accepted_kernel(X[i : i + CANDIDATE_BATCH], cfg)
+                         for i in range(0, len(X), CANDIDATE_BATCH)])  # fmt: skip
+    near_row = int(np.flatnonzero(np.all(X == nearest, axis=1))[0])
+    rule = default_rule(cfg)
+    if ok[near_row] or not ok.any():
+        pick = near_row
+    else:
+        changes = np.sum(X != nearest, axis=1)
+        tied = np.flatnonzero(ok & (changes == changes[ok].min()))
+        F, _ = evaluate_fg(to_core(X[tied]), cfg.mechanism, cfg.goals, cfg.samples)
+        pick = int(tied[rule.do(F).order[0]])
+    F, _ = evaluate_fg(to_core(X[pick]), cfg.mechanism, cfg.goals, cfg.samples)
+    ranking = rule.do(F)
+    return Rounding(
+        exact=x_deg, nearest=nearest, nearest_accepted=bool(ok[near_row]), made=X[pick].copy(),
+        made_accepted=bool(ok[pick]), candidates=len(X), accepted_candidates=int(ok.sum()),
+        asf=float(ranking.score[0]), rule=ranking.reason,
+    )  # fmt: skip
+
+
+# ---------------------------------------------------------------- tolerances
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """The tolerance each dimension needs to keep ``min_share`` of the copies accepted.
+
+    Attributes
+    ----------
+    design : (14,)
+        The design the copies are made of. [mm, deg]
+    one_at_a_time : (14,)
+        Each dimension's tolerance with the other 13 exact: a multiple of ``resolution``. [mm, deg]
+    share : (14,)
+        The share of copies accepted at ``one_at_a_time``. [-] (>= min_share)
+    share_above : (14,)
+        The share one resolution step above it. [-] (< min_share unless ``capped``)
+    capped : (14,) bool
+        The share still held at the search's cap: the tolerance is at least the cap.
+    factor : float
+        The common factor k (a multiple of ``FACTOR_RESOLUTION``, at most 1) with which every
+        dimension at once may take k times its one-at-a-time tolerance. [-]
+    share_together, share_together_above : float
+        The share with all 14 at k times their tolerances, and at k + ``FACTOR_RESOLUTION``. [-]
+    resolution : (14,)
+        The grid of the bisection. [mm, deg]
+    samples, seed : int
+        The copies and the seed of their errors. [-]
+    min_share : float
+        [-]
+    limited_by : tuple of str
+        Per dimension, the constraint the copies one resolution step wider fail most often
+        (``study.model.metrics.constraint_names``: g1..g4 the dead points, a_* the acceptance
+        criteria); "" where the tolerance is capped.
+    """
+
+    design: np.ndarray
+    one_at_a_time: np.ndarray
+    share: np.ndarray
+    share_above: np.ndarray
+    capped: np.ndarray
+    factor: float
+    share_together: float
+    share_together_above: float
+    resolution: np.ndarray
+    samples: int
+    seed: int
+    min_share: float
+    limited_by: tuple[str, ...] = ()
+
+    @property
+    def together(self) -> np.ndarray:
+        """Each dimension's tolerance when all are made to tolerance at once. [mm, deg] (14,)"""
+        return self.factor * self.one_at_a_time
+
+
+#: the grid of the common factor of the tolerances together [-]
+FACTOR_RESOLUTION = 0.001
+
+
+def _shares_one(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg) -> np.ndarray:
+    """Per dimension j: the share of copies x + e[:, j] tol[j] (only j in error) accepted. (14,)"""
+    n, d = e.shape
+    X = np.repeat(np.repeat(x_deg[None, None, :], d, axis=0), n, axis=1)  # (d, n, d)
+    for j in range(d):
+        X[j, :, j] += e[:, j] * tol[j]
+    return accepted_kernel(X.reshape(-1, d), cfg).reshape(d, n).mean(axis=1)
+
+
+def _limiting(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg) -> list[str]:
+    """Per dimension j: the constraint that the copies with only j in error (at ``tol[j]``) fail
+    most often ("" where none fails). (14,)"""
+    n, d = e.shape
+    X = np.repeat(np.repeat(x_deg[None, None, :], d, axis=0), n, axis=1)
+    for j in range(d):
+        X[j, :, j] += e[:, j] * tol[j]
+    _, G = evaluate_fg(to_core(X.reshape(-1, d)), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages,
+                       cfg.acceptance)  # fmt: skip
+    bad = G.reshape(d, n, -1) > 0
+    bad[:, :, :4] |= G.reshape(d, n, -1)[:, :, :4] >= 0
+    names = constraint_names(cfg.goals, cfg.acceptance)
+    counts = bad.sum(axis=1)
+    return [names[int(c.argmax())] if c.max() > 0 else "" for c in counts]
+
+
+def _share_all(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg) -> float:
+    """The share of copies x + e tol (every dimension in error) accepted. [-]"""
+    return float(accepted_kernel(x_deg[None, :] + e * tol[None, :], cfg).mean())
+
+
+def find_tolerances(x_deg: np.ndarray, cfg, s: SheetSettings) -> Tolerances:
+    """The tolerance each dimension needs so that at least ``s.min_share`` of the manufactured
+    copies stay accepted, one dimension at a time (bisection on the share, common random numbers,
+    all 14 dimensions in one kernel call per step), and the common factor of all 14 together.
+
+    Parameters
+    ----------
+    x_deg : (14,)
+        An accepted design (InputError otherwise: no tolerance keeps it accepted). [mm, deg]
+    cfg : study.inputs.config.Config
+        Model, acceptance limits and crank samples.
+    s : SheetSettings
+        Copies, seed, share, resolution and cap.
+    """
+    x_deg = np.asarray(x_deg, dtype=float)
+    if not accepted_kernel(x_deg[None, :], cfg)[0]:
+        raise InputError("the design is not accepted: no tolerance keeps it accepted")
+    e = copy_errors(s.seed, s.tolerance_samples)
+    res = s.resolutions
+    # integer bisection on the grid k * res: share(lo) >= min_share > share(hi), or hi is the cap
+    lo = np.zeros(len(res), dtype=np.int64)
+    hi = np.floor(s.caps / res + 1e-9).astype(np.int64)
+    share_lo = np.ones(len(res))
+    share_hi = _shares_one(x_deg, hi * res, e, cfg)
+    capped = share_hi >= s.min_share
+    lo[capped], share_lo[capped] = hi[capped], share_hi[capped]
+    while np.any(~capped & (hi - lo > 1)):
+        mid = np.where(~capped & (hi - lo > 1), (lo + hi) // 2, lo)
+        share_mid = _shares_one(x_deg, mid * res, e, cfg)
+        up = ~capped & (hi - lo > 1) & (share_mid >= s.min_share)
+        down = ~capped & (hi - lo > 1) & (share_mid < s.min_share)
+        lo[up], share_lo[up] = mid[up], share_mid[up]
+        hi[down], share_hi[down] = mid[down], share_mid[down]
+    tol = lo * res
+    limited = _limiting(x_deg, np.where(capped, 0.0, hi * res), e, cfg)
+    limited = tuple("" if c else name for c, name in zip(capped, limited))
+    # the common factor on its own grid, within [0, 1]
+    top = round(1.0 / FACTOR_RESOLUTION)
+    k_lo, k_hi = 0, top
+    s_lo, s_hi = 1.0, _share_all(x_deg, tol, e, cfg)
+    if s_hi >= s.min_share:
+        k_lo, s_lo = k_hi, s_hi
+        s_hi = _share_all(x_deg, tol * (1.0 + FACTOR_RESOLUTION), e, cfg)
+    while k_hi - k_lo > 1:
+        mid = (k_lo + k_hi) // 2
+        sm = _share_all(x_deg, tol * mid * FACTOR_RESOLUTION, e, cfg)
+        if sm >= s.min_share:
+            k_lo, s_lo = mid, sm
+        else:
+            k_hi, s_hi = mid, sm
+    return Tolerances(
+        design=x_deg, one_at_a_time=tol, share=share_lo,
+        share_above=np.where(capped, np.nan, share_hi), capped=capped,
+        factor=k_lo * FACTOR_RESOLUTION, share_together=s_lo, share_together_above=s_hi,
+        resolution=res, samples=s.tolerance_samples, seed=s.seed, min_share=s.min_share,
+        limited_by=limited,
+    )  # fmt: skip
+
+
+def share_one(x_deg: np.ndarray, j: int, tol: float, cfg, s: SheetSettings) -> float:
+    """The share of the copies of :func:`find_tolerances` accepted with dimension ``j`` alone
+    made to +-``tol`` (the same copies' errors). [-]"""
+    e = copy_errors(s.seed, s.tolerance_samples)
+    X = np.repeat(np.asarray(x_deg, dtype=float)[None, :], len(e), axis=0)
+    X[:, j] += e[:, j] * tol
+    return float(accepted_kernel(X, cfg).mean())

@@ -1,0 +1,270 @@
+"""The workshop sheet (issue 21): the drawing read back, the design as made re-evaluated, the
+tolerances at their edges, the nearest accepted rounding, bad input."""
+
+import dataclasses
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import ezdxf
+import numpy as np
+import pandas as pd
+import pytest
+
+from study.app.cli import main
+from study.errors import InputError
+from study.experiments.manufacture import SheetSettings, find_tolerances, round_design, share_one
+from study.inputs.designs import named_design_deg
+from study.model.kinematics import crank_grid, solve
+from study.model.metrics import evaluate
+from study.model.records import columns
+from study.model.units import DESIGN_COLUMNS, to_core
+from study.results.store import write_parquet
+
+TINY = Path(__file__).with_name("tiny_study.toml")
+
+#: paper-x rounded to 0.5 mm / 0.5 deg: the paper's printed design but alpha 3.5 (not 3), beta 8.5 (not 8)
+PAPER_X_MADE = [198.0, 50.5, 29.5, 196.0, 106.5, 52.0, 391.0, 410.0, 97.0, 45.0, 241.0, 3.5, 8.5, 172.5]
+COPIES = "200"  # Monte Carlo copies of the CLI runs: cheap
+
+
+@pytest.fixture(scope="module")
+def sheet(tmp_path_factory):
+    """paper-x's sheet, written once through the command line (tiny configuration: 90 samples)."""
+    out = tmp_path_factory.mktemp("sheet") / "paper-x"
+    assert main(["sheet", "--design", "paper-x", "--config", str(TINY), "--out", str(out),
+                 "--tolerance-samples", COPIES]) == 0  # fmt: skip
+    return out, json.loads((out / "sheet.json").read_text())
+
+
+def _made(data) -> np.ndarray:
+    return np.array([data["design"][c]["made"] for c in DESIGN_COLUMNS])
+
+
+def test_sheet_writes_every_file(sheet):
+    out, data = sheet
+    for name in (
+        "mechanism.dxf",
+        "mechanism.svg",
+        "sheet.md",
+        "sheet.html",
+        "sheet.json",
+        "path.png",
+        "swing.png",
+    ):
+        assert (out / name).stat().st_size > 0, name
+    assert not [p for p in out.parent.iterdir() if p.name.startswith(".")]  # no temporary folder left
+    np.testing.assert_array_equal(_made(data), PAPER_X_MADE)
+    md = (out / "sheet.md").read_text()
+    assert "| α | deg | 3.3805 | 3.5 | **3.5** |" in md
+    html = (out / "sheet.html").read_text()
+    assert html.count('src="data:image/') == 3 and 'src="mechanism.svg"' not in html  # self-contained
+
+
+def test_dxf_holds_the_model_coordinates(sheet, cfg):
+    """Pivots on FRAME and joints on JOINTS_POSE_A / _C at the model's coordinates (1e-6 mm), the
+    path on PATH, the link lengths as DIMENSIONs; units mm; ezdxf's audit finds no error."""
+    out, data = sheet
+    doc = ezdxf.readfile(out / "mechanism.dxf")
+    assert doc.header["$INSUNITS"] == 4
+    auditor = doc.audit()
+    assert not auditor.has_errors, [str(e) for e in auditor.errors]
+    msp = doc.modelspace()
+    x = to_core(_made(data))
+    ev = evaluate(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance)
+    th = np.array([[ev.metrics["theta3_lowest"][0], ev.metrics["theta3_c"][0]]])
+    k = solve(x, th, cfg.mechanism)
+
+    def points(layer):
+        return np.array(
+            [complex(e.dxf.location.x, e.dxf.location.y) for e in msp.query(f'POINT[layer=="{layer}"]')]
+        )
+
+    def near(layer, z):
+        return np.min(np.abs(points(layer) - z)) < 1e-6
+
+    for name, z in (("A", 0j), ("B", k.B[0, 0]), ("C", k.C[0, 0])):
+        assert near("FRAME", z), name
+    for n, pose in enumerate(("POSE_A", "POSE_C")):
+        for j in "DEFGHP":
+            assert near(f"JOINTS_{pose}", getattr(k, j)[0, n]), (pose, j)
+        circles = [
+            complex(c.dxf.center.x, c.dxf.center.y) for c in msp.query(f'CIRCLE[layer=="JOINTS_{pose}"]')
+        ]
+        assert len(circles) == 5 and all(
+            np.min(np.abs(np.array(circles) - getattr(k, j)[0, n])) < 1e-6 for j in "DEFGH"
+        )
+        assert len(msp.query(f'LINE[layer=="LINKS_{pose}"]')) == 8
+    # the path of P relative to the frame
+    (path,) = msp.query('LWPOLYLINE[layer=="PATH"]')
+    P = solve(x, crank_grid(720), cfg.mechanism).P[0]
+    xy = np.array([complex(px, py) for px, py, *_ in path.get_points()])
+    np.testing.assert_allclose(xy, P, atol=1e-6)
+    # every link length l1..l10 and the angles theta1, theta2, alpha, beta measured by a dimension
+    dims = msp.query('DIMENSION[layer=="DIMENSIONS"]')
+    lengths = sorted(d.get_measurement() for d in dims if d.dimtype in (0, 1))
+    np.testing.assert_allclose(lengths, sorted([*_made(data)[:9], cfg.mechanism.l10]), atol=1e-6)
+    angles = sorted(d.get_measurement() for d in dims if d.dimtype == 5)
+    np.testing.assert_allclose(angles, sorted(_made(data)[9:13]), atol=1e-9)
+
+
+def test_svg_parses(sheet):
+    out, _ = sheet
+    root = ET.parse(out / "mechanism.svg").getroot()
+    assert root.tag.endswith("svg") and root.attrib["width"].endswith("mm")
+    assert len(root.findall(".//{http://www.w3.org/2000/svg}path")) > 50
+
+
+def test_made_design_is_re_evaluated(sheet, cfg):
+    """The sheet's metrics of the design as made are the model's for the rounded numbers."""
+    _, data = sheet
+    ev = evaluate(to_core(_made(data)), **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance)
+    cols = columns(ev, cfg.acceptance)
+    shown = data["evaluations"]["made"]
+    for key in ("f1", "f2", "f3", "f4", "f5", "height_mm", "hole_width_max_mm", "min_transmission_DEF_deg",
+                "swing_planting_range_deg", "vx_at_lowest_m_s"):  # fmt: skip
+        assert shown[key] == pytest.approx(float(cols[key][0]), rel=1e-12, abs=1e-12), key
+    assert shown["accepted"] == bool(cols["accepted"][0]) is True
+    # and not the exact design's: rounding moves the path
+    assert abs(shown["height_mm"] - data["evaluations"]["exact"]["height_mm"]) > 0.1
+
+
+def test_height_of_A_above_the_soil(sheet):
+    """paper-x: about 225..265 mm for planting depths 100..60 mm (issue 21)."""
+    _, data = sheet
+    h = data["height_of_A_above_soil_mm"]
+    assert 222 < h["100"] < 229 and 262 < h["60"] < 269
+    assert h["60"] - h["100"] == pytest.approx(40.0)
+
+
+def test_tolerances_are_the_edges_they_claim(cfg):
+    """For paper-x: the share at the stated tolerance is >= 95 %, at 1.5 x it is lower."""
+    s = SheetSettings(tolerance_samples=300)
+    x = named_design_deg("paper-x")
+    t = find_tolerances(x, cfg, s)
+    assert not t.capped.any() and np.all(t.one_at_a_time > 0)
+    for j in (DESIGN_COLUMNS.index("l1_mm"), DESIGN_COLUMNS.index("l8_mm")):
+        tol = t.one_at_a_time[j]
+        assert share_one(x, j, tol, cfg, s) == t.share[j] >= 0.95
+        assert share_one(x, j, tol + t.resolution[j], cfg, s) < 0.95
+        assert share_one(x, j, 1.5 * tol, cfg, s) < 0.95
+    assert 0 < t.factor < 1 and t.share_together >= 0.95 > t.share_together_above
+    assert round(t.one_at_a_time[0] / t.resolution[0], 9) % 1 == 0  # on the stated grid
+
+
+def test_nearest_accepted_rounding(cfg):
+    """paper-x to 1 mm / 1 deg: the nearest rounding is not accepted; the sheet's choice is, and no
+    floor/ceiling choice with fewer changes is (checked with the reference model)."""
+    s = SheetSettings(step_mm=1.0, step_deg=1.0)
+    x = named_design_deg("paper-x")
+    r = round_design(x, cfg, s)
+    assert not r.nearest_accepted and r.made_accepted and r.changed
+
+    def accepted(X):
+        ev = evaluate(to_core(np.atleast_2d(X)), **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance)
+        return columns(ev, cfg.acceptance)["accepted"]
+
+    assert not accepted(r.nearest)[0] and accepted(r.made)[0]
+    lo, hi = np.floor(x), np.ceil(x)
+    assert np.all((r.made == lo) | (r.made == hi))
+    fewer = [r.nearest]
+    if len(r.changed) > 1:
+        for j in np.flatnonzero(lo != hi):
+            y = r.nearest.copy()
+            y[j] = hi[j] if y[j] == lo[j] else lo[j]
+            fewer.append(y)
+    assert not accepted(np.array(fewer)).any()
+
+
+def test_on_grid_design_is_made_as_given(cfg):
+    """paper (section 6, printed to 0.5 mm / 0.5 deg): made as printed."""
+    r = round_design(named_design_deg("paper"), cfg, SheetSettings())
+    assert r.candidates == 1 and r.nearest_accepted
+    np.testing.assert_array_equal(r.made, named_design_deg("paper"))
+
+
+def test_settings_validation(cfg):
+    def with_sheet(**values):
+        return dataclasses.replace(cfg, settings={**cfg.settings, "sheet": values})
+
+    assert SheetSettings.from_config(cfg) == SheetSettings()
+    assert SheetSettings.from_config(with_sheet(step_mm=0.1)).step_mm == 0.1
+    for values, words in (
+        ({"step_mm": -1.0}, "[sheet] step_mm = -1.0"),
+        ({"step_deg": float("nan")}, "[sheet] step_deg = nan"),
+        ({"step_mm": "0.5"}, "[sheet] step_mm = '0.5'"),
+        ({"tolerance_samples": 10.5}, "[sheet] tolerance_samples = 10.5"),
+        ({"min_share": 1.0}, "[sheet] min_share = 1.0"),
+        ({"steps": 1}, "unknown key [sheet] steps"),
+    ):
+        with pytest.raises(InputError, match=words.replace("[", r"\[").replace("]", r"\]")):
+            SheetSettings.from_config(with_sheet(**values))
+    with pytest.raises(InputError, match="--step-mm = inf"):
+        SheetSettings.from_config(cfg, step_mm=float("inf"))
+
+
+PAPER_X = "198.2,50.7,29.5,196.2,106.5,52,391.1,410,97,45.206,241.1,3.38,8.308,172.575"
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        [],
+        ["--design", "paper", "--x", PAPER_X],
+        ["--design", "paper", "--design", "paper-x"],
+        ["--design", "paper", "--step-mm", "-0.5"],
+        ["--design", "paper", "--step-mm", "nan"],
+        ["--design", "paper", "--step-deg", "inf"],
+        ["--design", "paper", "--step-deg", "0"],
+        ["--design", "paper", "--step-mm", "half"],
+        ["--design", "x0"],  # cannot be assembled: exit 2 here, deliberately
+        ["--x", "198,50.5,29.5,196,106.5,52,391,410,97,45,241,3,8"],
+        ["--row", "missing.parquet:0"],
+        ["--design", "recommended"],  # no study results in --data
+    ],
+)
+def test_bad_input_one_message_exit_2_nothing_written(args, tmp_path, capsys):
+    out = tmp_path / "sheet"
+    code = main(["sheet", *args, "--config", str(TINY), "--data", str(tmp_path / "data"), "--out", str(out),
+                 "--tolerance-samples", COPIES])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: ") and err.count("\n") == 1, err
+    assert list(tmp_path.iterdir()) == []  # nothing written, not even a temporary folder
+
+
+def test_bad_output_folder(tmp_path, capsys):
+    base = ["sheet", "--design", "paper", "--config", str(TINY), "--tolerance-samples", COPIES]
+    (tmp_path / "file").write_text("x")
+    full = tmp_path / "full"
+    full.mkdir()
+    (full / "notes.txt").write_text("mine")
+    for out, extra, words in (
+        (tmp_path / "file", [], "is not a folder"),
+        (full, [], "is not empty"),
+        (full, ["--overwrite"], "holds files the sheet did not write"),
+    ):
+        assert main([*base, "--out", str(out), *extra]) == 2
+        err = capsys.readouterr().err
+        assert words in err and err.count("\n") == 1
+    assert (tmp_path / "file").read_text() == "x" and [p.name for p in full.iterdir()] == ["notes.txt"]
+
+
+def test_recommended_overwrites_a_previous_sheet(sheet, tmp_path):
+    """--design recommended reads data/recommended.parquet (provenance on the sheet); --overwrite
+    replaces a previous sheet whole."""
+    out, _ = sheet
+    target = tmp_path / "again"
+    target.mkdir()
+    for f in out.iterdir():
+        (target / f.name).write_bytes(f.read_bytes())
+    row = pd.DataFrame([dict(zip(DESIGN_COLUMNS, named_design_deg("paper")))]).assign(
+        study="engineering", found_by="nsga3/2", reason="the test's choice"
+    )
+    write_parquet(row, tmp_path / "data" / "recommended.parquet", {"recommended": "the test's choice"})
+    assert main(["sheet", "--design", "recommended", "--data", str(tmp_path / "data"), "--config", str(TINY),
+                 "--out", str(target), "--overwrite", "--tolerance-samples", COPIES]) == 0  # fmt: skip
+    data = json.loads((target / "sheet.json").read_text())
+    assert data["source"]["label"] == "recommended" and data["source"]["study"] == "engineering"
+    assert data["source"]["why"] == "the test's choice"
+    np.testing.assert_array_equal(_made(data), named_design_deg("paper"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["again", "data"]
