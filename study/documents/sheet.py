@@ -331,16 +331,19 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     out.append(("h2", "Metrics and verdicts (re-evaluated for the design as made)"))
     lim = _limits(cfg.as_dict(), cfg.mechanism.v * 1e-3)
     keys = ["exact", "made"] + (["nearest"] if not r.nearest_accepted else [])
-    head = ["quantity", "goal or limit", "exact", "as made"] + (
-        ["nearest step"] if "nearest" in keys[2:] else []
-    )
+    head = ["quantity", "goal or limit", "exact", "as made", "made - exact"]
+    head += ["nearest step"] if "nearest" in keys else []
     rows = []
     for col, label, rule, fmt in METRIC_ROWS:
-        rows.append([label.format(**lim), rule.format(**lim), *(fmt.format(ev[k][col]) for k in keys)])
+        values = [fmt.format(ev[k][col]) for k in keys]
+        diff = "{:+" + fmt[2:]
+        values.insert(2, diff.format(ev["made"][col] - ev["exact"][col]))
+        rows.append([label.format(**lim), rule.format(**lim), *values])
     for verdict, words in CRITERIA.items():
-        rows.append([f"verdict: {words}", "", *("pass" if ev[k][verdict] else "**fails**" for k in keys)])
-    rows.append(["**accepted**", "all of them, assemblable", *("**yes**" if ev[k]["accepted"] else "**no**"
-                                                               for k in keys)])  # fmt: skip
+        values = ["pass" if ev[k][verdict] else "**fails**" for k in keys]
+        rows.append([f"verdict: {words}", "", *values[:2], "", *values[2:]])
+    values = ["**yes**" if ev[k]["accepted"] else "**no**" for k in keys]
+    rows.append(["**accepted**", "all of them, assemblable", *values[:2], "", *values[2:]])
     out.append(("table", head, rows))
     # pivots and the soil
     out.append(("h2", "Pivots on the frame and their height above the soil"))

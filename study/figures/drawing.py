@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import ezdxf
 import numpy as np
 from ezdxf.addons.drawing import Frontend, RenderContext, layout, svg
-from ezdxf.addons.drawing.config import BackgroundPolicy, ColorPolicy, Configuration
+from ezdxf.addons.drawing.config import BackgroundPolicy, ColorPolicy, Configuration, LineweightPolicy
 
 from study.model.kinematics import Kinematics
 
@@ -43,16 +43,16 @@ JOINTS = "DEFGH"
 PIVOTS = "ABC"
 #: radius of the joint and pivot circles [mm]
 JOINT_RADIUS, PIVOT_RADIUS = 4.0, 6.0
-#: layer -> (ACI colour, linetype)
+#: layer -> (ACI colour, linetype, lineweight [1/100 mm])
 LAYERS = {
-    "FRAME": (7, "Continuous"),
-    "LINKS_POSE_A": (7, "Continuous"),
-    "JOINTS_POSE_A": (7, "Continuous"),
-    "LINKS_POSE_C": (8, "DASHED"),
-    "JOINTS_POSE_C": (8, "Continuous"),
-    "PATH": (1, "Continuous"),
-    "SOIL": (30, "DASHED"),
-    "DIMENSIONS": (5, "Continuous"),
+    "FRAME": (7, "Continuous", 50),
+    "LINKS_POSE_A": (7, "Continuous", 50),
+    "JOINTS_POSE_A": (7, "Continuous", 35),
+    "LINKS_POSE_C": (8, "DASHED", 25),
+    "JOINTS_POSE_C": (8, "Continuous", 25),
+    "PATH": (1, "Continuous", 35),
+    "SOIL": (30, "DASHED", 25),
+    "DIMENSIONS": (5, "Continuous", 18),
 }
 #: link symbol -> its end points (l10 is the duckbill GP)
 LENGTHS = {"l1": "AB", "l2": "AC", "l3": "AD", "l4": "DE", "l5": "EF", "l6": "BF", "l7": "DG",
@@ -141,8 +141,8 @@ def mechanism_dxf(sk: Skeleton) -> ezdxf.document.Drawing:
     """The drawing as a DXF document (R2010, units mm). Save it with ``doc.saveas(path)``."""
     doc = ezdxf.new("R2010", setup=True, units=ezdxf.units.MM)
     doc.header["$MEASUREMENT"] = 1  # metric
-    for name, (color, linetype) in LAYERS.items():
-        doc.layers.add(name, color=color, linetype=linetype)
+    for name, (color, linetype, lineweight) in LAYERS.items():
+        doc.layers.add(name, color=color, linetype=linetype, lineweight=lineweight)
     _dimstyle(doc)
     msp = doc.modelspace()
     size = max(np.ptp(sk.path.real), np.ptp(sk.path.imag), 1.0)
@@ -175,7 +175,11 @@ def mechanism_dxf(sk: Skeleton) -> ezdxf.document.Drawing:
             )
         msp.add_point(_xy(sk.poses[pose]["P"]), dxfattribs={"layer": joints})
         label = "a" if pose == "POSE_A" else "c" if pose == "POSE_C" else pose
-        text(f"P ({label}, θ3 = {sk.cranks_deg[pose]:.1f}°)", sk.poses[pose]["P"] + complex(8, -4), joints)
+        words = f"P ({label}, θ3 = {sk.cranks_deg[pose]:.1f}°)"
+        if pose == "POSE_A":
+            text(words, sk.poses[pose]["P"] + complex(8, -4), joints)
+        else:  # the receiving point lies inside the path: labelled to its left
+            text(words, sk.poses[pose]["P"] + complex(-8, -4), joints, align="RIGHT")
     # the path and the soil
     msp.add_lwpolyline([_xy(z) for z in sk.path], close=True, dxfattribs={"layer": "PATH"})
     x0, x1 = float(sk.path.real.min()) - 40.0, float(sk.path.real.max()) + 40.0
@@ -232,12 +236,16 @@ def _dimensions(msp, sk: Skeleton, text) -> None:
         y -= 1.2 * TEXT_HEIGHT
 
 
-def svg_text(doc: ezdxf.document.Drawing, margin_mm: float = 10.0) -> str:
+def svg_text(doc: ezdxf.document.Drawing, margin_mm: float = 40.0) -> str:
     """The DXF document's model space rendered as SVG by ezdxf's drawing add-on: black lines on
     white, the page fitted to the drawing at 1:1 (one drawing unit one mm on the page)."""
     msp = doc.modelspace()
     backend = svg.SVGBackend()
-    cfg = Configuration(background_policy=BackgroundPolicy.WHITE, color_policy=ColorPolicy.COLOR)
+    cfg = Configuration(
+        background_policy=BackgroundPolicy.WHITE,
+        color_policy=ColorPolicy.COLOR,
+        lineweight_policy=LineweightPolicy.ABSOLUTE,
+    )
     Frontend(RenderContext(doc), backend, config=cfg).draw_layout(msp)
     page = layout.Page(0, 0, layout.Units.mm, margins=layout.Margins.all(margin_mm))
     return backend.get_string(page, settings=layout.Settings(scale=1.0, fit_page=False))
