@@ -268,3 +268,25 @@ def test_recommended_overwrites_a_previous_sheet(sheet, tmp_path):
     assert data["source"]["why"] == "the test's choice"
     np.testing.assert_array_equal(_made(data), named_design_deg("paper"))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["again", "data"]
+
+
+def test_masses_and_loads_where_the_model_has_them(sheet, cfg):
+    """Without a mass model the sheet says so; with one (study.model.dynamics) it shows the
+    model's masses and peak loads of the design as made."""
+    import importlib.util
+
+    out, data = sheet
+    md = (out / "sheet.md").read_text()
+    if importlib.util.find_spec("study.model.dynamics") is None:
+        assert data["dynamics"] is None and "not in this model version (no mass model)" in md
+        return
+    from study.documents.sheet import made_dynamics
+    from study.model import dynamics
+
+    x = to_core(_made(data))
+    shown = made_dynamics(x, cfg)
+    assert data["dynamics"]["masses_kg"] == pytest.approx(shown["masses_kg"])
+    peak = dynamics.evaluate_dynamics(x, cfg.mechanism, dynamics.MassModel(), cfg.samples)
+    assert data["dynamics"]["loads"]["drive_torque_peak_N_m"] == pytest.approx(
+        peak["drive_torque_peak_N_m"][0]
+    )

@@ -154,6 +154,7 @@ class SheetData:
     skeleton: Skeleton
     made_evaluation: Evaluation  #: the made design at FIGURE_SAMPLES, for the figures
     config_source: str
+    dynamics: dict | None = None  #: masses and peak loads (``made_dynamics``), None without a mass model
 
 
 def _one(ev: Evaluation, cfg: Config) -> dict:
@@ -204,8 +205,40 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
         tolerances=tol, pivots={"A": (0.0, 0.0), "B": (B.real, B.imag), "C": (C.real, C.imag)},
         lowest_y=y_low, depths=depths, skeleton=sk,
         made_evaluation=evaluate(x_made, **cfg.model, samples=FIGURE_SAMPLES, acceptance=cfg.acceptance),
+        dynamics=made_dynamics(x_made, cfg),
         config_source=cfg.source or "(built in code)",
     )  # fmt: skip
+
+
+#: the peak loads the sheet shows, from ``study.model.dynamics.cycle_metrics``: key -> label
+LOAD_ROWS = {
+    "drive_torque_peak_N_m": "drive torque T_AD + T_BF, peak |T| [N m]",
+    "drive_torque_rms_N_m": "drive torque, rms over a turn [N m]",
+    "crank_torque_peak_AD_N_m": "crank AD torque, peak [N m]",
+    "crank_torque_peak_BF_N_m": "crank BF torque, peak [N m]",
+    **{f"pin_force_peak_{p}_N": f"pin {p}, peak force [N]" for p in "ABCDEFGH"},
+    "shaking_force_peak_N": "shaking force on the frame, peak [N]",
+    "drive_power_peak_W": "drive power, peak [W]",
+}
+
+
+def made_dynamics(x: np.ndarray, cfg: Config) -> dict | None:
+    """Link masses and peak loads of one design (core units (1, 14) or (14,)) where the model has
+    a mass model (``study.model.dynamics``; the configuration's ``mass`` model, else its
+    defaults); None where it has none. [kg, N, N m, W]"""
+    if importlib.util.find_spec("study.model.dynamics") is None:
+        return None
+    from study.model import dynamics
+
+    mass = getattr(cfg, "mass", None) or dynamics.MassModel()
+    kin = solve(np.atleast_2d(x), crank_grid(cfg.samples), cfg.mechanism)
+    masses = {name: float(np.ravel(b.mass)[0]) for name, b in dynamics.bodies(kin, mass).items()}
+    metrics = dynamics.cycle_metrics(kin, mass)
+    return {
+        "mass_model": {f: getattr(mass, f) for f in mass.__dataclass_fields__},
+        "masses_kg": masses,
+        "loads": {key: float(metrics[key][0]) for key in LOAD_ROWS if key in metrics},
+    }
 
 
 def _failure(ev: Evaluation) -> str:
@@ -372,16 +405,7 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     out += _tolerance_blocks(d)
     # loads and adjustments
     out.append(("h2", "Masses, loads and adjustments"))
-    dyn = importlib.util.find_spec("study.model.dynamics") is not None
-    out.append(("p", (
-        "Link masses, peak pin forces and the drive torque: "
-        + ("study.model.dynamics is present, but this sheet does not read it yet." if dyn
-           else "not in this model version (it has no mass model).")
-        + " The spacing range and the adjustment settings per plant spacing: not in this model version"
-        f" (one operating point: {cfg.settings['mechanism']['forward_speed_m_s']:g} m/s,"
-        f" {cfg.settings['mechanism']['crank_speed_r_min']:g} r/min, plant spacing"
-        f" {cfg.mechanism.spacing:.0f} mm)."
-    )))  # fmt: skip
+    out += _load_blocks(d, cfg)
     # drawing and figures
     out.append(("h2", "Drawing"))
     layers = ", ".join(LAYERS)
@@ -394,6 +418,35 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     out.append(("h2", "Path and swing angle of the design as made"))
     out.append(("img", "path.png", "absolute path of P"))
     out.append(("img", "swing.png", "swing angle of the duckbill"))
+    return out
+
+
+def _load_blocks(d: SheetData, cfg: Config) -> list[tuple]:
+    m = cfg.settings["mechanism"]
+    point = (
+        f"one operating point: {m['forward_speed_m_s']:g} m/s, {m['crank_speed_r_min']:g} r/min,"
+        f" plant spacing {cfg.mechanism.spacing:.0f} mm"
+    )
+    adjust = (
+        "The spacing range and the adjustment settings per plant spacing: not in this model version"
+        f" ({point})."
+    )
+    if d.dynamics is None:
+        words = (
+            "Link masses, peak pin forces and the drive torque: not in this model version (no mass model)."
+        )
+        return [("p", f"{words} {adjust}")]
+    dyn = d.dynamics
+    model = ", ".join(f"{k} = {v:g}" for k, v in dyn["mass_model"].items())
+    words = (
+        f"From the model's mass model (study.model.dynamics: {model}), at the operating point, for the"
+        " design as made. Moving bodies and their masses:"
+    )
+    out = [("p", words)]
+    out.append(("table", ["body", "mass [kg]"], [[k, f"{v:.3f}"] for k, v in dyn["masses_kg"].items()]))
+    rows = [[LOAD_ROWS[k], f"{v:.1f}"] for k, v in dyn["loads"].items()]
+    out.append(("table", ["peak load over a turn", "value"], rows))
+    out.append(("p", adjust))
     return out
 
 
@@ -524,6 +577,7 @@ def sheet_json(d: SheetData) -> dict:
         "lowest_y_mm": d.lowest_y,
         "height_of_A_above_soil_mm": {f"{dep:g}": -(d.lowest_y + dep) for dep in d.depths},
         "poses_crank_deg": d.skeleton.cranks_deg,
+        "dynamics": d.dynamics,
     }
     if t is not None:
         out["tolerances"] = {
