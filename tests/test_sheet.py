@@ -13,8 +13,9 @@ import pytest
 
 from study.app.cli import main
 from study.errors import InputError
-from study.experiments.manufacture import SheetSettings, find_tolerances, round_design, share_one
+from study.experiments.manufacture import find_tolerances, round_design, share_one
 from study.inputs.designs import named_design_deg
+from study.inputs.sheet_settings import SheetSettings
 from study.model.kinematics import crank_grid, solve
 from study.model.metrics import evaluate
 from study.model.records import columns
@@ -290,3 +291,12 @@ def test_masses_and_loads_where_the_model_has_them(sheet, cfg):
     assert data["dynamics"]["loads"]["drive_torque_peak_N_m"] == pytest.approx(
         peak["drive_torque_peak_N_m"][0]
     )
+
+
+def test_sheet_table_as_the_configuration_validates_it():
+    """``SheetSettings.from_table`` is what study.inputs.config calls for a file's [sheet] table."""
+    s = SheetSettings.from_table({"step_mm": 0.25, "tolerance_samples": 500}, "configuration my.toml")
+    assert (s.step_mm, s.step_deg, s.tolerance_samples) == (0.25, 0.5, 500)
+    np.testing.assert_array_equal(s.steps, [0.25] * 9 + [0.5] * 5)
+    with pytest.raises(InputError, match=r"^configuration my.toml: \[sheet\] seed = -1 "):
+        SheetSettings.from_table({"seed": -1}, "configuration my.toml")

@@ -328,7 +328,7 @@ def cmd_questions(args) -> int:
 def cmd_sheet(args) -> int:
     """The workshop sheet of one design: drawing (DXF, SVG), dimensions as made, tolerances."""
     from study.documents.sheet import Source, check_sheet_dir, row_source, write_sheet
-    from study.experiments.manufacture import SheetSettings
+    from study.inputs.sheet_settings import SheetSettings
 
     cfg = _config(args)
     s = SheetSettings.from_config(

@@ -36,10 +36,11 @@ import numpy as np
 from study import __version__
 from study.documents.report import FIGURE_SAMPLES, cycle_curves, stage_points
 from study.errors import InputError
-from study.experiments.manufacture import Rounding, SheetSettings, Tolerances, find_tolerances, round_design
+from study.experiments.manufacture import Rounding, Tolerances, find_tolerances, round_design
 from study.figures import plots
 from study.figures.drawing import LAYERS, Skeleton, mechanism_dxf, svg_text
 from study.inputs.config import Config
+from study.inputs.sheet_settings import SheetSettings
 from study.model.kinematics import DESIGN_VARIABLES, crank_grid, solve
 from study.model.metrics import Evaluation, evaluate, failure
 from study.model.records import VERDICTS, columns, stage_windows_deg

@@ -1,6 +1,7 @@
 """A design as the workshop makes it: rounded to a manufacturing step, the nearest accepted
 rounding where plain rounding breaks acceptance, and the tolerance each dimension needs
-(issue 21; the sheet, ``study.documents.sheet``, puts them on one page).
+(issue 21; the sheet, ``study.documents.sheet``, puts them on one page). The settings are
+``study.inputs.sheet_settings.SheetSettings`` (the ``[sheet]`` section of the configuration).
 
 Lengths in mm and angles in degrees throughout (the human-facing design vector,
 ``study.model.units.DESIGN_COLUMNS``); the compiled kernel evaluates every candidate and every
@@ -21,124 +22,17 @@ reached its cap ``max_tolerance_mm`` / ``max_tolerance_deg`` with the share stil
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
 from study.errors import InputError
 from study.experiments.sensitivity import accepted_kernel, copy_errors
+from study.inputs.sheet_settings import SheetSettings
 from study.model.kernel import evaluate_fg
 from study.model.metrics import constraint_names
-from study.model.units import DESIGN_COLUMNS, to_core
+from study.model.units import to_core
 from study.results.decide import default_rule
-
-#: the lengths' positions in the design vector (the others are angles)
-IS_LENGTH = np.array([c.endswith("_mm") for c in DESIGN_COLUMNS])
-
-
-@dataclass(frozen=True)
-class SheetSettings:
-    """The ``[sheet]`` section of the study configuration (issue 21).
-
-    Parameters
-    ----------
-    step_mm : float
-        Manufacturing step of the nine lengths l1..l9. [mm] (0.5)
-    step_deg : float
-        Manufacturing step of the five angles theta1, theta2, alpha, beta, gamma. [deg] (0.5)
-    tolerance_samples : int
-        Manufactured copies of the tolerance Monte Carlo: the share is resolved to 1 / this. [-]
-        (1000: 0.1 %)
-    seed : int
-        Seed of the copies' errors. [-] (0)
-    min_share : float
-        Share of copies that must stay accepted. [-] (0.95)
-    resolution_mm, resolution_deg : float
-        Grid on which each tolerance is located by bisection. [mm], [deg] (0.001)
-    max_tolerance_mm, max_tolerance_deg : float
-        Largest tolerance searched: a dimension that holds the share at this tolerance is
-        reported as ">= cap". [mm], [deg] (5.0)
-    """
-
-    step_mm: float = 0.5
-    step_deg: float = 0.5
-    tolerance_samples: int = 1000
-    seed: int = 0
-    min_share: float = 0.95
-    resolution_mm: float = 0.001
-    resolution_deg: float = 0.001
-    max_tolerance_mm: float = 5.0
-    max_tolerance_deg: float = 5.0
-
-    @classmethod
-    def from_config(cls, cfg, **overrides) -> SheetSettings:
-        """The settings of ``cfg.settings["sheet"]`` (defaults for missing keys), then the
-        non-None ``overrides`` (command-line options, named ``--step-mm`` ... in errors),
-        validated: one InputError naming the first bad key and its value."""
-        raw = dict(getattr(cfg, "settings", {}).get("sheet", {}) or {}) if cfg is not None else {}
-        where = f"configuration {cfg.source}" if getattr(cfg, "source", "") else "configuration"
-        known = {f.name for f in fields(cls)}
-        for key in raw:
-            if key not in known:
-                raise InputError(f"{where}: unknown key [sheet] {key}; known: {', '.join(sorted(known))}")
-        labels = {key: f"{where}: [sheet] {key}" for key in known}
-        for key, value in overrides.items():
-            if key not in known:
-                raise TypeError(f"unknown sheet setting {key!r}")
-            if value is not None:
-                raw[key] = value
-                labels[key] = "--" + key.replace("_", "-")
-        values = {f.name: raw.get(f.name, f.default) for f in fields(cls)}
-        _validate(values, labels)
-        return cls(
-            **{k: (int(v) if k in ("tolerance_samples", "seed") else float(v)) for k, v in values.items()}
-        )
-
-    @property
-    def steps(self) -> np.ndarray:
-        """The manufacturing step of each design variable. [mm, deg] (14,)"""
-        return np.where(IS_LENGTH, self.step_mm, self.step_deg)
-
-    @property
-    def resolutions(self) -> np.ndarray:
-        """The tolerance grid of each design variable. [mm, deg] (14,)"""
-        return np.where(IS_LENGTH, self.resolution_mm, self.resolution_deg)
-
-    @property
-    def caps(self) -> np.ndarray:
-        """The largest tolerance searched for each design variable. [mm, deg] (14,)"""
-        return np.where(IS_LENGTH, self.max_tolerance_mm, self.max_tolerance_deg)
-
-
-def _validate(values: Mapping, labels: Mapping) -> None:
-    def bad(key: str, why: str) -> InputError:
-        return InputError(f"{labels[key]} = {values[key]!r} {why}")
-
-    def number(v) -> bool:
-        return isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool)
-
-    for key in ("step_mm", "step_deg", "resolution_mm", "resolution_deg", "max_tolerance_mm",
-                "max_tolerance_deg"):  # fmt: skip
-        v = values[key]
-        if not (number(v) and math.isfinite(v) and v > 0):
-            raise bad(key, "must be a positive finite number")
-    for key in ("tolerance_samples", "seed"):
-        v = values[key]
-        if not (number(v) and math.isfinite(v) and float(v) == int(v)):
-            raise bad(key, "must be an integer")
-    if values["tolerance_samples"] < 20:
-        raise bad("tolerance_samples", "must be at least 20")
-    if values["seed"] < 0:
-        raise bad("seed", "must be a non-negative integer")
-    v = values["min_share"]
-    if not (number(v) and 0 < v < 1):
-        raise bad("min_share", "must be a share strictly between 0 and 1")
-    for unit in ("mm", "deg"):
-        if values[f"resolution_{unit}"] >= values[f"max_tolerance_{unit}"]:
-            raise bad(f"resolution_{unit}", f"must be smaller than max_tolerance_{unit}")
-
 
 # ---------------------------------------------------------------- rounding
 
