@@ -118,7 +118,6 @@ def check_sheet_dir(out: Path, overwrite: bool = False) -> Path:
                 f"output folder {str(out)!r} holds files the sheet did not write ({', '.join(foreign[:3])}):"
                 " not replaced"
             )
-    check_output_dir(out.parent if out.parent != out else out, "output folder's parent")
     return out
 
 
@@ -364,20 +363,17 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     # metrics
     out.append(("h2", "Metrics and verdicts (re-evaluated for the design as made)"))
     lim = _limits(cfg.as_dict(), cfg.mechanism.v * 1e-3)
-    keys = ["exact", "made"] + (["nearest"] if not r.nearest_accepted else [])
-    head = ["quantity", "goal or limit", "exact", "as made", "made - exact"]
-    head += ["nearest step"] if "nearest" in keys else []
+    keys = ["exact"] + ([] if r.nearest_accepted else ["nearest"]) + ["made"]
+    names = {"exact": "exact", "nearest": "nearest step", "made": "as made"}
+    head = ["quantity", "goal or limit", *(names[k] for k in keys), "made - exact"]
     rows = []
     for col, label, rule, fmt in METRIC_ROWS:
-        values = [fmt.format(ev[k][col]) for k in keys]
-        diff = "{:+" + fmt[2:]
-        values.insert(2, diff.format(ev["made"][col] - ev["exact"][col]))
-        rows.append([label.format(**lim), rule.format(**lim), *values])
+        diff = ("{:+" + fmt[2:]).format(ev["made"][col] - ev["exact"][col])
+        rows.append([label.format(**lim), rule.format(**lim), *(fmt.format(ev[k][col]) for k in keys), diff])
     for verdict, words in CRITERIA.items():
-        values = ["pass" if ev[k][verdict] else "**fails**" for k in keys]
-        rows.append([f"verdict: {words}", "", *values[:2], "", *values[2:]])
+        rows.append([f"verdict: {words}", "", *("pass" if ev[k][verdict] else "**fails**" for k in keys), ""])
     values = ["**yes**" if ev[k]["accepted"] else "**no**" for k in keys]
-    rows.append(["**accepted**", "all of them, assemblable", *values[:2], "", *values[2:]])
+    rows.append(["**accepted**", "all of them, assemblable", *values, ""])
     out.append(("table", head, rows))
     # pivots and the soil
     out.append(("h2", "Pivots on the frame and their height above the soil"))
@@ -392,9 +388,11 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
             d.pivots.items()]  # fmt: skip
     out.append(("table", head, rows))
     a_lo, a_hi = heights[-1][1], heights[0][1]
+    B, C = (complex(*d.pivots[k]) for k in "BC")
     out.append(("p", (
         f"Mount the crank pivot A {a_lo:.1f} .. {a_hi:.1f} mm above the soil surface for planting depths"
-        f" of {d.depths[1]:g} .. {d.depths[0]:g} mm."
+        f" of {d.depths[1]:g} .. {d.depths[0]:g} mm. The frame plate ABC: AB = l1, AC = l2 and"
+        f" BC = {abs(B - C):.2f} mm."
     )))  # fmt: skip
     # tolerances
     out.append(
