@@ -300,3 +300,15 @@ def test_sheet_table_as_the_configuration_validates_it():
     np.testing.assert_array_equal(s.steps, [0.25] * 9 + [0.5] * 5)
     with pytest.raises(InputError, match=r"^configuration my.toml: \[sheet\] seed = -1 "):
         SheetSettings.from_table({"seed": -1}, "configuration my.toml")
+
+
+def test_sheet_archive_for_a_download(cfg):
+    import io
+    import zipfile
+
+    from study.documents.sheet import SHEET_FILES, Source, sheet_archive
+
+    data = sheet_archive(named_design_deg("paper"), Source("paper"), cfg, SheetSettings(tolerance_samples=50))
+    with zipfile.ZipFile(io.BytesIO(data)) as z:
+        assert sorted(z.namelist()) == sorted(SHEET_FILES)
+        assert json.loads(z.read("sheet.json"))["made_accepted"] is True

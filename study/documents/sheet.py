@@ -648,3 +648,18 @@ def write_sheet(
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return [out / name for name in SHEET_FILES]
+
+
+def sheet_archive(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettings) -> bytes:
+    """The sheet of one design as a zip archive of the files of :func:`write_sheet` (for a
+    download, as the explorer offers): written into a temporary folder and zipped. [bytes]"""
+    import io
+    import zipfile
+
+    with tempfile.TemporaryDirectory(prefix="study-sheet-") as folder:
+        paths = write_sheet(x_deg, source, cfg, s, Path(folder) / "sheet")
+        buffer = io.BytesIO()
+        with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_DEFLATED) as z:
+            for path in paths:
+                z.write(path, path.name)
+    return buffer.getvalue()
