@@ -38,7 +38,7 @@ from study.results.decide import default_rule
 
 
 def _grid(x_deg: np.ndarray, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Nearest (half away from zero up), floor and ceiling multiples of ``steps``; a value
+    """Nearest (halves rounded up), floor and ceiling multiples of ``steps``; a value
     within 1e-9 steps of a multiple is that multiple (no spurious floor/ceiling pair). [mm, deg]"""
     k = np.asarray(x_deg, dtype=float) / steps
     on = np.abs(k - np.round(k)) < 1e-9
