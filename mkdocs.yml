@@ -73,8 +73,10 @@ nav:
           - study.inputs: api/study.inputs.md
           - study.inputs.config: api/study.inputs.config.md
           - study.inputs.designs: api/study.inputs.designs.md
+          - study.inputs.sheet_settings: api/study.inputs.sheet_settings.md
       - study.figures:
           - study.figures: api/study.figures.md
+          - study.figures.drawing: api/study.figures.drawing.md
           - study.figures.plots: api/study.figures.plots.md
           - study.figures.web: api/study.figures.web.md
       - study.search:
@@ -96,6 +98,7 @@ nav:
           - study.experiments.bench: api/study.experiments.bench.md
           - study.experiments.campaign: api/study.experiments.campaign.md
           - study.experiments.compare: api/study.experiments.compare.md
+          - study.experiments.manufacture: api/study.experiments.manufacture.md
           - study.experiments.questions: api/study.experiments.questions.md
           - study.experiments.sensitivity: api/study.experiments.sensitivity.md
           - study.experiments.tasks: api/study.experiments.tasks.md
@@ -104,6 +107,7 @@ nav:
           - study.documents.compare_section: api/study.documents.compare_section.md
           - study.documents.report: api/study.documents.report.md
           - study.documents.reproduce: api/study.documents.reproduce.md
+          - study.documents.sheet: api/study.documents.sheet.md
       - study.app:
           - study.app: api/study.app.md
           - study.app.cli: api/study.app.cli.md
