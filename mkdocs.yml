@@ -52,6 +52,7 @@ nav:
       - Method: method.md
       - Comparison: comparison.md
       - Explorer: explorer.md
+      - Workshop sheet: sheet.md
       - Performance: performance.md
   - Developer guide:
       - Architecture: architecture.md

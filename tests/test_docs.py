@@ -152,6 +152,7 @@ def shell_commands():
 #: smaller sizes); "slow" ones need the tiny results or take more than a few seconds.
 REWRITES: dict[str, tuple[bool, dict[str, str | list[str] | None]]] = {
     "evaluate": (False, {}),
+    "sheet": (True, {"--out": "{tmp}/sheet", "--tolerance-samples": "100", "--overwrite": None}),
     "reproduce": (False, {"--out": "{tmp}/reproduction.md"}),
     "choose": (True, {}),
     "report": (True, {"--config": str(TINY), "--data": "{data}", "--out": "{tmp}/out"}),
