@@ -146,3 +146,18 @@ def test_tolerance_share_of_known_designs():
     tight = cfg.replace(robustness={**cfg.as_dict()["robustness"], "length_tolerance_mm": 0.0,
                                     "angle_tolerance_deg": 0.0})  # fmt: skip
     assert tolerance_share(named_design_deg("paper-x")[None, :], tight, n=8)[0] == 1.0  # exact copies
+
+
+def test_sobol_confidence_intervals_are_seeded():
+    """The same seed gives the same S1_conf and ST_conf, whatever numpy's global state (SALib
+    leaves its bootstrap unseeded for a falsy seed, and the default seed is 0)."""
+    from study.experiments.sensitivity import sobol
+    from study.inputs.designs import named_design_deg
+
+    s = SensitivitySettings(sobol_n=8, samples=90, seed=0)
+    x = named_design_deg("paper")
+    a = sobol(x, "paper", s)
+    np.random.seed(123)  # noqa: NPY002 (the global state the test perturbs on purpose)
+    np.random.rand(17)  # noqa: NPY002
+    b = sobol(x, "paper", s)
+    pd.testing.assert_frame_equal(a, b)

@@ -220,13 +220,16 @@ def sobol(x0_deg: np.ndarray, name: str, s: SensitivitySettings, model: dict | N
     else:
         return pd.DataFrame(columns=["baseline", "output", "parameter", "S1", "S1_conf", "ST", "ST_conf",
                                      "n_samples", "box_span"])  # fmt: skip
+    # SALib draws the confidence intervals' bootstrap from numpy's global generator when its seed
+    # is falsy (``if seed:``): seed 0 would leave them unseeded. A nonzero seed derived from ours.
+    bootstrap_seed = int(np.random.default_rng(s.seed).integers(1, 2**31))
     rows = []
     for k, out_name in enumerate(OBJECTIVES):
         y = F[:, k]
         if np.ptp(y) == 0:
             res = {key: np.zeros(14) for key in ("S1", "S1_conf", "ST", "ST_conf")}
         else:
-            res = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=s.seed)
+            res = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=bootstrap_seed)
         for j, p in enumerate(DESIGN_COLUMNS):
             rows.append(
                 {
