@@ -14,7 +14,7 @@ from study.model.metrics import (
     constraint_names,
     constraints,
     evaluate,
-    hole_width,
+    hole_width_at_depth,
     hole_width_max,
     path_metrics,
     swing_angle,
@@ -206,7 +206,7 @@ def test_dyad_one_exact_between_samples():
 def test_hole_width_small_for_paper_x(paper_x):
     """Section 4: the entry and exit paths nearly coincide at depths 60..100 mm."""
     k = solve(paper_x, np.arange(36000) * (2 * np.pi / 36000))
-    w = [hole_width(k, h)[0] for h in (60, 70, 80, 90, 100)]
+    w = [hole_width_at_depth(k, h)[0] for h in (60, 70, 80, 90, 100)]
     assert all(0 <= v < 1.5 for v in w)
 
 
@@ -672,7 +672,7 @@ def test_hole_width_sampled_and_continuous_agree(paper_x):
     """The continuous hole width at the depth of its maximum against the sampled one at 36,000."""
     m = evaluate(paper_x, acceptance=Acceptance()).metrics
     k = solve(paper_x, np.arange(36000) * (2 * np.pi / 36000))
-    assert m["hole_width_max"][0] == pytest.approx(hole_width(k, m["hole_depth_at_max"][0])[0], abs=1e-3)
+    assert m["hole_width_max"][0] == pytest.approx(hole_width_at_depth(k, m["hole_depth_at_max"][0])[0], abs=1e-3)
 
 
 class _Synthetic(Kinematics):

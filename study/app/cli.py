@@ -61,10 +61,10 @@ def cmd_evaluate(args) -> int:
     from study.model.metrics import evaluate
     from study.model.records import records
 
-    cfg = _config(args)
+    cfg = _at_rate(_config(args), args.rate)
     labels, x_deg = _designs_from_args(args)
     samples = args.samples or cfg.samples
-    recs = records(evaluate(to_core(x_deg), **cfg.model, samples=samples))
+    recs = records(evaluate(to_core(x_deg), **cfg.model, samples=samples), cfg.acceptance)
     for label, rec in zip(labels, recs):
         rec["name"] = label
     if args.json:
@@ -72,6 +72,28 @@ def cmd_evaluate(args) -> int:
         return 0
     print(format_table(labels, recs))
     return 0
+
+
+def _positive(text: str) -> float:
+    """A positive finite number from the command line; one message naming it otherwise."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive finite number")
+    return value
+
+
+def _at_rate(cfg, rate: float | None):
+    """``cfg`` at another planting rate [plants/min]: one plant per crank turn, so the crank speed
+    is the rate [r/min]; the plant spacing is kept (the forward speed scales with the rate)."""
+    if rate is None:
+        return cfg
+    m = dict(cfg["mechanism"])
+    m["forward_speed_m_s"] = m["forward_speed_m_s"] * rate / m["crank_speed_r_min"]
+    m["crank_speed_r_min"] = rate
+    return cfg.replace(mechanism=m)
 
 
 def format_table(labels: list[str], recs: list[dict]) -> str:
@@ -368,6 +390,10 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="crank samples per revolution (default: the configuration's)",
     )
+    e.add_argument(
+        "--rate", type=_positive, default=None,
+        help="planting rate [plants/min] = crank speed [r/min]; the plant spacing is kept",
+    )  # fmt: skip
     e.add_argument("--json", action="store_true", help="print JSON")
     e.set_defaults(func=cmd_evaluate)
 

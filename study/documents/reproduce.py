@@ -21,7 +21,7 @@ import numpy as np
 
 from study.inputs.designs import named_design_deg, paper_reported
 from study.model.kinematics import Mechanism, crank_grid, solve
-from study.model.metrics import DEG, Goals, Stages, crank_window, evaluate, hole_width, swing_angle
+from study.model.metrics import DEG, Goals, Stages, crank_window, evaluate, hole_width_at_depth, swing_angle
 from study.model.records import columns
 from study.model.units import to_core
 from study.results.store import write_text_atomic
@@ -78,7 +78,7 @@ def hole_widths(x, mechanism, depth_min, depth_max, samples=FINE_SAMPLES, step=0
     """Entry-exit distance over planting depths depth_min..depth_max. [mm] -> (depths, widths)"""
     kin = solve(x, crank_grid(samples), mechanism)
     depths = np.arange(depth_min, depth_max + 1e-9, step)
-    return depths, np.array([hole_width(kin, h)[0] for h in depths])
+    return depths, np.array([hole_width_at_depth(kin, h)[0] for h in depths])
 
 
 def _rel(model: float, paper: float) -> float:

@@ -62,7 +62,7 @@ class TargetProblem:
         self.n_evals = 0
 
     def no_worse_margins(self, A: np.ndarray) -> np.ndarray:
-        """Graded "no worse than paper-x" margins (``study.results.fronts.no_worse_margins``). [-] (N, 6)"""
+        """Graded "no worse than paper-x" margins (``study.search.pareto.no_worse_margins``). [-] (N, 9)"""
         return no_worse_margins(A, self.inner.a_paper)
 
     def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

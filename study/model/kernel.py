@@ -20,6 +20,8 @@ import math
 import numba as nb
 import numpy as np
 
+from study.model.dynamics import MassModel
+from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
 from study.model.kinematics import Mechanism, as_design_array, crank_grid, plant_spacing
 from study.model.metrics import (
     CROSSING_STEP,
@@ -36,6 +38,7 @@ from study.model.metrics import (
     acceptance_margins,
     acute_transmission,
     check_bands,
+    drive_margin,
     hole_depth_nodes,
 )
 
@@ -656,9 +659,12 @@ def _evaluate(
             A[n, 3], A[n, 4], A[n, 5] = vx, m1, m2
 
 
-#: the acceptance metrics ``evaluate_fg(..., metrics_out=...)`` fills, in order [rad, rad, mm, mm/s, rad, rad]
-KERNEL_METRICS = ("swing_planting_abs_max", "swing_planting_range", "hole_width_max", "VX_lowest",
-                  "min_transmission_DEF", "min_transmission_GHC")  # fmt: skip
+#: the acceptance metrics ``evaluate_fg(..., metrics_out=...)`` fills, in order: the path's six
+#: [rad, rad, mm, mm/s, rad, rad], then three of the dynamics (``kernel_dynamics``) [N m, N, N]
+PATH_METRICS = ("swing_planting_abs_max", "swing_planting_range", "hole_width_max", "VX_lowest",
+                "min_transmission_DEF", "min_transmission_GHC")  # fmt: skip
+DRIVE_METRICS = ("drive_torque_peak_N_m", "shaking_force_peak_N", "pin_force_peak_N")
+KERNEL_METRICS = (*PATH_METRICS, *DRIVE_METRICS)
 
 
 def evaluate_fg(
@@ -669,6 +675,8 @@ def evaluate_fg(
     stages: Stages = Stages(),
     acceptance: Acceptance | None = None,
     metrics_out: np.ndarray | None = None,
+    mass: MassModel = MassModel(),
+    dynamics_rows: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """f1..f5 and g of N designs, as ``study.model.metrics.evaluate`` computes them, fast.
 
@@ -686,19 +694,26 @@ def evaluate_fg(
     stages : Stages
         The planting stage and the swing reference c (used with ``acceptance`` only).
     acceptance : Acceptance or None
-        With limits, G gets the six acceptance constraints (``metrics.ACCEPTANCE``) after
-        g1..g4 (g5), as ``metrics.evaluate(..., acceptance=...)``; the horizontal velocity is
-        evaluated at the lowest point's crank angle only.
-    metrics_out : array (N, 6) or None
+        With limits, G gets the seven acceptance constraints (``metrics.ACCEPTANCE``) after
+        g1..g4 (g5), as ``metrics.evaluate(..., acceptance=..., mass=...)``; the horizontal
+        velocity is evaluated at the lowest point's crank angle only.
+    metrics_out : array (N, 9) or None
         With ``acceptance``, filled with the acceptance metrics themselves (``KERNEL_METRICS``):
         largest |psi| and range of psi over the planting stage [rad], the hole width [mm], VX_P at
-        the lowest point [mm/s], min(mu, pi - mu) of dyad DEF and of dyad GHC [rad].
+        the lowest point [mm/s], min(mu, pi - mu) of dyad DEF and of dyad GHC [rad], the peak
+        drive torque [N m], shaking force [N] and pin force [N].
+    mass : MassModel
+        The mass model of the dynamics (used with ``acceptance`` only).
+    dynamics_rows : bool array (N,) or None
+        With ``acceptance``, the designs whose dynamics are computed (``kernel_dynamics``; default
+        all): the others get nan in the drive's constraint and metrics. A search that needs them
+        only where a design could beat paper-x asks for those.
 
     Returns
     -------
     F : array (N, 5)
         [mm, mm, mm, deg, deg]
-    G : array (N, 4), (N, 5) with ``goals.min_transmission``, plus 6 with ``acceptance``
+    G : array (N, 4), (N, 5) with ``goals.min_transmission``, plus 7 with ``acceptance``
         [-] (``metrics.constraint_names(goals, acceptance)``)
     """
     x = np.ascontiguousarray(as_design_array(x))
@@ -719,15 +734,41 @@ def evaluate_fg(
              float(stages.planting[1]), float(stages.receiving_point))  # fmt: skip
     limits = acceptance.limits(mechanism.v) if with_acc else (1.0,) * 6
     nodes = hole_depth_nodes(acceptance.hole_depths if with_acc else (60.0, 100.0))
-    F = np.empty((x.shape[0], 5))
-    G = np.empty((x.shape[0], 4 + with_mu + 6 * with_acc))
-    if metrics_out is not None and (not with_acc or metrics_out.shape != (x.shape[0], 6)):
-        raise ValueError("metrics_out needs acceptance limits and shape (N, 6)")
-    A = metrics_out if metrics_out is not None else np.empty((x.shape[0] if with_acc else 1, 6))
+    N, n_path = x.shape[0], len(PATH_METRICS)
+    F = np.empty((N, 5))
+    G = np.empty((N, 4 + with_mu + (n_path + 1) * with_acc))
+    if metrics_out is not None and (not with_acc or metrics_out.shape != (N, len(KERNEL_METRICS))):
+        raise ValueError(f"metrics_out needs acceptance limits and shape (N, {len(KERNEL_METRICS)})")
+    A = metrics_out if metrics_out is not None else np.empty((N if with_acc else 1, len(KERNEL_METRICS)))
     m = mechanism
     _evaluate(
         x, np.cos(th3), np.sin(th3), float(m.l10), float(m.v), float(m.omega),
         float(plant_spacing(m.v, m.omega)), float(m.sigma_E), float(m.sigma_H), g, with_mu, with_acc,
-        stage, tuple(float(v) for v in limits), nodes, F, G, A,
+        stage, tuple(float(v) for v in limits), nodes, F, G[:, : G.shape[1] - with_acc], A[:, :n_path],
     )  # fmt: skip
+    if with_acc:
+        A[:, n_path:], G[:, -1] = np.nan, np.nan
+        rows = np.ones(N, dtype=bool) if dynamics_rows is None else np.asarray(dynamics_rows, dtype=bool)
+        fill_drive(x, rows, mechanism, mass, samples, acceptance, G, A)
     return F, G
+
+
+def fill_drive(
+    x: np.ndarray,
+    rows: np.ndarray,
+    mechanism: Mechanism,
+    mass: MassModel,
+    samples: int,
+    acceptance: Acceptance,
+    G: np.ndarray,
+    A: np.ndarray,
+) -> None:
+    """The drive's part of ``evaluate_fg``'s output for the designs ``rows`` (bool (N,)): their
+    dynamics (``kernel_dynamics``), written in place into the last column of G (the drive's
+    acceptance margin) and the ``DRIVE_METRICS`` columns of A. [-, N m, N, N]"""
+    if not rows.any():
+        return
+    full = dynamics_metrics(x[rows], mechanism, mass, samples)
+    D = full[:, [DYNAMICS_METRICS.index(k) for k in DRIVE_METRICS]]
+    A[rows, len(PATH_METRICS) :] = D
+    G[rows, -1] = drive_margin(D[:, 0], acceptance.drive_torque_peak_max)

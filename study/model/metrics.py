@@ -13,10 +13,12 @@ spacing), never cut.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from study.model.dynamics import MassModel, cycle_metrics
 from study.model.kinematics import Kinematics, Mechanism, as_design_array, crank_grid, df_range, solve
 
 DEG = np.pi / 180.0
@@ -917,7 +919,7 @@ def path_metrics(kin: Kinematics, goals: Goals = Goals()) -> dict[str, np.ndarra
     return _path_result(lowest, highest, w1, w2, th10.min(axis=1), th10.max(axis=1))
 
 
-def hole_width(kin: Kinematics, depth: float) -> np.ndarray:
+def hole_width_at_depth(kin: Kinematics, depth: float) -> np.ndarray:
     """Horizontal distance between the entry and exit crossings of the line ``depth`` above
     the lowest point (the hole the duckbill opens at that planting depth).
 
@@ -981,7 +983,7 @@ def stage_metrics(
     stages: Stages = Stages(),
     bands: str = "continuous",
     depths: tuple[float, float] = HOLE_DEPTHS,
-    hole_width: np.ndarray | None = None,
+    known_hole_width_max: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Swing angle, stage ranges and the state of P at the lowest point (paper section 4).
 
@@ -1005,7 +1007,7 @@ def stage_metrics(
     transmission extremes lie on the continuous path (``window_theta10``,
     ``transmission_extremes``); with ``"sampled"`` they are read off the samples (the paper's
     way; then the window holds the samples inside it). The hole width is always the continuous
-    one, taken from the lowest point the definition gives. Given ``hole_width`` (N,) [mm], the
+    one, taken from the lowest point the definition gives. Given ``known_hole_width_max`` (N,) [mm], the
     same designs' hole width computed elsewhere (the kernel's, which is tested against
     ``hole_width_max``), it is taken as it is and ``hole_depth_at_max`` is NaN: the hole width
     is most of this function's cost.
@@ -1014,12 +1016,12 @@ def stage_metrics(
         out = _stage_metrics_continuous(kin, path, stages)
     else:
         out = _stage_metrics_sampled(kin, path, stages)
-    if hole_width is None:
+    if known_hole_width_max is None:
         out["hole_width_max"], out["hole_depth_at_max"] = hole_width_max(
             kin, path["i_lowest"], path["Y_lowest"], depths
         )
     else:
-        out["hole_width_max"] = np.asarray(hole_width, dtype=float).reshape(kin.P.shape[0])
+        out["hole_width_max"] = np.asarray(known_hole_width_max, dtype=float).reshape(kin.P.shape[0])
         out["hole_depth_at_max"] = np.full(kin.P.shape[0], np.nan)
     return out
 
@@ -1110,8 +1112,9 @@ def failure(kin: Kinematics, g: np.ndarray) -> list[dict | None]:
     return out
 
 
-#: Names of the acceptance constraints (issue 11), in order.
-ACCEPTANCE = ("a_swing_abs", "a_swing_range", "a_hole", "a_vx", "a_transmission", "a_height")
+#: Names of the acceptance constraints on the path (issue 11), in order; then the drive's (issue 19).
+PATH_ACCEPTANCE = ("a_swing_abs", "a_swing_range", "a_hole", "a_vx", "a_transmission", "a_height")
+ACCEPTANCE = (*PATH_ACCEPTANCE, "a_drive")
 
 
 @dataclass(frozen=True)
@@ -1137,6 +1140,10 @@ class Acceptance:
         Smallest acceptable min(mu, pi - mu) of each dyad over the cycle. [rad] (30 deg)
     height_max : float
         Largest path height H. [mm] (450 mm: 1.5 times the goal)
+    drive_torque_peak_max : float
+        Largest peak drive torque |T_AD + T_BF| over a turn (``study.model.dynamics``). [N m]
+        (default infinity: no limit; the configuration's default is paper-x's own peak at the
+        operating point, issue 19)
     """
 
     swing_abs_max: float = 3 * DEG
@@ -1146,6 +1153,7 @@ class Acceptance:
     vx_max_share: float = 1 / 6
     min_transmission: float = 30 * DEG
     height_max: float = 450.0
+    drive_torque_peak_max: float = math.inf
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
@@ -1154,12 +1162,17 @@ class Acceptance:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"Acceptance.{name} must be a positive finite number, got {value!r}")
+        if not (self.drive_torque_peak_max > 0):  # infinity: no limit
+            raise ValueError(
+                f"Acceptance.drive_torque_peak_max must be a positive number, got {self.drive_torque_peak_max!r}"
+            )
         d0, d1 = self.hole_depths
         if not (np.isfinite(d0) and np.isfinite(d1) and 0 < d0 < d1):
             raise ValueError(f"Acceptance.hole_depths must be 0 < lo < hi [mm], got {self.hole_depths!r}")
 
     def limits(self, v: float) -> tuple[float, ...]:
-        """The six limits in the order of ``ACCEPTANCE``, the vx limit share * |v| [mm/s]."""
+        """The six limits of the path in the order of ``PATH_ACCEPTANCE``, the vx limit share * |v|
+        [mm/s] (the drive's limit is ``drive_torque_peak_max``)."""
         self.validate()
         return (self.swing_abs_max, self.swing_range_max, self.hole_width_max,
                 self.vx_max_share * abs(v), self.min_transmission, self.height_max)  # fmt: skip
@@ -1180,13 +1193,32 @@ def acceptance_margins(swing_abs, swing_range, hole, vx, mu_min, height, limits)
     )
 
 
+def drive_margin(torque_peak: np.ndarray, limit: float) -> np.ndarray:
+    """The graded drive-torque margin, <= 0 passes: (peak - limit) / limit; -1 without a limit
+    (infinity). [-]
+
+    Parameters
+    ----------
+    torque_peak : array (N,)
+        Peak drive torque |T_AD + T_BF| over a turn. [N m]
+    limit : float
+        ``Acceptance.drive_torque_peak_max``. [N m]
+    """
+    torque_peak = np.asarray(torque_peak, dtype=float)
+    if not math.isfinite(limit):
+        return np.full(torque_peak.shape, -1.0)
+    return (torque_peak - limit) / limit
+
+
 def acceptance_metrics(m: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """The planting-stage swing range and largest |psi| from the stage metrics. [rad] (N,)"""
     lo, hi = m["psi_planting_min"], m["psi_planting_max"]
     return {"swing_planting_range": hi - lo, "swing_planting_abs_max": np.maximum(np.abs(lo), np.abs(hi))}
 
 
-def acceptance_constraints(metrics: dict[str, np.ndarray], acceptance: Acceptance, v: float) -> np.ndarray:
+def acceptance_constraints(
+    metrics: dict[str, np.ndarray], acceptance: Acceptance, v: float, dynamics: dict | None = None
+) -> np.ndarray:
     """The acceptance criteria as graded constraints, in the order of ``ACCEPTANCE``.
 
     Parameters
@@ -1197,11 +1229,15 @@ def acceptance_constraints(metrics: dict[str, np.ndarray], acceptance: Acceptanc
         The limits.
     v : float
         Forward speed. [mm/s]
+    dynamics : dict or None
+        The designs' dynamics metrics (``study.model.dynamics.cycle_metrics``); needed only with a
+        finite ``drive_torque_peak_max``.
 
     Returns
     -------
-    array (N, 6)
-        [-], <= 0 passes; finite for every design, unassemblable ones included.
+    array (N, 7)
+        [-], <= 0 passes; the path's finite for every design, unassemblable ones included; the
+        drive's nan where the dynamics are (a design that cannot be assembled at every sample).
     """
     m = dict(metrics)
     if "swing_planting_range" not in m:
@@ -1211,7 +1247,11 @@ def acceptance_constraints(metrics: dict[str, np.ndarray], acceptance: Acceptanc
         m["swing_planting_abs_max"], m["swing_planting_range"], m["hole_width_max"], m["VX_lowest"], mu,
         m["H"], acceptance.limits(v),
     )  # fmt: skip
-    return np.stack(cols, axis=1)
+    limit = acceptance.drive_torque_peak_max
+    if math.isfinite(limit) and dynamics is None:
+        raise ValueError("a drive torque limit needs the designs' dynamics (evaluate with a mass model)")
+    peak = dynamics["drive_torque_peak_N_m"] if dynamics is not None else np.zeros(len(cols[0]))
+    return np.stack([*cols, drive_margin(peak, limit)], axis=1)
 
 
 def constraint_names(goals: Goals = Goals(), acceptance: Acceptance | None = None) -> tuple[str, ...]:
@@ -1228,6 +1268,8 @@ class Evaluation:
     g: np.ndarray  #: constraints g1..g4 (g5) (a_* with acceptance), <= 0 feasible [-]
     metrics: dict[str, np.ndarray]  #: path and stage metrics [mm, rad, mm/s, mm/s^2]
     kinematics: Kinematics
+    #: the dynamics metrics at the operating point (``dynamics.cycle_metrics``), with a mass model
+    dynamics: dict[str, np.ndarray] | None = None
 
     @property
     def assemblable(self) -> np.ndarray:
@@ -1243,7 +1285,9 @@ def evaluate(
     stages: Stages | None = Stages(),
     acceptance: Acceptance | None = None,
     hole_depths: tuple[float, float] | None = None,
-    hole_width: np.ndarray | None = None,
+    hole_width_max: np.ndarray | None = None,
+    mass: MassModel | None = None,
+    dynamics: dict[str, np.ndarray] | None = None,
 ) -> Evaluation:
     """Evaluate N designs: kinematics over one revolution, metrics, f1..f5 and g.
 
@@ -1265,9 +1309,15 @@ def evaluate(
     hole_depths : (float, float) or None
         Planting depths of the hole width [mm]; None: those of ``acceptance`` (or the paper's,
         60..100 mm, without it).
-    hole_width : array (N,) or None
-        The designs' hole width [mm] over those depths computed elsewhere (``stage_metrics``);
-        None computes it here.
+    hole_width_max : array (N,) or None
+        The designs' largest hole width [mm] over those depths computed elsewhere (the kernel);
+        None computes it here (``stage_metrics``).
+    mass : MassModel or None
+        With a mass model, the dynamics metrics at the operating point
+        (``study.model.dynamics.cycle_metrics``) in ``Evaluation.dynamics``, and the drive's
+        acceptance constraint.
+    dynamics : dict or None
+        Those dynamics metrics computed elsewhere (the compiled ``kernel_dynamics``), instead.
 
     Returns
     -------
@@ -1284,9 +1334,11 @@ def evaluate(
     m = path_metrics(kin, goals)
     if stages is not None:
         depths = (acceptance or Acceptance()).hole_depths if hole_depths is None else hole_depths
-        m.update(stage_metrics(kin, m, stages, goals.bands, depths, hole_width))
+        m.update(stage_metrics(kin, m, stages, goals.bands, depths, hole_width_max))
         m.update(acceptance_metrics(m))
+    if dynamics is None and mass is not None:
+        dynamics = cycle_metrics(kin, mass)
     G = constraints(x, kin, goals)
     if acceptance is not None:
-        G = np.hstack([G, acceptance_constraints(m, acceptance, mechanism.v)])
-    return Evaluation(x=x, f=objectives(m, goals), g=G, metrics=m, kinematics=kin)
+        G = np.hstack([G, acceptance_constraints(m, acceptance, mechanism.v, dynamics)])
+    return Evaluation(x=x, f=objectives(m, goals), g=G, metrics=m, kinematics=kin, dynamics=dynamics)

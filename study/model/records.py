@@ -63,16 +63,19 @@ VERDICTS: dict[str, tuple[str, ...]] = {
     "accept_vx": ("a_vx",),
     "accept_transmission": ("a_transmission",),
     "accept_height": ("a_height",),
+    "accept_drive": ("a_drive",),
 }
 
 
 def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dict[str, np.ndarray]:
     """Flat columns (N,) of an evaluation: design, f1..f5, g, metrics, flags. [units in names]
 
-    Where the evaluation has its stage metrics and ``acceptance`` is given, also the six
-    acceptance margins ``a_*`` (``metrics.ACCEPTANCE``, <= 0 passes), one verdict per limit
-    (``accept_swing``: both swing limits, ``accept_hole``, ``accept_vx``,
-    ``accept_transmission``, ``accept_height``) and ``accepted``: all of them and assemblable.
+    Where the evaluation has its dynamics (a mass model), their twenty columns
+    (``dynamics.cycle_metrics``: N, N m, W, J). Where it has its stage metrics and ``acceptance``
+    is given, also the seven acceptance margins ``a_*`` (``metrics.ACCEPTANCE``, <= 0 passes),
+    one verdict per limit (``accept_swing``: both swing limits, ``accept_hole``, ``accept_vx``,
+    ``accept_transmission``, ``accept_height``, ``accept_drive``) and ``accepted``: all of them and
+    assemblable.
     """
     out: dict[str, np.ndarray] = {}
     x_deg = from_core(ev.x)
@@ -87,8 +90,10 @@ def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dic
             out[name] = ev.metrics[key] * factor
     out["theta10_range_deg"] = out["theta10_max_deg"] - out["theta10_min_deg"]
     out["assemblable"] = ev.assemblable
+    for name, values in (ev.dynamics or {}).items():
+        out[name] = np.asarray(values, dtype=float)
     if acceptance is not None and "hole_width_max" in ev.metrics:
-        a = acceptance_constraints(ev.metrics, acceptance, ev.kinematics.v)
+        a = acceptance_constraints(ev.metrics, acceptance, ev.kinematics.v, ev.dynamics)
         for k, name in enumerate(ACCEPTANCE):
             out[name] = a[:, k]
         for verdict, names in VERDICTS.items():
@@ -97,9 +102,10 @@ def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dic
     return out
 
 
-def records(ev: Evaluation) -> list[dict]:
-    """One JSON-ready dict per design, with the keys the CLI promises."""
-    cols = columns(ev)
+def records(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> list[dict]:
+    """One JSON-ready dict per design, with the keys the CLI promises; the verdicts against
+    ``acceptance`` (the configuration's, at the command line)."""
+    cols = columns(ev, acceptance)
     fails = failure(ev.kinematics, ev.g)
     out = []
     for n in range(ev.f.shape[0]):

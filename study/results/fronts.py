@@ -15,7 +15,7 @@ import moocore
 import pandas as pd
 
 from study.model.records import F_COLS
-from study.search.pareto import EVERYWHERE
+from study.search.pareto import EVERYWHERE, tie
 
 
 def run_label(algorithm: str, seed: int) -> str:
@@ -58,11 +58,12 @@ def global_front(archives: pd.DataFrame) -> pd.DataFrame:
 
 
 def no_worse_everywhere(df: pd.DataFrame, ref: pd.Series | dict) -> pd.Series:
-    """Rows no worse than ``ref`` (paper-x's row) in every acceptance metric of ``EVERYWHERE``,
-    ties within the stated tolerances counting as no worse. [bool]"""
+    """Rows no worse than ``ref`` (paper-x's row) in every metric of ``EVERYWHERE``, ties within
+    the stated tolerances counting as no worse. [bool]"""
     ok = pd.Series(True, index=df.index)
-    for col, (better, tie) in EVERYWHERE.items():
+    for col, (better, t, kind) in EVERYWHERE.items():
         v = df["vx_at_lowest_m_s"].abs() if col == "abs_vx_at_lowest_m_s" else df[col]
         r = abs(ref["vx_at_lowest_m_s"]) if col == "abs_vx_at_lowest_m_s" else ref[col]
-        ok &= (v <= r + tie) if better == "lower" else (v >= r - tie)
+        t = tie(r, t, kind)
+        ok &= (v <= r + t) if better == "lower" else (v >= r - t)
     return ok

@@ -13,6 +13,7 @@ import pandas as pd
 from study.inputs.config import Config
 from study.inputs.designs import bounds_deg, named_design_deg
 from study.model.kernel import KERNEL_METRICS, evaluate_fg
+from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
 from study.model.metrics import Evaluation, evaluate
 from study.model.records import columns
 from study.model.units import to_core
@@ -29,21 +30,26 @@ def reference_row(cfg: Config) -> pd.Series:
 
 def evaluate_rows(x: np.ndarray, cfg: Config) -> Evaluation:
     """The reference evaluation (``study.model.metrics.evaluate``) of N designs to store, with the
-    model of ``cfg`` and the hole width from the compiled kernel.
+    model of ``cfg``, the hole width and the dynamics from the compiled kernels.
 
-    The hole width is about three quarters of the reference path's cost; the kernel computes
-    the same quantity (tested against ``metrics.hole_width_max``) over
-    ``cfg.acceptance.hole_depths``. With ``[goals] bands = "sampled"`` (which the kernel does
-    not compute) the reference computes it too.
+    The hole width is about three quarters of the reference path's cost, and the reference
+    dynamics cost as much again; the kernels compute the same quantities (tested against
+    ``metrics.hole_width_max`` and ``dynamics.cycle_metrics``) over
+    ``cfg.acceptance.hole_depths`` and with ``cfg.mass``. With ``[goals] bands = "sampled"``
+    (which the kernel does not compute) the reference computes the hole width too.
     """
     hole = None
     if cfg.goals.bands == "continuous":
         acc = np.empty((len(x), len(KERNEL_METRICS)))
-        evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=acc)
+        evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=acc,
+                    dynamics_rows=np.zeros(len(x), dtype=bool))  # fmt: skip
         hole = acc[:, KERNEL_METRICS.index("hole_width_max")]
+    D = dynamics_metrics(x, cfg.mechanism, cfg.mass, cfg.samples)
+    dynamics = {name: D[:, k] for k, name in enumerate(DYNAMICS_METRICS)}
     return evaluate(
-        x, **cfg.model, samples=cfg.samples, hole_depths=cfg.acceptance.hole_depths, hole_width=hole
-    )
+        x, **cfg.model, samples=cfg.samples, hole_depths=cfg.acceptance.hole_depths,
+        hole_width_max=hole, dynamics=dynamics,
+    )  # fmt: skip
 
 
 def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 256) -> pd.DataFrame:

@@ -217,7 +217,7 @@ def de_phase(
 
 class _BeyondPaper:
     """The run's problem seen from paper-x: f - f_paper-x, under its constraints and "no worse than
-    paper-x" in each acceptance metric (``study.results.fronts.no_worse_margins``). Every evaluation goes
+    paper-x" in each acceptance metric and the drive's (``study.search.pareto.no_worse_margins``). Every evaluation goes
     through the run's problem, so its archives and counters see it. Duck-types what
     :func:`de_phase` reads."""
 
@@ -227,7 +227,7 @@ class _BeyondPaper:
     def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         from study.search.pareto import no_worse_margins
 
-        F, G = self.problem.evaluate_fg(x)
+        F, G = self.problem.evaluate_fg(x, all_dynamics=True)
         margins = no_worse_margins(self.problem.last_metrics, self.problem.a_paper)
         return F - self.problem.f_paper, np.hstack([G, margins])
 

@@ -7,20 +7,30 @@ from __future__ import annotations
 
 import numpy as np
 
-#: acceptance metrics of "no worse than paper-x", the direction that is better, and the tie within
-#: which a design counts as no worse (issue 11 item 2: 0.1 deg, 0.01 mm, 0.001 m/s)
-EVERYWHERE: dict[str, tuple[str, float]] = {
-    "swing_planting_range_deg": ("lower", 0.1),
-    "swing_planting_abs_max_deg": ("lower", 0.1),
-    "hole_width_max_mm": ("lower", 0.01),
-    "abs_vx_at_lowest_m_s": ("lower", 0.001),
-    "min_transmission_DEF_deg": ("higher", 0.1),
-    "min_transmission_GHC_deg": ("higher", 0.1),
+#: the metrics of "no worse than paper-x": column -> (the direction that is better, the tie within
+#: which a design counts as no worse, and whether the tie is absolute or relative to paper-x's
+#: value). The path's acceptance metrics (issue 11 item 2: 0.1 deg, 0.01 mm, 0.001 m/s) and the
+#: drive's: peak drive torque, peak shaking force, largest pin force (issue 19 item 4: 1 %)
+EVERYWHERE: dict[str, tuple[str, float, str]] = {
+    "swing_planting_range_deg": ("lower", 0.1, "absolute"),
+    "swing_planting_abs_max_deg": ("lower", 0.1, "absolute"),
+    "hole_width_max_mm": ("lower", 0.01, "absolute"),
+    "abs_vx_at_lowest_m_s": ("lower", 0.001, "absolute"),
+    "min_transmission_DEF_deg": ("higher", 0.1, "absolute"),
+    "min_transmission_GHC_deg": ("higher", 0.1, "absolute"),
+    "drive_torque_peak_N_m": ("lower", 0.01, "relative"),
+    "shaking_force_peak_N": ("lower", 0.01, "relative"),
+    "pin_force_peak_N": ("lower", 0.01, "relative"),
 }
 
 
-#: the kernel's acceptance metrics (``study.model.kernel.KERNEL_METRICS``, core units) of each
-#: EVERYWHERE column, and the factor from core units to the column's
+def tie(value: float, tie: float, kind: str) -> float:
+    """The tie of one criterion around paper-x's ``value``, in the criterion's unit."""
+    return tie * abs(value) if kind == "relative" else tie
+
+
+#: the kernel's acceptance metrics (``study.model.kernel.KERNEL_METRICS``, core units; the drive's
+#: in SI) of each EVERYWHERE column, and the factor from the kernel's units to the column's
 KERNEL_COLUMNS = {
     "swing_planting_abs_max_deg": (0, 180.0 / np.pi),
     "swing_planting_range_deg": (1, 180.0 / np.pi),
@@ -28,33 +38,39 @@ KERNEL_COLUMNS = {
     "abs_vx_at_lowest_m_s": (3, 1e-3),
     "min_transmission_DEF_deg": (4, 180.0 / np.pi),
     "min_transmission_GHC_deg": (5, 180.0 / np.pi),
+    "drive_torque_peak_N_m": (6, 1.0),
+    "shaking_force_peak_N": (7, 1.0),
+    "pin_force_peak_N": (8, 1.0),
 }
 
 
+def _values(A: np.ndarray, ref: np.ndarray, col: str) -> tuple[np.ndarray, float]:
+    k, factor = KERNEL_COLUMNS[col]
+    v, r = A[:, k] * factor, ref[k] * factor
+    return (np.abs(v), abs(r)) if col == "abs_vx_at_lowest_m_s" else (v, r)
+
+
 def no_worse_everywhere_core(A: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """:func:`no_worse_everywhere` on the kernel's acceptance metrics (N, 6) in core units, against
-    paper-x's (6,): the same test, the same ties. [bool] (N,)"""
+    """``study.results.fronts.no_worse_everywhere`` on the kernel's acceptance metrics (N, 9)
+    against paper-x's (9,): the same test, the same ties; nan (not computed) is not no worse.
+    [bool] (N,)"""
     ok = np.ones(len(A), dtype=bool)
-    for col, (better, tie) in EVERYWHERE.items():
-        k, factor = KERNEL_COLUMNS[col]
-        v, r = A[:, k] * factor, ref[k] * factor
-        if col == "abs_vx_at_lowest_m_s":
-            v, r = np.abs(v), abs(r)
-        ok &= (v <= r + tie) if better == "lower" else (v >= r - tie)
+    for col, (better, t, kind) in EVERYWHERE.items():
+        v, r = _values(A, ref, col)
+        t = tie(r, t, kind)
+        ok &= (v <= r + t) if better == "lower" else (v >= r - t)
     return ok
 
 
 def no_worse_margins(A: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """ "No worse than paper-x" as graded constraints on the kernel's acceptance metrics (N, 6),
-    core units, against paper-x's (6,): (value - (paper-x's + tie)) / scale, reversed for the
-    transmission angles, the scale paper-x's value (at least the tie). <= 0 holds exactly where
-    :func:`no_worse_everywhere_core` does. [-] (N, 6)"""
+    """ "No worse than paper-x" as graded constraints on the kernel's acceptance metrics (N, 9)
+    against paper-x's (9,): (value - (paper-x's + tie)) / scale, reversed for the transmission
+    angles, the scale paper-x's value (at least the tie). <= 0 holds exactly where
+    :func:`no_worse_everywhere_core` does. [-] (N, 9)"""
     cols = []
-    for col, (better, tie) in EVERYWHERE.items():
-        k, factor = KERNEL_COLUMNS[col]
-        v, r = A[:, k] * factor, ref[k] * factor
-        if col == "abs_vx_at_lowest_m_s":
-            v, r = np.abs(v), abs(r)
-        scale = max(abs(r), tie, 1e-3)
-        cols.append((v - r - tie) / scale if better == "lower" else (r - tie - v) / scale)
+    for col, (better, t, kind) in EVERYWHERE.items():
+        v, r = _values(A, ref, col)
+        t = tie(r, t, kind)
+        scale = max(abs(r), t, 1e-3)
+        cols.append((v - r - t) / scale if better == "lower" else (r - t - v) / scale)
     return np.stack(cols, axis=1)

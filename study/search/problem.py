@@ -16,7 +16,8 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from study.inputs.designs import bounds_deg, named_design_deg
-from study.model.kernel import evaluate_fg
+from study.model.dynamics import MassModel
+from study.model.kernel import KERNEL_METRICS, evaluate_fg, fill_drive
 from study.model.kinematics import Mechanism
 from study.model.metrics import ACCEPTANCE, Acceptance, Goals, Stages
 from study.model.units import to_core
@@ -211,6 +212,7 @@ class MechanismProblem(Problem):
         stages: Stages = Stages(),
         acceptance: Acceptance = Acceptance(),
         constrained: bool = False,
+        mass: MassModel = MassModel(),
     ):
         lb, ub = (to_core(b) for b in bounds_deg())
         self.n_dead = len(goals.constraint_names)
@@ -218,6 +220,7 @@ class MechanismProblem(Problem):
         super().__init__(n_var=14, n_obj=5, n_ieq_constr=n_constr, xl=lb, xu=ub)
         self.samples, self.mechanism, self.goals = samples, mechanism, goals
         self.stages, self.acceptance, self.constrained = stages, acceptance, constrained
+        self.mass = mass
         self.compress = None if compress is None else np.asarray(compress, dtype=float)
         x_paper = to_core(named_design_deg("paper-x"))[None, :]
         self.f_paper, _, self.a_paper = self._kernel(x_paper)
@@ -231,23 +234,31 @@ class MechanismProblem(Problem):
         self.first_meeting_goals: int | None = None
         self.first_everywhere: int | None = None
 
-    def _kernel(self, x: np.ndarray):
-        A = np.empty((x.shape[0], 6))
-        F, G = evaluate_fg(x, self.mechanism, self.goals, self.samples, self.stages, self.acceptance, A)
+    def _kernel(self, x: np.ndarray, dynamics_rows: np.ndarray | None = None):
+        A = np.empty((x.shape[0], len(KERNEL_METRICS)))
+        F, G = evaluate_fg(x, self.mechanism, self.goals, self.samples, self.stages, self.acceptance, A,
+                           self.mass, dynamics_rows)  # fmt: skip
         return F, G, A
 
-    def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def evaluate_fg(self, x: np.ndarray, all_dynamics: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Evaluate and book-keep a batch (any caller: pymoo or the hybrid phase).
 
         Every evaluation computes the acceptance metrics too (the kernel's ``metrics_out``): the
         constrained (engineering) study passes their graded margins to the search as constraints,
         and every run keeps the designs that beat paper-x everywhere (better in f1..f5 and no worse
-        in each acceptance metric, ``study.results.fronts.no_worse_everywhere_core``) in its own archive.
+        in each acceptance metric, ``study.search.pareto.no_worse_everywhere_core``) in its own
+        archive. The dynamics are computed for every design of the constrained study (its drive
+        constraint) or with ``all_dynamics``; otherwise only for the designs that could beat
+        paper-x everywhere (feasible and better in f1..f5), the others carry nan there.
         Returns F and the constraints the search sees (g1..g4, plus the acceptance margins when
         constrained).
         """
         t0 = time.perf_counter()
-        F, G_all, A = self._kernel(x)
+        every_row = self.constrained or all_dynamics
+        F, G_all, A = self._kernel(x, None if every_row else np.zeros(len(x), dtype=bool))
+        if not every_row:
+            could = np.all(G_all[:, : self.n_dead] <= 0, axis=1) & dominates(F, self.f_paper)
+            fill_drive(x, could, self.mechanism, self.mass, self.samples, self.acceptance, G_all, A)
         self.last_metrics = A  #: the batch's acceptance metrics (``kernel.KERNEL_METRICS``)
         G = G_all if self.constrained else G_all[:, : self.n_dead]
         t1 = time.perf_counter()
@@ -302,5 +313,5 @@ def make_problem(cfg) -> MechanismProblem:
     under the acceptance criteria. The one place where a configuration becomes a problem."""
     return MechanismProblem(
         cfg.samples, cfg.mechanism, cfg.goals, compress=cfg.compress, stages=cfg.stages,
-        acceptance=cfg.acceptance, constrained=cfg.constrained,
+        acceptance=cfg.acceptance, constrained=cfg.constrained, mass=cfg.mass,
     )  # fmt: skip
