@@ -672,7 +672,8 @@ def test_hole_width_sampled_and_continuous_agree(paper_x):
     """The continuous hole width at the depth of its maximum against the sampled one at 36,000."""
     m = evaluate(paper_x, acceptance=Acceptance()).metrics
     k = solve(paper_x, np.arange(36000) * (2 * np.pi / 36000))
-    assert m["hole_width_max"][0] == pytest.approx(hole_width_at_depth(k, m["hole_depth_at_max"][0])[0], abs=1e-3)
+    at_depth = hole_width_at_depth(k, m["hole_depth_at_max"][0])[0]
+    assert m["hole_width_max"][0] == pytest.approx(at_depth, abs=1e-3)
 
 
 class _Synthetic(Kinematics):

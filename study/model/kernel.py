@@ -27,6 +27,7 @@ from study.model.metrics import (
     CROSSING_STEP,
     CROSSING_TOL,
     HOLE_DEPTH_TOL,
+    HOLE_DEPTHS,
     MARGIN_NEWTON,
     NEWTON_ITERATIONS,
     NEWTON_TOL,
@@ -733,7 +734,7 @@ def evaluate_fg(
     stage = (anchor is None, 0.0 if anchor is None else float(anchor), float(stages.planting[0]),
              float(stages.planting[1]), float(stages.receiving_point))  # fmt: skip
     limits = acceptance.limits(mechanism.v) if with_acc else (1.0,) * 6
-    nodes = hole_depth_nodes(acceptance.hole_depths if with_acc else (60.0, 100.0))
+    nodes = hole_depth_nodes(acceptance.hole_depths if with_acc else HOLE_DEPTHS)
     N, n_path = x.shape[0], len(PATH_METRICS)
     F = np.empty((N, 5))
     G = np.empty((N, 4 + with_mu + (n_path + 1) * with_acc))

@@ -26,13 +26,14 @@ Rules
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
 from study.errors import InputError
-from study.inputs.config import MODEL_DEFAULTS
+from study.inputs.config import ROBUSTNESS_DEFAULTS
 from study.model.records import F_COLS
 
 
@@ -168,12 +169,20 @@ def default_rule(cfg) -> AchievementRule:
 
 #: the default demand on robustness (``[robustness] min_share``): share of tolerance Monte Carlo
 #: samples still accepted
-MIN_TOLERANCE_SHARE = MODEL_DEFAULTS["robustness"]["min_share"]
+MIN_TOLERANCE_SHARE = ROBUSTNESS_DEFAULTS["min_share"]
 
 
 def default_recommendation(front: pd.DataFrame, cfg) -> dict:
     """:func:`recommend` with the study's default rule and its ``[robustness] min_share``."""
     return recommend(front, default_rule(cfg), float(cfg["robustness"]["min_share"]))
+
+
+def recommend_over_studies(fronts: Mapping[str, pd.DataFrame], cfg) -> dict:
+    """The recommendation of a campaign (``ROOT/recommended.parquet``): :func:`default_recommendation`
+    over the union of every study's global front, in the order given, each row with its
+    ``study``; the rule and the robustness demand of ``cfg``."""
+    union = pd.concat([front.assign(study=study) for study, front in fronts.items()], ignore_index=True)
+    return default_recommendation(union, cfg)
 
 
 def recommend(front: pd.DataFrame, rule=AchievementRule(), min_share: float = MIN_TOLERANCE_SHARE) -> dict:
