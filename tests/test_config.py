@@ -1,6 +1,7 @@
 """The study configuration (issue 14 item 1): one schema, the paper's defaults, one message per
 bad value, and a hash that covers what changes a run's result and not the list of seeds."""
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -22,6 +23,7 @@ from study.inputs.config import (
     run_hash,
 )
 from study.inputs.designs import data_dir
+from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism
 from study.model.metrics import DEG, Acceptance, Goals, Stages
 
@@ -235,7 +237,11 @@ def test_defaults_are_defined_once():
     cfg = build_config({s: load_config(TINY).as_dict()[s] for s in ("problem", "campaign", "hybrid",
                         "nsga2", "nsga3", "history")})  # fmt: skip
     assert cfg.mechanism == Mechanism() and cfg.goals == Goals()
-    assert cfg.stages == Stages() and cfg.acceptance == Acceptance()
+    assert cfg.stages == Stages() and cfg.mass == MassModel()
+    # the drive's limit is paper-x's own peak (the model object's default is no limit)
+    limit = cfg.acceptance.drive_torque_peak_max
+    assert cfg.acceptance == dataclasses.replace(Acceptance(), drive_torque_peak_max=limit)
+    assert limit == pytest.approx(13.3484, abs=1e-4)
     assert cfg["robustness"] == ROBUSTNESS_DEFAULTS
     from study.results.decide import MIN_TOLERANCE_SHARE
 

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from conftest import random_designs
 
+from study.model.dynamics import MassModel
 from study.model.kernel import evaluate_fg
 from study.model.metrics import DEG, Acceptance, Goals, Stages, evaluate
 
@@ -56,13 +57,16 @@ def test_kernel_computes_the_continuous_definition_only(paper_x):
 
 @pytest.mark.parametrize("stages", [Stages(), Stages.paper_fixed()], ids=["anchored", "fixed"])
 def test_kernel_acceptance_constraints_match_reference(stages, paper_x):
-    """With acceptance limits the kernel's G holds the same six graded columns as the reference,
-    for assemblable and unassemblable designs alike (and with g5)."""
+    """With acceptance limits the kernel's G holds the same seven graded columns as the reference,
+    for assemblable and unassemblable designs alike (and with g5), the drive's against a limit
+    with the default mass model."""
     x = np.vstack([paper_x, random_designs(800, seed=11)])
     goals = Goals(min_transmission=30 * DEG)
-    ev = evaluate(x, goals=goals, stages=stages, acceptance=Acceptance())
-    F, G = evaluate_fg(x, goals=goals, stages=stages, acceptance=Acceptance())
-    assert G.shape == (len(x), 11) and np.all(np.isfinite(G))
+    acceptance = Acceptance(drive_torque_peak_max=16.0)
+    ev = evaluate(x, goals=goals, stages=stages, acceptance=acceptance, mass=MassModel())
+    F, G = evaluate_fg(x, goals=goals, stages=stages, acceptance=acceptance, mass=MassModel())
+    assert G.shape == (len(x), 12) and np.all(np.isfinite(G))
+    assert (G[:, -1] > 0).any() and (G[:, -1] < 0).any()  # the drive's limit binds some
     np.testing.assert_allclose(F, ev.f, rtol=RTOL, atol=RTOL)
     np.testing.assert_allclose(G, ev.g, rtol=RTOL, atol=RTOL)
     assert 0.1 < ev.assemblable.mean() < 0.9

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from conftest import random_designs
 
+from study.model.dynamics import MassModel
 from study.model.kinematics import Kinematics, solve
 from study.model.metrics import (
     ACCEPTANCE,
@@ -731,17 +732,21 @@ def test_swing_range_invariant_to_the_reference_turn():
 
 
 def test_acceptance_constraints_graded_and_finite():
-    """Finite for every design, unassemblable ones included, and graded: no column takes one
-    value over many designs."""
+    """Finite for every design, unassemblable ones included, and graded: no path column takes one
+    value over many designs; the drive's is graded over the assemblable designs and 0 (adding
+    nothing to the violation of the failing dead-point constraints) over the others."""
     x = random_designs(1500, seed=31)
-    ev = evaluate(x, acceptance=Acceptance())
+    ev = evaluate(x, acceptance=Acceptance(drive_torque_peak_max=16.0), mass=MassModel())
     a = ev.g[:, 4:]
-    assert a.shape == (1500, 6)
+    assert a.shape == (1500, 7)
     assert np.all(np.isfinite(a))
     bad = ~ev.assemblable
     assert bad.sum() > 200
     for k in range(6):
         assert np.unique(np.round(a[bad, k], 9)).size > 0.8 * bad.sum(), ACCEPTANCE[k]
+    good = ev.assemblable & np.isfinite(ev.dynamics["drive_torque_peak_N_m"])
+    assert np.unique(np.round(a[good, 6], 9)).size > 0.8 * good.sum()
+    assert np.all(a[np.isnan(ev.dynamics["drive_torque_peak_N_m"]), 6] == 0.0)
     assert constraint_names(Goals(), Acceptance()) == ("g1", "g2", "g3", "g4") + ACCEPTANCE
 
 
@@ -756,6 +761,7 @@ def test_acceptance_margins_follow_their_definitions(paper_x):
     mu = min(m["min_transmission_DEF"][0], m["min_transmission_GHC"][0])
     assert a[4] == pytest.approx((30 * DEG - mu) / (30 * DEG))
     assert a[5] == pytest.approx((m["H"][0] - 450.0) / 450.0)
+    assert a[6] == -1.0  # no drive limit: Acceptance()'s default
     assert np.all(a < 0)  # paper-x passes every limit (transmission by 0.03 deg)
 
 

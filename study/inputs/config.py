@@ -54,8 +54,10 @@ import numpy as np
 
 from study.errors import InputError
 from study.inputs.designs import bounds_deg, data_dir, named_design_deg, packaged_data_dir
+from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism
 from study.model.metrics import BANDS, DEG, Acceptance, Goals, Stages
+from study.model.units import to_core
 
 # ---------------------------------------------------------------- the schema
 
@@ -103,7 +105,20 @@ MODEL_KEYS: dict[str, tuple[type, dict[str, tuple[str, str]]]] = {
         "anchor": ("anchor", "anchor"), "planting_deg": ("planting", "deg pair"),
         "receiving_point_deg": ("receiving_point", "deg"), "receiving_deg": ("receiving", "deg pair"),
     }),
+    "dynamics": (MassModel, {
+        "link_mass_kg_per_m": ("link_mass_kg_per_m", "-"),
+        "planting_unit_mass_kg": ("planting_unit_mass_kg", "-"),
+        "planting_unit_offset_mm": ("planting_unit_offset_mm", "mm"),
+        "planting_unit_inertia_kg_m2": ("planting_unit_inertia_kg_m2", "-"),
+        "gravity_m_s2": ("gravity_m_s2", "-"),
+        "soil_force_N": ("soil_force_N", "-"),
+        "soil_depth_mm": ("soil_depth_mm", "mm"),
+    }),
 }  # fmt: skip
+#: the acceptance limit of the peak drive torque (issue 19): a number [N m], or "paper-x" for
+#: paper-x's own peak at the configured operating point and mass model (the machine the paper
+#: built drives paper-x); resolved when the configuration is built
+DRIVE_LIMIT_KEY, DRIVE_LIMIT_DEFAULT = "drive_torque_peak_max_N_m", "paper-x"
 #: keys of the model sections a file may leave out without a default (absent: not used)
 OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
 
@@ -133,9 +148,10 @@ def _file_defaults(section: str) -> dict[str, Any]:
 MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
     "mechanism": _file_defaults("mechanism"),
     "goals": _file_defaults("goals"),
-    "acceptance": _file_defaults("acceptance"),
+    "acceptance": {**_file_defaults("acceptance"), DRIVE_LIMIT_KEY: DRIVE_LIMIT_DEFAULT},
     "robustness": ROBUSTNESS_DEFAULTS,
     "stages": _file_defaults("stages"),
+    "dynamics": _file_defaults("dynamics"),
 }
 
 #: the studies of a campaign: the paper's problem, and the same under the acceptance criteria
@@ -165,7 +181,8 @@ KEYS: dict[str, tuple[str, ...]] = {
     "mechanism": tuple(MODEL_KEYS["mechanism"][1]),
     "goals": (*MODEL_KEYS["goals"][1], *OPTIONAL_KEYS["goals"]),
     "stages": tuple(MODEL_KEYS["stages"][1]),
-    "acceptance": tuple(MODEL_KEYS["acceptance"][1]),
+    "acceptance": (*MODEL_KEYS["acceptance"][1], DRIVE_LIMIT_KEY),
+    "dynamics": tuple(MODEL_KEYS["dynamics"][1]),
     "robustness": tuple(ROBUSTNESS_DEFAULTS),
     "problem": ("samples", "compress"),
     "campaign": ("studies", "algorithms", "seeds", "aspiration", "beyond_paper"),
@@ -211,6 +228,7 @@ class Config(Mapping):
     goals: Goals
     stages: Stages
     acceptance: Acceptance
+    mass: MassModel
     samples: int
     compress: tuple[float, ...] | None
     source: str = ""
@@ -240,7 +258,7 @@ class Config(Mapping):
     def model(self) -> dict[str, Any]:
         """The model objects as keyword arguments of ``study.model.metrics.evaluate`` and
         ``study.model.kernel.evaluate_fg``: ``evaluate(x, **cfg.model, samples=cfg.samples)``."""
-        return {"mechanism": self.mechanism, "goals": self.goals, "stages": self.stages}
+        return {"mechanism": self.mechanism, "goals": self.goals, "stages": self.stages, "mass": self.mass}
 
     def as_dict(self) -> dict[str, dict[str, Any]]:
         """The whole configuration, defaults filled, as plain data (recorded in every result)."""
@@ -315,6 +333,23 @@ def _model_object(section: str, table: Mapping):
     return cls(**{field: UNITS[unit][0](table[key]) for key, (field, unit) in keys.items()})
 
 
+def drive_limit(value: float | str, mechanism: Mechanism, mass: MassModel, samples: int) -> float:
+    """The peak drive torque limit of ``[acceptance]``: the number, or for ``"paper-x"`` paper-x's
+    own peak |T_AD + T_BF| at this operating point and mass model (``kernel_dynamics``), raised
+    by 1e-9 of itself so that paper-x passes its own limit whichever computation (compiled or
+    reference, equal to about 1e-15) evaluates it. [N m]"""
+    if value != DRIVE_LIMIT_DEFAULT:
+        return float(value)
+    from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
+
+    x = to_core(named_design_deg("paper-x"))
+    peak = dynamics_metrics(x, mechanism, mass, samples)[0, DYNAMICS_METRICS.index("drive_torque_peak_N_m")]
+    if not math.isfinite(peak):
+        raise InputError("paper-x cannot be assembled at this configuration: give [acceptance]"
+                         f" {DRIVE_LIMIT_KEY} in N m")  # fmt: skip
+    return float(peak) * (1.0 + 1e-9)
+
+
 def build_config(raw: Mapping, source: str = "") -> Config:
     """Validate a configuration given as tables (as read from TOML) and build its objects.
 
@@ -326,13 +361,22 @@ def build_config(raw: Mapping, source: str = "") -> Config:
     for section, defaults in MODEL_DEFAULTS.items():
         settings[section] = {**defaults, **settings.get(section, {})}
     compress = settings["problem"].get("compress")
+    mechanism, mass = (
+        _model_object("mechanism", settings["mechanism"]),
+        _model_object("dynamics", settings["dynamics"]),
+    )
+    samples = int(settings["problem"]["samples"])
+    limit = drive_limit(settings["acceptance"][DRIVE_LIMIT_KEY], mechanism, mass, samples)
     return Config(
         settings=settings,
-        mechanism=_model_object("mechanism", settings["mechanism"]),
+        mechanism=mechanism,
         goals=_model_object("goals", settings["goals"]),
         stages=_model_object("stages", settings["stages"]),
-        acceptance=_model_object("acceptance", settings["acceptance"]),
-        samples=int(settings["problem"]["samples"]),
+        acceptance=dataclasses.replace(
+            _model_object("acceptance", settings["acceptance"]), drive_torque_peak_max=limit
+        ),  # fmt: skip
+        mass=mass,
+        samples=samples,
         compress=None if compress is None else tuple(float(c) for c in compress),
         source=source,
     )
@@ -489,6 +533,7 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
     _check_goals(c)
     _check_stages(c)
     _check_acceptance(c)
+    _check_dynamics(c)
     _check_robustness(c)
     _check_problem(c)
     algorithms = _check_campaign(c)
@@ -553,6 +598,22 @@ def _check_acceptance(c: _Checks) -> None:
                      "must lie below 90 deg")  # fmt: skip
     c.window("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to",
              turn=math.inf, least=0.0)  # fmt: skip
+    limit = c.value("acceptance", DRIVE_LIMIT_KEY)
+    if limit != DRIVE_LIMIT_DEFAULT and not (is_number(limit) and limit > 0):
+        raise c.fail("acceptance", DRIVE_LIMIT_KEY, limit, 'must be a positive number (N m) or "paper-x"')
+
+
+def _check_dynamics(c: _Checks) -> None:
+    """[dynamics] (issue 19: the mass model, ``study.model.dynamics.MassModel``)."""
+    for key in ("link_mass_kg_per_m", "planting_unit_mass_kg"):
+        c.positive("dynamics", key)
+    c.number("dynamics", "planting_unit_inertia_kg_m2", "must be a number >= 0", ok=lambda v: v >= 0)
+    l10 = c.value("mechanism", "duckbill_length_mm")
+    c.number("dynamics", "planting_unit_offset_mm", f"must lie within 0..l10 = {l10} mm",
+             ok=lambda v: 0 <= v <= l10)  # fmt: skip
+    for key in ("gravity_m_s2", "soil_force_N"):
+        c.number("dynamics", key, "must be a finite number")
+    c.number("dynamics", "soil_depth_mm", "must be a number >= 0", ok=lambda v: v >= 0)
 
 
 def _check_robustness(c: _Checks) -> None:
@@ -684,7 +745,7 @@ def model_identity(cfg: Config) -> dict:
     """What defines the problem and its evaluation: model sections, bounds, the reference design
     (paper-x, whose objectives the reference points and dominance use), and the code."""
     lb, ub = bounds_deg()
-    model = {k: cfg.settings[k] for k in ("mechanism", "goals", "stages", "acceptance", "problem")
+    model = {k: cfg.settings[k] for k in ("mechanism", "goals", "stages", "acceptance", "dynamics", "problem")
              if k in cfg.settings}  # fmt: skip
     return {
         "model": model,

@@ -707,8 +707,8 @@ def evaluate_fg(
         The mass model of the dynamics (used with ``acceptance`` only).
     dynamics_rows : bool array (N,) or None
         With ``acceptance``, the designs whose dynamics are computed (``kernel_dynamics``; default
-        all): the others get nan in the drive's constraint and metrics. A search that needs them
-        only where a design could beat paper-x asks for those.
+        all): the others get nan in the drive's constraint and metrics (not computed). A search
+        that needs them only where a design could beat paper-x asks for those.
 
     Returns
     -------

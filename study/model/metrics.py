@@ -1165,7 +1165,8 @@ class Acceptance:
                 raise ValueError(f"Acceptance.{name} must be a positive finite number, got {value!r}")
         if not (self.drive_torque_peak_max > 0):  # infinity: no limit
             raise ValueError(
-                f"Acceptance.drive_torque_peak_max must be a positive number, got {self.drive_torque_peak_max!r}"
+                "Acceptance.drive_torque_peak_max must be a positive number,"
+                f" got {self.drive_torque_peak_max!r}"
             )
         d0, d1 = self.hole_depths
         if not (np.isfinite(d0) and np.isfinite(d1) and 0 < d0 < d1):
@@ -1196,7 +1197,8 @@ def acceptance_margins(swing_abs, swing_range, hole, vx, mu_min, height, limits)
 
 def drive_margin(torque_peak: np.ndarray, limit: float) -> np.ndarray:
     """The graded drive-torque margin, <= 0 passes: (peak - limit) / limit; -1 without a limit
-    (infinity). [-]
+    (infinity); 0 where the peak is nan (a design that cannot be assembled at every sample, whose
+    dead-point constraints fail already: the drive adds nothing to its violation). [-]
 
     Parameters
     ----------
@@ -1208,7 +1210,7 @@ def drive_margin(torque_peak: np.ndarray, limit: float) -> np.ndarray:
     torque_peak = np.asarray(torque_peak, dtype=float)
     if not math.isfinite(limit):
         return np.full(torque_peak.shape, -1.0)
-    return (torque_peak - limit) / limit
+    return np.where(np.isnan(torque_peak), 0.0, (torque_peak - limit) / limit)
 
 
 def acceptance_metrics(m: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -1237,8 +1239,7 @@ def acceptance_constraints(
     Returns
     -------
     array (N, 7)
-        [-], <= 0 passes; the path's finite for every design, unassemblable ones included; the
-        drive's nan where the dynamics are (a design that cannot be assembled at every sample).
+        [-], <= 0 passes; finite for every design, unassemblable ones included.
     """
     m = dict(metrics)
     if "swing_planting_range" not in m:

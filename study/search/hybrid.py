@@ -217,9 +217,9 @@ def de_phase(
 
 class _BeyondPaper:
     """The run's problem seen from paper-x: f - f_paper-x, under its constraints and "no worse than
-    paper-x" in each acceptance metric and the drive's (``study.search.pareto.no_worse_margins``). Every evaluation goes
-    through the run's problem, so its archives and counters see it. Duck-types what
-    :func:`de_phase` reads."""
+    paper-x" in each acceptance metric and the drive's (``study.search.pareto.no_worse_margins``).
+    Every evaluation goes through the run's problem (with the dynamics of every design), so its
+    archives and counters see it. Duck-types what :func:`de_phase` reads."""
 
     def __init__(self, problem: MechanismProblem):
         self.problem, self.xl, self.xu, self.n_var = problem, problem.xl, problem.xu, problem.n_var
