@@ -243,9 +243,10 @@ def test_design_frame_in_chunks_equals_the_reference_at_once(cfg):
     chunked = design_frame(x, cfg, f_paper, chunk=7)
     whole = design_frame(x, cfg, f_paper, chunk=10_000)
     pd.testing.assert_frame_equal(chunked, whole)
-    ev = evaluate(x, samples=90)
-    ref = pd.DataFrame(columns(ev))
+    ev = evaluate(x, **cfg.model, samples=90)  # the reference dynamics with the configured masses
+    ref = pd.DataFrame(columns(ev, cfg.acceptance))
     pd.testing.assert_frame_equal(chunked[ref.columns], ref)
+    assert {"drive_torque_peak_N_m", "shaking_force_peak_N", "accept_drive", "a_drive"} <= set(ref.columns)
     verdicts = ["dominates_paper", "meets_all_goals", "beats_paper_everywhere"]
     assert list(chunked.columns) == [*ref.columns, *verdicts]
     empty = design_frame(x[:0], cfg, f_paper, chunk=7)

@@ -54,6 +54,7 @@ import numpy as np
 
 from study.errors import InputError
 from study.inputs.designs import bounds_deg, data_dir, named_design_deg, packaged_data_dir
+from study.inputs.sheet_settings import SheetSettings
 from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism
 from study.model.metrics import BANDS, DEG, Acceptance, Goals, Stages
@@ -194,6 +195,7 @@ KEYS: dict[str, tuple[str, ...]] = {
     "history": ("every", "ideal", "nadir"),
     "baseline": ("weights", "maxiter"),
     "compare": COMPARE_KEYS,
+    "sheet": tuple(f.name for f in dataclasses.fields(SheetSettings)),
 }  # fmt: skip
 #: sections a file may have
 SECTIONS = tuple(KEYS)
@@ -543,6 +545,8 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
         c.integer("baseline", "maxiter", 1, default=1)
     if "compare" in cfg:  # the algorithm comparison (study.experiments.compare)
         validate_compare(cfg["compare"], where)
+    if "sheet" in cfg:  # the workshop sheet (study.documents.sheet)
+        SheetSettings.from_table(cfg["sheet"], where)
     lb, ub = bounds_deg()
     if np.any(lb > ub):
         k = int(np.argmax(lb > ub))
