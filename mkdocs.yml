@@ -106,6 +106,7 @@ nav:
       - study.documents:
           - study.documents: api/study.documents.md
           - study.documents.compare_section: api/study.documents.compare_section.md
+          - study.documents.kinetostatics_section: api/study.documents.kinetostatics_section.md
           - study.documents.report: api/study.documents.report.md
           - study.documents.reproduce: api/study.documents.reproduce.md
           - study.documents.sheet: api/study.documents.sheet.md

@@ -91,6 +91,12 @@ def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path,
     for name in re.findall(r"\(figures/([^)]+)\)", text):
         assert (tmp_path / "figures" / name).stat().st_size > 1_000, name
     assert "Sensitivity and tolerances" in text and "Reproduction of the paper" in text
+    # the kinetostatics section: paper-x's peak drive torque is the model's, the counts the front's
+    assert "What it takes to drive it" in text
+    row = next(line for line in text.splitlines() if line.startswith("| drive_torque_peak_N_m |"))
+    assert float(row.strip("|").split("|")[1]) == pytest.approx(13.35, abs=0.01)
+    row = next(line for line in text.splitlines() if line.startswith("| paper |"))
+    assert int(row.strip("|").split("|")[4]) == int(front["beats_paper_everywhere"].sum())
     # the comparison table's recommended f1 is the stored one
     f1 = float(rec["f1"].iloc[0])
     row = next(line for line in text.splitlines() if line.startswith("| f1 |"))

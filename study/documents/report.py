@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from study.documents.compare_section import compare_section
+from study.documents.kinetostatics_section import section as kinetostatics_section
 from study.errors import InputError
 from study.figures import plots
 from study.inputs.config import Config, run_hash
@@ -561,6 +562,7 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Co
     md += front_section(res, f_paper, fig_dir, goals)
     md += convergence_section(res, fig_dir)
     md += comparison_section(res)
+    md += kinetostatics_section(res, fig_dir)
     md += questions_section(root)
     md += compare_section(root, fig_dir)
     md += sensitivity_section(root, fig_dir)

@@ -561,3 +561,71 @@ def planting_stage(stages: dict[str, pd.DataFrame]):
     ax2.set_ylim(bottom=-2.0)
     ax2.legend(fontsize=7, loc="upper right")
     return fig
+
+
+def drive_torque(curves: pd.DataFrame, title: str = "drive torque", ax=None):
+    """Drive torque T_AD + T_BF over the crank cycle, one line per planting rate.
+
+    Parameters
+    ----------
+    curves : DataFrame
+        ``rate_per_min``, ``crank_deg``, ``drive_torque_N_m`` (``kinetostatics_section.curves``).
+        [plants/min, deg, N m]
+    """
+    fig, ax = _axes(ax)
+    for rate, c in curves.groupby("rate_per_min"):
+        ax.plot(c["crank_deg"], c["drive_torque_N_m"], label=f"{rate:g} plants/min")
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set_xlabel("crank angle theta3 [deg]")
+    ax.set_ylabel("drive torque T_AD + T_BF [N m]")
+    ax.set_xlim(0, 360)
+    ax.set_title(title)
+    ax.legend()
+    return fig
+
+
+def shaking_polar(curves: pd.DataFrame, title: str = "shaking force"):
+    """The shaking force on the frame over the cycle as a polar curve (its tip traced in the
+    plane, as balancing studies draw it), one curve per planting rate. [N]"""
+    fig, ax = plt.subplots(figsize=(4.5, 4.5), subplot_kw={"projection": "polar"})
+    for rate, c in curves.groupby("rate_per_min"):
+        z = c["shaking_x_N"].to_numpy() + 1j * c["shaking_y_N"].to_numpy()
+        ax.plot(np.append(np.angle(z), np.angle(z[0])), np.append(np.abs(z), np.abs(z[0])),
+                label=f"{rate:g} plants/min")  # fmt: skip
+    ax.set_title(f"{title} [N]")
+    ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.15), fontsize="small")
+    return fig
+
+
+def rate_peaks(rates: pd.DataFrame):
+    """Peak drive torque [N m], peak drive power [W] and largest pin force [N] against the
+    planting rate [plants/min], one line per design (``kinetostatics_section.rate_table``)."""
+    fig, axes = plt.subplots(1, 3, figsize=(11.0, 3.6))
+    for ax, (col, label) in zip(axes, [("drive_torque_peak_N_m", "peak drive torque [N m]"),
+                                       ("drive_power_peak_W", "peak drive power [W]"),
+                                       ("pin_force_peak_N", "largest pin force [N]")]):  # fmt: skip
+        for name, r in rates.groupby("design", sort=False):
+            ax.plot(r["rate_per_min"], r[col], marker="o", ms=3, label=name)
+        ax.set_xlabel("planting rate [plants/min]")
+        ax.set_ylabel(label)
+    axes[0].legend()
+    fig.tight_layout()
+    return fig
+
+
+def torque_tradeoff(front: pd.DataFrame, torque_paper: float, ax=None):
+    """Path height against peak drive torque over a front's accepted designs, paper-x's torque
+    marked. [N m, mm]"""
+    fig, ax = _axes(ax)
+    acc = front[front["accepted"]] if "accepted" in front else front
+    ax.scatter(acc["drive_torque_peak_N_m"], acc["height_mm"], s=3, alpha=0.3, color="C0",
+               label="accepted designs")  # fmt: skip
+    if "beats_paper_everywhere" in acc:
+        best = acc[acc["beats_paper_everywhere"]]
+        ax.scatter(best["drive_torque_peak_N_m"], best["height_mm"], s=8, color="C3",
+                   label="beat paper-x everywhere")  # fmt: skip
+    ax.axvline(torque_paper, color="0.3", ls="--", lw=1.0, label="paper-x's peak")
+    ax.set_xlabel("peak drive torque [N m]")
+    ax.set_ylabel("path height H [mm]")
+    ax.legend(fontsize="small")
+    return fig
