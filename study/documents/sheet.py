@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import base64
 import html
-import importlib.util
 import json
 import os
 import shutil
@@ -222,15 +221,12 @@ LOAD_ROWS = {
 }
 
 
-def made_dynamics(x: np.ndarray, cfg: Config) -> dict | None:
-    """Link masses and peak loads of one design (core units (1, 14) or (14,)) where the model has
-    a mass model (``study.model.dynamics``; the configuration's ``mass`` model, else its
-    defaults); None where it has none. [kg, N, N m, W]"""
-    if importlib.util.find_spec("study.model.dynamics") is None:
-        return None
+def made_dynamics(x: np.ndarray, cfg: Config) -> dict:
+    """Link masses and peak loads of one design (core units (1, 14) or (14,)) with the
+    configuration's mass model (``study.model.dynamics``). [kg, N, N m, W]"""
     from study.model import dynamics
 
-    mass = getattr(cfg, "mass", None) or dynamics.MassModel()
+    mass = cfg.mass
     kin = solve(np.atleast_2d(x), crank_grid(cfg.samples), cfg.mechanism)
     masses = {name: float(np.ravel(b.mass)[0]) for name, b in dynamics.bodies(kin, mass).items()}
     metrics = dynamics.cycle_metrics(kin, mass)

@@ -213,7 +213,7 @@ def _limiting(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg) -> list[st
     for j in range(d):
         X[j, :, j] += e[:, j] * tol[j]
     _, G = evaluate_fg(to_core(X.reshape(-1, d)), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages,
-                       cfg.acceptance)  # fmt: skip
+                       cfg.acceptance, mass=cfg.mass)  # fmt: skip
     bad = G.reshape(d, n, -1) > 0
     bad[:, :, :4] |= G.reshape(d, n, -1)[:, :, :4] >= 0
     names = constraint_names(cfg.goals, cfg.acceptance)

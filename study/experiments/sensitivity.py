@@ -300,7 +300,9 @@ def accepted_kernel(x_deg: np.ndarray, cfg) -> np.ndarray:
     """
     from study.model.kernel import evaluate_fg
 
-    _, G = evaluate_fg(to_core(x_deg), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages, cfg.acceptance)
+    _, G = evaluate_fg(
+        to_core(x_deg), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages, cfg.acceptance, mass=cfg.mass
+    )
     return np.all(G <= 0, axis=1) & np.all(G[:, :4] < 0, axis=1)
 
 
