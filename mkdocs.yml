@@ -64,11 +64,13 @@ nav:
       - study.model:
           - study.model: api/study.model.md
           - study.model.dynamics: api/study.model.dynamics.md
+          - study.model.hole: api/study.model.hole.md
           - study.model.kernel: api/study.model.kernel.md
           - study.model.kernel_dynamics: api/study.model.kernel_dynamics.md
           - study.model.kinematics: api/study.model.kinematics.md
           - study.model.metrics: api/study.model.metrics.md
           - study.model.records: api/study.model.records.md
+          - study.model.refine: api/study.model.refine.md
           - study.model.units: api/study.model.units.md
       - study.inputs:
           - study.inputs: api/study.inputs.md

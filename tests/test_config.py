@@ -246,7 +246,7 @@ def test_defaults_are_defined_once():
     from study.results.decide import MIN_TOLERANCE_SHARE
 
     assert MIN_TOLERANCE_SHARE == ROBUSTNESS_DEFAULTS["min_share"]
-    from study.model.metrics import HOLE_DEPTHS
+    from study.model.hole import HOLE_DEPTHS
     from study.model.records import depths_label
 
     assert Acceptance().hole_depths is HOLE_DEPTHS  # the 60..100 mm planting depths, typed once

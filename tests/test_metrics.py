@@ -5,6 +5,7 @@ import pytest
 from conftest import random_designs
 
 from study.model.dynamics import MassModel
+from study.model.hole import hole_width_at_depth, hole_width_max
 from study.model.kinematics import Kinematics, solve
 from study.model.metrics import (
     ACCEPTANCE,
@@ -15,8 +16,6 @@ from study.model.metrics import (
     constraint_names,
     constraints,
     evaluate,
-    hole_width_at_depth,
-    hole_width_max,
     path_metrics,
     swing_angle,
 )

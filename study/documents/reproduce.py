@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from study.inputs.designs import named_design_deg, paper_reported
+from study.model.hole import hole_width_at_depth
 from study.model.kinematics import Mechanism, crank_grid, solve
-from study.model.metrics import DEG, Goals, Stages, crank_window, evaluate, hole_width_at_depth, swing_angle
+from study.model.metrics import DEG, Goals, Stages, crank_window, evaluate, swing_angle
 from study.model.records import columns, cycle_columns, depths_label
 from study.model.units import to_core
 from study.results.store import write_text_atomic

@@ -21,18 +21,10 @@ import numba as nb
 import numpy as np
 
 from study.model.dynamics import MassModel
+from study.model.hole import HOLE_DEPTH_TOL, HOLE_DEPTHS, hole_depth_nodes
 from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
 from study.model.kinematics import Mechanism, as_design_array, crank_grid, plant_spacing
 from study.model.metrics import (
-    CROSSING_STEP,
-    CROSSING_TOL,
-    HOLE_DEPTH_TOL,
-    HOLE_DEPTHS,
-    MARGIN_NEWTON,
-    NEWTON_ITERATIONS,
-    NEWTON_TOL,
-    TAYLOR_STEP,
-    VX_STEP,
     Acceptance,
     Goals,
     Stages,
@@ -40,7 +32,15 @@ from study.model.metrics import (
     acute_transmission,
     check_bands,
     drive_margin,
-    hole_depth_nodes,
+)
+from study.model.refine import (
+    CROSSING_STEP,
+    CROSSING_TOL,
+    MARGIN_NEWTON,
+    NEWTON_ITERATIONS,
+    NEWTON_TOL,
+    TAYLOR_STEP,
+    VX_STEP,
 )
 
 _TWO_PI = 2.0 * math.pi
@@ -178,7 +178,7 @@ def _state(prm, th):
 @nb.njit(**_JIT)
 def _q(prm, th, kind, ref):
     """A crank function, its first two crank derivatives at th (``metrics._q_*``) and whether
-    they can be trusted for a Newton step (``metrics._newton_ok``)."""
+    they can be trusted for a Newton step (``metrics.newton_ok``)."""
     P, vP, aP, G, vG, aG, GP, w9, a9, ok = _state(prm, th)
     w, v = prm[16], prm[19]
     if kind == _Y:

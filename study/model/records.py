@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from study.model.hole import HOLE_DEPTHS
 from study.model.metrics import (
     ACCEPTANCE,
-    HOLE_DEPTHS,
     OBJECTIVES,
     Acceptance,
     Evaluation,
