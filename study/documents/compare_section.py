@@ -191,7 +191,11 @@ def plot_convergence(history: pd.DataFrame, study: str, ax=None):
 
 def compare_section(root: Path, fig_dir: Path) -> list[str]:
     """The report section "Algorithm comparison": settings, one table and box plot per study,
-    the convergence figure and the interpretation. Empty when ``root/compare`` does not exist."""
+    the convergence figure and the interpretation. Empty when ``root/compare`` does not exist.
+
+    Long because it is the section's text: each paragraph sits beside the numbers it states,
+    read from the comparison's files; cut up, the reader would chase one table across helpers.
+    """
     import matplotlib.pyplot as plt
 
     from study.results.store import atomic_path

@@ -317,7 +317,11 @@ def summary_section(res: Results, f_paper: np.ndarray) -> list[str]:
 
 
 def paper_figures_section(res: Results, fig_dir: Path, goals: Goals) -> list[str]:
-    """The paper's figures (Figs. 3, 5-9 and an animation) for paper-x and the recommended design."""
+    """The paper's figures (Figs. 3, 5-9 and an animation) for paper-x and the recommended design.
+
+    Long because it lists the paper's figures one after another, each drawn and captioned beside
+    its paper figure number; the drawing is in study.figures.
+    """
     ev_paper = evaluate(to_core(named_design_deg("paper-x")), **res.cfg.model, samples=FIGURE_SAMPLES)
     ev_rec = evaluate(_design(res.rec.iloc[0]), **res.cfg.model, samples=FIGURE_SAMPLES)
     figs = {
@@ -572,7 +576,12 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Co
 
 def sensitivity_section(root: Path, fig_dir: Path) -> list[str]:
     """Sweep, rounding, tolerance and Sobol tables and figures of every stored baseline
-    (``make sensitivity``); a pointer to that target when none is stored."""
+    (``make sensitivity``); a pointer to that target when none is stored.
+
+    Long because it is the section's text for every stored baseline: the sweep, rounding,
+    tolerance and Sobol tables, each beside the sentence that reads it; the numbers come from
+    the sensitivity files.
+    """
     if not (root / "sensitivity").exists():
         return ["## Sensitivity", "", "Not built yet: run `make sensitivity`.", ""]
     from study.experiments.sensitivity import METRICS, SOBOL_SHRINK, intervals, local_table

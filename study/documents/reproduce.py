@@ -113,7 +113,11 @@ def reproduction() -> tuple[list[dict], dict[str, str]]:
 
 
 def _explanations(rows: list[dict], values: dict) -> dict[str, str]:
-    """Explanations for every figure off by more than 5 % (or not 0 where the paper says 0)."""
+    """Explanations for every figure off by more than 5 % (or not 0 where the paper says 0).
+
+    Long because it is a table of text: one explanation per reported quantity where this model
+    and the paper differ, each with its evidence.
+    """
     rep = paper_reported()
     out: dict[str, str] = {}
     px = values["paper-x"]

@@ -313,7 +313,12 @@ def _verdict(ev: dict) -> str:
 
 def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     """The page as a list of blocks: ("h1"|"h2"|"p", text), ("table", header, rows),
-    ("img", file name, alt text). Markdown and HTML are written from the same list."""
+    ("img", file name, alt text). Markdown and HTML are written from the same list.
+
+    Long because it is the sheet's page in order (provenance, dimensions, metrics, rounding,
+    pivots, tolerances, loads, figures); every block is one paragraph of the workshop's page
+    beside the numbers it shows.
+    """
     s, r, ev = d.settings, d.rounding, d.evaluations
     out: list[tuple] = [("h1", f"Workshop sheet: {d.source.label}")]
     prov = [*d.source.lines, ("configuration", d.config_source), ("model", f"study {__version__}"),

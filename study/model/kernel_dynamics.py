@@ -91,6 +91,13 @@ def _sq(z):
 
 @nb.njit(parallel=True, **_JIT)
 def _dynamics(x, c3, s3, l10, omega, sE, sH, mass, out):
+    """The compiled body of :func:`dynamics_metrics`: one parallel loop over the designs, writing
+    each design's peaks into ``out``.
+
+    Why one function: numba parallelises the loop over designs (``prange``) only within one
+    function, and the per-sample Newton-Euler solution (two dyads, two cranks) feeds the running
+    peaks of that design without storing the cycle; its steps are the helpers above (``_dyad``,
+    ``_rates``, ``_bar``, ``_solve2``)."""
     rho, m_unit, offset, I_unit, g = mass[0], mass[1], mass[2] * _MM, mass[3], mass[4]
     soil, depth = mass[5], mass[6] * _MM
     N, M = x.shape[0], c3.shape[0]
