@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 from study.app.cli import main
 from study.app.explorer.design import (
     ExplorerSettings,
+    drive_curves,
     evaluate_design,
     failure_text,
     load_settings,
@@ -840,3 +841,156 @@ def test_screenshot_bad_options_exit_2(args, words, tmp_path, capsys):
     for w in words:
         assert w in err
     assert "Traceback" not in err
+
+
+# ---------------------------------------------------------------- the drive at a planting rate (issue 19)
+
+
+def _callbacks(settings: ExplorerSettings):
+    from study.app.explorer.callbacks import ExplorerCallbacks
+
+    return ExplorerCallbacks(settings, {"paper-x": named_design_deg("paper-x")}, [], bounds_deg())
+
+
+def test_record_at_a_rate_is_the_command_lines(capsys):
+    """The record the page shows at 90 plants/min is what `python -m study evaluate --rate 90
+    --json` prints for paper-x (same keys, same values); the rate scales vx at a and changes the
+    drive, not f1..f5; the panel shows those numbers."""
+    assert main(["evaluate", "--design", "paper-x", "--rate", "90", "--json"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    cli.pop("name")
+    settings = load_settings(None)
+    cb = _callbacks(settings)
+    x = tuple(named_design_deg("paper-x"))
+    _, rec = cb.evaluated(x, 90.0)
+    assert list(rec) == list(cli) and rec == cli
+    _, base = cb.evaluated(x, settings.rate)
+    assert settings.rate == 60.0 and rec["f"] == pytest.approx(base["f"], abs=1e-9)  # round-off only
+    assert rec["vx_at_lowest_m_s"] == pytest.approx(base["vx_at_lowest_m_s"] * 90 / 60, rel=1e-9)
+    assert rec["drive_torque_peak_N_m"] != pytest.approx(base["drive_torque_peak_N_m"], rel=1e-3)
+    shown = _cells(cb.view({"x_deg": list(x), "label": "paper-x"}, 90.0)[0])
+    assert shown["m-vx_at_lowest_m_s"] == f"{rec['vx_at_lowest_m_s']:.3f} m/s"
+    assert shown["m-drive_torque_peak_N_m"] == f"{rec['drive_torque_peak_N_m']:.2f} N m"
+    assert shown["m-accept_drive"] == ("pass" if rec["accept_drive"] else "fail")
+    assert shown["m-f1"] == f"{base['f'][0]:.2f} mm"
+
+
+def test_panel_shows_every_dynamics_metric_and_the_drive_verdict():
+    """accept_drive has its row with the peak drive torque and its limit; each of the twenty
+    dynamics metrics of the record has its cell (m-KEY)."""
+    from study.app.explorer.panel import metrics_panel
+    from study.model.kernel_dynamics import DYNAMICS_METRICS
+
+    _, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
+    assert set(DYNAMICS_METRICS) <= set(rec)
+    limit = DEFAULT.acceptance.drive_torque_peak_max
+    panel = metrics_panel(rec, rate=60.0, drive_limit=limit)
+    shown = _cells(panel)
+    assert shown["m-accept_drive"] == "pass" and rec["accept_drive"]  # paper-x: its own limit
+    for key in DYNAMICS_METRICS:
+        assert f"m-{key}" in shown
+    assert shown["m-shaking_force_peak_N"] == f"{rec['shaking_force_peak_N']:.2f} N"
+    text = json.dumps(panel[2].to_plotly_json(), default=str)
+    assert f"peak drive torque |T_AD + T_BF| \\u2264 {limit:.2f} N m" in text
+    assert f"{rec['drive_torque_peak_N_m']:.3f} N m" in text
+    assert "drive at 60 plants/min" in json.dumps(panel[3].to_plotly_json(), default=str)
+
+
+def test_drive_curves_are_the_records_loads():
+    """The torque and shaking curves at a rate are the report's computation, their peaks the
+    record's; their figures are strict JSON, for an unassemblable design too."""
+    from study.documents.kinetostatics_section import curves
+
+    settings = load_settings(None).at_rate(90.0)
+    x = named_design_deg("paper-x")
+    c = _callbacks(load_settings(None)).curves(tuple(x), 90.0)
+    pd.testing.assert_frame_equal(
+        c, curves(x, settings.configuration, rates=(90.0,), samples=settings.samples)
+    )
+    _, rec = evaluate_design(x, settings)
+    assert np.abs(c.drive_torque_N_m).max() == pytest.approx(rec["drive_torque_peak_N_m"], rel=1e-9)
+    assert np.hypot(c.shaking_x_N, c.shaking_y_N).max() == pytest.approx(
+        rec["shaking_force_peak_N"], rel=1e-9
+    )
+    torque, shaking = wf.drive_torque_figure(c), wf.shaking_force_figure(c)
+    assert [t["name"] for t in torque["data"]] == ["90 plants/min"]
+    assert f"peak |T| = {rec['drive_torque_peak_N_m']:.2f} N m" in torque["layout"]["annotations"][0]["text"]
+    assert (
+        shaking["data"][0]["type"] == "scatterpolar" and len(shaking["data"][0]["r"]) == settings.samples + 1
+    )
+    for fig in (torque, shaking):
+        _same_numbers(fig)
+    broken = drive_curves(named_design_deg("x0"), settings)  # cannot be assembled
+    for fig in (wf.drive_torque_figure(broken), wf.shaking_force_figure(broken)):
+        _same_numbers(fig)
+
+
+def test_rate_field_takes_30_to_120_plants_per_minute():
+    import dash
+
+    from study.app.explorer.callbacks import ExplorerCallbacks
+
+    assert ExplorerCallbacks.rate(" 90 ") == (90.0, "")
+    for text, words in (("abc", ["planting rate = 'abc'", "not a number"]), ("200", ["30..120 plants/min"])):
+        kept, msg = ExplorerCallbacks.rate(text)
+        assert kept is dash.no_update and all(w in msg for w in words) and "last valid one" in msg
+
+
+def test_workshop_sheet_download_of_the_design_shown(tmp_path):
+    """The button's callback returns the sheet of the design shown at the rate shown as a zip
+    holding the drawing and the page (a small Monte Carlo through the configuration's [sheet]);
+    an unassemblable design is named instead."""
+    import base64
+    import io
+    import zipfile
+
+    import dash
+
+    cfg = tmp_path / "study.toml"
+    # a drive limit in N m: the rounded paper-x may exceed paper-x's own peak, and the sheet's
+    # page has no words yet for a failed accept_drive (study.documents.sheet.CRITERIA)
+    cfg.write_text("[sheet]\ntolerance_samples = 20\n[acceptance]\ndrive_torque_peak_max_N_m = 1000.0\n")
+    cb = _callbacks(load_settings(str(cfg), tmp_path))
+    x = named_design_deg("paper-x")
+    sent, msg = cb.sheet(1, {"x_deg": list(x), "label": "paper-x (edited)"}, 90.0)
+    assert sent["filename"] == "workshop_sheet.zip" and "paper-x (edited)" in msg
+    archive = zipfile.ZipFile(io.BytesIO(base64.b64decode(sent["content"])))
+    assert {"mechanism.dxf", "sheet.html"} <= set(archive.namelist())
+    assert b"SECTION" in archive.read("mechanism.dxf")[:200] and b"<html" in archive.read("sheet.html")[:500]
+    sheet = json.loads(archive.read("sheet.json"))
+    assert (
+        sheet["source"]["planting rate"] == "90 plants/min" and sheet["settings"]["tolerance_samples"] == 20
+    )
+    _, rec = cb.evaluated(tuple(x), 90.0)  # the sheet's exact design is the page's, at its rate
+    assert sheet["evaluations"]["exact"]["vx_at_lowest_m_s"] == pytest.approx(
+        rec["vx_at_lowest_m_s"], rel=1e-9
+    )
+    sent, msg = cb.sheet(1, {"x_deg": list(named_design_deg("x0")), "label": "x0"}, 60.0)
+    assert sent is dash.no_update and "cannot be assembled" in msg
+
+
+def test_change_the_rate_shows_the_models_numbers_at_it(browser, server):
+    """Type 90 plants/min: vx at a and the drive become the model's at 90, f1 stays, the torque
+    figure is redrawn at 90; a rate outside 30..120 is refused beside the field."""
+    from selenium.webdriver.common.keys import Keys
+
+    _load(browser, server)
+    x = named_design_deg("paper-x")
+    _, rec = evaluate_design(x, DEFAULT.at_rate(90.0))
+    f1 = _text(browser, "m-f1")
+    assert browser.find_element("id", "export-sheet-button").text == "workshop sheet (zip)"
+    field = browser.find_element("id", "rate-input")
+    assert field.get_attribute("value") == f"{DEFAULT.rate:g}"
+    field.send_keys(Keys.CONTROL, "a", Keys.DELETE)
+    field.send_keys("90", Keys.ENTER)
+    want = f"{rec['vx_at_lowest_m_s']:.3f} m/s"
+    _wait(browser, lambda d: _text(d, "m-vx_at_lowest_m_s") == want, what=f"vx = {want}")
+    assert _text(browser, "m-drive_torque_peak_N_m") == f"{rec['drive_torque_peak_N_m']:.2f} N m"
+    assert _text(browser, "m-f1") == f1
+    names = "return document.querySelector('#fig-torque .js-plotly-plot').data.map(t => t.name)"
+    _wait(browser, lambda d: d.execute_script(names) == ["90 plants/min"], what="the torque at 90")
+    assert "--rate 90" in _text(browser, "export-x")
+    field.send_keys(Keys.CONTROL, "a", Keys.DELETE)
+    field.send_keys("200", Keys.ENTER)
+    _wait(browser, lambda d: "30..120 plants/min" in _text(d, "rate-msg"), what="the rate's message")
+    assert _text(browser, "m-vx_at_lowest_m_s") == want

@@ -308,3 +308,58 @@ def front_parcoords(df: pd.DataFrame, dims: list[tuple[str, str]], colour: str =
     data = [{"type": "parcoords", "dimensions": dimensions, "line": line}]
     layout = {"font": _FONT, "margin": {"l": 60, "r": 60, "t": 60, "b": 30}, "uirevision": "keep"}
     return {"data": data, "layout": layout}
+
+
+def drive_torque_figure(curves: pd.DataFrame, windows: dict[str, tuple[float, float]] | None = None) -> dict:
+    """The drive torque T_AD + T_BF against the crank angle, one line per planting rate of
+    ``curves`` (``study.documents.kinetostatics_section.curves``: ``rate_per_min``,
+    ``crank_deg``, ``drive_torque_N_m``), its peak |T| marked, the stages shaded where ``windows``
+    (:func:`stage_windows`) are given. [deg, N m]"""
+    data, notes = [], []
+    for (rate, part), color in zip(curves.groupby("rate_per_min", sort=True), (BLUE, RED, GREEN, GREY)):
+        torque = part["drive_torque_N_m"].to_numpy(dtype=float)
+        crank = part["crank_deg"].to_numpy(dtype=float)
+        data.append(
+            {"type": "scatter", "mode": "lines", "x": _list(crank, 2), "y": _list(torque, 4),
+             "name": f"{rate:g} plants/min", "line": {"color": color, "width": 1.5}}
+        )  # fmt: skip
+        if np.isfinite(torque).any():
+            i = int(np.nanargmax(np.abs(torque)))
+            notes.append(
+                {"x": float(crank[i]), "y": float(torque[i]), "text": f"peak |T| = {abs(torque[i]):.2f} N m",
+                 "showarrow": True, "arrowhead": 2, "ax": 40, "ay": -25, "font": {"color": color}}
+            )  # fmt: skip
+    layout = _layout(
+        "Drive torque T_AD + T_BF over the crank cycle",
+        xaxis=_axis("crank angle θ3 [deg]", range=[0, 360], dtick=45),
+        yaxis=_axis("drive torque T_AD + T_BF [N m]", zeroline=True, zerolinecolor=GREY),
+        shapes=_stage_shapes(windows) if windows else [],
+        annotations=notes,
+        showlegend=True,
+    )
+    return {"data": data, "layout": layout}
+
+
+def shaking_force_figure(curves: pd.DataFrame) -> dict:
+    """The tip of the shaking force on the frame (F_A + F_B + F_C less the weight) over one turn
+    as a polar plot, one closed curve per planting rate of ``curves``
+    (``study.documents.kinetostatics_section.curves``: ``shaking_x_N``, ``shaking_y_N``); the
+    crank angle on hover. Direction 0° along +x, counter-clockwise. [N, deg]"""
+    data = []
+    for (rate, part), color in zip(curves.groupby("rate_per_min", sort=True), (BLUE, RED, GREEN, GREY)):
+        F = part["shaking_x_N"].to_numpy(dtype=float) + 1j * part["shaking_y_N"].to_numpy(dtype=float)
+        F = np.append(F, F[:1])  # closed over the turn
+        crank = np.append(part["crank_deg"].to_numpy(dtype=float), part["crank_deg"].iloc[0])
+        data.append(
+            {"type": "scatterpolar", "mode": "lines", "r": _list(np.abs(F), 3),
+             "theta": _list(np.degrees(np.angle(F)), 2), "customdata": _list(crank, 1),
+             "hovertemplate": "|F| = %{r:.1f} N at %{theta:.0f}°<br>crank θ3 = %{customdata}°",
+             "name": f"{rate:g} plants/min", "line": {"color": color, "width": 1.5}}
+        )  # fmt: skip
+    layout = _layout(
+        "Shaking force on the frame (tip of the vector) [N]",
+        polar={"angularaxis": {"direction": "counterclockwise", "rotation": 0, "dtick": 45},
+               "radialaxis": {"title": {"text": "|F| [N]"}, "angle": 90}},
+        showlegend=True,
+    )  # fmt: skip
+    return {"data": data, "layout": layout}

@@ -16,10 +16,13 @@ import numpy as np
 
 from study.app.explorer.design import (
     ExplorerSettings,
+    drive_curves,
     evaluate_design,
     failure_text,
+    parse_rate,
     parse_value,
     path_table,
+    sheet_zip,
     toml_entry,
     x_option,
 )
@@ -42,6 +45,16 @@ from study.model.units import DESIGN_COLUMNS
 
 #: Evaluations kept for the CSV export and repeated designs (one per slider position revisited).
 CACHE_SIZE = 64
+#: Planting rates whose configuration is kept (each rate's is built once).
+RATES_KEPT = 16
+
+#: What :meth:`ExplorerCallbacks.view` draws, in the order it returns them.
+VIEW_OUTPUTS = (
+    ("metrics", "children"), ("failure", "children"), ("failure", "style"), ("fig-path", "figure"),
+    ("fig-mechanism", "figure"), ("fig-swing", "figure"), ("fig-velocity", "figure"),
+    ("fig-torque", "figure"), ("fig-shaking", "figure"), ("export-x", "children"),
+    ("export-toml", "children"), ("design-label", "children"),
+)  # fmt: skip
 
 
 def edited_label(label: str) -> str:
@@ -134,10 +147,18 @@ class ExplorerCallbacks:
         self.starts = starts
         self.fronts = fronts
         self.lb, self.ub = bounds
+        #: the settings at a planting rate [plants/min] (``ExplorerSettings.at_rate``)
+        self.rated = lru_cache(maxsize=RATES_KEPT)(settings.at_rate)
+        #: one design [mm, deg] at a rate [plants/min]: its evaluation and record
         self.evaluated = lru_cache(maxsize=CACHE_SIZE)(self._evaluate)
+        #: one design at a rate: its drive torque and shaking force over the cycle
+        self.curves = lru_cache(maxsize=CACHE_SIZE)(self._curves)
 
-    def _evaluate(self, x: tuple[float, ...]) -> tuple[Evaluation, dict]:
-        return evaluate_design(np.array(x), self.settings)
+    def _evaluate(self, x: tuple[float, ...], rate: float | None = None) -> tuple[Evaluation, dict]:
+        return evaluate_design(np.array(x), self.rated(rate))
+
+    def _curves(self, x: tuple[float, ...], rate: float | None = None):
+        return drive_curves(np.array(x), self.rated(rate))
 
     @staticmethod
     def tab(tab: str) -> tuple[dict, dict]:
@@ -145,9 +166,10 @@ class ExplorerCallbacks:
         show, hide = {"display": "flex"}, {"display": "none"}
         return (show, hide) if tab == "design" else (hide, {"display": "block"})
 
-    def update(self, sliders, inputs, start, opened, design):
-        """One change of the design (slider, field, named design, front row): keep sliders and
-        fields in step, evaluate, redraw; all in one round trip."""
+    def update(self, sliders, inputs, start, opened, rate, design):
+        """One change of the design (slider, field, named design, front row) or of the planting
+        rate [plants/min]: keep sliders and fields in step, evaluate, redraw; all in one round
+        trip."""
         import dash
         from dash import ctx
 
@@ -156,35 +178,67 @@ class ExplorerCallbacks:
             dash.no_update,
         )  # fmt: skip
         if new is None:
-            return (sliders, fields, msgs, dash.no_update) + (dash.no_update,) * 10
-        return (sliders, fields, msgs, new) + self.view(new)
+            return (sliders, fields, msgs, dash.no_update) + (dash.no_update,) * len(VIEW_OUTPUTS)
+        return (sliders, fields, msgs, new) + self.view(new, rate)
 
-    def view(self, design: dict) -> tuple:
-        """Evaluate the design and draw it: one call into the model, then the figures and the
+    def view(self, design: dict, rate: float | None = None) -> tuple:
+        """Evaluate the design at the planting rate [plants/min] and draw it (:data:`VIEW_OUTPUTS`):
+        one call into the model and one into the drive's curves, then the figures and the
         exports."""
         x = tuple(float(v) for v in design["x_deg"])
-        ev, rec = self.evaluated(x)
-        goals = self.settings.goals
+        settings = self.rated(rate)
+        ev, rec = self.evaluated(x, rate)
+        goals = settings.goals
         msg = failure_text(rec)
+        panel = metrics_panel(
+            rec, goals, rate=settings.rate, drive_limit=settings.acceptance.drive_torque_peak_max
+        )
         return (
-            metrics_panel(rec, goals),
+            panel,
             msg or "",
             {"display": "block"} if msg else {"display": "none"},
             wf.path_figure(ev, goals),
             wf.mechanism_figure(ev),
             wf.swing_figure(ev),
             wf.velocity_figure(ev),
-            f'--x "{x_option(np.array(x))}"',
+            wf.drive_torque_figure(self.curves(x, rate), wf.stage_windows(ev)),
+            wf.shaking_force_figure(self.curves(x, rate)),
+            f'--x "{x_option(np.array(x))}" --rate {settings.rate:g}',
             toml_entry("my-design", np.array(x), f"design explorer, from {design['label']}"),
             f"design: {design['label']}",
         )
 
-    def csv(self, _clicks, design):
-        """The path of P of the design shown, as a download."""
+    @staticmethod
+    def rate(text):
+        """A typed planting rate [plants/min]: kept (the view redraws at it), or refused with a
+        message beside the field (the rate shown stays)."""
+        import dash
+
+        try:
+            return parse_rate(text), ""
+        except InputError as exc:
+            return dash.no_update, f"{exc}; the rate shown is the last valid one"
+
+    def csv(self, _clicks, design, rate=None):
+        """The path of P of the design shown at the rate shown (its velocities scale with it), as
+        a download."""
         from dash import dcc
 
-        ev, _rec = self.evaluated(tuple(float(v) for v in design["x_deg"]))
+        ev, _rec = self.evaluated(tuple(float(v) for v in design["x_deg"]), rate)
         return dcc.send_data_frame(path_table(ev).to_csv, "path_of_P.csv", index=False)
+
+    def sheet(self, _clicks, design, rate):
+        """The workshop sheet of the design shown at the rate shown, as a zip download
+        (``study.documents.sheet.sheet_archive``); a design that cannot be made is named beside
+        the button instead."""
+        import dash
+        from dash import dcc
+
+        try:
+            data = sheet_zip(design["x_deg"], design["label"], self.rated(rate))
+        except InputError as exc:
+            return dash.no_update, str(exc)
+        return dcc.send_bytes(data, "workshop_sheet.zip"), f"workshop sheet of {design['label']} written"
 
     def front(self, i):
         """The parallel coordinates of the chosen study's front and the line above them."""
@@ -232,7 +286,8 @@ def register(app, cb: ExplorerCallbacks) -> None:
 
 
 def _register_design_view(app, cb: ExplorerCallbacks) -> None:
-    """A change of the design redraws the whole view in one round trip; the CSV on a click."""
+    """A change of the design or of the planting rate redraws the whole view in one round trip;
+    the CSV and the workshop sheet on a click."""
     from dash import ALL, Input, Output, State
 
     app.callback(
@@ -240,28 +295,35 @@ def _register_design_view(app, cb: ExplorerCallbacks) -> None:
         Output({"type": "x-input", "index": ALL}, "value"),
         Output({"type": "x-msg", "index": ALL}, "children"),
         Output("design", "data"),
-        Output("metrics", "children"),
-        Output("failure", "children"),
-        Output("failure", "style"),
-        Output("fig-path", "figure"),
-        Output("fig-mechanism", "figure"),
-        Output("fig-swing", "figure"),
-        Output("fig-velocity", "figure"),
-        Output("export-x", "children"),
-        Output("export-toml", "children"),
-        Output("design-label", "children"),
+        *(Output(i, p) for i, p in VIEW_OUTPUTS),
         Input({"type": "x-slider", "index": ALL}, "value"),
         Input({"type": "x-input", "index": ALL}, "value"),
         Input("start-design", "value"),
         Input("open-request", "data"),
+        Input("rate", "data"),
         State("design", "data"),
     )(cb.update)
+    app.callback(
+        Output("rate", "data"),
+        Output("rate-msg", "children"),
+        Input("rate-input", "value"),
+        prevent_initial_call=True,
+    )(cb.rate)
     app.callback(
         Output("export-csv", "data"),
         Input("export-csv-button", "n_clicks"),
         State("design", "data"),
+        State("rate", "data"),
         prevent_initial_call=True,
     )(cb.csv)
+    app.callback(
+        Output("export-sheet", "data"),
+        Output("sheet-msg", "children"),
+        Input("export-sheet-button", "n_clicks"),
+        State("design", "data"),
+        State("rate", "data"),
+        prevent_initial_call=True,
+    )(cb.sheet)
 
 
 def _register_front_view(app, cb: ExplorerCallbacks) -> None:

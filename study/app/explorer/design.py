@@ -6,23 +6,42 @@ Every number comes from :func:`study.model.metrics.evaluate` and
 
 from __future__ import annotations
 
+import functools
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from study.errors import InputError
 from study.inputs.designs import design_names, named_design_deg
-from study.model.metrics import Evaluation, Goals, Stages, evaluate
+from study.model.metrics import Acceptance, Evaluation, Goals, Stages, evaluate
 from study.model.records import records
 from study.model.units import DESIGN_COLUMNS, to_core
 from study.results.layout import Layout
 
+if TYPE_CHECKING:
+    from study.inputs.config import Config
+
 #: The named design the design view starts from (when ``data/designs.toml`` has it).
 START_DESIGN = "paper-x"
+
+
+#: The planting rates the rate control takes, the report's range
+#: (``study.documents.kinetostatics_section.RATES``). [plants/min]
+RATE_BOUNDS = (30.0, 120.0)
+
+
+@functools.lru_cache(maxsize=1)
+def packaged_config() -> Config:
+    """The packaged study configuration (``study.inputs.config.packaged_path``), read once: what
+    settings built without a configuration evaluate with."""
+    from study.inputs.config import load_config, packaged_path
+
+    return load_config(packaged_path())
 
 
 @dataclass(frozen=True)
@@ -31,22 +50,40 @@ class ExplorerSettings:
 
     Parameters
     ----------
-    model : dict
-        The model objects of the configuration as keyword arguments of
-        :func:`study.model.metrics.evaluate` (``Config.model``: mechanism, goals and, where the
-        configuration has them, stages); empty for the paper's defaults.
-    samples : int
-        Crank samples per revolution. [-]
+    cfg : Config or None
+        The study configuration (:func:`study.inputs.config.load_config`): the model objects,
+        the acceptance limits, the samples per revolution, the operating point and ``[sheet]``;
+        None: the packaged one (:func:`packaged_config`).
     data : Path
         Root folder of the study's results (``front/`` or ``pareto/`` inside). [-]
     config : str or None
         The configuration file given, for the page's header. [-]
     """
 
-    model: dict = field(default_factory=dict)
-    samples: int = 360
+    cfg: Config | None = None
     data: Path = field(default_factory=lambda: Path("data"))
     config: str | None = None
+
+    @property
+    def configuration(self) -> Config:
+        """The configuration evaluated with (``cfg``, else the packaged one)."""
+        return self.cfg if self.cfg is not None else packaged_config()
+
+    @property
+    def model(self) -> dict:
+        """The model objects as keyword arguments of :func:`study.model.metrics.evaluate`
+        (``Config.model``: mechanism, goals, stages, mass)."""
+        return dict(self.configuration.model)
+
+    @property
+    def samples(self) -> int:
+        """Crank samples per revolution. [-]"""
+        return int(self.configuration.samples)
+
+    @property
+    def acceptance(self) -> Acceptance:
+        """The acceptance limits the verdicts are taken against (the configuration's). [core units]"""
+        return self.configuration.acceptance
 
     @property
     def goals(self) -> Goals:
@@ -58,29 +95,76 @@ class ExplorerSettings:
         """The stage windows of the swing-angle figures. [rad]"""
         return self.model.get("stages") or Stages()
 
+    @property
+    def rate(self) -> float:
+        """The planting rate of the configuration: its crank speed, one plant per turn. [plants/min]"""
+        return float(self.configuration["mechanism"]["crank_speed_r_min"])
+
+    def at_rate(self, rate: float | None) -> ExplorerSettings:
+        """The same settings at another planting rate [plants/min], the plant spacing kept: the
+        configuration ``python -m study evaluate --rate RATE`` evaluates with (the command
+        line's own ``_at_rate``); None or the configuration's rate: these settings."""
+        from study.app.cli import _at_rate
+
+        if rate is None or float(rate) == self.rate:
+            return self
+        return replace(self, cfg=_at_rate(self.configuration, float(rate)))
+
 
 def load_settings(config: str | None = None, data: str | Path = "data") -> ExplorerSettings:
     """The explorer's settings from the study configuration (:func:`study.inputs.config.load_config`:
     ``config``, or study.toml in the data folder); it validates the file and names a bad value."""
     from study.inputs.config import load_config
 
-    cfg = load_config(config)
-    return ExplorerSettings(model=dict(cfg.model), samples=int(cfg.samples), data=Path(data), config=config)
+    return ExplorerSettings(cfg=load_config(config), data=Path(data), config=config)
 
 
 def evaluate_design(x_deg: np.ndarray, settings: ExplorerSettings) -> tuple[Evaluation, dict]:
     """Evaluate one design (angles in degrees): the evaluation and its record, the numbers that
-    ``python -m study evaluate --json`` prints for it with the same configuration. [mm, deg, m/s]"""
+    ``python -m study evaluate --json`` prints for it with the same configuration (and
+    ``--rate``: :meth:`ExplorerSettings.at_rate`). [mm, deg, m/s, N, N m]"""
     ev = evaluate(to_core(np.asarray(x_deg, dtype=float)), **settings.model, samples=settings.samples)
-    return ev, records(ev)[0]
+    return ev, records(ev, settings.acceptance)[0]
 
 
-def parse_value(column: str, text, lb: float, ub: float) -> float:
-    """One typed design value: a finite number within the paper's bounds ``lb..ub``.
+def drive_curves(x_deg: np.ndarray, settings: ExplorerSettings) -> pd.DataFrame:
+    """The drive torque T_AD + T_BF and the shaking force of one design over the crank cycle at
+    the settings' rate: the report's computation (``study.documents.kinetostatics_section.curves``).
 
-    Raises InputError naming the field and the bad value. [mm or deg]
+    Columns ``rate_per_min``, ``crank_deg``, ``drive_torque_N_m``, ``shaking_x_N``,
+    ``shaking_y_N`` (nan where the design cannot be assembled). [plants/min, deg, N m, N]
     """
-    unit = "mm" if column.endswith("_mm") else "deg"
+    from study.documents.kinetostatics_section import curves
+
+    x = np.asarray(x_deg, dtype=float)
+    return curves(x, settings.configuration, rates=(settings.rate,), samples=settings.samples)
+
+
+def sheet_zip(x_deg: np.ndarray, label: str, settings: ExplorerSettings) -> bytes:
+    """The workshop sheet of the design shown, as a zip (``study.documents.sheet.sheet_archive``)
+    with the settings' configuration (its rate and ``[sheet]``). Raises InputError for a design
+    that cannot be assembled. [bytes]"""
+    from study.documents.sheet import Source, sheet_archive
+    from study.inputs.sheet_settings import SheetSettings
+
+    cfg = settings.configuration
+    x = np.asarray(x_deg, dtype=float)
+    lines = [
+        ("from", "the design explorer"), ("design", label),
+        ("planting rate", f"{settings.rate:g} plants/min"),
+        ("configuration", settings.config or cfg.source or "packaged"), ("--x", x_option(x)),
+    ]  # fmt: skip
+    source = Source(label, lines)
+    return sheet_archive(x, source, cfg, SheetSettings.from_config(cfg))
+
+
+def parse_value(column: str, text, lb: float, ub: float, unit: str | None = None) -> float:
+    """One typed value: a finite number within ``lb..ub`` (a design value: the paper's bounds).
+
+    ``unit`` names the bounds' unit in the message; None: mm or deg from the column's suffix.
+    Raises InputError naming the field and the bad value. [mm or deg, or ``unit``]
+    """
+    unit = unit or ("mm" if column.endswith("_mm") else "deg")
     if text is None or str(text).strip() == "":
         raise InputError(f"{column}: enter a number ({lb:g}..{ub:g} {unit})")
     try:
@@ -90,8 +174,15 @@ def parse_value(column: str, text, lb: float, ub: float) -> float:
     if not math.isfinite(v):
         raise InputError(f"{column} = {text!r} is not finite")
     if not lb <= v <= ub:
-        raise InputError(f"{column} = {v:g} is outside the paper's bounds {lb:g}..{ub:g} {unit}")
+        where = "the paper's bounds" if column in DESIGN_COLUMNS else "the range"
+        raise InputError(f"{column} = {v:g} is outside {where} {lb:g}..{ub:g} {unit}")
     return v
+
+
+def parse_rate(text) -> float:
+    """The typed planting rate: a number within :data:`RATE_BOUNDS`; InputError naming the bad
+    value. [plants/min]"""
+    return parse_value("planting rate", text, *RATE_BOUNDS, unit="plants/min")
 
 
 def failure_text(record: dict) -> str | None:

@@ -10,7 +10,7 @@ import json
 
 import numpy as np
 
-from study.app.explorer.design import ExplorerSettings
+from study.app.explorer.design import RATE_BOUNDS, ExplorerSettings
 from study.app.explorer.fronts import Front
 from study.inputs.designs import bounds_deg, design_source
 from study.model.units import DESIGN_COLUMNS
@@ -18,8 +18,12 @@ from study.model.units import DESIGN_COLUMNS
 #: Options of every interactive figure.
 GRAPH = {"responsive": True, "config": {"displaylogo": False}}
 
-#: The four figures of the design view: (id, height [px]).
-DESIGN_FIGURES = (("fig-path", 420), ("fig-mechanism", 470), ("fig-swing", 340), ("fig-velocity", 400))
+#: The figures of the design view: (id, height [px]): the path, the mechanism, the swing, the
+#: velocities, the drive torque and the shaking force.
+DESIGN_FIGURES = (
+    ("fig-path", 420), ("fig-mechanism", 470), ("fig-swing", 340), ("fig-velocity", 400), ("fig-torque", 360),
+    ("fig-shaking", 400),
+)  # fmt: skip
 
 
 def dom_id(kind: str, k: int) -> str:
@@ -29,7 +33,8 @@ def dom_id(kind: str, k: int) -> str:
 
 def page(settings: ExplorerSettings, starts: dict[str, np.ndarray], start: str, fronts: list[Front]):
     """The whole page: header, tabs, both views and the stores the callbacks share (``design``:
-    the design shown, ``open-request``: a front row to open, ``front-brush``: the brushed ranges)."""
+    the design shown, ``rate``: the planting rate shown [plants/min], ``open-request``: a front
+    row to open, ``front-brush``: the brushed ranges)."""
     from dash import dcc, html
 
     lb, ub = bounds_deg()
@@ -43,9 +48,10 @@ def page(settings: ExplorerSettings, starts: dict[str, np.ndarray], start: str, 
         [
             header(settings),
             tabs,
-            design_view(starts, start, lb, ub),
+            design_view(starts, start, lb, ub, settings.rate),
             front_view(fronts, settings),
             dcc.Store(id="design", data=design),
+            dcc.Store(id="rate", data=settings.rate),
             dcc.Store(id="open-request"),
             dcc.Store(id="front-brush", data={}),
             dcc.Store(id="design-view-shown"),  # written by assets/explorer.js
@@ -72,9 +78,9 @@ def header(settings: ExplorerSettings):
     )
 
 
-def design_view(starts: dict[str, np.ndarray], start: str, lb: np.ndarray, ub: np.ndarray):
-    """The controls (start design, 14 parameters, export) beside the results (the dead-point
-    message, the metrics panel and the four figures)."""
+def design_view(starts: dict[str, np.ndarray], start: str, lb: np.ndarray, ub: np.ndarray, rate: float):
+    """The controls (start design, planting rate [plants/min], 14 parameters, export) beside the
+    results (the dead-point message, the metrics panel and the figures)."""
     from dash import dcc, html
 
     x = starts[start]
@@ -92,6 +98,7 @@ def design_view(starts: dict[str, np.ndarray], start: str, lb: np.ndarray, ub: n
             html.Label("start from", htmlFor="start-design"),
             dcc.Dropdown(id="start-design", options=options, value=start, clearable=False),
             html.Div(id="design-label", className="label"),
+            rate_row(rate),
             *(parameter_row(k, lb[k], ub[k], x[k]) for k in range(len(DESIGN_COLUMNS))),
             html.H3("Export"),
             html.Div("--x for the command line:"),
@@ -100,6 +107,9 @@ def design_view(starts: dict[str, np.ndarray], start: str, lb: np.ndarray, ub: n
             html.Pre(id="export-toml", className="export"),
             html.Button("path of P as CSV", id="export-csv-button"),
             dcc.Download(id="export-csv"),
+            html.Button("workshop sheet (zip)", id="export-sheet-button", title=SHEET_HINT),
+            dcc.Download(id="export-sheet"),
+            dcc.Loading(html.Div(id="sheet-msg", className="label"), type="dot"),
         ],
     )
     figures = [dcc.Graph(id=i, style={"height": f"{h}px"}, **GRAPH) for i, h in DESIGN_FIGURES]
@@ -112,6 +122,33 @@ def design_view(starts: dict[str, np.ndarray], start: str, lb: np.ndarray, ub: n
         ],
     )
     return html.Div(id="design-view", className="design-view", children=[controls, results])
+
+
+#: What the sheet's button says on hover.
+SHEET_HINT = (
+    "the workshop sheet of the design shown at the rate shown: drawing (DXF, SVG), dimensions as made,"
+    " tolerances (study sheet); takes some seconds"
+)
+
+
+def rate_row(rate: float):
+    """The planting rate [plants/min] (the crank speed, one plant per turn; the spacing kept):
+    a text field within :data:`~study.app.explorer.design.RATE_BOUNDS` and its message line."""
+    from dash import dcc, html
+
+    lo, hi = RATE_BOUNDS
+    field = dcc.Input(
+        id="rate-input", type="text", debounce=True, size="8", value=f"{rate:g}", className="pinput"
+    )
+    return html.Div(
+        className="param",
+        children=[
+            html.Label("plants/min", htmlFor="rate-input", className="plabel", title="planting rate"),
+            html.Div(f"planting rate {lo:g}..{hi:g} (the crank speed [r/min])", className="label"),
+            field,
+            html.Div(id="rate-msg", className="pmsg"),
+        ],
+    )
 
 
 def parameter_row(k: int, lb: float, ub: float, value: float):

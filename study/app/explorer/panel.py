@@ -41,7 +41,28 @@ VERDICT_ROWS = (
     ("accept_vx", "horizontal velocity at the lowest point", ("vx_at_lowest_m_s",)),
     ("accept_transmission", "transmission angles", ("min_transmission_DEF_deg", "min_transmission_GHC_deg")),
     ("accept_height", "path height", ("height_mm",)),
+    ("accept_drive", "peak drive torque |T_AD + T_BF|{limit}", ("drive_torque_peak_N_m",)),
 )  # fmt: skip
+
+#: The dynamics metrics of a record (``study.model.dynamics.cycle_metrics``, the twenty of
+#: ``study.model.kernel_dynamics.DYNAMICS_METRICS``) as the drive's table shows them: (record
+#: key, label); the peak force of each pin A..H goes on one row (:data:`PIN_KEYS`).
+DRIVE_METRICS = (
+    ("drive_torque_peak_N_m", "drive torque T_AD + T_BF, peak |T|"),
+    ("drive_torque_min_N_m", "drive torque, smallest"),
+    ("drive_torque_max_N_m", "drive torque, largest"),
+    ("drive_torque_rms_N_m", "drive torque, rms over a turn"),
+    ("drive_torque_reversals", "sign changes of the drive torque per turn"),
+    ("crank_torque_peak_AD_N_m", "crank AD torque T_AD, peak"),
+    ("crank_torque_peak_BF_N_m", "crank BF torque T_BF, peak"),
+    ("pin_force_peak_N", "pin force, peak over all pins"),
+    ("shaking_force_peak_N", "shaking force on the frame, peak"),
+    ("shaking_moment_peak_N_m", "shaking moment about A, peak"),
+    ("drive_power_peak_W", "drive power, peak"),
+    ("kinetic_energy_fluctuation_J", "kinetic energy fluctuation over a turn"),
+)
+#: The record keys of the pins' peak forces, A..H. [N]
+PIN_KEYS = tuple(f"pin_force_peak_{p}_N" for p in "ABCDEFGH")
 
 #: Shown instead of the acceptance table when a record has no verdicts: the model computes them
 #: only with stage windows (``evaluate(..., stages=None)`` skips the stage metrics).
@@ -59,29 +80,44 @@ def number_text(v, digits: int = 2) -> str:
 
 def unit_of(key: str) -> str:
     """The unit a record key's suffix names (``_mm``: mm, ``_deg``: °, ``_m_s``: m/s, ...)."""
-    for suffix, unit in (("_mm", "mm"), ("_deg", "°"), ("_m_s2", "m/s²"), ("_m_s", "m/s")):
+    units = (("_mm", "mm"), ("_deg", "°"), ("_m_s2", "m/s²"), ("_m_s", "m/s"), ("_N_m", "N m"), ("_N", "N"),
+             ("_W", "W"), ("_J", "J"))  # fmt: skip
+    for suffix, unit in units:
         if key.endswith(suffix):
             return unit
     return ""
 
 
-def metrics_panel(rec: dict, goals: Goals = Goals(), hole_depths: tuple[float, float] | None = None) -> list:
+def metrics_panel(
+    rec: dict,
+    goals: Goals = Goals(),
+    hole_depths: tuple[float, float] | None = None,
+    rate: float | None = None,
+    drive_limit: float | None = None,
+) -> list:
     """The design view's tables of one record: f1..f5 against their goals, the path and stage
-    metrics, the acceptance criteria as pass/fail where the record has them, and g1..g4.
+    metrics, the acceptance criteria as pass/fail where the record has them, g1..g4, and the
+    drive's loads where the record has its dynamics.
 
     ``hole_depths`` are the planting depths [mm] the record's hole width was taken over, for the
     labels; None: those :func:`study.model.metrics.evaluate` takes without limits
-    (``Acceptance().hole_depths``). [units in the cells]
+    (``Acceptance().hole_depths``). ``rate`` [plants/min] and ``drive_limit`` (the acceptance's
+    peak drive torque [N m]) go into the labels where given. [units in the cells]
     """
     from dash import html
 
     lo, hi = Acceptance().hole_depths if hole_depths is None else hole_depths
-    depths = f"{lo:g}..{hi:g} mm"
-    return [
+    words = {"depths": f"{lo:g}..{hi:g} mm", "limit": ""}
+    if drive_limit is not None and math.isfinite(drive_limit):
+        words["limit"] = f" ≤ {drive_limit:.2f} N m"
+    tables = [
         html.Table(_objective_rows(rec, goals), className="tbl"),
-        html.Table(_metric_rows(rec, depths), className="tbl"),
-        html.Div([_acceptance_table(rec, depths), _constraints_line(rec)]),
+        html.Table(_metric_rows(rec, words["depths"]), className="tbl"),
+        html.Div([_acceptance_table(rec, words), _constraints_line(rec)]),
     ]
+    if "drive_torque_peak_N_m" in rec:
+        tables.append(_drive_table(rec, rate))
+    return tables
 
 
 def _objective_rows(rec: dict, goals: Goals) -> list:
@@ -123,7 +159,7 @@ def _metric_rows(rec: dict, depths: str) -> list:
     return rows
 
 
-def _acceptance_table(rec: dict, depths: str):
+def _acceptance_table(rec: dict, words: dict):
     """The verdicts with their metrics and the overall one (``m-accepted``); without verdicts in
     the record, :data:`NO_VERDICTS`."""
     from dash import html
@@ -134,9 +170,7 @@ def _acceptance_table(rec: dict, depths: str):
             vals = ", ".join(f"{number_text(rec[k], 3)} {unit_of(k)}" for k in keys if k in rec)
             ok = bool(rec[flag])
             verdict = html.Td("pass" if ok else "fail", id=f"m-{flag}", className="pass" if ok else "fail")
-            rows.append(
-                html.Tr([html.Td(label.format(depths=depths)), html.Td(vals, className="num"), verdict])
-            )
+            rows.append(html.Tr([html.Td(label.format(**words)), html.Td(vals, className="num"), verdict]))
     if not rows:
         return html.Div(NO_VERDICTS, className="label")
     ok = bool(rec.get("accepted", all(rec[f] for f, _, _ in VERDICT_ROWS if f in rec)))
@@ -144,6 +178,25 @@ def _acceptance_table(rec: dict, depths: str):
         "accepted" if ok else "not accepted", id="m-accepted", className="pass" if ok else "fail"
     )
     return html.Table([html.Tr([html.Th("acceptance"), html.Th("value"), overall]), *rows], className="tbl")
+
+
+def _drive_table(rec: dict, rate: float | None):
+    """The dynamics metrics of the record (:data:`DRIVE_METRICS`, the pins' peaks on one row),
+    headed by the planting rate they are taken at. [N, N m, W, J]"""
+    from dash import html
+
+    at = "" if rate is None else f" at {rate:g} plants/min"
+    rows = [html.Tr([html.Th(f"drive{at}"), html.Th("value")])]
+    for key, label in DRIVE_METRICS:
+        if key in rec:
+            digits = 0 if key == "drive_torque_reversals" else 2
+            text = f"{number_text(rec[key], digits)} {unit_of(key)}".strip()
+            cell = html.Td(text, id=f"m-{key}", className="num")
+            rows.append(html.Tr([html.Td(label), cell]))
+    pins = [html.Span(f"{k[15]} {number_text(rec[k], 1)}  ", id=f"m-{k}") for k in PIN_KEYS if k in rec]
+    if pins:
+        rows.append(html.Tr([html.Td("peak force of each pin [N]"), html.Td(pins, className="num")]))
+    return html.Table(rows, className="tbl", id="drive-table")
 
 
 def _constraints_line(rec: dict):
