@@ -330,7 +330,7 @@ def drive_torque_figure(curves: pd.DataFrame, windows: dict[str, tuple[float, fl
                  "showarrow": True, "arrowhead": 2, "ax": 40, "ay": -25, "font": {"color": color}}
             )  # fmt: skip
     layout = _layout(
-        "Drive torque T_AD + T_BF over the crank cycle",
+        "Drive torque T_AD + T_BF",
         xaxis=_axis("crank angle θ3 [deg]", range=[0, 360], dtick=45),
         yaxis=_axis("drive torque T_AD + T_BF [N m]", zeroline=True, zerolinecolor=GREY),
         shapes=_stage_shapes(windows) if windows else [],
@@ -357,9 +357,9 @@ def shaking_force_figure(curves: pd.DataFrame) -> dict:
              "name": f"{rate:g} plants/min", "line": {"color": color, "width": 1.5}}
         )  # fmt: skip
     layout = _layout(
-        "Shaking force on the frame (tip of the vector) [N]",
+        "Shaking force on the frame: tip of the vector, |F| [N]",
         polar={"angularaxis": {"direction": "counterclockwise", "rotation": 0, "dtick": 45},
-               "radialaxis": {"title": {"text": "|F| [N]"}, "angle": 90}},
+               "radialaxis": {"angle": 90, "tickfont": {"size": 9}}},
         showlegend=True,
     )  # fmt: skip
     return {"data": data, "layout": layout}

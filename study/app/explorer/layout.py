@@ -70,7 +70,8 @@ def header(settings: ExplorerSettings):
         children=[
             html.H2("Double five-bar planting mechanism: design explorer"),
             html.Div(
-                f"configuration: {settings.config or 'paper defaults'}; results: {settings.data}/;"
+                f"configuration: {settings.config or settings.configuration.source or 'packaged'};"
+                f" results: {settings.data}/;"
                 f" {settings.samples} crank samples per revolution; lengths mm, angles deg",
                 className="label",
             ),

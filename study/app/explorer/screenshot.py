@@ -67,10 +67,10 @@ def chromium_driver(profile: Path, size: tuple[int, int] = WINDOW, downloads: Pa
     return driver
 
 
-#: True when the design view shows a design: its metrics, the four figures drawn, the path's
+#: True when the design view shows a design: its metrics, its six figures drawn, the path's
 #: notes (H, d1, d2) written and no component waiting for a callback.
 _DESIGN_READY = """
-const figs = ['fig-path', 'fig-mechanism', 'fig-swing', 'fig-velocity'];
+const figs = ['fig-path', 'fig-mechanism', 'fig-swing', 'fig-velocity', 'fig-torque', 'fig-shaking'];
 const drawn = figs.every(id => {
   const gd = document.querySelector('#' + id + ' .js-plotly-plot');
   return gd && gd._fullLayout && gd.data && gd.data.length > 0;
