@@ -254,6 +254,7 @@ CRITERIA = {
     "accept_vx": "horizontal speed at the lowest point",
     "accept_transmission": "transmission angles",
     "accept_height": "path height",
+    "accept_drive": "peak drive torque",
 }
 #: the metric rows: column, label, limit or goal (from the configuration), format
 METRIC_ROWS = [
@@ -274,6 +275,7 @@ METRIC_ROWS = [
     ("vx_at_lowest_m_s", "horizontal speed at a [m/s]", "|vx| <= {vx_limit:.3f}", "{:.4f}"),
     ("min_transmission_DEF_deg", "min transmission angle DEF [deg]", ">= {min_transmission_deg}", "{:.3f}"),
     ("min_transmission_GHC_deg", "min transmission angle GHC [deg]", ">= {min_transmission_deg}", "{:.3f}"),
+    ("drive_torque_peak_N_m", "peak drive torque [N m]", "<= {drive_limit:.2f}", "{:.2f}"),
 ]
 
 
@@ -290,13 +292,16 @@ LIMITS = {
     "a_vx": "speed at a",
     "a_transmission": "transmission angle",
     "a_height": "path height",
+    "a_drive": "peak drive torque",
 }
 
 
-def _limits(cfg_settings: dict, v_m_s: float) -> dict:
-    a, g = cfg_settings["acceptance"], cfg_settings["goals"]
+def _limits(cfg) -> dict:
+    """The configuration's goals and limits as the metric rows write them (the drive's resolved)."""
+    a, g = cfg["acceptance"], cfg["goals"]
     d0, d1 = a["hole_depths_mm"]
-    return {**a, **g, "d0": d0, "d1": d1, "vx_limit": a["vx_max_share_of_forward_speed"] * abs(v_m_s)}
+    vx = a["vx_max_share_of_forward_speed"] * abs(cfg.mechanism.v * 1e-3)
+    return {**a, **g, "d0": d0, "d1": d1, "vx_limit": vx, "drive_limit": cfg.acceptance.drive_torque_peak_max}
 
 
 def _broken(ev: dict) -> list[str]:
@@ -363,7 +368,7 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     out.append(("table", ["parameter", "unit", "exact", "nearest step", "as made", "made - exact"], rows))
     # metrics
     out.append(("h2", "Metrics and verdicts (re-evaluated for the design as made)"))
-    lim = _limits(cfg.as_dict(), cfg.mechanism.v * 1e-3)
+    lim = _limits(cfg)
     keys = ["exact"] + ([] if r.nearest_accepted else ["nearest"]) + ["made"]
     names = {"exact": "exact", "nearest": "nearest step", "made": "as made"}
     head = ["quantity", "goal or limit", *(names[k] for k in keys), "made - exact"]
