@@ -138,7 +138,7 @@ def section(res, fig_dir: Path) -> list[str]:
     paragraph beside the numbers it states; every number is computed here from the stored rows
     and the model, none typed."""
     cfg = res.cfg
-    rec_x = design_deg_from_row(res.rec.iloc[0], "recommended.parquet")
+    rec_x = design_deg_from_row(res.rec.iloc[0], "the recommended design")
     designs = {"paper-x": named_design_deg("paper-x"), "recommended": rec_x}
     md = ["## What it takes to drive it: kinetostatics", ""]
     md += [

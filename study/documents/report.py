@@ -531,7 +531,7 @@ def questions_section(root: Path) -> list[str]:
     """The open questions of issue 11, answered from ``make questions`` (when it was run)."""
     from study.experiments.questions import summary_lines
 
-    path = root / "questions" / "questions.parquet"
+    path = Layout(root).questions
     head = ["## The open questions: an accepted design that meets all five goals?", ""]
     if not path.exists():
         return head + ["Not searched yet: run `make questions` (a few minutes), then `make report`.", ""]

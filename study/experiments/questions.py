@@ -3,13 +3,17 @@
 1. Within the paper's bounds, is there an **accepted** design that **meets all five goals**?
 2. Is there one that **beats paper-x everywhere** (better in f1..f5, no worse in any acceptance
    metric) and meets all five goals?
+3. Is there one that **beats paper-x everywhere, the drive included** (issue 19: better in f1..f5,
+   no worse in any acceptance metric, nor in peak drive torque, peak shaking force and largest pin
+   force, ties 1 %), whether or not it meets the goals?
 
-Both are goal-attainment problems under constraints: minimise the achievement-scalarising
+All three are goal-attainment problems under constraints: minimise the achievement-scalarising
 function ASF(x) = max_i (f_i(x) - t_i) / (w_i s_i) (the targets t: f = 0 for question 1,
-min(f_paper-x, 0) for question 2; s the hybrid phase's scales, w the Das-Dennis directions of the
-study's hybrid phase), subject to the dead-point constraints, the acceptance criteria (graded,
-as in the engineering study) and, for question 2, "no worse than paper-x" in each acceptance
-metric as graded constraints too. ASF <= 0 answers yes. The search is the study's vectorised
+min(f_paper-x, 0) for question 2, f_paper-x for question 3; s the hybrid phase's scales, w the
+Das-Dennis directions of the study's hybrid phase), subject to the dead-point constraints, the
+acceptance criteria (graded, as in the engineering study, the drive's limit included) and, for
+questions 2 and 3, "no worse than paper-x" in each acceptance metric and the drive's three as
+graded constraints too. ASF <= 0 answers yes (question 3: < 0). The search is the study's vectorised
 DE/rand/1/bin (``study.search.hybrid.de_phase``) from random starts, several seeds; no paper design
 is used as a start. Then the bounds the best design presses against are widened (by
 ``widen`` of their range, on the pressed side) and the search is run again: how the answer
@@ -91,11 +95,11 @@ def search(cfg, question: int, s: QuestionsSettings, xl=None, xu=None) -> list[d
     from study.search.hybrid import de_phase, hybrid_directions
 
     f_paper = make_problem(cfg).f_paper
-    target = np.zeros(5) if question == 1 else np.minimum(f_paper, 0.0)
+    target = {1: np.zeros(5), 2: np.minimum(f_paper, 0.0), 3: f_paper}[question]
     scales = hybrid_directions(cfg) * np.asarray(cfg["hybrid"]["scales"], dtype=float)
     out = []
     for seed in s.seeds:
-        p = TargetProblem(cfg, target, everywhere=question == 2, xl=xl, xu=xu)
+        p = TargetProblem(cfg, target, everywhere=question in (2, 3), xl=xl, xu=xu)
         rng = np.random.default_rng(seed)
         D = len(scales)
         start = p.xl + rng.random((D, s.pop_size, p.n_var)) * (p.xu - p.xl)
@@ -120,14 +124,14 @@ def search(cfg, question: int, s: QuestionsSettings, xl=None, xu=None) -> list[d
 
 
 def run_questions(cfg, s: QuestionsSettings = QuestionsSettings()) -> pd.DataFrame:
-    """Both questions within the paper's bounds, then with the bounds the best design of the
+    """Every question within the paper's bounds, then with the bounds the best design of the
     first pass presses against widened; the best design of every seed, with its stored columns."""
     from study.results.rows import design_frame
 
     base = make_problem(cfg)
     lb, ub = base.xl, base.xu
     rows, designs = [], []
-    for question in (1, 2):
+    for question in QUESTIONS:
         widened = ""
         for bounds in ("paper", "widened"):
             xl, xu = lb.copy(), ub.copy()
@@ -165,23 +169,29 @@ def run_questions(cfg, s: QuestionsSettings = QuestionsSettings()) -> pd.DataFra
 
 
 def write_questions(cfg, root, s: QuestionsSettings = QuestionsSettings()):
-    """Run both questions and write ``root/questions/questions.parquet`` (settings and seeds in
-    its metadata)."""
+    """Run every question and write ``root/questions/questions.parquet`` (settings, seeds and
+    paper-x's drive in its metadata)."""
     from dataclasses import asdict
-    from pathlib import Path
 
+    from study.results.layout import Layout
+    from study.results.rows import reference_row
     from study.results.store import versions, write_parquet
 
     df = run_questions(cfg, s)
+    paper = reference_row(cfg)
     meta = {"settings": asdict(s), "config": cfg.as_dict(), "versions": versions(),
-            "evaluations": int(df["evaluations"].sum()) if len(df) else 0}  # fmt: skip
-    return write_parquet(df, Path(root) / "questions" / "questions.parquet", meta)
+            "evaluations": int(df["evaluations"].sum()) if len(df) else 0,
+            "paper_x": {k: float(paper[k]) for k in DRIVE}}  # fmt: skip
+    return write_parquet(df, Layout(root).questions, meta)
 
 
 QUESTIONS = {
     1: "an accepted design that meets all five goals (targets f = 0)",
     2: "a design that beats paper-x everywhere and meets all five goals (targets min(f_paper-x, 0))",
+    3: "a design that beats paper-x everywhere, the drive included (targets f_paper-x)",
 }
+#: the drive's criteria of question 3, compared with paper-x's in the answer
+DRIVE = ("drive_torque_peak_N_m", "shaking_force_peak_N", "pin_force_peak_N")
 
 
 def summary_lines(df: pd.DataFrame, meta: dict) -> list[str]:
@@ -207,6 +217,9 @@ def summary_lines(df: pd.DataFrame, meta: dict) -> list[str]:
                 f" height {best['height_mm']:.0f} mm, accepted {bool(best['accepted'])}; presses"
                 f" against: {best['pressed_bounds'] or 'no bound'}."
             )
+            if q == 3 and "paper_x" in meta:
+                drive = ", ".join(f"{k} {best[k]:.2f} (paper-x {meta['paper_x'][k]:.2f})" for k in DRIVE)
+                lines.append(f"  Its drive: {drive}.")
     lines.append(
         f"(DE/rand/1/bin from random starts along the hybrid phase's directions, {s['pop_size']} designs"
         f" each, {s['n_gen']} generations, and {s.get('attainment_populations', 0)} populations along the"
