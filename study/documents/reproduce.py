@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from study.inputs.designs import named_design_deg, paper_reported
+from study.model.hole import hole_width_at_depth
 from study.model.kinematics import Mechanism, crank_grid, solve
-from study.model.metrics import DEG, Goals, Stages, crank_window, evaluate, hole_width, swing_angle
+from study.model.metrics import DEG, Goals, Stages, crank_window, evaluate, swing_angle
 from study.model.records import columns, cycle_columns, depths_label
 from study.model.units import to_core
 from study.results.store import write_text_atomic
@@ -79,7 +80,7 @@ def hole_widths(x, mechanism, depth_min, depth_max, samples=FINE_SAMPLES, step=0
     """Entry-exit distance over planting depths depth_min..depth_max. [mm] -> (depths, widths)"""
     kin = solve(x, crank_grid(samples), mechanism)
     depths = np.arange(depth_min, depth_max + 1e-9, step)
-    return depths, np.array([hole_width(kin, h)[0] for h in depths])
+    return depths, np.array([hole_width_at_depth(kin, h)[0] for h in depths])
 
 
 def _rel(model: float, paper: float) -> float:
@@ -112,7 +113,11 @@ def reproduction() -> tuple[list[dict], dict[str, str]]:
 
 
 def _explanations(rows: list[dict], values: dict) -> dict[str, str]:
-    """Explanations for every figure off by more than 5 % (or not 0 where the paper says 0)."""
+    """Explanations for every figure off by more than 5 % (or not 0 where the paper says 0).
+
+    Long because it is a table of text: one explanation per reported quantity where this model
+    and the paper differ, each with its evidence.
+    """
     rep = paper_reported()
     out: dict[str, str] = {}
     px = values["paper-x"]

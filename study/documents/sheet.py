@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import base64
 import html
-import importlib.util
 import json
 import os
 import shutil
@@ -222,15 +221,12 @@ LOAD_ROWS = {
 }
 
 
-def made_dynamics(x: np.ndarray, cfg: Config) -> dict | None:
-    """Link masses and peak loads of one design (core units (1, 14) or (14,)) where the model has
-    a mass model (``study.model.dynamics``; the configuration's ``mass`` model, else its
-    defaults); None where it has none. [kg, N, N m, W]"""
-    if importlib.util.find_spec("study.model.dynamics") is None:
-        return None
+def made_dynamics(x: np.ndarray, cfg: Config) -> dict:
+    """Link masses and peak loads of one design (core units (1, 14) or (14,)) with the
+    configuration's mass model (``study.model.dynamics``). [kg, N, N m, W]"""
     from study.model import dynamics
 
-    mass = getattr(cfg, "mass", None) or dynamics.MassModel()
+    mass = cfg.mass
     kin = solve(np.atleast_2d(x), crank_grid(cfg.samples), cfg.mechanism)
     masses = {name: float(np.ravel(b.mass)[0]) for name, b in dynamics.bodies(kin, mass).items()}
     metrics = dynamics.cycle_metrics(kin, mass)
@@ -258,6 +254,7 @@ CRITERIA = {
     "accept_vx": "horizontal speed at the lowest point",
     "accept_transmission": "transmission angles",
     "accept_height": "path height",
+    "accept_drive": "peak drive torque",
 }
 #: the metric rows: column, label, limit or goal (from the configuration), format
 METRIC_ROWS = [
@@ -278,6 +275,7 @@ METRIC_ROWS = [
     ("vx_at_lowest_m_s", "horizontal speed at a [m/s]", "|vx| <= {vx_limit:.3f}", "{:.4f}"),
     ("min_transmission_DEF_deg", "min transmission angle DEF [deg]", ">= {min_transmission_deg}", "{:.3f}"),
     ("min_transmission_GHC_deg", "min transmission angle GHC [deg]", ">= {min_transmission_deg}", "{:.3f}"),
+    ("drive_torque_peak_N_m", "peak drive torque [N m]", "<= {drive_limit:.2f}", "{:.2f}"),
 ]
 
 
@@ -294,13 +292,16 @@ LIMITS = {
     "a_vx": "speed at a",
     "a_transmission": "transmission angle",
     "a_height": "path height",
+    "a_drive": "peak drive torque",
 }
 
 
-def _limits(cfg_settings: dict, v_m_s: float) -> dict:
-    a, g = cfg_settings["acceptance"], cfg_settings["goals"]
+def _limits(cfg) -> dict:
+    """The configuration's goals and limits as the metric rows write them (the drive's resolved)."""
+    a, g = cfg["acceptance"], cfg["goals"]
     d0, d1 = a["hole_depths_mm"]
-    return {**a, **g, "d0": d0, "d1": d1, "vx_limit": a["vx_max_share_of_forward_speed"] * abs(v_m_s)}
+    vx = a["vx_max_share_of_forward_speed"] * abs(cfg.mechanism.v * 1e-3)
+    return {**a, **g, "d0": d0, "d1": d1, "vx_limit": vx, "drive_limit": cfg.acceptance.drive_torque_peak_max}
 
 
 def _broken(ev: dict) -> list[str]:
@@ -317,7 +318,12 @@ def _verdict(ev: dict) -> str:
 
 def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     """The page as a list of blocks: ("h1"|"h2"|"p", text), ("table", header, rows),
-    ("img", file name, alt text). Markdown and HTML are written from the same list."""
+    ("img", file name, alt text). Markdown and HTML are written from the same list.
+
+    Long because it is the sheet's page in order (provenance, dimensions, metrics, rounding,
+    pivots, tolerances, loads, figures); every block is one paragraph of the workshop's page
+    beside the numbers it shows.
+    """
     s, r, ev = d.settings, d.rounding, d.evaluations
     out: list[tuple] = [("h1", f"Workshop sheet: {d.source.label}")]
     prov = [*d.source.lines, ("configuration", d.config_source), ("model", f"study {__version__}"),
@@ -362,7 +368,7 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     out.append(("table", ["parameter", "unit", "exact", "nearest step", "as made", "made - exact"], rows))
     # metrics
     out.append(("h2", "Metrics and verdicts (re-evaluated for the design as made)"))
-    lim = _limits(cfg.as_dict(), cfg.mechanism.v * 1e-3)
+    lim = _limits(cfg)
     keys = ["exact"] + ([] if r.nearest_accepted else ["nearest"]) + ["made"]
     names = {"exact": "exact", "nearest": "nearest step", "made": "as made"}
     head = ["quantity", "goal or limit", *(names[k] for k in keys), "made - exact"]
