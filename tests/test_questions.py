@@ -22,12 +22,14 @@ def cfg():
 
 
 def test_no_worse_margins_are_the_everywhere_test(cfg):
-    """The graded constraints of question 2 hold exactly where the study's verdict does."""
+    """The graded constraints of questions 2 and 3 hold exactly where the study's verdict does."""
     p = TargetProblem(cfg, np.zeros(5), everywhere=True)
     x = random_designs(400, np.random.default_rng(3))
-    _, _, A = p.inner._kernel(x)
+    _, G, A = p.inner._kernel(x)
+    assert len(p.constraint_names) == G.shape[1] + A.shape[1]
     margins = p.no_worse_margins(A)
-    assert np.isfinite(margins[np.isfinite(A).all(axis=1)]).all()
+    assert np.isfinite(margins).all()  # a design without dynamics (nan) gets a finite violation
+    assert np.all(margins[~np.isfinite(A).all(axis=1)].max(axis=1) > 0)
     np.testing.assert_array_equal(np.all(margins <= 0, axis=1), no_worse_everywhere_core(A, p.inner.a_paper))
 
 
@@ -40,18 +42,22 @@ def test_pressed_bounds():
 
 
 @pytest.mark.slow
-def test_a_small_search_answers_both_questions(cfg):
+def test_a_small_search_answers_every_question(cfg):
     df = run_questions(cfg, QuestionsSettings(seeds=(1,), n_gen=30))
-    assert set(df["question"]) <= {1, 2}
+    # every question has its best design: a feasible one, else the least violating
+    assert set(df["question"]) == {1, 2, 3}
     for _, r in df.iterrows():
         assert r["evaluations"] > 0 and np.isfinite(r["asf"])
         if r["feasible"]:
-            assert r["accepted"]  # the search holds the acceptance criteria as constraints
+            assert r["accepted"] and r["violation"] == 0 and r["violated"] == ""
+        else:  # what it violates, named, with the margins that add up to its violation
+            margins = [float(v.split("=")[1]) for v in r["violated"].split()]
+            assert margins and sum(margins) == pytest.approx(r["violation"], rel=1e-2, abs=1e-3)
         for i in range(1, 6):
             assert r[f"miss_f{i}"] == pytest.approx(r[f"f{i}"] - r[f"target_f{i}"])
     meta = {"settings": {"pop_size": 40, "n_gen": 30, "seeds": [1], "pressed": 0.01, "widen": 0.25}}
     text = "\n".join(summary_lines(df, meta))
-    assert "Question 1" in text and "Question 2" in text
+    assert "Question 1" in text and "Question 2" in text and "Question 3" in text
 
 
 def test_the_search_also_follows_the_goal_attainment_direction(cfg):

@@ -3,6 +3,7 @@ tolerances at their edges, the nearest accepted rounding, bad input."""
 
 import dataclasses
 import json
+import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -22,11 +23,26 @@ from study.model.records import columns
 from study.model.units import DESIGN_COLUMNS, to_core
 from study.results.store import write_parquet
 
-TINY = Path(__file__).with_name("tiny_study.toml")
+#: the tiny configuration with the drive's limit out of the way: paper-x sits exactly on its own
+#: peak torque (the default limit), which would make every tolerance of paper-x zero and its
+#: rounding a question of the drive alone; the drive's verdict is tested on its own below
+TINY = Path(tempfile.mkdtemp(prefix="sheet-config-")) / "tiny_sheet.toml"
+TINY.write_text(
+    Path(__file__).with_name("tiny_study.toml").read_text()
+    + "\n[acceptance]\ndrive_torque_peak_max_N_m = 1000.0\n"
+)
 
 #: paper-x rounded to 0.5 mm / 0.5 deg: the paper's printed design but alpha 3.5 (not 3), beta 8.5 (not 8)
 PAPER_X_MADE = [198.0, 50.5, 29.5, 196.0, 106.5, 52.0, 391.0, 410.0, 97.0, 45.0, 241.0, 3.5, 8.5, 172.5]
 COPIES = "200"  # Monte Carlo copies of the CLI runs: cheap
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    """The sheet tests' configuration (``TINY`` above, not the conftest's)."""
+    from study.inputs.config import load_config
+
+    return load_config(TINY)
 
 
 @pytest.fixture(scope="module")
@@ -322,3 +338,13 @@ def test_the_packaged_sheet_section_states_the_settings_defaults():
     from study.inputs.sheet_settings import SheetSettings
 
     assert load_config()["sheet"] == dataclasses.asdict(SheetSettings())
+
+
+def test_the_drive_limit_can_break_a_rounding(tmp_path):
+    """With the default limit (paper-x's own peak torque) rounding paper-x to the nearest 0.5
+    breaks the drive's verdict (its peak rises above paper-x's), and the sheet names it."""
+    out = tmp_path / "px"
+    assert main(["sheet", "--design", "paper-x", "--out", str(out), "--tolerance-samples", "50"]) == 0
+    text = (out / "sheet.md").read_text()
+    assert "Rounding to the nearest step breaks acceptance (peak drive torque)" in text
+    assert "| peak drive torque [N m] |" in text

@@ -31,8 +31,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from study.model.metrics import constraint_names
 from study.model.units import DESIGN_COLUMNS, from_core
-from study.search.pareto import no_worse_margins
+from study.search.pareto import EVERYWHERE, no_worse_margins
 from study.search.problem import make_problem
 
 
@@ -64,6 +65,13 @@ class TargetProblem:
         self.xu = self.inner.xu if xu is None else xu
         self.n_var = self.inner.n_var
         self.n_evals = 0
+
+    @property
+    def constraint_names(self) -> tuple[str, ...]:
+        """Names of the columns of G: the engineering problem's, then "no worse than paper-x"
+        (``worse_than_paper_<metric>``) for the everywhere questions."""
+        names = constraint_names(self.inner.goals, self.inner.acceptance)
+        return names + tuple(f"worse_than_paper_{m}" for m in EVERYWHERE) if self.everywhere else names
 
     def no_worse_margins(self, A: np.ndarray) -> np.ndarray:
         """Graded "no worse than paper-x" margins (``study.search.pareto.no_worse_margins``). [-] (N, 9)"""
@@ -103,24 +111,32 @@ def search(cfg, question: int, s: QuestionsSettings, xl=None, xu=None) -> list[d
         rng = np.random.default_rng(seed)
         D = len(scales)
         start = p.xl + rng.random((D, s.pop_size, p.n_var)) * (p.xu - p.xl)
-        winners = list(de_phase(p, start, scales, s.n_gen, rng))
+        winners = list(de_phase(p, start, scales, s.n_gen, rng, least_violating=True))
         n = s.attainment_populations if "attainment_scales" in cfg["hybrid"] else 0
         if n and s.attainment_n_gen:  # the goal-attainment direction, as the engineering study's
             start = p.xl + rng.random((n, s.pop_size, p.n_var)) * (p.xu - p.xl)
             att = np.tile(np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float), (n, 1))
-            winners += list(de_phase(p, start, att, s.attainment_n_gen, rng))
+            winners += list(de_phase(p, start, att, s.attainment_n_gen, rng, least_violating=True))
         searched = p.n_evals  # the search's evaluations (the winners' look below is not one)
         if len(winners) == 0:
             out.append({"seed": seed, "x": None, "evaluations": searched, "target": target})
             continue
         F, G = p.evaluate_fg(np.asarray(winners))
         feasible = np.all(G <= 0, axis=1)
+        cv = np.sum(np.maximum(G, 0.0), axis=1)
         asf = np.max(F / np.asarray(cfg["hybrid"]["scales"]), axis=1)  # equal weights: the answer
-        asf = np.where(feasible, asf, np.inf)
-        k = int(np.argmin(asf))
+        # the best feasible design; without one, the least violating (how close the search came)
+        k = int(np.argmin(np.where(feasible, asf, np.inf))) if feasible.any() else int(np.argmin(cv))
+        violated = " ".join(f"{n}={v:+.3f}" for n, v in zip(p.constraint_names, G[k]) if v > 0)
         out.append({"seed": seed, "x": np.asarray(winners)[k], "evaluations": searched, "target": target,
-                    "asf": float(asf[k]), "feasible": bool(feasible[k])})  # fmt: skip
+                    "asf": float(asf[k]), "feasible": bool(feasible[k]), "violation": float(cv[k]),
+                    "violated": violated})  # fmt: skip
     return out
+
+
+def _closest(row: dict) -> tuple:
+    """Order of the best rows: feasible first, by their ASF; then by the smallest violation."""
+    return (not row["feasible"], row["asf"] if row["feasible"] else row["violation"])
 
 
 def run_questions(cfg, s: QuestionsSettings = QuestionsSettings()) -> pd.DataFrame:
@@ -137,7 +153,8 @@ def run_questions(cfg, s: QuestionsSettings = QuestionsSettings()) -> pd.DataFra
             xl, xu = lb.copy(), ub.copy()
             if bounds == "widened":
                 done = [r for r in rows if r["question"] == question]
-                if not done or not (widened := min(done, key=lambda r: r["asf"])["pressed_bounds"]):
+                best = min(done, key=_closest, default=None)
+                if best is None or not (widened := best["pressed_bounds"]):
                     continue
                 span = ub - lb
                 for name in widened.split():
@@ -153,7 +170,7 @@ def run_questions(cfg, s: QuestionsSettings = QuestionsSettings()) -> pd.DataFra
                 x_deg = from_core(r["x"])
                 row = {"question": question, "bounds": bounds, "widened_bounds": widened,
                        "seed": r["seed"], "evaluations": r["evaluations"], "asf": r["asf"],
-                       "feasible": r["feasible"],
+                       "feasible": r["feasible"], "violation": r["violation"], "violated": r["violated"],
                        "pressed_bounds": " ".join(pressed_bounds(x_deg, from_core(xl), from_core(xu),
                                                                  s.pressed))}  # fmt: skip
                 row.update({f"target_f{i + 1}": t for i, t in enumerate(r["target"])})
@@ -204,7 +221,19 @@ def summary_lines(df: pd.DataFrame, meta: dict) -> list[str]:
             lines.append(f"- Question {q} ({what}): no feasible design found in the search.")
             continue
         for bounds, g in d.groupby("bounds", sort=False):
-            best = g.loc[g["asf"].idxmin()]
+            ok = g[g["feasible"]] if "feasible" in g else g
+            if ok.empty:  # no feasible design: the least violating, and what it violates
+                best = g.loc[g["violation"].idxmin()]
+                lines.append(
+                    f"- Question {q} ({what}), {'the paper' if bounds == 'paper' else 'widened'} bounds:"
+                    f" **no feasible design** in {len(g)} seeds x {int(g['evaluations'].iloc[0]):,}"
+                    f" evaluations. The least violating (violation {best['violation']:.3f}) misses:"
+                    f" {best['violated']}; its f - target: "
+                    + ", ".join(f"f{i} {best[f'miss_f{i}']:+.2f}" for i in range(1, 6))
+                    + f"; presses against: {best['pressed_bounds'] or 'no bound'}."
+                )
+                continue
+            best = ok.loc[ok["asf"].idxmin()]
             yes = bool(best["asf"] <= 0)
             miss = ", ".join(f"f{i} {best[f'miss_f{i}']:+.2f}" for i in range(1, 6))
             where = (

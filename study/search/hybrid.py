@@ -151,6 +151,7 @@ def de_phase(
     n_gen: int,
     rng: np.random.Generator,
     on_generation=None,
+    least_violating: bool = False,
 ) -> np.ndarray:
     """Minimise ASF_d(x) = max_i f_i(x) / scales_d,i along D directions at once (DE/rand/1/bin).
 
@@ -169,6 +170,9 @@ def de_phase(
         w_d s per direction: the ASF's divisors. [mm, mm, mm, deg, deg]
     on_generation : callable, optional
         Called as ``on_generation(k)`` after the evaluation of generation k = 1 .. n_gen.
+    least_violating : bool
+        A direction without a feasible design gives its least violating one (the smallest
+        constraint violation) instead of none: how close a search came (``make questions``).
 
     Returns
     -------
@@ -212,6 +216,8 @@ def de_phase(
         ok = np.flatnonzero(cv[d] <= 0)
         if ok.size:
             winners.append(X[d, ok[np.argmin(asf[d, ok])]])
+        elif least_violating:
+            winners.append(X[d, np.argmin(cv[d])])
     return np.array(winners) if winners else np.empty((0, n_var))
 
 

@@ -66,11 +66,14 @@ def no_worse_margins(A: np.ndarray, ref: np.ndarray) -> np.ndarray:
     """ "No worse than paper-x" as graded constraints on the kernel's acceptance metrics (N, 9)
     against paper-x's (9,): (value - (paper-x's + tie)) / scale, reversed for the transmission
     angles, the scale paper-x's value (at least the tie). <= 0 holds exactly where
-    :func:`no_worse_everywhere_core` does. [-] (N, 9)"""
+    :func:`no_worse_everywhere_core` does; 1 (a fixed violation) where a metric is nan (the
+    dynamics of a design that cannot be assembled at every sample), so that a search's constraint
+    violation stays finite while the dead-point constraints lead it back. [-] (N, 9)"""
     cols = []
     for col, (better, t, kind) in EVERYWHERE.items():
         v, r = _values(A, ref, col)
         t = tie(r, t, kind)
         scale = max(abs(r), t, 1e-3)
-        cols.append((v - r - t) / scale if better == "lower" else (r - t - v) / scale)
+        margin = (v - r - t) / scale if better == "lower" else (r - t - v) / scale
+        cols.append(np.where(np.isnan(v), 1.0, margin))
     return np.stack(cols, axis=1)
