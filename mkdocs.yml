@@ -63,6 +63,7 @@ nav:
       - study.errors: api/study.errors.md
       - study.model:
           - study.model: api/study.model.md
+          - study.model.compiled: api/study.model.compiled.md
           - study.model.dynamics: api/study.model.dynamics.md
           - study.model.hole: api/study.model.hole.md
           - study.model.kernel: api/study.model.kernel.md

@@ -20,6 +20,9 @@ import math
 import numba as nb
 import numpy as np
 
+from study.model.compiled import JIT as _JIT
+from study.model.compiled import cdyad as _cdyad
+from study.model.compiled import dyad_rates
 from study.model.dynamics import MassModel
 from study.model.hole import HOLE_DEPTH_TOL, HOLE_DEPTHS, hole_depth_nodes
 from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
@@ -44,7 +47,6 @@ from study.model.refine import (
 )
 
 _TWO_PI = 2.0 * math.pi
-_JIT = {"cache": True, "error_model": "numpy"}
 _acute = nb.njit(inline="always", **_JIT)(acute_transmission)
 _margins = nb.njit(**_JIT)(acceptance_margins)
 
@@ -113,31 +115,10 @@ def _parabolic(ym, y0, yp, sign):
 
 
 @nb.njit(inline="always", **_JIT)
-def _cdyad(P0, P1, r0, r1, sigma):
-    d = P1 - P0
-    dist = abs(d)
-    a = (r0 * r0 - r1 * r1 + dist * dist) / (2.0 * dist)
-    margin = (r0 * r0 - a * a) / (r0 * r0)
-    h = r0 * math.sqrt(max(margin, 0.0))
-    return P0 + (a + 1j * sigma * h) * (d / dist), margin
-
-
-@nb.njit(inline="always", **_JIT)
-def _cross(p, q):
-    return p.real * q.imag - p.imag * q.real
-
-
-@nb.njit(inline="always", **_JIT)
 def _rates(Q, P0, vP0, aP0, P1, vP1, aP1):
     """Angular velocity and acceleration of the link P0-Q (``kinematics._dyad_rates``)."""
-    u = 1j * (Q - P0)
-    w = -1j * (Q - P1)
-    det = _cross(u, w)
-    rhs = vP1 - vP0
-    w0 = _cross(rhs, w) / det
-    w1 = _cross(u, rhs) / det
-    rhs = aP1 - aP0 + w0 * w0 * (Q - P0) - w1 * w1 * (Q - P1)
-    return w0, _cross(rhs, w) / det
+    w0, _, a0, _ = dyad_rates(Q, P0, vP0, aP0, P1, vP1, aP1)
+    return w0, a0
 
 
 @nb.njit(**_JIT)

@@ -20,10 +20,12 @@ import math
 import numba as nb
 import numpy as np
 
+from study.model.compiled import JIT as _JIT
+from study.model.compiled import cdyad as _dyad
+from study.model.compiled import cross as _cross
+from study.model.compiled import dyad_rates as _rates
 from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism, as_design_array, crank_grid
-
-_JIT = {"cache": True, "error_model": "numpy"}
 
 #: the kernel's dynamics metrics, in the order of its output columns (``dynamics.cycle_metrics``'s
 #: keys, units in the names)
@@ -36,35 +38,6 @@ DYNAMICS_METRICS = (
 )  # fmt: skip
 _K = len(DYNAMICS_METRICS)
 _MM = 1e-3  # m per mm
-
-
-@nb.njit(inline="always", **_JIT)
-def _cross(p, q):
-    return p.real * q.imag - p.imag * q.real
-
-
-@nb.njit(inline="always", **_JIT)
-def _dyad(P0, P1, r0, r1, sigma):
-    d = P1 - P0
-    dist = abs(d)
-    a = (r0 * r0 - r1 * r1 + dist * dist) / (2.0 * dist)
-    margin = (r0 * r0 - a * a) / (r0 * r0)
-    h = r0 * math.sqrt(max(margin, 0.0))
-    return P0 + (a + 1j * sigma * h) * (d / dist), margin
-
-
-@nb.njit(inline="always", **_JIT)
-def _rates(Q, P0, vP0, aP0, P1, vP1, aP1):
-    """Angular velocities and accelerations of both links P0-Q and P1-Q of a dyad
-    (``kinematics._dyad_rates``). [rad/s], [rad/s^2]"""
-    u = 1j * (Q - P0)
-    w = -1j * (Q - P1)
-    det = _cross(u, w)
-    rhs = vP1 - vP0
-    w0 = _cross(rhs, w) / det
-    w1 = _cross(u, rhs) / det
-    rhs = aP1 - aP0 + w0 * w0 * (Q - P0) - w1 * w1 * (Q - P1)
-    return w0, w1, _cross(rhs, w) / det, _cross(u, rhs) / det
 
 
 @nb.njit(inline="always", **_JIT)
