@@ -22,7 +22,7 @@ from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
 from study.model.kinematics import crank_grid, solve
 from study.model.records import F_COLS
 from study.model.units import DESIGN_COLUMNS, to_core
-from study.search.pareto import EVERYWHERE, tie
+from study.results.fronts import no_worse_everywhere
 
 #: planting rates of the rate table and figure [plants/min] (one plant per crank turn)
 RATES = tuple(range(30, 121, 10))
@@ -104,27 +104,20 @@ def tradeoff(front: pd.DataFrame, torque_paper: float) -> pd.DataFrame:
 
 def everywhere_under(front: pd.DataFrame, cfg, mass: MassModel) -> int:
     """How many designs of ``front`` beat paper-x everywhere under another mass model: better in
-    f1..f5, no worse in every path criterion (unchanged) and in the drive's three, recomputed with
-    ``mass`` for the candidates and paper-x. [-]"""
-    path = [c for c in EVERYWHERE if c not in DRIVE_COLUMNS]
-    ref = _paper_row(cfg)
-    cand = front[front["dominates_paper"]] if "dominates_paper" in front else front.iloc[:0]
-    ok = np.ones(len(cand), dtype=bool)
-    for col in path:
-        better, t, kind = EVERYWHERE[col]
-        v = cand["vx_at_lowest_m_s"].abs() if col == "abs_vx_at_lowest_m_s" else cand[col]
-        r = abs(ref["vx_at_lowest_m_s"]) if col == "abs_vx_at_lowest_m_s" else ref[col]
-        ok &= ((v <= r + tie(r, t, kind)) if better == "lower" else (v >= r - tie(r, t, kind))).to_numpy()
-    if not ok.any():
+    f1..f5 and no worse in every criterion (``study.results.fronts.no_worse_everywhere``), the
+    drive's three recomputed with ``mass`` for the designs and for paper-x (the path's do not
+    depend on it). [-]"""
+    cand = front[front["dominates_paper"]].copy() if "dominates_paper" in front else front.iloc[:0]
+    if cand.empty:
         return 0
-    x = to_core(cand[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[ok])
+    x = to_core(cand[list(DESIGN_COLUMNS)].to_numpy(dtype=float))
     x_paper = to_core(named_design_deg("paper-x"))[None, :]
     D = dynamics_metrics(np.vstack([x_paper, x]), cfg.mechanism, mass, cfg.samples)
-    keep = np.ones(len(x), dtype=bool)
+    ref = _paper_row(cfg).copy()
     for col in DRIVE_COLUMNS:
         k = DYNAMICS_METRICS.index(col)
-        keep &= D[1:, k] <= D[0, k] * (1 + EVERYWHERE[col][1])
-    return int(keep.sum())
+        cand[col], ref[col] = D[1:, k], D[0, k]
+    return int(no_worse_everywhere(cand, ref).sum())
 
 
 def _paper_row(cfg) -> pd.Series:
