@@ -61,7 +61,7 @@ def cmd_evaluate(args) -> int:
     from study.model.metrics import evaluate
     from study.model.records import records
 
-    cfg = _at_rate(_config(args), args.rate)
+    cfg = _config(args).at_rate(args.rate)
     labels, x_deg = _designs_from_args(args)
     samples = args.samples or cfg.samples
     recs = records(evaluate(to_core(x_deg), **cfg.model, samples=samples), cfg.acceptance)
@@ -83,17 +83,6 @@ def _positive(text: str) -> float:
     if not (value > 0 and value < float("inf")):
         raise argparse.ArgumentTypeError(f"{text!r} must be a positive finite number")
     return value
-
-
-def _at_rate(cfg, rate: float | None):
-    """``cfg`` at another planting rate [plants/min]: one plant per crank turn, so the crank speed
-    is the rate [r/min]; the plant spacing is kept (the forward speed scales with the rate)."""
-    if rate is None:
-        return cfg
-    m = dict(cfg["mechanism"])
-    m["forward_speed_m_s"] = m["forward_speed_m_s"] * rate / m["crank_speed_r_min"]
-    m["crank_speed_r_min"] = rate
-    return cfg.replace(mechanism=m)
 
 
 def format_table(labels: list[str], recs: list[dict]) -> str:

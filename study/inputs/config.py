@@ -266,6 +266,17 @@ class Config(Mapping):
         """The whole configuration, defaults filled, as plain data (recorded in every result)."""
         return copy.deepcopy({k: dict(v) for k, v in self.settings.items()})
 
+    def at_rate(self, rate: float | None) -> Config:
+        """This configuration at another planting rate [plants/min]: one plant per crank turn, so
+        the crank speed is the rate [r/min]; the plant spacing is kept (the forward speed scales
+        with the rate). None: this configuration."""
+        if rate is None:
+            return self
+        m = dict(self.settings["mechanism"])
+        m["forward_speed_m_s"] = m["forward_speed_m_s"] * rate / m["crank_speed_r_min"]
+        m["crank_speed_r_min"] = rate
+        return self.replace(mechanism=m)
+
     def replace(self, **sections: dict) -> Config:
         """A new validated configuration with whole sections replaced."""
         raw = self.as_dict()

@@ -103,12 +103,10 @@ class ExplorerSettings:
     def at_rate(self, rate: float | None) -> ExplorerSettings:
         """The same settings at another planting rate [plants/min], the plant spacing kept: the
         configuration ``python -m study evaluate --rate RATE`` evaluates with (the command
-        line's own ``_at_rate``); None or the configuration's rate: these settings."""
-        from study.app.cli import _at_rate
-
+        line's own, ``Config.at_rate``); None or the configuration's rate: these settings."""
         if rate is None or float(rate) == self.rate:
             return self
-        return replace(self, cfg=_at_rate(self.configuration, float(rate)))
+        return replace(self, cfg=self.configuration.at_rate(float(rate)))
 
 
 def load_settings(config: str | None = None, data: str | Path = "data") -> ExplorerSettings:
