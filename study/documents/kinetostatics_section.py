@@ -85,14 +85,15 @@ def peaks(designs: dict[str, np.ndarray], cfg) -> pd.DataFrame:
     )
 
 
-def tradeoff(front: pd.DataFrame, torque_paper: float) -> pd.DataFrame:
-    """What a newton-metre buys: the accepted designs of a front by peak drive torque relative to
-    paper-x's, the best of each objective and the tallest path in each band. [-, mm, deg]"""
-    acc = front[front["accepted"]] if "accepted" in front else front
+def tradeoff(front: pd.DataFrame, torque_paper: float, accepted_only: bool = True) -> pd.DataFrame:
+    """What a newton-metre buys: a front's designs (its accepted ones, or all) by peak drive torque
+    relative to paper-x's, the best of each objective and the tallest path in each band.
+    [-, mm, deg]"""
+    acc = front[front["accepted"]] if accepted_only and "accepted" in front else front
     if acc.empty or "drive_torque_peak_N_m" not in acc:
         return pd.DataFrame()
     ratio = acc["drive_torque_peak_N_m"] / torque_paper
-    edges = [0.0, 1.0, 1.25, 1.5, 2.0, 3.0, np.inf]
+    edges = [0.0, 0.5, 0.75, 0.9, 1.0, 1.25, 1.5, 2.0, 3.0, np.inf]
     band = pd.cut(ratio, edges, right=True)
     rows = []
     for b, group in acc.groupby(band, observed=True):
@@ -169,9 +170,14 @@ def section(res, fig_dir: Path) -> list[str]:
     eng = res.studies.get("engineering")
     torque_paper = float(table.set_index("quantity").loc["drive_torque_peak_N_m", "paper-x"])
     if eng is not None and len(eng.front):
-        md += ["### What a newton-metre buys (the engineering study's global front, accepted designs)", ""]
+        md += ["### What a newton-metre buys", "",
+               "The engineering study's global front (its accepted designs: the drive's limit caps them at"
+               " paper-x's torque), and the paper study's, which searches without it (all its designs),"
+               " by peak drive torque relative to paper-x's:", ""]  # fmt: skip
         t = tradeoff(eng.front, torque_paper)
-        md += [_table(t) if len(t) else "No accepted design carries the dynamics columns.", ""]
+        md += ["Engineering study:", "", _table(t) if len(t) else "No accepted design.", ""]
+        t = tradeoff(res.paper.front, torque_paper, accepted_only=False)
+        md += ["Paper study:", "", _table(t) if len(t) else "No design.", ""]
         fig = plots.torque_tradeoff(eng.front, torque_paper)
         md += [_img(_save(fig, fig_dir / "torque_tradeoff.png"), "trade-off"), ""]
         md += ["### The comparison with paper-x under other mass assumptions", ""]
