@@ -219,7 +219,9 @@ def _table(df: pd.DataFrame) -> str:
 
 
 def _img(name: str, alt: str) -> str:
-    return f"![{alt}](figures/{name})"
+    from study.documents.report import _img as img
+
+    return img(name, alt)
 
 
 def _save(fig, path: Path) -> str:

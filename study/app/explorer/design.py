@@ -19,7 +19,7 @@ import pandas as pd
 from study.errors import InputError
 from study.inputs.designs import design_names, named_design_deg
 from study.model.metrics import Acceptance, Evaluation, Goals, Stages, evaluate
-from study.model.records import records
+from study.model.records import cycle_columns, records
 from study.model.units import DESIGN_COLUMNS, to_core
 from study.results.layout import Layout
 
@@ -217,20 +217,11 @@ def toml_entry(name: str, x_deg: np.ndarray, source: str = "saved from the desig
 
 def path_table(ev: Evaluation, n: int = 0) -> pd.DataFrame:
     """The path of P over one revolution: crank angle, absolute X, Y, theta10, velocities and
-    accelerations on the absolute path. [deg, mm, m/s, m/s^2]"""
-    k = ev.kinematics
-    return pd.DataFrame(
-        {
-            "crank_deg": np.degrees(k.theta3[n]),
-            "X_P_mm": k.X_P[n],
-            "Y_P_mm": k.Y_P[n],
-            "theta10_deg": np.degrees(k.theta10[n]) % 360.0,
-            "vx_m_s": k.VX_P[n] * 1e-3,
-            "vy_m_s": k.VY_P[n] * 1e-3,
-            "ax_m_s2": k.aP.real[n] * 1e-3,
-            "ay_m_s2": k.aP.imag[n] * 1e-3,
-        }
-    )
+    accelerations on the absolute path (the cycle table ``records.cycle_columns``, without the
+    swing angle). [deg, mm, m/s, m/s^2]"""
+    cols = cycle_columns(ev, n)
+    cols.pop("psi_deg", None)
+    return pd.DataFrame(cols)
 
 
 def starting_designs(root: Path) -> dict[str, np.ndarray]:
