@@ -169,3 +169,28 @@ def test_archive_on_kernel_designs_equals_the_reference():
         ref.add(part, F, G)
     np.testing.assert_array_equal(p.archive.X, ref.X)
     np.testing.assert_array_equal(p.archive.F, ref.F)
+
+
+def test_constrained_problem_charges_the_drive_last():
+    """The engineering problem computes the drive only where it can matter (decision "The drive is
+    charged"): a design meeting every other constraint gets the drive margin every design would
+    get (``all_dynamics``); a design failing another constraint (and unable to beat paper-x) gets
+    0; the other margins are those with every dynamics computed."""
+    from study.inputs.config import load_config
+    from study.inputs.designs import named_design_deg
+    from study.search.problem import make_problem
+
+    rng = np.random.default_rng(19)
+    problem = make_problem(load_config().for_study("engineering"))
+    lb, ub = problem.xl, problem.xu
+    paper = to_core(named_design_deg("paper-x"))
+    near = np.clip(paper + rng.normal(0, 0.01, (64, 14)) * (ub - lb), lb, ub)  # mostly feasible
+    x = np.concatenate([near, lb + rng.random((64, 14)) * (ub - lb)])
+    _, G_all = problem.evaluate_fg(x, all_dynamics=True)
+    F, G = problem.evaluate_fg(x)
+    others_ok = np.all(G_all[:, :-1] <= 0, axis=1)
+    could = np.all(G_all[:, : problem.n_dead] <= 0, axis=1) & dominates(F, problem.f_paper)
+    assert others_ok.any() and (~others_ok & ~could).any()
+    np.testing.assert_array_equal(G[:, :-1], G_all[:, :-1])
+    np.testing.assert_array_equal(G[others_ok | could, -1], G_all[others_ok | could, -1])
+    assert np.all(G[~others_ok & ~could, -1] == 0.0)

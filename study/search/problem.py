@@ -247,18 +247,24 @@ class MechanismProblem(Problem):
         constrained (engineering) study passes their graded margins to the search as constraints,
         and every run keeps the designs that beat paper-x everywhere (better in f1..f5 and no worse
         in each acceptance metric, ``study.search.pareto.no_worse_everywhere_core``) in its own
-        archive. The dynamics are computed for every design of the constrained study (its drive
-        constraint) or with ``all_dynamics``; otherwise only for the designs that could beat
-        paper-x everywhere (feasible and better in f1..f5), the others carry nan there.
+        archive. The dynamics (about half of an evaluation's cost) are computed with
+        ``all_dynamics`` for every design; otherwise only where they can matter: for the designs
+        that could beat paper-x everywhere (feasible and better in f1..f5) and, in the constrained
+        study, for those that meet every other constraint (the drive is charged last: a design
+        that fails a dead-point or a path criterion gets a drive margin of 0, no violation added,
+        so its ranking among infeasible designs is by its other violations; decision "The drive
+        is charged"). The others carry nan in the drive's metrics.
         Returns F and the constraints the search sees (g1..g4, plus the acceptance margins when
         constrained).
         """
         t0 = time.perf_counter()
-        every_row = self.constrained or all_dynamics
-        F, G_all, A = self._kernel(x, None if every_row else np.zeros(len(x), dtype=bool))
-        if not every_row:
+        F, G_all, A = self._kernel(x, None if all_dynamics else np.zeros(len(x), dtype=bool))
+        if not all_dynamics:
             could = np.all(G_all[:, : self.n_dead] <= 0, axis=1) & dominates(F, self.f_paper)
+            if self.constrained:
+                could |= np.all(G_all[:, :-1] <= 0, axis=1)
             fill_drive(x, could, self.mechanism, self.mass, self.samples, self.acceptance, G_all, A)
+            G_all[~could, -1] = 0.0
         self.last_metrics = A  #: the batch's acceptance metrics (``kernel.KERNEL_METRICS``)
         G = G_all if self.constrained else G_all[:, : self.n_dead]
         t1 = time.perf_counter()
