@@ -61,7 +61,7 @@ def cmd_evaluate(args) -> int:
     from study.model.metrics import evaluate
     from study.model.records import records
 
-    cfg = _config(args).at_rate(args.rate)
+    cfg = _config(args).at_rate(args.rate).at_spacing(args.spacing)
     labels, x_deg = _designs_from_args(args)
     samples = args.samples or cfg.samples
     recs = records(evaluate(to_core(x_deg), **cfg.model, samples=samples), cfg.acceptance)
@@ -471,6 +471,10 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument(
         "--rate", type=_positive, default=None,
         help="planting rate [plants/min] = crank speed [r/min]; the plant spacing is kept",
+    )  # fmt: skip
+    e.add_argument(
+        "--spacing", type=_positive, default=None,
+        help="plant spacing [mm]; the planting rate is kept (the forward speed follows)",
     )  # fmt: skip
     e.add_argument("--json", action="store_true", help="print JSON")
     e.set_defaults(func=cmd_evaluate)

@@ -58,7 +58,7 @@ from study.inputs.sheet_settings import SheetSettings
 from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism
 from study.model.metrics import BANDS, DEG, Acceptance, Goals, Stages
-from study.model.units import to_core
+from study.model.units import DESIGN_COLUMNS, to_core
 
 # ---------------------------------------------------------------- the schema
 
@@ -120,6 +120,17 @@ MODEL_KEYS: dict[str, tuple[type, dict[str, tuple[str, str]]]] = {
 #: paper-x's own peak at the configured operating point and mass model (the machine the paper
 #: built drives paper-x); resolved when the configuration is built
 DRIVE_LIMIT_KEY, DRIVE_LIMIT_DEFAULT = "drive_torque_peak_max_N_m", "paper-x"
+#: the operating point by its plant spacing (issue 20): ``[mechanism] plant_spacing_mm`` [mm]
+#: instead of ``forward_speed_m_s`` (one of the two), with the crank speed the planting rate (one
+#: plant per turn); normalised to the forward speed v = s n / 60,000 [m/s] before anything
+#: is built or hashed, so two files stating the same point are the same configuration
+SPACING_KEY, SPEED_KEY = "plant_spacing_mm", "forward_speed_m_s"
+#: ``[spacing]``: the workshop's adjustments that re-tune a design for other spacings (issue 20)
+SPACING_DEFAULTS: dict[str, Any] = {
+    "adjustable": ["gamma_deg", "theta1_deg"],
+    "gamma_step_deg": 0.0,
+    "spacings_mm": [200.0, 250.0, 300.0],
+}
 #: keys of the model sections a file may leave out without a default (absent: not used)
 OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
 
@@ -153,6 +164,7 @@ MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
     "robustness": ROBUSTNESS_DEFAULTS,
     "stages": _file_defaults("stages"),
     "dynamics": _file_defaults("dynamics"),
+    "spacing": SPACING_DEFAULTS,
 }
 
 #: the studies of a campaign: the paper's problem, and the same under the acceptance criteria
@@ -179,12 +191,13 @@ COMPARE_STUDY_KEYS = ("budget", "de_share")
 
 #: the keys each section may have, in the order of the sections of a file
 KEYS: dict[str, tuple[str, ...]] = {
-    "mechanism": tuple(MODEL_KEYS["mechanism"][1]),
+    "mechanism": (*MODEL_KEYS["mechanism"][1], SPACING_KEY),
     "goals": (*MODEL_KEYS["goals"][1], *OPTIONAL_KEYS["goals"]),
     "stages": tuple(MODEL_KEYS["stages"][1]),
     "acceptance": (*MODEL_KEYS["acceptance"][1], DRIVE_LIMIT_KEY),
     "dynamics": tuple(MODEL_KEYS["dynamics"][1]),
     "robustness": tuple(ROBUSTNESS_DEFAULTS),
+    "spacing": tuple(SPACING_DEFAULTS),
     "problem": ("samples", "compress"),
     "campaign": ("studies", "algorithms", "seeds", "aspiration", "beyond_paper"),
     "hybrid": ("directions_partitions", "direction_floor", "pop_size", "n_gen", "scales", "everywhere_n_gen",
@@ -277,11 +290,36 @@ class Config(Mapping):
         m["crank_speed_r_min"] = rate
         return self.replace(mechanism=m)
 
+    def at_spacing(self, spacing_mm: float | None) -> Config:
+        """This configuration at another plant spacing [mm], the planting rate (the crank speed)
+        kept: the forward speed follows, v = s n / 60,000 [m/s]. None: this configuration."""
+        if spacing_mm is None:
+            return self
+        m = dict(self.settings["mechanism"])
+        m[SPEED_KEY] = speed_of_spacing(spacing_mm, m["crank_speed_r_min"])
+        return self.replace(mechanism=m)
+
     def replace(self, **sections: dict) -> Config:
         """A new validated configuration with whole sections replaced."""
         raw = self.as_dict()
         raw.update(copy.deepcopy(sections))
         return build_config(raw, self.source)
+
+
+def speed_of_spacing(spacing_mm: float, crank_speed_r_min: float) -> float:
+    """The forward speed [m/s] of a plant spacing [mm] at a crank speed [r/min] (one plant per
+    turn): s n / 60,000, the one conversion (``Config.at_spacing``, a file's ``plant_spacing_mm``)."""
+    return float(spacing_mm) * float(crank_speed_r_min) / 60000.0
+
+
+def normalise_operating_point(mechanism: Mapping) -> dict:
+    """A ``[mechanism]`` table with ``plant_spacing_mm`` stated as ``forward_speed_m_s`` (the
+    crank speed the table's or the default), so that the hash sees one form; others as given."""
+    out = dict(mechanism)
+    if SPACING_KEY in out:
+        rate = out.get("crank_speed_r_min", MODEL_DEFAULTS["mechanism"]["crank_speed_r_min"])
+        out[SPEED_KEY] = speed_of_spacing(out.pop(SPACING_KEY), rate)
+    return out
 
 
 def _read_toml(path: Path) -> dict:
@@ -337,7 +375,10 @@ def load_config(path: str | os.PathLike | None = None) -> Config:
     path = Path(path) if path else data_dir() / "study.toml"
     raw = _read_toml(path)
     _check_names(raw, _where(str(path)))  # before the merge: a typo is the file's own
-    return build_config(merge(packaged_defaults(), raw), str(path))
+    base = packaged_defaults()
+    if SPACING_KEY in raw.get("mechanism", {}):  # the file states the point by its spacing
+        base["mechanism"].pop(SPEED_KEY, None)
+    return build_config(merge(base, raw), str(path))
 
 
 def _model_object(section: str, table: Mapping):
@@ -370,6 +411,8 @@ def build_config(raw: Mapping, source: str = "") -> Config:
     search sections must be whole (:func:`load_config` merges a file over the packaged one)."""
     raw = copy.deepcopy(dict(raw))
     validate_config(raw, source)
+    if "mechanism" in raw:
+        raw["mechanism"] = normalise_operating_point(raw["mechanism"])
     settings = {s: dict(raw.get(s, {})) for s in SECTIONS if s in raw or s in MODEL_DEFAULTS}
     for section, defaults in MODEL_DEFAULTS.items():
         settings[section] = {**defaults, **settings.get(section, {})}
@@ -547,6 +590,7 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
     _check_stages(c)
     _check_acceptance(c)
     _check_dynamics(c)
+    _check_spacing(c)
     _check_robustness(c)
     _check_problem(c)
     algorithms = _check_campaign(c)
@@ -565,8 +609,13 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
 
 
 def _check_mechanism(c: _Checks) -> None:
-    """[mechanism] (paper 3.1)."""
-    for key in ("forward_speed_m_s", "crank_speed_r_min", "duckbill_length_mm"):
+    """[mechanism] (paper 3.1; the spacing instead of the speed, issue 20)."""
+    table = c.table("mechanism")
+    if SPACING_KEY in table and SPEED_KEY in table:
+        raise InputError(f"{c.where}: [mechanism] states both {SPEED_KEY} = {table[SPEED_KEY]!r} and"
+                         f" {SPACING_KEY} = {table[SPACING_KEY]!r}: give one of the two")  # fmt: skip
+    speed = SPACING_KEY if SPACING_KEY in table else SPEED_KEY
+    for key in (speed, "crank_speed_r_min", "duckbill_length_mm"):
         c.positive("mechanism", key)
     for key in ("sigma_E", "sigma_H"):
         c.choice("mechanism", key, (-1, 1), why="must be -1 or +1")
@@ -629,6 +678,19 @@ def _check_dynamics(c: _Checks) -> None:
     for key in ("gravity_m_s2", "soil_force_N"):
         c.number("dynamics", key, "must be a finite number")
     c.number("dynamics", "soil_depth_mm", "must be a number >= 0", ok=lambda v: v >= 0)
+
+
+def _check_spacing(c: _Checks) -> None:
+    """[spacing] (issue 20): adjustable design variables, the coupling's step, the spacings."""
+    names = c.names("spacing", "adjustable", DESIGN_COLUMNS, "design variables")
+    if any(n not in DESIGN_COLUMNS for n in names) or len(set(names)) != len(names):
+        raise c.fail("spacing", "adjustable", names,
+                     f"must be distinct design variables out of {', '.join(DESIGN_COLUMNS)}")  # fmt: skip
+    c.number("spacing", "gamma_step_deg", "must be a number >= 0 (0: any angle)", ok=lambda v: 0 <= v < 360)
+    v = c.value("spacing", "spacings_mm")
+    if (not isinstance(v, list) or not v or not all(is_number(e) and e > 0 for e in v)
+            or len(set(v)) != len(v)):  # fmt: skip
+        raise c.fail("spacing", "spacings_mm", v, "must be a list of distinct positive numbers (mm)")
 
 
 def _check_robustness(c: _Checks) -> None:

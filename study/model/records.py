@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from study.model.hole import HOLE_DEPTHS
+from study.model.kernel_spacing import SPACING_METRICS, spacing_metrics
 from study.model.metrics import (
     ACCEPTANCE,
     OBJECTIVES,
@@ -79,7 +80,9 @@ def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dic
     is given, also the seven acceptance margins ``a_*`` (``metrics.ACCEPTANCE``, <= 0 passes),
     one verdict per limit (``accept_swing``: both swing limits, ``accept_hole``, ``accept_vx``,
     ``accept_transmission``, ``accept_height``, ``accept_drive``) and ``accepted``: all of them and
-    assemblable.
+    assemblable; and the plant spacings the design serves at its crank speed
+    (``kernel_spacing.SPACING_METRICS``: the accepted interval around the configured spacing, the
+    zero-speed spacing) [mm].
     """
     out: dict[str, np.ndarray] = {}
     x_deg = from_core(ev.x)
@@ -103,6 +106,10 @@ def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dic
         for verdict, names in VERDICTS.items():
             out[verdict] = np.all([out[n] <= 0 for n in names], axis=0)
         out["accepted"] = np.all([out[v] for v in VERDICTS], axis=0) & ev.assemblable
+        k = ev.kinematics
+        S = spacing_metrics(k.x, k.mechanism, acceptance, k.theta3.shape[-1], out["accepted"])
+        for j, name in enumerate(SPACING_METRICS):
+            out[name] = S[:, j]
     return out
 
 

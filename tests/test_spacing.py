@@ -1,0 +1,173 @@
+"""The plant spacings a design serves (issue 20): the operating point by its spacing, the
+accepted interval of spacings and the zero-speed spacing, against an independent model."""
+
+import numpy as np
+import pytest
+import spacing_reference as ref
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from study.inputs.config import load_config, run_hash
+from study.inputs.designs import named_design_deg
+from study.model.kernel import KERNEL_METRICS, evaluate_fg
+from study.model.kernel_spacing import SPACING_METRICS, SPACING_SEARCH_MM, spacing_metrics
+from study.model.metrics import evaluate
+from study.model.records import columns
+from study.model.units import to_core
+from study.search.problem import MechanismProblem
+
+CFG = load_config()
+
+
+def near_paper(seed: int, n: int, scale: float = 0.003) -> np.ndarray:
+    """Designs near paper-x (most of them accepted at 300 mm), core units (n, 14)."""
+    p = MechanismProblem()
+    x0 = to_core(named_design_deg("paper-x"))
+    rng = np.random.default_rng(seed)
+    return np.clip(x0 + rng.normal(0, scale, (n, 14)) * (p.xu - p.xl), p.xl, p.xu)
+
+
+def accepted_at(x: np.ndarray, spacing: float) -> np.ndarray:
+    """Every acceptance criterion of the kernel at this spacing, the rate kept. (N,) bool"""
+    cfg = CFG.at_spacing(spacing)
+    A = np.empty((len(x), len(KERNEL_METRICS)))
+    _, G = evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=A)
+    return np.all(G <= 0, axis=1)
+
+
+def metrics_of(x: np.ndarray) -> np.ndarray:
+    return spacing_metrics(
+        x, CFG.mechanism, CFG.acceptance, CFG.samples, accepted_at(x, CFG.mechanism.spacing)
+    )
+
+
+def test_paper_x_against_the_independent_model():
+    """paper-x (issue 20: accepted from 298.1 to 304.9 mm, zero speed at 313.7 mm): both ends and
+    the zero-speed spacing within 0.5 mm of ``tests/spacing_reference.py`` (36,000 samples)."""
+    x = to_core(named_design_deg("paper-x"))
+    lo, hi, zero = metrics_of(x[None, :])[0]
+    r_lo, r_hi = ref.accepted_interval(x, 300.0)
+    assert abs(lo - r_lo) < 0.5 and abs(hi - r_hi) < 0.5
+    assert abs(zero - ref.zero_speed_spacing(x)) < 0.5
+    assert 298.0 < lo < 298.3 and 304.8 < hi < 305.0 and 313.6 < zero < 313.9
+
+
+def test_random_designs_against_the_independent_model():
+    """Designs near paper-x (seeded), and random designs within the bounds for the zero-speed
+    spacing: the kernel and the independent model agree within 0.5 mm."""
+    x = near_paper(20, 12)
+    S = metrics_of(x)
+    inside = np.flatnonzero(np.isfinite(S[:, 0]))[:3]
+    assert inside.size == 3
+    for n in inside:
+        r_lo, r_hi = ref.accepted_interval(x[n], 300.0)
+        assert abs(S[n, 0] - r_lo) < 0.5 and abs(S[n, 1] - r_hi) < 0.5
+    wide = near_paper(21, 200, scale=0.05)
+    assemblable = evaluate(wide, **CFG.model, samples=CFG.samples).assemblable
+    Z = spacing_metrics(wide, CFG.mechanism, CFG.acceptance, CFG.samples)[:, 2]
+    checked = 0
+    for n in np.flatnonzero(assemblable & np.isfinite(Z))[:5]:
+        assert abs(Z[n] - ref.zero_speed_spacing(wide[n])) < 0.5
+        checked += 1
+    assert checked == 5
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 10_000))
+def test_a_criterion_crosses_its_limit_at_each_end(seed):
+    """Accepted 0.1 mm inside each end, not accepted 0.1 mm outside (unless the end is the
+    search limit); NaN exactly where the design is not accepted at the configured spacing."""
+    x = near_paper(seed, 8)
+    ok = accepted_at(x, CFG.mechanism.spacing)
+    S = spacing_metrics(x, CFG.mechanism, CFG.acceptance, CFG.samples, ok)
+    assert np.array_equal(np.isfinite(S[:, 0]), ok) and np.array_equal(np.isfinite(S[:, 1]), ok)
+    for n in np.flatnonzero(ok):
+        lo, hi = S[n, :2]
+        assert lo <= CFG.mechanism.spacing <= hi
+        assert (
+            accepted_at(x[n : n + 1], min(lo + 0.1, hi))[0]
+            and accepted_at(x[n : n + 1], max(hi - 0.1, lo))[0]
+        )
+        if lo > SPACING_SEARCH_MM[0]:
+            assert not accepted_at(x[n : n + 1], lo - 0.1)[0]
+        if hi < SPACING_SEARCH_MM[1]:
+            assert not accepted_at(x[n : n + 1], hi + 0.1)[0]
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 10_000))
+def test_the_zero_speed_spacing_stops_the_duckbill(seed):
+    """At the zero-speed spacing the horizontal speed at the lowest point vanishes (reference path)."""
+    x = near_paper(seed, 4, scale=0.02)
+    Z = spacing_metrics(x, CFG.mechanism, CFG.acceptance, CFG.samples)[:, 2]
+    for n in np.flatnonzero(np.isfinite(Z)):
+        ev = evaluate(x[n : n + 1], **CFG.at_spacing(Z[n]).model, samples=CFG.samples)
+        if ev.assemblable[0]:
+            assert abs(ev.metrics["VX_lowest"][0]) < 1e-6  # [mm/s]
+
+
+def test_the_rows_carry_the_spacing_columns_and_the_configured_spacing_changes_nothing(tmp_path):
+    """Every stored row's columns have the three spacing metrics; a file stating the spacing of
+    the default operating point is the same configuration (hash, values bit for bit)."""
+    path = tmp_path / "s.toml"
+    path.write_text("[mechanism]\nplant_spacing_mm = 300.0\n")
+    by_spacing = load_config(path)
+    assert run_hash(by_spacing, "nsga3") == run_hash(CFG, "nsga3")
+    assert by_spacing.mechanism == CFG.mechanism
+    assert CFG.at_spacing(CFG.mechanism.spacing).mechanism == CFG.mechanism
+    x = near_paper(3, 6)
+    a = columns(evaluate(x, **CFG.model, samples=CFG.samples), CFG.acceptance)
+    b = columns(evaluate(x, **by_spacing.model, samples=CFG.samples), by_spacing.acceptance)
+    for name in SPACING_METRICS:
+        assert name in a
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name])
+
+
+def test_the_rate_keeps_the_spacing_and_the_spacing_keeps_the_rate():
+    """One rule for both flags: the path in the field and so the spacing interval do not depend on
+    the rate; the dynamics do not depend on the spacing."""
+    assert CFG.at_rate(90).mechanism.spacing == pytest.approx(CFG.mechanism.spacing, rel=1e-12)
+    at = CFG.at_spacing(250.0)
+    assert at.mechanism.omega == CFG.mechanism.omega and at.mechanism.spacing == pytest.approx(250.0)
+    x = near_paper(5, 4)
+    fast = CFG.at_rate(90)
+    np.testing.assert_allclose(
+        spacing_metrics(x, fast.mechanism, fast.acceptance, fast.samples, np.ones(4, bool)),
+        spacing_metrics(x, CFG.mechanism, CFG.acceptance, CFG.samples, np.ones(4, bool)),
+        atol=0.02,
+    )
+    d300 = columns(evaluate(x, **CFG.model, samples=90), CFG.acceptance)
+    d250 = columns(evaluate(x, **at.model, samples=90), at.acceptance)
+    np.testing.assert_allclose(d250["drive_torque_peak_N_m"], d300["drive_torque_peak_N_m"], rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("[mechanism]\nplant_spacing_mm = 300.0\nforward_speed_m_s = 0.3\n", "give one of the two"),
+        ("[mechanism]\nplant_spacing_mm = -1.0\n", "plant_spacing_mm = -1.0"),
+        ("[mechanism]\nplant_spacing_mm = nan\n", "plant_spacing_mm = nan"),
+        ("[spacing]\nspacings_mm = []\n", "spacings_mm = []"),
+        ("[spacing]\nspacings_mm = [200.0, 200.0]\n", "spacings_mm = [200.0, 200.0]"),
+        ('[spacing]\nadjustable = ["gamma_deg", "l10_mm"]\n', "l10_mm"),
+        ("[spacing]\ngamma_step_deg = -5.0\n", "gamma_step_deg = -5.0"),
+    ],
+)
+def test_bad_spacing_input_gets_one_message_and_exit_2(tmp_path, capsys, text, needle):
+    from study.app.cli import main
+
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    assert main(["evaluate", "--design", "paper-x", "--config", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("value", ["0", "-250", "nan", "inf", "wide"])
+def test_a_bad_spacing_on_the_command_line_exits_2(capsys, value):
+    from study.app.cli import main
+
+    assert main(["evaluate", "--design", "paper-x", "--spacing", value]) == 2
+    err = capsys.readouterr().err
+    assert repr(value) in err and len(err.strip().splitlines()) == 1
