@@ -15,12 +15,12 @@ DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
 
-.PHONY: FORCE questions help all venv chromium screenshots test test-fast lint format reproduce pareto sensitivity report sheet bench compare explore docs clean
+.PHONY: FORCE questions help all venv chromium screenshots test test-fast lint format reproduce pareto sensitivity spacing report sheet bench compare explore docs clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
 
-all: report sheet ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
+all: report sheet ## the main job end to end: reproduce, pareto, sensitivity, spacing, report, sheet
 
 $(STAMP): pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
@@ -80,8 +80,16 @@ $(QUESTIONS): $(STAMP) $(CORE) $(DATA) data/study.toml
 
 questions: $(QUESTIONS) ## search on purpose for accepted designs meeting all goals (issue 11 item 6; minutes)
 
+# The multi-spacing study (issue 20): one mechanism, one setting of [spacing] adjustable per spacing
+# of [spacing] spacings_mm, accepted at every spacing; DE from random starts, 3 seeds (about a minute)
+SPACING := data/spacing/front/front.parquet
+$(SPACING): $(STAMP) $(CORE) $(DATA) data/study.toml
+	$(PY) -m study spacing
+
+spacing: $(SPACING) ## the multi-spacing study: data/spacing (one mechanism re-tuned per spacing)
+
 REPORT := reports/report.md
-$(REPORT): $(PARETO) $(SENS) reports/reproduction.md $(CORE)
+$(REPORT): $(PARETO) $(SENS) $(SPACING) reports/reproduction.md $(CORE)
 	$(PY) -m study report
 
 report: $(REPORT) ## reports/report.md and reports/figures (runs what is missing first)
@@ -130,4 +138,4 @@ docs: docs/images/explorer.png $(STAMP) ## the documentation site in site/ (mkdo
 clean: ## remove generated results (keeps the virtual environment)
 	rm -rf reports/*.md reports/figures reports/sheet data/pareto data/history data/archive data/snapshots \
 		data/baseline data/recommended.parquet data/sensitivity data/bench data/front data/everywhere \
-		data/everywhere_front data/engineering data/compare data/.lock site
+		data/everywhere_front data/engineering data/compare data/spacing data/retune data/.lock site

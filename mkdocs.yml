@@ -68,6 +68,7 @@ nav:
           - study.model.hole: api/study.model.hole.md
           - study.model.kernel: api/study.model.kernel.md
           - study.model.kernel_dynamics: api/study.model.kernel_dynamics.md
+          - study.model.kernel_spacing: api/study.model.kernel_spacing.md
           - study.model.kinematics: api/study.model.kinematics.md
           - study.model.metrics: api/study.model.metrics.md
           - study.model.records: api/study.model.records.md
@@ -90,6 +91,7 @@ nav:
           - study.search.indicators: api/study.search.indicators.md
           - study.search.pareto: api/study.search.pareto.md
           - study.search.problem: api/study.search.problem.md
+          - study.search.retune: api/study.search.retune.md
       - study.results:
           - study.results: api/study.results.md
           - study.results.decide: api/study.results.decide.md
@@ -105,11 +107,13 @@ nav:
           - study.experiments.manufacture: api/study.experiments.manufacture.md
           - study.experiments.questions: api/study.experiments.questions.md
           - study.experiments.sensitivity: api/study.experiments.sensitivity.md
+          - study.experiments.spacing: api/study.experiments.spacing.md
           - study.experiments.tasks: api/study.experiments.tasks.md
       - study.documents:
           - study.documents: api/study.documents.md
           - study.documents.compare_section: api/study.documents.compare_section.md
           - study.documents.kinetostatics_section: api/study.documents.kinetostatics_section.md
+          - study.documents.spacing_section: api/study.documents.spacing_section.md
           - study.documents.report: api/study.documents.report.md
           - study.documents.reproduce: api/study.documents.reproduce.md
           - study.documents.sheet: api/study.documents.sheet.md

@@ -23,6 +23,8 @@ COMMANDS = {
     "questions": ["questions", "--data", "{file}"],
     "sensitivity": ["sensitivity", "--design", "paper", "--data", "{file}"],
     "choose": ["choose", "--data", "{file}"],
+    "retune": ["retune", "--design", "paper-x", "--data", "{file}"],
+    "spacing": ["spacing", "--data", "{file}"],
 }
 
 

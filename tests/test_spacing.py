@@ -171,3 +171,87 @@ def test_a_bad_spacing_on_the_command_line_exits_2(capsys, value):
     assert main(["evaluate", "--design", "paper-x", "--spacing", value]) == 2
     err = capsys.readouterr().err
     assert repr(value) in err and len(err.strip().splitlines()) == 1
+
+
+# ---------------------------------------------------------------- re-tuning and the multi-spacing study
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.integers(0, 10_000), st.sampled_from([200.0, 250.0, 350.0]), st.sampled_from([0.0, 15.0]))
+def test_retuning_never_returns_a_setting_worse_than_the_designs_own(seed, spacing, step_deg):
+    """The rule's key of the re-tuned setting is at most the own setting's; only the adjustable
+    variables change; with a coupling step the phase moves by whole steps."""
+    from study.search.retune import Adjustment, evaluate_at, rank_key, retune
+
+    x = near_paper(seed, 1, scale=0.01)[0]
+    adj = Adjustment(("gamma_deg", "theta1_deg"), float(np.radians(step_deg)))
+    r = retune(CFG, x, spacing, adj, np.random.default_rng(seed), pop_size=8, n_gen=5)
+    assert r.key <= r.own_key
+    F, G = evaluate_at(CFG.at_spacing(spacing), x[None, :])
+    assert r.own_key == rank_key(F, G, np.asarray(CFG["hybrid"]["scales"], dtype=float))[0]
+    fixed = np.setdiff1d(np.arange(14), adj.index)
+    np.testing.assert_array_equal(r.x[fixed], x[fixed])
+    if step_deg:
+        k = (r.x[13] - x[13]) / adj.gamma_step
+        assert abs(k - round(k)) < 1e-9
+
+
+def test_paper_x_retuned_is_accepted_at_250_but_not_fixed():
+    """Issue 20: re-phasing plus turning pivot B about A makes paper-x accepted at 250 mm."""
+    from study.search.retune import Adjustment, retune, violation
+
+    x = to_core(named_design_deg("paper-x"))
+    r = retune(CFG, x, 250.0, Adjustment.of(CFG), np.random.default_rng(0))
+    assert violation(r.g[None, :])[0] == 0.0 and r.own_key > 1e12
+    assert accepted_at(r.x[None, :], 250.0)[0] and not accepted_at(x[None, :], 250.0)[0]
+
+
+def test_retune_command_prints_the_table_and_writes_parquet(tmp_path, capsys):
+    import pandas as pd
+
+    from study.app.cli import main
+    from study.results.layout import Layout
+
+    assert main(["retune", "--design", "paper-x", "--spacing", "250", "300", "--data", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "retuned" in out and "own" in out
+    df = pd.read_parquet(Layout(tmp_path).retune("paper-x"))
+    assert list(df["spacing_mm"]) == [250.0, 250.0, 300.0, 300.0]
+    assert {"setting", "accepted", "f1", "rank_key", *SPACING_METRICS} <= set(df.columns)
+    assert (df.groupby("spacing_mm")["rank_key"].apply(lambda k: k.iloc[1] <= k.iloc[0])).all()
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["retune", "--design", "paper-x", "--spacing", "250", "250"], "given twice"),
+        (["retune", "--design", "paper-x", "--spacing", "-1"], "'-1'"),
+        (["retune", "--design", "nope"], "nope"),
+        (["retune"], "give a design"),
+        (["spacing", "--n-gen", "0"], "--n-gen 0"),
+    ],
+)
+def test_bad_retune_and_spacing_input_exits_2(argv, needle, tmp_path, capsys):
+    from study.app.cli import main
+
+    assert main([*argv, "--data", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1
+    assert not any(tmp_path.iterdir())
+
+
+def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
+    """A tiny multi-spacing run: each row carries per spacing its setting and verdict; the front
+    is non-dominated; the closest design names what stops it."""
+    import pandas as pd
+
+    from study.experiments.spacing import SpacingSettings, write_spacing_study
+    from study.results.layout import Layout
+
+    counts = write_spacing_study(cfg, tmp_path, SpacingSettings(seeds=(1,), pop_size=6, n_gen=4))
+    folder = Layout(tmp_path).study("spacing")
+    closest = pd.read_parquet(folder.closest)
+    for s in ("200", "250", "300"):
+        assert {f"gamma_at_{s}_deg", f"theta1_at_{s}_deg", f"accepted_at_{s}", f"worst_at_{s}"} <= set(closest)
+    assert closest["violation"].iloc[0] >= 0 and counts["runs"] == 1
+    assert folder.front.exists() and folder.run_file("pareto", "de", 1).exists()

@@ -361,6 +361,53 @@ def cmd_questions(args) -> int:
     return 0
 
 
+def cmd_retune(args) -> int:
+    """Re-tune one design for other plant spacings by the adjustment of ``[spacing]``: a table of
+    the design's own setting and the best one per spacing (verdicts, f1..f5), and Parquet."""
+    from study.experiments.spacing import write_retune
+    from study.inputs.config import check_seeds
+
+    cfg = _config(args)
+    check_seeds([args.seed], "--seed")
+    spacings = args.spacing or list(cfg["spacing"]["spacings_mm"])
+    if len(set(spacings)) != len(spacings):
+        raise InputError(f"--spacing {spacings!r}: a spacing is given twice")
+    if args.design and args.design.startswith("recommended"):
+        x_deg = _recommended_deg(Path(args.data), args.design, cfg)
+    elif args.design:
+        x_deg = named_design_deg(args.design)
+    elif args.x:
+        x_deg = parse_design_deg(args.x)
+    else:
+        raise InputError("give a design: --design NAME (or recommended) or --x VALUES")
+    label = args.design or "x"
+    path, df = write_retune(cfg, Path(args.data), label, to_core(x_deg), spacings, args.seed)
+    adjustable = list(cfg["spacing"]["adjustable"])
+    cols = ["spacing_mm", "setting", *adjustable, "accepted", "accept_swing", "accept_hole", "accept_vx",
+            "accept_drive", "hole_width_max_mm", "f1", "f2", "f3", "f4", "f5"]  # fmt: skip
+    print(f"{label} re-tuned by {', '.join(adjustable)} (seed {args.seed}; the rate kept):")
+    print(df[cols].to_string(index=False, float_format=lambda v: f"{v:.2f}"))
+    print(f"wrote {path}")
+    return 0
+
+
+def cmd_spacing(args) -> int:
+    """The multi-spacing study: one mechanism, one setting of the adjustable variables per
+    spacing of ``[spacing] spacings_mm``, accepted at every spacing (``make spacing``)."""
+    from study.experiments.spacing import SpacingSettings, write_spacing_study
+    from study.inputs.config import check_seeds
+
+    cfg = _config(args)
+    seeds = check_seeds(args.seed, "--seed") if args.seed else SpacingSettings().seeds
+    if args.n_gen < 1:
+        raise InputError(f"--n-gen {args.n_gen} must be at least 1")
+    counts = write_spacing_study(cfg, Path(args.data), SpacingSettings(seeds=seeds, n_gen=args.n_gen))
+    print(f"spacing study: {counts['runs']} runs, {counts['archive']} archived designs, global front"
+          f" {counts['front']}, accepted at every spacing {counts['accepted_everywhere']};"
+          f" wrote {Layout(Path(args.data)).study('spacing').root}")  # fmt: skip
+    return 0
+
+
 def cmd_sheet(args) -> int:
     """The workshop sheet of one design: drawing (DXF, SVG), dimensions as made, tolerances."""
     from study.documents.sheet import Source, check_sheet_dir, row_source, write_sheet
@@ -594,6 +641,23 @@ def build_parser() -> argparse.ArgumentParser:
         func=cmd_questions,
         writes=lambda a: [(_RESULTS, Path(a.data)), (_RESULTS, Layout(a.data).questions.parent)],
     )
+
+    rt = sub.add_parser("retune", help="re-tune one design for other plant spacings ([spacing] adjustable)")
+    rt.add_argument("--design", default=None, help="a named design, recommended or recommended-STUDY")
+    rt.add_argument("--x", default=None, help="l1,...,l9,theta1,theta2,alpha,beta,gamma (mm, deg)")
+    rt.add_argument("--spacing", type=_positive, nargs="+", default=None,
+                    help="plant spacings [mm] (default [spacing] spacings_mm)")  # fmt: skip
+    rt.add_argument("--seed", type=int, default=0, help="seed of the search (default 0)")
+    rt.add_argument("--config", default=None, help=CONFIG_HELP)
+    rt.add_argument("--data", default="data", help="root folder (writes DATA/retune/NAME.parquet)")
+    rt.set_defaults(func=cmd_retune, writes=lambda a: [(_RESULTS, Layout(a.data).retune("x").parent)])
+
+    sp = sub.add_parser("spacing", help="the multi-spacing study: one mechanism accepted at every spacing")
+    sp.add_argument("--config", default=None, help=CONFIG_HELP)
+    sp.add_argument("--data", default="data", help="root folder (writes DATA/spacing)")
+    sp.add_argument("--seed", type=int, action="append", help="a seed (repeat; default 1, 2, 3)")
+    sp.add_argument("--n-gen", type=int, default=150, help="DE generations per seed")
+    sp.set_defaults(func=cmd_spacing, writes=lambda a: [(_RESULTS, Layout(a.data).study("spacing").root)])
 
     sh = sub.add_parser(
         "sheet", help="the workshop sheet of one design: DXF/SVG drawing, dimensions, tolerances"

@@ -17,6 +17,7 @@ import pandas as pd
 
 from study.documents.compare_section import compare_section
 from study.documents.kinetostatics_section import section as kinetostatics_section
+from study.documents.spacing_section import section as spacing_section
 from study.errors import InputError
 from study.figures import plots
 from study.inputs.config import Config, run_hash
@@ -567,6 +568,7 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Co
     md += convergence_section(res, fig_dir)
     md += comparison_section(res)
     md += kinetostatics_section(res, fig_dir)
+    md += spacing_section(res, fig_dir, root)
     md += questions_section(root)
     md += compare_section(root, fig_dir)
     md += sensitivity_section(root, fig_dir)

@@ -629,3 +629,41 @@ def torque_tradeoff(front: pd.DataFrame, torque_paper: float, ax=None):
     ax.set_ylabel("path height H [mm]")
     ax.legend(fontsize="small")
     return fig
+
+
+def spacing_curves(curves: pd.DataFrame):
+    """Hole width [mm] and |vx| at the lowest point [m/s] against the plant spacing [mm], one
+    colour per design, solid fixed and dashed re-tuned, the limits marked
+    (``spacing_section.curves``)."""
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 3.8))
+    for k, (name, g) in enumerate(curves.groupby("design", sort=False)):
+        for setting, ls in (("fixed", "-"), ("re-tuned", "--")):
+            r = g[g["setting"] == setting]
+            label = f"{name}, {setting}"
+            axes[0].plot(r["spacing_mm"], r["hole_width_max_mm"], ls=ls, color=f"C{k}", marker="o", ms=3,
+                         label=label)  # fmt: skip
+            axes[1].plot(r["spacing_mm"], r["abs_vx_at_lowest_m_s"], ls=ls, color=f"C{k}", marker="o", ms=3,
+                         label=label)  # fmt: skip
+    first = curves[curves["design"] == curves["design"].iloc[0]]
+    first = first[first["setting"] == "fixed"]
+    axes[1].plot(first["spacing_mm"], first["vx_limit_m_s"], color="0.3", ls=":", lw=1.0, label="limit")
+    axes[0].set_yscale("log")
+    axes[0].set_xlabel("plant spacing [mm]")
+    axes[0].set_ylabel("hole width [mm]")
+    axes[1].set_xlabel("plant spacing [mm]")
+    axes[1].set_ylabel("|vx| at the lowest point [m/s]")
+    axes[0].legend(fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def spacing_ranges(widths: dict[str, pd.Series]):
+    """Histogram of the widths of the accepted spacing intervals [mm], one per study."""
+    fig, ax = _axes(None)
+    for name, w in widths.items():
+        if len(w):
+            ax.hist(w, bins=40, alpha=0.5, label=f"{name} study")
+    ax.set_xlabel("width of the accepted spacing interval [mm]")
+    ax.set_ylabel("accepted designs")
+    ax.legend(fontsize="small")
+    return fig

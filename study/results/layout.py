@@ -12,6 +12,9 @@
         everywhere_front/everywhere_front.parquet       the non-dominated union of ``everywhere/``
         baseline/goal_attainment.parquet                the paper's method solved again
     ROOT/engineering/                       the engineering study's folder: the same layout
+    ROOT/spacing/                           the multi-spacing study (``make spacing``): pareto/
+                                            (each run's archive), front/, closest/closest.parquet
+    ROOT/retune/NAME.parquet                a design re-tuned for other spacings
     ROOT/recommended.parquet                the recommended design and its reason
     ROOT/compare/  ROOT/questions/  ROOT/sensitivity/  ROOT/bench/   the experiments' products
 
@@ -69,6 +72,11 @@ class StudyFolder:
         return self.root / "everywhere_front" / "everywhere_front.parquet"
 
     @property
+    def closest(self) -> Path:
+        """Each run's least violating design (the multi-spacing study: how close it came)."""
+        return self.root / "closest" / "closest.parquet"
+
+    @property
     def baseline(self) -> Path:
         """The paper's goal attainment, solved again (the paper study only)."""
         return self.root / "baseline" / "goal_attainment.parquet"
@@ -123,6 +131,10 @@ class Layout:
     def questions(self) -> Path:
         """The open questions' table."""
         return self.root / "questions" / "questions.parquet"
+
+    def retune(self, design: str) -> Path:
+        """One design re-tuned for a list of spacings (``python -m study retune``)."""
+        return self.root / "retune" / f"{design}.parquet"
 
     @property
     def sensitivity(self) -> Path:

@@ -139,3 +139,53 @@ def retune(
     b = int(np.argmin(key))
     return Retuned(float(spacing_mm), X[b].copy(), F[b].copy(), G[b].copy(), float(key[b]), own_key,
                    pop_size * (n_gen + 1))  # fmt: skip
+
+
+class SpacingProblem:
+    """The multi-spacing problem (issue 20): one mechanism, one setting of the adjustable
+    variables per other spacing of ``[spacing] spacings_mm``.
+
+    Variables: the 14 design variables (used as they are at the configured spacing), then, for
+    each other spacing in the list's order, one value per adjustable variable (within its
+    bounds). Objectives: f1..f5 at the configured spacing. Constraints (<= 0): the dead points
+    and the acceptance margins at the configured spacing, then the same of the adjusted design
+    at each other spacing (graded, so pymoo sees no ties). Duck-types what
+    ``study.search.hybrid.de_phase`` reads (``xl``, ``xu``, ``n_var``, ``evaluate_fg``).
+    """
+
+    def __init__(self, cfg: Config):
+        self.cfg, self.adjustment = cfg, Adjustment.of(cfg)
+        s0 = cfg.mechanism.spacing
+        self.others = tuple(float(s) for s in cfg["spacing"]["spacings_mm"] if abs(s - s0) > 1e-9)
+        self.at = [cfg.at_spacing(s) for s in self.others]
+        lb, ub = (to_core(b) for b in bounds_deg())
+        alb, aub = self.adjustment.bounds()
+        k = len(self.others)
+        self.xl = np.concatenate([lb, np.tile(alb, k)])
+        self.xu = np.concatenate([ub, np.tile(aub, k)])
+        self.n_var = self.xl.size
+        self.n_evals = 0
+
+    def designs(self, z: np.ndarray) -> list[np.ndarray]:
+        """The designs (N, 14) at each spacing: the configured one's, then each other's."""
+        z = np.atleast_2d(z)
+        base, k = z[:, :14], len(self.adjustment.names)
+        out = [base]
+        for j in range(len(self.others)):
+            x = base.copy()
+            x[:, self.adjustment.index] = z[:, 14 + j * k : 14 + (j + 1) * k]
+            if self.adjustment.gamma_step > 0 and GAMMA in self.adjustment.index:
+                x = np.concatenate([self.adjustment.apply(b, v[None, :]) for b, v in
+                                    zip(base, x[:, self.adjustment.index])])  # fmt: skip
+            out.append(x)
+        return out
+
+    def evaluate_fg(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """f1..f5 at the configured spacing and every spacing's constraints. (N, 5), (N, 11 n_s)"""
+        xs = self.designs(z)
+        F, G = evaluate_at(self.cfg, xs[0])
+        parts = [G]
+        for cfg, x in zip(self.at, xs[1:]):
+            parts.append(evaluate_at(cfg, x)[1])
+        self.n_evals += len(z)
+        return F, np.nan_to_num(np.concatenate(parts, axis=1), nan=1.0)

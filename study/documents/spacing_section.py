@@ -1,0 +1,207 @@
+"""The report's spacing section (issue 20): which plant spacings a design serves, fixed and
+re-tuned by the workshop's adjustment, and the multi-spacing study's answer.
+
+The curves come from the model at each spacing (the rate kept): the hole width and |vx| at the
+lowest point of the design as it is, and of the design re-tuned at that spacing
+(``study.search.retune``, seeded); the ranges and counts from the stored rows
+(``spacing_accepted_min_mm``, ``spacing_accepted_max_mm``), the multi-spacing study from
+``DATA/spacing`` (``make spacing``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from study.figures import plots
+from study.inputs.designs import design_deg_from_row, named_design_deg
+from study.model.records import F_COLS
+from study.model.units import DESIGN_COLUMNS, to_core
+from study.results.layout import Layout
+from study.search.retune import Adjustment, retune
+
+#: the spacings of the curves [mm] (growers plant rapeseed at 200..300 mm)
+CURVE_SPACINGS_MM = tuple(range(150, 401, 25))
+#: the seed of the re-tuning searches behind the curves
+SEED = 0
+
+
+def curves(designs: dict[str, np.ndarray], cfg, spacings=CURVE_SPACINGS_MM) -> pd.DataFrame:
+    """Hole width [mm] and |vx| at the lowest point [m/s] against the spacing [mm], per design
+    (core units) fixed and re-tuned; with the verdict at each spacing. Columns ``design``,
+    ``setting``, ``spacing_mm``, ``hole_width_max_mm``, ``abs_vx_at_lowest_m_s``, ``accepted``."""
+    from study.model.kernel import KERNEL_METRICS, evaluate_fg
+
+    adjustment = Adjustment.of(cfg)
+    rng = np.random.default_rng(SEED)
+    rows = []
+    for name, x in designs.items():
+        for s in spacings:
+            at = cfg.at_spacing(s)
+            for setting, xs in (("fixed", x), ("re-tuned", retune(cfg, x, s, adjustment, rng).x)):
+                A = np.empty((1, len(KERNEL_METRICS)))
+                _, G = evaluate_fg(xs[None, :], **at.model, samples=at.samples, acceptance=at.acceptance,
+                                   metrics_out=A)  # fmt: skip
+                rows.append({"design": name, "setting": setting, "spacing_mm": float(s),
+                             "hole_width_max_mm": A[0, KERNEL_METRICS.index("hole_width_max")],
+                             "abs_vx_at_lowest_m_s": abs(A[0, KERNEL_METRICS.index("VX_lowest")]) * 1e-3,
+                             "vx_limit_m_s": at.acceptance.vx_max_share * at.mechanism.v * 1e-3,
+                             "accepted": bool(np.all(G <= 0))})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def served(c: pd.DataFrame) -> pd.DataFrame:
+    """Per design and setting, the curve's spacings where it is accepted. [mm]"""
+    out = []
+    for (name, setting), g in c.groupby(["design", "setting"], sort=False):
+        ok = g.loc[g["accepted"], "spacing_mm"]
+        out.append({"design": name, "setting": setting,
+                    "accepted at [mm]": ", ".join(f"{v:g}" for v in ok) or "none"})  # fmt: skip
+    return pd.DataFrame(out)
+
+
+def widest(front: pd.DataFrame) -> pd.Series | None:
+    """The accepted design of a front with the widest accepted spacing interval, or None."""
+    if "spacing_accepted_min_mm" not in front:
+        return None
+    acc = front[front["accepted"]]
+    if acc.empty:
+        return None
+    width = acc["spacing_accepted_max_mm"] - acc["spacing_accepted_min_mm"]
+    return acc.loc[width.idxmax()]
+
+
+def _f(row) -> str:
+    return ", ".join(f"{c} {row[c]:+.2f}" for c in F_COLS)
+
+
+def section(res, fig_dir: Path, root: Path) -> list[str]:
+    """The spacing section of the report. Long because it is the section's text, each paragraph
+    beside the numbers it states; every number is computed here from the stored rows, the
+    multi-spacing study's files and the model, none typed."""
+    cfg = res.cfg
+    s0 = cfg.mechanism.spacing
+    adjustable = ", ".join(cfg["spacing"]["adjustable"])
+    md = ["## Spacing: the plant spacings a design serves", ""]
+    md += [
+        f"Every design is judged at one operating point, {s0:.0f} mm between plants at"
+        f" {cfg['mechanism']['crank_speed_r_min']:g} plants per minute. A transplanter sets its spacing"
+        " s = 2 pi v / omega by the ratio between its ground wheel and the planting mechanism: the"
+        " mechanism stays, the forward speed follows. At a fixed rate only the hole width, |vx| at"
+        " the lowest point (and d1, d2: f2, f3) depend on the spacing; the swing, the transmission,"
+        " the height and the drive do not. Each stored row carries the interval of spacings around"
+        f" {s0:.0f} mm over which the design stays accepted (`spacing_accepted_min_mm`,"
+        " `spacing_accepted_max_mm`, searched within 100..600 mm, each end located to 0.01 mm) and"
+        " the spacing at which the duckbill stands still at the lowest point (`spacing_zero_speed_mm`)."
+        f" Re-tuned: the adjustable parameters ({adjustable}; `[spacing] adjustable`) set anew for"
+        " that spacing, the rest of the design unchanged: accepted first, then closest to the goals"
+        " (ASF), never worse than the design's own setting (`python -m study retune`).",
+        "",
+    ]
+    rec = design_deg_from_row(res.rec.iloc[0], "the recommended design")
+    designs = {"paper-x": to_core(named_design_deg("paper-x")), "recommended": to_core(rec)}
+    folder = Layout(root).study("spacing")
+    study_front = folder.load_front() if folder.front.exists() else None
+    if study_front is not None and len(study_front) and study_front["accepted_at_every_spacing"].any():
+        ok = study_front[study_front["accepted_at_every_spacing"]]
+        best = ok.loc[ok["f1"].idxmin()]  # the tallest path, as the answer below names it
+        designs["multi-spacing"] = to_core(np.array([best[c] for c in DESIGN_COLUMNS], dtype=float))
+    c = curves(designs, cfg)
+    fig = plots.spacing_curves(c)
+    md += ["### Hole width and horizontal speed against the spacing", "",
+           _img(_save(fig, fig_dir / "spacing_curves.png"), "hole width and vx against spacing"), "",
+           "Where each is accepted on this grid of spacings (the rate kept):", "",
+           _table(served(c)), ""]  # fmt: skip
+    rows = []
+    ranges = {}
+    for name, st in res.studies.items():
+        f = st.front
+        if "spacing_accepted_min_mm" not in f:
+            continue
+        acc = f[f["accepted"]]
+        w = acc["spacing_accepted_max_mm"] - acc["spacing_accepted_min_mm"]
+        ranges[name] = w
+        wide = widest(f)
+        span = "none" if wide is None else (
+            f"{wide['spacing_accepted_min_mm']:.1f}..{wide['spacing_accepted_max_mm']:.1f}")  # fmt: skip
+        rows.append({"study": name, "accepted designs": len(acc),
+                     "median width [mm]": float(w.median()) if len(w) else np.nan,
+                     "widest [mm]": float(w.max()) if len(w) else np.nan,
+                     "widest from..to [mm]": span})  # fmt: skip
+    if ranges:
+        fig = plots.spacing_ranges(ranges)
+        md += ["### The spacing ranges of the accepted designs (each study's global Pareto front)", "",
+               _img(_save(fig, fig_dir / "spacing_ranges.png"), "spacing ranges"), "",
+               _table(pd.DataFrame(rows)), ""]  # fmt: skip
+    md += ["### The widest range one design serves", ""]
+    fixed = [(name, widest(st.front)) for name, st in res.studies.items()]
+    fixed = [(n, r) for n, r in fixed if r is not None]
+    if fixed:
+        name, r = max(fixed, key=lambda t: t[1]["spacing_accepted_max_mm"] - t[1]["spacing_accepted_min_mm"])
+        md += [
+            f"- **Fixed**: {r['spacing_accepted_max_mm'] - r['spacing_accepted_min_mm']:.1f} mm, from"
+            f" {r['spacing_accepted_min_mm']:.1f} to {r['spacing_accepted_max_mm']:.1f} mm (a design of the"
+            f" {name} study's global front; height {r['height_mm']:.0f} mm; {_f(r)}; paper-x serves"
+            f" {_paper_range(cfg)})."
+        ]
+    else:
+        md += ["- **Fixed**: no accepted design in the stored fronts."]
+    md += _adjusted(study_front, folder, cfg)
+    md += ["", "(Fixed: over the accepted designs of every study's global front. With the adjustment:"
+           " the multi-spacing study's global front, `make spacing`.)", ""]  # fmt: skip
+    return md
+
+
+def _paper_range(cfg) -> str:
+    from study.results.rows import reference_row
+
+    r = reference_row(cfg)
+    return f"{r['spacing_accepted_min_mm']:.1f}..{r['spacing_accepted_max_mm']:.1f} mm"
+
+
+def _adjusted(front, folder, cfg) -> list[str]:
+    """The multi-spacing study's answer: its designs accepted at every spacing of the list, or
+    how close its runs came."""
+    spacings = ", ".join(f"{s:g}" for s in cfg["spacing"]["spacings_mm"])
+    if front is None:
+        return [f"- **With the adjustment** (one setting per spacing of {spacings} mm): not searched yet;"
+                " run `make spacing`, then `make report`."]  # fmt: skip
+    ok = front[front["accepted_at_every_spacing"]] if len(front) else front
+    if len(ok):
+        best = ok.loc[(ok["f1"]).idxmin()]
+        return [f"- **With the adjustment**: {len(ok)} designs of the multi-spacing study's global front"
+                f" are accepted at every spacing of {spacings} mm, each with its own setting per spacing;"
+                f" the tallest path among them: height {best['height_mm']:.0f} mm, {_f(best)} (at the"
+                " configured spacing)."]  # fmt: skip
+    closest = pd.read_parquet(folder.closest)
+    c = closest.loc[closest["violation"].idxmin()]
+    stops = "; ".join(
+        f"at {col.removeprefix('accepted_at_')} mm {c['worst_at_' + col.removeprefix('accepted_at_')]}"
+        f" (violation {c['violation_at_' + col.removeprefix('accepted_at_')]:.3f})"
+        for col in closest.columns if col.startswith("accepted_at_") and col != "accepted_at_every_spacing"
+        and not c[col]
+    )  # fmt: skip
+    return [f"- **With the adjustment**: no design accepted at every spacing of {spacings} mm in"
+            f" {len(closest)} runs x {int(c['evaluations']):,} evaluations from random starts. The closest"
+            f" (total violation {c['violation']:.3f}) fails {stops}; it presses against:"
+            f" {c['pressed_bounds'] or 'no bound'}."]  # fmt: skip
+
+
+def _table(df: pd.DataFrame) -> str:
+    from study.documents.report import _table as table
+
+    return table(df)
+
+
+def _img(name: str, alt: str) -> str:
+    from study.documents.report import _img as img
+
+    return img(name, alt)
+
+
+def _save(fig, path: Path) -> str:
+    from study.documents.report import _save as save
+
+    return save(fig, path)
