@@ -97,6 +97,14 @@ def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path,
     assert float(row.strip("|").split("|")[1]) == pytest.approx(13.35, abs=0.01)
     row = next(line for line in text.splitlines() if line.startswith("| paper |"))
     assert int(row.strip("|").split("|")[4]) == int(front["beats_paper_everywhere"].sum())
+    # the spacing section: the widest accepted interval is the stored fronts' own; no multi-spacing
+    # study in this folder, so the report says how to run it
+    assert "## Spacing: the plant spacings a design serves" in text and "run `make spacing`" in text
+    fronts = [pd.read_parquet(root / "front"), pd.read_parquet(root / "engineering" / "front")]
+    acc = pd.concat([f[f["accepted"]] for f in fronts])
+    if len(acc):
+        widest = (acc["spacing_accepted_max_mm"] - acc["spacing_accepted_min_mm"]).max()
+        assert f"**Fixed**: {widest:.1f} mm" in text
     # the comparison table's recommended f1 is the stored one
     f1 = float(rec["f1"].iloc[0])
     row = next(line for line in text.splitlines() if line.startswith("| f1 |"))

@@ -43,7 +43,7 @@ from study.inputs.sheet_settings import SheetSettings
 from study.model.kinematics import DESIGN_VARIABLES, crank_grid, solve
 from study.model.metrics import Evaluation, evaluate, failure
 from study.model.records import VERDICTS, columns, stage_windows_deg
-from study.model.units import DESIGN_COLUMNS, to_core
+from study.model.units import DESIGN_COLUMNS, from_core, to_core
 from study.results.layout import check_output_dir
 
 #: every file the sheet writes; a folder holding anything else is never overwritten
@@ -154,6 +154,8 @@ class SheetData:
     made_evaluation: Evaluation  #: the made design at FIGURE_SAMPLES, for the figures
     config_source: str
     dynamics: dict | None = None  #: masses and peak loads (``made_dynamics``), None without a mass model
+    #: per spacing of ``[spacing] spacings_mm``, the made design re-tuned (``spacing_settings``)
+    spacings: list[dict] = field(default_factory=list)
 
 
 def _one(ev: Evaluation, cfg: Config) -> dict:
@@ -204,7 +206,7 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
         tolerances=tol, pivots={"A": (0.0, 0.0), "B": (B.real, B.imag), "C": (C.real, C.imag)},
         lowest_y=y_low, depths=depths, skeleton=sk,
         made_evaluation=evaluate(x_made, **cfg.model, samples=FIGURE_SAMPLES, acceptance=cfg.acceptance),
-        dynamics=made_dynamics(x_made, cfg),
+        dynamics=made_dynamics(x_made, cfg), spacings=spacing_settings(x_made, cfg, s),
         config_source=cfg.source or "(built in code)",
     )  # fmt: skip
 
@@ -235,6 +237,46 @@ def made_dynamics(x: np.ndarray, cfg: Config) -> dict:
         "masses_kg": masses,
         "loads": {key: float(metrics[key][0]) for key in LOAD_ROWS if key in metrics},
     }
+
+
+def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[dict]:
+    """The design as made (core units (14,)) set for each spacing of ``[spacing] spacings_mm``
+    by ``[spacing] adjustable``, at the sheet's steps, and its verdict there (the rate kept).
+
+    At each spacing the candidates are the setting as drawn and every floor/ceiling rounding to
+    the sheet's steps of the model's re-tuned setting (``study.search.retune``, seed ``s.seed``);
+    the rule of ``retune.rank_key`` picks one (accepted first, then closest to the goals), so the
+    answer is never worse than the drawn setting. At the configured spacing: as drawn. Per
+    spacing: the setting [mm, deg], ``as_drawn``, accepted, hole width [mm], f1..f5."""
+    import itertools
+
+    from study.search.retune import Adjustment, evaluate_at, rank_key, retune
+
+    adj = Adjustment.of(cfg)
+    rng = np.random.default_rng(s.seed)
+    scales = np.asarray(cfg["hybrid"]["scales"], dtype=float)
+    drawn = from_core(x_made)
+    out = []
+    for spacing in cfg["spacing"]["spacings_mm"]:
+        at = cfg.at_spacing(spacing)
+        candidates = [drawn]
+        if abs(at.mechanism.spacing - cfg.mechanism.spacing) > 1e-9:
+            tuned = from_core(retune(cfg, x_made, spacing, adj, rng).x)
+            steps = [s.step_mm if j < 9 else s.step_deg for j in adj.index]
+            ends = [(np.floor(tuned[j] / h) * h, np.ceil(tuned[j] / h) * h) for j, h in zip(adj.index, steps)]
+            for values in itertools.product(*ends):
+                c = tuned.copy()
+                c[adj.index] = values
+                candidates.append(c)
+        X = to_core(np.array(candidates))
+        F, G = evaluate_at(at, X)
+        best = int(np.argmin(rank_key(F, G, scales)))
+        ev = _one(evaluate(X[best : best + 1], **at.model, samples=at.samples, acceptance=at.acceptance), at)
+        setting = {n: float(candidates[best][DESIGN_COLUMNS.index(n)]) for n in adj.names}
+        out.append({"spacing_mm": float(spacing), "setting": setting, "as_drawn": best == 0,
+                    "accepted": ev["accepted"], "hole_width_max_mm": ev["hole_width_max_mm"],
+                    "f": [ev[f"f{i}"] for i in range(1, 6)]})  # fmt: skip
+    return out
 
 
 def _failure(ev: Evaluation) -> str:
@@ -276,6 +318,9 @@ METRIC_ROWS = [
     ("min_transmission_DEF_deg", "min transmission angle DEF [deg]", ">= {min_transmission_deg}", "{:.3f}"),
     ("min_transmission_GHC_deg", "min transmission angle GHC [deg]", ">= {min_transmission_deg}", "{:.3f}"),
     ("drive_torque_peak_N_m", "peak drive torque [N m]", "<= {drive_limit:.2f}", "{:.2f}"),
+    ("spacing_accepted_min_mm", "accepted from plant spacing [mm]", "set to {spacing:.1f}", "{:.1f}"),
+    ("spacing_accepted_max_mm", "accepted up to plant spacing [mm]", "set to {spacing:.1f}", "{:.1f}"),
+    ("spacing_zero_speed_mm", "spacing of zero speed at a [mm]", "", "{:.1f}"),
 ]
 
 
@@ -301,7 +346,8 @@ def _limits(cfg) -> dict:
     a, g = cfg["acceptance"], cfg["goals"]
     d0, d1 = a["hole_depths_mm"]
     vx = a["vx_max_share_of_forward_speed"] * abs(cfg.mechanism.v * 1e-3)
-    return {**a, **g, "d0": d0, "d1": d1, "vx_limit": vx, "drive_limit": cfg.acceptance.drive_torque_peak_max}
+    return {**a, **g, "d0": d0, "d1": d1, "vx_limit": vx, "drive_limit": cfg.acceptance.drive_torque_peak_max,
+            "spacing": cfg.mechanism.spacing}  # fmt: skip
 
 
 def _broken(ev: dict) -> list[str]:
@@ -432,10 +478,7 @@ def _load_blocks(d: SheetData, cfg: Config) -> list[tuple]:
         f"one operating point: {m['forward_speed_m_s']:g} m/s, {m['crank_speed_r_min']:g} r/min,"
         f" plant spacing {cfg.mechanism.spacing:.0f} mm"
     )
-    adjust = (
-        "The spacing range and the adjustment settings per plant spacing: not in this model version"
-        f" ({point})."
-    )
+    adjust = f"The loads at {point}; they do not depend on the spacing at this rate."
     if d.dynamics is None:
         words = (
             "Link masses, peak pin forces and the drive torque: not in this model version (no mass model)."
@@ -452,7 +495,27 @@ def _load_blocks(d: SheetData, cfg: Config) -> list[tuple]:
     rows = [[LOAD_ROWS[k], f"{v:.1f}"] for k, v in dyn["loads"].items()]
     out.append(("table", ["peak load over a turn", "value"], rows))
     out.append(("p", adjust))
-    return out
+    return out + _spacing_blocks(d, cfg)
+
+
+def _spacing_blocks(d: SheetData, cfg: Config) -> list[tuple]:
+    """The spacings the design as made serves, and its setting for each spacing of the list."""
+    e = d.evaluations["made"]
+    names = list(cfg["spacing"]["adjustable"])
+    words = (
+        f"As made and set as drawn, the design is accepted from {e['spacing_accepted_min_mm']:.1f} to"
+        f" {e['spacing_accepted_max_mm']:.1f} mm plant spacing at {cfg['mechanism']['crank_speed_r_min']:g}"
+        " plants per minute (the duckbill stands still at the lowest point at"
+        f" {e['spacing_zero_speed_mm']:.1f} mm). For another spacing, set {', '.join(names)} as below"
+        f" (re-tuned by the model, at the sheet's steps, seed {d.settings.seed}; the rest of the"
+        ' mechanism unchanged; "as drawn" where no setting does better):'
+    )
+    rows = [[f"{r['spacing_mm']:g}" + (" (as drawn)" if r["as_drawn"] else ""),
+             *(f"{r['setting'][n]:.1f}" for n in names),
+             "**yes**" if r["accepted"] else "**no**", f"{r['hole_width_max_mm']:.2f}",
+             ", ".join(f"{v:+.1f}" for v in r["f"])] for r in d.spacings]  # fmt: skip
+    head = ["spacing [mm]", *names, "accepted", "hole width [mm]", "f1..f5"]
+    return [("h2", "Plant spacings"), ("p", words), ("table", head, rows)]
 
 
 def _tolerance_blocks(d: SheetData) -> list[tuple]:
@@ -583,6 +646,7 @@ def sheet_json(d: SheetData) -> dict:
         "height_of_A_above_soil_mm": {f"{dep:g}": -(d.lowest_y + dep) for dep in d.depths},
         "poses_crank_deg": d.skeleton.cranks_deg,
         "dynamics": d.dynamics,
+        "spacings": d.spacings,
     }
     if t is not None:
         out["tolerances"] = {

@@ -665,5 +665,6 @@ def spacing_ranges(widths: dict[str, pd.Series]):
             ax.hist(w, bins=40, alpha=0.5, label=f"{name} study")
     ax.set_xlabel("width of the accepted spacing interval [mm]")
     ax.set_ylabel("accepted designs")
-    ax.legend(fontsize="small")
+    if any(len(w) for w in widths.values()):
+        ax.legend(fontsize="small")
     return fig
