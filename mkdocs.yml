@@ -112,6 +112,7 @@ nav:
       - study.documents:
           - study.documents: api/study.documents.md
           - study.documents.compare_section: api/study.documents.compare_section.md
+          - study.documents.markdown: api/study.documents.markdown.md
           - study.documents.kinetostatics_section: api/study.documents.kinetostatics_section.md
           - study.documents.spacing_section: api/study.documents.spacing_section.md
           - study.documents.report: api/study.documents.report.md

@@ -15,6 +15,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from study.documents.markdown import img as _img
+from study.documents.markdown import save_figure as _save
+from study.documents.markdown import table as _table
 from study.figures import plots
 from study.inputs.designs import design_deg_from_row, named_design_deg
 from study.model.dynamics import MassModel, cycle_metrics, kinetostatics
@@ -210,21 +213,3 @@ def _counts(res) -> list[str]:
         })  # fmt: skip
     return ["### The studies' counts with the drive's verdicts (each study's global Pareto front)", "",
             _table(pd.DataFrame(rows)), ""]  # fmt: skip
-
-
-def _table(df: pd.DataFrame) -> str:
-    from study.documents.report import _table as table
-
-    return table(df)
-
-
-def _img(name: str, alt: str) -> str:
-    from study.documents.report import _img as img
-
-    return img(name, alt)
-
-
-def _save(fig, path: Path) -> str:
-    from study.documents.report import _save as save
-
-    return save(fig, path)

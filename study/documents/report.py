@@ -17,6 +17,9 @@ import pandas as pd
 
 from study.documents.compare_section import compare_section
 from study.documents.kinetostatics_section import section as kinetostatics_section
+from study.documents.markdown import img as _img
+from study.documents.markdown import save_figure as _save
+from study.documents.markdown import table as _table
 from study.documents.spacing_section import section as spacing_section
 from study.errors import InputError
 from study.figures import plots
@@ -31,24 +34,6 @@ from study.results.store import atomic_path, read_meta, read_table, write_text_a
 from study.search.problem import paper_objectives
 
 FIGURE_SAMPLES = 720  # crank samples for the drawings [-]
-
-#: line drawings that also get a vector copy (same name, .svg) for print
-VECTOR_COPIES = ("_path", "_cycle", "loci")
-
-
-def _save(fig, path: Path) -> str:
-    """Save a figure atomically (PNG, and SVG for the line drawings); return the PNG's name.
-
-    No software or date stamps and a fixed SVG id salt, so the files depend on the data only."""
-    targets = [(path, {"Software": None})]
-    if path.stem.endswith(VECTOR_COPIES):
-        targets.append((path.with_suffix(".svg"), {"Date": None, "Creator": None}))
-    with plt.rc_context({"svg.hashsalt": "study"}):
-        for target, meta in targets:
-            with atomic_path(target) as tmp:
-                fig.savefig(tmp, metadata=meta)
-    plt.close(fig)
-    return path.name
 
 
 def cycle_curves(ev: Evaluation, n: int = 0) -> pd.DataFrame:
@@ -140,19 +125,6 @@ def design_figures(ev: Evaluation, out: Path, stem: str, label: str, gif: bool =
             plots.animation(ev, tmp)
         names["animation"] = path.name
     return names
-
-
-def _table(df: pd.DataFrame, floatfmt: str = "{:.4g}") -> str:
-    cols = list(df.columns)
-    lines = ["| " + " | ".join(cols) + " |", "|" + "|".join("---" for _ in cols) + "|"]
-    for _, r in df.iterrows():
-        cells = [floatfmt.format(v) if isinstance(v, (float, np.floating)) else str(v) for v in r]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
-
-
-def _img(name: str, alt: str) -> str:
-    return f"![{alt}](figures/{name})"
 
 
 @dataclass(frozen=True)
