@@ -587,7 +587,16 @@ def test_page_and_command_line_show_the_same_numbers(capsys):
     cli = json.loads(capsys.readouterr().out)
     _, rec = evaluate_design(named_design_deg("paper"), load_settings(None))
     cli.pop("name")
-    assert rec == cli
+    assert _gaps_as_none(rec) == _gaps_as_none(cli)  # paper is not accepted: its interval is NaN
+
+
+def _gaps_as_none(v):
+    """A record with NaN (a gap, which never equals itself) as None, for comparing records."""
+    if isinstance(v, dict):
+        return {k: _gaps_as_none(w) for k, w in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_gaps_as_none(w) for w in v]
+    return None if isinstance(v, float) and v != v else v
 
 
 def test_port_in_use_is_one_message(capsys, tmp_path):
@@ -994,3 +1003,62 @@ def test_change_the_rate_shows_the_models_numbers_at_it(browser, server):
     field.send_keys("200", Keys.ENTER)
     _wait(browser, lambda d: "30..120 plants/min" in _text(d, "rate-msg"), what="the rate's message")
     assert _text(browser, "m-vx_at_lowest_m_s") == want
+
+
+# ---------------------------------------------------------------- the plant spacing (issue 20)
+
+
+def test_view_at_a_spacing_is_the_command_lines(capsys):
+    """At 250 mm (the rate kept) the page shows what `python -m study evaluate --spacing 250
+    --json` prints for paper-x: the hole width grows to about 13.2 mm and fails, the drive does
+    not change; the spacing columns have their rows; the export names the spacing."""
+    from study.app.explorer.callbacks import VIEW_OUTPUTS
+
+    assert main(["evaluate", "--design", "paper-x", "--spacing", "250", "--json"]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    cli.pop("name")
+    settings = load_settings(None)
+    cb = _callbacks(settings)
+    x = named_design_deg("paper-x")
+    design = {"x_deg": list(x), "label": "paper-x"}
+    _, base = cb.evaluated(tuple(x), None, None)
+    _, rec = cb.evaluated(tuple(x), settings.rate, 250.0)
+    assert _gaps_as_none(rec) == _gaps_as_none(cli)
+    assert settings.spacing == 300.0 and settings.at(None, 250.0).spacing == pytest.approx(250.0)
+    assert rec["hole_width_max_mm"] == pytest.approx(13.2, abs=0.05) and base["hole_width_max_mm"] < 2.0
+    assert rec["drive_torque_peak_N_m"] == pytest.approx(base["drive_torque_peak_N_m"], rel=1e-9)
+    view = cb.view(design, None, 250.0)
+    shown = _cells(view[0])
+    assert shown["m-hole_width_max_mm"] == f"{rec['hole_width_max_mm']:.2f} mm" == "13.24 mm"
+    assert shown["m-accept_hole"] == "fail" and shown["m-accepted"] == "not accepted"
+    assert shown["m-drive_torque_peak_N_m"] == f"{base['drive_torque_peak_N_m']:.2f} N m"
+    assert shown["m-spacing_accepted_min_mm"] == "- mm"  # not accepted at 250 mm: no interval
+    assert shown["m-spacing_zero_speed_mm"] == f"{base['spacing_zero_speed_mm']:.2f} mm"
+    assert "acceptance at 250 mm spacing" in json.dumps(view[0][2].to_plotly_json(), default=str)
+    assert view[[i for i, _ in VIEW_OUTPUTS].index("export-x")].endswith("--rate 60 --spacing 250")
+    at_base = _cells(cb.view(design)[0])  # the configured spacing: paper-x accepted, its interval
+    assert at_base["m-accepted"] == "accepted"
+    lo, hi = base["spacing_accepted_min_mm"], base["spacing_accepted_max_mm"]
+    assert lo <= 300.0 <= hi and at_base["m-spacing_accepted_max_mm"] == f"{hi:.2f} mm"
+    # the rate first, then the spacing: 90 plants/min at 250 mm
+    both = cb.rated(90.0, 250.0)
+    assert both.rate == 90.0 and both.spacing == pytest.approx(250.0)
+
+
+def test_spacing_field_takes_150_to_400_mm():
+    """A typed spacing within 150..400 mm is kept; a bad one is a message beside the field (no
+    traceback), the spacing shown stays."""
+    import dash
+
+    from study.app.explorer.callbacks import ExplorerCallbacks
+
+    assert ExplorerCallbacks.spacing(" 250 ") == (250.0, "")
+    bad = (
+        ("abc", ["plant spacing = 'abc'", "not a number"]),
+        ("-1", ["plant spacing = -1", "150..400 mm"]),
+        ("", ["plant spacing: enter a number"]),
+        ("nan", ["not finite"]),
+    )
+    for text, words in bad:
+        kept, msg = ExplorerCallbacks.spacing(text)
+        assert kept is dash.no_update and all(w in msg for w in words) and "last valid one" in msg, msg

@@ -140,6 +140,15 @@ def test_the_rate_keeps_the_spacing_and_the_spacing_keeps_the_rate():
     d300 = columns(evaluate(x, **CFG.model, samples=90), CFG.acceptance)
     d250 = columns(evaluate(x, **at.model, samples=90), at.acceptance)
     np.testing.assert_allclose(d250["drive_torque_peak_N_m"], d300["drive_torque_peak_N_m"], rtol=1e-12)
+    for name in (
+        "f1",
+        "f4",
+        "f5",
+        "swing_planting_range_deg",
+        "min_transmission_GHC_deg",
+    ):  # not the spacing's
+        np.testing.assert_allclose(d250[name], d300[name], rtol=1e-9, atol=1e-9)
+    assert np.all(d250["hole_width_max_mm"] != d300["hole_width_max_mm"]) and np.all(d250["f2"] != d300["f2"])
 
 
 @pytest.mark.parametrize(
@@ -252,6 +261,8 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
     folder = Layout(tmp_path).study("spacing")
     closest = pd.read_parquet(folder.closest)
     for s in ("200", "250", "300"):
-        assert {f"gamma_at_{s}_deg", f"theta1_at_{s}_deg", f"accepted_at_{s}", f"worst_at_{s}"} <= set(closest)
+        assert {f"gamma_at_{s}_deg", f"theta1_at_{s}_deg", f"accepted_at_{s}", f"worst_at_{s}"} <= set(
+            closest
+        )
     assert closest["violation"].iloc[0] >= 0 and counts["runs"] == 1
     assert folder.front.exists() and folder.run_file("pareto", "de", 1).exists()

@@ -53,6 +53,13 @@ def spacing_label(s: float) -> str:
     return f"{float(s):g}"
 
 
+def setting_column(name: str, spacing: float, prefix: str = "") -> str:
+    """The column of a design variable's setting at a spacing, its unit last:
+    ("gamma_deg", 200) -> "gamma_at_200_deg"; with ``prefix`` "retuned_": "retuned_gamma_at_200_deg"."""
+    stem = name.removesuffix("_deg").removesuffix("_mm")
+    return f"{prefix}{stem}_at_{spacing_label(spacing)}{name[len(stem) :]}"
+
+
 def _rows(x: np.ndarray, cfg: Config) -> pd.DataFrame:
     """The stored columns of designs (N, 14) at the operating point of ``cfg``."""
     return design_frame(x, cfg, paper_objectives(cfg.samples, cfg.mechanism, cfg.goals))
@@ -129,9 +136,7 @@ def spacing_rows(problem: SpacingProblem, z: np.ndarray) -> pd.DataFrame:
         G = np.nan_to_num(G, nan=1.0)
         x_deg = from_core(x)
         for name in problem.adjustment.names:
-            stem = name.removesuffix("_deg").removesuffix("_mm")
-            unit = name[len(stem) :]
-            df[f"{stem}_at_{lab}{unit}"] = x_deg[:, DESIGN_COLUMNS.index(name)]
+            df[setting_column(name, round(spacing, 6))] = x_deg[:, DESIGN_COLUMNS.index(name)]
         df[f"accepted_at_{lab}"] = np.all(G <= 0, axis=1)
         df[f"violation_at_{lab}"] = violation(G)
         df[f"worst_at_{lab}"] = [names[k] for k in np.argmax(G, axis=1)]

@@ -12,16 +12,19 @@ in a thread, so a browser test (and ``--screenshot``) can drive it.
 
 Views
 -----
-Design view: the 14 parameters as sliders with number fields within the paper's bounds, starting
-at a named design (or a front row), and the planting rate (30..120 plants/min, the crank speed;
-the plant spacing kept, as ``python -m study evaluate --rate``); each change is evaluated at
-once: the metrics and verdicts (the drive's loads and ``accept_drive`` among them), the path,
-the mechanism, the swing, the velocities, the drive torque T_AD + T_BF and the shaking force over
-the cycle (the report's ``study.documents.kinetostatics_section.curves``). Front view: the global
-Pareto front of each study as parallel coordinates with brushing, a sortable table of the brushed
-designs and "open in design view". Export: a ``--x`` string (with ``--rate``), a TOML entry for
-``data/designs.toml``, the path of P as CSV and the workshop sheet as a zip
-(``study.documents.sheet.sheet_archive``).
+Design view: the 14 parameters as sliders with number fields within the paper's bounds, starting at
+a named design (or a front row), the planting rate (30..120 plants/min, the crank speed; the plant
+spacing kept, as ``python -m study evaluate --rate``) and the plant spacing (150..400 mm, 2 pi
+v/omega; the rate kept, the forward speed follows, as ``--spacing``, applied after the rate); each
+change is evaluated at once: the metrics and verdicts (the drive's loads and ``accept_drive`` among
+them; the hole width and vx at the lowest point, hence their verdicts, at the spacing shown), the
+interval of spacings around it over which the design stays accepted and its zero-speed spacing, the
+path, the mechanism, the swing, the velocities, the drive torque T_AD + T_BF and the shaking force
+over the cycle (the report's ``study.documents.kinetostatics_section.curves``). Front view: the
+global Pareto front of each study as parallel coordinates with brushing, a sortable table of the
+brushed designs and "open in design view". Export: a ``--x`` string (with ``--rate`` and
+``--spacing``), a TOML entry for ``data/designs.toml``, the path of P as CSV and the workshop sheet
+as a zip (``study.documents.sheet.sheet_archive``).
 
 Modules, in the order a request goes through them
 --------------------------------------------------

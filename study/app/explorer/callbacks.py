@@ -20,6 +20,7 @@ from study.app.explorer.design import (
     evaluate_design,
     failure_text,
     parse_rate,
+    parse_spacing,
     parse_value,
     path_table,
     sheet_zip,
@@ -45,7 +46,7 @@ from study.model.units import DESIGN_COLUMNS
 
 #: Evaluations kept for the CSV export and repeated designs (one per slider position revisited).
 CACHE_SIZE = 64
-#: Planting rates whose configuration is kept (each rate's is built once).
+#: Planting rates and plant spacings whose configuration is kept (each pair's is built once).
 RATES_KEPT = 16
 
 #: What :meth:`ExplorerCallbacks.view` draws, in the order it returns them.
@@ -147,18 +148,21 @@ class ExplorerCallbacks:
         self.starts = starts
         self.fronts = fronts
         self.lb, self.ub = bounds
-        #: the settings at a planting rate [plants/min] (``ExplorerSettings.at_rate``)
-        self.rated = lru_cache(maxsize=RATES_KEPT)(settings.at_rate)
-        #: one design [mm, deg] at a rate [plants/min]: its evaluation and record
+        #: the settings at a planting rate [plants/min], then at a plant spacing [mm]
+        #: (``ExplorerSettings.at``: ``at_rate``, then ``at_spacing``)
+        self.rated = lru_cache(maxsize=RATES_KEPT)(settings.at)
+        #: one design [mm, deg] at a rate [plants/min] and a spacing [mm]: its evaluation and record
         self.evaluated = lru_cache(maxsize=CACHE_SIZE)(self._evaluate)
-        #: one design at a rate: its drive torque and shaking force over the cycle
+        #: one design at a rate and a spacing: its drive torque and shaking force over the cycle
         self.curves = lru_cache(maxsize=CACHE_SIZE)(self._curves)
 
-    def _evaluate(self, x: tuple[float, ...], rate: float | None = None) -> tuple[Evaluation, dict]:
-        return evaluate_design(np.array(x), self.rated(rate))
+    def _evaluate(
+        self, x: tuple[float, ...], rate: float | None = None, spacing: float | None = None
+    ) -> tuple[Evaluation, dict]:
+        return evaluate_design(np.array(x), self.rated(rate, spacing))
 
-    def _curves(self, x: tuple[float, ...], rate: float | None = None):
-        return drive_curves(np.array(x), self.rated(rate))
+    def _curves(self, x: tuple[float, ...], rate: float | None = None, spacing: float | None = None):
+        return drive_curves(np.array(x), self.rated(rate, spacing))
 
     @staticmethod
     def tab(tab: str) -> tuple[dict, dict]:
@@ -166,10 +170,10 @@ class ExplorerCallbacks:
         show, hide = {"display": "flex"}, {"display": "none"}
         return (show, hide) if tab == "design" else (hide, {"display": "block"})
 
-    def update(self, sliders, inputs, start, opened, rate, design):
-        """One change of the design (slider, field, named design, front row) or of the planting
-        rate [plants/min]: keep sliders and fields in step, evaluate, redraw; all in one round
-        trip."""
+    def update(self, sliders, inputs, start, opened, rate, spacing, design):
+        """One change of the design (slider, field, named design, front row), of the planting
+        rate [plants/min] or of the plant spacing [mm]: keep sliders and fields in step,
+        evaluate, redraw; all in one round trip."""
         import dash
         from dash import ctx
 
@@ -179,20 +183,21 @@ class ExplorerCallbacks:
         )  # fmt: skip
         if new is None:
             return (sliders, fields, msgs, dash.no_update) + (dash.no_update,) * len(VIEW_OUTPUTS)
-        return (sliders, fields, msgs, new) + self.view(new, rate)
+        return (sliders, fields, msgs, new) + self.view(new, rate, spacing)
 
-    def view(self, design: dict, rate: float | None = None) -> tuple:
-        """Evaluate the design at the planting rate [plants/min] and draw it (:data:`VIEW_OUTPUTS`):
-        one call into the model and one into the drive's curves, then the figures and the
-        exports."""
+    def view(self, design: dict, rate: float | None = None, spacing: float | None = None) -> tuple:
+        """Evaluate the design at the planting rate [plants/min], then at the plant spacing [mm]
+        (None: the configured ones), and draw it (:data:`VIEW_OUTPUTS`): one call into the model
+        and one into the drive's curves, then the figures and the exports."""
         x = tuple(float(v) for v in design["x_deg"])
-        settings = self.rated(rate)
-        ev, rec = self.evaluated(x, rate)
+        settings = self.rated(rate, spacing)
+        ev, rec = self.evaluated(x, rate, spacing)
         goals = settings.goals
         msg = failure_text(rec)
         panel = metrics_panel(
-            rec, goals, rate=settings.rate, drive_limit=settings.acceptance.drive_torque_peak_max
-        )
+            rec, goals, settings.acceptance.hole_depths, rate=settings.rate,
+            drive_limit=settings.acceptance.drive_torque_peak_max, spacing=settings.spacing,
+        )  # fmt: skip
         return (
             panel,
             msg or "",
@@ -201,9 +206,9 @@ class ExplorerCallbacks:
             wf.mechanism_figure(ev),
             wf.swing_figure(ev),
             wf.velocity_figure(ev),
-            wf.drive_torque_figure(self.curves(x, rate), wf.stage_windows(ev)),
-            wf.shaking_force_figure(self.curves(x, rate)),
-            f'--x "{x_option(np.array(x))}" --rate {settings.rate:g}',
+            wf.drive_torque_figure(self.curves(x, rate, spacing), wf.stage_windows(ev)),
+            wf.shaking_force_figure(self.curves(x, rate, spacing)),
+            f'--x "{x_option(np.array(x))}" --rate {settings.rate:g} --spacing {settings.spacing:g}',
             toml_entry("my-design", np.array(x), f"design explorer, from {design['label']}"),
             f"design: {design['label']}",
         )
@@ -219,23 +224,34 @@ class ExplorerCallbacks:
         except InputError as exc:
             return dash.no_update, f"{exc}; the rate shown is the last valid one"
 
-    def csv(self, _clicks, design, rate=None):
-        """The path of P of the design shown at the rate shown (its velocities scale with it), as
-        a download."""
+    @staticmethod
+    def spacing(text):
+        """A typed plant spacing [mm]: kept (the view redraws at it, the rate shown kept), or
+        refused with a message beside the field (the spacing shown stays)."""
+        import dash
+
+        try:
+            return parse_spacing(text), ""
+        except InputError as exc:
+            return dash.no_update, f"{exc}; the spacing shown is the last valid one"
+
+    def csv(self, _clicks, design, rate=None, spacing=None):
+        """The path of P of the design shown at the rate and spacing shown (its velocities follow
+        them), as a download."""
         from dash import dcc
 
-        ev, _rec = self.evaluated(tuple(float(v) for v in design["x_deg"]), rate)
+        ev, _rec = self.evaluated(tuple(float(v) for v in design["x_deg"]), rate, spacing)
         return dcc.send_data_frame(path_table(ev).to_csv, "path_of_P.csv", index=False)
 
-    def sheet(self, _clicks, design, rate):
-        """The workshop sheet of the design shown at the rate shown, as a zip download
-        (``study.documents.sheet.sheet_archive``); a design that cannot be made is named beside
-        the button instead."""
+    def sheet(self, _clicks, design, rate, spacing=None):
+        """The workshop sheet of the design shown at the rate and spacing shown, as a zip
+        download (``study.documents.sheet.sheet_archive``); a design that cannot be made is
+        named beside the button instead."""
         import dash
         from dash import dcc
 
         try:
-            data = sheet_zip(design["x_deg"], design["label"], self.rated(rate))
+            data = sheet_zip(design["x_deg"], design["label"], self.rated(rate, spacing))
         except InputError as exc:
             return dash.no_update, str(exc)
         return dcc.send_bytes(data, "workshop_sheet.zip"), f"workshop sheet of {design['label']} written"
@@ -286,8 +302,8 @@ def register(app, cb: ExplorerCallbacks) -> None:
 
 
 def _register_design_view(app, cb: ExplorerCallbacks) -> None:
-    """A change of the design or of the planting rate redraws the whole view in one round trip;
-    the CSV and the workshop sheet on a click."""
+    """A change of the design, of the planting rate or of the plant spacing redraws the whole
+    view in one round trip; the CSV and the workshop sheet on a click."""
     from dash import ALL, Input, Output, State
 
     app.callback(
@@ -301,6 +317,7 @@ def _register_design_view(app, cb: ExplorerCallbacks) -> None:
         Input("start-design", "value"),
         Input("open-request", "data"),
         Input("rate", "data"),
+        Input("spacing", "data"),
         State("design", "data"),
     )(cb.update)
     app.callback(
@@ -310,10 +327,17 @@ def _register_design_view(app, cb: ExplorerCallbacks) -> None:
         prevent_initial_call=True,
     )(cb.rate)
     app.callback(
+        Output("spacing", "data"),
+        Output("spacing-msg", "children"),
+        Input("spacing-input", "value"),
+        prevent_initial_call=True,
+    )(cb.spacing)
+    app.callback(
         Output("export-csv", "data"),
         Input("export-csv-button", "n_clicks"),
         State("design", "data"),
         State("rate", "data"),
+        State("spacing", "data"),
         prevent_initial_call=True,
     )(cb.csv)
     app.callback(
@@ -322,6 +346,7 @@ def _register_design_view(app, cb: ExplorerCallbacks) -> None:
         Input("export-sheet-button", "n_clicks"),
         State("design", "data"),
         State("rate", "data"),
+        State("spacing", "data"),
         prevent_initial_call=True,
     )(cb.sheet)
 

@@ -33,6 +33,9 @@ START_DESIGN = "paper-x"
 #: The planting rates the rate control takes, the report's range
 #: (``study.documents.kinetostatics_section.RATES``). [plants/min]
 RATE_BOUNDS = (30.0, 120.0)
+#: The plant spacings the spacing control takes (issue 20; growers plant rapeseed at 200..300 mm,
+#: the accepted interval is searched within ``kernel_spacing.SPACING_SEARCH_MM``). [mm]
+SPACING_BOUNDS = (150.0, 400.0)
 
 
 @functools.lru_cache(maxsize=1)
@@ -108,6 +111,25 @@ class ExplorerSettings:
             return self
         return replace(self, cfg=self.configuration.at_rate(float(rate)))
 
+    @property
+    def spacing(self) -> float:
+        """The plant spacing of the configuration, the distance travelled per crank turn
+        2 pi v / omega (``Mechanism.spacing``). [mm]"""
+        return float(self.configuration.mechanism.spacing)
+
+    def at_spacing(self, spacing_mm: float | None) -> ExplorerSettings:
+        """The same settings at another plant spacing [mm], the planting rate kept (the forward
+        speed follows): the configuration ``python -m study evaluate --spacing S`` evaluates with
+        (``Config.at_spacing``); None or the configuration's spacing: these settings."""
+        if spacing_mm is None or math.isclose(float(spacing_mm), self.spacing, rel_tol=0.0, abs_tol=1e-9):
+            return self
+        return replace(self, cfg=self.configuration.at_spacing(float(spacing_mm)))
+
+    def at(self, rate: float | None = None, spacing_mm: float | None = None) -> ExplorerSettings:
+        """The settings at a planting rate [plants/min] (the spacing kept), then at a plant spacing
+        [mm] (that rate kept): ``evaluate --rate R --spacing S``. None: as configured."""
+        return self.at_rate(rate).at_spacing(spacing_mm)
+
 
 def load_settings(config: str | None = None, data: str | Path = "data") -> ExplorerSettings:
     """The explorer's settings from the study configuration (:func:`study.inputs.config.load_config`:
@@ -120,7 +142,7 @@ def load_settings(config: str | None = None, data: str | Path = "data") -> Explo
 def evaluate_design(x_deg: np.ndarray, settings: ExplorerSettings) -> tuple[Evaluation, dict]:
     """Evaluate one design (angles in degrees): the evaluation and its record, the numbers that
     ``python -m study evaluate --json`` prints for it with the same configuration (and
-    ``--rate``: :meth:`ExplorerSettings.at_rate`). [mm, deg, m/s, N, N m]"""
+    ``--rate``, ``--spacing``: :meth:`ExplorerSettings.at`). [mm, deg, m/s, N, N m]"""
     ev = evaluate(to_core(np.asarray(x_deg, dtype=float)), **settings.model, samples=settings.samples)
     return ev, records(ev, settings.acceptance)[0]
 
@@ -140,7 +162,7 @@ def drive_curves(x_deg: np.ndarray, settings: ExplorerSettings) -> pd.DataFrame:
 
 def sheet_zip(x_deg: np.ndarray, label: str, settings: ExplorerSettings) -> bytes:
     """The workshop sheet of the design shown, as a zip (``study.documents.sheet.sheet_archive``)
-    with the settings' configuration (its rate and ``[sheet]``). Raises InputError for a design
+    with the settings' configuration (its rate, its spacing and ``[sheet]``). Raises InputError for a design
     that cannot be assembled. [bytes]"""
     from study.documents.sheet import Source, sheet_archive
     from study.inputs.sheet_settings import SheetSettings
@@ -149,7 +171,7 @@ def sheet_zip(x_deg: np.ndarray, label: str, settings: ExplorerSettings) -> byte
     x = np.asarray(x_deg, dtype=float)
     lines = [
         ("from", "the design explorer"), ("design", label),
-        ("planting rate", f"{settings.rate:g} plants/min"),
+        ("planting rate", f"{settings.rate:g} plants/min"), ("plant spacing", f"{settings.spacing:g} mm"),
         ("configuration", settings.config or cfg.source or "packaged"), ("--x", x_option(x)),
     ]  # fmt: skip
     source = Source(label, lines)
@@ -181,6 +203,12 @@ def parse_rate(text) -> float:
     """The typed planting rate: a number within :data:`RATE_BOUNDS`; InputError naming the bad
     value. [plants/min]"""
     return parse_value("planting rate", text, *RATE_BOUNDS, unit="plants/min")
+
+
+def parse_spacing(text) -> float:
+    """The typed plant spacing: a number within :data:`SPACING_BOUNDS`; InputError naming the
+    bad value. [mm]"""
+    return parse_value("plant spacing", text, *SPACING_BOUNDS, unit="mm")
 
 
 def failure_text(record: dict) -> str | None:

@@ -10,7 +10,7 @@ import json
 
 import numpy as np
 
-from study.app.explorer.design import RATE_BOUNDS, ExplorerSettings
+from study.app.explorer.design import RATE_BOUNDS, SPACING_BOUNDS, ExplorerSettings
 from study.app.explorer.fronts import Front
 from study.inputs.designs import bounds_deg, design_source
 from study.model.units import DESIGN_COLUMNS
@@ -33,8 +33,9 @@ def dom_id(kind: str, k: int) -> str:
 
 def page(settings: ExplorerSettings, starts: dict[str, np.ndarray], start: str, fronts: list[Front]):
     """The whole page: header, tabs, both views and the stores the callbacks share (``design``:
-    the design shown, ``rate``: the planting rate shown [plants/min], ``open-request``: a front
-    row to open, ``front-brush``: the brushed ranges)."""
+    the design shown, ``rate``: the planting rate shown [plants/min], ``spacing``: the plant
+    spacing shown [mm], ``open-request``: a front row to open, ``front-brush``: the brushed
+    ranges)."""
     from dash import dcc, html
 
     lb, ub = bounds_deg()
@@ -48,10 +49,11 @@ def page(settings: ExplorerSettings, starts: dict[str, np.ndarray], start: str, 
         [
             header(settings),
             tabs,
-            design_view(starts, start, lb, ub, settings.rate),
+            design_view(starts, start, lb, ub, settings.rate, settings.spacing),
             front_view(fronts, settings),
             dcc.Store(id="design", data=design),
             dcc.Store(id="rate", data=settings.rate),
+            dcc.Store(id="spacing", data=settings.spacing),
             dcc.Store(id="open-request"),
             dcc.Store(id="front-brush", data={}),
             dcc.Store(id="design-view-shown"),  # written by assets/explorer.js
@@ -79,9 +81,17 @@ def header(settings: ExplorerSettings):
     )
 
 
-def design_view(starts: dict[str, np.ndarray], start: str, lb: np.ndarray, ub: np.ndarray, rate: float):
-    """The controls (start design, planting rate [plants/min], 14 parameters, export) beside the
-    results (the dead-point message, the metrics panel and the figures)."""
+def design_view(
+    starts: dict[str, np.ndarray],
+    start: str,
+    lb: np.ndarray,
+    ub: np.ndarray,
+    rate: float,
+    spacing: float,
+):
+    """The controls (start design, planting rate [plants/min], plant spacing [mm], 14
+    parameters, export) beside the results (the dead-point message, the metrics panel and the
+    figures)."""
     from dash import dcc, html
 
     x = starts[start]
@@ -100,6 +110,7 @@ def design_view(starts: dict[str, np.ndarray], start: str, lb: np.ndarray, ub: n
             dcc.Dropdown(id="start-design", options=options, value=start, clearable=False),
             html.Div(id="design-label", className="label"),
             rate_row(rate),
+            spacing_row(spacing),
             *(parameter_row(k, lb[k], ub[k], x[k]) for k in range(len(DESIGN_COLUMNS))),
             html.H3("Export"),
             html.Div("--x for the command line:"),
@@ -127,8 +138,8 @@ def design_view(starts: dict[str, np.ndarray], start: str, lb: np.ndarray, ub: n
 
 #: What the sheet's button says on hover.
 SHEET_HINT = (
-    "the workshop sheet of the design shown at the rate shown: drawing (DXF, SVG), dimensions as made,"
-    " tolerances (study sheet); takes some seconds"
+    "the workshop sheet of the design shown at the rate and spacing shown: drawing (DXF, SVG),"
+    " dimensions as made, tolerances (study sheet); takes some seconds"
 )
 
 
@@ -148,6 +159,27 @@ def rate_row(rate: float):
             html.Div(f"planting rate {lo:g}..{hi:g} (the crank speed [r/min])", className="label"),
             field,
             html.Div(id="rate-msg", className="pmsg"),
+        ],
+    )
+
+
+def spacing_row(spacing: float):
+    """The plant spacing [mm] (the distance travelled per crank turn, 2 pi v / omega; the rate
+    kept, the forward speed follows): a text field within
+    :data:`~study.app.explorer.design.SPACING_BOUNDS` and its message line."""
+    from dash import dcc, html
+
+    lo, hi = SPACING_BOUNDS
+    field = dcc.Input(
+        id="spacing-input", type="text", debounce=True, size="8", value=f"{spacing:g}", className="pinput"
+    )
+    return html.Div(
+        className="param",
+        children=[
+            html.Label("mm", htmlFor="spacing-input", className="plabel", title="plant spacing"),
+            html.Div(f"plant spacing {lo:g}..{hi:g} (the forward speed follows)", className="label"),
+            field,
+            html.Div(id="spacing-msg", className="pmsg"),
         ],
     )
 

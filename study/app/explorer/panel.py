@@ -31,6 +31,9 @@ SHOWN_METRICS = (
     ("swing_planting_range_deg", "swing range while planting"),
     ("swing_planting_abs_max_deg", "largest |ψ| while planting"),
     ("hole_width_max_mm", "largest hole width ({depths})"),
+    ("spacing_accepted_min_mm", "smallest spacing still accepted (rate kept)"),
+    ("spacing_accepted_max_mm", "largest spacing still accepted (rate kept)"),
+    ("spacing_zero_speed_mm", "spacing at which vx at a vanishes"),
 )
 
 #: The acceptance verdicts of a record (:data:`study.model.records.VERDICTS`, one row each) as
@@ -94,6 +97,7 @@ def metrics_panel(
     hole_depths: tuple[float, float] | None = None,
     rate: float | None = None,
     drive_limit: float | None = None,
+    spacing: float | None = None,
 ) -> list:
     """The design view's tables of one record: f1..f5 against their goals, the path and stage
     metrics, the acceptance criteria as pass/fail where the record has them, g1..g4, and the
@@ -101,13 +105,19 @@ def metrics_panel(
 
     ``hole_depths`` are the planting depths [mm] the record's hole width was taken over, for the
     labels; None: those :func:`study.model.metrics.evaluate` takes without limits
-    (``Acceptance().hole_depths``). ``rate`` [plants/min] and ``drive_limit`` (the acceptance's
-    peak drive torque [N m]) go into the labels where given. [units in the cells]
+    (``Acceptance().hole_depths``). ``rate`` [plants/min], ``drive_limit`` (the acceptance's
+    peak drive torque [N m]) and ``spacing`` (the plant spacing the record is taken at [mm]:
+    the hole width and vx at a, hence their verdicts, depend on it) go into the labels where
+    given. The spacing metrics (``study.model.kernel_spacing.SPACING_METRICS``: the accepted
+    interval around the spacing, ``-`` where the design is not accepted at it, and the
+    zero-speed spacing) are rows of the metrics table. [units in the cells]
     """
     from dash import html
 
     lo, hi = Acceptance().hole_depths if hole_depths is None else hole_depths
-    words = {"depths": f"{lo:g}..{hi:g} mm", "limit": ""}
+    words = {"depths": f"{lo:g}..{hi:g} mm", "limit": "", "at": ""}
+    if spacing is not None and math.isfinite(spacing):
+        words["at"] = f" at {spacing:g} mm spacing"
     if drive_limit is not None and math.isfinite(drive_limit):
         words["limit"] = f" ≤ {drive_limit:.2f} N m"
     tables = [
@@ -177,7 +187,8 @@ def _acceptance_table(rec: dict, words: dict):
     overall = html.Th(
         "accepted" if ok else "not accepted", id="m-accepted", className="pass" if ok else "fail"
     )
-    return html.Table([html.Tr([html.Th("acceptance"), html.Th("value"), overall]), *rows], className="tbl")
+    head = html.Tr([html.Th(f"acceptance{words['at']}"), html.Th("value"), overall])
+    return html.Table([head, *rows], className="tbl")
 
 
 def _drive_table(rec: dict, rate: float | None):
