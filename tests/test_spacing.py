@@ -266,3 +266,59 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
         )
     assert closest["violation"].iloc[0] >= 0 and counts["runs"] == 1
     assert folder.front.exists() and folder.run_file("pareto", "de", 1).exists()
+
+
+# ---------------------------------------------------------------- the kernel's results do not depend on compile order
+
+
+def test_every_compiled_caller_of_the_paths_helpers_has_the_paths_flags():
+    """numba compiles a helper (``kernel._hole_width``, ``_state``, ...) once per signature for the
+    first caller and caches it on disk: a caller with other floating-point flags changed the
+    path's results (and a paper run's archive: 9,490 or 10,248 or 11,210 designs for the same
+    seed) with the order of first compilation. Every compiled caller has ``kernel.FASTMATH``."""
+    import numba
+
+    from study.model import kernel, kernel_spacing
+
+    assert kernel._evaluate.targetoptions["fastmath"] == kernel.FASTMATH
+    for name, obj in vars(kernel_spacing).items():
+        if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.__module__ == kernel_spacing.__name__:
+            assert obj.targetoptions.get("fastmath") == kernel.FASTMATH, name
+
+
+ORDER_SCRIPT = """
+import sys, hashlib, numpy as np
+from study.inputs.config import load_config
+from study.model.kernel import KERNEL_METRICS, evaluate_fg
+from study.model.kernel_spacing import spacing_metrics
+from study.search.problem import random_designs
+cfg = load_config()
+x = random_designs(300, np.random.default_rng(7))
+def path():
+    A = np.empty((len(x), len(KERNEL_METRICS)))
+    F, G = evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=A)
+    return np.concatenate([F.ravel(), G.ravel(), A[:, :6].ravel()])
+def spacing():
+    return spacing_metrics(x, cfg.mechanism, cfg.acceptance, cfg.samples, np.ones(len(x), bool)).ravel()
+parts = [spacing(), path()] if sys.argv[1] == "spacing" else [path(), spacing()]
+if sys.argv[1] == "spacing":
+    parts = parts[::-1]
+print(hashlib.sha256(np.ascontiguousarray(np.concatenate(parts)).tobytes()).hexdigest())
+"""
+
+
+@pytest.mark.slow
+def test_the_kernels_results_do_not_depend_on_which_compiles_first(tmp_path):
+    """Two fresh interpreters with empty numba caches, one compiling the spacing kernel first, the
+    other the path kernel: the same bits."""
+    import os
+    import subprocess
+    import sys
+
+    digests = []
+    for order in ("spacing", "path"):
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / order), "NUMBA_NUM_THREADS": "1"}
+        p = subprocess.run([sys.executable, "-c", ORDER_SCRIPT, order], env=env, capture_output=True,
+                           text=True, timeout=900, check=True)  # fmt: skip
+        digests.append(p.stdout.strip())
+    assert digests[0] == digests[1]

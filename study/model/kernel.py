@@ -50,6 +50,12 @@ _TWO_PI = 2.0 * math.pi
 _acute = nb.njit(inline="always", **_JIT)(acute_transmission)
 _margins = nb.njit(**_JIT)(acceptance_margins)
 
+#: the floating-point flags of the compiled path (``_evaluate``), and of every other compiled caller
+#: of its helpers (``kernel_spacing``): numba compiles a helper once per signature, for whichever
+#: caller compiles it first, and caches it on disk; callers with other flags would make the path's
+#: results depend on the order in which they were first compiled
+FASTMATH = {"arcp", "contract"}
+
 # quantities of the crank angle refined between samples (``metrics._q_*``)
 _Y, _X, _TH10, _GC = 0, 1, 2, 3
 
@@ -502,7 +508,7 @@ def _params(x, n, l10, omega, sE, sH, v, prm):
     prm[16], prm[17], prm[18], prm[19] = omega, sE, sH, v
 
 
-@nb.njit(parallel=True, fastmath={"arcp", "contract"}, **_JIT)
+@nb.njit(parallel=True, fastmath=FASTMATH, **_JIT)
 def _evaluate(
     x, c3, s3, l10, v, omega, spacing, sE, sH, goals, with_mu, with_acc, stage, limits, nodes, F, G, A
 ):

@@ -32,6 +32,7 @@ import numpy as np
 from study.model.compiled import JIT as _JIT
 from study.model.hole import hole_depth_nodes
 from study.model.kernel import _TWO_PI, _Y, _cycle_extremes, _hole_width, _params, _state, _x_at
+from study.model.kernel import FASTMATH as _FASTMATH
 from study.model.kinematics import Mechanism, as_design_array, crank_grid
 from study.model.metrics import Acceptance
 from study.model.refine import VX_STEP
@@ -47,14 +48,14 @@ SPACING_TOL_MM = 0.01
 SPACING_FIRST_STEP_MM = 1.0
 
 
-@nb.njit(**_JIT)
+@nb.njit(fastmath=_FASTMATH, **_JIT)
 def _hole_excess(prm, Y, j0, y_lo, nodes, omega, s, hole_max):
     """The hole width at spacing s (forward speed s omega / 2 pi) less its limit, <= 0 passes. [mm]"""
     prm[19] = s * omega / _TWO_PI
     return _hole_width(prm, Y, j0, y_lo, nodes, s) - hole_max
 
 
-@nb.njit(**_JIT)
+@nb.njit(fastmath=_FASTMATH, **_JIT)
 def _end(prm, Y, j0, y_lo, nodes, omega, s0, g0, limit, hole_max, tol, step0):
     """The last spacing from s0 (excess g0 <= 0) towards ``limit`` (either side) with the hole
     width within its limit, ``limit`` if it passes there.
@@ -106,7 +107,7 @@ def _end(prm, Y, j0, y_lo, nodes, omega, s0, g0, limit, hole_max, tol, step0):
     return inside
 
 
-@nb.njit(parallel=True, **_JIT)
+@nb.njit(parallel=True, fastmath=_FASTMATH, **_JIT)
 def _spacings(x, th, l10, omega, sE, sH, s0, share, hole_max, nodes, ok, lo, hi, tol, step0, out):
     """The compiled body of :func:`spacing_metrics`: one parallel loop over the designs.
 
