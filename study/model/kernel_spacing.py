@@ -30,6 +30,7 @@ import numba as nb
 import numpy as np
 
 from study.model.compiled import JIT as _JIT
+from study.model.compiled import cdyad as _cdyad
 from study.model.hole import hole_depth_nodes
 from study.model.kernel import _TWO_PI, _Y, _cycle_extremes, _hole_width, _params, _state, _x_at
 from study.model.kernel import FASTMATH as _FASTMATH
@@ -48,6 +49,18 @@ SPACING_TOL_MM = 0.01
 SPACING_FIRST_STEP_MM = 1.0
 
 
+@nb.njit(inline="always", fastmath=_FASTMATH, **_JIT)
+def _p_at(prm, th):
+    """P at crank angle th, positions only (``kernel._state``'s first result). [mm]"""
+    e3 = complex(math.cos(th), math.sin(th))
+    D = prm[4] * e3
+    F = complex(prm[0], prm[1]) + prm[5] * e3 * complex(prm[10], prm[11])
+    E, _ = _cdyad(D, F, prm[6], prm[7], prm[17])
+    G = D + complex(prm[12], prm[13]) * (E - D)
+    H, _ = _cdyad(G, complex(prm[2], prm[3]), prm[8], prm[9], prm[18])
+    return G + complex(prm[14], prm[15]) * (H - G)
+
+
 @nb.njit(fastmath=_FASTMATH, **_JIT)
 def _hole_excess(prm, Y, j0, y_lo, nodes, omega, s, hole_max):
     """The hole width at spacing s (forward speed s omega / 2 pi) less its limit, <= 0 passes. [mm]"""
@@ -60,10 +73,12 @@ def _end(prm, Y, j0, y_lo, nodes, omega, s0, g0, limit, hole_max, tol, step0):
     """The last spacing from s0 (excess g0 <= 0) towards ``limit`` (either side) with the hole
     width within its limit, ``limit`` if it passes there.
 
-    Bracketed by steps doubling from ``step0``; then the crossing located by the Illinois
-    variant of regula falsi (the excess is close to linear in s: at each depth the distance
-    between the branches is), each estimate followed by a probe ``tol / 2`` beyond it, until the
-    bracket is at most ``tol`` wide; a bisection step where an estimate leaves the bracket."""
+    Bracketed by a first step ``step0``, then steps a tenth past the crossing the secant through
+    the last two points predicts (doubled where the excess does not rise); then the crossing
+    located by the Illinois variant of regula falsi (the excess is close to linear in s: at each
+    depth the distance between the branches is), each estimate followed by a probe ``tol / 2``
+    beyond it, until the bracket is at most ``tol`` wide; a bisection step where an estimate
+    leaves the bracket. About ten hole widths per design (paper-x: 4 and 5 for its two ends)."""
     sign = 1.0 if limit > s0 else -1.0
     inside, g_in, step = s0, g0, step0
     while True:
@@ -74,10 +89,12 @@ def _end(prm, Y, j0, y_lo, nodes, omega, s0, g0, limit, hole_max, tol, step0):
         if g > 0.0:
             outside, g_out = s, g
             break
+        rise = (g - g_in) / abs(s - inside)  # the excess's slope outward [mm/mm]
         inside, g_in = s, g
         if s == limit:
             return limit
-        step *= 2.0
+        # the next step: past the secant's crossing (by a tenth), else doubled
+        step = max(1.1 * -g / rise, step0) if rise > 0.0 else 2.0 * step
     side = 0
     for _ in range(200):
         if abs(outside - inside) <= tol:
@@ -119,7 +136,7 @@ def _spacings(x, th, l10, omega, sE, sH, s0, share, hole_max, nodes, ok, lo, hi,
         _params(x, n, l10, omega, sE, sH, 0.0, prm)  # v = 0: P relative to the frame
         Y = np.empty(M)
         for i in range(M):
-            Y[i] = _state(prm, th[i])[0].imag
+            Y[i] = _p_at(prm, th[i]).imag
         T = np.empty(2 * M + 2)
         V = np.empty(2 * M + 2)
         y_lo, t_lo, j_lo, _, _, _ = _cycle_extremes(prm, Y, 0.0, _Y, T, V)
