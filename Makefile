@@ -20,7 +20,7 @@ PARETO := data/recommended.parquet
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
 
-all: report sheet ## the main job end to end: reproduce, pareto, sensitivity, spacing, report, sheet
+all: report sheet ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
 
 $(STAMP): pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
@@ -81,15 +81,16 @@ $(QUESTIONS): $(STAMP) $(CORE) $(DATA) data/study.toml
 questions: $(QUESTIONS) ## search on purpose for accepted designs meeting all goals (issue 11 item 6; minutes)
 
 # The multi-spacing study (issue 20): one mechanism, one setting of [spacing] adjustable per spacing
-# of [spacing] spacings_mm, accepted at every spacing; DE from random starts, 3 seeds (about a minute)
+# of [spacing] spacings_mm, accepted at every spacing; DE from random starts, 3 seeds (about 40 s).
+# Not part of `all` (it would take `all` past 10 minutes): the report says when it has not been run.
 SPACING := data/spacing/front/front.parquet
 $(SPACING): $(STAMP) $(CORE) $(DATA) data/study.toml
 	$(PY) -m study spacing
 
-spacing: $(SPACING) ## the multi-spacing study: data/spacing (one mechanism re-tuned per spacing)
+spacing: $(SPACING) ## the multi-spacing study: data/spacing (one mechanism re-tuned per spacing; not in all)
 
 REPORT := reports/report.md
-$(REPORT): $(PARETO) $(SENS) $(SPACING) reports/reproduction.md $(CORE)
+$(REPORT): $(PARETO) $(SENS) reports/reproduction.md $(CORE)
 	$(PY) -m study report
 
 report: $(REPORT) ## reports/report.md and reports/figures (runs what is missing first)

@@ -170,7 +170,7 @@ def _adjusted(front, folder, cfg) -> list[str]:
     spacings = ", ".join(f"{s:g}" for s in cfg["spacing"]["spacings_mm"])
     if front is None:
         return [f"- **With the adjustment** (one setting per spacing of {spacings} mm): not searched yet;"
-                " run `make spacing`, then `make report`."]  # fmt: skip
+                " run `make spacing` (about 40 s; not part of `make all`), then `make report`."]  # fmt: skip
     ok = front[front["accepted_at_every_spacing"]] if len(front) else front
     if len(ok):
         best = ok.loc[(ok["f1"]).idxmin()]
