@@ -539,8 +539,11 @@ PINNED_SAMPLED = {
 
 @pytest.mark.parametrize("samples", [90, 360])
 def test_sampled_definition_reproduces_the_previous_values_exactly(samples):
-    """bands="sampled" with the paper's fixed windows gives, bit for bit, what the code gave
-    before the continuous definition (pinned above, with their source)."""
+    """bands="sampled" with the paper's fixed windows gives what the code gave before the
+    continuous definition (pinned above, with their source), to the last few bits: numpy's
+    trigonometric functions take a SIMD path chosen for the CPU, and on another machine the same
+    code gave f5 of one design 1.4e-14 relative apart (2026-12-17); a changed definition moves
+    them by far more."""
     from study.inputs.designs import named_design_deg
     from study.model.units import to_core
     from study.search.problem import random_designs
@@ -555,8 +558,8 @@ def test_sampled_definition_reproduces_the_previous_values_exactly(samples):
         + [m[k] for k in ("VX_lowest", "mu_DEF_min", "mu_GHC_max")]
     )
     want = np.array(PINNED_SAMPLED[samples])
-    np.testing.assert_array_equal(got[:, :5], want[:, :5])  # f1..f5: bit for bit
-    np.testing.assert_array_equal(got[:, 9:], want[:, 9:])
+    np.testing.assert_allclose(got[:, :5], want[:, :5], rtol=1e-12, atol=1e-12)  # f1..f5
+    np.testing.assert_allclose(got[:, 9:], want[:, 9:], rtol=1e-12, atol=1e-12)
     # the swing angles: the windows' ends are now anchor + offset (111 - 12 deg) instead of the
     # literal 99 deg, which may differ in the last bit
     np.testing.assert_allclose(got[:, 5:9], want[:, 5:9], rtol=0, atol=1e-14)
