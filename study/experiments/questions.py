@@ -57,6 +57,7 @@ from study.model.metrics import constraint_names
 from study.model.units import DESIGN_COLUMNS, from_core
 from study.search.pareto import EVERYWHERE, no_worse_margins
 from study.search.problem import make_problem
+from study.search.retune import violation
 
 
 @dataclass(frozen=True)
@@ -116,28 +117,19 @@ class TargetProblem:
         return F - self.target, G
 
 
-class SpacingWidthProblem:
+class SpacingWidthProblem(TargetProblem):
     """The engineering problem seen from the plant spacing (question 4): f = -(the width of the
-    accepted interval of spacings around the configured one), the engineering constraints.
+    accepted interval of spacings around the configured one), the engineering constraints (a
+    :class:`TargetProblem` without targets or "no worse than paper-x").
 
     The width is ``spacing_accepted_max_mm - spacing_accepted_min_mm``
     (``study.model.kernel_spacing.spacing_metrics``, the verdict ``accepted`` being every
     constraint <= 0); 0 where the design is not accepted at the configured spacing, where the
-    constraints already rank it by its violation. Duck-types what ``study.search.hybrid.de_phase``
-    reads (``xl``, ``xu``, ``n_var``, ``evaluate_fg``).
+    constraints already rank it by its violation.
     """
 
     def __init__(self, cfg, xl=None, xu=None):
-        self.inner = make_problem(cfg.for_study("engineering"))
-        self.xl = self.inner.xl if xl is None else xl
-        self.xu = self.inner.xu if xu is None else xu
-        self.n_var = self.inner.n_var
-        self.n_evals = 0
-
-    @property
-    def constraint_names(self) -> tuple[str, ...]:
-        """Names of the columns of G: the engineering problem's."""
-        return constraint_names(self.inner.goals, self.inner.acceptance)
+        super().__init__(cfg, np.zeros(1), everywhere=False, xl=xl, xu=xu)
 
     def widths(self, x: np.ndarray, G: np.ndarray) -> np.ndarray:
         """The width of each design's accepted interval of spacings, 0 where it has none. (N,) [mm]"""
@@ -221,7 +213,7 @@ def search_spacing(cfg, s: QuestionsSettings) -> list[dict]:
             continue
         F, G = p.evaluate_fg(np.asarray(winners))
         feasible = np.all(G <= 0, axis=1)
-        cv = np.sum(np.maximum(G, 0.0), axis=1)
+        cv = violation(G)
         k = int(np.argmin(np.where(feasible, F[:, 0], np.inf))) if feasible.any() else int(np.argmin(cv))
         violated = " ".join(f"{n}={v:+.3f}" for n, v in zip(p.constraint_names, G[k]) if v > 0)
         out.append({"seed": seed, "x": np.asarray(winners)[k], "evaluations": searched,
@@ -236,7 +228,7 @@ def spacings_served(cfg, x: np.ndarray, s: QuestionsSettings, seed: int) -> dict
     (``study.search.retune.retune``, its generator seeded by ``seed``: ``accepted_retuned_at_<s>``,
     the adjustable variables' settings ``retuned_gamma_at_<s>_deg``, ... [mm, deg], and its ASF
     to the goals ``retuned_asf_at_<s>``, NaN where not accepted). The rate kept."""
-    from study.search.retune import Adjustment, evaluate_at, retune
+    from study.search.retune import Adjustment, asf, evaluate_at, retune
 
     adjustment = Adjustment.of(cfg)
     rng = np.random.default_rng(seed)
@@ -255,7 +247,7 @@ def spacings_served(cfg, x: np.ndarray, s: QuestionsSettings, seed: int) -> dict
         for name in adjustment.names:
             out[setting_column(name, spacing, "retuned_")] = float(tuned[DESIGN_COLUMNS.index(name)])
         scales = np.asarray(cfg["hybrid"]["scales"], dtype=float)
-        out[f"retuned_asf_at_{at}"] = float(np.max(r.f / scales)) if ok else float("nan")
+        out[f"retuned_asf_at_{at}"] = float(asf(r.f, scales)) if ok else float("nan")
     out["retune_evaluations"] = evaluations
     return out
 
