@@ -268,7 +268,7 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
     assert folder.front.exists() and folder.run_file("pareto", "de", 1).exists()
 
 
-# ---------------------------------------------------------------- the kernel's results do not depend on compile order
+# ---------------------------------------------------------------- results independent of compile order
 
 
 def test_every_compiled_caller_of_the_paths_helpers_has_the_paths_flags():
