@@ -8,6 +8,7 @@ PYTHON_SYS ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
+DEV := $(VENV)/.dev-stamp
 export MPLBACKEND := Agg
 
 CORE := $(shell find study -name '*.py')
@@ -15,21 +16,37 @@ DATA := data/designs.toml data/paper_reported.toml
 
 PARETO := data/recommended.parquet
 
-.PHONY: FORCE questions help all venv chromium screenshots test test-fast lint format reproduce pareto sensitivity spacing report sheet bench compare explore docs clean
+.PHONY: FORCE questions help all venv dev chromium screenshots test test-fast lint format reproduce pareto sensitivity spacing report sheet bench compare explore docs clean
 
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
 
-all: report sheet ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
+# The campaign first (its progress shown as it runs), then what follows it two at a time (the
+# machine's two cores; the output of each step printed whole when it ends): sensitivity beside
+# reproduce and the sheet, then the report. -o: the campaign is not run again there.
+all: ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
+	@$(MAKE) --no-print-directory pareto
+	@$(MAKE) --no-print-directory -j2 --output-sync=target -o $(PARETO) report sheet
 
+# Two stamps: the package and what it needs to run (every product of `make all`), and on top of
+# it the tools of the tests, the lint and the docs site (`make test` and the targets below that
+# use them). --no-compile: Python writes the bytecode of a module when it is first imported, not
+# of every installed file up front (measured on a fresh venv: 37 s against 15 s for the package).
 $(STAMP): pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip 2>&1 | grep -v '^WARNING: Location' || true
-	$(PY) -m pip install --quiet -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' || true
-	$(PY) -c "import study, numpy, pandas, pymoo, numba, dask.distributed, pytest, hypothesis, ezdxf"
+	$(PY) -m pip install --quiet --no-compile -e . 2>&1 | grep -v '^WARNING: Location' || true
+	$(PY) -c "import study, numpy, pandas, pymoo, numba, dask.distributed, ezdxf"
+	touch $@
+
+$(DEV): $(STAMP)
+	$(PY) -m pip install --quiet --no-compile -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' || true
+	$(PY) -c "import pytest, hypothesis, ruff, selenium, dash, mkdocs, importlinter"
 	touch $@
 
 venv: $(STAMP) ## create the virtual environment and install the package
+
+dev: $(DEV) ## the same, with the tools of the tests, the lint and the docs site
 
 # Debian's Chromium and its driver, for the explorer's browser tests and its pictures: installed
 # from apt where missing (as root). An order-only prerequisite: it never makes a file out of date.
@@ -39,18 +56,18 @@ chromium: ## install Debian's chromium and chromium-driver where missing (apt-ge
 		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium chromium-driver; \
 	fi
 
-test: $(STAMP) | chromium ## run the whole test suite (installs Chromium for the browser tests if missing)
+test: $(DEV) | chromium ## run the whole test suite (installs Chromium for the browser tests if missing)
 	$(PY) -m pytest
 
-test-fast: $(STAMP) ## run the tests not marked slow
+test-fast: $(DEV) ## run the tests not marked slow
 	$(PY) -m pytest -m "not slow"
 
-lint: $(STAMP) ## ruff lint and format check; the layer contracts (import-linter)
+lint: $(DEV) ## ruff lint and format check; the layer contracts (import-linter)
 	$(VENV)/bin/ruff check study tests
 	$(VENV)/bin/ruff format --check study tests
 	$(VENV)/bin/lint-imports
 
-format: $(STAMP) ## ruff format
+format: $(DEV) ## ruff format
 	$(VENV)/bin/ruff format study tests
 
 reports/reproduction.md: $(STAMP) $(CORE) $(DATA)
@@ -122,10 +139,10 @@ explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS
 
 # Pictures of the explorer for the manual, made in headless Chromium (never captured by hand)
 EXPLORER := $(CORE) $(wildcard study/app/explorer/assets/*) $(DATA) data/study.toml
-docs/images/explorer.png: $(STAMP) $(EXPLORER) | chromium
+docs/images/explorer.png: $(DEV) $(EXPLORER) | chromium
 	$(PY) -m study explore --screenshot $@
 
-docs/images/explorer-front.png: $(PARETO) $(EXPLORER) | chromium
+docs/images/explorer-front.png: $(DEV) $(PARETO) $(EXPLORER) | chromium
 	$(PY) -m study explore --view front --screenshot $@
 
 screenshots: docs/images/explorer.png docs/images/explorer-front.png ## docs/images/explorer.png (design view of paper-x) and explorer-front.png (runs pareto first)
@@ -133,7 +150,7 @@ screenshots: docs/images/explorer.png docs/images/explorer-front.png ## docs/ima
 # The documentation site: docs/*.md, the API reference from the docstrings, the explorer's picture
 # (docs/images/explorer.png, made by its rule above, not committed). --strict: a broken link or
 # a docstring warning fails the build.
-docs: docs/images/explorer.png $(STAMP) ## the documentation site in site/ (mkdocs build --strict)
+docs: docs/images/explorer.png $(DEV) ## the documentation site in site/ (mkdocs build --strict)
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site
 
 clean: ## remove generated results (keeps the virtual environment)

@@ -8,6 +8,11 @@ or from the model evaluated on a stored design.
 
 from __future__ import annotations
 
+import contextlib
+import multiprocessing as mp
+import os
+from collections.abc import Iterator
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -523,9 +528,16 @@ def reproduction_section(out: Path) -> list[str]:
 
 
 def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Config | None = None) -> Path:
-    """Build reports/report.md and its figures from the stored results, one section after
-    another, with the model of ``cfg`` (the configuration the results were made with; checked).
-    Every figure is closed once saved, so any matplotlib backend serves."""
+    """Build reports/report.md and its figures from the stored results, with the model of ``cfg``
+    (the configuration the results were made with; checked). Every figure is closed once saved,
+    so any matplotlib backend serves.
+
+    The sections are drawn in two processes on a machine of two cores or more (drawing is most
+    of the report's time and matplotlib uses one core): the paper's figures, the kinetostatics
+    and the spacing sections in a second process (:func:`_drawn_apart`), the others here; each
+    figure is one file and each section's text depends on the results only, so the report is the
+    same either way.
+    """
     from study.inputs.config import load_config
 
     cfg = cfg or load_config()
@@ -534,18 +546,44 @@ def build_report(root: Path = Path("data"), out: Path = Path("reports"), cfg: Co
     fig_dir = out / "figures"
     res = load_results(root, cfg)
     f_paper = paper_objectives(res.samples, cfg.mechanism, cfg.goals)
-    md = summary_section(res, f_paper)
-    md += paper_figures_section(res, fig_dir, goals)
-    md += front_section(res, f_paper, fig_dir, goals)
-    md += convergence_section(res, fig_dir)
-    md += comparison_section(res)
-    md += kinetostatics_section(res, fig_dir)
-    md += spacing_section(res, fig_dir, root)
-    md += questions_section(root)
-    md += compare_section(root, fig_dir)
-    md += sensitivity_section(root, fig_dir)
-    md += reproduction_section(out)
+    with _beside(_drawn_apart, root, out, cfg) as apart:
+        summary = summary_section(res, f_paper)
+        fronts = front_section(res, f_paper, fig_dir, goals)
+        fronts += convergence_section(res, fig_dir)
+        fronts += comparison_section(res)
+        closing = questions_section(root)
+        closing += compare_section(root, fig_dir)
+        closing += sensitivity_section(root, fig_dir)
+        closing += reproduction_section(out)
+        drawn = apart.result()
+    md = summary + drawn["paper_figures"] + fronts + drawn["kinetostatics"] + drawn["spacing"] + closing
     return write_text_atomic(out / "report.md", "\n".join(md))
+
+
+def _drawn_apart(root: Path, out: Path, cfg: Config) -> dict[str, list[str]]:
+    """The sections :func:`build_report` draws in its second process, from their own read of
+    the stored results: the paper's figures, the kinetostatics and the spacing sections."""
+    plots.use_style()
+    res = load_results(root, cfg)
+    fig_dir = out / "figures"
+    return {
+        "paper_figures": paper_figures_section(res, fig_dir, cfg.goals),
+        "kinetostatics": kinetostatics_section(res, fig_dir),
+        "spacing": spacing_section(res, fig_dir, root),
+    }
+
+
+@contextlib.contextmanager
+def _beside(fn, *args) -> Iterator[Future]:
+    """``fn(*args)`` in a second process (a fresh interpreter) while the block runs, as a
+    future; on a machine of one core, run at once here."""
+    if (os.cpu_count() or 1) < 2:
+        done: Future = Future()
+        done.set_result(fn(*args))
+        yield done
+        return
+    with ProcessPoolExecutor(1, mp_context=mp.get_context("spawn")) as pool:
+        yield pool.submit(fn, *args)
 
 
 def sensitivity_section(root: Path, fig_dir: Path) -> list[str]:
