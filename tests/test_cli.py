@@ -119,3 +119,14 @@ def test_bad_row_one_line_exit_2(tmp_path, suffix, drop, needle):
     code, _, err = run("report", "--row", f"{path}{suffix}", "--out", str(tmp_path / "figs"))
     assert code == 2 and needle in err and "Traceback" not in err
     assert not (tmp_path / "figs").exists()
+
+
+def test_evaluate_json_is_strict_json_with_null_for_a_missing_value(capsys):
+    """paper is not accepted, so it has no spacing interval (NaN in the stored rows): `evaluate
+    --json` prints null there, never NaN, which strict JSON parsers refuse."""
+    assert main(["evaluate", "--design", "paper", "--json"]) == 0
+    out = capsys.readouterr().out
+    rec = json.loads(out, parse_constant=lambda c: pytest.fail(f"not strict JSON: {c}"))
+    assert rec["accepted"] is False
+    assert rec["spacing_accepted_min_mm"] is None and rec["spacing_accepted_max_mm"] is None
+    assert isinstance(rec["spacing_zero_speed_mm"], float)

@@ -273,6 +273,15 @@ def test_one_seeds_rule(seeds):
         ("[compare]\nde_share = 1.0\n", "[compare] de_share = 1.0 must lie between 0 and 1"),
         ("[acceptance]\nhole_depths_mm = [0.0, 100.0]\n", "[acceptance] hole_depths_mm = [0.0, 100.0]"),
         ("[problem]\nsamples = 4\n", "[problem] samples = 4 must be an integer >= 8"),
+        (
+            '[campaign]\nstudies = ["spacing"]\n',
+            "[campaign] studies = ['spacing'] must name paper or engineering",
+        ),
+        (
+            '[campaign]\nstudies = ["paper", "paper"]\n',
+            "studies out of paper, engineering, spacing, each once",
+        ),
+        ('[campaign]\nstudies = ["other"]\n', "studies out of paper, engineering, spacing, each once"),
     ],
 )
 def test_one_message_per_bad_value_of_the_search(tmp_path, text, needle):

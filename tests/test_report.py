@@ -98,8 +98,16 @@ def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path,
     row = next(line for line in text.splitlines() if line.startswith("| paper |"))
     assert int(row.strip("|").split("|")[4]) == int(front["beats_paper_everywhere"].sum())
     # the spacing section: the widest accepted interval is the stored fronts' own; no multi-spacing
-    # study in this folder, so the report says how to run it
-    assert "## Spacing: the plant spacings a design serves" in text and "run `make spacing`" in text
+    # study in this folder, so the report says how to run it and what the re-tuned designs serve
+    assert (
+        "## Spacing: the plant spacings a design serves" in text
+        and "has not been run: `make spacing`" in text
+    )
+    grid = {
+        r.split("|")[1].strip(): r.split("|")[3].strip() for r in text.splitlines() if "| re-tuned |" in r
+    }
+    assert set(grid) == {"paper-x", "recommended"}
+    assert f"re-tuned for each spacing of the grid above, paper-x at {grid['paper-x']} mm;" in text
     fronts = [pd.read_parquet(root / "front"), pd.read_parquet(root / "engineering" / "front")]
     acc = pd.concat([f[f["accepted"]] for f in fronts])
     if len(acc):

@@ -148,3 +148,29 @@ def test_another_machine_end_to_end(tmp_path, cfg):
 
     report = build_report(root, tmp_path / "report", load_config(path))
     assert "study in numbers" in report.read_text()
+
+
+@pytest.mark.slow
+def test_a_campaign_listing_the_spacing_study_runs_it_when_missing_or_stale(small, cfg, monkeypatch):
+    """[campaign] studies = ["paper", "spacing"] (issue 20 item 4): the campaign runs the
+    multi-spacing study into DATA/spacing (here on a tiny budget), leaves it while it is up to
+    date, and runs it again when [spacing] changes."""
+    import study.experiments.campaign as campaign
+    from study.experiments.spacing import SpacingSettings, ensure_spacing_study
+
+    tiny, calls = SpacingSettings(seeds=(1,), pop_size=6, n_gen=3), []
+    monkeypatch.setattr(
+        campaign, "ensure_spacing_study", lambda c, root: calls.append(ensure_spacing_study(c, root, tiny))
+    )
+    raw = one_algorithm(cfg, [1]).as_dict()
+    listed = build_config({**raw, "campaign": {**raw["campaign"], "studies": ["paper", "spacing"]}})
+    assert listed.campaign_studies == ["paper"] and listed.runs_spacing_study
+    run_campaign(listed, small, workers=1, progress=False)
+    front = Layout(small).study("spacing").front
+    assert calls[0]["runs"] == 1 and read_meta(front)["counts"] == calls[0]
+    before = front.stat().st_mtime_ns
+    run_campaign(listed, small, workers=1, progress=False)
+    assert calls[1] is None and front.stat().st_mtime_ns == before
+    other = {**listed.as_dict(), "spacing": {**raw["spacing"], "spacings_mm": [250.0, 300.0]}}
+    run_campaign(build_config(other), small, workers=1, progress=False)
+    assert calls[2]["runs"] == 1 and front.stat().st_mtime_ns > before

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -57,6 +58,16 @@ def _config(args):
     return load_config(args.config)
 
 
+def _strict_json(v):
+    """A record for strict JSON (RFC 8259 has no NaN): a value not defined for a design (NaN in
+    the tables and the Parquet files: no spacing interval for a design not accepted) as null."""
+    if isinstance(v, dict):
+        return {k: _strict_json(w) for k, w in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_strict_json(w) for w in v]
+    return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
 def cmd_evaluate(args) -> int:
     from study.model.metrics import evaluate
     from study.model.records import records
@@ -68,7 +79,7 @@ def cmd_evaluate(args) -> int:
     for label, rec in zip(labels, recs):
         rec["name"] = label
     if args.json:
-        print(json.dumps(recs[0] if len(recs) == 1 else recs, indent=2))
+        print(json.dumps(_strict_json(recs[0] if len(recs) == 1 else recs), indent=2, allow_nan=False))
         return 0
     print(format_table(labels, recs))
     return 0
@@ -148,6 +159,10 @@ def cmd_pareto(args) -> int:
             f" {m['meeting_all_goals']} meet all five goals"
         )
     print(f"recommended: {rec['recommended']}")
+    if cfg.runs_spacing_study:
+        from study.experiments.spacing import summary_line
+
+        print(summary_line(read_meta(Layout(args.data).study("spacing").front)["counts"], args.data))
     return 0
 
 
@@ -329,7 +344,7 @@ def _print_recommendation(layout, cfg) -> int:
     writes ``ROOT/recommended.parquet``) over the global fronts of ``[campaign] studies``."""
     from study.results.decide import recommend_over_studies
 
-    studies = list(cfg["campaign"].get("studies", ["paper"]))
+    studies = cfg.campaign_studies
     fronts = layout.study_fronts(studies)
     rec = recommend_over_studies(fronts, cfg)
     n = sum(len(f) for f in fronts.values())
@@ -394,7 +409,7 @@ def cmd_retune(args) -> int:
 def cmd_spacing(args) -> int:
     """The multi-spacing study: one mechanism, one setting of the adjustable variables per
     spacing of ``[spacing] spacings_mm``, accepted at every spacing (``make spacing``)."""
-    from study.experiments.spacing import SpacingSettings, write_spacing_study
+    from study.experiments.spacing import SpacingSettings, summary_line, write_spacing_study
     from study.inputs.config import check_seeds
 
     cfg = _config(args)
@@ -402,9 +417,7 @@ def cmd_spacing(args) -> int:
     if args.n_gen < 1:
         raise InputError(f"--n-gen {args.n_gen} must be at least 1")
     counts = write_spacing_study(cfg, Path(args.data), SpacingSettings(seeds=seeds, n_gen=args.n_gen))
-    print(f"spacing study: {counts['runs']} runs, {counts['archive']} archived designs, global front"
-          f" {counts['front']}, accepted at every spacing {counts['accepted_everywhere']};"
-          f" wrote {Layout(Path(args.data)).study('spacing').root}")  # fmt: skip
+    print(summary_line(counts, args.data))
     return 0
 
 
@@ -523,7 +536,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--spacing", type=_positive, default=None,
         help="plant spacing [mm]; the planting rate is kept (the forward speed follows)",
     )  # fmt: skip
-    e.add_argument("--json", action="store_true", help="print JSON")
+    e.add_argument("--json", action="store_true", help="print JSON (a value a design does not have: null)")
     e.set_defaults(func=cmd_evaluate)
 
     r = sub.add_parser("reproduce", help="write the reproduction table of the paper")

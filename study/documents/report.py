@@ -178,7 +178,7 @@ def load_study(folder: StudyFolder, name: str) -> StudyResults:
 def load_results(root: Path, cfg: Config) -> Results:
     """Read every study's results, the recommendation and the baseline."""
     layout = Layout(root)
-    studies = {s: load_study(layout.study(s), s) for s in cfg["campaign"].get("studies", ["paper"])}
+    studies = {s: load_study(layout.study(s), s) for s in cfg.campaign_studies}
     for st in studies.values():
         made = set(st.runs["config_hash"])
         want = {run_hash(cfg.for_study(st.name), a) for a in st.runs["algorithm"]}

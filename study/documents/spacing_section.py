@@ -51,6 +51,7 @@ def curves(designs: dict[str, np.ndarray], cfg, spacings=CURVE_SPACINGS_MM) -> p
                              "hole_width_max_mm": A[0, KERNEL_METRICS.index("hole_width_max")],
                              "abs_vx_at_lowest_m_s": abs(A[0, KERNEL_METRICS.index("VX_lowest")]) * 1e-3,
                              "vx_limit_m_s": at.acceptance.vx_max_share * at.mechanism.v * 1e-3,
+                             "hole_limit_mm": at.acceptance.hole_width_max,
                              "accepted": bool(np.all(G <= 0))})  # fmt: skip
     return pd.DataFrame(rows)
 
@@ -113,10 +114,11 @@ def section(res, fig_dir: Path, root: Path) -> list[str]:
         designs["multi-spacing"] = to_core(np.array([best[c] for c in DESIGN_COLUMNS], dtype=float))
     c = curves(designs, cfg)
     fig = plots.spacing_curves(c)
+    grid = served(c)
     md += ["### Hole width and horizontal speed against the spacing", "",
            _img(_save(fig, fig_dir / "spacing_curves.png"), "hole width and vx against spacing"), "",
            "Where each is accepted on this grid of spacings (the rate kept):", "",
-           _table(served(c)), ""]  # fmt: skip
+           _table(grid), ""]  # fmt: skip
     rows = []
     ranges = {}
     for name, st in res.studies.items():
@@ -151,7 +153,7 @@ def section(res, fig_dir: Path, root: Path) -> list[str]:
         ]
     else:
         md += ["- **Fixed**: no accepted design in the stored fronts."]
-    md += _adjusted(study_front, folder, cfg)
+    md += _adjusted(study_front, folder, cfg, grid)
     md += ["", "(Fixed: over the accepted designs of every study's global front. With the adjustment:"
            " the multi-spacing study's global front, `make spacing`.)", ""]  # fmt: skip
     return md
@@ -164,13 +166,18 @@ def _paper_range(cfg) -> str:
     return f"{r['spacing_accepted_min_mm']:.1f}..{r['spacing_accepted_max_mm']:.1f} mm"
 
 
-def _adjusted(front, folder, cfg) -> list[str]:
+def _adjusted(front, folder, cfg, grid: pd.DataFrame) -> list[str]:
     """The multi-spacing study's answer: its designs accepted at every spacing of the list, or
-    how close its runs came."""
+    how close its runs came; where it has not been run, what the re-tuned designs of the grid
+    (``grid``: :func:`served`) serve."""
     spacings = ", ".join(f"{s:g}" for s in cfg["spacing"]["spacings_mm"])
     if front is None:
-        return [f"- **With the adjustment** (one setting per spacing of {spacings} mm): not searched yet;"
-                " run `make spacing` (about 40 s; not part of `make all`), then `make report`."]  # fmt: skip
+        retuned = grid[grid["setting"] == "re-tuned"]
+        each = "; ".join(f"{r['design']} at {r['accepted at [mm]']} mm" for _, r in retuned.iterrows())
+        return [f"- **With the adjustment**: re-tuned for each spacing of the grid above, {each}. The"
+                f" multi-spacing study (one mechanism searched to be accepted at every spacing of {spacings}"
+                " mm) has not been run: `make spacing` (about 40 s; not part of `make all` unless"
+                ' `[campaign] studies` lists "spacing"), then `make report`.']  # fmt: skip
     ok = front[front["accepted_at_every_spacing"]] if len(front) else front
     if len(ok):
         best = ok.loc[(ok["f1"]).idxmin()]

@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from study.errors import InputError
+from study.experiments.spacing import ensure_spacing_study
 from study.experiments.tasks import Task, run_tasks
 from study.inputs.config import Config, baseline_hash, config_hash, run_hash
 from study.model.records import F_COLS
@@ -140,7 +141,8 @@ def run_campaign(
 ) -> list[dict]:
     """Run every missing (study, algorithm, seed) of ``cfg`` through Dask, store each study under
     its folder (``Layout.study``), derive each study's global front, and choose the recommended
-    design from all studies.
+    design from all studies; then the multi-spacing study when ``[campaign] studies`` lists it
+    and its stored results are missing or stale (``spacing.ensure_spacing_study``).
 
     Holds the lock of every study's results folder (:func:`study.results.store.results_lock`) for the whole
     campaign: a second campaign on the same folder stops at once and names the holder.
@@ -152,10 +154,10 @@ def run_campaign(
         interface (no dashboard), sized to the machine, and stops it at the end.
     """
     layout = Layout(root)
-    studies = [cfg.for_study(s) for s in cfg["campaign"].get("studies", ["paper"])]
+    studies = [cfg.for_study(s) for s in cfg.campaign_studies]
     with contextlib.ExitStack() as stack:
-        for c in studies:
-            stack.enter_context(results_lock(layout.study(c.study).root))
+        for name in [c.study for c in studies] + (["spacing"] if cfg.runs_spacing_study else []):
+            stack.enter_context(results_lock(layout.study(name).root))
         tasks = []
         for c in studies:
             done = done_runs(layout.study(c.study), c)
@@ -172,6 +174,8 @@ def run_campaign(
                 finalise(c, r, config_hash(c), workers)
         if metas or not _recommended_up_to_date(studies, layout):
             write_recommended(studies, layout)
+        if cfg.runs_spacing_study:
+            ensure_spacing_study(cfg, root)
     return metas
 
 

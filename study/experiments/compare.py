@@ -124,7 +124,7 @@ def available_studies(cfg) -> list[str]:
     configuration knows studies (``Config.for_study``), else ["paper"]."""
     if not hasattr(cfg, "for_study"):
         return ["paper"]
-    return list(cfg["campaign"].get("studies", ["paper"]))
+    return cfg.campaign_studies
 
 
 def study_config(cfg, study: str):

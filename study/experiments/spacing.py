@@ -25,12 +25,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from study.inputs.config import Config
+from study.inputs.config import Config, spacing_study_hash
 from study.model.metrics import constraint_names
 from study.model.units import DESIGN_COLUMNS, from_core
 from study.results.layout import Layout
 from study.results.rows import design_frame
-from study.results.store import versions, write_parquet
+from study.results.store import UnreadableResult, read_meta, versions, write_parquet
 from study.search.hybrid import de_phase, hybrid_directions
 from study.search.problem import Archive, nondominated, paper_objectives
 from study.search.retune import Adjustment, SpacingProblem, evaluate_at, retune, violation
@@ -181,16 +181,41 @@ def run_spacing_study(cfg: Config, s: SpacingSettings = SpacingSettings()) -> tu
 
 
 def write_spacing_study(cfg: Config, root, s: SpacingSettings = SpacingSettings()) -> dict:
-    """Run the multi-spacing study and write its files (the global front last); returns counts."""
+    """Run the multi-spacing study and write its files (the global front last, its counts in its
+    metadata); returns the counts."""
     runs, front, closest = run_spacing_study(cfg, s)
     folder = Layout(root).study("spacing")
-    meta = {"settings": asdict(s), "config": cfg.as_dict(), "versions": versions(),
-            "spacings_mm": list(map(float, cfg["spacing"]["spacings_mm"])),
+    meta = {"settings": asdict(s), "study_hash": spacing_study_hash(cfg, asdict(s)), "config": cfg.as_dict(),
+            "versions": versions(), "spacings_mm": list(map(float, cfg["spacing"]["spacings_mm"])),
             "adjustable": list(cfg["spacing"]["adjustable"])}  # fmt: skip
     for seed in s.seeds:  # every run's file, an empty archive too
         rows = runs[runs["seed"] == seed].reset_index(drop=True)
         write_parquet(rows, folder.run_file("pareto", "de", seed), {**meta, "seed": seed})
     write_parquet(closest, folder.closest, meta)
-    write_parquet(front, folder.front, meta)
     every = int(front["accepted_at_every_spacing"].sum()) if len(front) else 0
-    return {"runs": len(s.seeds), "archive": len(runs), "front": len(front), "accepted_everywhere": every}
+    counts = {"runs": len(s.seeds), "archive": len(runs), "front": len(front), "accepted_everywhere": every}
+    write_parquet(front, folder.front, {**meta, "counts": counts})
+    return counts
+
+
+def spacing_study_done(cfg: Config, root, s: SpacingSettings = SpacingSettings()) -> bool:
+    """True when the stored multi-spacing study was made with this model, ``[spacing]``,
+    ``[hybrid]`` and budgets (``config.spacing_study_hash``), and is whole (its front written)."""
+    path = Layout(root).study("spacing").front
+    try:
+        return path.exists() and read_meta(path).get("study_hash") == spacing_study_hash(cfg, asdict(s))
+    except UnreadableResult:
+        return False
+
+
+def ensure_spacing_study(cfg: Config, root, s: SpacingSettings = SpacingSettings()) -> dict | None:
+    """The multi-spacing study of a campaign whose ``[campaign] studies`` lists it: run when
+    missing or made otherwise (:func:`spacing_study_done`); its counts, or None when up to date."""
+    return None if spacing_study_done(cfg, root, s) else write_spacing_study(cfg, root, s)
+
+
+def summary_line(counts: dict, root) -> str:
+    """One line on the stored multi-spacing study, from the counts of its front's metadata."""
+    return (f"spacing study: {counts['runs']} runs, {counts['archive']} archived designs, global front"
+            f" {counts['front']}, accepted at every spacing {counts['accepted_everywhere']};"
+            f" in {Layout(root).study('spacing').root}")  # fmt: skip

@@ -647,6 +647,7 @@ def spacing_curves(curves: pd.DataFrame):
     first = curves[curves["design"] == curves["design"].iloc[0]]
     first = first[first["setting"] == "fixed"]
     axes[1].plot(first["spacing_mm"], first["vx_limit_m_s"], color="0.3", ls=":", lw=1.0, label="limit")
+    axes[0].plot(first["spacing_mm"], first["hole_limit_mm"], color="0.3", ls=":", lw=1.0, label="limit")
     axes[0].set_yscale("log")
     axes[0].set_xlabel("plant spacing [mm]")
     axes[0].set_ylabel("hole width [mm]")

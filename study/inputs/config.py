@@ -167,8 +167,13 @@ MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
     "spacing": SPACING_DEFAULTS,
 }
 
-#: the studies of a campaign: the paper's problem, and the same under the acceptance criteria
+#: the studies a campaign searches with NSGA-II/III: the paper's problem, and the same under the
+#: acceptance criteria (``Config.for_study``)
 STUDIES = ("paper", "engineering")
+#: the multi-spacing study (``study.experiments.spacing``), which a campaign runs beside them when
+#: ``[campaign] studies`` lists it
+SPACING_STUDY = "spacing"
+CAMPAIGN_STUDIES = (*STUDIES, SPACING_STUDY)
 
 #: the code that defines a run's results: every module of these packages (and these modules of the
 #: results package, which build the stored rows); a change to any of them makes old results stale
@@ -253,6 +258,16 @@ class Config(Mapping):
     def constrained(self) -> bool:
         """True for the engineering study: the acceptance criteria are constraints of the search."""
         return self.study == "engineering"
+
+    @property
+    def campaign_studies(self) -> list[str]:
+        """The studies of ``[campaign] studies`` searched with NSGA-II/III (``STUDIES``), in order."""
+        return [s for s in self.settings["campaign"].get("studies", ["paper"]) if s in STUDIES]
+
+    @property
+    def runs_spacing_study(self) -> bool:
+        """True when ``[campaign] studies`` lists the multi-spacing study (``SPACING_STUDY``)."""
+        return SPACING_STUDY in self.settings["campaign"].get("studies", ["paper"])
 
     def for_study(self, study: str) -> Config:
         """The same configuration for one of the studies ``[campaign] studies``."""
@@ -716,9 +731,13 @@ def _check_campaign(c: _Checks) -> list[str]:
     for a in algorithms:
         if a not in ALGORITHMS:
             raise InputError(f"{c.where}: unknown algorithm {a!r}; known: {', '.join(ALGORITHMS)}")
-    studies = c.names("campaign", "studies", STUDIES, "studies", default=["paper"])
-    if any(s not in STUDIES for s in studies):
-        raise c.fail("campaign", "studies", studies, f"must be a list of studies out of {', '.join(STUDIES)}")
+    studies = c.names("campaign", "studies", CAMPAIGN_STUDIES, "studies", default=["paper"])
+    if any(s not in CAMPAIGN_STUDIES for s in studies) or len(set(studies)) < len(studies):
+        known = ", ".join(CAMPAIGN_STUDIES)
+        raise c.fail("campaign", "studies", studies, f"must be a list of studies out of {known}, each once")
+    if not any(s in STUDIES for s in studies):
+        raise c.fail("campaign", "studies", studies, f"must name {' or '.join(STUDIES)} too (the spacing"
+                     " study takes its reference point and the recommendation from them)")  # fmt: skip
     c.seeds("campaign", "seeds")
     for key in ("aspiration", "beyond_paper"):
         if key in c.table("campaign"):
@@ -861,6 +880,13 @@ def config_hash(cfg: Config) -> str:
             "baseline": cfg.settings.get("baseline"),
         }
     )
+
+
+def spacing_study_hash(cfg: Config, settings: Mapping) -> str:
+    """Hash of what changes the multi-spacing study: the model identity, ``[spacing]``, the DE
+    phase's directions and scales (``[hybrid]``) and its own budgets ``settings``."""
+    return _digest({**model_identity(cfg), "spacing": cfg.settings.get("spacing"),
+                    "hybrid": cfg.settings.get("hybrid"), "settings": dict(settings)})  # fmt: skip
 
 
 def baseline_hash(cfg: Config) -> str:
