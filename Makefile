@@ -23,10 +23,11 @@ help: ## list the targets
 
 # The campaign first (its progress shown as it runs), then what follows it two at a time (the
 # machine's two cores; the output of each step printed whole when it ends): sensitivity beside
-# reproduce and the sheet, then the report. -o: the campaign is not run again there.
+# reproduce and the sheet, then the report. PARETO_FORCE=: the campaign, just run, is not run
+# again there; what depends on its file is remade when the campaign touched it.
 all: ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
 	@$(MAKE) --no-print-directory pareto
-	@$(MAKE) --no-print-directory -j2 --output-sync=target -o $(PARETO) report sheet
+	@$(MAKE) --no-print-directory -j2 --output-sync=target PARETO_FORCE= report sheet
 
 # Two stamps: the package and what it needs to run (every product of `make all`), and on top of
 # it the tools of the tests, the lint and the docs site (`make test` and the targets below that
@@ -78,7 +79,8 @@ reproduce: reports/reproduction.md ## the paper's figures beside this model's
 # The campaign itself knows what is missing (a deleted or damaged run, a new seed): it always runs,
 # and touches $(PARETO) only when a run or a derived product changed, so what depends on it is
 # rebuilt only then (make re-reads the file's time after the recipe).
-$(PARETO): $(STAMP) FORCE
+PARETO_FORCE ?= FORCE
+$(PARETO): $(STAMP) $(PARETO_FORCE)
 	$(PY) -m study pareto
 
 pareto: $(PARETO) ## the NSGA-II/III campaign: data/pareto, data/history, data/archive, baseline
@@ -92,6 +94,7 @@ $(SENS): $(PARETO) $(CORE) $(DATA)
 sensitivity: $(SENS) ## sweeps, tolerances and Sobol indices: the paper's design and each study's recommended one
 
 QUESTIONS := data/questions/questions.parquet
+COMPARE := data/compare/runs.parquet
 $(QUESTIONS): $(STAMP) $(CORE) $(DATA) data/study.toml
 	$(PY) -m study questions
 
@@ -99,15 +102,17 @@ questions: $(QUESTIONS) ## search on purpose for accepted designs meeting all go
 
 # The multi-spacing study (issue 20): one mechanism, one setting of [spacing] adjustable per spacing
 # of [spacing] spacings_mm, accepted at every spacing; DE from random starts, 3 seeds (about 40 s).
-# Not part of `all` (it would take `all` past 10 minutes): the report says when it has not been run.
+# Not part of `all` (it would take `all` past 10 minutes; `[campaign] studies` may list "spacing",
+# then `make pareto` runs it too): the report says when it has not been run.
 SPACING := data/spacing/front/front.parquet
 $(SPACING): $(STAMP) $(CORE) $(DATA) data/study.toml
 	$(PY) -m study spacing
 
-spacing: $(SPACING) ## the multi-spacing study: data/spacing (one mechanism re-tuned per spacing; not in all)
+spacing: $(SPACING) ## the multi-spacing study: data/spacing (one mechanism re-tuned per spacing; not in all by default)
 
 REPORT := reports/report.md
-$(REPORT): $(PARETO) $(SENS) reports/reproduction.md $(CORE)
+# the experiments outside `all` are read when they are there: a new one makes the report stale
+$(REPORT): $(PARETO) $(SENS) reports/reproduction.md $(CORE) $(wildcard $(SPACING) $(QUESTIONS) $(COMPARE))
 	$(PY) -m study report
 
 report: $(REPORT) ## reports/report.md and reports/figures (runs what is missing first)
@@ -126,7 +131,6 @@ data/bench/bench.md: $(STAMP) $(CORE) data/study.toml
 bench: data/bench/bench.md ## designs per second of kernel, reference and loop; generation split
 
 # The algorithm comparison (issue 12): not part of `all` (it takes longer than the campaign)
-COMPARE := data/compare/runs.parquet
 $(COMPARE): $(STAMP) $(CORE) $(DATA) data/study.toml
 	$(PY) -m study compare --no-progress
 

@@ -76,6 +76,10 @@ def test_sheet_writes_every_file(sheet):
     assert "| α | deg | 3.3805 | 3.5 | **3.5** |" in md
     html = (out / "sheet.html").read_text()
     assert html.count('src="data:image/') == 3 and 'src="mechanism.svg"' not in html  # self-contained
+    # strict JSON: a value the design does not have is null, never NaN (json.loads would take NaN)
+    json.loads(
+        (out / "sheet.json").read_text(), parse_constant=lambda c: pytest.fail(f"not strict JSON: {c}")
+    )
 
 
 def test_dxf_holds_the_model_coordinates(sheet, cfg):

@@ -322,3 +322,25 @@ def test_the_kernels_results_do_not_depend_on_which_compiles_first(tmp_path):
                            text=True, timeout=900, check=True)  # fmt: skip
         digests.append(p.stdout.strip())
     assert digests[0] == digests[1]
+
+
+def test_the_spacing_study_hash_follows_what_the_study_uses(cfg):
+    """The multi-spacing study is run again by a campaign when what it uses changes ([spacing],
+    the DE phase's directions and scales, its budgets), not for the NSGA studies' own settings."""
+    from dataclasses import asdict
+
+    from study.experiments.spacing import SpacingSettings
+    from study.inputs.config import build_config, spacing_study_hash
+
+    raw, s = cfg.as_dict(), asdict(SpacingSettings())
+    h = spacing_study_hash(cfg, s)
+
+    def changed(section, **kv):
+        return spacing_study_hash(build_config({**raw, section: {**raw[section], **kv}}), s)
+
+    assert changed("hybrid", n_gen=7) == h and changed("nsga2", n_gen=9) == h
+    assert changed("campaign", seeds=[1, 2, 3]) == h
+    assert changed("hybrid", scales=[1.0] * 5) != h and changed("hybrid", direction_floor=0.3) != h
+    assert changed("spacing", spacings_mm=[250.0, 300.0]) != h
+    assert changed("acceptance", hole_width_max_mm=2.0) != h
+    assert spacing_study_hash(cfg, {**s, "n_gen": 3}) != h

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 from pathlib import Path
@@ -58,16 +57,6 @@ def _config(args):
     return load_config(args.config)
 
 
-def _strict_json(v):
-    """A record for strict JSON (RFC 8259 has no NaN): a value not defined for a design (NaN in
-    the tables and the Parquet files: no spacing interval for a design not accepted) as null."""
-    if isinstance(v, dict):
-        return {k: _strict_json(w) for k, w in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_strict_json(w) for w in v]
-    return None if isinstance(v, float) and not math.isfinite(v) else v
-
-
 def cmd_evaluate(args) -> int:
     from study.model.metrics import evaluate
     from study.model.records import records
@@ -79,7 +68,9 @@ def cmd_evaluate(args) -> int:
     for label, rec in zip(labels, recs):
         rec["name"] = label
     if args.json:
-        print(json.dumps(_strict_json(recs[0] if len(recs) == 1 else recs), indent=2, allow_nan=False))
+        from study.results.store import strict_json
+
+        print(json.dumps(strict_json(recs[0] if len(recs) == 1 else recs), indent=2, allow_nan=False))
         return 0
     print(format_table(labels, recs))
     return 0
@@ -416,7 +407,10 @@ def cmd_spacing(args) -> int:
     seeds = check_seeds(args.seed, "--seed") if args.seed else SpacingSettings().seeds
     if args.n_gen < 1:
         raise InputError(f"--n-gen {args.n_gen} must be at least 1")
-    counts = write_spacing_study(cfg, Path(args.data), SpacingSettings(seeds=seeds, n_gen=args.n_gen))
+    from study.results.store import results_lock
+
+    with results_lock(Layout(args.data).study("spacing").root):  # a campaign may write it too
+        counts = write_spacing_study(cfg, Path(args.data), SpacingSettings(seeds=seeds, n_gen=args.n_gen))
     print(summary_line(counts, args.data))
     return 0
 
@@ -711,7 +705,7 @@ def _study_folders(data: str) -> list[tuple[str, Path]]:
         folder = layout.study(study)
         folders += [(_RESULTS, folder.root)] + [(_RESULTS, folder.dataset(kind)) for kind in RUN_FILES]
         folders += [(_RESULTS, folder.front.parent), (_RESULTS, folder.baseline.parent)]
-    return folders
+    return folders + [(_RESULTS, layout.study("spacing").root)]  # when [campaign] studies lists it
 
 
 def _check_folders(args) -> None:

@@ -576,8 +576,11 @@ def _drawn_apart(root: Path, out: Path, cfg: Config) -> dict[str, list[str]]:
 @contextlib.contextmanager
 def _beside(fn, *args) -> Iterator[Future]:
     """``fn(*args)`` in a second process (a fresh interpreter) while the block runs, as a
-    future; on a machine of one core, run at once here."""
-    if (os.cpu_count() or 1) < 2:
+    future; with one core to run on, at once here. Should the block raise, the error shows once
+    the second process has ended (the pool waits for it); an error there is raised by
+    ``result()``, its type kept (an ``InputError`` stays one message)."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    if cores < 2:
         done: Future = Future()
         done.set_result(fn(*args))
         yield done

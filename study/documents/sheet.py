@@ -45,6 +45,7 @@ from study.model.metrics import Evaluation, evaluate, failure
 from study.model.records import VERDICTS, columns, stage_windows_deg
 from study.model.units import DESIGN_COLUMNS, from_core, to_core
 from study.results.layout import check_output_dir
+from study.results.store import strict_json
 
 #: every file the sheet writes; a folder holding anything else is never overwritten
 SHEET_FILES = ("mechanism.dxf", "mechanism.svg", "sheet.md", "sheet.html", "sheet.json", "path.png",
@@ -711,8 +712,8 @@ def write_sheet(
         bl = blocks(d, cfg)
         (tmp / "sheet.md").write_text(_markdown(bl), encoding="utf-8")
         (tmp / "sheet.html").write_text(_html(bl, tmp, f"Workshop sheet: {source.label}"), encoding="utf-8")
-        (tmp / "sheet.json").write_text(json.dumps(sheet_json(d), indent=2, ensure_ascii=False) + "\n",
-                                        encoding="utf-8")  # fmt: skip
+        (tmp / "sheet.json").write_text(json.dumps(strict_json(sheet_json(d)), indent=2, ensure_ascii=False,
+                                                   allow_nan=False) + "\n", encoding="utf-8")  # fmt: skip
         _publish(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -173,7 +173,8 @@ def _adjusted(front, folder, cfg, grid: pd.DataFrame) -> list[str]:
     spacings = ", ".join(f"{s:g}" for s in cfg["spacing"]["spacings_mm"])
     if front is None:
         retuned = grid[grid["setting"] == "re-tuned"]
-        each = "; ".join(f"{r['design']} at {r['accepted at [mm]']} mm" for _, r in retuned.iterrows())
+        each = "; ".join(f"{r['design']} at {r['accepted at [mm]']} mm" if r["accepted at [mm]"] != "none"
+                         else f"{r['design']} at none" for _, r in retuned.iterrows())  # fmt: skip
         return [f"- **With the adjustment**: re-tuned for each spacing of the grid above, {each}. The"
                 f" multi-spacing study (one mechanism searched to be accepted at every spacing of {spacings}"
                 " mm) has not been run: `make spacing` (about 40 s; not part of `make all` unless"

@@ -174,6 +174,10 @@ STUDIES = ("paper", "engineering")
 #: ``[campaign] studies`` lists it
 SPACING_STUDY = "spacing"
 CAMPAIGN_STUDIES = (*STUDIES, SPACING_STUDY)
+#: ``[campaign] studies`` of a file that does not name it (the packaged file names both studies)
+DEFAULT_STUDIES = ("paper",)
+#: the code of the multi-spacing study beyond ``RUN_CODE``: a change makes its stored results stale
+SPACING_CODE = ("experiments/spacing.py", "experiments/questions.py")
 
 #: the code that defines a run's results: every module of these packages (and these modules of the
 #: results package, which build the stored rows); a change to any of them makes old results stale
@@ -262,12 +266,15 @@ class Config(Mapping):
     @property
     def campaign_studies(self) -> list[str]:
         """The studies of ``[campaign] studies`` searched with NSGA-II/III (``STUDIES``), in order."""
-        return [s for s in self.settings["campaign"].get("studies", ["paper"]) if s in STUDIES]
+        return [s for s in self._listed_studies() if s in STUDIES]
 
     @property
     def runs_spacing_study(self) -> bool:
         """True when ``[campaign] studies`` lists the multi-spacing study (``SPACING_STUDY``)."""
-        return SPACING_STUDY in self.settings["campaign"].get("studies", ["paper"])
+        return SPACING_STUDY in self._listed_studies()
+
+    def _listed_studies(self) -> list[str]:
+        return list(self.settings["campaign"].get("studies", DEFAULT_STUDIES))
 
     def for_study(self, study: str) -> Config:
         """The same configuration for one of the studies ``[campaign] studies``."""
@@ -731,13 +738,13 @@ def _check_campaign(c: _Checks) -> list[str]:
     for a in algorithms:
         if a not in ALGORITHMS:
             raise InputError(f"{c.where}: unknown algorithm {a!r}; known: {', '.join(ALGORITHMS)}")
-    studies = c.names("campaign", "studies", CAMPAIGN_STUDIES, "studies", default=["paper"])
+    studies = c.names("campaign", "studies", CAMPAIGN_STUDIES, "studies", default=list(DEFAULT_STUDIES))
     if any(s not in CAMPAIGN_STUDIES for s in studies) or len(set(studies)) < len(studies):
         known = ", ".join(CAMPAIGN_STUDIES)
         raise c.fail("campaign", "studies", studies, f"must be a list of studies out of {known}, each once")
     if not any(s in STUDIES for s in studies):
-        raise c.fail("campaign", "studies", studies, f"must name {' or '.join(STUDIES)} too (the spacing"
-                     " study takes its reference point and the recommendation from them)")  # fmt: skip
+        raise c.fail("campaign", "studies", studies, f"must name {' or '.join(STUDIES)} too (a campaign"
+                     " recommends a design from their global fronts)")  # fmt: skip
     c.seeds("campaign", "seeds")
     for key in ("aspiration", "beyond_paper"):
         if key in c.table("campaign"):
@@ -820,11 +827,12 @@ def validate_compare(c: Mapping, where: str = "configuration") -> None:
 # ---------------------------------------------------------------- what makes results comparable
 
 
-def _code_digest() -> str:
-    """SHA-256 of the code of ``RUN_CODE``: every file's path in the package and its bytes."""
+def _code_digest(parts: tuple[str, ...] = RUN_CODE) -> str:
+    """SHA-256 of the code of ``parts`` (default ``RUN_CODE``): every file's path in the package
+    and its bytes."""
     package = Path(__file__).resolve().parents[1]
     files = []
-    for part in RUN_CODE:
+    for part in parts:
         path = package / part
         files += sorted(path.rglob("*.py")) if path.is_dir() else [path]
     digest = hashlib.sha256()
@@ -883,10 +891,13 @@ def config_hash(cfg: Config) -> str:
 
 
 def spacing_study_hash(cfg: Config, settings: Mapping) -> str:
-    """Hash of what changes the multi-spacing study: the model identity, ``[spacing]``, the DE
-    phase's directions and scales (``[hybrid]``) and its own budgets ``settings``."""
-    return _digest({**model_identity(cfg), "spacing": cfg.settings.get("spacing"),
-                    "hybrid": cfg.settings.get("hybrid"), "settings": dict(settings)})  # fmt: skip
+    """Hash of what changes the multi-spacing study: the model identity, its own code
+    (``SPACING_CODE``), ``[spacing]``, the DE phase's directions and scales (the keys of
+    ``[hybrid]`` it uses) and its own budgets ``settings``."""
+    used = ("directions_partitions", "direction_floor", "scales")
+    hybrid = {k: cfg.settings["hybrid"].get(k) for k in used}
+    return _digest({**model_identity(cfg), "spacing_code": _code_digest(SPACING_CODE), "hybrid": hybrid,
+                    "spacing": cfg.settings.get("spacing"), "settings": dict(settings)})  # fmt: skip
 
 
 def baseline_hash(cfg: Config) -> str:

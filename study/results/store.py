@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import platform
 import tempfile
@@ -192,3 +193,14 @@ def versions() -> dict[str, str]:
         "numba": numba.__version__, "pandas": pd.__version__, "pyarrow": pa.__version__,
         "python": platform.python_version(),
     }  # fmt: skip
+
+
+def strict_json(v):
+    """A value for strict JSON (RFC 8259 has no NaN or infinity), nested dicts and lists too: a
+    value a design does not have (NaN in the tables and the Parquet files, such as the spacing
+    interval of a design not accepted) as null."""
+    if isinstance(v, dict):
+        return {k: strict_json(w) for k, w in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [strict_json(w) for w in v]
+    return None if isinstance(v, float) and not math.isfinite(v) else v

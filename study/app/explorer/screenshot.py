@@ -167,7 +167,7 @@ def _check_browser() -> None:
     try:
         import selenium  # noqa: F401
     except ImportError:
-        raise InputError("--screenshot needs selenium: pip install -e '.[dev]'") from None
+        raise InputError("--screenshot needs selenium: make dev (or pip install -e '.[dev]')") from None
 
 
 def _check_request(settings: ExplorerSettings, path: Path, view: str, size: tuple[int, int]) -> Path:
