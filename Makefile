@@ -31,17 +31,18 @@ all: ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
 
 # Two stamps: the package and what it needs to run (every product of `make all`), and on top of
 # it the tools of the tests, the lint and the docs site (`make test` and the targets below that
-# use them). --no-compile: Python writes the bytecode of a module when it is first imported, not
-# of every installed file up front (measured on a fresh venv: 37 s against 15 s for the package).
+# use them). pip compiles what it installs to bytecode: where PYTHONDONTWRITEBYTECODE is set (as
+# on the study's machine) Python would otherwise compile every import again in every process,
+# about 8 s instead of 3 s for the campaign's imports.
 $(STAMP): pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip 2>&1 | grep -v '^WARNING: Location' || true
-	$(PY) -m pip install --quiet --no-compile -e . 2>&1 | grep -v '^WARNING: Location' || true
+	$(PY) -m pip install --quiet -e . 2>&1 | grep -v '^WARNING: Location' || true
 	$(PY) -c "import study, numpy, pandas, pymoo, numba, dask.distributed, ezdxf"
 	touch $@
 
 $(DEV): $(STAMP)
-	$(PY) -m pip install --quiet --no-compile -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' || true
+	$(PY) -m pip install --quiet -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' || true
 	$(PY) -c "import pytest, hypothesis, ruff, selenium, dash, mkdocs, importlinter"
 	touch $@
 
