@@ -31,18 +31,21 @@ all: ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
 
 # Two stamps: the package and what it needs to run (every product of `make all`), and on top of
 # it the tools of the tests, the lint and the docs site (`make test` and the targets below that
-# use them). pip compiles what it installs to bytecode: where PYTHONDONTWRITEBYTECODE is set (as
-# on the study's machine) Python would otherwise compile every import again in every process,
-# about 8 s instead of 3 s for the campaign's imports.
+# use them). pip installs uv (from PyPI) into the venv, and uv installs the rest: the same
+# releases as pip, in 24 s instead of 53 s on the study's 2-core machine (uv unpacks in parallel).
+# Both compiled to bytecode: where PYTHONDONTWRITEBYTECODE is set (as on that machine) Python
+# would otherwise compile every import again in every process, about 8 s instead of 3 s for the
+# campaign's imports.
+UV_INSTALL := $(VENV)/bin/uv pip install --quiet --python $(PY) --compile-bytecode
 $(STAMP): pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip 2>&1 | grep -v '^WARNING: Location' || true
-	$(PY) -m pip install --quiet -e . 2>&1 | grep -v '^WARNING: Location' || true
+	$(PY) -m pip install --quiet uv 2>&1 | grep -v '^WARNING: Location' || true
+	$(UV_INSTALL) -e .
 	$(PY) -c "import study, numpy, pandas, pymoo, numba, dask.distributed, ezdxf"
 	touch $@
 
 $(DEV): $(STAMP)
-	$(PY) -m pip install --quiet -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' || true
+	$(UV_INSTALL) -e ".[dev]"
 	$(PY) -c "import pytest, hypothesis, ruff, selenium, dash, mkdocs, importlinter"
 	touch $@
 
@@ -139,7 +142,7 @@ compare: $(COMPARE) ## every algorithm on an equal budget, 5 seeds: data/compare
 
 EXPLORE_ARGS ?=
 explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS="--port N --data DIR")
-	$(PY) -c "import dash, plotly" 2>/dev/null || $(PY) -m pip install --quiet -e ".[explore]"
+	$(PY) -c "import dash, plotly" 2>/dev/null || $(UV_INSTALL) -e ".[explore]"
 	$(PY) -m study explore $(EXPLORE_ARGS)
 
 # Pictures of the explorer for the manual, made in headless Chromium (never captured by hand)
