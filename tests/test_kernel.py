@@ -71,3 +71,24 @@ def test_kernel_acceptance_constraints_match_reference(stages, paper_x):
     np.testing.assert_allclose(G, ev.g, rtol=RTOL, atol=RTOL)
     assert 0.1 < ev.assemblable.mean() < 0.9
     assert np.all(G[0, 5:] < 0)  # paper-x passes
+
+
+def test_kernel_compiles_one_signature_for_every_use(paper_x):
+    """With or without acceptance limits, g5, integer goal values, a strided design array or a
+    strided ``metrics_out``, the compiled body gets the same argument types: one compilation
+    (each further signature costs about 15 s on a fresh cache). The strided ``metrics_out`` is
+    filled as a contiguous one is."""
+    from study.model.kernel import KERNEL_METRICS, _evaluate
+
+    x = np.vstack([paper_x, random_designs(40, seed=3)])
+    evaluate_fg(x[::2])
+    evaluate_fg(x, goals=Goals(height=300, min_transmission=30 * DEG))
+    A = np.empty((len(x), len(KERNEL_METRICS)))
+    evaluate_fg(x, acceptance=Acceptance(), metrics_out=A)
+    wide = np.full((len(x), 2 * len(KERNEL_METRICS)), -1.0)
+    strided = wide[:, ::2]
+    assert not strided.flags.c_contiguous
+    evaluate_fg(x, acceptance=Acceptance(), metrics_out=strided)
+    np.testing.assert_array_equal(strided, A)
+    assert np.all(wide[:, 1::2] == -1.0)  # only its own columns written
+    assert len(_evaluate.signatures) == 1, _evaluate.signatures

@@ -709,11 +709,11 @@ def evaluate_fg(
         raise ValueError(f"the kernel computes bands='continuous' only, got bands={goals.bands!r}")
     th3 = crank_grid(samples)
     with_mu = goals.min_transmission is not None
-    g = (
+    g = tuple(float(v) for v in (
         goals.height, goals.lower_band, goals.lower_width, goals.upper_band, goals.upper_width,
         goals.theta10_max, goals.theta10_min,
         goals.min_transmission if with_mu else 0.0,
-    )  # fmt: skip
+    ))  # fmt: skip
     with_acc = acceptance is not None
     if with_acc:
         stages.validate()
