@@ -31,11 +31,11 @@ all: ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
 
 # Two stamps: the package and what it needs to run (every product of `make all`), and on top of
 # it the tools of the tests, the lint and the docs site (`make test` and the targets below that
-# use them). pip installs uv (from PyPI) into the venv, and uv installs the rest: the same
-# releases as pip, in 24 s instead of 53 s on the study's 2-core machine (uv unpacks in parallel).
-# Both compiled to bytecode: where PYTHONDONTWRITEBYTECODE is set (as on that machine) Python
-# would otherwise compile every import again in every process, about 8 s instead of 3 s for the
-# campaign's imports.
+# use them). pip installs uv (from PyPI) into the venv and uv installs the rest: the releases pip
+# would choose, the venv in 30 s instead of 57 s on the study's 2-core machine (uv unpacks and
+# compiles on both cores). Compiled to bytecode: where PYTHONDONTWRITEBYTECODE is set (as on that
+# machine) Python would otherwise compile every import again in every process, about 8 s instead
+# of 3 s for the campaign's imports.
 UV_INSTALL := $(VENV)/bin/uv pip install --quiet --python $(PY) --compile-bytecode
 $(STAMP): pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
