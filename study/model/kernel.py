@@ -727,11 +727,11 @@ def evaluate_fg(
     G = np.empty((N, 4 + with_mu + (n_path + 1) * with_acc))
     if metrics_out is not None and (not with_acc or metrics_out.shape != (N, len(KERNEL_METRICS))):
         raise ValueError(f"metrics_out needs acceptance limits and shape (N, {len(KERNEL_METRICS)})")
-    # whole C-contiguous arrays, so that numba compiles the kernel for one signature (a view
-    # such as G[:, :-1] is typed "A" and costs a second compilation of about 15 s); the kernel
-    # writes the path's columns only, the drive's are filled below
-    own = metrics_out is not None and metrics_out.flags.c_contiguous
-    A = metrics_out if own else np.empty((N if with_acc else 1, len(KERNEL_METRICS)))
+    # whole C-contiguous arrays of its own, so that numba compiles the kernel for one signature
+    # (a view such as G[:, :-1], or a caller's strided metrics_out, is typed "A" and costs a
+    # second compilation of about 15 s); the kernel writes the path's columns only, the drive's
+    # are filled below
+    A = np.empty((N if with_acc else 1, len(KERNEL_METRICS)))
     m = mechanism
     _evaluate(
         x, np.cos(th3), np.sin(th3), float(m.l10), float(m.v), float(m.omega),
@@ -742,7 +742,7 @@ def evaluate_fg(
         A[:, n_path:], G[:, -1] = np.nan, np.nan
         rows = np.ones(N, dtype=bool) if dynamics_rows is None else np.asarray(dynamics_rows, dtype=bool)
         fill_drive(x, rows, mechanism, mass, samples, acceptance, G, A)
-        if metrics_out is not None and not own:
+        if metrics_out is not None:
             metrics_out[...] = A
     return F, G
 
