@@ -90,3 +90,13 @@ def accepted_interval(x, spacing0, hole_max=1.5, share=1 / 6, lo=100.0, hi=600.0
             inside, outside = (m, outside) if ok(m) else (inside, m)
         ends.append(inside)
     return tuple(ends)
+
+
+def on_frame(x, receiving_offset=np.radians(-102.0)):
+    """Where the path is on the frame: P at the receiving point c (the lowest point's crank angle
+    plus ``receiving_offset``) [mm, mm], theta10 = arg(P - G) there [rad], the lowest point's
+    height [mm]."""
+    t, y, _ = lowest(x)
+    j = joints(x, np.array([t + receiving_offset]))
+    P, GP = j["P"][0] * 1e3, (j["P"] - j["G"])[0]
+    return np.array([P.real, P.imag, np.angle(GP), y])

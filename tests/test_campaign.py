@@ -79,8 +79,48 @@ def test_baseline_and_recommended(campaign):
     rec = pd.read_parquet(root / "recommended.parquet")
     assert len(rec) == 1 and "reason" in rec.columns and rec["reason"].iloc[0]
     front = pd.read_parquet(root / "front")  # chosen from the global Pareto front
-    f = ["f1", "f2", "f3", "f4", "f5"]
-    assert (np.abs(front[f].to_numpy() - rec[f].to_numpy()).max(axis=1) < 1e-12).any()
+    cols = list(DESIGN_COLUMNS)
+    if "exact_l1_mm" not in rec:  # no candidate stays accepted as made: the exact design, said
+        assert "stays accepted as made" in rec["reason"].iloc[0]
+        exact = rec[cols].to_numpy()
+    else:
+        exact = rec[[f"exact_{c}" for c in cols]].to_numpy()
+    assert (np.abs(front[cols].to_numpy() - exact).max(axis=1) < 1e-12).any()
+
+
+def test_the_recommendation_is_the_design_as_made(tmp_path):
+    """Issue 27 item 4: the recommended row is the exact candidate rounded to the sheet's steps with
+    the largest margin, its verdicts and tolerance share computed from the rounded values; a
+    candidate whose nearest rounding breaks a limit is made otherwise or passed over."""
+    from study.experiments.manufacture import made_recommendation, round_design
+    from study.experiments.sensitivity import tolerance_share
+    from study.inputs.config import load_config
+    from study.inputs.designs import named_design_deg
+    from study.inputs.sheet_settings import SheetSettings
+    from study.model.units import to_core
+    from study.results.rows import design_frame
+    from study.search.problem import paper_objectives
+
+    cfg = load_config()
+    f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
+
+    # paper-x's nearest rounding keeps 59 % of its copies accepted (< 95 %): made otherwise
+    x = named_design_deg("paper-x")
+    front = design_frame(to_core(x)[None, :], cfg, f_paper)
+    front["tolerance_share"] = tolerance_share(x[None, :], cfg)
+    rec = made_recommendation({"paper": front}, cfg)
+    row = rec["row"]
+    made = row[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
+    exact = front[list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
+    np.testing.assert_array_equal(made, round_design(exact, cfg, SheetSettings.from_config(cfg)).made)
+    np.testing.assert_array_equal(row[[f"exact_{c}" for c in DESIGN_COLUMNS]].to_numpy(dtype=float)[0], exact)
+    steps = SheetSettings.from_config(cfg).steps
+    assert np.allclose(made / steps, np.round(made / steps))  # on the sheet's grid
+    again = design_frame(to_core(made)[None, :], cfg, f_paper)
+    assert bool(row["accepted"].iloc[0]) == bool(again["accepted"].iloc[0]) is True
+    np.testing.assert_array_equal(row[["f1", "f2", "f3", "f4", "f5"]], again[["f1", "f2", "f3", "f4", "f5"]])
+    assert row["tolerance_share"].iloc[0] == tolerance_share(made[None, :], cfg)[0] >= 0.95
+    assert rec["made"] and "as made" in rec["reason"]
 
 
 @pytest.mark.slow

@@ -32,8 +32,9 @@ TINY.write_text(
     + "\n[acceptance]\ndrive_torque_peak_max_N_m = 1000.0\n"
 )
 
-#: paper-x rounded to 0.5 mm / 0.5 deg: the paper's printed design but alpha 3.5 (not 3), beta 8.5 (not 8)
-PAPER_X_MADE = [198.0, 50.5, 29.5, 196.0, 106.5, 52.0, 391.0, 410.0, 97.0, 45.0, 241.0, 3.5, 8.5, 172.5]
+#: paper-x rounded to its nearest 0.5 mm / 0.5 deg: the paper's printed design but alpha 3.5 (not 3),
+#: beta 8.5 (not 8); the made design is a floor/ceiling choice around it with at least its margin
+PAPER_X_NEAREST = [198.0, 50.5, 29.5, 196.0, 106.5, 52.0, 391.0, 410.0, 97.0, 45.0, 241.0, 3.5, 8.5, 172.5]
 COPIES = "200"  # Monte Carlo copies of the CLI runs: cheap
 
 
@@ -71,9 +72,13 @@ def test_sheet_writes_every_file(sheet):
     ):
         assert (out / name).stat().st_size > 0, name
     assert not [p for p in out.parent.iterdir() if p.name.startswith(".")]  # no temporary folder left
-    np.testing.assert_array_equal(_made(data), PAPER_X_MADE)
+    nearest = np.array([data["design"][c]["nearest"] for c in DESIGN_COLUMNS])
+    np.testing.assert_array_equal(nearest, PAPER_X_NEAREST)
+    assert np.all(np.abs(_made(data) - np.array(PAPER_X_NEAREST)) <= 0.5)
+    assert data["made_margin"] >= data["nearest_margin"]
     md = (out / "sheet.md").read_text()
-    assert "| α | deg | 3.3805 | 3.5 | **3.5** |" in md
+    alpha = data["design"]["alpha_deg"]["made"]
+    assert f"| α | deg | 3.3805 | {alpha:g} | **{alpha:g}** |" in md
     html = (out / "sheet.html").read_text()
     assert html.count('src="data:image/') == 3 and 'src="mechanism.svg"' not in html  # self-contained
     # strict JSON: a value the design does not have is null, never NaN (json.loads would take NaN)
@@ -173,13 +178,17 @@ def test_tolerances_are_the_edges_they_claim(cfg):
     assert round(t.one_at_a_time[0] / t.resolution[0], 9) % 1 == 0  # on the stated grid
 
 
-def test_nearest_accepted_rounding(cfg):
-    """paper-x to 1 mm / 1 deg: the nearest rounding is not accepted; the sheet's choice is, and no
-    floor/ceiling choice with fewer changes is (checked with the reference model)."""
+def test_the_made_rounding_keeps_the_largest_margin(cfg):
+    """paper-x to 1 mm / 1 deg (issue 27 item 4): the nearest rounding is not accepted; the made
+    one is (by the reference model too), and no floor/ceiling choice, of 400 drawn at random and
+    of the 14 one change away from it, keeps a larger margin to the limits."""
+    from study.experiments.manufacture import margin
+    from study.model.kernel import evaluate_fg
+
     s = SheetSettings(step_mm=1.0, step_deg=1.0)
     x = named_design_deg("paper-x")
     r = round_design(x, cfg, s)
-    assert not r.nearest_accepted and r.made_accepted and r.changed
+    assert not r.nearest_accepted and r.made_accepted and r.margin > 0 > r.nearest_margin
 
     def accepted(X):
         ev = evaluate(to_core(np.atleast_2d(X)), **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance)
@@ -188,13 +197,22 @@ def test_nearest_accepted_rounding(cfg):
     assert not accepted(r.nearest)[0] and accepted(r.made)[0]
     lo, hi = np.floor(x), np.ceil(x)
     assert np.all((r.made == lo) | (r.made == hi))
-    fewer = [r.nearest]
-    if len(r.changed) > 1:
-        for j in np.flatnonzero(lo != hi):
-            y = r.nearest.copy()
-            y[j] = hi[j] if y[j] == lo[j] else lo[j]
-            fewer.append(y)
-    assert not accepted(np.array(fewer)).any()
+    rng = np.random.default_rng(0)
+    others = np.where(rng.random((400, 14)) < 0.5, lo, hi)
+    for j in range(14):
+        y = r.made.copy()
+        y[j] = hi[j] if y[j] == lo[j] else lo[j]
+        others = np.vstack([others, y])
+    _, G = evaluate_fg(to_core(others), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages, cfg.acceptance,
+                       mass=cfg.mass)  # fmt: skip
+    ok = np.all(G <= 0, axis=1) & np.all(G[:, :4] < 0, axis=1)
+    assert ok.any() and margin(G)[ok].max() <= r.margin
+
+
+def test_an_accepted_nearest_rounding_close_to_a_limit_is_made_otherwise(cfg):
+    """Where the nearest rounding is accepted, the made one keeps at least its margin."""
+    r = round_design(named_design_deg("paper-x"), cfg, SheetSettings())
+    assert r.made_accepted and r.margin >= r.nearest_margin
 
 
 def test_on_grid_design_is_made_as_given(cfg):
@@ -344,11 +362,20 @@ def test_the_packaged_sheet_section_states_the_settings_defaults():
     assert load_config()["sheet"] == dataclasses.asdict(SheetSettings())
 
 
-def test_the_drive_limit_can_break_a_rounding(tmp_path):
-    """With the default limit (paper-x's own peak torque) rounding paper-x to the nearest 0.5
-    breaks the drive's verdict (its peak rises above paper-x's), and the sheet names it."""
+def test_the_drive_limit_ties_paper_x_as_printed_and_can_break_a_rounding(tmp_path):
+    """The default limit is paper-x's own peak torque with the 1 % tie (issue 27 item 4): paper-x
+    rounded to its nearest 0.5 (13.37 N m against 13.35) is accepted. With a limit between the
+    two the nearest rounding breaks the drive's verdict, and the sheet names it."""
+    import json
+
     out = tmp_path / "px"
     assert main(["sheet", "--design", "paper-x", "--out", str(out), "--tolerance-samples", "50"]) == 0
+    assert json.loads((out / "sheet.json").read_text())["nearest_accepted"]
+    cfg = tmp_path / "tight.toml"
+    cfg.write_text("[acceptance]\ndrive_torque_peak_max_N_m = 13.36\n")
+    out = tmp_path / "tight"
+    assert main(["sheet", "--design", "paper-x", "--config", str(cfg), "--out", str(out),
+                 "--tolerance-samples", "50"]) == 0  # fmt: skip
     text = (out / "sheet.md").read_text()
-    assert "Rounding to the nearest step breaks acceptance (peak drive torque)" in text
+    assert "not accepted, criteria broken: peak drive torque" in text
     assert "| peak drive torque [N m] |" in text

@@ -196,8 +196,8 @@ def test_retuning_never_returns_a_setting_worse_than_the_designs_own(seed, spaci
     adj = Adjustment(("gamma_deg", "theta1_deg"), float(np.radians(step_deg)))
     r = retune(CFG, x, spacing, adj, np.random.default_rng(seed), pop_size=8, n_gen=5)
     assert r.key <= r.own_key
-    F, G = evaluate_at(CFG.at_spacing(spacing), x[None, :])
-    assert r.own_key == rank_key(F, G, np.asarray(CFG["hybrid"]["scales"], dtype=float))[0]
+    own = evaluate_at(CFG.at_spacing(spacing), x[None, :])
+    assert r.own_key == rank_key(own.F, own.G, np.asarray(CFG["hybrid"]["scales"], dtype=float))[0]
     fixed = np.setdiff1d(np.arange(14), adj.index)
     np.testing.assert_array_equal(r.x[fixed], x[fixed])
     if step_deg:
@@ -205,14 +205,84 @@ def test_retuning_never_returns_a_setting_worse_than_the_designs_own(seed, spaci
         assert abs(k - round(k)) < 1e-9
 
 
-def test_paper_x_retuned_is_accepted_at_250_but_not_fixed():
-    """Issue 20: re-phasing plus turning pivot B about A makes paper-x accepted at 250 mm."""
+def test_paper_x_retuned_for_250_with_its_path_held_in_place_is_not_accepted():
+    """Issue 27: re-phasing plus turning pivot B about A serves 250 mm only by moving the path
+    on the frame; held within 5 mm / 3 deg at c and 20 mm at the lowest point it is not
+    accepted there (the independent search of the issue: every such setting swings the duckbill
+    beyond 3 deg), although the path's shape alone would be (issue 20's answer)."""
     from study.search.retune import Adjustment, retune, violation
 
     x = to_core(named_design_deg("paper-x"))
     r = retune(CFG, x, 250.0, Adjustment.of(CFG), np.random.default_rng(0))
-    assert violation(r.g[None, :])[0] == 0.0 and r.own_key > 1e12
-    assert accepted_at(r.x[None, :], 250.0)[0] and not accepted_at(x[None, :], 250.0)[0]
+    assert violation(r.g[None, :])[0] > 0 and r.key <= r.own_key
+    shifts = ref.on_frame(r.x) - ref.on_frame(x)  # the independent model's shifts of that setting
+    assert abs(np.hypot(*shifts[:2]) - r.shifts[0]) < 1e-3 and abs(abs(shifts[3]) - r.shifts[2]) < 1e-3
+
+
+# ---------------------------------------------------------------- where the path is on the frame
+
+
+def test_the_path_on_the_frame_against_the_independent_model():
+    """P at c, theta10 there and the lowest point's height (``kernel.POSITION_METRICS``) agree with
+    the independent model's (its own dyad closure, 36,000 samples) for designs near paper-x."""
+    from study.search.retune import position_of
+
+    x = near_paper(7, 6, scale=0.01)
+    ours = position_of(CFG, x)
+    theirs = np.array([ref.on_frame(d) for d in x])
+    np.testing.assert_allclose(ours[:, [0, 1, 3]], theirs[:, [0, 1, 3]], atol=1e-3)
+    turn = (ours[:, 2] - theirs[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    np.testing.assert_allclose(turn, 0.0, atol=1e-6)
+
+
+def test_a_setting_that_moves_c_by_6_mm_is_not_accepted_and_the_own_setting_moves_nothing():
+    """paper-x with pivot B turned 1 deg about A passes every criterion of the path's shape at 300
+    mm but moves the receiving point about 6.5 mm (limit 5): not accepted. The design's own
+    setting has shifts 0, judged against itself."""
+    from study.search.retune import PLACEMENT, evaluate_at, position_of
+
+    x = to_core(named_design_deg("paper-x"))
+    own = position_of(CFG, x[None, :])[0]
+    moved = x.copy()
+    moved[9] += np.radians(1.0)
+    r = evaluate_at(CFG, moved[None, :], own)
+    assert np.all(r.G[0, : -len(PLACEMENT)] <= 0)  # every criterion of the shape holds
+    assert 6.0 < r.shifts[0, 0] < 7.0 and r.G[0, -len(PLACEMENT)] > 0 and not np.all(r.G <= 0)
+    expected = np.hypot(*(ref.on_frame(moved) - ref.on_frame(x))[:2])
+    assert abs(r.shifts[0, 0] - expected) < 1e-3
+    for same in (evaluate_at(CFG, x[None, :]), evaluate_at(CFG, x[None, :], own)):
+        np.testing.assert_array_equal(same.shifts, 0.0)
+        assert np.all(same.G[0, -len(PLACEMENT) :] == -1.0)
+
+
+@pytest.mark.parametrize("design", ["paper-x", "recommended-like"])
+def test_every_accepted_retuned_setting_keeps_the_path_in_place(design):
+    """Whatever retune calls accepted keeps c within 5 mm / 3 deg and the lowest point within
+    20 mm of the design's own setting, by the independent model."""
+    from study.search.retune import Adjustment, retune
+
+    x = to_core(named_design_deg("paper-x")) if design == "paper-x" else near_paper(3, 1, 0.005)[0]
+    accepted = 0
+    for spacing in (280.0, 300.0, 310.0):
+        r = retune(CFG, x, spacing, Adjustment.of(CFG), np.random.default_rng(1), pop_size=12, n_gen=15)
+        if np.all(r.g <= 0):
+            accepted += 1
+            d = ref.on_frame(r.x) - ref.on_frame(x)
+            turn = abs((d[2] + np.pi) % (2 * np.pi) - np.pi)
+            assert np.hypot(d[0], d[1]) <= 5.0 + 1e-3 and np.degrees(turn) <= 3.0 + 1e-4
+            assert abs(d[3]) <= 20.0 + 1e-3
+    assert accepted  # at 300 mm at least (the own setting is accepted there)
+
+
+@pytest.mark.parametrize("key", ["receiving_shift_max_mm", "receiving_turn_max_deg", "lowest_shift_max_mm"])
+@pytest.mark.parametrize("value", ["0", "-1.0", '"5"'])
+def test_a_bad_placement_limit_gets_one_message(tmp_path, key, value):
+    from study.errors import InputError
+
+    f = tmp_path / "bad.toml"
+    f.write_text(f"[spacing]\n{key} = {value}\n")
+    with pytest.raises(InputError, match=key):
+        load_config(f)
 
 
 def test_retune_command_prints_the_table_and_writes_parquet(tmp_path, capsys):
@@ -261,9 +331,20 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
     folder = Layout(tmp_path).study("spacing")
     closest = pd.read_parquet(folder.closest)
     for s in ("200", "250", "300"):
-        assert {f"gamma_at_{s}_deg", f"theta1_at_{s}_deg", f"accepted_at_{s}", f"worst_at_{s}"} <= set(
+        assert {f"gamma_at_{s}_deg", f"theta1_at_{s}_deg", f"accepted_at_{s}", f"worst_at_{s}",
+                f"receiving_shift_at_{s}_mm", f"receiving_turn_at_{s}_deg", f"lowest_shift_at_{s}_mm"} <= set(
             closest
-        )
+        )  # fmt: skip
+    # the configured spacing's own setting has moved nothing
+    assert (
+        closest[["receiving_shift_at_300_mm", "receiving_turn_at_300_deg", "lowest_shift_at_300_mm"]] == 0
+    ).all(axis=None)
+    runs = pd.read_parquet(folder.run_file("pareto", "de", 1))
+    for s in ("200", "250"):  # accepted there: the path in place
+        ok = runs[runs[f"accepted_at_{s}"]]
+        assert (ok[f"receiving_shift_at_{s}_mm"] <= 5.0).all() and (
+            ok[f"lowest_shift_at_{s}_mm"] <= 20.0
+        ).all()
     assert closest["violation"].iloc[0] >= 0 and counts["runs"] == 1
     assert folder.front.exists() and folder.run_file("pareto", "de", 1).exists()
 

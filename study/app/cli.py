@@ -390,7 +390,8 @@ def cmd_retune(args) -> int:
     path, df = write_retune(cfg, Path(args.data), label, to_core(x_deg), spacings, args.seed)
     adjustable = list(cfg["spacing"]["adjustable"])
     cols = ["spacing_mm", "setting", *adjustable, "accepted", "accept_swing", "accept_hole", "accept_vx",
-            "accept_drive", "hole_width_max_mm", "f1", "f2", "f3", "f4", "f5"]  # fmt: skip
+            "accept_drive", "accept_placement", "receiving_shift_mm", "receiving_turn_deg", "lowest_shift_mm",
+            "hole_width_max_mm", "f1", "f2", "f3", "f4", "f5"]  # fmt: skip
     print(f"{label} re-tuned by {', '.join(adjustable)} (seed {args.seed}; the rate kept):")
     print(df[cols].to_string(index=False, float_format=lambda v: f"{v:.2f}"))
     print(f"wrote {path}")

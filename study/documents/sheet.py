@@ -247,16 +247,22 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
     At each spacing the candidates are the setting as drawn and every floor/ceiling rounding to
     the sheet's steps of the model's re-tuned setting (``study.search.retune``, seed ``s.seed``);
     the rule of ``retune.rank_key`` picks one (accepted first, then closest to the goals), so the
-    answer is never worse than the drawn setting. At the configured spacing: as drawn. Per
-    spacing: the setting [mm, deg], ``as_drawn``, accepted, hole width [mm], f1..f5."""
+    answer is never worse than the drawn setting. Every setting is judged where its path is on
+    the frame too (``retune.Placement``: the receiving point and the lowest point against the
+    drawn setting's). At the configured spacing: as drawn. Per spacing: the setting [mm, deg],
+    ``as_drawn``, accepted (every criterion and the place on the frame), the shifts of c and of
+    the lowest point (``receiving_shift_mm``, ``receiving_turn_deg``, ``lowest_shift_mm``), hole
+    width [mm], f1..f5."""
     import itertools
 
-    from study.search.retune import Adjustment, evaluate_at, rank_key, retune
+    from study.experiments.spacing import shift_columns
+    from study.search.retune import PLACEMENT, Adjustment, evaluate_at, position_of, rank_key, retune
 
     adj = Adjustment.of(cfg)
     rng = np.random.default_rng(s.seed)
     scales = np.asarray(cfg["hybrid"]["scales"], dtype=float)
     drawn = from_core(x_made)
+    own = position_of(cfg, x_made[None, :])[0]
     out = []
     for spacing in cfg["spacing"]["spacings_mm"]:
         at = cfg.at_spacing(spacing)
@@ -270,12 +276,15 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
                 c[adj.index] = values
                 candidates.append(c)
         X = to_core(np.array(candidates))
-        F, G = evaluate_at(at, X)
-        best = int(np.argmin(rank_key(F, G, scales)))
+        r = evaluate_at(at, X, own)
+        best = int(np.argmin(rank_key(r.F, r.G, scales)))
         ev = _one(evaluate(X[best : best + 1], **at.model, samples=at.samples, acceptance=at.acceptance), at)
         setting = {n: float(candidates[best][DESIGN_COLUMNS.index(n)]) for n in adj.names}
+        placed = bool(np.all(r.G[best, -len(PLACEMENT) :] <= 0))
+        shifts = {k: float(v[0]) for k, v in shift_columns(r.shifts[best : best + 1]).items()}
         out.append({"spacing_mm": float(spacing), "setting": setting, "as_drawn": best == 0,
-                    "accepted": ev["accepted"], "hole_width_max_mm": ev["hole_width_max_mm"],
+                    "accepted": ev["accepted"] and placed, **shifts,
+                    "hole_width_max_mm": ev["hole_width_max_mm"],
                     "f": [ev[f"f{i}"] for i in range(1, 6)]})  # fmt: skip
     return out
 
@@ -382,20 +391,24 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
         f" is **{_verdict(ev['made'])}** (the exact design: {_verdict(ev['exact'])})."
     )
     out.append(("p", made_words))
-    if r.nearest_accepted:
+    if r.made_accepted and not r.changed:
         same = np.array_equal(r.nearest, r.exact)
         out.append(("p", "The exact design is on the steps already: it is made as given." if same else
-                    "Rounding each parameter to its nearest step keeps the design accepted; that is what is"
-                    " made."))  # fmt: skip
+                    "Rounding each parameter to its nearest step keeps the largest margin to the limits"
+                    f" ({r.margin:.1%} of a limit for the tightest criterion) of the {r.candidates:,}"
+                    " floor/ceiling choices; that is what is made."))  # fmt: skip
     else:
-        broken = ", ".join(_broken(ev["nearest"]))
+        broken = ", ".join(_broken(ev["nearest"])) or "none"
         if r.made_accepted:
             changes = "; ".join(f"{DESIGN_VARIABLES[j]} {r.nearest[j]:g} → {r.made[j]:g}" for j in r.changed)
+            near = ("accepted" if r.nearest_accepted else "not accepted") + f", criteria broken: {broken}"
             out.append(("p", (
-                f"Rounding to the nearest step breaks acceptance ({broken}). The nearest accepted rounding,"
-                f" among the {r.candidates:,} floor/ceiling choices ({r.accepted_candidates:,} of them"
-                f" accepted), changes {len(r.changed)} parameter(s) from the nearest rounding: {changes}"
-                f" (fewest changes first, then {r.rule}: {r.asf:.4g}). That is what is made."
+                f"Of the {r.candidates:,} floor/ceiling choices ({r.accepted_candidates:,} of them accepted),"
+                f" the one made keeps the largest margin to the limits: its tightest criterion"
+                f" {r.margin:.1%} of its limit inside it, the nearest rounding's {r.nearest_margin:.1%}"
+                f" ({near})."
+                f" It changes {len(r.changed)} parameter(s) from the nearest rounding: {changes}"
+                f" ({r.rule}: {r.asf:.4g})."
             )))  # fmt: skip
         else:
             out.append(("p", (
@@ -416,7 +429,7 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     # metrics
     out.append(("h2", "Metrics and verdicts (re-evaluated for the design as made)"))
     lim = _limits(cfg)
-    keys = ["exact"] + ([] if r.nearest_accepted else ["nearest"]) + ["made"]
+    keys = ["exact"] + ([] if not r.changed else ["nearest"]) + ["made"]
     names = {"exact": "exact", "nearest": "nearest step", "made": "as made"}
     head = ["quantity", "goal or limit", *(names[k] for k in keys), "made - exact"]
     rows = []
@@ -509,13 +522,19 @@ def _spacing_blocks(d: SheetData, cfg: Config) -> list[tuple]:
         " plants per minute (the duckbill stands still at the lowest point at"
         f" {e['spacing_zero_speed_mm']:.1f} mm). For another spacing, set {', '.join(names)} as below"
         f" (re-tuned by the model, at the sheet's steps, seed {d.settings.seed}; the rest of the"
-        ' mechanism unchanged; "as drawn" where no setting does better):'
+        ' mechanism unchanged; "as drawn" where no setting does better). A setting is accepted only'
+        " where it keeps the receiving point c within"
+        f" {cfg['spacing']['receiving_shift_max_mm']:g} mm and the duckbill there within"
+        f" {cfg['spacing']['receiving_turn_max_deg']:g}° of the drawn setting's (the feeder), and the"
+        f" lowest point within {cfg['spacing']['lowest_shift_max_mm']:g} mm in height (the depth setting):"
     )
     rows = [[f"{r['spacing_mm']:g}" + (" (as drawn)" if r["as_drawn"] else ""),
              *(f"{r['setting'][n]:.1f}" for n in names),
-             "**yes**" if r["accepted"] else "**no**", f"{r['hole_width_max_mm']:.2f}",
+             "**yes**" if r["accepted"] else "**no**", f"{r['receiving_shift_mm']:.1f}",
+             f"{r['receiving_turn_deg']:.1f}", f"{r['lowest_shift_mm']:.1f}", f"{r['hole_width_max_mm']:.2f}",
              ", ".join(f"{v:+.1f}" for v in r["f"])] for r in d.spacings]  # fmt: skip
-    head = ["spacing [mm]", *names, "accepted", "hole width [mm]", "f1..f5"]
+    head = ["spacing [mm]", *names, "accepted", "c moved [mm]", "duckbill at c turned [°]",
+            "lowest point moved [mm]", "hole width [mm]", "f1..f5"]  # fmt: skip
     return [("h2", "Plant spacings"), ("p", words), ("table", head, rows)]
 
 
@@ -640,6 +659,8 @@ def sheet_json(d: SheetData) -> dict:
         "changed_from_nearest": [DESIGN_COLUMNS[j] for j in r.changed],
         "rounding_candidates": r.candidates,
         "rounding_candidates_accepted": r.accepted_candidates,
+        "made_margin": r.margin,
+        "nearest_margin": r.nearest_margin,
         "made_asf": r.asf,
         "evaluations": d.evaluations,
         "pivots_mm": {k: list(v) for k, v in d.pivots.items()},

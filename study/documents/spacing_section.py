@@ -33,26 +33,32 @@ SEED = 0
 
 def curves(designs: dict[str, np.ndarray], cfg, spacings=CURVE_SPACINGS_MM) -> pd.DataFrame:
     """Hole width [mm] and |vx| at the lowest point [m/s] against the spacing [mm], per design
-    (core units) fixed and re-tuned; with the verdict at each spacing. Columns ``design``,
-    ``setting``, ``spacing_mm``, ``hole_width_max_mm``, ``abs_vx_at_lowest_m_s``, ``accepted``."""
-    from study.model.kernel import KERNEL_METRICS, evaluate_fg
+    (core units) fixed and re-tuned; with the verdict at each spacing (the re-tuned setting's
+    place on the frame included, ``retune.Placement``) and the path's shifts on the frame.
+    Columns ``design``, ``setting``, ``spacing_mm``, ``hole_width_max_mm``,
+    ``abs_vx_at_lowest_m_s``, ``receiving_shift_mm``, ``receiving_turn_deg``, ``lowest_shift_mm``,
+    ``accepted``."""
+    from study.experiments.spacing import shift_columns
+    from study.model.kernel import KERNEL_METRICS
+    from study.search.retune import evaluate_at, position_of
 
     adjustment = Adjustment.of(cfg)
     rng = np.random.default_rng(SEED)
     rows = []
     for name, x in designs.items():
+        own = position_of(cfg, x[None, :])[0]
         for s in spacings:
             at = cfg.at_spacing(s)
             for setting, xs in (("fixed", x), ("re-tuned", retune(cfg, x, s, adjustment, rng).x)):
-                A = np.empty((1, len(KERNEL_METRICS)))
-                _, G = evaluate_fg(xs[None, :], **at.model, samples=at.samples, acceptance=at.acceptance,
-                                   metrics_out=A)  # fmt: skip
+                r = evaluate_at(at, xs[None, :], own)
+                A = r.metrics
                 rows.append({"design": name, "setting": setting, "spacing_mm": float(s),
                              "hole_width_max_mm": A[0, KERNEL_METRICS.index("hole_width_max")],
                              "abs_vx_at_lowest_m_s": abs(A[0, KERNEL_METRICS.index("VX_lowest")]) * 1e-3,
                              "vx_limit_m_s": at.acceptance.vx_max_share * at.mechanism.v * 1e-3,
                              "hole_limit_mm": at.acceptance.hole_width_max,
-                             "accepted": bool(np.all(G <= 0))})  # fmt: skip
+                             **{k: float(v[0]) for k, v in shift_columns(r.shifts).items()},
+                             "accepted": bool(np.all(np.nan_to_num(r.G, nan=1.0) <= 0))})  # fmt: skip
     return pd.DataFrame(rows)
 
 
@@ -101,7 +107,12 @@ def section(res, fig_dir: Path, root: Path) -> list[str]:
         " the spacing at which the duckbill stands still at the lowest point (`spacing_zero_speed_mm`)."
         f" Re-tuned: the adjustable parameters ({adjustable}; `[spacing] adjustable`) set anew for"
         " that spacing, the rest of the design unchanged: accepted first, then closest to the goals"
-        " (ASF), never worse than the design's own setting (`python -m study retune`).",
+        " (ASF), never worse than the design's own setting (`python -m study retune`). A re-tuned"
+        " setting is accepted only where the path stays where the frame holds things: the receiving"
+        f" point c within {cfg['spacing']['receiving_shift_max_mm']:g} mm and the duckbill there within"
+        f" {cfg['spacing']['receiving_turn_max_deg']:g}° of the design's own setting (the feeder), the"
+        f" lowest point within {cfg['spacing']['lowest_shift_max_mm']:g} mm in height (the depth"
+        " setting; `[spacing] receiving_shift_max_mm`, `receiving_turn_max_deg`, `lowest_shift_max_mm`).",
         "",
     ]
     rec = design_deg_from_row(res.rec.iloc[0], "the recommended design")

@@ -370,13 +370,15 @@ COUNTS = ("runs", "archive_rows", "front_designs", "dominating_paper", "meeting_
 
 
 def write_recommended(studies: list[Config], layout: Layout) -> dict:
-    """The recommended design, chosen from the global fronts of all studies
-    (``study.results.decide.recommend_over_studies``, which ``study choose`` with no options
-    calls too), written to ``root/recommended.parquet`` with every study's counts and the reason
-    in its metadata."""
-    from study.results.decide import recommend_over_studies
+    """The recommended design as made, chosen from the global fronts of all studies
+    (``study.experiments.manufacture.made_recommendation``: the rule of
+    ``study.results.decide.recommend_over_studies``, which ``study choose`` with no options calls
+    too, then the first candidate that stays accepted and robust when rounded to the sheet's
+    steps), written to ``root/recommended.parquet`` with every study's counts and the reason in
+    its metadata."""
+    from study.experiments.manufacture import made_recommendation
 
-    rec = recommend_over_studies(layout.study_fronts([c.study for c in studies]), studies[0])
+    rec = made_recommendation(layout.study_fronts([c.study for c in studies]), studies[0])
     metas = [read_meta(layout.study(c.study).front) for c in studies]
     paper = next((m for m in metas if m["study"] == "paper"), metas[0])
     summary = {

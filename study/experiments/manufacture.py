@@ -1,5 +1,5 @@
-"""A design as the workshop makes it: rounded to a manufacturing step, the nearest accepted
-rounding where plain rounding breaks acceptance, and the tolerance each dimension needs
+"""A design as the workshop makes it: rounded to a manufacturing step, the floor/ceiling rounding
+that keeps the largest margin to the limits, and the tolerance each dimension needs
 (issue 21; the sheet, ``study.documents.sheet``, puts them on one page). The settings are
 ``study.inputs.sheet_settings.SheetSettings`` (the ``[sheet]`` section of the configuration).
 
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from study.errors import InputError
-from study.experiments.sensitivity import accepted_kernel, copy_errors
+from study.experiments.sensitivity import accepted_kernel, accepted_of, copy_errors
 from study.inputs.sheet_settings import SheetSettings
 from study.model.kernel import evaluate_fg
 from study.model.metrics import constraint_names
@@ -50,7 +50,8 @@ def _grid(x_deg: np.ndarray, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray,
 
 @dataclass(frozen=True)
 class Rounding:
-    """A design rounded to the manufacturing steps, and the accepted rounding nearest to that.
+    """A design rounded to the manufacturing steps: of every floor/ceiling choice, the one that
+    keeps the largest margin to the limits.
 
     Attributes
     ----------
@@ -61,14 +62,17 @@ class Rounding:
     nearest_accepted : bool
         Whether ``nearest`` is assemblable and accepted (kernel).
     made : (14,)
-        What is built: ``nearest`` when it is accepted, else the accepted floor/ceiling choice
-        with the fewest changes from ``nearest`` (ties: the smallest achievement value to the
-        goals, ``study.results.decide.default_rule``); ``nearest`` when no choice is accepted.
+        What is built: of the accepted floor/ceiling choices the one with the largest margin
+        (:func:`margin`; ties: the fewest changes from ``nearest``, then the first);
+        ``nearest`` when no choice is accepted.
     made_accepted : bool
         Whether ``made`` is accepted.
     candidates, accepted_candidates : int
         Floor/ceiling choices evaluated (2^k, k the variables not on a step already) and how
         many of them are accepted.
+    margin, nearest_margin : float
+        The smallest graded margin of ``made`` and of ``nearest``: how far inside its limit the
+        tightest criterion is, as a share of the limit (> 0 inside). [-]
     asf : float
         The achievement value of ``made`` to the goals. [-]
     rule : str
@@ -82,6 +86,8 @@ class Rounding:
     made_accepted: bool
     candidates: int
     accepted_candidates: int
+    margin: float
+    nearest_margin: float
     asf: float
     rule: str
 
@@ -95,11 +101,19 @@ class Rounding:
 CANDIDATE_BATCH = 1 << 14
 
 
+def margin(G: np.ndarray) -> np.ndarray:
+    """The smallest margin of designs to the limits: minus the largest graded constraint (each a
+    share of its limit: dead points, acceptance criteria, the drive). > 0: inside every limit.
+    (N,) [-]"""
+    return -np.max(np.nan_to_num(G, nan=np.inf), axis=1)
+
+
 def round_design(x_deg: np.ndarray, cfg, s: SheetSettings) -> Rounding:
-    """Round a design to the steps of ``s``; where the nearest rounding breaks acceptance,
-    search every floor/ceiling choice of the variables (2^14 = 16,384 at most, evaluated at once
-    by the compiled kernel) for the accepted one with the fewest changes from the nearest
-    rounding, ties broken by the smallest achievement value to the goals.
+    """Round a design to the steps of ``s``: every floor/ceiling choice of the variables (2^14 =
+    16,384 at most, evaluated by the compiled kernel, the drive included) is judged, and the
+    accepted one with the largest margin to the limits (:func:`margin`) is made: the nearest
+    rounding is one of them, and where it is accepted but close to a limit another choice keeps
+    the made design further inside (issue 27: judge the design as it will be made).
 
     Parameters
     ----------
@@ -116,23 +130,24 @@ def round_design(x_deg: np.ndarray, cfg, s: SheetSettings) -> Rounding:
     bits = (np.arange(1 << free.size)[:, None] >> np.arange(free.size)[None, :]) & 1
     X = np.repeat(nearest[None, :], len(bits), axis=0)
     X[:, free] = np.where(bits == 1, hi[free], lo[free])
-    ok = np.concatenate([accepted_kernel(X[i : i + CANDIDATE_BATCH], cfg)
-                         for i in range(0, len(X), CANDIDATE_BATCH)])  # fmt: skip
+    G = np.concatenate([evaluate_fg(to_core(X[i : i + CANDIDATE_BATCH]), cfg.mechanism, cfg.goals,
+                                    cfg.samples, cfg.stages, cfg.acceptance, mass=cfg.mass)[1]
+                        for i in range(0, len(X), CANDIDATE_BATCH)])  # fmt: skip
+    ok = accepted_of(G)
+    m = margin(G)
     near_row = int(np.flatnonzero(np.all(X == nearest, axis=1))[0])
-    rule = default_rule(cfg)
-    if ok[near_row] or not ok.any():
-        pick = near_row
-    else:
+    if ok.any():
         changes = np.sum(X != nearest, axis=1)
-        tied = np.flatnonzero(ok & (changes == changes[ok].min()))
-        F, _ = evaluate_fg(to_core(X[tied]), cfg.mechanism, cfg.goals, cfg.samples)
-        pick = int(tied[rule.do(F).order[0]])
+        pick = int(np.lexsort((changes, -np.where(ok, m, -np.inf)))[0])
+    else:
+        pick = near_row
     F, _ = evaluate_fg(to_core(X[pick]), cfg.mechanism, cfg.goals, cfg.samples)
-    ranking = rule.do(F)
+    ranking = default_rule(cfg).do(F)
     return Rounding(
         exact=x_deg, nearest=nearest, nearest_accepted=bool(ok[near_row]), made=X[pick].copy(),
         made_accepted=bool(ok[pick]), candidates=len(X), accepted_candidates=int(ok.sum()),
-        asf=float(ranking.score[0]), rule=ranking.reason,
+        margin=float(m[pick]), nearest_margin=float(m[near_row]), asf=float(ranking.score[0]),
+        rule=ranking.reason,
     )  # fmt: skip
 
 
@@ -292,3 +307,78 @@ def share_one(x_deg: np.ndarray, j: int, tol: float, cfg, s: SheetSettings) -> f
     X = np.repeat(np.asarray(x_deg, dtype=float)[None, :], len(e), axis=0)
     X[:, j] += e[:, j] * tol
     return float(accepted_kernel(X, cfg).mean())
+
+
+# ---------------------------------------------------------------- the recommendation as made
+
+#: at most this many exact candidates, in the rule's order, are rounded before the search gives up
+MADE_TRIES = 50
+
+
+def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
+    """The recommendation as the workshop makes it (issue 27 item 4): the default rule's
+    candidates over the union of the global fronts (``decide.recommend_over_studies``), in its
+    order; each is rounded to ``[sheet]``'s steps by :func:`round_design` (the largest margin),
+    and the first whose made design is accepted and keeps ``[robustness] min_share`` of its
+    manufactured copies accepted (``tolerance_share`` of the made values) is recommended. Its
+    row is the made design's, evaluated anew (``results.rows.design_frame``), with the exact
+    design beside it (``exact_l1_mm``, ...), ``made_margin`` [-], ``tolerance_share`` of the made
+    design, ``score`` and ``reason``. Where none of the first ``tries`` survives rounding, the
+    exact recommendation is returned and its reason says so.
+
+    Parameters
+    ----------
+    fronts : mapping of study name -> DataFrame
+        The global fronts, as ``decide.recommend_over_studies`` takes them.
+    cfg : study.inputs.config.Config
+        The model, ``[robustness]`` and ``[sheet]``.
+    """
+    from study.experiments.sensitivity import tolerance_share
+    from study.model.units import DESIGN_COLUMNS
+    from study.results.decide import recommend_over_studies
+    from study.results.rows import design_frame
+    from study.search.problem import paper_objectives
+
+    s = SheetSettings.from_config(cfg)
+    f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
+    min_share = float(cfg["robustness"]["min_share"])
+    cols = list(DESIGN_COLUMNS)
+    remaining = {k: f.reset_index(drop=True) for k, f in fronts.items()}
+    first = None
+    for attempt in range(tries):
+        try:
+            rec = recommend_over_studies(remaining, cfg)
+        except InputError:  # every candidate tried
+            break
+        if first is None:
+            first = rec
+        row = rec["row"]
+        exact = row[cols].to_numpy(dtype=float)[0]
+        r = round_design(exact, cfg, s)
+        share = float(tolerance_share(r.made[None, :], cfg)[0]) if r.made_accepted else 0.0
+        if r.made_accepted and share >= min_share:
+            made = design_frame(to_core(r.made)[None, :], cfg, f_paper)
+            made[cols] = r.made[None, :]  # the drawing's numbers, not their round trip through radians
+            for c in cols:
+                made[f"exact_{c}"] = exact[cols.index(c)]
+            made["made_margin"], made["tolerance_share"] = r.margin, share
+            made["study"], made["score"] = row["study"].iloc[0], row["score"].iloc[0]
+            reason = (f"{rec['reason']}; as made: rounded to {s.step_mm:g} mm / {s.step_deg:g}° with the"
+                      f" largest margin of its {r.candidates:,} floor/ceiling choices ({r.margin:.1%} of a"
+                      f" limit for its tightest criterion), {share:.0%} of its copies accepted"
+                      + (f"; {attempt} ranked before it failed as made" if attempt else ""))  # fmt: skip
+            made["reason"] = reason
+            return {**rec, "row": made, "reason": reason, "made": True, "tries": attempt + 1}
+        study = row["study"].iloc[0]
+        f = remaining[study]
+        keep = ~np.all(f[cols].to_numpy(dtype=float) == exact[None, :], axis=1)
+        remaining[study] = f[keep].reset_index(drop=True)
+        if not len(remaining[study]):
+            remaining.pop(study)
+        if not remaining:
+            break
+    if first is None:
+        raise InputError("the fronts are empty: nothing to choose from")
+    reason = f"{first['reason']}; none of the first {tries} stays accepted as made: the exact design"
+    row = first["row"].assign(reason=reason)
+    return {**first, "row": row, "reason": reason, "made": False, "tries": tries}

@@ -51,7 +51,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from study.experiments.spacing import setting_column, spacing_label
+from study.experiments.spacing import setting_column, shift_columns, spacing_label
 from study.model.kernel_spacing import spacing_metrics
 from study.model.metrics import constraint_names
 from study.model.units import DESIGN_COLUMNS, from_core
@@ -226,8 +226,10 @@ def spacings_served(cfg, x: np.ndarray, s: QuestionsSettings, seed: int) -> dict
     """Whether design x (14,) [mm, rad] is accepted at each spacing of ``[spacing] spacings_mm``,
     as it is (``accepted_at_<s>``) and re-tuned by the adjustment of ``[spacing]``
     (``study.search.retune.retune``, its generator seeded by ``seed``: ``accepted_retuned_at_<s>``,
-    the adjustable variables' settings ``retuned_gamma_at_<s>_deg``, ... [mm, deg], and its ASF
-    to the goals ``retuned_asf_at_<s>``, NaN where not accepted). The rate kept."""
+    the adjustable variables' settings ``retuned_gamma_at_<s>_deg``, ... [mm, deg], the path's
+    shifts on the frame ``receiving_shift_at_<s>_mm``, ... (part of the verdict,
+    ``retune.Placement``) and its ASF to the goals ``retuned_asf_at_<s>``, NaN where not
+    accepted). The rate kept."""
     from study.search.retune import Adjustment, asf, evaluate_at, retune
 
     adjustment = Adjustment.of(cfg)
@@ -237,8 +239,7 @@ def spacings_served(cfg, x: np.ndarray, s: QuestionsSettings, seed: int) -> dict
     evaluations = 0
     for spacing in cfg["spacing"]["spacings_mm"]:
         at = spacing_label(spacing)
-        _F, G = evaluate_at(cfg.at_spacing(spacing), x[None, :])
-        out[f"accepted_at_{at}"] = bool(np.all(G <= 0))
+        out[f"accepted_at_{at}"] = bool(np.all(evaluate_at(cfg.at_spacing(spacing), x[None, :]).G <= 0))
         r = retune(cfg, x, spacing, adjustment, rng, pop_size=s.retune_pop_size, n_gen=s.retune_n_gen)
         evaluations += r.evaluations
         ok = bool(np.all(r.g <= 0))
@@ -246,6 +247,7 @@ def spacings_served(cfg, x: np.ndarray, s: QuestionsSettings, seed: int) -> dict
         tuned = from_core(r.x)
         for name in adjustment.names:
             out[setting_column(name, spacing, "retuned_")] = float(tuned[DESIGN_COLUMNS.index(name)])
+        out.update({k: float(v[0]) for k, v in shift_columns(r.shifts[None, :], spacing).items()})
         scales = np.asarray(cfg["hybrid"]["scales"], dtype=float)
         out[f"retuned_asf_at_{at}"] = float(asf(r.f, scales)) if ok else float("nan")
     out["retune_evaluations"] = evaluations

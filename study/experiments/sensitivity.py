@@ -306,6 +306,12 @@ def accepted_kernel(x_deg: np.ndarray, cfg) -> np.ndarray:
     _, G = evaluate_fg(
         to_core(x_deg), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages, cfg.acceptance, mass=cfg.mass
     )
+    return accepted_of(G)
+
+
+def accepted_of(G: np.ndarray) -> np.ndarray:
+    """The verdict of the kernel's constraints G (N, K): dead-point constraints (the first four)
+    strictly below 0, every other margin at or below 0. (N,) bool"""
     return np.all(G <= 0, axis=1) & np.all(G[:, :4] < 0, axis=1)
 
 

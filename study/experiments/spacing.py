@@ -33,7 +33,7 @@ from study.results.rows import design_frame
 from study.results.store import UnreadableResult, read_meta, versions, write_parquet
 from study.search.hybrid import de_phase, hybrid_directions
 from study.search.problem import Archive, nondominated, paper_objectives
-from study.search.retune import Adjustment, SpacingProblem, evaluate_at, retune, violation
+from study.search.retune import PLACEMENT, Adjustment, SpacingProblem, retune, violation
 
 
 @dataclass(frozen=True)
@@ -60,6 +60,15 @@ def setting_column(name: str, spacing: float, prefix: str = "") -> str:
     return f"{prefix}{stem}_at_{spacing_label(spacing)}{name[len(stem) :]}"
 
 
+def shift_columns(shifts: np.ndarray, spacing: float | None = None) -> dict[str, np.ndarray]:
+    """The columns of the path's shifts on the frame (``retune.Placement.shifts``, (N, 3) [mm, rad,
+    mm]) from the design's own setting: ``receiving_shift_mm``, ``receiving_turn_deg``,
+    ``lowest_shift_mm``; at a spacing ``receiving_shift_at_200_mm``, ..."""
+    at = "" if spacing is None else f"_at_{spacing_label(round(spacing, 6))}"
+    return {f"receiving_shift{at}_mm": shifts[:, 0], f"receiving_turn{at}_deg": np.degrees(shifts[:, 1]),
+            f"lowest_shift{at}_mm": shifts[:, 2]}  # fmt: skip
+
+
 def _rows(x: np.ndarray, cfg: Config) -> pd.DataFrame:
     """The stored columns of designs (N, 14) at the operating point of ``cfg``."""
     return design_frame(x, cfg, paper_objectives(cfg.samples, cfg.mechanism, cfg.goals))
@@ -70,14 +79,20 @@ def retune_frame(
     s: SpacingSettings = SpacingSettings(),
 ) -> pd.DataFrame:  # fmt: skip
     """Per spacing, the design's own setting and its re-tuned one (``setting`` "own", "retuned"),
-    each with its stored columns at that spacing, its rank key (``retune.rank_key``) and the
-    search's seed and evaluations. x: (14,) core units."""
+    each with its stored columns at that spacing, its path's shifts on the frame from the own
+    setting (:func:`shift_columns`; ``accept_placement``, within ``[spacing]``'s limits, is part
+    of ``accepted``), its rank key (``retune.rank_key``) and the search's seed and evaluations.
+    x: (14,) core units."""
     adjustment = Adjustment.of(cfg)
     rng = np.random.default_rng(seed)
     parts = []
     for spacing in spacings:
         r = retune(cfg, x, spacing, adjustment, rng, s.retune_pop_size, s.retune_n_gen)
         df = _rows(np.stack([x, r.x]), cfg.at_spacing(spacing))
+        for name, v in shift_columns(np.stack([np.zeros(3), r.shifts])).items():
+            df[name] = v
+        df["accept_placement"] = [True, bool(np.all(r.g[-len(PLACEMENT) :] <= 0))]
+        df["accepted"] &= df["accept_placement"]
         df.insert(0, "setting", ["own", "retuned"])
         df.insert(0, "spacing_mm", float(spacing))
         df.insert(0, "design", label)
@@ -122,21 +137,23 @@ class _Tracked:
 def spacing_rows(problem: SpacingProblem, z: np.ndarray) -> pd.DataFrame:
     """Stored rows of multi-spacing designs z (N, n_var): the mechanism's columns at the
     configured spacing, and per spacing of the list its setting (``gamma_at_200_deg``, ...), its
-    verdict (``accepted_at_200``), its total violation (``violation_at_200``) and the criterion
-    with the largest margin there (``worst_at_200``)."""
+    path's shifts on the frame from the configured spacing's setting (``receiving_shift_at_200_mm``,
+    ``receiving_turn_at_200_deg``, ``lowest_shift_at_200_mm``), its verdict (``accepted_at_200``:
+    every criterion, the place on the frame included), its total violation (``violation_at_200``)
+    and the criterion with the largest margin there (``worst_at_200``)."""
     cfg = problem.cfg
     xs = problem.designs(z)
     df = _rows(xs[0], cfg)
-    names = constraint_names(cfg.goals, cfg.acceptance)
+    names = (*constraint_names(cfg.goals, cfg.acceptance), *PLACEMENT)
     spacings = (cfg.mechanism.spacing, *problem.others)
-    configs = (cfg, *problem.at)
-    for spacing, at, x in zip(spacings, configs, xs):
+    for spacing, x, r in zip(spacings, xs, problem.evaluate(z)):
         lab = spacing_label(round(spacing, 6))
-        _, G = evaluate_at(at, x)
-        G = np.nan_to_num(G, nan=1.0)
+        G = np.nan_to_num(r.G, nan=1.0)
         x_deg = from_core(x)
         for name in problem.adjustment.names:
             df[setting_column(name, round(spacing, 6))] = x_deg[:, DESIGN_COLUMNS.index(name)]
+        for name, v in shift_columns(r.shifts, spacing).items():
+            df[name] = v
         df[f"accepted_at_{lab}"] = np.all(G <= 0, axis=1)
         df[f"violation_at_{lab}"] = violation(G)
         df[f"worst_at_{lab}"] = [names[k] for k in np.argmax(G, axis=1)]

@@ -120,6 +120,11 @@ MODEL_KEYS: dict[str, tuple[type, dict[str, tuple[str, str]]]] = {
 #: paper-x's own peak at the configured operating point and mass model (the machine the paper
 #: built drives paper-x); resolved when the configuration is built
 DRIVE_LIMIT_KEY, DRIVE_LIMIT_DEFAULT = "drive_torque_peak_max_N_m", "paper-x"
+#: the tie of the drive's loads against paper-x's, relative: "paper-x" as the drive's limit is
+#: paper-x's own peak plus this share (paper-x as printed, rounded, peaks 13.37 N m against its
+#: exact 13.35), and "no worse than paper-x" in the loads (``search.pareto.EVERYWHERE``) uses it
+#: too (issue 19 item 4, issue 27 item 4) [-]
+DRIVE_TIE = 0.01
 #: the operating point by its plant spacing (issue 20): ``[mechanism] plant_spacing_mm`` [mm]
 #: instead of ``forward_speed_m_s`` (one of the two), with the crank speed the planting rate (one
 #: plant per turn); normalised to the forward speed v = s n / 60,000 [m/s] before anything
@@ -130,6 +135,11 @@ SPACING_DEFAULTS: dict[str, Any] = {
     "adjustable": ["gamma_deg", "theta1_deg"],
     "gamma_step_deg": 0.0,
     "spacings_mm": [200.0, 250.0, 300.0],
+    # where the path stays on the frame at every other setting (issue 27): the receiving point
+    # c (P there, frame coordinates), the duckbill's angle there, the lowest point's height
+    "receiving_shift_max_mm": 5.0,
+    "receiving_turn_max_deg": 3.0,
+    "lowest_shift_max_mm": 20.0,
 }
 #: keys of the model sections a file may leave out without a default (absent: not used)
 OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
@@ -411,9 +421,9 @@ def _model_object(section: str, table: Mapping):
 
 def drive_limit(value: float | str, mechanism: Mechanism, mass: MassModel, samples: int) -> float:
     """The peak drive torque limit of ``[acceptance]``: the number, or for ``"paper-x"`` paper-x's
-    own peak |T_AD + T_BF| at this operating point and mass model (``kernel_dynamics``), raised
-    by 1e-9 of itself so that paper-x passes its own limit whichever computation (compiled or
-    reference, equal to about 1e-15) evaluates it. [N m]"""
+    own peak |T_AD + T_BF| at this operating point and mass model (``kernel_dynamics``) with the
+    tie :data:`DRIVE_TIE` (1 %: the motor that drives paper-x drives a design within its
+    rounding; decision "The drive is charged"). [N m]"""
     if value != DRIVE_LIMIT_DEFAULT:
         return float(value)
     from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
@@ -423,7 +433,7 @@ def drive_limit(value: float | str, mechanism: Mechanism, mass: MassModel, sampl
     if not math.isfinite(peak):
         raise InputError("paper-x cannot be assembled at this configuration: give [acceptance]"
                          f" {DRIVE_LIMIT_KEY} in N m")  # fmt: skip
-    return float(peak) * (1.0 + 1e-9)
+    return float(peak) * (1.0 + DRIVE_TIE)
 
 
 def build_config(raw: Mapping, source: str = "") -> Config:
@@ -713,6 +723,8 @@ def _check_spacing(c: _Checks) -> None:
     if (not isinstance(v, list) or not v or not all(is_number(e) and e > 0 for e in v)
             or len(set(v)) != len(v)):  # fmt: skip
         raise c.fail("spacing", "spacings_mm", v, "must be a list of distinct positive numbers (mm)")
+    for key in ("receiving_shift_max_mm", "receiving_turn_max_deg", "lowest_shift_max_mm"):
+        c.positive("spacing", key)
 
 
 def _check_robustness(c: _Checks) -> None:

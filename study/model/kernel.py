@@ -645,14 +645,21 @@ def _evaluate(
                 G[n, k + i] = acc[i]
             A[n, 0], A[n, 1], A[n, 2] = max(abs(s_lo), abs(s_hi)), s_hi - s_lo, hole
             A[n, 3], A[n, 4], A[n, 5] = vx, m1, m2
+            # where the path is on the frame: P and theta10 at c, the lowest point's height
+            Pc = _state(prm, c)[0]
+            A[n, 9], A[n, 10], A[n, 11], A[n, 12] = Pc.real, Pc.imag, th_c, y_lo
 
 
-#: the acceptance metrics ``evaluate_fg(..., metrics_out=...)`` fills, in order: the path's six
-#: [rad, rad, mm, mm/s, rad, rad], then three of the dynamics (``kernel_dynamics``) [N m, N, N]
+#: the metrics ``evaluate_fg(..., metrics_out=...)`` fills, in order: the path's six acceptance
+#: metrics [rad, rad, mm, mm/s, rad, rad], three of the dynamics (``kernel_dynamics``) [N m, N, N],
+#: then where the path is on the frame (issue 27): P at the best receiving point c in frame
+#: coordinates [mm, mm], theta10 there [rad] (unwrapped near the duckbill window's centre) and the
+#: lowest point's height Y_lowest [mm]
 PATH_METRICS = ("swing_planting_abs_max", "swing_planting_range", "hole_width_max", "VX_lowest",
                 "min_transmission_DEF", "min_transmission_GHC")  # fmt: skip
 DRIVE_METRICS = ("drive_torque_peak_N_m", "shaking_force_peak_N", "pin_force_peak_N")
-KERNEL_METRICS = (*PATH_METRICS, *DRIVE_METRICS)
+POSITION_METRICS = ("X_receiving", "Y_receiving", "theta10_receiving", "Y_lowest")
+KERNEL_METRICS = (*PATH_METRICS, *DRIVE_METRICS, *POSITION_METRICS)
 
 
 def evaluate_fg(
@@ -685,11 +692,12 @@ def evaluate_fg(
         With limits, G gets the seven acceptance constraints (``metrics.ACCEPTANCE``) after
         g1..g4 (g5), as ``metrics.evaluate(..., acceptance=..., mass=...)``; the horizontal
         velocity is evaluated at the lowest point's crank angle only.
-    metrics_out : array (N, 9) or None
+    metrics_out : array (N, 13) or None
         With ``acceptance``, filled with the acceptance metrics themselves (``KERNEL_METRICS``):
         largest |psi| and range of psi over the planting stage [rad], the hole width [mm], VX_P at
         the lowest point [mm/s], min(mu, pi - mu) of dyad DEF and of dyad GHC [rad], the peak
-        drive torque [N m], shaking force [N] and pin force [N].
+        drive torque [N m], shaking force [N] and pin force [N]; then P at the receiving point c
+        in frame coordinates [mm, mm], theta10 there [rad] and the lowest point's height [mm].
     mass : MassModel
         The mass model of the dynamics (used with ``acceptance`` only).
     dynamics_rows : bool array (N,) or None
@@ -739,7 +747,7 @@ def evaluate_fg(
         stage, tuple(float(v) for v in limits), nodes, F, G, A,
     )  # fmt: skip
     if with_acc:
-        A[:, n_path:], G[:, -1] = np.nan, np.nan
+        A[:, n_path : n_path + len(DRIVE_METRICS)], G[:, -1] = np.nan, np.nan
         rows = np.ones(N, dtype=bool) if dynamics_rows is None else np.asarray(dynamics_rows, dtype=bool)
         fill_drive(x, rows, mechanism, mass, samples, acceptance, G, A)
         if metrics_out is not None:
@@ -764,5 +772,5 @@ def fill_drive(
         return
     full = dynamics_metrics(x[rows], mechanism, mass, samples)
     D = full[:, [DYNAMICS_METRICS.index(k) for k in DRIVE_METRICS]]
-    A[rows, len(PATH_METRICS) :] = D
+    A[rows, len(PATH_METRICS) : len(PATH_METRICS) + len(DRIVE_METRICS)] = D
     G[rows, -1] = drive_margin(D[:, 0], acceptance.drive_torque_peak_max)

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from study.inputs.config import DRIVE_TIE
+
 #: the metrics of "no worse than paper-x": column -> (the direction that is better, the tie within
 #: which a design counts as no worse, and whether the tie is absolute or relative to paper-x's
 #: value). The path's acceptance metrics (issue 11 item 2: 0.1 deg, 0.01 mm, 0.001 m/s) and the
@@ -18,9 +20,9 @@ EVERYWHERE: dict[str, tuple[str, float, str]] = {
     "abs_vx_at_lowest_m_s": ("lower", 0.001, "absolute"),
     "min_transmission_DEF_deg": ("higher", 0.1, "absolute"),
     "min_transmission_GHC_deg": ("higher", 0.1, "absolute"),
-    "drive_torque_peak_N_m": ("lower", 0.01, "relative"),
-    "shaking_force_peak_N": ("lower", 0.01, "relative"),
-    "pin_force_peak_N": ("lower", 0.01, "relative"),
+    "drive_torque_peak_N_m": ("lower", DRIVE_TIE, "relative"),
+    "shaking_force_peak_N": ("lower", DRIVE_TIE, "relative"),
+    "pin_force_peak_N": ("lower", DRIVE_TIE, "relative"),
 }
 
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from study.inputs.config import Config
 from study.inputs.designs import bounds_deg
-from study.model.kernel import KERNEL_METRICS, evaluate_fg
+from study.model.kernel import KERNEL_METRICS, POSITION_METRICS, evaluate_fg
 from study.model.units import DESIGN_COLUMNS, to_core
 from study.search.hybrid import de_trials
 
@@ -68,11 +68,75 @@ class Adjustment:
         return out
 
 
-def evaluate_at(cfg: Config, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """f1..f5 and every constraint (g1..g4 and the acceptance margins, the drive's included) of
-    designs x (N, 14) at the operating point of ``cfg`` (the kernel). (N, 5), (N, 11)"""
+#: the constraints of a setting's place on the frame, after the acceptance margins (issue 27)
+PLACEMENT = ("receiving_shift", "receiving_turn", "lowest_shift")
+_POSITION = [KERNEL_METRICS.index(k) for k in POSITION_METRICS]
+
+
+@dataclass(frozen=True)
+class Placement:
+    """How far a setting may move the path on the frame from the design's own setting
+    (``[spacing] receiving_shift_max_mm``, ``receiving_turn_max_deg``, ``lowest_shift_max_mm``).
+
+    The frame carries the feeder, which hands the seedling to the duckbill at the receiving point
+    c, and rides at a set height above the soil: a setting that serves another spacing must keep
+    P at c (frame coordinates) within ``receiving_shift`` of where the design's own setting has
+    it, theta10 there within ``receiving_turn``, and the lowest point's height within
+    ``lowest_shift`` (what the frame's depth setting can take up)."""
+
+    receiving_shift: float = 5.0  #: [mm]
+    receiving_turn: float = float(np.radians(3.0))  #: [rad]
+    lowest_shift: float = 20.0  #: [mm]
+
+    @classmethod
+    def of(cls, cfg: Config) -> Placement:
+        """The limits of a configuration's ``[spacing]`` section."""
+        s = cfg["spacing"]
+        return cls(float(s["receiving_shift_max_mm"]), float(np.radians(s["receiving_turn_max_deg"])),
+                   float(s["lowest_shift_max_mm"]))  # fmt: skip
+
+    def shifts(self, position: np.ndarray, own: np.ndarray) -> np.ndarray:
+        """|P(c) - P(c) own| [mm], |theta10(c) - own| [rad] (wrapped) and |Y_lowest - own| [mm] of
+        settings whose ``POSITION_METRICS`` are ``position`` (N, 4) against ``own`` (N, 4) or (4,).
+        (N, 3)"""
+        d = position - own
+        turn = (d[:, 2] + np.pi) % (2 * np.pi) - np.pi
+        return np.stack([np.hypot(d[:, 0], d[:, 1]), np.abs(turn), np.abs(d[:, 3])], axis=1)
+
+    def margins(self, shifts: np.ndarray) -> np.ndarray:
+        """Graded constraints (<= 0 kept) of ``shifts`` (N, 3): (shift - limit) / limit. (N, 3)"""
+        return shifts / np.array([self.receiving_shift, self.receiving_turn, self.lowest_shift]) - 1.0
+
+
+@dataclass(frozen=True)
+class AtSpacing:
+    """Settings evaluated at one spacing: f1..f5, every constraint (g1..g4, the acceptance
+    margins with the drive's, then the ``PLACEMENT`` margins) and the shifts behind the last."""
+
+    F: np.ndarray  #: (N, 5)
+    G: np.ndarray  #: (N, 14) [-]
+    shifts: np.ndarray  #: (N, 3) [mm, rad, mm]
+    position: np.ndarray  #: (N, 4) ``POSITION_METRICS`` [mm, mm, rad, mm]
+    metrics: np.ndarray  #: (N, 13) ``KERNEL_METRICS``
+
+
+def evaluate_at(cfg: Config, x: np.ndarray, own: np.ndarray | None = None) -> AtSpacing:
+    """Designs x (N, 14) at the operating point of ``cfg`` (the kernel), judged where the frame
+    holds things too: the shifts of their path against ``own`` (N, 4) or (4,), the
+    ``POSITION_METRICS`` of the design's own setting (:func:`position_of`); None: x are the
+    designs' own settings (shifts 0)."""
     A = np.empty((len(x), len(KERNEL_METRICS)))
-    return evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=A)
+    F, G = evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=A)
+    position = A[:, _POSITION]
+    shifts = Placement.of(cfg).shifts(position, position if own is None else own)
+    G = np.concatenate([G, Placement.of(cfg).margins(shifts)], axis=1)
+    return AtSpacing(F, G, shifts, position, A)
+
+
+def position_of(cfg: Config, x: np.ndarray) -> np.ndarray:
+    """Where the path of designs x (N, 14) is on the frame (``POSITION_METRICS``; the geometry
+    alone: the same at every spacing). (N, 4) [mm, mm, rad, mm]"""
+    return evaluate_at(cfg, x).position
 
 
 def violation(G: np.ndarray) -> np.ndarray:
@@ -99,7 +163,8 @@ class Retuned:
     spacing_mm: float
     x: np.ndarray  #: the re-tuned design (14,) [mm, rad]
     f: np.ndarray  #: its f1..f5 at that spacing (5,)
-    g: np.ndarray  #: its constraints there (11,)
+    g: np.ndarray  #: its constraints there, its place on the frame's last (14,)
+    shifts: np.ndarray  #: its path's shifts on the frame from the design's own setting (3,) [mm, rad, mm]
     key: float  #: its rank key (``rank_key``)
     own_key: float  #: the design's own setting's rank key there
     evaluations: int
@@ -118,27 +183,31 @@ def retune(
 
     DE/rand/1/bin (``hybrid.de_trials``) over the adjustable variables, ``pop_size`` settings
     (the design's own first, the others uniform within the bounds from ``rng``), ``n_gen``
-    generations; a trial replaces its target when its rank key is no larger."""
+    generations; a trial replaces its target when its rank key is no larger. Every setting is
+    judged where its path is on the frame too (:class:`Placement`, against the design's own)."""
     at = cfg.at_spacing(spacing_mm)
     scales = np.asarray(cfg["hybrid"]["scales"], dtype=float)
     lb, ub = adjustment.bounds()
-    own = np.asarray(x, dtype=float)[adjustment.index]
-    P = np.concatenate([own[None, :], lb + rng.random((pop_size - 1, lb.size)) * (ub - lb)])
+    x = np.asarray(x, dtype=float)
+    own_position = position_of(cfg, x[None, :])[0]
+    P = np.concatenate([x[adjustment.index][None, :], lb + rng.random((pop_size - 1, lb.size)) * (ub - lb)])
     X = adjustment.apply(x, P)
     P = X[:, adjustment.index]
-    F, G = evaluate_at(at, X)
+    r = evaluate_at(at, X, own_position)
+    F, G, S = r.F, r.G, r.shifts
     key = rank_key(F, G, scales)
     own_key = float(key[0])
     for _ in range(n_gen):
         T = adjustment.apply(x, de_trials(P[None], lb, ub, rng)[0])
-        Ft, Gt = evaluate_at(at, T)
-        kt = rank_key(Ft, Gt, scales)
+        t = evaluate_at(at, T, own_position)
+        kt = rank_key(t.F, t.G, scales)
         better = kt <= key
-        X[better], F[better], G[better], key[better] = T[better], Ft[better], Gt[better], kt[better]
+        X[better], F[better], G[better], S[better], key[better] = T[better], t.F[better], t.G[better], \
+            t.shifts[better], kt[better]  # fmt: skip
         P = X[:, adjustment.index]
     b = int(np.argmin(key))
-    return Retuned(float(spacing_mm), X[b].copy(), F[b].copy(), G[b].copy(), float(key[b]), own_key,
-                   pop_size * (n_gen + 1))  # fmt: skip
+    return Retuned(float(spacing_mm), X[b].copy(), F[b].copy(), G[b].copy(), S[b].copy(), float(key[b]),
+                   own_key, pop_size * (n_gen + 1))  # fmt: skip
 
 
 class SpacingProblem:
@@ -149,7 +218,8 @@ class SpacingProblem:
     each other spacing in the list's order, one value per adjustable variable (within its
     bounds). Objectives: f1..f5 at the configured spacing. Constraints (<= 0): the dead points
     and the acceptance margins at the configured spacing, then the same of the adjusted design
-    at each other spacing (graded, so pymoo sees no ties). Duck-types what
+    at each other spacing with its place on the frame (:class:`Placement`, against the
+    mechanism's own setting; graded, so pymoo sees no ties). Duck-types what
     ``study.search.hybrid.de_phase`` reads (``xl``, ``xu``, ``n_var``, ``evaluate_fg``).
     """
 
@@ -180,12 +250,15 @@ class SpacingProblem:
             out.append(x)
         return out
 
-    def evaluate_fg(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """f1..f5 at the configured spacing and every spacing's constraints. (N, 5), (N, 11 n_s)"""
+    def evaluate(self, z: np.ndarray) -> list[AtSpacing]:
+        """Designs z (N, n_var) at every spacing, the configured one's first, each setting judged
+        against the mechanism's own place on the frame (its setting at the configured spacing)."""
         xs = self.designs(z)
-        F, G = evaluate_at(self.cfg, xs[0])
-        parts = [G]
-        for cfg, x in zip(self.at, xs[1:]):
-            parts.append(evaluate_at(cfg, x)[1])
+        own = evaluate_at(self.cfg, xs[0])
+        return [own, *(evaluate_at(cfg, x, own.position) for cfg, x in zip(self.at, xs[1:]))]
+
+    def evaluate_fg(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """f1..f5 at the configured spacing and every spacing's constraints. (N, 5), (N, 14 n_s)"""
+        parts = self.evaluate(z)
         self.n_evals += len(z)
-        return F, np.nan_to_num(np.concatenate(parts, axis=1), nan=1.0)
+        return parts[0].F, np.nan_to_num(np.concatenate([p.G for p in parts], axis=1), nan=1.0)
