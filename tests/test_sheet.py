@@ -379,3 +379,29 @@ def test_the_drive_limit_ties_paper_x_as_printed_and_can_break_a_rounding(tmp_pa
     text = (out / "sheet.md").read_text()
     assert "not accepted, criteria broken: peak drive torque" in text
     assert "| peak drive torque [N m] |" in text
+
+
+def test_iso2768_general_tolerances_of_paper_x():
+    """ISO 2768-1 (lengths by nominal size, angles by the shorter leg): paper-x's l1 = 198 mm is in
+    120..400 (f 0.2, m 0.5), l3 = 29.5 in 6..30 (f 0.1, m 0.2); alpha's shorter leg is l4 = 196 in
+    120..400 (10'), beta's l9 = 97 in 50..120 (20')."""
+    from study.experiments.manufacture import iso2768_class, iso2768_tolerances
+
+    x = named_design_deg("paper-x")
+    f, m = iso2768_tolerances(x, "f"), iso2768_tolerances(x, "m")
+    assert (f[0], m[0], f[2], m[2]) == (0.2, 0.5, 0.1, 0.2)
+    assert f[11] == m[11] == pytest.approx(1 / 6)
+    assert f[12] == pytest.approx(1 / 3)
+    assert (
+        iso2768_class({"f": 0.97, "m": 0.5}, 0.95) == "f"
+        and iso2768_class({"f": 0.9, "m": 0.2}, 0.95) is None
+    )
+    assert iso2768_class({"f": 1.0, "m": 0.96}, 0.95) == "m"
+    with pytest.raises(KeyError):
+        iso2768_tolerances(x, "c")
+
+
+def test_the_sheet_states_the_iso2768_class(sheet):
+    out, data = sheet
+    assert set(data["iso2768_share"]) == {"f", "m"} and data["iso2768_class"] in ("f", "m", None)
+    assert "ISO 2768-1" in (out / "sheet.md").read_text()

@@ -35,7 +35,14 @@ import numpy as np
 from study import __version__
 from study.documents.report import FIGURE_SAMPLES, cycle_curves, stage_points
 from study.errors import InputError
-from study.experiments.manufacture import Rounding, Tolerances, find_tolerances, round_design
+from study.experiments.manufacture import (
+    Rounding,
+    Tolerances,
+    find_tolerances,
+    iso2768_class,
+    iso2768_shares,
+    round_design,
+)
 from study.figures import plots
 from study.figures.drawing import LAYERS, Skeleton, mechanism_dxf, svg_text
 from study.inputs.config import Config
@@ -157,6 +164,8 @@ class SheetData:
     dynamics: dict | None = None  #: masses and peak loads (``made_dynamics``), None without a mass model
     #: per spacing of ``[spacing] spacings_mm``, the made design re-tuned (``spacing_settings``)
     spacings: list[dict] = field(default_factory=list)
+    #: the share of copies accepted under ISO 2768-1 class f and m (``manufacture.iso2768_shares``)
+    iso2768: dict[str, float] = field(default_factory=dict)
 
 
 def _one(ev: Evaluation, cfg: Config) -> dict:
@@ -208,6 +217,7 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
         lowest_y=y_low, depths=depths, skeleton=sk,
         made_evaluation=evaluate(x_made, **cfg.model, samples=FIGURE_SAMPLES, acceptance=cfg.acceptance),
         dynamics=made_dynamics(x_made, cfg), spacings=spacing_settings(x_made, cfg, s),
+        iso2768=iso2768_shares(r.made, cfg, s) if r.made_accepted else {},
         config_source=cfg.source or "(built in code)",
     )  # fmt: skip
 
@@ -567,7 +577,21 @@ def _tolerance_blocks(d: SheetData) -> list[tuple]:
         f"The tightest: {DESIGN_VARIABLES[j]} ± {t.one_at_a_time[j]:.3f} {'mm' if j < 9 else 'deg'} alone,"
         f" ± {t.together[j]:.3f} with all others made to tolerance too."
     )))  # fmt: skip
+    out.append(("p", _iso_words(d.iso2768, d.settings.min_share)))
     return out
+
+
+def _iso_words(shares: dict[str, float], min_share: float) -> str:
+    """The general tolerance class of ISO 2768-1 the design as made survives, or that it needs
+    tighter ones (the table above)."""
+    held = iso2768_class(shares, min_share)
+    said = (f"Under ISO 2768-1 general tolerances (lengths by nominal size, angles by the shorter leg),"
+            f" {shares.get('f', 0.0):.1%} of the copies stay accepted with class f (fine) and"
+            f" {shares.get('m', 0.0):.1%} with class m (medium): ")  # fmt: skip
+    if held:
+        return said + f"make it to ISO 2768-{held} (at least {min_share:.0%} accepted)."
+    return said + (f"neither keeps {min_share:.0%} accepted; it needs the tolerances of the table above,"
+                   " tighter than ISO 2768-f, written on the drawing.")  # fmt: skip
 
 
 # ---------------------------------------------------------------- writing
@@ -660,6 +684,8 @@ def sheet_json(d: SheetData) -> dict:
         "rounding_candidates": r.candidates,
         "rounding_candidates_accepted": r.accepted_candidates,
         "made_margin": r.margin,
+        "iso2768_share": d.iso2768,
+        "iso2768_class": iso2768_class(d.iso2768, d.settings.min_share),
         "nearest_margin": r.nearest_margin,
         "made_asf": r.asf,
         "evaluations": d.evaluations,

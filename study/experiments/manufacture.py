@@ -309,6 +309,51 @@ def share_one(x_deg: np.ndarray, j: int, tol: float, cfg, s: SheetSettings) -> f
     return float(accepted_kernel(X, cfg).mean())
 
 
+# ---------------------------------------------------------------- general tolerances (ISO 2768-1)
+
+#: ISO 2768-1 permissible deviations of linear dimensions: (upper end of the nominal range [mm],
+#: fine "f" [mm], medium "m" [mm]); the ranges start above 0.5 mm
+ISO2768_LINEAR = ((3.0, 0.05, 0.1), (6.0, 0.05, 0.1), (30.0, 0.1, 0.2), (120.0, 0.15, 0.3),
+                  (400.0, 0.2, 0.5), (1000.0, 0.3, 0.8), (2000.0, 0.5, 1.2), (4000.0, 0.5, 2.0))  # fmt: skip
+#: ISO 2768-1 permissible deviations of angles by the shorter leg: (upper end of its length [mm],
+#: deviation [deg]), the same for f and m (1°, 30', 20', 10', 5')
+ISO2768_ANGULAR = ((10.0, 1.0), (50.0, 0.5), (120.0, 1 / 3), (400.0, 1 / 6), (np.inf, 1 / 12))
+#: the legs of each angle of the design vector: theta1 (AB = l1), theta2 (AC = l2), alpha (DE = l4,
+#: DG = l7), beta (GH = l9, GP = l10), gamma (the cranks l3, l6); indices into l1..l9, 9 for l10
+ANGLE_LEGS = {9: (0,), 10: (1,), 11: (3, 6), 12: (8, 9), 13: (2, 5)}
+
+
+def iso2768_tolerances(x_deg: np.ndarray, tolerance_class: str, l10: float = 300.0) -> np.ndarray:
+    """The general tolerances of ISO 2768-1 class "f" (fine) or "m" (medium) of a design's 14
+    dimensions: each length by its nominal size, each angle by its shorter leg. (14,) [mm, deg]"""
+    k = {"f": 1, "m": 2}[tolerance_class]
+    x_deg = np.asarray(x_deg, dtype=float)
+    lengths = np.append(x_deg[:9], l10)
+    out = np.empty(14)
+    for j in range(9):
+        out[j] = next(row[k] for row in ISO2768_LINEAR if x_deg[j] <= row[0])
+    for j, legs in ANGLE_LEGS.items():
+        out[j] = next(dev for top, dev in ISO2768_ANGULAR if min(lengths[list(legs)]) <= top)
+    return out
+
+
+def iso2768_shares(x_deg: np.ndarray, cfg, s: SheetSettings) -> dict[str, float]:
+    """The share of manufactured copies accepted under ISO 2768-1 class f and class m: the copies'
+    errors of the sheet's Monte Carlo (``copy_errors(s.seed, s.tolerance_samples)``) scaled by each
+    dimension's general tolerance. {"f": share, "m": share} [-]"""
+    e = copy_errors(s.seed, s.tolerance_samples)
+    x_deg = np.asarray(x_deg, dtype=float)
+    l10 = float(cfg.mechanism.l10)
+    return {c: float(accepted_kernel(x_deg[None, :] + e * iso2768_tolerances(x_deg, c, l10)[None, :],
+                                     cfg).mean()) for c in ("f", "m")}  # fmt: skip
+
+
+def iso2768_class(shares: dict[str, float], min_share: float) -> str | None:
+    """The coarsest ISO 2768-1 class ("m", then "f") that keeps ``min_share`` of the copies
+    accepted (:func:`iso2768_shares`), or None: the design needs tighter tolerances."""
+    return next((c for c in ("m", "f") if shares.get(c, 0.0) >= min_share), None)
+
+
 # ---------------------------------------------------------------- the recommendation as made
 
 #: at most this many exact candidates, in the rule's order, are rounded before the search gives up
