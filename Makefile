@@ -134,11 +134,14 @@ data/bench/bench.md: $(STAMP) $(CORE) data/study.toml
 
 bench: data/bench/bench.md ## designs per second of kernel, reference and loop; generation split
 
-# The algorithm comparison (issue 12): not part of `all` (it takes longer than the campaign)
+# The algorithm comparison (issues 12, 30): not part of `all` (it takes longer than the campaign);
+# its peers need the `compare` extra (Optuna, jMetalPy). Resumable: killed, it continues with the
+# runs it lacks; it prints its expected time first and shows a progress bar.
 $(COMPARE): $(STAMP) $(CORE) $(DATA) data/study.toml
-	$(PY) -m study compare --no-progress
+	$(PY) -c "import optuna, jmetal" 2>/dev/null || $(UV_INSTALL) -e ".[compare]"
+	$(PY) -m study compare
 
-compare: $(COMPARE) ## every algorithm on an equal budget, 5 seeds: data/compare (see README for the time)
+compare: $(COMPARE) ## every algorithm on an equal budget, 21 seeds (11 engineering): data/compare
 
 EXPLORE_ARGS ?=
 explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS="--port N --data DIR")

@@ -170,7 +170,9 @@ def cmd_compare(args) -> int:
     if args.seeds is not None:
         check_seeds(args.seeds, "--seeds")
     settings = settings_from(cfg, seeds=tuple(args.seeds) if args.seeds else None, budget=args.budget)
-    meta = run_compare(cfg, Path(args.data), settings, workers=args.workers, progress=not args.no_progress)
+    meta = run_compare(
+        cfg, Path(args.data), settings, workers=args.workers, progress=not args.no_progress, log=print
+    )
     print(f"wrote {Path(args.data) / 'compare'} ({meta['wall_time_s']:.0f} s on {meta['workers']} workers)")
     for line in summary_lines(Path(args.data)):
         print(line)

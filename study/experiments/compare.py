@@ -46,7 +46,15 @@ import numpy as np
 import pandas as pd
 
 from study.errors import InputError
-from study.inputs.config import COMPARE_ALGORITHMS, COMPARE_DEFAULTS, validate_compare
+from study.inputs.config import (
+    COMPARE_ABLATIONS,
+    COMPARE_ALGORITHMS,
+    COMPARE_AT_TPE_BUDGET,
+    COMPARE_DEFAULTS,
+    COMPARE_ENGINEERING_ONLY,
+    COMPARE_PEERS,
+    validate_compare,
+)
 from study.inputs.designs import named_design_deg
 from study.model.records import F_COLS
 from study.model.units import to_core
@@ -57,6 +65,7 @@ from study.search.problem import random_designs
 INDICATOR_COLUMNS = (
     "hv_beyond_paper",
     "hv_beyond_goals",
+    "hv_beyond_union_nadir",
     "igd_plus",
     "closest_to_goals",
     "n_dominating_paper",
@@ -84,8 +93,16 @@ class CompareSettings:
     per_study: dict = field(default_factory=dict)
 
     def budget_of(self, algorithm: str, study: str = "paper") -> int:
-        """Evaluations of one run: the algorithm's own cap, else the study's, else ``budget``."""
+        """Evaluations of one run: the algorithm's own cap, else the study's, else ``budget``
+        (``default-nsga2-tpe-budget`` has opt-tpe's)."""
+        if algorithm == COMPARE_AT_TPE_BUDGET:
+            algorithm = "opt-tpe"
         return int(self.budgets.get(algorithm, self.per_study.get(study, {}).get("budget", self.budget)))
+
+    def seeds_of(self, study: str = "paper") -> tuple[int, ...]:
+        """The seeds of one study: its table's ``seeds`` (``[compare.engineering] seeds``), else
+        ``seeds``."""
+        return tuple(self.per_study.get(study, {}).get("seeds", self.seeds))
 
     def de_share_of(self, study: str = "paper") -> float | None:
         return self.per_study[study].get("de_share") if study in self.per_study else self.de_share
@@ -109,10 +126,14 @@ def settings_from(cfg, **override) -> CompareSettings:
         "de_share": c.get("de_share"),
         "per_study": {st: dict(c[st]) for st in ("paper", "engineering") if st in c},
     }
-    if override.get("budget") is not None:  # --budget: one budget for every study
-        s["per_study"] = {
-            st: {k: v for k, v in t.items() if k != "budget"} for st, t in s["per_study"].items()
-        }
+    for key in ("budget", "seeds"):  # --budget, --seeds: one for every study
+        if override.get(key) is not None:
+            s["per_study"] = {
+                st: {k: v for k, v in t.items() if k != key} for st, t in s["per_study"].items()
+            }
+    for t in s["per_study"].values():
+        if "seeds" in t:
+            t["seeds"] = tuple(t["seeds"])
     s.update({k: v for k, v in override.items() if v is not None})
     if s["budget"] < 1:
         raise InputError(f"--budget {s['budget']} must be at least 1")
@@ -188,15 +209,18 @@ def _lib_algorithm(name: str, cfg, rng: np.random.Generator):
     """A pymoo algorithm as it comes (defaults but the reference directions and the sampling)."""
     from pymoo.algorithms.moo.age2 import AGEMOEA2
     from pymoo.algorithms.moo.ctaea import CTAEA
+    from pymoo.algorithms.moo.moead import MOEAD
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.algorithms.moo.nsga3 import NSGA3
+    from pymoo.algorithms.moo.rvea import RVEA
     from pymoo.algorithms.moo.sms import SMSEMOA
+    from pymoo.algorithms.moo.spea2 import SPEA2
     from pymoo.algorithms.moo.unsga3 import UNSGA3
     from pymoo.util.ref_dirs import get_reference_directions
 
     ref_dirs = get_reference_directions("das-dennis", 5, n_partitions=cfg["nsga3"]["n_partitions"])
     # pymoo's default population sizes: 100, or one per reference direction
-    size = {"lib-nsga3": len(ref_dirs), "lib-ctaea": len(ref_dirs)}.get(name, 100)
+    size = {a: len(ref_dirs) for a in ("lib-nsga3", "lib-ctaea", "lib-moead", "lib-rvea")}.get(name, 100)
     initial = random_designs(size, rng)
     make = {
         "lib-nsga2": lambda: NSGA2(sampling=initial),
@@ -205,8 +229,42 @@ def _lib_algorithm(name: str, cfg, rng: np.random.Generator):
         "lib-agemoea2": lambda: AGEMOEA2(sampling=initial),
         "lib-ctaea": lambda: CTAEA(ref_dirs=ref_dirs, sampling=initial),
         "lib-smsemoa": lambda: SMSEMOA(sampling=initial),
+        "lib-moead": lambda: MOEAD(ref_dirs=ref_dirs, sampling=initial),
+        "lib-rvea": lambda: RVEA(ref_dirs=ref_dirs, sampling=initial),
+        "lib-spea2": lambda: SPEA2(sampling=initial),
     }
     return make[name]()
+
+
+#: lib-moead's penalty per unit of constraint violation. pymoo's MOEAD refuses a problem with
+#: constraints ("This implementation of MOEAD does not support any constraints", an assertion
+#: in its ``_setup``; the constraint-aware replacement is commented out there as "not tested
+#: enough"). pymoo's remedy, the meta problem ``pymoo.constraints.as_penalty.
+#: ConstraintsAsPenalty`` (F + penalty x CV, the constraints removed), fails in pymoo 0.6.2 with
+#: more than one objective (it reshapes the (N,) violations to F's (N, 5)): :class:`_Penalised`
+#: does the same sum. pymoo's default penalty, 0.1, is small against the compressed objectives'
+#: spread (about 25 between the bounds): an infeasible design would beat feasible ones; 100
+#: makes a violation of 0.25 outweigh the whole spread. The run's problem still sees g, so its
+#: archive keeps feasible designs only. [-]
+MOEAD_PENALTY = 100.0
+
+
+def _penalised(problem, penalty: float):
+    """``problem`` without constraints for pymoo: F seen + penalty x (sum of the positive g), as
+    ``ConstraintsAsPenalty``; every evaluation goes through ``problem.evaluate_fg``."""
+    from pymoo.core.problem import Problem
+
+    class _Penalised(Problem):
+        def __init__(self):
+            super().__init__(n_var=problem.n_var, n_obj=problem.n_obj, n_ieq_constr=0,
+                             xl=problem.xl, xu=problem.xu)  # fmt: skip
+
+        def _evaluate(self, x, out, *args, **kwargs):
+            F, G = problem.evaluate_fg(np.atleast_2d(x))
+            cv = np.maximum(G, 0.0).sum(axis=1)
+            out["F"] = problem.seen_by_algorithm(F) + penalty * cv[:, None]
+
+    return _Penalised()
 
 
 class _ArchiveHistory:
@@ -242,10 +300,12 @@ def run_one(cfg, study: str, algorithm: str, seed: int, settings: CompareSetting
     scfg = study_config(cfg, study)
     budget = settings.budget_of(algorithm, study)
     ideal = np.asarray(scfg["history"]["ideal"], dtype=float)
-    if algorithm in COMPARE_DEFAULTS or algorithm == "de-phase":
+    if algorithm in (*COMPARE_DEFAULTS, "de-phase", COMPARE_AT_TPE_BUDGET, *COMPARE_ABLATIONS):
         run = _run_default(scfg, algorithm, seed, budget, settings.de_share_of(study))
     elif algorithm == "goal-attainment":
         run = _run_goal_attainment(scfg, seed, settings)
+    elif algorithm in COMPARE_PEERS:
+        run = _run_peer(scfg, algorithm, seed, budget, settings.every, ideal)
     else:
         run = _run_library(scfg, algorithm, seed, budget, settings.every, ideal)
     run.study, run.wall_s = study, time.perf_counter() - t0
@@ -253,11 +313,51 @@ def run_one(cfg, study: str, algorithm: str, seed: int, settings: CompareSetting
     return run
 
 
+def ablation_config(cfg, algorithm: str):
+    """The configuration of the default method (NSGA-II) that ``algorithm`` runs: the study's own
+    for the defaults, ``de-phase`` and ``default-nsga2-tpe-budget``; for an ablation variant the
+    study's configuration with one part switched off by its own keys (no new code path):
+
+    - ``abl-no-de``: no DE phase at all (``[hybrid] n_gen``, ``everywhere_n_gen`` and
+      ``attainment_n_gen`` 0; the generations go to R-NSGA-II: :func:`_run_default`);
+    - ``abl-no-refpoints``: ``[nsga2] variant = "plain"`` (NSGA-II after the DE phases);
+    - ``abl-no-compress``: ``[problem] compress`` removed (the algorithms see f1..f5 as they are);
+    - ``abl-no-everywhere``: ``[hybrid] everywhere_n_gen = 0``;
+    - ``abl-no-attainment``: ``[hybrid] attainment_n_gen = 0``;
+    - ``abl-random-start``: ``[hybrid] start_from_archive = false``.
+
+    The budget stays: :func:`default_settings` shares it among the phases that remain.
+    """
+    hybrid, changes = dict(cfg["hybrid"]), {}
+    if algorithm == "abl-no-de":
+        hybrid.update(everywhere_n_gen=0, attainment_n_gen=0)
+    elif algorithm == "abl-no-refpoints":
+        changes["nsga2"] = {**cfg["nsga2"], "variant": "plain"}
+    elif algorithm == "abl-no-compress":
+        changes["problem"] = {k: v for k, v in cfg["problem"].items() if k != "compress"}
+    elif algorithm == "abl-no-everywhere":
+        hybrid["everywhere_n_gen"] = 0
+    elif algorithm == "abl-no-attainment":
+        hybrid["attainment_n_gen"] = 0
+    elif algorithm == "abl-random-start":
+        hybrid["start_from_archive"] = False
+    if hybrid == dict(cfg["hybrid"]) and not changes:
+        return cfg
+    out = cfg.replace(hybrid=hybrid, **changes)
+    if getattr(cfg, "study", None) is not None and hasattr(out, "for_study"):
+        out = out.for_study(cfg.study)  # replace() rebuilds the paper's study
+    return out
+
+
 def _run_default(cfg, algorithm: str, seed: int, budget: int, de_share: float | None) -> CompareRun:
     from study.search.hybrid import run
 
     base = algorithm.removeprefix("default-") if algorithm in COMPARE_DEFAULTS else "nsga2"
+    cfg = ablation_config(cfg, algorithm)
     h, a = default_settings(cfg, base, budget, de_share)
+    if algorithm == "abl-no-de":  # the R-NSGA-II phase alone on the whole budget
+        h["n_gen"] = 0
+        a["n_gen"] = max(1, math.ceil(budget / a["pop_size"]))
     if algorithm == "de-phase":
         # the DE phase alone on the whole budget; the one NSGA generation left only evaluates the
         # DE phase's winners with random designs (the initial population), pop_size evaluations
@@ -297,7 +397,13 @@ def _run_library(cfg, algorithm: str, seed: int, budget: int, every: int, ideal)
     problem = make_problem(cfg)
     alg = _lib_algorithm(algorithm, cfg, np.random.default_rng(seed))
     hist = _ArchiveHistory(problem, every, ideal)
-    minimize(problem, alg, ("n_eval", budget), seed=seed, callback=hist.callback)
+    searched = problem
+    if algorithm == "lib-moead":  # evaluations still go through ``problem`` (its archive, counters)
+        searched = _penalised(problem, MOEAD_PENALTY)
+    termination = ("n_eval", budget)
+    if algorithm == "lib-rvea":  # RVEA turns n_eval into generations one short of the budget
+        termination = ("n_gen", 1 + math.ceil((budget - alg.pop_size) / alg.n_offsprings))
+    minimize(searched, alg, termination, seed=seed, callback=hist.callback)
     hist.record()
     return CompareRun(
         study="",
@@ -311,6 +417,26 @@ def _run_library(cfg, algorithm: str, seed: int, budget: int, every: int, ideal)
         first_dominating=problem.first_dominating,
         first_meeting_goals=problem.first_meeting_goals,
         wall_s=0.0,
+    )
+
+
+def _run_peer(cfg, algorithm: str, seed: int, budget: int, every: int, ideal) -> CompareRun:
+    from study.experiments.compare_peers import run_peer
+
+    problem, rows, note, _ = run_peer(cfg, algorithm, seed, budget, every, ideal)
+    return CompareRun(
+        study="",
+        algorithm=algorithm,
+        seed=seed,
+        budget=budget,
+        evaluations=problem.n_evals,
+        archive_F=problem.archive.F.copy(),
+        archive_X=problem.archive.X.copy(),
+        history=pd.DataFrame(rows),
+        first_dominating=problem.first_dominating,
+        first_meeting_goals=problem.first_meeting_goals,
+        wall_s=0.0,
+        note=note,
     )
 
 
@@ -447,27 +573,37 @@ def de_phase_end(hist: pd.DataFrame, de_evaluations: int | None) -> float:
 
 
 def vargha_delaney_a(x: np.ndarray, y: np.ndarray) -> float:
-    """Vargha-Delaney A: the probability that a value of ``x`` exceeds one of ``y`` (ties count
-    half). 0.5 no difference; 0.71 / 0.64 / 0.56 large / medium / small effects (Vargha and
-    Delaney 2000). [-]"""
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    if not len(x) or not len(y):
-        return float("nan")
-    gt = (x[:, None] > y[None, :]).sum()
-    eq = (x[:, None] == y[None, :]).sum()
-    return float((gt + 0.5 * eq) / (len(x) * len(y)))
+    """Vargha-Delaney A of ``x`` over ``y`` (``study.experiments.compare_stats.a12``). [-]"""
+    from study.experiments.compare_stats import a12
+
+    return a12(x, y)
 
 
-def statistics(
-    runs: pd.DataFrame, indicators=("hv_beyond_paper", "hv_beyond_goals", "igd_plus", "closest_to_goals")
-) -> pd.DataFrame:
-    """Median, quartiles per (study, algorithm, indicator), and each algorithm against each default:
-    Vargha-Delaney A (of the algorithm over the default; for IGD+ and closest_to_goals lower is
-    better: A < 0.5 means the algorithm is better) and the two-sided Mann-Whitney U p-value
-    (scipy)."""
-    from scipy.stats import mannwhitneyu
+#: the indicators of the summary's medians and quartiles
+SUMMARY_INDICATORS = (
+    "hv_beyond_paper", "hv_beyond_goals", "hv_beyond_union_nadir", "igd_plus", "closest_to_goals",
+)  # fmt: skip
+
+
+def statistics(runs: pd.DataFrame, indicators=SUMMARY_INDICATORS) -> pd.DataFrame:
+    """Median, quartiles per (study, algorithm, indicator) over the runs with a value, and for the
+    tested indicators (``compare_stats.BETTER``) each algorithm against each default:
+
+    - ``a_vs_<default>``: Vargha-Delaney A of the algorithm over the default (for IGD+ and
+      closest_to_goals lower is better: A < 0.5 means the algorithm is better);
+    - ``p_vs_<default>``: the two-sided Mann-Whitney U p-value (scipy);
+    - ``p_holm_vs_<default>``: Holm's adjustment over the study's pairs of that indicator;
+    - ``verdict_vs_<default>``: the default against the algorithm, "better", "worse" or "no
+      significant difference" at 0.05 after Holm.
+
+    A run without a value (IGD+ and closest_to_goals of an empty archive) counts as the worst in
+    the tests (``compare_stats.worst_filled``), not in the medians.
+    """
+    from study.experiments.compare_stats import BETTER, pairwise
 
     indicators = [i for i in indicators if i in runs]  # results written before an indicator existed
+    pairs = pairwise(runs, COMPARE_DEFAULTS, [i for i in indicators if i in BETTER])
+    pairs = pairs.set_index(["study", "indicator", "default", "other"])
     rows = []
     for (study, algorithm), g in runs.groupby(["study", "algorithm"], sort=False):
         for ind in indicators:
@@ -483,17 +619,18 @@ def statistics(
                 "q75": np.quantile(x, 0.75) if len(x) else np.nan,
             }
             for d in COMPARE_DEFAULTS:
-                y = runs.loc[(runs["study"] == study) & (runs["algorithm"] == d), ind].to_numpy(dtype=float)
-                y = y[np.isfinite(y)]
                 key = d.replace("-", "_")
-                row[f"a_vs_{key}"] = vargha_delaney_a(x, y)
-                if len(x) and len(y) and algorithm != d:
-                    same = np.all(x == x[0]) and np.all(y == x[0])
-                    row[f"p_vs_{key}"] = (
-                        1.0 if same else float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
-                    )
+                if (study, ind, d, algorithm) in pairs.index:
+                    pr = pairs.loc[(study, ind, d, algorithm)]
+                    row[f"a_vs_{key}"] = 1.0 - pr["a12"]
+                    row[f"p_vs_{key}"] = pr["p"]
+                    row[f"p_holm_vs_{key}"] = pr["p_holm"]
+                    row[f"verdict_vs_{key}"] = pr["verdict"]
                 else:
-                    row[f"p_vs_{key}"] = np.nan
+                    y = runs.loc[(runs["study"] == study) & (runs["algorithm"] == d), ind].to_numpy(float)
+                    row[f"a_vs_{key}"] = vargha_delaney_a(x, y[np.isfinite(y)]) if algorithm != d else 0.5
+                    row[f"p_vs_{key}"] = row[f"p_holm_vs_{key}"] = np.nan
+                    row[f"verdict_vs_{key}"] = ""
             rows.append(row)
     out = pd.DataFrame(rows)
     out["iqr"] = out["q75"] - out["q25"]
@@ -502,18 +639,27 @@ def statistics(
 
 def add_igd_plus(runs: pd.DataFrame, archives: dict) -> pd.DataFrame:
     """IGD+ of every run against the non-dominated union of all runs' archives of its study, in
-    the normalised box beyond paper-x (``study.search.indicators.igd_plus``)."""
+    the normalised box beyond paper-x (``study.search.indicators.igd_plus``); and
+    ``hv_beyond_union_nadir``, the hypervolume in the box from the union's nadir (capped at
+    ``[history] nadir``, ``compare_stats.union_nadir``) to the ideal corner: the indicator the
+    engineering study's feasible designs reach (its headline)."""
+    from study.experiments.compare_stats import hv_beyond_reference, union_nadir
     from study.search.indicators import igd_plus, igd_reference
 
     runs = runs.copy()
     runs["igd_plus"] = np.nan
+    runs["hv_beyond_union_nadir"] = np.nan
     for study, g in runs.groupby("study"):
         f_paper, ideal = archives[study]["f_paper"], archives[study]["ideal"]
-        union = np.vstack([archives[study]["F"][k] for k in g.index] or [np.empty((0, 5))])
+        parts = [archives[study]["F"][k] for k in g.index]
+        union = np.vstack(parts or [np.empty((0, 5))])
         ref = igd_reference(union, f_paper, ideal)
+        nadir = union_nadir(parts, archives[study]["nadir"])
         for k in g.index:
             runs.loc[k, "igd_plus"] = igd_plus(archives[study]["F"][k], ref, f_paper, ideal)
+            runs.loc[k, "hv_beyond_union_nadir"] = hv_beyond_reference(archives[study]["F"][k], nadir, ideal)
         archives[study]["reference_size"] = len(ref)
+        archives[study]["union_nadir"] = nadir.tolist()
     return runs
 
 
@@ -521,20 +667,104 @@ def add_igd_plus(runs: pd.DataFrame, archives: dict) -> pd.DataFrame:
 
 
 def tasks(settings: CompareSettings) -> list[tuple[str, str, int]]:
-    """(study, algorithm, seed) of every run, slowest algorithms first (better packing on workers)."""
-    order = {"lib-smsemoa": 0, "lib-agemoea2": 1}
+    """(study, algorithm, seed) of every run, slowest algorithms first (better packing on workers);
+    the engineering study's own ablation variants only there (``COMPARE_ENGINEERING_ONLY``)."""
+    order = {"lib-smsemoa": 0, "lib-agemoea2": 1, "opt-nsga2": 2, "lib-moead": 3}
     out = []
     for study in settings.studies:
-        for a in sorted(settings.algorithms, key=lambda a: order.get(a, 2)):
-            seeds = (0, *settings.seeds) if a == "goal-attainment" else settings.seeds
+        for a in sorted(settings.algorithms, key=lambda a: order.get(a, 9)):
+            if a in COMPARE_ENGINEERING_ONLY and study != "engineering":
+                continue
+            seeds = settings.seeds_of(study)
+            seeds = (0, *seeds) if a == "goal-attainment" else seeds
             out += [(study, a, s) for s in seeds]
     return out
 
 
+def run_identity(cfg, settings: CompareSettings, study: str, algorithm: str) -> dict:
+    """What makes a stored run of (study, algorithm) the one these settings would run: the
+    configuration's hash, the run's budget and the settings it reads. A stored run with another
+    identity is run again."""
+    from study.inputs.config import config_hash
+
+    return {
+        "config_hash": config_hash(cfg),
+        "study": study,
+        "algorithm": algorithm,
+        "budget": settings.budget_of(algorithm, study),
+        "every": settings.every,
+        "de_share": settings.de_share_of(study),
+        "goal_attainment_maxiter": settings.goal_attainment_maxiter,
+    }
+
+
+def _stored_run(path: Path, identity: dict):
+    """A run stored by an earlier (possibly killed) comparison, if it has ``identity``: (row,
+    history, archive F), else None."""
+    from study.results.store import read_meta, read_table
+
+    archive = path.parent / "archive.parquet"
+    history = path.parent / "history.parquet"
+    if not (path.exists() and archive.exists() and history.exists()):
+        return None
+    try:
+        if read_meta(path).get("identity") != identity:
+            return None
+        row = read_table(path).iloc[0].to_dict()
+        row = {k: (None if not isinstance(v, str) and pd.isna(v) else v) for k, v in row.items()}
+        return row, read_table(history), read_table(archive)[list(F_COLS)].to_numpy(dtype=float)
+    except Exception:  # a damaged file of a killed run: run it again
+        return None
+
+
+def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored: list) -> tuple[float, str]:
+    """A rough wall time of ``todo`` on ``workers`` workers, and how it was estimated: seconds per
+    evaluation of each (study, algorithm) from the stored runs where there are some, else the
+    model's own cost measured now on 200 random designs (an algorithm's own overhead not
+    included: SMS-EMOA's hypervolume contributions, TPE's sampling). [s]"""
+    from study.search.problem import make_problem
+
+    per_eval = {}
+    for row in stored:
+        if row.get("evaluations"):
+            cost = row["wall_time_s"] / row["evaluations"]
+            per_eval.setdefault((row["study"], row["algorithm"]), []).append(cost)
+    model = {}
+    total, measured = 0.0, 0
+    for study, algorithm, _ in todo:
+        if (study, algorithm) in per_eval:
+            cost = float(np.median(per_eval[(study, algorithm)]))
+            measured += 1
+        else:
+            if study not in model:
+                problem = make_problem(study_config(cfg, study))
+                X = random_designs(200, np.random.default_rng(0))
+                problem.evaluate_fg(X[:10])  # compiled
+                t = time.perf_counter()
+                problem.evaluate_fg(X)
+                model[study] = (time.perf_counter() - t) / len(X)
+            cost = model[study]
+        budget = settings.budget_of(algorithm, study) if algorithm != "goal-attainment" else 2_000
+        total += cost * budget
+    how = (f"{measured} of {len(todo)} runs timed from stored runs, the others from the model's cost"
+           f" ({', '.join(f'{s} {1e3 * c:.2f} ms' for s, c in model.items())} per design)")  # fmt: skip
+    return total / max(1, workers), how
+
+
 def run_compare(
-    cfg, root: Path, settings: CompareSettings, workers: int | None = None, progress: bool = True
+    cfg,
+    root: Path,
+    settings: CompareSettings,
+    workers: int | None = None,
+    progress: bool = True,
+    log=None,
 ) -> dict:
     """Run every (study, algorithm, seed) of ``settings`` as Dask tasks; write ``root/compare``.
+
+    Resumable: each run is written as it arrives (``Layout.compare_run``,
+    its row, history and the archive's F beside it), so a killed comparison continues with the
+    runs it lacks; a stored run whose identity (:func:`run_identity`) differs is run again.
+    ``log`` (e.g. ``print``) gets the runs to do and the expected time before the start.
 
     The files (archives, history, summary, then ``runs.parquet``, which marks the comparison done)
     are written from one metadata dictionary built from every run: the function is long because
@@ -545,24 +775,44 @@ def run_compare(
     dict
         The metadata written into every file: settings, configuration, versions, wall time.
     """
+    import os
+
     from study.experiments.tasks import Task, run_tasks
     from study.inputs.config import config_hash
     from study.results.store import results_lock, versions, write_parquet
     from study.search.problem import paper_objectives
 
-    out = Layout(root).compare
-    todo = tasks(settings)
+    layout = Layout(root)
+    out = layout.compare
     t0 = time.perf_counter()
     results = []
 
     def collect(task: Task, result) -> str:
-        row = result[0]
+        row, hist, F = result
         results.append(result)
+        path = layout.compare_run(row["study"], row["algorithm"], row["seed"])
+        where = {"study": row["study"], "algorithm": row["algorithm"], "seed": row["seed"]}
+        ident = {"identity": run_identity(cfg, settings, row["study"], row["algorithm"]), **where}
+        write_parquet(pd.DataFrame(F, columns=F_COLS), path.parent / "archive.parquet", where)
+        write_parquet(hist, path.parent / "history.parquet", where)
+        write_parquet(pd.DataFrame([row]), path, ident)  # last: marks the run done
         return f"{row['study']} {row['algorithm']} seed {row['seed']}: {row['wall_time_s']:.0f}s"
 
     with results_lock(out):
+        todo = []
+        for st, a, s in tasks(settings):
+            stored = _stored_run(layout.compare_run(st, a, s), run_identity(cfg, settings, st, a))
+            if stored is None:
+                todo.append((st, a, s))
+            else:
+                results.append(stored)
+        n_workers = workers or max(1, min(os.cpu_count() or 1, len(todo) or 1))
+        if log is not None:
+            seconds, how = expected_seconds(cfg, settings, todo, n_workers, [r[0] for r in results])
+            log(f"compare: {len(todo)} runs to do, {len(results)} stored; expected about"
+                f" {seconds / 60:.0f} min on {n_workers} workers ({how})")  # fmt: skip
         jobs = [Task(run_task, (cfg, st, a, s, settings), f"compare-{st}-{a}-{s}") for st, a, s in todo]
-        n = run_tasks(jobs, collect, workers=workers, progress=progress, desc="compare")
+        n = run_tasks(jobs, collect, workers=n_workers, progress=progress, desc="compare")
         results.sort(key=lambda r: (r[0]["study"], COMPARE_ALGORITHMS.index(r[0]["algorithm"]), r[0]["seed"]))
         runs = pd.DataFrame([r[0] for r in results])
         archives = {}
@@ -571,26 +821,36 @@ def run_compare(
             archives[study] = {
                 "f_paper": paper_objectives(scfg.samples, scfg.mechanism, scfg.goals),
                 "ideal": np.asarray(scfg["history"]["ideal"], dtype=float),
+                "nadir": np.asarray(scfg["history"]["nadir"], dtype=float),
                 "F": {},
             }
         for k, (row, _, F) in enumerate(results):
             archives[row["study"]]["F"][k] = F
         runs = add_igd_plus(runs, archives)
         summary = statistics(runs)
+        from study.experiments.compare_stats import pairwise
+
+        pairs = pairwise(runs, COMPARE_DEFAULTS)
         meta = {
             "settings": {
                 **settings.__dict__,
                 "seeds": list(settings.seeds),
                 "algorithms": list(settings.algorithms),
                 "studies": list(settings.studies),
+                "per_study": {
+                    st: {k: list(v) if isinstance(v, tuple) else v for k, v in t.items()}
+                    for st, t in settings.per_study.items()
+                },  # fmt: skip
             },
             "config": cfg.as_dict(),
             "config_hash": config_hash(cfg),
             "versions": versions(),
             "wall_time_s": time.perf_counter() - t0,
             "workers": n,
+            "runs_done_now": len(todo),
             "igd_plus_reference": "non-dominated union of every run's archive of the study, beyond paper-x",
             "igd_plus_reference_size": {s: archives[s].get("reference_size", 0) for s in archives},
+            "union_nadir": {s: archives[s].get("union_nadir") for s in archives},
             "box": {
                 s: {"reference": archives[s]["f_paper"].tolist(), "ideal": archives[s]["ideal"].tolist()}
                 for s in archives
@@ -599,12 +859,13 @@ def run_compare(
         for row, _, F in results:
             write_parquet(
                 pd.DataFrame(F, columns=F_COLS),
-                Layout(root).compare_archive(row["study"], row["algorithm"], row["seed"]),
+                layout.compare_archive(row["study"], row["algorithm"], row["seed"]),
                 {"study": row["study"], "algorithm": row["algorithm"], "seed": row["seed"]},
             )
         history = pd.concat([r[1] for r in results if len(r[1])], ignore_index=True)
         write_parquet(history, out / "history.parquet", meta)
         write_parquet(summary, out / "summary.parquet", meta)
+        write_parquet(pairs, out / "pairs.parquet", meta)
         meta["wall_time_s"] = time.perf_counter() - t0
         write_parquet(runs, out / "runs.parquet", meta)  # last: marks the comparison done
     return meta

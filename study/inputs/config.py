@@ -187,16 +187,28 @@ ALGORITHMS = ("nsga2", "nsga3")
 VARIANTS = ("plain", "reference-point")
 
 #: the algorithm comparison (``study.experiments.compare``): the study's defaults, pymoo's own
-#: algorithms, the DE phase alone and the paper's goal attainment
+#: algorithms, the peers of other libraries (Optuna, jMetalPy), the DE phase alone, the paper's
+#: goal attainment, the default at the TPE's budget and the ablation of the default (issue 30)
 COMPARE_DEFAULTS = ("default-nsga2", "default-nsga3")
-COMPARE_LIBRARY = ("lib-nsga2", "lib-nsga3", "lib-unsga3", "lib-agemoea2", "lib-ctaea", "lib-smsemoa")
-COMPARE_ALGORITHMS = (*COMPARE_DEFAULTS, *COMPARE_LIBRARY, "de-phase", "goal-attainment")
+COMPARE_LIBRARY = ("lib-nsga2", "lib-nsga3", "lib-unsga3", "lib-agemoea2", "lib-ctaea", "lib-smsemoa",
+                   "lib-moead", "lib-rvea", "lib-spea2")  # fmt: skip
+#: peers from other libraries (the ``compare`` extra: optuna, jmetalpy)
+COMPARE_PEERS = ("opt-nsga2", "opt-tpe", "jmetal-nsga2")
+#: the default method without one of its parts (of default-nsga2); the last three only in the
+#: engineering study (the paper study has no later DE phases and no start from the archive)
+COMPARE_ABLATIONS = ("abl-no-de", "abl-no-refpoints", "abl-no-compress", "abl-no-everywhere",
+                     "abl-no-attainment", "abl-random-start")  # fmt: skip
+COMPARE_ENGINEERING_ONLY = ("abl-no-everywhere", "abl-no-attainment", "abl-random-start")
+#: the default method at opt-tpe's budget (``[compare.budgets] opt-tpe``)
+COMPARE_AT_TPE_BUDGET = "default-nsga2-tpe-budget"
+COMPARE_ALGORITHMS = (*COMPARE_DEFAULTS, *COMPARE_LIBRARY, *COMPARE_PEERS, "de-phase", "goal-attainment",
+                      COMPARE_AT_TPE_BUDGET, *COMPARE_ABLATIONS)  # fmt: skip
 COMPARE_KEYS = (
     "seeds", "budget", "algorithms", "budgets", "every", "goal_attainment_maxiter", "studies", "de_share",
     "paper", "engineering",
 )  # fmt: skip
 #: keys of a study's own table of the comparison, ``[compare.paper]`` and ``[compare.engineering]``
-COMPARE_STUDY_KEYS = ("budget", "de_share")
+COMPARE_STUDY_KEYS = ("budget", "de_share", "seeds")
 
 #: the keys each section may have, in the order of the sections of a file
 KEYS: dict[str, tuple[str, ...]] = {
@@ -818,6 +830,7 @@ def validate_compare(c: Mapping, where: str = "configuration") -> None:
     for table in ["compare"] + [f"compare.{s}" for s in STUDIES if s in c]:
         if table != "compare":
             k.integer(table, "budget", 1, default=1)
+            k.seeds(table, "seeds", default=[1])
         k.number(table, "de_share", "must lie between 0 and 1", ok=lambda v: 0 < v < 1, default=0.5)
     studies = k.names("compare", "studies", STUDIES, "studies", default=["paper"])
     if any(s not in STUDIES for s in studies):

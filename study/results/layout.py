@@ -127,6 +127,12 @@ class Layout:
         run = f"study={study}/algorithm={algorithm}/seed={int(seed)}"
         return self.compare / "archive" / run / "archive.parquet"
 
+    def compare_run(self, study: str, algorithm: str, seed: int) -> Path:
+        """One comparison run's row as it arrived (its history and archive beside it): what a
+        killed comparison continues from."""
+        run = f"study={study}/algorithm={algorithm}/seed={int(seed)}"
+        return self.compare / "runs" / run / "run.parquet"
+
     @property
     def questions(self) -> Path:
         """The open questions' table."""
