@@ -20,7 +20,7 @@ from study.experiments.compare import (
     statistics,
     vargha_delaney_a,
 )
-from study.inputs.config import COMPARE_ALGORITHMS, load_config, validate_compare
+from study.inputs.config import COMPARE_ALGORITHMS, COMPARE_ENGINEERING_ONLY, load_config, validate_compare
 
 
 def spent(cfg, algorithm, h, a):
@@ -110,7 +110,7 @@ def test_statistics_medians_quartiles_and_effects():
     [
         ({"budget": 0}, "budget"),
         ({"seeds": [1, 1]}, "seeds"),
-        ({"algorithms": ["lib-moead"]}, "lib-moead"),
+        ({"algorithms": ["lib-nothing"]}, "lib-nothing"),
         ({"budgets": {"lib-smsemoa": -5}}, "lib-smsemoa"),
         ({"studies": ["other"]}, "studies"),
         ({"colour": 3}, "colour"),
@@ -167,11 +167,12 @@ def test_goal_attainment_counts_each_design_once(cfg):
 @pytest.mark.slow
 def test_a_small_comparison(cfg, tmp_path):
     s = CompareSettings(
-        seeds=(1, 2), budget=300, every=1, goal_attainment_maxiter=2, budgets={"lib-smsemoa": 150}
-    )
+        seeds=(1, 2), budget=300, every=1, goal_attainment_maxiter=2,
+        budgets={"lib-smsemoa": 150, "opt-tpe": 60},
+    )  # fmt: skip
     meta = run_compare(cfg, tmp_path, s, workers=2, progress=False)
     runs = pd.read_parquet(tmp_path / "compare" / "runs.parquet")
-    assert set(runs["algorithm"]) == set(COMPARE_ALGORITHMS)
+    assert set(runs["algorithm"]) == set(COMPARE_ALGORITHMS) - set(COMPARE_ENGINEERING_ONLY)
     expected = ["study", "algorithm", "seed", "evaluations", "hv_beyond_paper", "hv_beyond_goals", "igd_plus"]
     expected += ["n_dominating_paper", "n_meeting_all_goals", "n_accepted", "n_beats_paper_everywhere"]
     assert set(expected) <= set(runs)
@@ -227,7 +228,315 @@ def test_a_study_table_replaces_the_budget_and_the_split():
     one = settings_from(cfg, budget=3_000)
     assert one.budget_of("lib-nsga2", "engineering") == one.budget_of("lib-nsga2", "paper") == 3_000
     for bad, needle in (({"engineering": {"budget": 0}}, "[compare.engineering] budget = 0"),
-                        ({"engineering": {"seeds": [1]}}, "unknown key [compare.engineering] seeds"),
+                        ({"engineering": {"seeds": [1, 1]}}, "[compare.engineering] seeds = [1, 1]"),
+                        ({"engineering": {"colour": 1}}, "unknown key [compare.engineering] colour"),
                         ({"paper": {"de_share": 1.5}}, "[compare.paper] de_share = 1.5")):  # fmt: skip
         with pytest.raises(InputError, match=re.escape(needle)):
             validate_compare(bad)
+
+
+# ---------------------------------------------------------------- issue 30: statistics
+
+
+def test_holm_against_a_hand_computed_example():
+    from study.experiments.compare_stats import holm
+
+    # sorted 0.005, 0.01, 0.03, 0.04 (m = 4): 4 x 0.005 = 0.02, 3 x 0.01 = 0.03, 2 x 0.03 = 0.06,
+    # 1 x 0.04 = 0.04 -> running maximum 0.02, 0.03, 0.06, 0.06; back in the given order
+    np.testing.assert_allclose(holm([0.01, 0.04, 0.03, 0.005]), [0.03, 0.06, 0.06, 0.02])
+    # NaN is not counted in m and stays NaN; the cap at 1
+    out = holm([0.2, np.nan, 0.5])
+    np.testing.assert_allclose(out[[0, 2]], [0.4, 0.5])
+    assert np.isnan(out[1])
+    np.testing.assert_allclose(holm([0.6, 0.7]), [1.0, 1.0])
+    with pytest.raises(InputError, match="1.5"):
+        holm([0.1, 1.5])
+
+
+def test_holm_agrees_with_statsmodels_where_installed():
+    multipletests = pytest.importorskip("statsmodels.stats.multitest").multipletests
+    p = np.random.default_rng(4).random(12) ** 3
+    from study.experiments.compare_stats import holm
+
+    np.testing.assert_allclose(holm(p), multipletests(p, method="holm")[1])
+
+
+def test_a12_against_its_definition_with_ties():
+    from study.experiments.compare_stats import a12
+
+    # x = 1: nothing; x = 2 (twice): two ties each; x = 3: above 2, 2 -> (2 + 4 / 2) / 12
+    assert a12([1, 2, 2, 3], [2, 2, 4]) == pytest.approx(4 / 12)
+    assert a12([2, 2], [2, 2, 2]) == 0.5
+    assert a12([3], [1, 2]) == 1.0 and a12([1, 2], [3]) == 0.0
+    assert np.isnan(a12([], [1.0]))
+
+
+def _runs(values: dict, indicator="hv_beyond_paper", study="paper"):
+    rows = [
+        {"study": study, "algorithm": a, "seed": k, indicator: v}
+        for a, vs in values.items()
+        for k, v in enumerate(vs)
+    ]
+    return pd.DataFrame(rows)
+
+
+def test_pairwise_raw_p_is_scipys_and_holm_runs_over_the_pairs_of_a_study():
+    from study.experiments.compare_stats import holm, pairwise
+
+    rng = np.random.default_rng(7)
+    values = {
+        "default-nsga2": rng.random(9) + 0.5,
+        "default-nsga3": rng.random(9) + 0.4,
+        "lib-nsga2": 0.4 * rng.random(9),  # every value below every default-nsga2 one
+        "opt-tpe": rng.random(9) + 0.45,
+    }
+    runs = pd.concat([_runs(values), _runs(values, study="engineering")], ignore_index=True)
+    pairs = pairwise(runs, ("default-nsga2", "default-nsga3"), ["hv_beyond_paper"])
+    paper = pairs[pairs["study"] == "paper"]
+    assert len(paper) == 6  # 2 defaults x 3 others
+    for _, r in paper.iterrows():
+        expected = mannwhitneyu(values[r["default"]], values[r["other"]], alternative="two-sided").pvalue
+        assert r["p"] == pytest.approx(expected)
+    np.testing.assert_allclose(paper["p_holm"], holm(paper["p"]))  # one family per study
+    assert (paper["p_holm"] >= paper["p"]).all()
+    strong = paper[(paper["default"] == "default-nsga2") & (paper["other"] == "lib-nsga2")].iloc[0]
+    assert strong["verdict"] == "better" and strong["a12"] == 1.0
+
+
+def test_verdicts_follow_the_direction_of_better():
+    from study.experiments.compare_stats import BETTER, pairwise
+
+    assert BETTER["igd_plus"] == "smaller" and BETTER["hv_beyond_paper"] == "larger"
+    low, high = list(np.linspace(0.0, 0.1, 8)), list(np.linspace(0.5, 0.6, 8))
+    runs = _runs({"default-nsga2": low, "lib-nsga2": high, "lib-nsga3": low}, indicator="igd_plus")
+    p = pairwise(runs, ("default-nsga2",), ["igd_plus"]).set_index("other")
+    assert p.loc["lib-nsga2", "verdict"] == "better"  # the default's IGD+ is smaller
+    assert p.loc["lib-nsga2", "a12_better"] == 1.0 and p.loc["lib-nsga2", "a12"] == 0.0
+    assert p.loc["lib-nsga3", "verdict"] == "no significant difference"
+    runs = _runs({"default-nsga2": low, "lib-nsga2": high})
+    assert pairwise(runs, ("default-nsga2",), ["hv_beyond_paper"])["verdict"].iloc[0] == "worse"
+
+
+def test_a_run_without_a_value_counts_as_the_worst():
+    from study.experiments.compare_stats import pairwise
+
+    runs = _runs({"default-nsga2": [0.1] * 8, "lib-nsga2": [np.nan] * 8}, indicator="closest_to_goals")
+    r = pairwise(runs, ("default-nsga2",), ["closest_to_goals"]).iloc[0]
+    assert r["verdict"] == "better" and r["n_other"] == 8
+
+
+def test_the_union_nadir_is_the_worst_of_the_union_front_moved_out_and_capped():
+    from study.experiments.compare_stats import hv_beyond_reference, union_nadir
+
+    a = np.array([[0.0, 1, 1, 1, 1], [1, 0, 1, 1, 1]])
+    b = np.array([[2.0, 2, 2, 2, 2], [1, 1, 0, 1, 500]])  # the first is dominated
+    ideal = np.full(5, -1.0)
+    # nadir of the front 1, 1, 1, 1, 500; 10 % of nadir - ideal further out; capped at 60
+    ref = union_nadir([a, b], ideal, cap=[9, 9, 9, 9, 60])
+    np.testing.assert_allclose(ref, [1.2, 1.2, 1.2, 1.2, 60])
+    # every design of the union's front within the cap has volume, the nadir's makers too
+    for design in a:
+        assert hv_beyond_reference(design[None, :], ref, ideal) > 0
+    assert hv_beyond_reference(b[1:], ref, ideal) == 0  # f5 = 500 beyond the cap
+    assert hv_beyond_reference(np.empty((0, 5)), ref, ideal) == 0
+    assert hv_beyond_reference(a, ref, ideal) > hv_beyond_reference(a[:1], ref, ideal)
+
+
+# ---------------------------------------------------------------- issue 30: attainment functions
+
+
+def _moocore_eafdiff_example():
+    # moocore.eafdiff's documented example (its docstring): A1 and A2, three sets each
+    A1 = np.array([[3, 2, 1], [2, 3, 1], [2.5, 1, 2], [1, 2, 2], [1, 2, 3]], dtype=float)
+    A2 = np.array([[4, 2.5, 1], [3, 3, 1], [2.5, 3.5, 1], [3, 3, 2], [2.5, 3.5, 2], [2, 1, 3]], dtype=float)
+    expected = np.array([
+        [2.0, 1.0, 2.5, 2.0, -1.0], [1.0, 2.0, 2.0, np.inf, 2.0], [2.5, 1.0, np.inf, 2.0, 0.0],
+        [2.0, 2.0, 3.0, 3.0, 1.0], [2.0, 3.5, 2.5, np.inf, 2.0], [2.0, 3.0, 3.0, 3.5, 2.0],
+        [3.0, 2.5, 4.0, 3.0, 2.0], [3.0, 2.0, np.inf, 2.5, 2.0], [4.0, 2.5, np.inf, 3.0, 1.0],
+    ])  # fmt: skip
+    return A1, A2, expected
+
+
+def test_eaf_difference_of_two_known_point_sets_is_moocores_documented_example():
+    from study.experiments.compare_stats import eaf_difference
+
+    A1, A2, expected = _moocore_eafdiff_example()
+    raw = eaf_difference(A1[:, :2], A1[:, 2], A2[:, :2], A2[:, 2], n_runs=1)
+    np.testing.assert_array_equal(raw, expected)
+    shared = eaf_difference(A1[:, :2], A1[:, 2] + 10, A2[:, :2], A2[:, 2], n_runs=3)  # renumbered
+    np.testing.assert_allclose(shared[:, -1], expected[:, -1] / 3)
+
+
+def test_median_attainment_surface_is_moocores_documented_example():
+    import moocore
+
+    from study.experiments.compare_stats import attainment_surface
+
+    x = moocore.get_dataset("input1.dat")  # 10 sets; moocore.eaf's documented 50 % rows
+    med = attainment_surface(x[:, :-1], x[:, -1], n_runs=10, percentile=50)
+    np.testing.assert_allclose(med[:3], [[0.53173087, 9.73244829], [0.62230271, 9.02211752],
+                                         [0.79293574, 8.89066343]], rtol=1e-7)  # fmt: skip
+    assert len(med) == 15
+    # runs without a point in the box count: 10 sets of 20 runs, the median needs 10 of them
+    np.testing.assert_allclose(
+        attainment_surface(x[:, :-1], x[:, -1], n_runs=20),
+        moocore.eaf(x[:, :-1], x[:, -1], percentiles=[100])[:, :-1],
+    )
+
+
+def test_pair_sets_keep_each_runs_front_in_the_box_face():
+    from study.experiments.compare_stats import pair_sets
+
+    F = np.array([[-1.0, 0, -2, 0, 0], [-2.0, 0, -1, 0, 0], [-0.5, 0, -0.5, 0, 0], [5.0, 0, -3, 0, 0]])
+    pts, sets = pair_sets([F, F[:1]], (0, 2), reference=np.zeros(5), ideal=np.full(5, -1.5))
+    # the third is dominated, the fourth outside the box; f1 = -2 clipped at the ideal -1.5
+    np.testing.assert_array_equal(pts, [[-1.0, -2.0 + 0.5], [-1.5, -1.0], [-1.0, -1.5]])
+    np.testing.assert_array_equal(sets, [1, 1, 2])
+
+
+def test_anytime_curves_median_and_quartiles_over_seeds():
+    from study.experiments.compare_stats import anytime
+
+    hv = [0.1, 0.2, 0.3, 0.4, 0.5, 0.9]
+    h = pd.DataFrame({"study": "paper", "algorithm": "a", "seed": [1, 1, 2, 2, 3, 3],
+                      "evaluations": [10, 100] * 3, "hv_beyond_paper": hv})  # fmt: skip
+    c = anytime(h, n_points=11)
+    last = c.iloc[-1]
+    assert (last["evaluations"], last["median"], last["runs"]) == (100, 0.4, 3)
+    assert last["q25"] == pytest.approx(0.3) and last["q75"] == pytest.approx(0.65)
+    assert c.iloc[0]["median"] == 0.0  # before the first record
+
+
+# ---------------------------------------------------------------- issue 30: peers and ablation
+
+#: one generation (or trial) of each new algorithm on the tiny configuration: what a run may
+#: spend beyond its budget (pymoo and jMetalPy stop after the generation that reaches it)
+ONE_GENERATION = {"opt-nsga2": 0, "opt-tpe": 0, "jmetal-nsga2": 100, "lib-moead": 5, "lib-rvea": 5,
+                  "lib-spea2": 100, "abl-no-de": 12, "abl-no-refpoints": 12, "abl-no-compress": 12,
+                  "default-nsga2-tpe-budget": 10 + 12 + 12}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "study, algorithm",
+    [("paper", a) for a in ONE_GENERATION]
+    + [("engineering", a) for a in ("abl-no-everywhere", "abl-no-attainment", "abl-random-start")],
+)
+def test_each_new_algorithm_spends_its_budget_and_keeps_its_archive(cfg, study, algorithm):
+    from study.search.problem import make_problem, nondominated
+
+    s = CompareSettings(seeds=(1,), budget=150, every=1, budgets={"opt-tpe": 30})
+    r = run_one(cfg, study, algorithm, 2, s)
+    budget = s.budget_of(algorithm, study)
+    assert r.budget == budget
+    assert budget <= r.evaluations <= budget + ONE_GENERATION.get(algorithm, 12)
+    # recorded to the end (the default method every [history] every = 2 generations of 12)
+    assert r.evaluations - 24 <= r.history["evaluations"].iloc[-1] <= r.evaluations
+    if study == "paper":  # the tiny engineering study finds no feasible design in 150 evaluations
+        assert len(r.archive_F) > 0
+        F, G = make_problem(study_config_of(cfg, study)).evaluate_fg(r.archive_X)
+        np.testing.assert_allclose(F, r.archive_F)  # the archive's designs, evaluated again
+        assert (G <= 0).all() and nondominated(F).all()
+
+
+def study_config_of(cfg, study):
+    from study.experiments.compare import study_config
+
+    return study_config(cfg, study)
+
+
+def test_ablation_variants_are_configurations_of_the_default(cfg):
+    from study.experiments.compare import ablation_config
+
+    eng = cfg.for_study("engineering").replace(
+        hybrid={**cfg["hybrid"], "everywhere_n_gen": 3, "attainment_n_gen": 3, "attainment_populations": 1,
+                "attainment_scales": [10.0, 1.0, 10.0, 1.0, 1.0], "start_from_archive": True}
+    ).for_study("engineering")  # fmt: skip
+    assert ablation_config(eng, "default-nsga2") is eng
+    changed = {
+        "abl-no-refpoints": ("nsga2", "variant", "plain"),
+        "abl-no-everywhere": ("hybrid", "everywhere_n_gen", 0),
+        "abl-no-attainment": ("hybrid", "attainment_n_gen", 0),
+        "abl-random-start": ("hybrid", "start_from_archive", False),
+    }
+    for algorithm, (section, key, value) in changed.items():
+        a = ablation_config(eng, algorithm)
+        assert a.study == "engineering" and a[section][key] == value
+        others = {s: dict(a[s]) for s in a if s != section}
+        assert others == {s: dict(eng[s]) for s in eng if s != section}, algorithm
+    assert ablation_config(eng, "abl-no-compress").compress is None and eng.compress is not None
+    no_de = ablation_config(eng, "abl-no-de")["hybrid"]
+    assert no_de["everywhere_n_gen"] == no_de["attainment_n_gen"] == 0
+    r = run_one(eng, "engineering", "abl-no-de", 1, CompareSettings(seeds=(1,), budget=60, every=1))
+    assert r.de_evaluations == 0 and 60 <= r.evaluations < 72  # R-NSGA-II alone on the budget
+
+
+def test_an_optuna_trial_with_a_failed_constraint_is_an_infeasible_evaluation(cfg):
+    pytest.importorskip("optuna")
+    from study.experiments.compare_peers import run_peer
+
+    ideal = np.asarray(cfg["history"]["ideal"], dtype=float)
+    problem, rows, note, study = run_peer(cfg, "opt-tpe", 5, 40, 1, ideal)
+    trials = study.trials
+    assert len(trials) == problem.n_evals == 40 and {t.state.name for t in trials} == {"COMPLETE"}
+    infeasible = [t for t in trials if any(v > 0 for v in t.constraints.values())]
+    assert 0 < len(infeasible) < len(trials) and f"{len(infeasible)} infeasible" in note
+    archived = {tuple(x) for x in problem.archive.X}
+    for t in infeasible:  # told with its values, never in the archive
+        assert len(t.values) == 5 and tuple(t.params[f"x{k}"] for k in range(14)) not in archived
+
+
+# jmetal-nsga2 is not yet reproducible: two runs of one seed differ after the first generation,
+# the global generators seeded (an open point of issue 30, in the report)
+@pytest.mark.parametrize("algorithm", ["opt-nsga2", "opt-tpe"])
+def test_a_peer_is_deterministic_in_its_seed(cfg, algorithm):
+    s = CompareSettings(seeds=(1,), budget=120, every=1)
+    a = run_one(cfg, "paper", algorithm, 4, s)
+    np.random.seed(3)  # noqa: NPY002  (the global state must not matter)
+    import random
+
+    random.seed(3)
+    b = run_one(cfg, "paper", algorithm, 4, s)
+    assert a.evaluations == b.evaluations
+    np.testing.assert_array_equal(a.archive_F, b.archive_F)
+    assert not np.array_equal(run_one(cfg, "paper", algorithm, 5, s).archive_F, a.archive_F)
+
+
+def test_study_seeds_and_the_engineering_studys_own_variants():
+    from study.experiments.compare import tasks
+
+    s = settings_from(load_config())
+    assert s.seeds_of("paper") == tuple(range(1, 22)) and len(s.seeds_of("engineering")) >= 11
+    assert s.budget_of("default-nsga2-tpe-budget") == s.budget_of("opt-tpe") < s.budget_of("opt-nsga2")
+    assert settings_from(load_config(), seeds=(4, 5)).seeds_of("engineering") == (4, 5)  # --seeds
+    t = tasks(CompareSettings(seeds=(1,), studies=("paper", "engineering"),
+                              per_study={"engineering": {"seeds": (7, 8)}}))  # fmt: skip
+    eng_only = {a for st, a, _ in t if st == "engineering"} - {a for st, a, _ in t if st == "paper"}
+    assert eng_only == set(COMPARE_ENGINEERING_ONLY)
+    assert {s for st, a, s in t if st == "engineering" and a == "lib-nsga2"} == {7, 8}
+
+
+def test_a_killed_comparison_continues_with_the_runs_it_lacks(cfg, tmp_path):
+    from study.results.layout import Layout
+
+    s = CompareSettings(
+        seeds=(1,), budget=60, every=1, algorithms=("default-nsga2", "lib-nsga2", "lib-spea2")
+    )
+    said = []
+    run_compare(cfg, tmp_path, s, workers=1, progress=False, log=said.append)
+    assert re.search(r"3 runs to do, 0 stored; expected about \d+ min on 1 workers", said[0])
+    first = pd.read_parquet(tmp_path / "compare" / "runs.parquet")
+    # killed after two runs: the third's row and the comparison's files are missing
+    Layout(tmp_path).compare_run("paper", "lib-spea2", 1).unlink()
+    (tmp_path / "compare" / "runs.parquet").unlink()
+    meta = run_compare(cfg, tmp_path, s, workers=1, progress=False, log=said.append)
+    assert meta["runs_done_now"] == 1 and "1 runs to do, 2 stored" in said[1]
+    again = pd.read_parquet(tmp_path / "compare" / "runs.parquet")
+    cols = ["algorithm", "seed", "evaluations", "hv_beyond_paper", "igd_plus", "hv_beyond_union_nadir"]
+    pd.testing.assert_frame_equal(again[cols], first[cols])
+    summary = pd.read_parquet(tmp_path / "compare" / "summary.parquet")
+    assert {"p_holm_vs_default_nsga2", "verdict_vs_default_nsga2"} <= set(summary)
+    # another budget is another run: nothing stored is reused
+    meta = run_compare(
+        cfg, tmp_path, CompareSettings(**{**s.__dict__, "budget": 70}), workers=1, progress=False
+    )
+    assert meta["runs_done_now"] == 3

@@ -12,7 +12,19 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from study.inputs.config import COMPARE_ALGORITHMS, COMPARE_DEFAULTS, COMPARE_LIBRARY
+from study.inputs.config import (
+    COMPARE_ABLATIONS,
+    COMPARE_ALGORITHMS,
+    COMPARE_DEFAULTS,
+    COMPARE_LIBRARY,
+    COMPARE_PEERS,
+)
+
+#: the headline indicator of each study: the engineering study's feasible designs rarely
+#: dominate paper-x (hv_beyond_paper is 0 for most of its runs), the union's nadir they reach
+HEADLINE = {"paper": "hv_beyond_paper", "engineering": "hv_beyond_union_nadir"}
+#: the pairs of objectives that trade off most (0-based): f1-f3, f2-f3, f4-f5
+EAF_PAIRS = ((0, 2), (1, 2), (3, 4))
 
 
 def _load(root: Path):
@@ -25,7 +37,9 @@ def _load(root: Path):
     summary = read_table(Path(root) / "compare" / "summary.parquet")
     hist_path = Path(root) / "compare" / "history.parquet"
     history = read_table(hist_path) if hist_path.exists() else pd.DataFrame()
-    return runs, summary, history, read_meta(path)
+    pairs_path = Path(root) / "compare" / "pairs.parquet"
+    pairs = read_table(pairs_path) if pairs_path.exists() else pd.DataFrame()
+    return runs, summary, history, read_meta(path), pairs
 
 
 def _fmt(v: float, digits: int = 2) -> str:
@@ -76,7 +90,7 @@ def interpretation(runs: pd.DataFrame, study: str, summary: pd.DataFrame | None 
     out = []
     best = med.idxmax()
     out.append(f"Highest median hv_beyond_paper: {best} ({_fmt(med[best])}).")
-    libs = [a for a in COMPARE_LIBRARY if a in med]
+    libs = [a for a in (*COMPARE_LIBRARY, *COMPARE_PEERS) if a in med]
     for d in COMPARE_DEFAULTS:
         if d not in med or not libs:
             continue
@@ -203,7 +217,7 @@ def compare_section(root: Path, fig_dir: Path) -> list[str]:
     loaded = _load(root)
     if loaded is None:
         return []
-    runs, summary, history, meta = loaded
+    runs, summary, history, meta, pairs = loaded
     s = meta["settings"]
     fig_dir = Path(fig_dir)
     lines = [
@@ -256,4 +270,114 @@ def compare_section(root: Path, fig_dir: Path) -> list[str]:
             plt.close(fig)
             lines += [f"![{name}]({fig_dir.name}/{name})", ""]
         lines += ["- " + t for t in interpretation(runs, study, summary)] + [""]
+        if len(pairs):
+            lines += verdict_lines(pairs, study) + [""]
+        lines += _pictures(root, runs, history, meta, study, fig_dir)
+    return lines
+
+
+def verdict_table(pairs: pd.DataFrame, study: str, default: str = "default-nsga2") -> list[str]:
+    """Markdown table of one study: for each other algorithm and each tested indicator, the
+    default's verdict with the Holm-adjusted p and the default's A12 (of being the better)."""
+    p = pairs[(pairs["study"] == study) & (pairs["default"] == default)]
+    if not len(p):
+        return []
+    inds = list(dict.fromkeys(p["indicator"]))
+    head = "| against | " + " | ".join(f"{i} ({p.loc[p['indicator'] == i, 'better'].iloc[0]} is better)"
+                                        for i in inds) + " |"  # fmt: skip
+    lines = [head, "|---|" + "---|" * len(inds)]
+    for other in dict.fromkeys(p["other"]):
+        cells = [other]
+        for i in inds:
+            r = p[(p["other"] == other) & (p["indicator"] == i)].iloc[0]
+            cells.append(f"{r['verdict']} (p_Holm {_fmt(r['p_holm'], 1)}, A12 {r['a12_better']:.2f})")
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def verdict_lines(pairs: pd.DataFrame, study: str) -> list[str]:
+    """The verdicts of the default method in one study, worded from the Holm-corrected tests:
+    whether it is significantly better than every peer on the headline indicator, and for each
+    ablation variant whether removing that part is significantly worse."""
+    lines = [
+        "Tests of the default method (Mann-Whitney U, two-sided, Holm's correction over the study's"
+        " pairs per indicator, alpha 0.05; A12 the probability that the default's run is the better"
+        " one, ties half):",
+        "",
+    ]
+    lines += verdict_table(pairs, study) + [""]
+    head = HEADLINE.get(study, "hv_beyond_paper")
+    p = pairs[
+        (pairs["study"] == study) & (pairs["default"] == "default-nsga2") & (pairs["indicator"] == head)
+    ]
+    peers = p[p["other"].isin((*COMPARE_LIBRARY, *COMPARE_PEERS))]
+    if len(peers):
+        not_better = peers.loc[peers["verdict"] != "better", "other"].tolist()
+        lines.append(
+            f"- On {head}, default-nsga2 is significantly better than every peer."
+            if not not_better
+            else f"- On {head}, default-nsga2 is NOT significantly better than: {', '.join(not_better)}."
+        )
+    abl = p[p["other"].isin(COMPARE_ABLATIONS)]
+    for _, r in abl.iterrows():
+        earns = "earns its place (removing it is significantly worse)" if r["verdict"] == "better" else (
+            "is not shown to matter (no significant difference)" if r["verdict"] != "worse"
+            else "costs (removing it is significantly better)")  # fmt: skip
+        lines.append(f"- {r['other']}: the part it removes {earns} on {head}, p_Holm {_fmt(r['p_holm'], 1)}.")
+    return lines
+
+
+def _pictures(root: Path, runs: pd.DataFrame, history: pd.DataFrame, meta: dict, study: str, fig_dir: Path):
+    """The study's anytime curves, median attainment surfaces and the EAF difference of
+    default-nsga2 against the best peer (by the median of the headline indicator)."""
+    import matplotlib.pyplot as plt
+
+    from study.experiments import compare_stats as cs
+    from study.figures.compare_plots import anytime_figure, attainment_figure, eafdiff_figure
+    from study.results.layout import Layout
+    from study.results.store import atomic_path, read_table
+
+    r = runs[runs["study"] == study]
+    head = HEADLINE.get(study, "hv_beyond_paper")
+    box = dict(meta["box"][study])
+    if study != "paper" and meta.get("union_nadir", {}).get(study):
+        box["reference"] = meta["union_nadir"][study]  # the box the engineering headline uses
+    archives = {}
+    for a, g in r.groupby("algorithm", sort=False):
+        if a == "goal-attainment":
+            continue
+        archives[a] = [
+            read_table(Layout(root).compare_archive(study, a, s))[["f1", "f2", "f3", "f4", "f5"]].to_numpy()
+            for s in g["seed"]
+        ]
+    figures = []
+    if len(history):
+        curves = cs.anytime(history[history["study"] == study], "hv_beyond_paper")
+        title = f"{study}: archive hv_beyond_paper against evaluations (median, interquartile band)"
+        figures.append((f"compare_anytime_{study}.png", anytime_figure(curves, "hv_beyond_paper", title)))
+    shown = [a for a in archives if a in COMPARE_DEFAULTS or a in COMPARE_LIBRARY or a in COMPARE_PEERS]
+    surfaces = {a: {pair: cs.attainment_surface(*cs.pair_sets(archives[a], pair, box["reference"],
+                                                              box["ideal"]), n_runs=len(archives[a]))
+                    for pair in EAF_PAIRS} for a in shown}  # fmt: skip
+    if surfaces:
+        figures.append((f"compare_eaf_{study}.png", attainment_figure(surfaces, EAF_PAIRS, box)))
+    med = r.groupby("algorithm")[head].median()
+    peers = [a for a in shown if a not in COMPARE_DEFAULTS and a in med and np.isfinite(med[a])]
+    if "default-nsga2" in archives and peers:
+        best = max(peers, key=lambda a: med[a])
+        n = max(len(archives["default-nsga2"]), len(archives[best]))
+        diffs = {}
+        for pair in EAF_PAIRS:
+            a_pts, a_sets = cs.pair_sets(archives["default-nsga2"], pair, box["reference"], box["ideal"])
+            b_pts, b_sets = cs.pair_sets(archives[best], pair, box["reference"], box["ideal"])
+            diffs[pair] = cs.eaf_difference(a_pts, a_sets, b_pts, b_sets, n_runs=n)
+        figures.append(
+            (f"compare_eafdiff_{study}.png", eafdiff_figure(diffs, EAF_PAIRS, box, ("default-nsga2", best)))
+        )
+    lines = []
+    for name, fig in figures:
+        with atomic_path(fig_dir / name) as tmp:
+            fig.savefig(tmp, dpi=120)
+        plt.close(fig)
+        lines += [f"![{name}]({fig_dir.name}/{name})", ""]
     return lines

@@ -640,8 +640,8 @@ def statistics(runs: pd.DataFrame, indicators=SUMMARY_INDICATORS) -> pd.DataFram
 def add_igd_plus(runs: pd.DataFrame, archives: dict) -> pd.DataFrame:
     """IGD+ of every run against the non-dominated union of all runs' archives of its study, in
     the normalised box beyond paper-x (``study.search.indicators.igd_plus``); and
-    ``hv_beyond_union_nadir``, the hypervolume in the box from the union's nadir (capped at
-    ``[history] nadir``, ``compare_stats.union_nadir``) to the ideal corner: the indicator the
+    ``hv_beyond_union_nadir``, the hypervolume in the box from the union's nadir (10 % beyond it,
+    capped at ``[history] nadir``, ``compare_stats.union_nadir``) to the ideal corner: the indicator the
     engineering study's feasible designs reach (its headline)."""
     from study.experiments.compare_stats import hv_beyond_reference, union_nadir
     from study.search.indicators import igd_plus, igd_reference
@@ -654,7 +654,7 @@ def add_igd_plus(runs: pd.DataFrame, archives: dict) -> pd.DataFrame:
         parts = [archives[study]["F"][k] for k in g.index]
         union = np.vstack(parts or [np.empty((0, 5))])
         ref = igd_reference(union, f_paper, ideal)
-        nadir = union_nadir(parts, archives[study]["nadir"])
+        nadir = union_nadir(parts, ideal, archives[study]["nadir"])
         for k in g.index:
             runs.loc[k, "igd_plus"] = igd_plus(archives[study]["F"][k], ref, f_paper, ideal)
             runs.loc[k, "hv_beyond_union_nadir"] = hv_beyond_reference(archives[study]["F"][k], nadir, ideal)

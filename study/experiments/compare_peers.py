@@ -28,7 +28,10 @@ rank a trial with any value > 0 as infeasible. Such a trial is told as complete 
 the archive does not take it, it counts as an evaluation, and no trial is pruned or failed.
 
 Seeds: ``seed`` goes to the sampler (Optuna) or to the algorithm's generator (jMetalPy's
-``rng``, which it hands to its operators); the run records it. These libraries are imported
+``rng``, which it hands to its operators, and Python's and numpy's global generators, which
+jMetalPy 1.10 still draws from: seeded for the run, restored after it); the run records it.
+Open: jmetal-nsga2 is not yet reproducible (two runs of one seed part after the first
+generation, the initial population the same); the Optuna peers are. These libraries are imported
 here only (the ``compare`` extra, ``pip install .[compare]``), so ``make all`` needs none.
 """
 
@@ -137,7 +140,18 @@ def _run_jmetal(problem, seed: int, budget: int, recorder: _Recorder):
         termination_criterion=StoppingByEvaluations(max_evaluations=budget),
         population_evaluator=Batch(), rng=np.random.default_rng(seed),
     )  # fmt: skip
-    algorithm.run()
+    # jMetalPy 1.10 still draws from Python's and numpy's global generators in places its rng
+    # does not reach (the same seed gave different runs): seeded here, restored afterwards
+    import random
+
+    saved = random.getstate(), np.random.get_state()  # noqa: NPY002
+    random.seed(seed)
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        algorithm.run()
+    finally:
+        random.setstate(saved[0])
+        np.random.set_state(saved[1])  # noqa: NPY002
     return algorithm
 
 

@@ -143,25 +143,27 @@ def pairwise(runs: pd.DataFrame, defaults, indicators=tuple(BETTER), alpha: floa
 # ---------------------------------------------------------------- the engineering headline
 
 
-def union_nadir(archives, cap) -> np.ndarray:
-    """The reference point of ``hv_beyond_union_nadir``: the componentwise worst value of the
-    non-dominated designs of the union of all archives (every run of the study), capped at
-    ``cap`` (``[history] nadir``) so that one far-out design cannot blow the box up.
-    [mm, mm, mm, deg, deg] (5,)
+def union_nadir(archives, ideal, cap, margin: float = 0.1) -> np.ndarray:
+    """The reference point of ``hv_beyond_union_nadir``: the componentwise worst value (nadir)
+    of the non-dominated designs of the union of all archives (every run of the study), moved
+    ``margin`` of its distance from ``ideal`` further out (the usual 1.1 of a normalised
+    hypervolume: the designs that make the nadir have volume too, a hypervolume counts only
+    designs strictly better than its reference), and capped at ``cap`` (``[history] nadir``) so
+    that one far-out design cannot blow the box up. [mm, mm, mm, deg, deg] (5,)
 
-    Why this point: every design of the union's front is no worse than it, so every run whose
-    archive reaches that front has volume (in the engineering study few designs dominate
-    paper-x, and ``hv_beyond_paper`` is 0 for most runs); it is the same point for every
-    algorithm of the study. Its cost: it depends on the runs compared (as IGD+'s reference set).
+    Why this point: every design of the union's front dominates it, so every run whose archive
+    reaches that front has volume (in the engineering study few designs dominate paper-x, and
+    ``hv_beyond_paper`` is 0 for most runs); it is the same point for every algorithm of the
+    study. Its cost: it depends on the runs compared (as IGD+'s reference set does).
     """
     import moocore
 
     F = np.vstack([np.asarray(a, dtype=float).reshape(-1, 5) for a in archives] or [np.empty((0, 5))])
-    cap = np.asarray(cap, dtype=float)
+    cap, ideal = np.asarray(cap, dtype=float), np.asarray(ideal, dtype=float)
     if not len(F):
         return cap.copy()
-    front = F[moocore.is_nondominated(F)]
-    return np.minimum(front.max(axis=0), cap)
+    nadir = np.maximum(F[moocore.is_nondominated(F)].max(axis=0), ideal)
+    return np.minimum(nadir + margin * (nadir - ideal), cap)
 
 
 def hv_beyond_reference(F, reference, ideal) -> float:
@@ -235,3 +237,32 @@ def eaf_difference(a_points, a_sets, b_points, b_sets, n_runs: int) -> np.ndarra
     out = np.asarray(moocore.eafdiff(A, B, rectangles=True), dtype=float)
     out[:, -1] = out[:, -1] / n_runs
     return out
+
+
+# ---------------------------------------------------------------- anytime curves
+
+
+def anytime(history: pd.DataFrame, indicator: str = "hv_beyond_paper", n_points: int = 60) -> pd.DataFrame:
+    """Quality against evaluations over the seeds, per (study, algorithm): on a grid of
+    ``n_points`` evaluations up to the algorithm's largest, each run's last recorded value at or
+    before it (0 before its first record: the archive is empty), then the median and the
+    quartiles over the runs. Columns study, algorithm, evaluations, median, q25, q75, runs."""
+    rows = []
+    if not len(history) or indicator not in history:
+        return pd.DataFrame(columns=["study", "algorithm", "evaluations", "median", "q25", "q75", "runs"])
+    for (study, algorithm), g in history.groupby(["study", "algorithm"], sort=False):
+        grid = np.linspace(0, g["evaluations"].max(), n_points)
+        curves = []
+        for _, run in g.groupby("seed"):
+            run = run.sort_values("evaluations", kind="stable")
+            idx = np.searchsorted(run["evaluations"].to_numpy(), grid, side="right") - 1
+            values = run[indicator].to_numpy(dtype=float)
+            curves.append(np.where(idx >= 0, values[np.maximum(idx, 0)], 0.0))
+        c = np.array(curves)
+        q25, med, q75 = np.quantile(c, [0.25, 0.5, 0.75], axis=0)
+        rows += [
+            {"study": study, "algorithm": algorithm, "evaluations": e, "median": m, "q25": a, "q75": b,
+             "runs": len(c)}
+            for e, m, a, b in zip(grid, med, q25, q75)
+        ]  # fmt: skip
+    return pd.DataFrame(rows)
