@@ -196,6 +196,10 @@ def test_a_small_comparison(cfg, tmp_path):
     text = "\n".join(lines)
     assert "| lib-agemoea2 |" in text and "(tmp_path / 'figures')" not in text
     assert (tmp_path / "figures" / "compare_hv_paper.png").stat().st_size > 0
+    for name in ("compare_anytime_paper.png", "compare_eaf_paper.png", "compare_eafdiff_paper.png"):
+        assert (tmp_path / "figures" / name).stat().st_size > 0 and f"({name})" not in text
+        assert f"figures/{name}" in text
+    assert "p_Holm" in text and "| abl-no-de |" in text
 
 
 def test_a_default_run_records_its_archive_over_both_phases(cfg):
