@@ -49,3 +49,16 @@ def tiny_results(tmp_path_factory, cfg):
     s = SensitivitySettings(points=5, mc_samples=20, sobol_n=8, samples=90)
     run_sensitivity(named_design_deg("paper"), "paper", s, root, progress=False)
     return root
+
+
+@pytest.fixture(params=[0o022, 0o077], ids=["umask022", "umask077"])
+def umask(request):
+    """The process's umask set to 022 (files 0644: others may read) or 077 (0600) for one test,
+    restored after it; the value is that umask."""
+    import os
+
+    old = os.umask(request.param)
+    try:
+        yield request.param
+    finally:
+        os.umask(old)

@@ -189,3 +189,56 @@ def test_atomic_path_renames_on_success_and_leaves_nothing_on_failure(tmp_path):
     assert target.read_bytes() == b"whole" and sorted(p.name for p in target.parent.iterdir()) == ["fig.png"]
     path = write_parquet(pd.DataFrame({"a": [1]}), tmp_path / "r.parquet", {"seed": 3})
     assert read_meta(path) == {"seed": 3, "schema_version": SCHEMA_VERSION} and SCHEMA_VERSION == 2
+
+
+def _mode(path) -> int:
+    return path.stat().st_mode & 0o777
+
+
+@pytest.mark.parametrize("proc", [True, False], ids=["proc", "no-proc"])
+def test_the_umask_is_read_without_being_changed(umask, proc, monkeypatch, tmp_path):
+    """/proc/self/status where it is there, else os.umask set and restored; the same value."""
+    import os
+
+    from study.results import store
+    from study.results.store import current_umask, umask_mode
+
+    if not proc:
+        monkeypatch.setattr(store, "PROC_STATUS", str(tmp_path / "no-proc"))
+    elif not Path(store.PROC_STATUS).exists():
+        pytest.skip(f"{store.PROC_STATUS} is not on this system (the no-proc case covers it)")
+    assert current_umask() == umask and os.umask(umask) == umask  # read, and left as it was
+    assert umask_mode() == {0o022: 0o644, 0o077: 0o600}[umask]
+    assert umask_mode(0o777) == {0o022: 0o755, 0o077: 0o700}[umask]
+
+
+def test_files_get_the_mode_of_the_umask(umask, tmp_path):
+    """Every writer of the results and the report (Parquet, text, figures, the GIF, the
+    explorer's picture): 0644 under umask 022, readable by others; 0600 under 077. mkstemp's own
+    0600 is not kept."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    from study.app.explorer.screenshot import _write_atomically
+    from study.documents.markdown import save_figure
+    from study.results.store import atomic_path, write_parquet, write_text_atomic
+
+    written = [
+        write_parquet(pd.DataFrame({"a": [1]}), tmp_path / "front" / "front.parquet", {"seed": 3}),
+        write_text_atomic(tmp_path / "report.md", "# report\n"),
+        _write_atomically(tmp_path / "explorer.png", b"\x89PNG"),
+    ]
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    save_figure(fig, tmp_path / "figures" / "paper_path.png")  # and its SVG copy
+    written += [tmp_path / "figures" / "paper_path.png", tmp_path / "figures" / "paper_path.svg"]
+    with atomic_path(tmp_path / "figures" / "anim.gif") as tmp:  # the report's GIF (PillowWriter)
+        tmp.write_bytes(b"GIF89a")
+    written.append(tmp_path / "figures" / "anim.gif")
+    mode = {0o022: 0o644, 0o077: 0o600}[umask]
+    assert {p.name: oct(_mode(p)) for p in written} == {p.name: oct(mode) for p in written}
+    assert all(bool(_mode(p) & 0o044) == (umask == 0o022) for p in written)  # others read: 022 only
+    assert sorted(p.name for p in tmp_path.rglob(".*")) == []  # no temporary file left

@@ -291,6 +291,20 @@ def test_recommended_overwrites_a_previous_sheet(sheet, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["again", "data"]
 
 
+def test_the_sheet_has_the_mode_of_the_umask(umask, cfg, tmp_path):
+    """The sheet's folder and every file in it as the umask says: readable by others under 022
+    (0755, 0644), private under 077 (0700, 0600); mkdtemp's private folder is not kept."""
+    from study.documents.sheet import SHEET_FILES, Source, write_sheet
+
+    out = tmp_path / "sheet"
+    write_sheet(named_design_deg("paper"), Source("paper"), cfg, SheetSettings(tolerance_samples=50), out)
+    folder, file = {0o022: (0o755, 0o644), 0o077: (0o700, 0o600)}[umask]
+    assert oct(out.stat().st_mode & 0o777) == oct(folder)
+    modes = {n: oct((out / n).stat().st_mode & 0o777) for n in SHEET_FILES}
+    assert modes == {n: oct(file) for n in SHEET_FILES}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sheet"]
+
+
 def test_masses_and_loads_where_the_model_has_them(sheet, cfg):
     """Without a mass model the sheet says so; with one (study.model.dynamics) it shows the
     model's masses and peak loads of the design as made."""

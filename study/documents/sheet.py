@@ -45,7 +45,7 @@ from study.model.metrics import Evaluation, evaluate, failure
 from study.model.records import VERDICTS, columns, stage_windows_deg
 from study.model.units import DESIGN_COLUMNS, from_core, to_core
 from study.results.layout import check_output_dir
-from study.results.store import strict_json
+from study.results.store import strict_json, umask_mode
 
 #: every file the sheet writes; a folder holding anything else is never overwritten
 SHEET_FILES = ("mechanism.dxf", "mechanism.svg", "sheet.md", "sheet.html", "sheet.json", "path.png",
@@ -692,9 +692,7 @@ def write_sheet(
     d = compute_sheet(x_deg, source, cfg, s)  # InputError here leaves nothing behind
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp."))
-    umask = os.umask(0)
-    os.umask(umask)
-    tmp.chmod(0o777 & ~umask)  # mkdtemp's folder is private; the sheet's is an ordinary one
+    tmp.chmod(umask_mode(0o777))  # mkdtemp's folder is private; the sheet's is an ordinary one
     try:
         doc = mechanism_dxf(d.skeleton)
         doc.saveas(tmp / "mechanism.dxf")

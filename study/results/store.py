@@ -1,7 +1,9 @@
 """Atomic file writing and the study metadata in Parquet files (the shell's I/O helpers).
 
 Every product is written to a unique temporary file beside its target, flushed to disk and
-renamed: whole or not at all, and two writers never share a temporary name.
+renamed: whole or not at all, and two writers never share a temporary name. The file gets the
+mode the user's umask gives a new file (0644 under umask 022), as ``open`` would, not the
+private 0600 of the temporary file.
 """
 
 from __future__ import annotations
@@ -28,6 +30,29 @@ META_KEY = b"study"
 #: version of the layout of result files; written into every result's study metadata.
 #: 2: study metadata carries ``schema_version`` (files without it are version 1).
 SCHEMA_VERSION = 2
+#: where Linux tells a process its umask (``Umask:``, Linux 4.7+)
+PROC_STATUS = "/proc/self/status"
+
+
+def current_umask() -> int:
+    """The process's umask, read without changing it where the system tells it (Linux 4.7+:
+    ``Umask:`` in /proc/self/status), so that no other thread ever sees a umask of 0; elsewhere
+    set and restored at once with ``os.umask``."""
+    try:
+        with open(PROC_STATUS, encoding="ascii", errors="replace") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def umask_mode(base: int = 0o666) -> int:
+    """The mode a file (``base`` 0o666) or folder (0o777) created now gets from the umask."""
+    return base & ~current_umask()
 
 
 @contextmanager
@@ -35,8 +60,8 @@ def atomic_path(path: Path) -> Iterator[Path]:
     """A unique temporary path beside ``path`` to write to; renamed onto ``path`` on success.
 
     The temporary file keeps the target's suffix (so writers that infer a format from it, such
-    as matplotlib or Pillow, still do), is flushed to disk before the rename, and is removed
-    when the block raises.
+    as matplotlib or Pillow, still do), is given the mode of the umask (``mkstemp`` makes it
+    0600) and flushed to disk before the rename, and is removed when the block raises.
 
     Parameters
     ----------
@@ -55,6 +80,7 @@ def atomic_path(path: Path) -> Iterator[Path]:
     tmp = Path(name)
     try:
         yield tmp
+        os.chmod(tmp, umask_mode())
         _fsync(tmp)
         os.replace(tmp, path)
     except BaseException:

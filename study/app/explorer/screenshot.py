@@ -220,11 +220,10 @@ def _render(driver, url: str, view: str, first: str, timeout: float) -> bytes:
 
 
 def _write_atomically(path: Path, data: bytes) -> Path:
-    """Write ``data`` to a temporary file beside ``path``, then rename it to ``path``."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
+    """Write ``data`` to a unique temporary file beside ``path``, then rename it to ``path``
+    (:func:`study.results.store.atomic_path`: the umask's mode, nothing half-written)."""
+    from study.results.store import atomic_path
+
+    with atomic_path(path) as tmp:
         tmp.write_bytes(data)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
     return path
