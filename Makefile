@@ -53,15 +53,15 @@ venv: $(STAMP) ## create the virtual environment and install the package
 
 dev: $(DEV) ## the same, with the tools of the tests, the lint and the docs site
 
-# Debian's Chromium and its driver, for the explorer's browser tests and its pictures: installed
-# from apt where missing (as root). An order-only prerequisite: it never makes a file out of date.
-chromium: ## install Debian's chromium and chromium-driver where missing (apt-get, as root)
-	@if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then \
-		echo "installing chromium and chromium-driver (Debian) for the explorer in a headless browser"; \
-		apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium chromium-driver; \
-	fi
+# Debian's Chromium and its driver, for the explorer's browser tests and its pictures
+# (tools/chromium.sh): installed from apt where missing, as root. Where it cannot be (not root, no
+# apt-get) one line says the browser tests will be skipped and how to enable them, and `make test`
+# goes on; under CI=true a missing browser is a failure. An order-only prerequisite: it never
+# makes a file out of date.
+chromium: ## install Debian's chromium and chromium-driver where missing (apt-get, as root; else the browser tests skip)
+	@bash tools/chromium.sh
 
-test: $(DEV) | chromium ## run the whole test suite (installs Chromium for the browser tests if missing)
+test: $(DEV) | chromium ## run the whole test suite (Chromium installed for the browser tests where it can be)
 	$(PY) -m pytest
 
 test-fast: $(DEV) ## run the tests not marked slow
@@ -138,27 +138,30 @@ bench: data/bench/bench.md ## designs per second of kernel, reference and loop; 
 $(COMPARE): $(STAMP) $(CORE) $(DATA) data/study.toml
 	$(PY) -m study compare --no-progress
 
-compare: $(COMPARE) ## every algorithm on an equal budget, 5 seeds: data/compare (see README for the time)
+compare: $(COMPARE) ## every algorithm on an equal budget, 5 seeds: data/compare (its time: docs/decisions.md, "The comparison's budgets")
 
 EXPLORE_ARGS ?=
 explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS="--port N --data DIR")
 	$(PY) -c "import dash, plotly" 2>/dev/null || $(UV_INSTALL) -e ".[explore]"
 	$(PY) -m study explore $(EXPLORE_ARGS)
 
-# Pictures of the explorer for the manual, made in headless Chromium (never captured by hand)
+# Pictures of the explorer for the manual, made in headless Chromium (never captured by hand).
+# docs/images/explorer.png, the one the README and the docs show, is committed (a fresh clone
+# shows it; `make docs` needs no browser): `make screenshots` makes it again, then commit it.
+# explorer-front.png (the front view, after the campaign) is shown nowhere and not committed.
+# --config given as the relative path, so the picture's header names no folder of this machine.
 EXPLORER := $(CORE) $(wildcard study/app/explorer/assets/*) $(DATA) data/study.toml
 docs/images/explorer.png: $(DEV) $(EXPLORER) | chromium
-	$(PY) -m study explore --screenshot $@
+	$(PY) -m study explore --config data/study.toml --screenshot $@
 
 docs/images/explorer-front.png: $(DEV) $(PARETO) $(EXPLORER) | chromium
-	$(PY) -m study explore --view front --screenshot $@
+	$(PY) -m study explore --config data/study.toml --view front --screenshot $@
 
-screenshots: docs/images/explorer.png docs/images/explorer-front.png ## docs/images/explorer.png (design view of paper-x) and explorer-front.png (runs pareto first)
+screenshots: docs/images/explorer.png docs/images/explorer-front.png ## docs/images/explorer.png (design view of paper-x, committed) and explorer-front.png (runs pareto first)
 
-# The documentation site: docs/*.md, the API reference from the docstrings, the explorer's picture
-# (docs/images/explorer.png, made by its rule above, not committed). --strict: a broken link or
-# a docstring warning fails the build.
-docs: docs/images/explorer.png $(DEV) ## the documentation site in site/ (mkdocs build --strict)
+# The documentation site: docs/*.md, the API reference from the docstrings, the explorer's
+# committed picture. --strict: a broken link or a docstring warning fails the build.
+docs: $(DEV) ## the documentation site in site/ (mkdocs build --strict)
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site
 
 clean: ## remove generated results (keeps the virtual environment)

@@ -62,3 +62,61 @@ def umask(request):
         yield request.param
     finally:
         os.umask(old)
+
+
+# --- the explorer's browser tests (tests/test_explore.py) ---------------------------------------
+
+
+def under_ci() -> bool:
+    """CI set and not "", "0" or "false" (as tools/chromium.sh reads it)."""
+    import os
+
+    return os.environ.get("CI", "") not in ("", "0", "false")
+
+
+def browser_missing() -> str | None:
+    """Why the browser tests cannot run here (Chromium or its driver not found), with how to
+    enable them; None where both are there."""
+    from study.app.explorer.screenshot import missing_browser
+
+    missing = missing_browser()
+    if not missing:
+        return None
+    return (
+        f"the explorer's browser tests need {' and '.join(map(str, missing))}: install chromium and"
+        " chromedriver there (Debian: apt-get install chromium chromium-driver), or run `make test`"
+        " as root with apt-get"
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    """Without Chromium the browser tests (those that use the ``browser`` fixture) are skipped as
+    collected, so pytest -ra reports them in one line with the reason; under CI they are not, and
+    the fixture fails them."""
+    tests = [item for item in items if "browser" in getattr(item, "fixturenames", ())]
+    reason = browser_missing() if tests and not under_ci() else None
+    if reason:
+        for item in tests:
+            item.add_marker(pytest.mark.skip(reason=reason))
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    """A headless Chromium driven by Selenium (window 1500x1200), its downloads folder as
+    ``driver.downloads``; one per test module. Chromium missing: a failure under CI (a skip
+    otherwise, made at collection above)."""
+    import os
+
+    reason = browser_missing()
+    if reason:
+        if under_ci():
+            pytest.fail(f"CI={os.environ['CI']}: {reason}")
+        pytest.skip(reason)
+    from study.app.explorer.screenshot import chromium_driver
+
+    downloads = tmp_path_factory.mktemp("downloads")
+    driver = chromium_driver(tmp_path_factory.mktemp("chromium-profile"), (1500, 1200), downloads)
+    driver.set_script_timeout(30)
+    driver.downloads = downloads  # where the page's downloads land
+    yield driver
+    driver.quit()

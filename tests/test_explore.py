@@ -2,15 +2,16 @@
 
 The browser tests start one server per module on a free loopback port and drive Chromium from
 Debian's packages through Selenium, with /usr/bin/chromedriver given explicitly (Selenium
-Manager never downloads anything). Without Chromium they skip on a developer's machine and fail
-in CI (CI=true): `make test` installs it.
+Manager never downloads anything). Without Chromium they skip, all with one reason line, on a
+developer's machine and fail in CI (CI=true): `make test` installs it where it can (as root, with
+apt-get; tools/chromium.sh), and says so where it cannot. The ``browser`` fixture and that skip
+are in tests/conftest.py.
 """
 
 from __future__ import annotations
 
 import json
 import operator
-import os
 import statistics
 import tomllib
 from pathlib import Path
@@ -34,7 +35,6 @@ from study.app.explorer.design import (
     x_option,
 )
 from study.app.explorer.fronts import brushed, explorer_fronts, front_subset, update_brush
-from study.app.explorer.screenshot import missing_browser
 from study.errors import InputError
 from study.figures import web as wf
 from study.inputs.designs import bounds_deg, named_design_deg, parse_design_deg
@@ -276,25 +276,6 @@ def server(front_root):
     s = Server(build_app(ExplorerSettings(data=front_root)), port=0).start()
     yield s
     s.stop()
-
-
-@pytest.fixture(scope="module")
-def browser(tmp_path_factory):
-    missing = missing_browser()
-    if missing:
-        need = " and ".join(map(str, missing))
-        msg = f"browser tests need {need} (apt-get install chromium chromium-driver)"
-        if os.environ.get("CI"):
-            pytest.fail(msg)
-        pytest.skip(msg)
-    from study.app.explorer.screenshot import chromium_driver
-
-    downloads = tmp_path_factory.mktemp("downloads")
-    driver = chromium_driver(tmp_path_factory.mktemp("chromium-profile"), (1500, 1200), downloads)
-    driver.set_script_timeout(30)
-    driver.downloads = downloads  # where the page's downloads land
-    yield driver
-    driver.quit()
 
 
 def _wait(driver, cond, timeout: float = 20.0, what: str = "the page"):
@@ -794,7 +775,13 @@ def _not_blank(path: Path) -> None:
     assert len(np.unique((img * 255).astype(np.uint8).reshape(-1, 3), axis=0)) > 200
 
 
-@pytest.mark.parametrize("view", ["design", "front"])
+@pytest.fixture(params=["design", "front"])
+def view(request):
+    """The views of the picture (a fixture's params, not a parametrize mark: without Chromium the
+    browser tests' skips then fold into the one line of tests/conftest.py)."""
+    return request.param
+
+
 def test_screenshot_command_writes_a_png_of_the_view(browser, front_root, tmp_path, capsys, view):
     """`python -m study explore --screenshot FILE`: a PNG of the requested size, of a rendered page,
     its folder created, no temporary file left; --view front shows the front view."""
