@@ -12,10 +12,8 @@ import pkgutil
 import re
 import shlex
 import shutil
-import struct
 import subprocess
 import sys
-import zlib
 from pathlib import Path
 
 import pytest
@@ -25,28 +23,10 @@ import study
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 TINY = Path(__file__).with_name("tiny_study.toml")
-SCREENSHOT = Path("images") / "explorer.png"  # made by `make screenshots`, not committed
 PAGES = [ROOT / "README.md", *sorted(DOCS.glob("*.md"))]
 
 
 # --- the site --------------------------------------------------------------------------------
-
-
-def _png(path: Path, width: int = 8, height: int = 8) -> None:
-    """A grey placeholder PNG (stands in for the screenshot a test build has not taken)."""
-
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
-
-    raw = b"".join(b"\x00" + b"\x80" * width for _ in range(height))
-    header = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(
-        b"\x89PNG\r\n\x1a\n"
-        + chunk(b"IHDR", header)
-        + chunk(b"IDAT", zlib.compress(raw))
-        + chunk(b"IEND", b"")
-    )
 
 
 def _mkdocs() -> str:
@@ -58,12 +38,10 @@ def _mkdocs() -> str:
 
 def test_the_site_builds_with_strict(tmp_path):
     """A broken link, a missing page in the nav or a docstring warning fails the build. Built from
-    a copy of docs/ and mkdocs.yml, with a placeholder for the screenshot where it is missing."""
+    a copy of docs/ and mkdocs.yml (the explorer's picture is committed: no placeholder)."""
     work = tmp_path / "work"
     shutil.copytree(DOCS, work / "docs")
     shutil.copy(ROOT / "mkdocs.yml", work / "mkdocs.yml")
-    if not (work / "docs" / SCREENSHOT).exists():
-        _png(work / "docs" / SCREENSHOT)
     env = {**os.environ, "NO_MKDOCS_2_WARNING": "1", "PYTHONPATH": str(ROOT)}
     site = tmp_path / "site"
     p = subprocess.run(
@@ -97,6 +75,103 @@ def test_every_public_module_has_an_api_page_and_every_page_a_module():
     nav = (ROOT / "mkdocs.yml").read_text()
     missing = [name for name in pages if f"api/{name}.md" not in nav]
     assert missing == [], "API pages left out of the nav of mkdocs.yml"
+
+
+# --- pictures and links ----------------------------------------------------------------------
+
+#: Markdown images and links ``[text](target "title")`` (the text may span lines and hold one
+#: level of brackets), HTML ``src=`` / ``href=``, and reference definitions ``[label]: target``
+MD_LINK = re.compile(r"!?\[(?:[^\[\]]|\[[^\[\]]*\])*\]\(\s*<?([^\s()<>]+)>?(?:\s+\"[^\"]*\")?\s*\)")
+HTML_LINK = re.compile(r"""<(?:img|a|source)\b[^>]*?\b(?:src|href)\s*=\s*["']([^"']+)["']""", re.I)
+REF_LINK = re.compile(r"^ {0,3}\[[^\]]+\]:\s*<?(\S+?)>?(?:\s|$)", re.M)
+
+
+def prose(text: str) -> str:
+    """A Markdown page without its code: fenced blocks and inline code spans (which may span
+    lines), where a bracket is code, not a link."""
+    text = re.sub(r"^ {0,3}(```|~~~).*?^ {0,3}\1[ \t]*$", "", text, flags=re.M | re.S)
+    return re.sub(r"(`+).+?\1", "", text, flags=re.S)
+
+
+def local_targets(page: Path) -> list[str]:
+    """The targets of a page's images and links that should be files of the repository: not
+    http(s), mail or other schemes, not a bare #anchor; the #fragment and ?query dropped."""
+    text = prose(page.read_text())
+    found = [m for pattern in (MD_LINK, HTML_LINK, REF_LINK) for m in pattern.findall(text)]
+    out = []
+    for target in found:
+        if target.startswith("#") or re.match(r"^[a-zA-Z][a-zA-Z0-9+.-]*:", target):
+            continue
+        path = re.split(r"[#?]", target, maxsplit=1)[0]
+        if path:
+            out.append(path)
+    return out
+
+
+def test_prose_and_targets_find_what_a_page_links(tmp_path):
+    """The parser itself: a picture whose text spans lines, links with a title, an anchor or a
+    scheme, HTML, a reference definition; code is not a link."""
+    page = tmp_path / "page.md"
+    page.write_text(
+        '![a picture\nover two lines](images/a.png) and [b](b.md#part "title") [c](#only) '
+        '[d](https://example.org/x.md) <img src="c.svg"> [e [f]](sub/e.md)\n'
+        "`[not](code.md)` and\n```sh\necho [no](fence.md)\n```\n[ref]: ref.md\n"
+    )
+    assert local_targets(page) == ["images/a.png", "b.md", "sub/e.md", "c.svg", "ref.md"]
+
+
+def _ignored(paths: list[Path]) -> set[Path]:
+    """Those of ``paths`` that git ignores (a generated file: not on a fresh clone)."""
+    git = shutil.which("git")
+    assert git, "git is needed to tell committed files from generated ones"
+    p = subprocess.run(
+        [git, "check-ignore", "--no-index", "--stdin"],
+        cwd=ROOT,
+        input="\n".join(str(x.relative_to(ROOT)) for x in paths),
+        capture_output=True,
+        text=True,
+    )
+    assert p.returncode in (0, 1), p.stderr  # 1: none ignored
+    return {ROOT / line for line in p.stdout.splitlines()}
+
+
+def test_every_picture_and_link_of_the_pages_is_a_file_of_the_repository():
+    """Every image and relative link of README.md and docs/ (resolved from the page's folder, as
+    GitHub and MkDocs do) names a file or folder inside the repository that git does not ignore,
+    so it is there on a fresh clone; a generated output (reports/, data/pareto ...) is named as
+    code, never linked."""
+    pages = [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]
+    links = {(page, (page.parent / t).resolve()) for page in pages for t in local_targets(page)}
+    assert (ROOT / "README.md", DOCS / "images" / "explorer.png") in links  # the parser finds them
+    outside = sorted(f"{p.relative_to(ROOT)} -> {t}" for p, t in links if not t.is_relative_to(ROOT))
+    assert outside == [], "links out of the repository"
+    missing = sorted(f"{p.relative_to(ROOT)} -> {t.relative_to(ROOT)}" for p, t in links if not t.exists())
+    assert missing == [], "links to no file"
+    ignored = _ignored(sorted({t for _, t in links}))
+    generated = sorted(f"{p.relative_to(ROOT)} -> {t.relative_to(ROOT)}" for p, t in links if t in ignored)
+    assert generated == [], "links to generated (git-ignored) files: not on a fresh clone"
+
+
+def test_every_section_and_key_of_the_configuration_is_documented():
+    """docs/configuration.md has a section for each table of data/study.toml (its heading names
+    it) and names each key in it, sub-tables such as [compare.engineering] too."""
+    import tomllib
+
+    parts = re.split(r"^## ", (DOCS / "configuration.md").read_text(), flags=re.M)[1:]
+    packaged = tomllib.loads((ROOT / "data" / "study.toml").read_text())
+    missing = []
+    for section, table in packaged.items():
+        part = next((p for p in parts if f"`[{section}]`" in p.splitlines()[0]), None)
+        if part is None:
+            missing.append(f"[{section}]")
+            continue
+        for key, value in table.items():
+            if isinstance(value, dict):
+                missing += [f"[{section}.{key}]"] if f"[{section}.{key}]" not in part else []
+                missing += [f"[{section}.{key}] {k}" for k in value if k not in part]
+            elif f"`{key}`" not in part:
+                missing.append(f"[{section}] {key}")
+    assert missing == [], "sections and keys of data/study.toml not in docs/configuration.md"
 
 
 # --- the examples ----------------------------------------------------------------------------
