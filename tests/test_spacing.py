@@ -425,3 +425,64 @@ def test_the_spacing_study_hash_follows_what_the_study_uses(cfg):
     assert changed("spacing", spacings_mm=[250.0, 300.0]) != h
     assert changed("acceptance", hole_width_max_mm=2.0) != h
     assert spacing_study_hash(cfg, {**s, "n_gen": 3}) != h
+
+
+# ---------------------------------------------------------------- which adjustment buys the range
+
+
+def test_the_widest_interval_is_served_at_every_checked_spacing_with_its_settings():
+    """Issue 27 item 2: the design a reach search returns is accepted at every spacing of its
+    interval (every check_step_mm) with the setting it stores, its path in place there; checked
+    again from the stored columns, the positions by the independent model."""
+    from study.experiments.spacing import ReachSettings, check_grid, setting_column, widest_interval
+    from study.model.units import DESIGN_COLUMNS
+    from study.search.retune import Adjustment, evaluate_at, position_of
+
+    adj = Adjustment(("gamma_deg", "theta1_deg", "l1_mm"))
+    x0 = to_core(named_design_deg("paper-x"))
+    r = widest_interval(CFG, adj, ReachSettings(pop_size=8, n_gen=25), start=x0[None, :])
+    assert r["rows"] is not None, "the search found no design even at the configured spacing"
+    lo, hi = r["served_min_mm"], r["served_max_mm"]
+    assert lo <= 300.0 <= hi and r["served_width_mm"] == hi - lo and r["evaluations"] > 0
+    row = r["rows"].iloc[0]
+    x = to_core(row[list(DESIGN_COLUMNS)].to_numpy(dtype=float))
+    own = position_of(CFG, x[None, :])[0]
+    for s in check_grid(lo, hi, CFG["spacing"]["check_step_mm"]):
+        set_deg = row[list(DESIGN_COLUMNS)].to_numpy(dtype=float)
+        for name in adj.names:
+            set_deg[DESIGN_COLUMNS.index(name)] = row[setting_column(name, s)]
+        xs = to_core(set_deg)
+        at = evaluate_at(CFG.at_spacing(s), xs[None, :], own)
+        assert np.all(at.G <= 0), s
+        d = ref.on_frame(xs) - ref.on_frame(x)
+        assert np.hypot(d[0], d[1]) <= 5.0 + 1e-3 and abs(d[3]) <= 20.0 + 1e-3, s
+    for side in ("below", "above"):  # each closed side says what stopped it, or the search range
+        assert r[f"stopped_{side}"] or (side == "below" and lo <= 100.0) or (side == "above" and hi >= 600.0)
+
+
+def test_check_grid_includes_both_ends():
+    from study.experiments.spacing import check_grid
+
+    np.testing.assert_array_equal(check_grid(200.0, 300.0, 10.0), np.arange(200.0, 300.1, 10.0))
+    np.testing.assert_array_equal(check_grid(300.0, 300.0, 10.0), [300.0])
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("adjustment_sets = []", "adjustment_sets"),
+        ('adjustment_sets = [["nope"]]', "adjustment_sets"),
+        ('adjustment_sets = [["gamma_deg", "gamma_deg"]]', "adjustment_sets"),
+        ("adjustment_sets = [[]]", "adjustment_sets"),
+        ("check_step_mm = 0", "check_step_mm"),
+        ("check_step_mm = -10.0", "check_step_mm"),
+    ],
+)
+def test_bad_adjustment_input_gets_one_message(tmp_path, text, needle):
+    from study.errors import InputError
+
+    f = tmp_path / "bad.toml"
+    f.write_text(f"[spacing]\n{text}\n")
+    with pytest.raises(InputError, match=needle) as e:
+        load_config(f)
+    assert len(str(e.value).splitlines()) == 1

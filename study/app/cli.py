@@ -333,13 +333,13 @@ def cmd_choose(args) -> int:
 
 
 def _print_recommendation(layout, cfg) -> int:
-    """The recommendation (``study.results.decide.recommend_over_studies``, as the campaign
-    writes ``ROOT/recommended.parquet``) over the global fronts of ``[campaign] studies``."""
-    from study.results.decide import recommend_over_studies
+    """The recommendation as made (``study.experiments.manufacture.made_recommendation``, as the
+    campaign writes ``ROOT/recommended.parquet``) over the global fronts of ``[campaign] studies``."""
+    from study.experiments.manufacture import made_recommendation
 
     studies = cfg.campaign_studies
     fronts = layout.study_fronts(studies)
-    rec = recommend_over_studies(fronts, cfg)
+    rec = made_recommendation(fronts, cfg)
     n = sum(len(f) for f in fronts.values())
     print(f"the recommendation, from the global Pareto fronts of the {' and '.join(studies)} studies"
           f" ({n} designs); {rec['reason']}")  # fmt: skip

@@ -167,7 +167,40 @@ def section(res, fig_dir: Path, root: Path) -> list[str]:
     md += _adjusted(study_front, folder, cfg, grid)
     md += ["", "(Fixed: over the accepted designs of every study's global front. With the adjustment:"
            " the multi-spacing study's global front, `make spacing`.)", ""]  # fmt: skip
+    md += _reach(folder, cfg)
     return md
+
+
+def _reach(folder, cfg) -> list[str]:
+    """Which adjustment buys the range (issue 27 item 2): per adjustment set of ``[spacing]
+    adjustment_sets`` the widest interval one mechanism serves, what stops it, what it costs,
+    from the multi-spacing study's ``reach/reach.parquet``."""
+    step = cfg["spacing"]["check_step_mm"]
+    head = ["### Which adjustment buys the range", ""]
+    if not folder.reach.exists():
+        return [*head, "Not yet searched: `make spacing`, then `make report`.", ""]
+    r = pd.read_parquet(folder.reach)
+    rows = []
+    for _, a in r.iterrows():
+        served = "none" if a["served_min_mm"] != a["served_min_mm"] else (
+            f"{a['served_min_mm']:g}..{a['served_max_mm']:g}")  # fmt: skip
+        cost = "" if served == "none" else (f"{_f(a)}; drive {a['drive_torque_peak_N_m']:.2f} N m")
+        rows.append({"adjustment": a["adjustment"].replace("+", ", "), "served [mm]": served,
+                     "stopped below by": a["stopped_below"] or "-",
+                     "stopped above by": a["stopped_above"] or "-",
+                     "its design at the configured spacing": cost or "-",
+                     "evaluations": f"{int(a['evaluations']):,}"})  # fmt: skip
+    any_range = bool(r["serves_200_to_300"].any())
+    answer = (f"{', '.join(r.loc[r['serves_200_to_300'], 'adjustment'])} serves 200..300 mm" if any_range
+              else "no adjustment set serves 200..300 mm")  # fmt: skip
+    return [*head,
+            "For each adjustment a workshop can build (`[spacing] adjustment_sets`), a search aimed at"
+            " it grows the interval of spacings one mechanism serves (every criterion and the path in"
+            f" place at each spacing, checked every {step:g} mm; one setting per spacing), below the"
+            " configured spacing first, then above, each step a multi-spacing DE started from the step"
+            f" before (seed {int(r['seed'].iloc[0])}). **Answer: {answer}.** What stops each side is the"
+            " least violating design's worst criterion at the first spacing it fails.", "",
+            _table(pd.DataFrame(rows)), ""]  # fmt: skip
 
 
 def _paper_range(cfg) -> str:

@@ -27,13 +27,25 @@ import pandas as pd
 
 from study.inputs.config import Config, spacing_study_hash
 from study.model.metrics import constraint_names
+from study.model.records import F_COLS
 from study.model.units import DESIGN_COLUMNS, from_core
 from study.results.layout import Layout
 from study.results.rows import design_frame
 from study.results.store import UnreadableResult, read_meta, versions, write_parquet
-from study.search.hybrid import de_phase, hybrid_directions
+from study.search.hybrid import de_phase, everywhere_directions, hybrid_directions
 from study.search.problem import Archive, nondominated, paper_objectives
 from study.search.retune import PLACEMENT, Adjustment, SpacingProblem, retune, violation
+
+
+@dataclass(frozen=True)
+class ReachSettings:
+    """Budget of the search for the widest interval of spacings one mechanism serves (issue 27
+    item 2), per adjustment set and expansion step (every search seeded)."""
+
+    seed: int = 1  #: one search per adjustment set, its generator seeded by this
+    pop_size: int = 16  #: DE population per direction
+    n_gen: int = 60  #: DE generations of each expansion step
+    directions: int = 1  #: Das-Dennis partitions of its directions in 5-D (1: 5 directions)
 
 
 @dataclass(frozen=True)
@@ -46,6 +58,8 @@ class SpacingSettings:
     retune_pop_size: int = 24  #: DE population of one re-tuning
     retune_n_gen: int = 40  #: its generations
     pressed: float = 0.01  #: within this share of a bound's range, a design presses it [-]
+    #: the search for the widest interval each adjustment set serves; None: not run
+    reach: ReachSettings | None = ReachSettings()
 
 
 def spacing_label(s: float) -> str:
@@ -211,6 +225,13 @@ def write_spacing_study(cfg: Config, root, s: SpacingSettings = SpacingSettings(
     write_parquet(closest, folder.closest, meta)
     every = int(front["accepted_at_every_spacing"].sum()) if len(front) else 0
     counts = {"runs": len(s.seeds), "archive": len(runs), "front": len(front), "accepted_everywhere": every}
+    if s.reach is not None:  # before the front: a front written means the study is whole
+        reach = run_reach_study(cfg, s.reach)
+        sets = [list(a) for a in cfg["spacing"]["adjustment_sets"]]
+        write_parquet(reach, folder.reach, {**meta, "check_step_mm": float(cfg["spacing"]["check_step_mm"]),
+                                            "adjustment_sets": sets})  # fmt: skip
+        counts["reach"] = {r["adjustment"]: [r["served_min_mm"], r["served_max_mm"]]
+                           for _, r in reach.iterrows()}  # fmt: skip
     write_parquet(front, folder.front, {**meta, "counts": counts})
     return counts
 
@@ -233,6 +254,141 @@ def ensure_spacing_study(cfg: Config, root, s: SpacingSettings = SpacingSettings
 
 def summary_line(counts: dict, root) -> str:
     """One line on the stored multi-spacing study, from the counts of its front's metadata."""
+    reach = "".join(f"; {name} serves {lo:g}..{hi:g} mm" if lo == lo else f"; {name} serves none"
+                    for name, (lo, hi) in counts.get("reach", {}).items())  # fmt: skip
     return (f"spacing study: {counts['runs']} runs, {counts['archive']} archived designs, global front"
-            f" {counts['front']}, accepted at every spacing {counts['accepted_everywhere']};"
+            f" {counts['front']}, accepted at every spacing {counts['accepted_everywhere']}{reach};"
             f" in {Layout(root).study('spacing').root}")  # fmt: skip
+
+
+# ---------------------------------------------------------------- which adjustment buys the range
+
+
+def set_label(names) -> str:
+    """An adjustment set as results name it: ("gamma_deg", "theta1_deg") -> "gamma_deg+theta1_deg"."""
+    return "+".join(names)
+
+
+def check_grid(lo: float, hi: float, step: float) -> np.ndarray:
+    """The spacings checked from lo to hi every step, both ends included. [mm]"""
+    return lo + step * np.arange(int(round((hi - lo) / step)) + 1)
+
+
+def _warm(problem: SpacingProblem, feasible: np.ndarray, old: SpacingProblem | None, shape, rng):
+    """Start populations (D, P, n_var): the previous step's feasible designs (their setting at a
+    new spacing taken from the nearest spacing it served), cycled, every copy after the first
+    perturbed by 1 % of each variable's range; uniform random designs where there are none."""
+    D, P = shape
+    lb, ub = problem.xl, problem.xu
+    if old is None or not len(feasible):
+        return lb + rng.random((D, P, problem.n_var)) * (ub - lb)
+    k = len(problem.adjustment.names)
+    served = np.array((problem.cfg.mechanism.spacing, *old.others))
+    z = np.empty((len(feasible), problem.n_var))
+    z[:, :14] = feasible[:, :14]
+    for j, s in enumerate(problem.others):
+        near = int(np.argmin(np.abs(served - s)))
+        z[:, 14 + j * k : 14 + (j + 1) * k] = (feasible[:, problem.adjustment.index] if near == 0 else
+                                               feasible[:, 14 + (near - 1) * k : 14 + near * k])  # fmt: skip
+    start = z[np.arange(D * P) % len(z)]
+    noise = rng.normal(0.0, 0.01, start.shape) * (ub - lb)
+    noise[: len(z)] = 0.0
+    return np.clip(start + noise, lb, ub).reshape(D, P, problem.n_var)
+
+
+def _stop(problem: SpacingProblem, z: np.ndarray) -> str:
+    """What stops a multi-spacing search: its least violating design's worst criterion at the
+    first spacing it is not accepted at, the violation there and the bounds it presses."""
+    row = spacing_rows(problem, z[None, :]).iloc[0]
+    labs = [spacing_label(round(sp, 6)) for sp in (problem.cfg.mechanism.spacing, *problem.others)]
+    lab = next((b for b in labs if not row[f"accepted_at_{b}"]), labs[0])
+    pressed = _pressed(z, problem, SpacingSettings().pressed) or "no bound"
+    return f"{row[f'worst_at_{lab}']} at {lab} mm (violation {row[f'violation_at_{lab}']:.3f}; presses {pressed})"  # noqa: E501
+
+
+def widest_interval(
+    cfg: Config, adjustment: Adjustment, s: ReachSettings = ReachSettings(), start: np.ndarray | None = None
+) -> dict:
+    """The widest connected interval of spacings around the configured one that one mechanism
+    serves with ``adjustment`` (one setting per spacing, the path kept in place, every criterion),
+    checked every ``[spacing] check_step_mm`` within ``kernel_spacing.SPACING_SEARCH_MM``.
+
+    The search grows the interval one step at a time, below first (growers plant rapeseed at
+    200..300 mm, below the paper's 300), then above, in turn: at each step a multi-spacing DE
+    (``hybrid.de_phase`` along Das-Dennis directions, the least violating design kept) on the
+    grid of the wider interval, started from the feasible designs of the step before (random
+    designs at the first step, the configured spacing alone). An interval is served when the
+    search finds a design accepted at every spacing of its grid; a side that fails is closed
+    (a wider interval only adds constraints). Returns the interval, the design that serves it
+    with the smallest ASF to the goals at the configured spacing (``rows``: its stored columns,
+    ``spacing_rows``), what stops each side (:func:`_stop`) and the evaluations. ``start``
+    (N, 14) [mm, rad], optional: designs the first step starts from instead of random ones."""
+    from study.model.kernel_spacing import SPACING_SEARCH_MM
+    from study.search.retune import asf
+
+    s0, step = float(cfg.mechanism.spacing), float(cfg["spacing"]["check_step_mm"])
+    h = cfg["hybrid"]
+    W = everywhere_directions({"hybrid": {**h, "everywhere_partitions": s.directions}})
+    rng = np.random.default_rng(s.seed)
+    evaluations = 0
+
+    def attempt(a: float, b: float, feasible, old):
+        nonlocal evaluations
+        problem = SpacingProblem(cfg, adjustment, check_grid(a, b, step))
+        tracked = _Tracked(problem)
+        start = _warm(problem, feasible, old, (len(W), s.pop_size), rng)
+        de_phase(tracked, start, W * np.asarray(h["scales"], dtype=float), s.n_gen, rng, least_violating=True)
+        evaluations += problem.n_evals
+        return problem, tracked
+
+    lo = hi = s0
+    first = SpacingProblem(cfg, adjustment, [s0])
+    served, tracked = attempt(s0, s0, *((np.empty((0, 14)), None) if start is None else (start, first)))
+    feasible = tracked.archive.X
+    stops = {"below": "", "above": ""}
+    if not len(feasible):
+        stops = dict.fromkeys(stops, _stop(served, tracked.closest))
+    sides = ["below", "above"] if len(feasible) else []
+    while sides:
+        for side in list(sides):
+            a, b = (lo - step, hi) if side == "below" else (lo, hi + step)
+            if a < SPACING_SEARCH_MM[0] - 1e-9 or b > SPACING_SEARCH_MM[1] + 1e-9:
+                sides.remove(side)
+                continue
+            problem, tracked = attempt(a, b, feasible, served)
+            if len(tracked.archive):
+                lo, hi, served, feasible = a, b, problem, tracked.archive.X
+            else:
+                stops[side] = _stop(problem, tracked.closest)
+                sides.remove(side)
+    out = {"adjustment": set_label(adjustment.names), "served_min_mm": np.nan, "served_max_mm": np.nan,
+           "served_width_mm": np.nan, "stopped_below": stops["below"], "stopped_above": stops["above"],
+           "evaluations": evaluations, "seed": s.seed, "check_step_mm": step}  # fmt: skip
+    if not len(feasible):
+        return {**out, "rows": None}
+    rows = spacing_rows(served, feasible)
+    k = int(np.argmin(asf(rows[F_COLS].to_numpy(), np.asarray(h["scales"], dtype=float))))
+    out.update(served_min_mm=lo, served_max_mm=hi, served_width_mm=hi - lo)
+    return {**out, "rows": rows.iloc[[k]].reset_index(drop=True)}
+
+
+def run_reach_study(cfg: Config, s: ReachSettings = ReachSettings(), log=None) -> pd.DataFrame:
+    """:func:`widest_interval` for every adjustment set of ``[spacing] adjustment_sets``: one row
+    each, the interval, whether it serves 200..300 mm, what stops it, and the serving design's
+    f1..f5 at the configured spacing, its drive torque and per spacing its setting and shifts."""
+    parts = []
+    for names in cfg["spacing"]["adjustment_sets"]:
+        adjustment = Adjustment(tuple(names), Adjustment.of(cfg).gamma_step)
+        r = widest_interval(cfg, adjustment, s)
+        rows = r.pop("rows")
+        head = pd.DataFrame([r])
+        lo, hi = r["served_min_mm"], r["served_max_mm"]
+        head["serves_200_to_300"] = bool(lo <= 200 + 1e-9 and hi >= 300 - 1e-9)
+        if rows is not None:
+            head = pd.concat([head, rows], axis=1)
+        parts.append(head)
+        if log:
+            log(f"adjustment {r['adjustment']}: served {r['served_min_mm']:g}..{r['served_max_mm']:g} mm"
+                f" ({r['evaluations']:,} evaluations); below: {r['stopped_below'] or '-'}; above:"
+                f" {r['stopped_above'] or '-'}")  # fmt: skip
+    return pd.concat(parts, ignore_index=True)

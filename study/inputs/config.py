@@ -140,6 +140,15 @@ SPACING_DEFAULTS: dict[str, Any] = {
     "receiving_shift_max_mm": 5.0,
     "receiving_turn_max_deg": 3.0,
     "lowest_shift_max_mm": 20.0,
+    # which adjustment buys a range of spacings (issue 27 item 2): the candidate adjustments a
+    # workshop can build, and the step every interval of spacings is checked at
+    "adjustment_sets": [
+        ["gamma_deg"],
+        ["gamma_deg", "theta1_deg"],
+        ["gamma_deg", "theta1_deg", "l1_mm"],
+        ["gamma_deg", "l3_mm"],
+    ],  # fmt: skip
+    "check_step_mm": 10.0,
 }
 #: keys of the model sections a file may leave out without a default (absent: not used)
 OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
@@ -735,8 +744,16 @@ def _check_spacing(c: _Checks) -> None:
     if (not isinstance(v, list) or not v or not all(is_number(e) and e > 0 for e in v)
             or len(set(v)) != len(v)):  # fmt: skip
         raise c.fail("spacing", "spacings_mm", v, "must be a list of distinct positive numbers (mm)")
-    for key in ("receiving_shift_max_mm", "receiving_turn_max_deg", "lowest_shift_max_mm"):
+    for key in ("receiving_shift_max_mm", "receiving_turn_max_deg", "lowest_shift_max_mm", "check_step_mm"):
         c.positive("spacing", key)
+    sets = c.value("spacing", "adjustment_sets")
+
+    def one_set(a) -> bool:
+        return isinstance(a, list) and bool(a) and len(set(a)) == len(a) and set(a) <= set(DESIGN_COLUMNS)
+
+    if not isinstance(sets, list) or not sets or not all(one_set(a) for a in sets):
+        raise c.fail("spacing", "adjustment_sets", sets, "must be a list of lists of distinct design"
+                     f" variables out of {', '.join(DESIGN_COLUMNS)}")  # fmt: skip
 
 
 def _check_robustness(c: _Checks) -> None:

@@ -13,7 +13,8 @@
         baseline/goal_attainment.parquet                the paper's method solved again
     ROOT/engineering/                       the engineering study's folder: the same layout
     ROOT/spacing/                           the multi-spacing study (``make spacing``): pareto/
-                                            (each run's archive), front/, closest/closest.parquet
+                                            (each run's archive), front/, closest/closest.parquet,
+                                            reach/reach.parquet (per adjustment set)
     ROOT/retune/NAME.parquet                a design re-tuned for other spacings
     ROOT/recommended.parquet                the recommended design and its reason
     ROOT/compare/  ROOT/questions/  ROOT/sensitivity/  ROOT/bench/   the experiments' products
@@ -75,6 +76,11 @@ class StudyFolder:
     def closest(self) -> Path:
         """Each run's least violating design (the multi-spacing study: how close it came)."""
         return self.root / "closest" / "closest.parquet"
+
+    @property
+    def reach(self) -> Path:
+        """The widest interval of spacings each adjustment set serves (the multi-spacing study)."""
+        return self.root / "reach" / "reach.parquet"
 
     @property
     def baseline(self) -> Path:

@@ -223,10 +223,14 @@ class SpacingProblem:
     ``study.search.hybrid.de_phase`` reads (``xl``, ``xu``, ``n_var``, ``evaluate_fg``).
     """
 
-    def __init__(self, cfg: Config):
-        self.cfg, self.adjustment = cfg, Adjustment.of(cfg)
+    def __init__(self, cfg: Config, adjustment: Adjustment | None = None, spacings=None):
+        """``adjustment`` (default ``Adjustment.of(cfg)``) and the ``spacings`` [mm] to serve
+        (default ``[spacing] spacings_mm``) besides the configured one."""
+        self.cfg = cfg
+        self.adjustment = Adjustment.of(cfg) if adjustment is None else adjustment
         s0 = cfg.mechanism.spacing
-        self.others = tuple(float(s) for s in cfg["spacing"]["spacings_mm"] if abs(s - s0) > 1e-9)
+        spacings = cfg["spacing"]["spacings_mm"] if spacings is None else spacings
+        self.others = tuple(float(s) for s in spacings if abs(s - s0) > 1e-9)
         self.at = [cfg.at_spacing(s) for s in self.others]
         lb, ub = (to_core(b) for b in bounds_deg())
         alb, aub = self.adjustment.bounds()
