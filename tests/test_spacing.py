@@ -324,10 +324,11 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
     is non-dominated; the closest design names what stops it."""
     import pandas as pd
 
-    from study.experiments.spacing import SpacingSettings, write_spacing_study
+    from study.experiments.spacing import ReachSettings, SpacingSettings, write_spacing_study
     from study.results.layout import Layout
 
-    counts = write_spacing_study(cfg, tmp_path, SpacingSettings(seeds=(1,), pop_size=6, n_gen=4))
+    tiny = SpacingSettings(seeds=(1,), pop_size=6, n_gen=4, reach=ReachSettings(pop_size=4, n_gen=3))
+    counts = write_spacing_study(cfg, tmp_path, tiny)
     folder = Layout(tmp_path).study("spacing")
     closest = pd.read_parquet(folder.closest)
     for s in ("200", "250", "300"):
@@ -347,6 +348,13 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
         ).all()
     assert closest["violation"].iloc[0] >= 0 and counts["runs"] == 1
     assert folder.front.exists() and folder.run_file("pareto", "de", 1).exists()
+    reach = pd.read_parquet(folder.reach)  # one row per adjustment set, each interval or none
+    assert list(reach["adjustment"]) == ["+".join(a) for a in cfg["spacing"]["adjustment_sets"]]
+    assert set(counts["reach"]) == set(reach["adjustment"])
+    for _, r in reach.iterrows():
+        assert (r["served_min_mm"] <= 300 <= r["served_max_mm"]) or (
+            r["stopped_below"] and r["stopped_above"]
+        )
 
 
 # ---------------------------------------------------------------- results independent of compile order

@@ -206,9 +206,16 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
     depths = tuple(float(d) for d in cfg.acceptance.hole_depths)
     params = [(SYMBOLS.get(n, n), _fmt_param(j, v)) for j, (n, v) in enumerate(zip(DESIGN_VARIABLES, r.made))]
     params.append(("l10", f"{cfg.mechanism.l10:.1f} mm (duckbill GP, fixed)"))
+    spacings = spacing_settings(x_made, cfg, s)
+    adjustments = {
+        f"{r['spacing_mm']:g} mm: " + ", ".join(f"{SYMBOLS.get(DESIGN_VARIABLES[DESIGN_COLUMNS.index(n)], n)}"
+                                                f" {v:g}" for n, v in r["setting"].items()):
+        {k: complex(*xy) for k, xy in r["pivots_mm"].items()}
+        for r in spacings if r["served"]
+    }  # fmt: skip
     sk = Skeleton.from_kinematics(
         poses, tuple(POSES), loop, {f"soil surface, planting depth {d:g} mm": y_low + d for d in depths},
-        params, f"{source.label}: as made, steps {s.step_mm:g} mm / {s.step_deg:g}°",
+        params, f"{source.label}: as made, steps {s.step_mm:g} mm / {s.step_deg:g}°", adjustments,
     )  # fmt: skip
     B, C = complex(poses.B[0, 0]), complex(poses.C[0, 0])
     return SheetData(
@@ -216,7 +223,7 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
         tolerances=tol, pivots={"A": (0.0, 0.0), "B": (B.real, B.imag), "C": (C.real, C.imag)},
         lowest_y=y_low, depths=depths, skeleton=sk,
         made_evaluation=evaluate(x_made, **cfg.model, samples=FIGURE_SAMPLES, acceptance=cfg.acceptance),
-        dynamics=made_dynamics(x_made, cfg), spacings=spacing_settings(x_made, cfg, s),
+        dynamics=made_dynamics(x_made, cfg), spacings=spacings,
         iso2768=iso2768_shares(r.made, cfg, s) if r.made_accepted else {},
         config_source=cfg.source or "(built in code)",
     )  # fmt: skip
@@ -250,9 +257,17 @@ def made_dynamics(x: np.ndarray, cfg: Config) -> dict:
     }
 
 
+#: the adjustment table walks at most this many check steps to each side of the configured spacing
+MAX_WALK_STEPS = 20
+
+
 def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[dict]:
-    """The design as made (core units (14,)) set for each spacing of ``[spacing] spacings_mm``
-    by ``[spacing] adjustable``, at the sheet's steps, and its verdict there (the rate kept).
+    """The adjustment table of the design as made (core units (14,)): its setting of
+    ``[spacing] adjustable`` at the sheet's steps for every ``[spacing] check_step_mm`` of the
+    interval it serves (walked out from the configured spacing each way up to the first spacing
+    it does not serve, which is listed too, at most ``MAX_WALK_STEPS`` steps and within
+    ``kernel_spacing.SPACING_SEARCH_MM``) and for each spacing of ``[spacing] spacings_mm``; its
+    verdict at each (the rate kept), in the order of the spacings.
 
     At each spacing the candidates are the setting as drawn and every floor/ceiling rounding to
     the sheet's steps of the model's re-tuned setting (``study.search.retune``, seed ``s.seed``);
@@ -260,12 +275,14 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
     answer is never worse than the drawn setting. Every setting is judged where its path is on
     the frame too (``retune.Placement``: the receiving point and the lowest point against the
     drawn setting's). At the configured spacing: as drawn. Per spacing: the setting [mm, deg],
-    ``as_drawn``, accepted (every criterion and the place on the frame), the shifts of c and of
-    the lowest point (``receiving_shift_mm``, ``receiving_turn_deg``, ``lowest_shift_mm``), hole
-    width [mm], f1..f5."""
+    ``as_drawn``, accepted (every criterion and the place on the frame), ``served`` (in the
+    connected interval of accepted spacings around the configured one), the shifts of c and of
+    the lowest point (``receiving_shift_mm``, ``receiving_turn_deg``, ``lowest_shift_mm``), the
+    pivots B and C of the setting [mm], hole width [mm], f1..f5."""
     import itertools
 
     from study.experiments.spacing import shift_columns
+    from study.model.kernel_spacing import SPACING_SEARCH_MM
     from study.search.retune import PLACEMENT, Adjustment, evaluate_at, position_of, rank_key, retune
 
     adj = Adjustment.of(cfg)
@@ -273,11 +290,12 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
     scales = np.asarray(cfg["hybrid"]["scales"], dtype=float)
     drawn = from_core(x_made)
     own = position_of(cfg, x_made[None, :])[0]
-    out = []
-    for spacing in cfg["spacing"]["spacings_mm"]:
+    s0, step = float(cfg.mechanism.spacing), float(cfg["spacing"]["check_step_mm"])
+
+    def judge(spacing: float) -> dict:
         at = cfg.at_spacing(spacing)
         candidates = [drawn]
-        if abs(at.mechanism.spacing - cfg.mechanism.spacing) > 1e-9:
+        if abs(at.mechanism.spacing - s0) > 1e-9:
             tuned = from_core(retune(cfg, x_made, spacing, adj, rng).x)
             steps = [s.step_mm if j < 9 else s.step_deg for j in adj.index]
             ends = [(np.floor(tuned[j] / h) * h, np.ceil(tuned[j] / h) * h) for j, h in zip(adj.index, steps)]
@@ -292,11 +310,30 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
         setting = {n: float(candidates[best][DESIGN_COLUMNS.index(n)]) for n in adj.names}
         placed = bool(np.all(r.G[best, -len(PLACEMENT) :] <= 0))
         shifts = {k: float(v[0]) for k, v in shift_columns(r.shifts[best : best + 1]).items()}
-        out.append({"spacing_mm": float(spacing), "setting": setting, "as_drawn": best == 0,
-                    "accepted": ev["accepted"] and placed, **shifts,
-                    "hole_width_max_mm": ev["hole_width_max_mm"],
-                    "f": [ev[f"f{i}"] for i in range(1, 6)]})  # fmt: skip
-    return out
+        c = candidates[best]
+        pivots = {}
+        for name, j in (("B", 0), ("C", 1)):  # l1, theta1 and l2, theta2 of the setting
+            z = c[j] * np.exp(1j * np.radians(c[j + 9]))
+            pivots[name] = [float(z.real), float(z.imag)]
+        return {"spacing_mm": float(spacing), "setting": setting, "as_drawn": best == 0,
+                "accepted": ev["accepted"] and placed, "served": False, **shifts, "pivots_mm": pivots,
+                "hole_width_max_mm": ev["hole_width_max_mm"],
+                "f": [ev[f"f{i}"] for i in range(1, 6)]}  # fmt: skip
+
+    rows = {s0: judge(s0)}
+    rows[s0]["served"] = rows[s0]["accepted"]
+    for direction in (-1.0, 1.0):
+        serving = rows[s0]["accepted"]
+        for k in range(1, MAX_WALK_STEPS + 1):
+            spacing = round(s0 + direction * k * step, 6)
+            if not serving or not SPACING_SEARCH_MM[0] <= spacing <= SPACING_SEARCH_MM[1]:
+                break
+            rows[spacing] = judge(spacing)
+            serving = rows[spacing]["served"] = rows[spacing]["accepted"]
+    for spacing in cfg["spacing"]["spacings_mm"]:
+        if float(spacing) not in rows:
+            rows[float(spacing)] = judge(float(spacing))
+    return [rows[k] for k in sorted(rows)]
 
 
 def _failure(ev: Evaluation) -> str:
@@ -523,9 +560,15 @@ def _load_blocks(d: SheetData, cfg: Config) -> list[tuple]:
 
 
 def _spacing_blocks(d: SheetData, cfg: Config) -> list[tuple]:
-    """The spacings the design as made serves, and its setting for each spacing of the list."""
+    """The adjustment table: the spacings the design as made serves, and its setting for each."""
     e = d.evaluations["made"]
     names = list(cfg["spacing"]["adjustable"])
+    served = [r["spacing_mm"] for r in d.spacings if r["served"]]
+    step = cfg["spacing"]["check_step_mm"]
+    reach = (f"With its adjustment it serves {min(served):g} to {max(served):g} mm, every {step:g} mm checked"
+             " (the table walks out from the configured spacing to the first spacing it does not serve, and"
+             " lists the spacings of `[spacing] spacings_mm`; each setting's pivots are on the drawing's"
+             " layer ADJUSTMENT)." if served else "It serves no spacing with its adjustment.")  # fmt: skip
     words = (
         f"As made and set as drawn, the design is accepted from {e['spacing_accepted_min_mm']:.1f} to"
         f" {e['spacing_accepted_max_mm']:.1f} mm plant spacing at {cfg['mechanism']['crank_speed_r_min']:g}"
@@ -536,14 +579,16 @@ def _spacing_blocks(d: SheetData, cfg: Config) -> list[tuple]:
         " where it keeps the receiving point c within"
         f" {cfg['spacing']['receiving_shift_max_mm']:g} mm and the duckbill there within"
         f" {cfg['spacing']['receiving_turn_max_deg']:g}° of the drawn setting's (the feeder), and the"
-        f" lowest point within {cfg['spacing']['lowest_shift_max_mm']:g} mm in height (the depth setting):"
+        f" lowest point within {cfg['spacing']['lowest_shift_max_mm']:g} mm in height (the depth setting)."
+        f" {reach}"
     )
     rows = [[f"{r['spacing_mm']:g}" + (" (as drawn)" if r["as_drawn"] else ""),
              *(f"{r['setting'][n]:.1f}" for n in names),
-             "**yes**" if r["accepted"] else "**no**", f"{r['receiving_shift_mm']:.1f}",
+             "**yes**" if r["accepted"] else "**no**", "yes" if r["served"] else "no",
+             f"{r['receiving_shift_mm']:.1f}",
              f"{r['receiving_turn_deg']:.1f}", f"{r['lowest_shift_mm']:.1f}", f"{r['hole_width_max_mm']:.2f}",
              ", ".join(f"{v:+.1f}" for v in r["f"])] for r in d.spacings]  # fmt: skip
-    head = ["spacing [mm]", *names, "accepted", "c moved [mm]", "duckbill at c turned [°]",
+    head = ["spacing [mm]", *names, "accepted", "served", "c moved [mm]", "duckbill at c turned [°]",
             "lowest point moved [mm]", "hole width [mm]", "f1..f5"]  # fmt: skip
     return [("h2", "Plant spacings"), ("p", words), ("table", head, rows)]
 

@@ -160,20 +160,20 @@ def spacing_rows(problem: SpacingProblem, z: np.ndarray) -> pd.DataFrame:
     df = _rows(xs[0], cfg)
     names = (*constraint_names(cfg.goals, cfg.acceptance), *PLACEMENT)
     spacings = (cfg.mechanism.spacing, *problem.others)
+    cols: dict[str, object] = {}  # gathered, then joined once (a wide grid has hundreds)
     for spacing, x, r in zip(spacings, xs, problem.evaluate(z)):
         lab = spacing_label(round(spacing, 6))
         G = np.nan_to_num(r.G, nan=1.0)
         x_deg = from_core(x)
         for name in problem.adjustment.names:
-            df[setting_column(name, round(spacing, 6))] = x_deg[:, DESIGN_COLUMNS.index(name)]
-        for name, v in shift_columns(r.shifts, spacing).items():
-            df[name] = v
-        df[f"accepted_at_{lab}"] = np.all(G <= 0, axis=1)
-        df[f"violation_at_{lab}"] = violation(G)
-        df[f"worst_at_{lab}"] = [names[k] for k in np.argmax(G, axis=1)]
-    df["accepted_at_every_spacing"] = np.all([df[f"accepted_at_{spacing_label(round(s, 6))}"]
-                                              for s in spacings], axis=0)  # fmt: skip
-    return df
+            cols[setting_column(name, round(spacing, 6))] = x_deg[:, DESIGN_COLUMNS.index(name)]
+        cols.update(shift_columns(r.shifts, spacing))
+        cols[f"accepted_at_{lab}"] = np.all(G <= 0, axis=1)
+        cols[f"violation_at_{lab}"] = violation(G)
+        cols[f"worst_at_{lab}"] = [names[k] for k in np.argmax(G, axis=1)]
+    cols["accepted_at_every_spacing"] = np.all([cols[f"accepted_at_{spacing_label(round(s, 6))}"]
+                                                for s in spacings], axis=0)  # fmt: skip
+    return pd.concat([df, pd.DataFrame(cols, index=df.index)], axis=1)
 
 
 def _pressed(z: np.ndarray, problem: SpacingProblem, share: float) -> str:

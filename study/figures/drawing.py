@@ -17,6 +17,8 @@ DXF layers (units mm, ``$INSUNITS`` = 4)::
     DIMENSIONS          every link length l1..l10 (aligned DIMENSIONs at pose A), the frame
                         angles theta1, theta2 and the link angles alpha, beta (angular DIMENSIONs),
                         gamma and a table of the 14 parameters (TEXT)
+    ADJUSTMENT          per plant spacing the design serves, the pivots B and C of its setting
+                        (POINT and a circle each) and a label with the spacing and the setting
 
 A pose is a layer suffix (not a block), so that a CAD user switches a pose on and off with its
 layers and every entity sits at its true coordinates, with no block transformation to undo.
@@ -27,7 +29,7 @@ the same entities, the same layers.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import ezdxf
 import numpy as np
@@ -53,6 +55,7 @@ LAYERS = {
     "PATH": (1, "Continuous", 35),
     "SOIL": (30, "DASHED", 25),
     "DIMENSIONS": (5, "Continuous", 18),
+    "ADJUSTMENT": (3, "Continuous", 18),
 }
 #: link symbol -> its end points (l10 is the duckbill GP)
 LENGTHS = {"l1": "AB", "l2": "AC", "l3": "AD", "l4": "DE", "l5": "EF", "l6": "BF", "l7": "DG",
@@ -80,6 +83,9 @@ class Skeleton:
         The table of the 14 parameters as made: (symbol, value with unit), drawn as text.
     title : str
         One line naming the design.
+    adjustments : dict
+        Label (a plant spacing and its setting) -> pivot name (``B``, ``C``) -> point: the pivots
+        of each setting the design serves. [mm]
     """
 
     frame: dict[str, complex]
@@ -89,6 +95,7 @@ class Skeleton:
     soil: dict[str, float]
     parameters: list[tuple[str, str]]
     title: str
+    adjustments: dict[str, dict[str, complex]] = field(default_factory=dict)
 
     @classmethod
     def from_kinematics(
@@ -99,15 +106,17 @@ class Skeleton:
         soil: dict[str, float],
         parameters: list[tuple[str, str]],
         title: str,
+        adjustments: dict[str, dict[str, complex]] | None = None,
     ) -> Skeleton:
         """From one design's kinematics at the poses (shape (1, K), one crank angle per name)
-        and over one revolution (shape (1, M))."""
+        and over one revolution (shape (1, M)); ``adjustments`` as the attribute."""
         frame = {"A": 0j, "B": complex(poses.B[0, 0]), "C": complex(poses.C[0, 0])}
         out = {
             name: {j: complex(getattr(poses, j)[0, k]) for j in JOINTS + "P"} for k, name in enumerate(names)
         }
         cranks = {name: float(np.degrees(poses.theta3[0, k])) % 360.0 for k, name in enumerate(names)}
-        return cls(frame, out, cranks, np.asarray(path.P[0]), dict(soil), list(parameters), title)
+        return cls(frame, out, cranks, np.asarray(path.P[0]), dict(soil), list(parameters), title,
+                   dict(adjustments or {}))  # fmt: skip
 
     def point(self, pose: str, name: str) -> complex:
         """A pivot (``A``, ``B``, ``C``) or a joint of a pose. [mm]"""
@@ -187,6 +196,13 @@ def mechanism_dxf(sk: Skeleton) -> ezdxf.document.Drawing:
         msp.add_line((x0, y), (x1, y), dxfattribs={"layer": "SOIL", **ltscale})
         text(label, complex(x1 + 5.0, y - 0.5 * TEXT_HEIGHT), "SOIL", 0.8 * TEXT_HEIGHT)
     _dimensions(msp, sk, text)
+    # the pivots of each setting the design serves
+    for k, (label, pivots) in enumerate(sk.adjustments.items()):
+        for z in pivots.values():
+            msp.add_point(_xy(z), dxfattribs={"layer": "ADJUSTMENT"})
+            msp.add_circle(_xy(z), 0.5 * PIVOT_RADIUS, dxfattribs={"layer": "ADJUSTMENT"})
+        anchor = sk.frame["B"] + complex(2.0 * PIVOT_RADIUS, -(k + 2) * 1.2 * TEXT_HEIGHT)
+        text(label, anchor, "ADJUSTMENT", 0.7 * TEXT_HEIGHT)
     return doc
 
 
