@@ -419,3 +419,28 @@ def test_the_sheet_states_the_iso2768_class(sheet):
     out, data = sheet
     assert set(data["iso2768_share"]) == {"f", "m"} and data["iso2768_class"] in ("f", "m", None)
     assert "ISO 2768-1" in (out / "sheet.md").read_text()
+
+
+def test_the_sheet_is_an_adjustment_table(sheet):
+    """Issue 27 item 5: sheet.json's spacings walk every check_step_mm out from the configured
+    spacing through the interval served (one connected run of accepted spacings, the first
+    spacing not served beyond it on each side listed too), each with its setting, verdict and
+    shifts; the DXF carries each served setting's pivots B and C on the layer ADJUSTMENT."""
+    import ezdxf
+
+    out, data = sheet
+    rows = data["spacings"]
+    for r in rows:
+        assert {"spacing_mm", "setting", "accepted", "served", "receiving_shift_mm", "receiving_turn_deg",
+                "lowest_shift_mm", "pivots_mm"} <= set(r)  # fmt: skip
+        if r["served"]:
+            assert r["accepted"] and r["receiving_shift_mm"] <= 5.0 and r["lowest_shift_mm"] <= 20.0
+    served = sorted(r["spacing_mm"] for r in rows if r["served"])
+    assert 300.0 in served and np.allclose(np.diff(served), 10.0)
+    by = {r["spacing_mm"]: r for r in rows}
+    for end in (served[0] - 10.0, served[-1] + 10.0):  # the walk stops at a spacing not served
+        assert end in by and not by[end]["accepted"]
+    adjustment = [
+        e for e in ezdxf.readfile(out / "mechanism.dxf").modelspace() if e.dxf.layer == "ADJUSTMENT"
+    ]
+    assert sum(e.dxftype() == "CIRCLE" for e in adjustment) == 2 * len(served)
