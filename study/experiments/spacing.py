@@ -28,7 +28,7 @@ import pandas as pd
 from study.inputs.config import Config, spacing_study_hash
 from study.model.metrics import constraint_names
 from study.model.records import F_COLS
-from study.model.units import DESIGN_COLUMNS, from_core
+from study.model.units import DESIGN_COLUMNS, from_core, to_core
 from study.results.layout import Layout
 from study.results.rows import design_frame
 from study.results.store import UnreadableResult, read_meta, versions, write_parquet
@@ -274,22 +274,48 @@ def check_grid(lo: float, hi: float, step: float) -> np.ndarray:
     return lo + step * np.arange(int(round((hi - lo) / step)) + 1)
 
 
-def _warm(problem: SpacingProblem, feasible: np.ndarray, old: SpacingProblem | None, shape, rng):
+def _from_rows(problem: SpacingProblem, rows: pd.DataFrame) -> np.ndarray:
+    """Stored multi-spacing rows (another adjustment set's, ``spacing_rows``) as variables of
+    ``problem``: the mechanism, and at each spacing the setting the rows store for a variable
+    (``gamma_at_280_deg``), the mechanism's own value where they store none. (N, n_var)"""
+    base = rows[list(DESIGN_COLUMNS)].to_numpy(dtype=float)
+    z = np.empty((len(rows), problem.n_var))
+    z[:, :14] = to_core(base)
+    k = len(problem.adjustment.names)
+    for j, spacing in enumerate(problem.others):
+        x = base.copy()
+        for name in problem.adjustment.names:
+            col = setting_column(name, round(spacing, 6))
+            if col in rows:
+                x[:, DESIGN_COLUMNS.index(name)] = rows[col].to_numpy(dtype=float)
+        z[:, 14 + j * k : 14 + (j + 1) * k] = to_core(x)[:, problem.adjustment.index]
+    return z
+
+
+def _warm(problem: SpacingProblem, feasible: np.ndarray, old: SpacingProblem | None, shape, rng,
+          seeds: pd.DataFrame | None = None) -> np.ndarray:  # fmt: skip
     """Start populations (D, P, n_var): the previous step's feasible designs (their setting at a
-    new spacing taken from the nearest spacing it served), cycled, every copy after the first
-    perturbed by 1 % of each variable's range; uniform random designs where there are none."""
+    new spacing taken from the nearest spacing it served) and the rows of ``seeds``
+    (:func:`_from_rows`), cycled, every copy after the first perturbed by 1 % of each variable's
+    range; uniform random designs where there are none."""
     D, P = shape
     lb, ub = problem.xl, problem.xu
-    if old is None or not len(feasible):
+    parts = [] if seeds is None or not len(seeds) else [_from_rows(problem, seeds)]
+    if old is not None and len(feasible):
+        k = len(problem.adjustment.names)
+        served = np.array((problem.cfg.mechanism.spacing, *old.others))
+        z = np.empty((len(feasible), problem.n_var))
+        z[:, :14] = feasible[:, :14]
+        for j, s in enumerate(problem.others):
+            near = int(np.argmin(np.abs(served - s)))  # 0: the configured spacing's own setting
+            own = feasible[:, problem.adjustment.index]
+            z[:, 14 + j * k : 14 + (j + 1) * k] = (
+                own if near == 0 else feasible[:, 14 + (near - 1) * k : 14 + near * k]
+            )
+        parts.append(z)
+    if not parts:
         return lb + rng.random((D, P, problem.n_var)) * (ub - lb)
-    k = len(problem.adjustment.names)
-    served = np.array((problem.cfg.mechanism.spacing, *old.others))
-    z = np.empty((len(feasible), problem.n_var))
-    z[:, :14] = feasible[:, :14]
-    for j, s in enumerate(problem.others):
-        near = int(np.argmin(np.abs(served - s)))
-        z[:, 14 + j * k : 14 + (j + 1) * k] = (feasible[:, problem.adjustment.index] if near == 0 else
-                                               feasible[:, 14 + (near - 1) * k : 14 + near * k])  # fmt: skip
+    z = np.concatenate(parts)[: D * P]
     start = z[np.arange(D * P) % len(z)]
     noise = rng.normal(0.0, 0.01, start.shape) * (ub - lb)
     noise[: len(z)] = 0.0
@@ -307,8 +333,9 @@ def _stop(problem: SpacingProblem, z: np.ndarray) -> str:
 
 
 def widest_interval(
-    cfg: Config, adjustment: Adjustment, s: ReachSettings = ReachSettings(), start: np.ndarray | None = None
-) -> dict:
+    cfg: Config, adjustment: Adjustment, s: ReachSettings = ReachSettings(), start: np.ndarray | None = None,
+    seeds: pd.DataFrame | None = None,
+) -> dict:  # fmt: skip
     """The widest connected interval of spacings around the configured one that one mechanism
     serves with ``adjustment`` (one setting per spacing, the path kept in place, every criterion),
     checked every ``[spacing] check_step_mm`` within ``kernel_spacing.SPACING_SEARCH_MM``.
@@ -322,7 +349,9 @@ def widest_interval(
     (a wider interval only adds constraints). Returns the interval, the design that serves it
     with the smallest ASF to the goals at the configured spacing (``rows``: its stored columns,
     ``spacing_rows``), what stops each side (:func:`_stop`) and the evaluations. ``start``
-    (N, 14) [mm, rad], optional: designs the first step starts from instead of random ones."""
+    (N, 14) [mm, rad], optional: designs the first step starts from instead of random ones;
+    ``seeds``, optional: another adjustment set's stored rows (``rows``), in every step's start
+    population (a set that holds a smaller one then serves at least what the smaller one does)."""
     from study.model.kernel_spacing import SPACING_SEARCH_MM
     from study.search.retune import asf
 
@@ -336,7 +365,7 @@ def widest_interval(
         nonlocal evaluations
         problem = SpacingProblem(cfg, adjustment, check_grid(a, b, step))
         tracked = _Tracked(problem)
-        start = _warm(problem, feasible, old, (len(W), s.pop_size), rng)
+        start = _warm(problem, feasible, old, (len(W), s.pop_size), rng, seeds)
         de_phase(tracked, start, W * np.asarray(h["scales"], dtype=float), s.n_gen, rng, least_violating=True)
         evaluations += problem.n_evals
         return problem, tracked
@@ -373,14 +402,17 @@ def widest_interval(
 
 
 def run_reach_study(cfg: Config, s: ReachSettings = ReachSettings(), log=None) -> pd.DataFrame:
-    """:func:`widest_interval` for every adjustment set of ``[spacing] adjustment_sets``: one row
-    each, the interval, whether it serves 200..300 mm, what stops it, and the serving design's
-    f1..f5 at the configured spacing, its drive torque and per spacing its setting and shifts."""
-    parts = []
+    """:func:`widest_interval` for every adjustment set of ``[spacing] adjustment_sets``, in order,
+    each seeded with the serving designs of the earlier sets it holds: one row each, the interval,
+    whether it serves 200..300 mm, what stops it, and the serving design's f1..f5 at the
+    configured spacing, its drive torque and per spacing its setting and shifts."""
+    parts, found = [], {}
     for names in cfg["spacing"]["adjustment_sets"]:
         adjustment = Adjustment(tuple(names), Adjustment.of(cfg).gamma_step)
-        r = widest_interval(cfg, adjustment, s)
-        rows = r.pop("rows")
+        # the serving designs of the sets it holds start its search too
+        held = [rows for sub, rows in found.items() if set(sub) < set(names) and rows is not None]
+        r = widest_interval(cfg, adjustment, s, seeds=pd.concat(held, ignore_index=True) if held else None)
+        rows = found[tuple(names)] = r.pop("rows")
         head = pd.DataFrame([r])
         lo, hi = r["served_min_mm"], r["served_max_mm"]
         head["serves_200_to_300"] = bool(lo <= 200 + 1e-9 and hi >= 300 - 1e-9)
