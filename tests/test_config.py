@@ -14,6 +14,7 @@ import pytest
 
 from study.errors import InputError
 from study.inputs.config import (
+    DRIVE_TIE,
     MODEL_DEFAULTS,
     ROBUSTNESS_DEFAULTS,
     build_config,
@@ -138,7 +139,8 @@ def test_run_hash_covers_the_run_not_the_seed_list():
     more_seeds = build_config({**raw, "campaign": {**raw["campaign"], "seeds": [1, 2, 3]}})
     one_algorithm = build_config({**raw, "campaign": {**raw["campaign"], "algorithms": ["nsga2"]}})
     longer_nsga2 = build_config({**raw, "nsga2": {**raw["nsga2"], "n_gen": raw["nsga2"]["n_gen"] + 1}})
-    faster = build_config({**raw, "mechanism": {"forward_speed_m_s": 0.31}})
+    faster = build_config({**raw, "mechanism": {"forward_speed_m_s": 0.31},
+                           "spacing": {**raw["spacing"], "range_mm": [300.0, 310.0]}})  # fmt: skip
     for a in ("nsga2", "nsga3"):
         assert run_hash(more_seeds, a) == run_hash(cfg, a)
     assert run_hash(one_algorithm, "nsga2") == run_hash(cfg, "nsga2")
@@ -241,7 +243,7 @@ def test_defaults_are_defined_once():
     # the drive's limit is paper-x's own peak (the model object's default is no limit)
     limit = cfg.acceptance.drive_torque_peak_max
     assert cfg.acceptance == dataclasses.replace(Acceptance(), drive_torque_peak_max=limit)
-    assert limit == pytest.approx(13.3484, abs=1e-4)
+    assert limit == pytest.approx(13.3484 * (1 + DRIVE_TIE), abs=1e-4)  # paper-x's peak and the 1 % tie
     assert cfg["robustness"] == ROBUSTNESS_DEFAULTS
     from study.results.decide import MIN_TOLERANCE_SHARE
 
@@ -290,3 +292,13 @@ def test_one_message_per_bad_value_of_the_search(tmp_path, text, needle):
     with pytest.raises(InputError) as err:
         load_config(path)
     assert needle in str(err.value) and str(path) in str(err.value)
+
+
+def test_the_growers_range_follows_a_files_spacing(tmp_path):
+    """A file that states the plant spacing but not ``range_mm`` asks for its own spacing alone;
+    stated, the range must hold it (one message)."""
+    cfg = load_config(tiny_with("[mechanism]\nplant_spacing_mm = 250.0\n", tmp_path))
+    assert cfg["spacing"]["range_mm"] == [250.0, 250.0]
+    with pytest.raises(InputError, match="must hold the configured spacing 250"):
+        load_config(tiny_with("[mechanism]\nplant_spacing_mm = 250.0\n[spacing]\nrange_mm = [280.0, 320.0]\n",
+                              tmp_path))  # fmt: skip

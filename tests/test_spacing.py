@@ -494,3 +494,49 @@ def test_bad_adjustment_input_gets_one_message(tmp_path, text, needle):
     with pytest.raises(InputError, match=needle) as e:
         load_config(f)
     assert len(str(e.value).splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("range_mm = [320.0, 280.0]", "range_mm"),  # reversed
+        ("range_mm = [50.0, 300.0]", "range_mm"),  # outside 100..600
+        ("range_mm = [300.0, 700.0]", "range_mm"),
+        ("range_mm = [200.0, 250.0]", "configured spacing 300"),  # the configured spacing outside it
+        ("range_mm = 300.0", "range_mm"),
+    ],
+)
+def test_a_bad_range_gets_one_message_and_exit_2(tmp_path, capsys, text, needle):
+    from study.app.cli import main
+
+    f = tmp_path / "bad.toml"
+    f.write_text(f"[spacing]\n{text}\n")
+    assert main(["retune", "--design", "paper-x", "--config", str(f), "--data", str(tmp_path / "d")]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not (tmp_path / "d").exists()
+
+
+@pytest.mark.slow
+def test_with_a_range_the_recommendation_serves_every_step_of_it_or_says_none_does(tiny_results, tmp_path):
+    """Issue 27 item 3: range_mm = [280, 320]: the recommendation of the tiny campaign's fronts
+    serves every 10 mm of it with made settings, or its reason says that none of the candidates
+    does."""
+    from study.experiments.manufacture import made_recommendation
+    from study.experiments.spacing import range_grid, serves_range
+    from study.inputs.sheet_settings import SheetSettings
+    from study.model.units import DESIGN_COLUMNS
+    from study.results.layout import Layout
+
+    f = tmp_path / "range.toml"
+    f.write_text("[spacing]\nrange_mm = [280.0, 320.0]\n")
+    cfg = load_config(f)
+    np.testing.assert_array_equal(range_grid(cfg), [280.0, 290.0, 300.0, 310.0, 320.0])
+    rec = made_recommendation(Layout(tiny_results).study_fronts(["paper", "engineering"]), cfg, tries=5)
+    if rec["made"]:
+        made = rec["row"][list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
+        ok, settings = serves_range(cfg, made, SheetSettings.from_config(cfg).steps, SheetSettings().seed)
+        assert ok and [r["spacing_mm"] for r in settings] == list(range_grid(cfg))
+        assert "serving 280..320 mm every 10 mm" in rec["reason"]
+    else:
+        assert "and serves 280..320 mm every 10 mm: the exact design" in rec["reason"]

@@ -50,7 +50,7 @@ from study.inputs.sheet_settings import SheetSettings
 from study.model.kinematics import DESIGN_VARIABLES, crank_grid, solve
 from study.model.metrics import Evaluation, evaluate, failure
 from study.model.records import VERDICTS, columns, stage_windows_deg
-from study.model.units import DESIGN_COLUMNS, from_core, to_core
+from study.model.units import DESIGN_COLUMNS, to_core
 from study.results.layout import check_output_dir
 from study.results.store import strict_json, umask_mode
 
@@ -279,45 +279,29 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
     connected interval of accepted spacings around the configured one), the shifts of c and of
     the lowest point (``receiving_shift_mm``, ``receiving_turn_deg``, ``lowest_shift_mm``), the
     pivots B and C of the setting [mm], hole width [mm], f1..f5."""
-    import itertools
-
-    from study.experiments.spacing import shift_columns
+    from study.experiments.spacing import made_setting, shift_columns
     from study.model.kernel_spacing import SPACING_SEARCH_MM
-    from study.search.retune import PLACEMENT, Adjustment, evaluate_at, position_of, rank_key, retune
+    from study.search.retune import Adjustment, position_of
 
     adj = Adjustment.of(cfg)
     rng = np.random.default_rng(s.seed)
-    scales = np.asarray(cfg["hybrid"]["scales"], dtype=float)
-    drawn = from_core(x_made)
     own = position_of(cfg, x_made[None, :])[0]
     s0, step = float(cfg.mechanism.spacing), float(cfg["spacing"]["check_step_mm"])
 
     def judge(spacing: float) -> dict:
         at = cfg.at_spacing(spacing)
-        candidates = [drawn]
-        if abs(at.mechanism.spacing - s0) > 1e-9:
-            tuned = from_core(retune(cfg, x_made, spacing, adj, rng).x)
-            steps = [s.step_mm if j < 9 else s.step_deg for j in adj.index]
-            ends = [(np.floor(tuned[j] / h) * h, np.ceil(tuned[j] / h) * h) for j, h in zip(adj.index, steps)]
-            for values in itertools.product(*ends):
-                c = tuned.copy()
-                c[adj.index] = values
-                candidates.append(c)
-        X = to_core(np.array(candidates))
-        r = evaluate_at(at, X, own)
-        best = int(np.argmin(rank_key(r.F, r.G, scales)))
-        ev = _one(evaluate(X[best : best + 1], **at.model, samples=at.samples, acceptance=at.acceptance), at)
-        setting = {n: float(candidates[best][DESIGN_COLUMNS.index(n)]) for n in adj.names}
-        placed = bool(np.all(r.G[best, -len(PLACEMENT) :] <= 0))
-        shifts = {k: float(v[0]) for k, v in shift_columns(r.shifts[best : best + 1]).items()}
-        c = candidates[best]
+        m = made_setting(cfg, x_made, spacing, s.steps, rng, own)
+        c = m["x_deg"]
+        ev = _one(evaluate(to_core(c)[None, :], **at.model, samples=at.samples, acceptance=at.acceptance), at)
         pivots = {}
         for name, j in (("B", 0), ("C", 1)):  # l1, theta1 and l2, theta2 of the setting
             z = c[j] * np.exp(1j * np.radians(c[j + 9]))
             pivots[name] = [float(z.real), float(z.imag)]
-        return {"spacing_mm": float(spacing), "setting": setting, "as_drawn": best == 0,
-                "accepted": ev["accepted"] and placed, "served": False, **shifts, "pivots_mm": pivots,
-                "hole_width_max_mm": ev["hole_width_max_mm"],
+        shifts = {k: float(v[0]) for k, v in shift_columns(m["shifts"][None, :]).items()}
+        setting = {n: float(c[DESIGN_COLUMNS.index(n)]) for n in adj.names}
+        return {"spacing_mm": float(spacing), "setting": setting,
+                "as_drawn": m["as_drawn"], "accepted": ev["accepted"] and m["placed"], "served": False,
+                **shifts, "pivots_mm": pivots, "hole_width_max_mm": ev["hole_width_max_mm"],
                 "f": [ev[f"f{i}"] for i in range(1, 6)]}  # fmt: skip
 
     rows = {s0: judge(s0)}

@@ -364,8 +364,10 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
     """The recommendation as the workshop makes it (issue 27 item 4): the default rule's
     candidates over the union of the global fronts (``decide.recommend_over_studies``), in its
     order; each is rounded to ``[sheet]``'s steps by :func:`round_design` (the largest margin),
-    and the first whose made design is accepted and keeps ``[robustness] min_share`` of its
-    manufactured copies accepted (``tolerance_share`` of the made values) is recommended. Its
+    and the first whose made design is accepted, keeps ``[robustness] min_share`` of its
+    manufactured copies accepted (``tolerance_share`` of the made values) and, where ``[spacing]
+    range_mm`` is wider than the configured spacing, serves every ``check_step_mm`` of it with
+    a made setting (``spacing.serves_range``) is recommended. Its
     row is the made design's, evaluated anew (``results.rows.design_frame``), with the exact
     design beside it (``exact_l1_mm``, ...), ``made_margin`` [-], ``tolerance_share`` of the made
     design, ``score`` and ``reason``. Where none of the first ``tries`` survives rounding, the
@@ -379,6 +381,7 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
         The model, ``[robustness]`` and ``[sheet]``.
     """
     from study.experiments.sensitivity import tolerance_share
+    from study.experiments.spacing import range_grid, serves_range
     from study.model.units import DESIGN_COLUMNS
     from study.results.decide import recommend_over_studies
     from study.results.rows import design_frame
@@ -386,6 +389,9 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
 
     s = SheetSettings.from_config(cfg)
     f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
+    grid = range_grid(cfg)
+    wide = len(grid) > 1  # a grower's range beyond the configured spacing: served with made settings
+    span = f"{grid[0]:g}..{grid[-1]:g} mm every {cfg['spacing']['check_step_mm']:g} mm"
     min_share = float(cfg["robustness"]["min_share"])
     cols = list(DESIGN_COLUMNS)
     remaining = {k: f.reset_index(drop=True) for k, f in fronts.items()}
@@ -401,7 +407,9 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
         exact = row[cols].to_numpy(dtype=float)[0]
         r = round_design(exact, cfg, s)
         share = float(tolerance_share(r.made[None, :], cfg)[0]) if r.made_accepted else 0.0
-        if r.made_accepted and share >= min_share:
+        serves = r.made_accepted and share >= min_share and (
+            not wide or serves_range(cfg, r.made, s.steps, s.seed)[0])  # fmt: skip
+        if serves:
             made = design_frame(to_core(r.made)[None, :], cfg, f_paper)
             made[cols] = r.made[None, :]  # the drawing's numbers, not their round trip through radians
             for c in cols:
@@ -411,6 +419,7 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
             reason = (f"{rec['reason']}; as made: rounded to {s.step_mm:g} mm / {s.step_deg:g}° with the"
                       f" largest margin of its {r.candidates:,} floor/ceiling choices ({r.margin:.1%} of a"
                       f" limit for its tightest criterion), {share:.0%} of its copies accepted"
+                      + (f", serving {span} with made settings" if wide else "")
                       + (f"; {attempt} ranked before it failed as made" if attempt else ""))  # fmt: skip
             made["reason"] = reason
             return {**rec, "row": made, "reason": reason, "made": True, "tries": attempt + 1}
@@ -424,6 +433,7 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
             break
     if first is None:
         raise InputError("the fronts are empty: nothing to choose from")
-    reason = f"{first['reason']}; none of the first {tries} stays accepted as made: the exact design"
+    served = f" and serves {span}" if wide else ""
+    reason = f"{first['reason']}; none of the first {tries} stays accepted as made{served}: the exact design"
     row = first["row"].assign(reason=reason)
     return {**first, "row": row, "reason": reason, "made": False, "tries": tries}

@@ -424,3 +424,66 @@ def run_reach_study(cfg: Config, s: ReachSettings = ReachSettings(), log=None) -
                 f" ({r['evaluations']:,} evaluations); below: {r['stopped_below'] or '-'}; above:"
                 f" {r['stopped_above'] or '-'}")  # fmt: skip
     return pd.concat(parts, ignore_index=True)
+
+
+# ---------------------------------------------------------------- a made design's settings
+
+
+def made_setting(cfg: Config, x_made: np.ndarray, spacing: float, steps: np.ndarray, rng, own=None) -> dict:
+    """The setting of ``[spacing] adjustable`` a workshop makes for design x_made (14,) [mm, rad]
+    at ``spacing`` [mm]: the setting as drawn, or a floor/ceiling rounding to ``steps`` (14,)
+    [mm, deg] of the model's re-tuned setting (``retune.retune`` with ``rng``), whichever the
+    rule of ``retune.rank_key`` prefers (never worse than as drawn), judged where its path is on
+    the frame too (against ``own``, the drawn setting's ``POSITION_METRICS``; computed when None).
+    Returns ``x_deg`` (14,) [mm, deg], ``as_drawn``, ``accepted`` (the kernel's verdict, every
+    criterion), ``placed`` (the path in place) and ``shifts`` (3,) [mm, rad, mm]."""
+    import itertools
+
+    from study.experiments.sensitivity import accepted_of
+    from study.search.retune import PLACEMENT, evaluate_at, position_of, rank_key
+
+    adj = Adjustment.of(cfg)
+    at = cfg.at_spacing(spacing)
+    own = position_of(cfg, x_made[None, :])[0] if own is None else own
+    candidates = [from_core(x_made)]
+    if abs(at.mechanism.spacing - cfg.mechanism.spacing) > 1e-9:
+        tuned = from_core(retune(cfg, x_made, spacing, adj, rng).x)
+        ends = [
+            (np.floor(tuned[j] / steps[j]) * steps[j], np.ceil(tuned[j] / steps[j]) * steps[j])
+            for j in adj.index
+        ]
+        for values in itertools.product(*ends):
+            c = tuned.copy()
+            c[adj.index] = values
+            candidates.append(c)
+    r = evaluate_at(at, to_core(np.array(candidates)), own)
+    best = int(np.argmin(rank_key(r.F, r.G, np.asarray(cfg["hybrid"]["scales"], dtype=float))))
+    G = np.nan_to_num(r.G[best : best + 1], nan=1.0)
+    return {"x_deg": candidates[best], "as_drawn": best == 0, "accepted": bool(accepted_of(G)[0]),
+            "placed": bool(np.all(G[0, -len(PLACEMENT) :] <= 0)), "shifts": r.shifts[best]}  # fmt: skip
+
+
+def range_grid(cfg: Config) -> np.ndarray:
+    """The spacings a grower's range asks to be served: ``[spacing] range_mm`` every
+    ``check_step_mm``. [mm]"""
+    lo, hi = (float(v) for v in cfg["spacing"]["range_mm"])
+    return check_grid(lo, hi, float(cfg["spacing"]["check_step_mm"]))
+
+
+def serves_range(
+    cfg: Config, x_made_deg: np.ndarray, steps: np.ndarray, seed: int
+) -> tuple[bool, list[dict]]:
+    """Whether the made design x_made_deg (14,) [mm, deg] serves every spacing of the grower's
+    range (:func:`range_grid`) with a made setting (:func:`made_setting`, one generator seeded by
+    ``seed``); and the settings, stopping at the first spacing it does not serve."""
+    from study.search.retune import position_of
+
+    x = to_core(np.asarray(x_made_deg, dtype=float))
+    own = position_of(cfg, x[None, :])[0]
+    rng = np.random.default_rng(seed)
+    out = []
+    for spacing in range_grid(cfg):
+        out.append({"spacing_mm": float(spacing), **made_setting(cfg, x, float(spacing), steps, rng, own)})
+        if not out[-1]["accepted"]:
+            return False, out
+    return True, out

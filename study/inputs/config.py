@@ -149,6 +149,8 @@ SPACING_DEFAULTS: dict[str, Any] = {
         ["gamma_deg", "l3_mm"],
     ],  # fmt: skip
     "check_step_mm": 10.0,
+    # a grower's range of spacings the recommendation must serve (issue 27 item 3) [mm]
+    "range_mm": [300.0, 300.0],
 }
 #: keys of the model sections a file may leave out without a default (absent: not used)
 OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
@@ -345,12 +347,16 @@ class Config(Mapping):
 
     def at_spacing(self, spacing_mm: float | None) -> Config:
         """This configuration at another plant spacing [mm], the planting rate (the crank speed)
-        kept: the forward speed follows, v = s n / 60,000 [m/s]. None: this configuration."""
+        kept: the forward speed follows, v = s n / 60,000 [m/s] (``[spacing] range_mm`` widened to
+        hold the spacing). None: this configuration."""
         if spacing_mm is None:
             return self
         m = dict(self.settings["mechanism"])
         m[SPEED_KEY] = speed_of_spacing(spacing_mm, m["crank_speed_r_min"])
-        return self.replace(mechanism=m)
+        sp = dict(self.settings["spacing"])  # the grower's range widened to hold it, so it validates
+        lo, hi = sp["range_mm"]
+        sp["range_mm"] = [min(float(lo), float(spacing_mm)), max(float(hi), float(spacing_mm))]
+        return self.replace(mechanism=m, spacing=sp)
 
     def replace(self, **sections: dict) -> Config:
         """A new validated configuration with whole sections replaced."""
@@ -431,7 +437,13 @@ def load_config(path: str | os.PathLike | None = None) -> Config:
     base = packaged_defaults()
     if SPACING_KEY in raw.get("mechanism", {}):  # the file states the point by its spacing
         base["mechanism"].pop(SPEED_KEY, None)
-    return build_config(merge(base, raw), str(path))
+    merged = merge(base, raw)
+    mech = raw.get("mechanism", {})
+    if (SPACING_KEY in mech or SPEED_KEY in mech) and "range_mm" not in raw.get("spacing", {}):
+        s0 = _configured_spacing(merged["mechanism"])  # the range follows the spacing
+        if s0 is not None:
+            merged["spacing"]["range_mm"] = [s0, s0]
+    return build_config(merged, str(path))
 
 
 def _model_object(section: str, table: Mapping):
@@ -746,6 +758,16 @@ def _check_spacing(c: _Checks) -> None:
         raise c.fail("spacing", "spacings_mm", v, "must be a list of distinct positive numbers (mm)")
     for key in ("receiving_shift_max_mm", "receiving_turn_max_deg", "lowest_shift_max_mm", "check_step_mm"):
         c.positive("spacing", key)
+    from study.model.kernel_spacing import SPACING_SEARCH_MM  # the spacings the model judges
+
+    r = c.value("spacing", "range_mm")
+    lo, hi = SPACING_SEARCH_MM
+    pair = isinstance(r, list) and len(r) == 2 and all(is_number(v) for v in r)
+    if not (pair and lo <= r[0] <= r[1] <= hi):
+        raise c.fail("spacing", "range_mm", r, f"must be [from, to] with {lo:g} <= from <= to <= {hi:g} (mm)")
+    s0 = _configured_spacing(c.table("mechanism"))
+    if s0 is not None and not r[0] - 1e-9 <= s0 <= r[1] + 1e-9:
+        raise c.fail("spacing", "range_mm", r, f"must hold the configured spacing {s0:g} mm")
     sets = c.value("spacing", "adjustment_sets")
 
     def one_set(a) -> bool:
@@ -754,6 +776,18 @@ def _check_spacing(c: _Checks) -> None:
     if not isinstance(sets, list) or not sets or not all(one_set(a) for a in sets):
         raise c.fail("spacing", "adjustment_sets", sets, "must be a list of lists of distinct design"
                      f" variables out of {', '.join(DESIGN_COLUMNS)}")  # fmt: skip
+
+
+def _configured_spacing(mechanism: Mapping) -> float | None:
+    """The plant spacing [mm] of a ``[mechanism]`` table, or None where it states neither the
+    spacing nor the speed, or states them not as positive numbers (its own check says so)."""
+    rate = mechanism.get("crank_speed_r_min", MODEL_DEFAULTS["mechanism"]["crank_speed_r_min"])
+    v = mechanism.get(SPACING_KEY, mechanism.get(SPEED_KEY, MODEL_DEFAULTS["mechanism"].get(SPEED_KEY)))
+    if not (is_number(v) and is_number(rate) and v > 0 and rate > 0):
+        return None
+    return (
+        float(v) if SPACING_KEY in mechanism else float(v) * 60000.0 / float(rate)
+    )  # speed_of_spacing inverted
 
 
 def _check_robustness(c: _Checks) -> None:
