@@ -271,19 +271,36 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
 # ---------------------------------------------------------------- results independent of compile order
 
 
-def test_every_compiled_caller_of_the_paths_helpers_has_the_paths_flags():
-    """numba compiles a helper (``kernel._hole_width``, ``_state``, ...) once per signature for the
-    first caller and caches it on disk: a caller with other floating-point flags changed the
-    path's results (and a paper run's archive: 9,490 or 10,248 or 11,210 designs for the same
-    seed) with the order of first compilation. Every compiled caller has ``kernel.FASTMATH``."""
+def test_no_compiled_function_has_fastmath_flags():
+    """numba applies fastmath flags per compiled context (a callee inherits its first caller's, and
+    a helper inlined in one caller and loaded from the cache in another rounds differently): with
+    ``{"arcp", "contract"}`` the path's results, and a paper run's archive (9,490 or 10,248 or
+    11,210 designs for the same seed), changed with the order of first compilation and with
+    NUMBA_CPU_NAME. The rule now: no flags anywhere (``kernel.FASTMATH`` is False), every
+    dispatcher of every module of the package that compiles with numba."""
+    import importlib
+    from pathlib import Path
+
     import numba
 
-    from study.model import kernel, kernel_spacing
+    import study
+    from study.model import kernel
 
-    assert kernel._evaluate.targetoptions["fastmath"] == kernel.FASTMATH
-    for name, obj in vars(kernel_spacing).items():
-        if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.__module__ == kernel_spacing.__name__:
-            assert obj.targetoptions.get("fastmath") == kernel.FASTMATH, name
+    assert kernel.FASTMATH is False
+    root = Path(study.__file__).parent
+    modules = sorted(
+        ".".join(("study", *p.relative_to(root).with_suffix("").parts))
+        for p in root.rglob("*.py")
+        if "njit" in p.read_text()
+    )
+    assert {"study.model.kernel", "study.model.kernel_spacing", "study.model.kernel_dynamics"} <= set(modules)
+    seen = 0
+    for name in modules:
+        for attr, obj in vars(importlib.import_module(name)).items():
+            if isinstance(obj, numba.core.registry.CPUDispatcher):
+                assert not obj.targetoptions.get("fastmath", False), f"{name}.{attr}"
+                seen += 1
+    assert seen > 40
 
 
 ORDER_SCRIPT = """

@@ -21,6 +21,29 @@ def cross(p, q):
 
 
 @nb.njit(inline="always", **JIT)
+def _product_error(a, b, p):
+    """The rounding error of the product p = a * b, exactly: a * b = p + e (Dekker's TwoProduct
+    with Veltkamp's splitting, plain IEEE operations: no fused multiply-add, the same bits on every
+    CPU; |a|, |b| below 1e300)."""
+    c = 134217729.0 * a  # 2^27 + 1
+    a_hi = c - (c - a)
+    a_lo = a - a_hi
+    c = 134217729.0 * b
+    b_hi = c - (c - b)
+    b_lo = b - b_hi
+    return ((a_hi * b_hi - p) + a_hi * b_lo + a_lo * b_hi) + a_lo * b_lo
+
+
+@nb.njit(inline="always", **JIT)
+def cross_compensated(p, q):
+    """``cross`` with both products' rounding errors added back: the residual of two nearly parallel
+    vectors, where the plain difference of the rounded products cancels to exactly 0."""
+    x = p.real * q.imag
+    y = p.imag * q.real
+    return (x - y) + (_product_error(p.real, q.imag, x) - _product_error(p.imag, q.real, y))
+
+
+@nb.njit(inline="always", **JIT)
 def cdyad(P0, P1, r0, r1, sigma):
     """Joint Q of a dyad (``kinematics._dyad``): |Q - P0| = r0, |Q - P1| = r1, on side sigma of
     P0->P1, continued collinear where the triangle does not exist; and the margin (h / r0)^2."""
@@ -39,6 +62,8 @@ def dyad_rates(Q, P0, vP0, aP0, P1, vP1, aP1):
     u = 1j * (Q - P0)
     w = -1j * (Q - P1)
     det = cross(u, w)
+    if det == 0.0:  # collinear to rounding (a dead point, or the links continued collinear past it):
+        det = cross_compensated(u, w)  # the true residual, so that the rates' ratios have their limits
     rhs = vP1 - vP0
     w0 = cross(rhs, w) / det
     w1 = cross(u, rhs) / det

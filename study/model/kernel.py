@@ -50,11 +50,14 @@ _TWO_PI = 2.0 * math.pi
 _acute = nb.njit(inline="always", **_JIT)(acute_transmission)
 _margins = nb.njit(**_JIT)(acceptance_margins)
 
-#: the floating-point flags of the compiled path (``_evaluate``), and of every other compiled caller
-#: of its helpers (``kernel_spacing``): numba compiles a helper once per signature, for whichever
-#: caller compiles it first, and caches it on disk; callers with other flags would make the path's
-#: results depend on the order in which they were first compiled
-FASTMATH = {"arcp", "contract"}
+#: the floating-point flags of every compiled function: none (strict IEEE arithmetic). numba applies
+#: fastmath flags per compiled context: a helper inlined into one caller and loaded from the cache
+#: into another rounded differently (LLVM contracts a*b+c into an FMA where the context allows it,
+#: only on CPUs that have one), so the same seeds gave other archives with the compile history and
+#: NUMBA_CPU_NAME (docs/decisions.md, "Reproducibility"). Without flags every operation rounds as
+#: written, in every context and for every CPU numba generates code for; tests check every
+#: dispatcher of the package
+FASTMATH = False
 
 # quantities of the crank angle refined between samples (``metrics._q_*``)
 _Y, _X, _TH10, _GC = 0, 1, 2, 3
