@@ -34,7 +34,14 @@ from pymoo.util.ref_dirs import get_reference_directions
 
 from study.inputs.config import ALGORITHMS
 from study.search.indicators import archive_indicators
-from study.search.problem import MechanismProblem, dominates, make_problem, nondominated, random_designs
+from study.search.problem import (
+    MechanismProblem,
+    dominates,
+    make_problem,
+    nondominated,
+    on_search_grid,
+    random_designs,
+)
 
 
 @dataclass
@@ -156,7 +163,8 @@ def de_phase(
     """Minimise ASF_d(x) = max_i f_i(x) / scales_d,i along D directions at once (DE/rand/1/bin).
 
     Every generation evaluates all D x P trial designs in one call of ``problem.evaluate_fg``
-    (so the run's archive and counters see them all). Replacement as pymoo's DE: a trial
+    (so the run's archive and counters see them all); the ASF and the violation are computed from
+    F and G on the search's grid (``problem.on_search_grid``). Replacement as pymoo's DE: a trial
     replaces its target if it is feasible and the target is not, if both are infeasible and its
     constraint violation is smaller, or if both are feasible and its ASF is smaller; never a
     trial equal to a member of its population. ``n_gen`` counts the start population as the
@@ -191,7 +199,7 @@ def de_phase(
     lb, ub = problem.xl, problem.xu
 
     def evaluate(X):
-        F, G = problem.evaluate_fg(X.reshape(D * P, n_var))
+        F, G = on_search_grid(*problem.evaluate_fg(X.reshape(D * P, n_var)))
         asf = np.max(F.reshape(D, P, -1) / scales[:, None, :], axis=2)
         cv = _violation(G).reshape(D, P)
         return asf, cv
@@ -296,7 +304,7 @@ def make_algorithm(name: str, cfg: dict, initial: np.ndarray, problem: Mechanism
     the goal point by ``mu``); pymoo's default operators (SBX, polynomial mutation) otherwise.
     """
     c = cfg[name] if name in ALGORITHMS else {}
-    goal = problem.seen_by_algorithm(aspiration_points(cfg, problem.f_paper))
+    goal = on_search_grid(problem.seen_by_algorithm(aspiration_points(cfg, problem.f_paper)))
     if name == "nsga2":
         if c.get("variant", "plain") == "reference-point":
             return RNSGA2(

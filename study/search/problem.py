@@ -23,6 +23,33 @@ from study.model.metrics import ACCEPTANCE, Acceptance, Goals, Stages
 from study.model.units import to_core
 from study.search.pareto import no_worse_everywhere_core
 
+#: decimals of the grid on which the optimisers compare objectives: 1e-9 of their units (mm, deg;
+#: for the compressed objectives, 1e-9 of c asinh(f / c), which is 1e-9 mm or deg near the goals)
+SEARCH_DECIMALS_F = 9
+#: decimals of the grid on which they compare constraint margins (dimensionless, normalised) [-]
+SEARCH_DECIMALS_G = 12
+
+
+def on_search_grid(F: np.ndarray, G: np.ndarray | None = None):
+    """Objectives (and constraint margins) as the optimisers compare them: rounded to a fixed grid.
+
+    Why: the search decides by comparisons (dominance, DE's replacement of a target by a better
+    trial, pymoo's survival and tournaments, crowding), and a converging search compares designs
+    whose values differ only in their last bits. Another C library's sin and cos (another machine)
+    change those bits, and the search would turn a difference far below any physical meaning
+    (1e-15 mm) into another trajectory and another archive. Rounded to 1e-9 mm / deg and 1e-12 of a
+    margin, a difference of a few ulp changes what the search sees only where a value lies within
+    it of a grid point, and most such changes fall below every comparison's resolution. This is the
+    one place of the grid: ``MechanismProblem._evaluate`` (pymoo) and ``hybrid.de_phase`` (every DE
+    phase) hand the optimisers these values, and an :class:`Archive` compares its designs on it; the
+    archives, the stored rows and everything reported keep the unrounded values. NaN and inf stay
+    as they are. -> F (and G) on the grid
+    """
+    Fg = np.round(np.asarray(F, dtype=float), SEARCH_DECIMALS_F)
+    if G is None:
+        return Fg
+    return Fg, np.round(np.asarray(G, dtype=float), SEARCH_DECIMALS_G)
+
 
 def random_designs(n: int, rng: np.random.Generator) -> np.ndarray:
     """``n`` designs drawn uniformly within the paper's bounds lb, ub, core units. (n, 14) [mm, rad]
@@ -113,8 +140,9 @@ class Archive:
     """Every non-dominated feasible design a run has seen (pymoo keeps only ``pop_size``).
 
     Definition: of all feasible designs added so far (every g <= 0), those that no other feasible
-    design dominates in f1..f5; of designs with exactly equal f1..f5 the first one added stays.
-    Rows are in the order they were first added.
+    design dominates in f1..f5 compared on the search's grid (:func:`on_search_grid`: a difference
+    of last bits is no dominance); of designs with equal f1..f5 on that grid the first one added
+    stays. Rows are in the order they were first added; their F and G are stored unrounded.
 
     Batches are buffered and merged every ``merge_every`` feasible designs (and whenever ``X``,
     ``F``, ``G`` or ``len`` is read, or :meth:`flush` is called). A merge filters the buffer
@@ -131,6 +159,7 @@ class Archive:
         self.merge_every = int(merge_every)
         self._X = np.empty((0, 14))
         self._F = np.empty((0, 5))
+        self._Fs = np.empty((0, 5))  # F on the search's grid, what the merges compare
         self._G: np.ndarray | None = None  # (0, K) once the first batch says K
         self._pending: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         self._n_pending = 0
@@ -140,6 +169,7 @@ class Archive:
         """Buffer a batch (designs (N, 14), objectives (N, 5), constraints (N, K)); merge when due."""
         if self._G is None:  # the first batch fixes the widths
             self._X, self._F = np.empty((0, X.shape[1])), np.empty((0, F.shape[1]))
+            self._Fs = np.empty((0, F.shape[1]))
             self._G = np.empty((0, G.shape[1]))
         feasible = np.all(G <= 0, axis=1)
         if feasible.any():
@@ -155,21 +185,23 @@ class Archive:
         t0 = time.perf_counter()
         X, F, G = (np.concatenate(parts) for parts in zip(*self._pending))
         self._pending, self._n_pending = [], 0
-        keep = np.flatnonzero(nondominated(F))  # the buffer among itself
-        keep = keep[first_of_duplicates(F[keep])]
-        X, F, G = X[keep], F[keep], G[keep]
+        Fs = on_search_grid(F)
+        keep = np.flatnonzero(nondominated(Fs))  # the buffer among itself
+        keep = keep[first_of_duplicates(Fs[keep])]
+        X, F, Fs, G = X[keep], F[keep], Fs[keep], G[keep]
         if F.shape[1] == 5:
-            new = ~covered(self._F, F, strict=False)  # dominated by, or equal to, an archive row
-            X, F, G = X[new], F[new], G[new]
-            stay = ~covered(F, self._F, strict=True)  # archive rows a new row dominates
+            new = ~covered(self._Fs, Fs, strict=False)  # dominated by, or equal to, an archive row
+            X, F, Fs, G = X[new], F[new], Fs[new], G[new]
+            stay = ~covered(Fs, self._Fs, strict=True)  # archive rows a new row dominates
         else:  # any other number of objectives: the union, filtered by moocore
-            union = np.concatenate([self._F, F])
+            union = np.concatenate([self._Fs, Fs])
             idx = np.flatnonzero(nondominated(union))
             idx = idx[first_of_duplicates(union[idx])]
             stay, new = idx[idx < len(self._F)], idx[idx >= len(self._F)] - len(self._F)
-            X, F, G = X[new], F[new], G[new]
+            X, F, Fs, G = X[new], F[new], Fs[new], G[new]
         self._X = np.concatenate([self._X[stay], X])
         self._F = np.concatenate([self._F[stay], F])
+        self._Fs = np.concatenate([self._Fs[stay], Fs])
         self._G = np.concatenate([self._G[stay], G])
         self.merge_s += time.perf_counter() - t0
 
@@ -309,8 +341,8 @@ class MechanismProblem(Problem):
         return F_seen if self.compress is None else self.compress * np.sinh(F_seen / self.compress)
 
     def _evaluate(self, x, out, *args, **kwargs):
-        F, out["G"] = self.evaluate_fg(x)
-        out["F"] = self.seen_by_algorithm(F)
+        F, G = self.evaluate_fg(x)
+        out["F"], out["G"] = on_search_grid(self.seen_by_algorithm(F), G)
 
 
 def make_problem(cfg) -> MechanismProblem:

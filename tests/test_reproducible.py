@@ -1,0 +1,144 @@
+"""Reproducible by construction (issue 28 item 1): the same configuration and seeds give the same
+archives whatever numba's cache holds, in whatever order the kernels were compiled and for
+whatever CPU numba generates code; a difference of a few ulp in the model's values (another
+machine's C library) does not become another archive."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import study.search.hybrid as hybrid
+import study.search.problem as problem
+from study.inputs.config import load_config
+from study.search.problem import Archive, on_search_grid
+
+TINY = Path(__file__).with_name("tiny_study.toml")
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_svml_is_off():
+    """numba would vectorise the loops' sin, cos ... through Intel's SVML where it is installed,
+    with results that change with the vector width of the CPU it generates code for."""
+    import numba
+
+    import study  # noqa: F401 -- sets NUMBA_DISABLE_INTEL_SVML before numba reads it
+
+    assert os.environ.get("NUMBA_DISABLE_INTEL_SVML") == "1" or not numba.config.USING_SVML
+    assert not numba.config.USING_SVML
+
+
+def test_the_search_grid():
+    F = np.array([[1.0 + 1e-12, -3.0000000004, np.nan, np.inf, 280.0 * (1 + 4e-16)]])
+    G = np.array([[2e-13, -2e-13, 0.5 + 1e-15]])
+    Fg, Gg = on_search_grid(F, G)
+    np.testing.assert_array_equal(Fg, [[1.0, -3.0, np.nan, np.inf, 280.0]])
+    np.testing.assert_array_equal(Gg, [[0.0, 0.0, 0.5]])
+    assert F[0, 0] == 1.0 + 1e-12  # not in place
+    np.testing.assert_array_equal(on_search_grid(F), Fg)
+
+
+def test_the_archive_compares_on_the_grid_and_stores_the_values():
+    """A design worse than another by last bits only is the same design to the archive: the first
+    stays, with its unrounded values."""
+    a = Archive()
+    F = np.array([[1.0, 2.0, 3.0, 4.0, 5.0]])
+    a.add(np.zeros((1, 14)), F, np.full((1, 4), -1.0))
+    a.add(np.ones((1, 14)), F * (1 - 2e-16), np.full((1, 4), -1.0))  # "better" by an ulp
+    a.add(np.full((1, 14), 2.0), F - [[0, 0, 0, 0, 1e-6]], np.full((1, 4), -1.0))  # better by 1e-6
+    assert len(a) == 1 and a.X[0, 0] == 2.0
+    np.testing.assert_array_equal(a.F, F - [[0, 0, 0, 0, 1e-6]])
+
+
+def _ulp_noise(kernel, ulps: int):
+    """``kernel`` with F and G off by up to ``ulps`` ulp, a fixed function of the design (as another
+    C library's sin and cos would be)."""
+
+    def evaluate(x, *args, **kwargs):
+        F, G = kernel(x, *args, **kwargs)
+        h = np.ascontiguousarray(x).view(np.uint64).sum(axis=1, dtype=np.uint64)[:, None]
+        out = []
+        for V, mult in ((F, 2654435761), (G, 2246822519)):
+            col = np.arange(V.shape[1], dtype=np.uint64)
+            k = ((h * np.uint64(mult) + col * np.uint64(40503)) >> np.uint64(7)) % np.uint64(2 * ulps + 1)
+            out.append(V * (1.0 + np.finfo(float).eps * (k.astype(float) - ulps)))
+        return tuple(out)
+
+    return evaluate
+
+
+@pytest.mark.parametrize("algorithm", ["nsga2", "nsga3"])
+def test_a_few_ulp_in_the_model_give_the_same_run(monkeypatch, algorithm):
+    """The tiny paper study's runs with the model's values off by up to 4 ulp: the same archive, row
+    for row, and the same final population (without the archive's grid, seed 2 of NSGA-II kept one
+    design more: two designs' f2 of exactly 280 mm split by an ulp)."""
+    cfg = load_config(TINY).for_study("paper")
+    for seed in (1, 2):
+        monkeypatch.setattr(problem, "evaluate_fg", problem.evaluate_fg)
+        a = hybrid.run(cfg, algorithm, seed)
+        monkeypatch.setattr(problem, "evaluate_fg", _ulp_noise(problem.evaluate_fg, 4))
+        b = hybrid.run(cfg, algorithm, seed)
+        monkeypatch.undo()
+        assert len(a.archive_X) > 20
+        np.testing.assert_array_equal(a.archive_X, b.archive_X)
+        np.testing.assert_array_equal(a.X, b.X)
+        assert a.n_evals == b.n_evals
+        assert not np.array_equal(a.archive_F, b.archive_F)  # the noise reached the values
+
+
+# ---------------------------------------------------------------- fresh processes, other compile histories
+
+COMPILE_OTHERS_FIRST = """
+import numpy as np
+from study.inputs.config import load_config
+from study.model.kernel_dynamics import dynamics_metrics
+from study.model.kernel_spacing import spacing_metrics
+from study.search.problem import random_designs
+cfg = load_config()
+x = random_designs(20, np.random.default_rng(3))
+spacing_metrics(x, cfg.mechanism, cfg.acceptance, cfg.samples, np.ones(len(x), bool))
+dynamics_metrics(x, cfg.mechanism, cfg.mass, cfg.samples)
+"""
+
+
+def _campaign(out: Path, cache: Path, **env) -> dict[str, pd.DataFrame]:
+    """The tiny campaign in a fresh process with numba's cache in ``cache``: every table it wrote
+    (the runs' archives, fronts, histories, the global fronts, the baseline)."""
+    e = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT), **env}
+    subprocess.run(
+        [sys.executable, "-m", "study", "pareto", "--config", str(TINY), "--out", str(out), "--workers", "1",
+         "--no-progress"], env=e, cwd=ROOT, capture_output=True, text=True, timeout=1800, check=True,
+    )  # fmt: skip
+    files = sorted(out.rglob("*.parquet"))
+    assert files
+    return {str(f.relative_to(out)): pd.read_parquet(f) for f in files}
+
+
+@pytest.mark.slow
+def test_the_tiny_campaign_is_the_same_whatever_was_compiled_before_and_for_whatever_cpu(tmp_path):
+    """Three fresh processes: an empty numba cache; a cache into which the spacing and the dynamics
+    kernels were compiled first (by another process); NUMBA_CPU_NAME=generic (no FMA, SSE2): the
+    same archives, row for row, bit for bit. (With the kernels' former fastmath flags the path's bits
+    differed between the first and the last.) Each compiles the kernels: about 2 minutes each."""
+    empty = _campaign(tmp_path / "empty", tmp_path / "cache-empty")
+    others = tmp_path / "cache-others"
+    subprocess.run([sys.executable, "-c", COMPILE_OTHERS_FIRST], cwd=ROOT, timeout=900, check=True,
+                   env={**os.environ, "NUMBA_CACHE_DIR": str(others), "PYTHONPATH": str(ROOT)})  # fmt: skip
+    after = _campaign(tmp_path / "after", others)
+    generic = _campaign(tmp_path / "generic", tmp_path / "cache-generic", NUMBA_CPU_NAME="generic")
+    assert set(empty) == set(after) == set(generic)
+    assert sum(len(df) for name, df in empty.items() if "archive" in name) > 100
+    for name, df in empty.items():
+        for other in (after, generic):
+            o = other[name]
+            assert list(o.columns) == list(df.columns), name
+            for col in df.columns:
+                a, b = df[col].to_numpy(), o[col].to_numpy()
+                if a.dtype.kind == "f":
+                    assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), (name, col)
+                else:
+                    assert np.array_equal(a, b), (name, col)
