@@ -12,9 +12,24 @@ DEV := $(VENV)/.dev-stamp
 export MPLBACKEND := Agg
 
 CORE := $(shell find study -name '*.py')
-DATA := data/designs.toml data/paper_reported.toml
+#: the inputs every command reads besides the configuration (named designs, the bounds' default,
+#: the paper's reported figures)
+INPUTS := data/designs.toml data/paper_reported.toml
 
-PARETO := data/recommended.parquet
+# Your own machine (docs/own-machine.md): `make all CONFIG=mine.toml DATA=results` reads the
+# configuration CONFIG and writes every result under DATA, the reports under REPORTS: `reports`
+# beside the repository's own results (DATA=data), else DATA/reports, so that one folder holds
+# everything a configuration made (and `make clean DATA=...` removes it). A configuration file is
+# merged over the packaged data/study.toml, so a change to either makes the results stale.
+CONFIG ?= data/study.toml
+DATA ?= data
+OUT := $(patsubst %/,%,$(DATA))
+REPORTS ?= $(if $(filter data,$(OUT)),reports,$(OUT)/reports)
+CONFIGS := $(sort $(CONFIG) data/study.toml)
+#: the two options every command of a study takes
+STUDY := --config $(CONFIG) --data $(OUT)
+
+PARETO := $(OUT)/recommended.parquet
 
 .PHONY: FORCE questions help all venv dev chromium screenshots test test-fast lint format reproduce pareto sensitivity spacing report sheet bench compare explore docs clean
 
@@ -25,7 +40,7 @@ help: ## list the targets
 # machine's two cores; the output of each step printed whole when it ends): sensitivity beside
 # reproduce and the sheet, then the report. PARETO_FORCE=: the campaign, just run, is not run
 # again there; what depends on its file is remade when the campaign touched it.
-all: ## the main job end to end: reproduce, pareto, sensitivity, report, sheet
+all: ## the main job end to end: reproduce, pareto, sensitivity, report, sheet (CONFIG=FILE DATA=DIR: your own machine)
 	@$(MAKE) --no-print-directory pareto
 	@$(MAKE) --no-print-directory -j2 --output-sync=target PARETO_FORCE= report sheet
 
@@ -75,76 +90,81 @@ lint: $(DEV) ## ruff lint and format check; the layer contracts (import-linter)
 format: $(DEV) ## ruff format
 	$(VENV)/bin/ruff format study tests
 
-reports/reproduction.md: $(STAMP) $(CORE) $(DATA)
+# the paper's figures at the paper's operating point: no configuration (it reproduces the paper)
+REPRODUCTION := $(REPORTS)/reproduction.md
+$(REPRODUCTION): $(STAMP) $(CORE) $(INPUTS)
 	$(PY) -m study reproduce --out $@
 
-reproduce: reports/reproduction.md ## the paper's figures beside this model's
+reproduce: $(REPRODUCTION) ## the paper's figures beside this model's
 
 # The campaign itself knows what is missing (a deleted or damaged run, a new seed): it always runs,
 # and touches $(PARETO) only when a run or a derived product changed, so what depends on it is
 # rebuilt only then (make re-reads the file's time after the recipe).
 PARETO_FORCE ?= FORCE
 $(PARETO): $(STAMP) $(PARETO_FORCE)
-	$(PY) -m study pareto
+	$(PY) -m study pareto $(STUDY)
 
-pareto: $(PARETO) ## the NSGA-II/III campaign: data/pareto, data/history, data/archive, baseline
+pareto: $(PARETO) ## the NSGA-II/III campaign: DATA/pareto, DATA/history, DATA/archive, baseline
 
 FORCE:
 
-SENS := data/sensitivity/rounding.parquet
-$(SENS): $(PARETO) $(CORE) $(DATA)
-	$(PY) -m study sensitivity --design paper --design recommended-paper --design recommended-engineering
+SENS := $(OUT)/sensitivity/rounding.parquet
+$(SENS): $(PARETO) $(CORE) $(INPUTS) $(CONFIGS)
+	$(PY) -m study sensitivity $(STUDY) --design paper --design recommended-paper --design recommended-engineering
 
 sensitivity: $(SENS) ## sweeps, tolerances and Sobol indices: the paper's design and each study's recommended one
 
-QUESTIONS := data/questions/questions.parquet
-COMPARE := data/compare/runs.parquet
-$(QUESTIONS): $(STAMP) $(CORE) $(DATA) data/study.toml
-	$(PY) -m study questions
+QUESTIONS := $(OUT)/questions/questions.parquet
+COMPARE := $(OUT)/compare/runs.parquet
+$(QUESTIONS): $(STAMP) $(CORE) $(INPUTS) $(CONFIGS)
+	$(PY) -m study questions $(STUDY)
 
 questions: $(QUESTIONS) ## search on purpose for accepted designs meeting all goals (issue 11 item 6; minutes)
 
 # The multi-spacing study (issue 20): one mechanism, one setting of [spacing] adjustable per spacing
 # of [spacing] spacings_mm, accepted at every spacing; DE from random starts, 3 seeds (about 40 s).
-# Not part of `all` (it would take `all` past 10 minutes; `[campaign] studies` may list "spacing",
+# Not part of `all` (it would make `all` longer still; `[campaign] studies` may list "spacing",
 # then `make pareto` runs it too): the report says when it has not been run.
-SPACING := data/spacing/front/front.parquet
-$(SPACING): $(STAMP) $(CORE) $(DATA) data/study.toml
-	$(PY) -m study spacing
+SPACING := $(OUT)/spacing/front/front.parquet
+$(SPACING): $(STAMP) $(CORE) $(INPUTS) $(CONFIGS)
+	$(PY) -m study spacing $(STUDY)
 
-spacing: $(SPACING) ## the multi-spacing study: data/spacing (one mechanism re-tuned per spacing; not in all by default)
+spacing: $(SPACING) ## the multi-spacing study: DATA/spacing (one mechanism re-tuned per spacing; not in all by default)
 
-REPORT := reports/report.md
+REPORT := $(REPORTS)/report.md
 # the experiments outside `all` are read when they are there: a new one makes the report stale
-$(REPORT): $(PARETO) $(SENS) reports/reproduction.md $(CORE) $(wildcard $(SPACING) $(QUESTIONS) $(COMPARE))
-	$(PY) -m study report
+$(REPORT): $(PARETO) $(SENS) $(REPRODUCTION) $(CORE) $(CONFIGS) $(wildcard $(SPACING) $(QUESTIONS) $(COMPARE))
+	$(PY) -m study report $(STUDY) --out $(REPORTS)
 
-report: $(REPORT) ## reports/report.md and reports/figures (runs what is missing first)
+report: $(REPORT) ## REPORTS/report.md and REPORTS/figures (runs what is missing first)
 
 # The workshop sheet of the recommended design (issue 21): drawing (DXF, SVG), dimensions as made,
 # tolerances; replaced whole when the recommendation, the code or the configuration changes
-SHEET := reports/sheet/sheet.md
-$(SHEET): $(PARETO) $(CORE) $(DATA) data/study.toml
-	$(PY) -m study sheet --design recommended --out reports/sheet --overwrite
+SHEET := $(REPORTS)/sheet/sheet.md
+$(SHEET): $(PARETO) $(CORE) $(INPUTS) $(CONFIGS)
+	$(PY) -m study sheet $(STUDY) --design recommended --out $(REPORTS)/sheet --overwrite
 
-sheet: $(SHEET) ## the recommended design's workshop sheet: reports/sheet (DXF, SVG, dimensions, tolerances)
+sheet: $(SHEET) ## the recommended design's workshop sheet: REPORTS/sheet (DXF, SVG, dimensions, tolerances)
 
-data/bench/bench.md: $(STAMP) $(CORE) data/study.toml
-	$(PY) -m study bench --out data/bench
+# the speed of this machine's kernels; `study bench` has no --config (it measures at the data
+# folder's study.toml), so CONFIG does not change what it measures
+BENCH := $(OUT)/bench/bench.md
+$(BENCH): $(STAMP) $(CORE) data/study.toml
+	$(PY) -m study bench --out $(OUT)/bench
 
-bench: data/bench/bench.md ## designs per second of kernel, reference and loop; generation split
+bench: $(BENCH) ## designs per second of kernel, reference and loop; generation split (DATA/bench)
 
 # The algorithm comparison (issues 12, 30): not part of `all` (it takes longer than the campaign);
 # its peers need the `compare` extra (Optuna, jMetalPy). Resumable: killed, it continues with the
 # runs it lacks; it prints its expected time first and shows a progress bar.
-$(COMPARE): $(STAMP) $(CORE) $(DATA) data/study.toml
+$(COMPARE): $(STAMP) $(CORE) $(INPUTS) $(CONFIGS)
 	$(PY) -c "import optuna, jmetal" 2>/dev/null || $(UV_INSTALL) -e ".[compare]"
-	$(PY) -m study compare
+	$(PY) -m study compare $(STUDY)
 
-compare: $(COMPARE) ## every algorithm on an equal budget, 21 seeds (11 engineering): data/compare (it prints its expected time first; docs/comparison.md)
+compare: $(COMPARE) ## every algorithm on an equal budget, 21 seeds (11 engineering): DATA/compare (it prints its expected time first; docs/comparison.md)
 
-EXPLORE_ARGS ?=
-explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS="--port N --data DIR")
+EXPLORE_ARGS ?= $(STUDY)
+explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ of CONFIG and DATA (EXPLORE_ARGS="--port N" replaces both)
 	$(PY) -c "import dash, plotly" 2>/dev/null || $(UV_INSTALL) -e ".[explore]"
 	$(PY) -m study explore $(EXPLORE_ARGS)
 
@@ -153,12 +173,12 @@ explore: $(STAMP) ## the design explorer on http://127.0.0.1:8050/ (EXPLORE_ARGS
 # shows it; `make docs` needs no browser): `make screenshots` makes it again, then commit it.
 # explorer-front.png (the front view, after the campaign) is shown nowhere and not committed.
 # --config given as the relative path, so the picture's header names no folder of this machine.
-EXPLORER := $(CORE) $(wildcard study/app/explorer/assets/*) $(DATA) data/study.toml
+EXPLORER := $(CORE) $(wildcard study/app/explorer/assets/*) $(INPUTS) $(CONFIGS)
 docs/images/explorer.png: $(DEV) $(EXPLORER) | chromium
-	$(PY) -m study explore --config data/study.toml --screenshot $@
+	$(PY) -m study explore $(STUDY) --screenshot $@
 
 docs/images/explorer-front.png: $(DEV) $(PARETO) $(EXPLORER) | chromium
-	$(PY) -m study explore --config data/study.toml --view front --screenshot $@
+	$(PY) -m study explore $(STUDY) --view front --screenshot $@
 
 screenshots: docs/images/explorer.png docs/images/explorer-front.png ## docs/images/explorer.png (design view of paper-x, committed) and explorer-front.png (runs pareto first)
 
@@ -167,7 +187,8 @@ screenshots: docs/images/explorer.png docs/images/explorer-front.png ## docs/ima
 docs: $(DEV) ## the documentation site in site/ (mkdocs build --strict)
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site
 
-clean: ## remove generated results (keeps the virtual environment)
-	rm -rf reports/*.md reports/figures reports/sheet data/pareto data/history data/archive data/snapshots \
-		data/baseline data/recommended.parquet data/sensitivity data/bench data/front data/everywhere \
-		data/everywhere_front data/engineering data/compare data/spacing data/retune data/.lock site
+# what the commands write under DATA (never DATA itself, nor its inputs: data/ holds study.toml)
+RESULTS := pareto history archive snapshots baseline recommended.parquet sensitivity bench front \
+	everywhere everywhere_front engineering compare spacing retune questions .lock
+clean: ## remove generated results under DATA and REPORTS, and site/ (keeps the virtual environment)
+	rm -rf $(REPORTS)/*.md $(REPORTS)/figures $(REPORTS)/sheet $(addprefix $(OUT)/,$(RESULTS)) site

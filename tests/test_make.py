@@ -150,3 +150,70 @@ def test_browser_tests_without_a_browser_fail_under_ci(tmp_path):
     p = _pytest_without_chromium(tmp_path, "true", "-k", k)
     assert p.returncode == 1 and "2 errors" in p.stdout and "skipped" not in p.stdout, p.stdout[-3000:]
     assert "CI=true: the explorer's browser tests need" in p.stdout and "no-chromium" in p.stdout
+
+
+# ---------------------------------------------------------------- your own machine (item 6)
+
+#: the targets that run a command of the study, and the commands `make all` runs
+STUDY_TARGETS = ("all", "reproduce", "pareto", "sensitivity", "questions", "spacing", "report", "sheet",
+                 "bench", "compare", "explore")  # fmt: skip
+ALL_COMMANDS = {"pareto", "sensitivity", "reproduce", "report", "sheet"}
+#: commands without a configuration: the paper's figures at the paper's operating point, and the
+#: benchmark (``study bench`` has no --config: a CLI change, see docs/own-machine.md)
+NO_CONFIG = {"reproduce", "bench"}
+
+
+def _dry_run(*args: str) -> list[list[str]]:
+    """The study's command lines (``python -m study ...``) ``make -n`` prints, split in words."""
+    make = shutil.which("make")
+    assert make, "make is not installed: the study's commands are its targets"
+    p = subprocess.run([make, "-n", *args], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    return [line.split() for line in p.stdout.splitlines() if " -m study " in line]
+
+
+def _after(words: list[str], option: str) -> str:
+    assert option in words, f"{option} missing in: {' '.join(words)}"
+    return words[words.index(option) + 1]
+
+
+def test_every_target_honours_config_and_data(tmp_path):
+    """``make -n TARGET CONFIG=F DATA=D/``: every command line of the study names F as its
+    configuration and writes under D only (the reports in D/reports); `all` runs the five steps."""
+    config, data = tmp_path / "mine.toml", tmp_path / "results"
+    config.write_text("[goals]\nheight_mm = 250.0\n")
+    for target in STUDY_TARGETS:
+        lines = _dry_run(target, f"CONFIG={config}", f"DATA={data}/")
+        assert lines, target
+        for words in lines:
+            command = words[words.index("study") + 1]
+            if command not in NO_CONFIG:
+                assert _after(words, "--config") == str(config), words
+                assert _after(words, "--data") == str(data), words
+            paths = [w for w in words[words.index("study") + 2 :] if "/" in w and w != str(config)]
+            assert paths and all(w.startswith(f"{data}/") or w == str(data) for w in paths), words
+        if target == "all":
+            assert {w[w.index("study") + 1] for w in lines} == ALL_COMMANDS
+            reports = [_after(w, "--out") for w in lines if w[w.index("study") + 1] in ("report", "sheet")]
+            assert reports == [f"{data}/reports", f"{data}/reports/sheet"]
+
+
+def test_the_defaults_are_the_repositorys_own_folders():
+    """Without CONFIG and DATA: data/study.toml, data/ and reports/ as before."""
+    lines = {w[w.index("study") + 1]: w for w in _dry_run("all")}
+    assert _after(lines["pareto"], "--config") == "data/study.toml"
+    assert _after(lines["pareto"], "--data") == "data"
+    assert _after(lines["report"], "--out") == "reports"
+    assert _after(lines["reproduce"], "--out") == "reports/reproduction.md"
+
+
+def test_clean_removes_under_data_and_reports_only(tmp_path):
+    make = shutil.which("make")
+    p = subprocess.run([make, "-n", "clean", f"DATA={tmp_path}/r/"], cwd=ROOT, capture_output=True, text=True,
+                       timeout=120)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    words = p.stdout.split()
+    assert words[:2] == ["rm", "-rf"]
+    assert f"{tmp_path}/r/pareto" in words and f"{tmp_path}/r/reports/figures" in words
+    assert all(w.startswith(f"{tmp_path}/r/") or w == "site" for w in words[2:]), words
+    assert str(tmp_path / "r") not in words  # never the folder itself
