@@ -190,7 +190,7 @@ def test_bounds_lb_above_ub_is_refused(tmp_path, monkeypatch, cfg):
     monkeypatch.setenv("STUDY_DATA", str(tmp_path))
     designs._designs.cache_clear()
     try:
-        with pytest.raises(InputError, match="lb > ub"):
+        with pytest.raises(InputError, match=r"designs.toml.*l1_mm = \[260.0, 250.0\] must be \[lower, upp"):
             validate_config(cfg)
     finally:
         monkeypatch.undo()

@@ -159,7 +159,7 @@ def plot_hv_boxes(runs: pd.DataFrame, study: str, ax=None):
     r = runs[runs["study"] == study]
     algs = [a for a in COMPARE_ALGORITHMS if a in set(r["algorithm"])]
     if ax is None:
-        fig, ax = plt.subplots(figsize=(9, 4))
+        fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
     else:
         fig = ax.figure
     data = [r.loc[r["algorithm"] == a, "hv_beyond_paper"].to_numpy() for a in algs]
@@ -169,7 +169,6 @@ def plot_hv_boxes(runs: pd.DataFrame, study: str, ax=None):
     ax.set_xticks(range(1, len(algs) + 1), algs, rotation=30, ha="right")
     ax.set_ylabel("hv_beyond_paper [-] (share of the box paper-x .. ideal)")
     ax.set_title(f"{study}: archive hypervolume beyond paper-x per run, equal budget")
-    fig.tight_layout()
     return fig
 
 
@@ -179,7 +178,7 @@ def plot_convergence(history: pd.DataFrame, study: str, ax=None):
     import matplotlib.pyplot as plt
 
     if ax is None:
-        fig, ax = plt.subplots(figsize=(9, 4))
+        fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
     else:
         fig = ax.figure
     h = history[history["study"] == study] if len(history) else history
@@ -199,7 +198,6 @@ def plot_convergence(history: pd.DataFrame, study: str, ax=None):
     ax.set_ylabel("archive hv_beyond_paper [-]")
     ax.set_title(f"{study}: convergence on the archive (median over seeds)")
     ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
     return fig
 
 

@@ -367,7 +367,7 @@ def _limits(cfg) -> dict:
     d0, d1 = a["hole_depths_mm"]
     vx = a["vx_max_share_of_forward_speed"] * abs(cfg.mechanism.v * 1e-3)
     return {**a, **g, "d0": d0, "d1": d1, "vx_limit": vx, "drive_limit": cfg.acceptance.drive_torque_peak_max,
-            "spacing": cfg.mechanism.spacing}  # fmt: skip
+            "spacing": cfg.mechanism.spacing, "height_max_mm": cfg.acceptance.height_max}  # fmt: skip
 
 
 def _broken(ev: dict) -> list[str]:

@@ -238,7 +238,7 @@ def baseline_frame(cfg: Config) -> pd.DataFrame:
     b = cfg["baseline"]
     results = goal_attainment(
         weights=b["weights"], maxiter=b["maxiter"], samples=cfg.samples,
-        mechanism=cfg.mechanism, goals=cfg.goals,
+        mechanism=cfg.mechanism, goals=cfg.goals, bounds=cfg.bounds_core(),
     )  # fmt: skip
     f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
     df = design_frame(np.array([r["x"] for r in results]), cfg, f_paper)

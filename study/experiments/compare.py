@@ -221,7 +221,7 @@ def _lib_algorithm(name: str, cfg, rng: np.random.Generator):
     ref_dirs = get_reference_directions("das-dennis", 5, n_partitions=cfg["nsga3"]["n_partitions"])
     # pymoo's default population sizes: 100, or one per reference direction
     size = {a: len(ref_dirs) for a in ("lib-nsga3", "lib-ctaea", "lib-moead", "lib-rvea")}.get(name, 100)
-    initial = random_designs(size, rng)
+    initial = random_designs(size, rng, cfg.bounds_core())
     make = {
         "lib-nsga2": lambda: NSGA2(sampling=initial),
         "lib-nsga3": lambda: NSGA3(ref_dirs=ref_dirs, sampling=initial),
@@ -440,11 +440,12 @@ def _run_peer(cfg, algorithm: str, seed: int, budget: int, every: int, ideal) ->
     )
 
 
-def goal_attainment_start(seed: int) -> np.ndarray:
-    """The start of a goal-attainment run: x0 for seed 0, else a random design from the seed."""
+def goal_attainment_start(seed: int, bounds=None) -> np.ndarray:
+    """The start of a goal-attainment run: x0 for seed 0, else a random design from the seed
+    within ``bounds`` (core units; default the paper's)."""
     if seed == 0:
         return to_core(named_design_deg("x0"))
-    return random_designs(1, np.random.default_rng(seed))[0]
+    return random_designs(1, np.random.default_rng(seed), bounds)[0]
 
 
 def _run_goal_attainment(cfg, seed: int, settings: CompareSettings) -> CompareRun:
@@ -463,8 +464,9 @@ def _run_goal_attainment(cfg, seed: int, settings: CompareSettings) -> CompareRu
         mechanism=cfg.mechanism,
         goals=cfg.goals,
         objective_scale=scale,
-        x0=goal_attainment_start(seed),
+        x0=goal_attainment_start(seed, cfg.bounds_core()),
         evaluate=problem.evaluate_fg,
+        bounds=cfg.bounds_core(),
     )
     ideal = np.asarray(cfg["history"]["ideal"], dtype=float)
     hist = pd.DataFrame(

@@ -24,6 +24,8 @@ STYLE = {
     "axes.spines.top": False,
     "axes.spines.right": False,
     "legend.frameon": False,
+    # every figure lays itself out (constrained layout); never call tight_layout on one as well:
+    # matplotlib would switch the engine and warn "The figure layout has changed to tight"
     "figure.constrained_layout.use": True,
     "font.family": "DejaVu Sans",
 }
@@ -600,7 +602,7 @@ def shaking_polar(curves: pd.DataFrame, title: str = "shaking force"):
 def rate_peaks(rates: pd.DataFrame):
     """Peak drive torque [N m], peak drive power [W] and largest pin force [N] against the
     planting rate [plants/min], one line per design (``kinetostatics_section.rate_table``)."""
-    fig, axes = plt.subplots(1, 3, figsize=(11.0, 3.6))
+    fig, axes = plt.subplots(1, 3, figsize=(11.0, 3.6), layout="constrained")
     for ax, (col, label) in zip(axes, [("drive_torque_peak_N_m", "peak drive torque [N m]"),
                                        ("drive_power_peak_W", "peak drive power [W]"),
                                        ("pin_force_peak_N", "largest pin force [N]")]):  # fmt: skip
@@ -609,7 +611,6 @@ def rate_peaks(rates: pd.DataFrame):
         ax.set_xlabel("planting rate [plants/min]")
         ax.set_ylabel(label)
     axes[0].legend()
-    fig.tight_layout()
     return fig
 
 
@@ -635,7 +636,7 @@ def spacing_curves(curves: pd.DataFrame):
     """Hole width [mm] and |vx| at the lowest point [m/s] against the plant spacing [mm], one
     colour per design, solid fixed and dashed re-tuned, the limits marked
     (``spacing_section.curves``)."""
-    fig, axes = plt.subplots(1, 2, figsize=(11.0, 3.8))
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 3.8), layout="constrained")
     for k, (name, g) in enumerate(curves.groupby("design", sort=False)):
         for setting, ls in (("fixed", "-"), ("re-tuned", "--")):
             r = g[g["setting"] == setting]
@@ -654,7 +655,6 @@ def spacing_curves(curves: pd.DataFrame):
     axes[1].set_xlabel("plant spacing [mm]")
     axes[1].set_ylabel("|vx| at the lowest point [m/s]")
     axes[0].legend(fontsize="small")
-    fig.tight_layout()
     return fig
 
 

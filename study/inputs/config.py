@@ -16,7 +16,12 @@ section or key is refused, so a typo never falls back to a default.
   ``anchor`` ("lowest": each design's own lowest point a; or a crank angle in degrees, 111 for
   paper-x's fixed windows), ``planting_deg`` ([-12, 6] around the anchor),
   ``receiving_point_deg`` (-102: the best receiving point c), ``receiving_deg`` ([-9, 9] around c);
-- ``[acceptance]`` the practical limits a design must pass to be ``accepted`` (issue 11);
+- ``[acceptance]`` the practical limits a design must pass to be ``accepted`` (issue 11); the
+  height limit follows the height goal, ``height_max_factor`` (1.5) x ``[goals] height_mm``, unless
+  the file states it in mm, ``height_max_mm`` (the absolute limit wins; a file gives one of the two);
+- ``[bounds]`` the search interval of each design variable, ``l1_mm = [150.0, 250.0]`` ...
+  ``gamma_deg = [0.0, 360.0]`` ([lower, upper], mm and deg; a variable left out keeps the paper's
+  bounds of section 3.4, :func:`study.inputs.designs.bounds_deg`, data/designs.toml lb and ub);
 - ``[problem]`` ``samples`` (crank samples per revolution) and ``compress`` (what the algorithms
   see); ``[campaign]``, ``[hybrid]``, ``[nsga2]``, ``[nsga3]``, ``[history]``, ``[baseline]`` the
   search (see ``study.search.hybrid``); ``[robustness]`` the tolerance check of the recommendation;
@@ -152,6 +157,14 @@ SPACING_DEFAULTS: dict[str, Any] = {
 }
 #: keys of the model sections a file may leave out without a default (absent: not used)
 OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
+#: the height limit of ``[acceptance]``: a factor of the height goal (``[goals] height_mm``), so
+#: that it follows the goal, or stated in mm; the absolute limit wins where a table has both (a
+#: file may state only one of the two). 1.5 x 300 mm = 450 mm, ``Acceptance().height_max`` [-]
+HEIGHT_LIMIT_KEY, HEIGHT_FACTOR_KEY, HEIGHT_FACTOR_DEFAULT = "height_max_mm", "height_max_factor", 1.5
+#: ``[bounds]``: a design variable's search interval [lower, upper] in the file's units (mm, deg),
+#: keyed by its column (``l1_mm`` .. ``gamma_deg``); a variable left out keeps the default bounds,
+#: :func:`study.inputs.designs.bounds_deg` (the paper's, section 3.4)
+BOUNDS_SECTION = "bounds"
 
 #: the tolerance Monte Carlo of the recommendation (issue 11; ``study.experiments.sensitivity``
 #: and ``study.results.decide``): the one place of its defaults, as the file writes them
@@ -179,7 +192,11 @@ def _file_defaults(section: str) -> dict[str, Any]:
 MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
     "mechanism": _file_defaults("mechanism"),
     "goals": _file_defaults("goals"),
-    "acceptance": {**_file_defaults("acceptance"), DRIVE_LIMIT_KEY: DRIVE_LIMIT_DEFAULT},
+    "acceptance": {
+        **{k: v for k, v in _file_defaults("acceptance").items() if k != HEIGHT_LIMIT_KEY},
+        HEIGHT_FACTOR_KEY: HEIGHT_FACTOR_DEFAULT,
+        DRIVE_LIMIT_KEY: DRIVE_LIMIT_DEFAULT,
+    },
     "robustness": ROBUSTNESS_DEFAULTS,
     "stages": _file_defaults("stages"),
     "dynamics": _file_defaults("dynamics"),
@@ -234,7 +251,8 @@ KEYS: dict[str, tuple[str, ...]] = {
     "mechanism": (*MODEL_KEYS["mechanism"][1], SPACING_KEY),
     "goals": (*MODEL_KEYS["goals"][1], *OPTIONAL_KEYS["goals"]),
     "stages": tuple(MODEL_KEYS["stages"][1]),
-    "acceptance": (*MODEL_KEYS["acceptance"][1], DRIVE_LIMIT_KEY),
+    "acceptance": (*MODEL_KEYS["acceptance"][1], HEIGHT_FACTOR_KEY, DRIVE_LIMIT_KEY),
+    "bounds": DESIGN_COLUMNS,
     "dynamics": tuple(MODEL_KEYS["dynamics"][1]),
     "robustness": tuple(ROBUSTNESS_DEFAULTS),
     "spacing": tuple(SPACING_DEFAULTS),
@@ -274,6 +292,9 @@ class Config(Mapping):
         Crank samples per revolution. [-]
     compress : tuple of float or None
         c of the c asinh(f / c) the algorithms see. [mm, mm, mm, deg, deg]
+    bounds : (tuple of float, tuple of float)
+        The search bounds lb, ub of the 14 design variables, ``[bounds]`` over the default ones
+        (``bounds_deg``). [mm, deg]
     source : str
         The file it was read from ("" for a configuration built in code).
     """
@@ -286,6 +307,7 @@ class Config(Mapping):
     mass: MassModel
     samples: int
     compress: tuple[float, ...] | None
+    bounds: tuple[tuple[float, ...], tuple[float, ...]]
     source: str = ""
     study: str = "paper"  #: "paper" (the five goals, dead points only) or "engineering" (issue 11)
 
@@ -321,6 +343,10 @@ class Config(Mapping):
 
     def __len__(self) -> int:
         return len(self.settings)
+
+    def bounds_core(self) -> tuple[np.ndarray, np.ndarray]:
+        """The search bounds lb, ub in the core's units, (14,) each. [mm, rad]"""
+        return to_core(np.array(self.bounds[0])), to_core(np.array(self.bounds[1]))
 
     @property
     def model(self) -> dict[str, Any]:
@@ -431,7 +457,38 @@ def load_config(path: str | os.PathLike | None = None) -> Config:
     base = packaged_defaults()
     if SPACING_KEY in raw.get("mechanism", {}):  # the file states the point by its spacing
         base["mechanism"].pop(SPEED_KEY, None)
+    acceptance = raw.get("acceptance", {})
+    if HEIGHT_LIMIT_KEY in acceptance and HEIGHT_FACTOR_KEY in acceptance:
+        raise InputError(f"{_where(str(path))}: [acceptance] states both {HEIGHT_LIMIT_KEY} ="
+                         f" {acceptance[HEIGHT_LIMIT_KEY]!r} and {HEIGHT_FACTOR_KEY} ="
+                         f" {acceptance[HEIGHT_FACTOR_KEY]!r}: give one of the two")  # fmt: skip
+    if HEIGHT_LIMIT_KEY in acceptance:  # the file states the limit in mm
+        base["acceptance"].pop(HEIGHT_FACTOR_KEY, None)
     return build_config(merge(base, raw), str(path))
+
+
+def height_limit(acceptance: Mapping, goals: Mapping) -> float:
+    """The height limit [mm] of an ``[acceptance]`` table: ``height_max_mm`` when stated, else
+    ``height_max_factor`` x ``[goals] height_mm`` (the limit follows the goal)."""
+    if HEIGHT_LIMIT_KEY in acceptance:
+        return float(acceptance[HEIGHT_LIMIT_KEY])
+    return float(acceptance[HEIGHT_FACTOR_KEY]) * float(goals["height_mm"])
+
+
+def resolved_acceptance(settings: Mapping) -> dict:
+    """``[acceptance]`` with the height limit in mm, the one form the model object and the hash
+    see (a factor and the limit it gives are the same configuration)."""
+    a = {k: v for k, v in settings["acceptance"].items() if k != HEIGHT_FACTOR_KEY}
+    return {**a, HEIGHT_LIMIT_KEY: height_limit(settings["acceptance"], settings["goals"])}
+
+
+def resolved_bounds(table: Mapping) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """lb, ub of a ``[bounds]`` table over the default bounds (``bounds_deg``). [mm, deg]"""
+    lb, ub = (list(map(float, b)) for b in bounds_deg())
+    for k, col in enumerate(DESIGN_COLUMNS):
+        if col in table:
+            lb[k], ub[k] = float(table[col][0]), float(table[col][1])
+    return tuple(lb), tuple(ub)
 
 
 def _model_object(section: str, table: Mapping):
@@ -469,6 +526,8 @@ def build_config(raw: Mapping, source: str = "") -> Config:
     settings = {s: dict(raw.get(s, {})) for s in SECTIONS if s in raw or s in MODEL_DEFAULTS}
     for section, defaults in MODEL_DEFAULTS.items():
         settings[section] = {**defaults, **settings.get(section, {})}
+    if HEIGHT_LIMIT_KEY in settings["acceptance"]:  # the limit in mm wins over the factor
+        settings["acceptance"].pop(HEIGHT_FACTOR_KEY, None)
     compress = settings["problem"].get("compress")
     mechanism, mass = (
         _model_object("mechanism", settings["mechanism"]),
@@ -482,11 +541,12 @@ def build_config(raw: Mapping, source: str = "") -> Config:
         goals=_model_object("goals", settings["goals"]),
         stages=_model_object("stages", settings["stages"]),
         acceptance=dataclasses.replace(
-            _model_object("acceptance", settings["acceptance"]), drive_torque_peak_max=limit
+            _model_object("acceptance", resolved_acceptance(settings)), drive_torque_peak_max=limit
         ),  # fmt: skip
         mass=mass,
         samples=samples,
         compress=None if compress is None else tuple(float(c) for c in compress),
+        bounds=resolved_bounds(settings.get(BOUNDS_SECTION, {})),
         source=source,
     )
 
@@ -655,10 +715,31 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
         validate_compare(cfg["compare"], where)
     if "sheet" in cfg:  # the workshop sheet (study.documents.sheet)
         SheetSettings.from_table(cfg["sheet"], where)
+    _check_bounds(c)
+
+
+#: the rule of one ``[bounds]`` key, by the variable's unit
+BOUNDS_RULE = {
+    "mm": "must be [lower, upper] in mm with 0 < lower < upper (a length)",
+    "deg": "must be [lower, upper] in deg with lower < upper <= lower + 360 (an angle, within one turn)",
+}
+
+
+def _check_bounds(c: _Checks) -> None:
+    """[bounds]: each given variable two finite numbers [lower, upper], lower < upper, a length's
+    lower bound above 0, an angle's interval within one turn; the defaults (designs.toml) too."""
+    table = c.table(BOUNDS_SECTION)
     lb, ub = bounds_deg()
-    if np.any(lb > ub):
-        k = int(np.argmax(lb > ub))
-        raise InputError(f"bounds: lb > ub for variable {k + 1} ({lb[k]} > {ub[k]})")
+    for k, col in enumerate(DESIGN_COLUMNS):
+        unit = col.rsplit("_", 1)[1]
+        given = col in table
+        v = table[col] if given else [float(lb[k]), float(ub[k])]
+        ok = isinstance(v, list) and len(v) == 2 and all(is_number(e) for e in v) and v[0] < v[1]
+        ok = ok and (v[0] > 0 if unit == "mm" else v[1] <= v[0] + 360.0)
+        if not ok and given:
+            raise c.fail(BOUNDS_SECTION, col, v, BOUNDS_RULE[unit])
+        if not ok:
+            raise InputError(f"bounds of designs.toml (lb, ub): {col} = {v!r} {BOUNDS_RULE[unit]}")
 
 
 def _check_mechanism(c: _Checks) -> None:
@@ -708,8 +789,14 @@ def _check_stages(c: _Checks) -> None:
 def _check_acceptance(c: _Checks) -> None:
     """[acceptance] (issue 11: practical limits)."""
     for key in ("swing_abs_max_deg", "swing_range_max_deg", "hole_width_max_mm",
-                "vx_max_share_of_forward_speed", "min_transmission_deg", "height_max_mm"):  # fmt: skip
+                "vx_max_share_of_forward_speed", "min_transmission_deg"):  # fmt: skip
         c.positive("acceptance", key)
+    table = c.table("acceptance")
+    if HEIGHT_LIMIT_KEY in table:  # the absolute limit wins
+        c.positive("acceptance", HEIGHT_LIMIT_KEY)
+    else:
+        c.number("acceptance", HEIGHT_FACTOR_KEY, "must be a number >= 1 (the limit x the height goal)",
+                 ok=lambda v: v >= 1)  # fmt: skip
     if c.value("acceptance", "min_transmission_deg") >= 90:
         raise c.fail("acceptance", "min_transmission_deg", c.value("acceptance", "min_transmission_deg"),
                      "must lie below 90 deg")  # fmt: skip
@@ -888,15 +975,18 @@ def _digest(obj: Any) -> str:
 
 
 def model_identity(cfg: Config) -> dict:
-    """What defines the problem and its evaluation: model sections, bounds, the reference design
+    """What defines the problem and its evaluation: model sections (the height limit in mm, so a
+    factor and the limit it gives hash alike), the bounds (``[bounds]`` over the default
+    ones, as lists like before), the reference design
     (paper-x, whose objectives the reference points and dominance use), and the code."""
-    lb, ub = bounds_deg()
-    model = {k: cfg.settings[k] for k in ("mechanism", "goals", "stages", "acceptance", "dynamics", "problem")
+    lb, ub = cfg.bounds  # [bounds] over the default bounds
+    model = {k: cfg.settings[k] for k in ("mechanism", "goals", "stages", "dynamics", "problem")
              if k in cfg.settings}  # fmt: skip
+    model["acceptance"] = resolved_acceptance(cfg.settings)  # the height limit in mm
     return {
         "model": model,
-        "lb": lb.tolist(),
-        "ub": ub.tolist(),
+        "lb": list(lb),
+        "ub": list(ub),
         "paper_x": named_design_deg("paper-x").tolist(),
         "objects": [repr(cfg.mechanism), repr(cfg.goals), cfg.samples, cfg.compress],
         "code": _code_digest(),

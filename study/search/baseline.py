@@ -35,6 +35,7 @@ def goal_attainment(
     objective_scale=None,
     x0: np.ndarray | None = None,
     evaluate=None,
+    bounds: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> list[dict]:
     """Solve the paper's goal-attainment problem from x0; one result per method.
 
@@ -48,6 +49,8 @@ def goal_attainment(
     evaluate : callable, optional
         ``evaluate(x) -> (F, G)`` for a (1, 14) batch (default: the compiled kernel at the given
         operating point); a ``MechanismProblem.evaluate_fg`` keeps an archive of every design.
+    bounds : (array (14,), array (14,)), optional
+        lb, ub, core units (a configuration's ``Config.bounds_core()``; default the paper's). [mm, rad]
 
     Returns
     -------
@@ -61,7 +64,7 @@ def goal_attainment(
     constraints and both solvers share the closure over the evaluation and its counter; split,
     each piece would take the same six arguments.
     """
-    lb, ub = (to_core(b) for b in bounds_deg())
+    lb, ub = (to_core(b) for b in bounds_deg()) if bounds is None else (np.asarray(b, float) for b in bounds)
     span = ub - lb
     w, goal = np.asarray(weights, float), np.asarray(goal, float)
     scale = np.ones(5) if objective_scale is None else np.asarray(objective_scale, float)

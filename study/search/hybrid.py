@@ -404,11 +404,12 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
     )
     rng = np.random.default_rng(seed)
     pop_size = cfg[algorithm]["pop_size"]
-    initial = random_designs(pop_size, rng)
+    bounds = (problem.xl, problem.xu)  # the configuration's [bounds]
+    initial = random_designs(pop_size, rng, bounds)
 
     h = cfg["hybrid"]
     weights = hybrid_directions(cfg)
-    start = np.array([random_designs(h["pop_size"], rng) for _ in weights])  # (D, P, 14)
+    start = np.array([random_designs(h["pop_size"], rng, bounds) for _ in weights])  # (D, P, 14)
     de_rng = np.random.default_rng(int(rng.integers(2**31)))
     ideal, every = np.asarray(cfg["history"]["ideal"], dtype=float), cfg["history"]["every"]
 
@@ -432,7 +433,7 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
         # (better in f1..f5, no worse in each acceptance metric): DE on f - f_paper-x under
         # those constraints, along its own few directions, from random starts
         w2 = everywhere_directions(cfg)
-        start2 = np.array([random_designs(h["pop_size"], rng) for _ in w2])
+        start2 = np.array([random_designs(h["pop_size"], rng, bounds) for _ in w2])
         scales2 = w2 * np.asarray(h["scales"], dtype=float)
         winners = _join(
             winners, de_phase(_BeyondPaper(problem), start2, scales2, h["everywhere_n_gen"], de_rng)
@@ -441,7 +442,7 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
         # and at the goals along one goal-attainment direction, under the acceptance
         # constraints, with independent populations from random starts
         n = extra["attainment_n_gen"]
-        start3 = np.array([random_designs(h["pop_size"], rng) for _ in range(n)])
+        start3 = np.array([random_designs(h["pop_size"], rng, bounds) for _ in range(n)])
         scales3 = np.tile(np.asarray(h["attainment_scales"], dtype=float), (n, 1))
         winners = _join(winners, de_phase(problem, start3, scales3, h["attainment_n_gen"], de_rng))
     if extra:

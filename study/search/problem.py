@@ -24,13 +24,15 @@ from study.model.units import to_core
 from study.search.pareto import no_worse_everywhere_core
 
 
-def random_designs(n: int, rng: np.random.Generator) -> np.ndarray:
-    """``n`` designs drawn uniformly within the paper's bounds lb, ub, core units. (n, 14) [mm, rad]
+def random_designs(n: int, rng: np.random.Generator, bounds=None) -> np.ndarray:
+    """``n`` designs drawn uniformly within the bounds lb, ub (``bounds``, core units: a
+    configuration's ``Config.bounds_core()`` or a problem's ``(xl, xu)``; default the paper's),
+    core units. (n, 14) [mm, rad]
 
     The one definition of a random design: tests, the benchmark and the search's random starts
     all draw through it, from a generator the caller seeds.
     """
-    lb, ub = (to_core(b) for b in bounds_deg())
+    lb, ub = (to_core(b) for b in bounds_deg()) if bounds is None else bounds
     return lb + rng.random((n, lb.size)) * (ub - lb)
 
 
@@ -213,8 +215,10 @@ class MechanismProblem(Problem):
         acceptance: Acceptance = Acceptance(),
         constrained: bool = False,
         mass: MassModel = MassModel(),
+        bounds: tuple[np.ndarray, np.ndarray] | None = None,
     ):
-        lb, ub = (to_core(b) for b in bounds_deg())
+        # the search bounds lb, ub, core units: the configuration's ([bounds]), default the paper's
+        lb, ub = (to_core(b) for b in bounds_deg()) if bounds is None else map(np.asarray, bounds)
         self.n_dead = len(goals.constraint_names)
         n_constr = self.n_dead + (len(ACCEPTANCE) if constrained else 0)
         super().__init__(n_var=14, n_obj=5, n_ieq_constr=n_constr, xl=lb, xu=ub)
@@ -315,9 +319,9 @@ class MechanismProblem(Problem):
 
 def make_problem(cfg) -> MechanismProblem:
     """The problem of a study configuration (``study.inputs.config.Config``): its operating point,
-    goals, stages, acceptance limits, sampling and compression; the engineering study searches
-    under the acceptance criteria. The one place where a configuration becomes a problem."""
+    goals, stages, acceptance limits, sampling, compression and bounds; the engineering study
+    searches under the acceptance criteria. The one place where a configuration becomes a problem."""
     return MechanismProblem(
         cfg.samples, cfg.mechanism, cfg.goals, compress=cfg.compress, stages=cfg.stages,
-        acceptance=cfg.acceptance, constrained=cfg.constrained, mass=cfg.mass,
+        acceptance=cfg.acceptance, constrained=cfg.constrained, mass=cfg.mass, bounds=cfg.bounds_core(),
     )  # fmt: skip
