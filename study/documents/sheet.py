@@ -46,6 +46,7 @@ from study.experiments.manufacture import (
 from study.figures import plots
 from study.figures.drawing import LAYERS, Skeleton, mechanism_dxf, svg_text
 from study.inputs.config import Config
+from study.inputs.designs import parse_row_spec
 from study.inputs.sheet_settings import SheetSettings
 from study.model.kinematics import DESIGN_VARIABLES, crank_grid, solve
 from study.model.metrics import Evaluation, evaluate, failure
@@ -79,11 +80,11 @@ def row_source(spec: str) -> Source:
     the row, and its study, run and reason columns where the file has them."""
     import pandas as pd
 
-    path, _, index = spec.rpartition(":")
-    row = pd.read_parquet(path).iloc[int(index)]
-    lines = [("file", path), ("row", index)]
+    path, k = parse_row_spec(spec)
+    row = pd.read_parquet(path).iloc[k]
+    lines = [("file", path), ("row", str(k))]
     lines += [(c, str(row[c])) for c in ROW_PROVENANCE if c in row.index]
-    return Source(f"{Path(path).name}:{index}", lines)
+    return Source(f"{Path(path).name}:{k}", lines)
 
 
 def recommended_source(root: Path, name: str) -> Source:

@@ -52,6 +52,7 @@ import numpy as np
 import pandas as pd
 
 from study.experiments.spacing import setting_column, shift_columns, spacing_label
+from study.inputs.designs import pressed_bounds
 from study.model.kernel_spacing import spacing_metrics
 from study.model.metrics import constraint_names
 from study.model.units import DESIGN_COLUMNS, from_core
@@ -141,19 +142,6 @@ class SpacingWidthProblem(TargetProblem):
         _F, G, _A = self.inner._kernel(x)  # every design's dynamics: the drive's verdict too
         self.n_evals += len(x)
         return -self.widths(x, G)[:, None], G
-
-
-def pressed_bounds(x_deg: np.ndarray, lb: np.ndarray, ub: np.ndarray, share: float) -> list[str]:
-    """Names of the bounds a design presses against: ``l4_mm<=`` (its upper bound), ``>=`` its
-    lower, within ``share`` of the range. [-]"""
-    span = ub - lb
-    out = []
-    for j, name in enumerate(DESIGN_COLUMNS):
-        if x_deg[j] - lb[j] <= share * span[j]:
-            out.append(f"{name}>=")
-        if ub[j] - x_deg[j] <= share * span[j]:
-            out.append(f"{name}<=")
-    return out
 
 
 def search(cfg, question: int, s: QuestionsSettings, xl=None, xu=None) -> list[dict]:

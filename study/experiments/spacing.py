@@ -164,7 +164,7 @@ def spacing_rows(problem: SpacingProblem, z: np.ndarray) -> pd.DataFrame:
 
 def _pressed(z: np.ndarray, problem: SpacingProblem, share: float) -> str:
     """The bounds a multi-spacing design presses against (the design's own variables)."""
-    from study.experiments.questions import pressed_bounds
+    from study.inputs.designs import pressed_bounds
 
     return " ".join(pressed_bounds(from_core(z[:14]), from_core(problem.xl[:14]), from_core(problem.xu[:14]),
                                    share))  # fmt: skip

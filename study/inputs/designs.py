@@ -109,6 +109,19 @@ def bounds_deg() -> tuple[np.ndarray, np.ndarray]:
     return _entry_to_deg("lb", t["lb"]), _entry_to_deg("ub", t["ub"])
 
 
+def pressed_bounds(x_deg: np.ndarray, lb: np.ndarray, ub: np.ndarray, share: float) -> list[str]:
+    """Names of the bounds a design presses against: ``l4_mm<=`` (its upper bound), ``>=`` its
+    lower, within ``share`` of the range. [-]"""
+    span = ub - lb
+    out = []
+    for j, name in enumerate(DESIGN_COLUMNS):
+        if x_deg[j] - lb[j] <= share * span[j]:
+            out.append(f"{name}>=")
+        if ub[j] - x_deg[j] <= share * span[j]:
+            out.append(f"{name}<=")
+    return out
+
+
 def design_deg_from_row(row: Mapping, where: str = "row") -> np.ndarray:
     """The design of one result row (a pandas Series or any mapping with the columns
     l1_mm .. gamma_deg), (14,) with angles in degrees. [mm, deg]
@@ -145,6 +158,18 @@ def parse_design_deg(text: str) -> np.ndarray:
             raise InputError(f"--x: {col} = {p} must be a positive length")
         values.append(v)
     return np.array(values)
+
+
+def parse_row_spec(spec: str, option: str = "--row") -> tuple[str, int]:
+    """``FILE.parquet:INDEX`` -> (FILE, INDEX): the one reading of a row of a result file that
+    the command line and the workshop sheet take. [-]
+
+    Raises InputError naming ``option`` when there is no file or the index is not a whole number.
+    """
+    path, _, index = spec.rpartition(":")
+    if not path or not index.isdigit():
+        raise InputError(f"{option} {spec!r}: expected FILE.parquet:INDEX")
+    return path, int(index)
 
 
 @lru_cache(maxsize=1)
