@@ -190,9 +190,9 @@ def test_a_small_comparison(cfg, tmp_path):
     assert {"median", "iqr", "a_vs_default_nsga2", "p_vs_default_nsga3"} <= set(summary)
     assert meta["settings"]["budget"] == 300
 
-    from study.documents.compare_section import compare_section
+    from study.documents.sections.compare import section
 
-    lines = compare_section(tmp_path, tmp_path / "figures")
+    lines = section(None, tmp_path / "figures", tmp_path)
     text = "\n".join(lines)
     assert "| lib-agemoea2 |" in text and "(tmp_path / 'figures')" not in text
     assert (tmp_path / "figures" / "compare_hv_paper.png").stat().st_size > 0

@@ -908,7 +908,7 @@ def test_panel_shows_every_dynamics_metric_and_the_drive_verdict():
 def test_drive_curves_are_the_records_loads():
     """The torque and shaking curves at a rate are the report's computation, their peaks the
     record's; their figures are strict JSON, for an unassemblable design too."""
-    from study.documents.kinetostatics_section import curves
+    from study.documents.sections.kinetostatics import curves
 
     settings = load_settings(None).at_rate(90.0)
     x = named_design_deg("paper-x")

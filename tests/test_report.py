@@ -175,7 +175,7 @@ def test_cycle_diagram_draws_one_panel_per_position(ev):
 def test_closest_to_goals_is_the_smallest_goal_attainment_of_the_accepted_designs():
     from types import SimpleNamespace
 
-    from study.documents.report import closest_to_goals_lines
+    from study.documents.sections.summary import closest_to_goals_lines
 
     front = pd.DataFrame(
         {

@@ -160,7 +160,7 @@ def cmd_pareto(args) -> int:
 def cmd_compare(args) -> int:
     from pathlib import Path
 
-    from study.documents.compare_section import summary_lines
+    from study.documents.sections.compare import summary_lines
     from study.experiments.compare import run_compare, settings_from
     from study.inputs.config import check_seeds
 

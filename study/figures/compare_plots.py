@@ -1,4 +1,5 @@
-"""The comparison's pictures (issue 30): attainment surfaces, EAF differences, anytime curves.
+"""The comparison's pictures (issues 12 and 30): attainment surfaces, EAF differences, anytime
+curves, the hypervolume per run and its convergence.
 
 Every function takes data already computed (``study.experiments.compare_stats``: attainment
 surfaces and EAF differences from moocore, anytime curves from the runs' history) and returns
@@ -98,4 +99,51 @@ def anytime_figure(curves: pd.DataFrame, indicator: str = "hv_beyond_paper", tit
     ax.set_ylabel(f"archive {indicator} [-]")
     ax.set_title(title or f"{indicator} against evaluations: median and interquartile band over the seeds")
     ax.legend(fontsize=6, ncol=3)
+    return fig
+
+
+def plot_hv_boxes(runs: pd.DataFrame, study: str, algorithms, ax=None):
+    """Box plot of hv_beyond_paper per algorithm over the seeds, points overlaid, the algorithms
+    in the order of ``algorithms``. Returns the figure."""
+    r = runs[runs["study"] == study]
+    algs = [a for a in algorithms if a in set(r["algorithm"])]
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9, 4))
+    else:
+        fig = ax.figure
+    data = [r.loc[r["algorithm"] == a, "hv_beyond_paper"].to_numpy() for a in algs]
+    ax.boxplot(data, showfliers=False)
+    for k, d in enumerate(data):
+        ax.plot(np.full(len(d), k + 1) + np.linspace(-0.1, 0.1, len(d)), d, "o", ms=3, color="k", alpha=0.6)
+    ax.set_xticks(range(1, len(algs) + 1), algs, rotation=30, ha="right")
+    ax.set_ylabel("hv_beyond_paper [-] (share of the box paper-x .. ideal)")
+    ax.set_title(f"{study}: archive hypervolume beyond paper-x per run, equal budget")
+    fig.tight_layout()
+    return fig
+
+
+def plot_convergence(history: pd.DataFrame, study: str, algorithms, defaults=(), ax=None):
+    """The archive's hv_beyond_paper over evaluations, median over seeds per algorithm in the
+    order of ``algorithms``, the ``defaults`` drawn bold (never falls within a run: it is
+    measured on the archive). Returns the figure."""
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9, 4))
+    else:
+        fig = ax.figure
+    h = history[history["study"] == study] if len(history) else history
+    for a in [a for a in algorithms if len(h) and a in set(h["algorithm"]) and a != "goal-attainment"]:
+        g = h[h["algorithm"] == a]
+        grid = np.linspace(0, g["evaluations"].max(), 60)
+        curves = []
+        for _, run in g.groupby("seed"):
+            run = run.sort_values("evaluations")
+            idx = np.searchsorted(run["evaluations"].to_numpy(), grid, side="right") - 1
+            vals = np.where(idx >= 0, run["hv_beyond_paper"].to_numpy()[np.maximum(idx, 0)], 0.0)
+            curves.append(vals)
+        ax.plot(grid, np.median(curves, axis=0), label=a, lw=2 if a in defaults else 1)
+    ax.set_xlabel("evaluations [-]")
+    ax.set_ylabel("archive hv_beyond_paper [-]")
+    ax.set_title(f"{study}: convergence on the archive (median over seeds)")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
     return fig

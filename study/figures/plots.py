@@ -235,7 +235,7 @@ def swing_angle(curves: pd.DataFrame, ax=None, title: str | None = None, windows
     (``crank_deg``), planting and receiving stages shaded (paper Fig. 7). [deg]
 
     ``curves`` is one design's cycle table (``study.model.records.cycle_columns``, as a frame:
-    ``study.documents.report.cycle_curves``).
+    ``study.documents.sections.paper_figures.cycle_curves``).
     """
     fig, ax = _axes(ax, (5.5, 3.4))
     if windows:
@@ -569,7 +569,8 @@ def drive_torque(curves: pd.DataFrame, title: str = "drive torque", ax=None):
     Parameters
     ----------
     curves : DataFrame
-        ``rate_per_min``, ``crank_deg``, ``drive_torque_N_m`` (``kinetostatics_section.curves``).
+        ``rate_per_min``, ``crank_deg``, ``drive_torque_N_m``
+        (``study.documents.sections.kinetostatics.curves``).
         [plants/min, deg, N m]
     """
     fig, ax = _axes(ax)
@@ -599,7 +600,8 @@ def shaking_polar(curves: pd.DataFrame, title: str = "shaking force"):
 
 def rate_peaks(rates: pd.DataFrame):
     """Peak drive torque [N m], peak drive power [W] and largest pin force [N] against the
-    planting rate [plants/min], one line per design (``kinetostatics_section.rate_table``)."""
+    planting rate [plants/min], one line per design
+    (``study.documents.sections.kinetostatics.rate_table``)."""
     fig, axes = plt.subplots(1, 3, figsize=(11.0, 3.6))
     for ax, (col, label) in zip(axes, [("drive_torque_peak_N_m", "peak drive torque [N m]"),
                                        ("drive_power_peak_W", "peak drive power [W]"),

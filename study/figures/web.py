@@ -312,7 +312,7 @@ def front_parcoords(df: pd.DataFrame, dims: list[tuple[str, str]], colour: str =
 
 def drive_torque_figure(curves: pd.DataFrame, windows: dict[str, tuple[float, float]] | None = None) -> dict:
     """The drive torque T_AD + T_BF against the crank angle, one line per planting rate of
-    ``curves`` (``study.documents.kinetostatics_section.curves``: ``rate_per_min``,
+    ``curves`` (``study.documents.sections.kinetostatics.curves``: ``rate_per_min``,
     ``crank_deg``, ``drive_torque_N_m``), its peak |T| marked, the stages shaded where ``windows``
     (:func:`stage_windows`) are given. [deg, N m]"""
     data, notes = [], []
@@ -343,7 +343,7 @@ def drive_torque_figure(curves: pd.DataFrame, windows: dict[str, tuple[float, fl
 def shaking_force_figure(curves: pd.DataFrame) -> dict:
     """The tip of the shaking force on the frame (F_A + F_B + F_C less the weight) over one turn
     as a polar plot, one closed curve per planting rate of ``curves``
-    (``study.documents.kinetostatics_section.curves``: ``shaking_x_N``, ``shaking_y_N``); the
+    (``study.documents.sections.kinetostatics.curves``: ``shaking_x_N``, ``shaking_y_N``); the
     crank angle on hover. Direction 0° along +x, counter-clockwise. [N, deg]"""
     data = []
     for (rate, part), color in zip(curves.groupby("rate_per_min", sort=True), (BLUE, RED, GREEN, GREY)):

@@ -20,7 +20,7 @@ change is evaluated at once: the metrics and verdicts (the drive's loads and ``a
 them; the hole width and vx at the lowest point, hence their verdicts, at the spacing shown), the
 interval of spacings around it over which the design stays accepted and its zero-speed spacing, the
 path, the mechanism, the swing, the velocities, the drive torque T_AD + T_BF and the shaking force
-over the cycle (the report's ``study.documents.kinetostatics_section.curves``). Front view: the
+over the cycle (the report's ``study.documents.sections.kinetostatics.curves``). Front view: the
 global Pareto front of each study as parallel coordinates with brushing, a sortable table of the
 brushed designs and "open in design view". Export: a ``--x`` string (with ``--rate`` and
 ``--spacing``), a TOML entry for ``data/designs.toml``, the path of P as CSV and the workshop sheet

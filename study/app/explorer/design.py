@@ -31,7 +31,7 @@ START_DESIGN = "paper-x"
 
 
 #: The planting rates the rate control takes, the report's range
-#: (``study.documents.kinetostatics_section.RATES``). [plants/min]
+#: (``study.documents.sections.kinetostatics.RATES``). [plants/min]
 RATE_BOUNDS = (30.0, 120.0)
 #: The plant spacings the spacing control takes (issue 20; growers plant rapeseed at 200..300 mm,
 #: the accepted interval is searched within ``kernel_spacing.SPACING_SEARCH_MM``). [mm]
@@ -149,12 +149,12 @@ def evaluate_design(x_deg: np.ndarray, settings: ExplorerSettings) -> tuple[Eval
 
 def drive_curves(x_deg: np.ndarray, settings: ExplorerSettings) -> pd.DataFrame:
     """The drive torque T_AD + T_BF and the shaking force of one design over the crank cycle at
-    the settings' rate: the report's computation (``study.documents.kinetostatics_section.curves``).
+    the settings' rate: the report's computation (``study.documents.sections.kinetostatics.curves``).
 
     Columns ``rate_per_min``, ``crank_deg``, ``drive_torque_N_m``, ``shaking_x_N``,
     ``shaking_y_N`` (nan where the design cannot be assembled). [plants/min, deg, N m, N]
     """
-    from study.documents.kinetostatics_section import curves
+    from study.documents.sections.kinetostatics import curves
 
     x = np.asarray(x_deg, dtype=float)
     return curves(x, settings.configuration, rates=(settings.rate,), samples=settings.samples)

@@ -130,7 +130,7 @@ def _paper_row(cfg) -> pd.Series:
     return reference_row(cfg)
 
 
-def section(res, fig_dir: Path) -> list[str]:
+def section(res, fig_dir: Path, root: Path) -> list[str]:
     """The kinetostatics section of the report. Long because it is the section's text, each
     paragraph beside the numbers it states; every number is computed here from the stored rows
     and the model, none typed."""

@@ -1,8 +1,9 @@
 """The report's section on the algorithm comparison (``data/compare``, issue 12 item 5).
 
 Reads what ``python -m study compare`` wrote; computes nothing but the table, the figures and an
-interpretation worded from the numbers. ``compare_section(root, fig_dir)`` returns the section's
-Markdown lines (empty when no comparison has been run).
+interpretation worded from the numbers. ``section(res, fig_dir, root)`` returns the section's
+Markdown lines (empty when no comparison has been run); the figures are drawn by
+``study.figures.compare_plots``.
 """
 
 from __future__ import annotations
@@ -149,61 +150,7 @@ def summary_lines(root: Path) -> list[str]:
     return lines
 
 
-# ---------------------------------------------------------------- figures
-
-
-def plot_hv_boxes(runs: pd.DataFrame, study: str, ax=None):
-    """Box plot of hv_beyond_paper per algorithm over the seeds, points overlaid. Returns the figure."""
-    import matplotlib.pyplot as plt
-
-    r = runs[runs["study"] == study]
-    algs = [a for a in COMPARE_ALGORITHMS if a in set(r["algorithm"])]
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(9, 4))
-    else:
-        fig = ax.figure
-    data = [r.loc[r["algorithm"] == a, "hv_beyond_paper"].to_numpy() for a in algs]
-    ax.boxplot(data, showfliers=False)
-    for k, d in enumerate(data):
-        ax.plot(np.full(len(d), k + 1) + np.linspace(-0.1, 0.1, len(d)), d, "o", ms=3, color="k", alpha=0.6)
-    ax.set_xticks(range(1, len(algs) + 1), algs, rotation=30, ha="right")
-    ax.set_ylabel("hv_beyond_paper [-] (share of the box paper-x .. ideal)")
-    ax.set_title(f"{study}: archive hypervolume beyond paper-x per run, equal budget")
-    fig.tight_layout()
-    return fig
-
-
-def plot_convergence(history: pd.DataFrame, study: str, ax=None):
-    """The archive's hv_beyond_paper over evaluations, median over seeds per algorithm (never
-    falls within a run: it is measured on the archive). Returns the figure."""
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(9, 4))
-    else:
-        fig = ax.figure
-    h = history[history["study"] == study] if len(history) else history
-    for a in [
-        a for a in COMPARE_ALGORITHMS if len(h) and a in set(h["algorithm"]) and a != "goal-attainment"
-    ]:
-        g = h[h["algorithm"] == a]
-        grid = np.linspace(0, g["evaluations"].max(), 60)
-        curves = []
-        for _, run in g.groupby("seed"):
-            run = run.sort_values("evaluations")
-            idx = np.searchsorted(run["evaluations"].to_numpy(), grid, side="right") - 1
-            vals = np.where(idx >= 0, run["hv_beyond_paper"].to_numpy()[np.maximum(idx, 0)], 0.0)
-            curves.append(vals)
-        ax.plot(grid, np.median(curves, axis=0), label=a, lw=2 if a in COMPARE_DEFAULTS else 1)
-    ax.set_xlabel("evaluations [-]")
-    ax.set_ylabel("archive hv_beyond_paper [-]")
-    ax.set_title(f"{study}: convergence on the archive (median over seeds)")
-    ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    return fig
-
-
-def compare_section(root: Path, fig_dir: Path) -> list[str]:
+def section(res, fig_dir: Path, root: Path) -> list[str]:
     """The report section "Algorithm comparison": settings, one table and box plot per study,
     the convergence figure and the interpretation. Empty when ``root/compare`` does not exist.
 
@@ -212,6 +159,7 @@ def compare_section(root: Path, fig_dir: Path) -> list[str]:
     """
     import matplotlib.pyplot as plt
 
+    from study.figures.compare_plots import plot_convergence, plot_hv_boxes
     from study.results.store import atomic_path
 
     loaded = _load(root)
@@ -260,11 +208,12 @@ def compare_section(root: Path, fig_dir: Path) -> list[str]:
     for study in dict.fromkeys(runs["study"]):
         lines += [f"### Study `{study}`", ""]
         lines += comparison_table(runs, summary, study) + [""]
-        for name, fn, data in (
-            (f"compare_hv_{study}.png", plot_hv_boxes, runs),
-            (f"compare_convergence_{study}.png", plot_convergence, history),
-        ):
-            fig = fn(data, study)
+        for name, fn, args in (
+            (f"compare_hv_{study}.png", plot_hv_boxes, (runs, study, COMPARE_ALGORITHMS)),
+            (f"compare_convergence_{study}.png", plot_convergence, (history, study, COMPARE_ALGORITHMS,
+                                                                    COMPARE_DEFAULTS)),
+        ):  # fmt: skip
+            fig = fn(*args)
             with atomic_path(fig_dir / name) as tmp:
                 fig.savefig(tmp, dpi=120)
             plt.close(fig)
