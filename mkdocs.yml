@@ -81,6 +81,7 @@ nav:
           - study.inputs.sheet_settings: api/study.inputs.sheet_settings.md
       - study.figures:
           - study.figures: api/study.figures.md
+          - study.figures.compare_plots: api/study.figures.compare_plots.md
           - study.figures.drawing: api/study.figures.drawing.md
           - study.figures.plots: api/study.figures.plots.md
           - study.figures.web: api/study.figures.web.md
@@ -104,6 +105,8 @@ nav:
           - study.experiments.bench: api/study.experiments.bench.md
           - study.experiments.campaign: api/study.experiments.campaign.md
           - study.experiments.compare: api/study.experiments.compare.md
+          - study.experiments.compare_peers: api/study.experiments.compare_peers.md
+          - study.experiments.compare_stats: api/study.experiments.compare_stats.md
           - study.experiments.manufacture: api/study.experiments.manufacture.md
           - study.experiments.questions: api/study.experiments.questions.md
           - study.experiments.sensitivity: api/study.experiments.sensitivity.md
@@ -111,16 +114,42 @@ nav:
           - study.experiments.tasks: api/study.experiments.tasks.md
       - study.documents:
           - study.documents: api/study.documents.md
-          - study.documents.compare_section: api/study.documents.compare_section.md
           - study.documents.markdown: api/study.documents.markdown.md
-          - study.documents.kinetostatics_section: api/study.documents.kinetostatics_section.md
-          - study.documents.spacing_section: api/study.documents.spacing_section.md
           - study.documents.report: api/study.documents.report.md
+          - study.documents.report_data: api/study.documents.report_data.md
           - study.documents.reproduce: api/study.documents.reproduce.md
+          - study.documents.sections:
+              - study.documents.sections: api/study.documents.sections.md
+              - study.documents.sections.compare: api/study.documents.sections.compare.md
+              - study.documents.sections.convergence: api/study.documents.sections.convergence.md
+              - study.documents.sections.designs_compared: api/study.documents.sections.designs_compared.md
+              - study.documents.sections.fronts: api/study.documents.sections.fronts.md
+              - study.documents.sections.kinetostatics: api/study.documents.sections.kinetostatics.md
+              - study.documents.sections.paper_figures: api/study.documents.sections.paper_figures.md
+              - study.documents.sections.questions: api/study.documents.sections.questions.md
+              - study.documents.sections.reproduction: api/study.documents.sections.reproduction.md
+              - study.documents.sections.sensitivity: api/study.documents.sections.sensitivity.md
+              - study.documents.sections.summary: api/study.documents.sections.summary.md
           - study.documents.sheet: api/study.documents.sheet.md
+          - study.documents.spacing_section: api/study.documents.spacing_section.md
       - study.app:
           - study.app: api/study.app.md
-          - study.app.cli: api/study.app.cli.md
+          - study.app.cli:
+              - study.app.cli: api/study.app.cli.md
+              - study.app.cli.bench: api/study.app.cli.bench.md
+              - study.app.cli.choose: api/study.app.cli.choose.md
+              - study.app.cli.compare: api/study.app.cli.compare.md
+              - study.app.cli.evaluate: api/study.app.cli.evaluate.md
+              - study.app.cli.explore: api/study.app.cli.explore.md
+              - study.app.cli.options: api/study.app.cli.options.md
+              - study.app.cli.pareto: api/study.app.cli.pareto.md
+              - study.app.cli.questions: api/study.app.cli.questions.md
+              - study.app.cli.report: api/study.app.cli.report.md
+              - study.app.cli.reproduce: api/study.app.cli.reproduce.md
+              - study.app.cli.retune: api/study.app.cli.retune.md
+              - study.app.cli.sensitivity: api/study.app.cli.sensitivity.md
+              - study.app.cli.sheet: api/study.app.cli.sheet.md
+              - study.app.cli.spacing: api/study.app.cli.spacing.md
           - study.app.explorer:
               - study.app.explorer: api/study.app.explorer.md
               - study.app.explorer.callbacks: api/study.app.explorer.callbacks.md
