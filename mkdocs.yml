@@ -129,9 +129,9 @@ nav:
               - study.documents.sections.questions: api/study.documents.sections.questions.md
               - study.documents.sections.reproduction: api/study.documents.sections.reproduction.md
               - study.documents.sections.sensitivity: api/study.documents.sections.sensitivity.md
+              - study.documents.sections.spacing: api/study.documents.sections.spacing.md
               - study.documents.sections.summary: api/study.documents.sections.summary.md
           - study.documents.sheet: api/study.documents.sheet.md
-          - study.documents.spacing_section: api/study.documents.spacing_section.md
       - study.app:
           - study.app: api/study.app.md
           - study.app.cli:

@@ -28,6 +28,7 @@ from study.documents.sections import (
     questions,
     reproduction,
     sensitivity,
+    spacing,
     summary,
 )
 from study.documents.sections.paper_figures import (  # noqa: F401  (the sheet imports them from here)
@@ -36,7 +37,6 @@ from study.documents.sections.paper_figures import (  # noqa: F401  (the sheet i
     design_figures,
     stage_points,
 )
-from study.documents.spacing_section import section as spacing_section
 from study.figures import plots
 from study.inputs.config import Config
 from study.model.metrics import evaluate
@@ -50,7 +50,7 @@ SECTIONS = {
     "convergence": convergence.section,
     "designs_compared": designs_compared.section,
     "kinetostatics": kinetostatics.section,
-    "spacing": spacing_section,
+    "spacing": spacing.section,
     "questions": questions.section,
     "compare": compare.section,
     "sensitivity": sensitivity.section,

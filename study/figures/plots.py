@@ -636,7 +636,7 @@ def torque_tradeoff(front: pd.DataFrame, torque_paper: float, ax=None):
 def spacing_curves(curves: pd.DataFrame):
     """Hole width [mm] and |vx| at the lowest point [m/s] against the plant spacing [mm], one
     colour per design, solid fixed and dashed re-tuned, the limits marked
-    (``spacing_section.curves``)."""
+    (``study.documents.sections.spacing.curves``)."""
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 3.8))
     for k, (name, g) in enumerate(curves.groupby("design", sort=False)):
         for setting, ls in (("fixed", "-"), ("re-tuned", "--")):
