@@ -303,3 +303,36 @@ def test_the_configurations_decisions_are_on_the_decisions_page():
     for k, line in enumerate(lines):
         if re.match(r"^[\w-]+ = ", line):
             assert lines[k - 1].startswith("#"), f"data/study.toml: no comment above {line}"
+
+
+# --- the architecture page -------------------------------------------------------------------
+
+
+def package_modules(root: Path = ROOT / "study") -> set[str]:
+    """Every module of the package, read from its files (``__main__`` and packages included)."""
+    names = set()
+    for path in root.rglob("*.py"):
+        parts = list(path.relative_to(root.parent).with_suffix("").parts)
+        names.add(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return names
+
+
+def missing_from_architecture(text: str, modules: set[str]) -> list[str]:
+    """The modules the architecture page does not name (each must appear as `study.x.y`)."""
+    named = set(re.findall(r"`(study(?:\.\w+)*)`", text))
+    return sorted(modules - named)
+
+
+def test_every_module_is_on_the_architecture_page():
+    text = (DOCS / "architecture.md").read_text()
+    modules = package_modules()
+    assert {"study.app.cli", "study.documents.sections", "study.__main__"} <= modules
+    assert missing_from_architecture(text, modules) == [], "modules missing from docs/architecture.md"
+    listed = set(re.findall(r"^\| `(study(?:\.\w+)*)` \|", text, flags=re.M))
+    assert sorted(listed - modules) == [], "docs/architecture.md lists modules that do not exist"
+
+
+def test_a_module_left_off_the_architecture_page_is_found():
+    text = (DOCS / "architecture.md").read_text()
+    cut = "\n".join(line for line in text.splitlines() if "`study.results.fronts`" not in line)
+    assert missing_from_architecture(cut, package_modules()) == ["study.results.fronts"]
