@@ -1,4 +1,5 @@
-"""The comparison's pictures (issue 30): attainment surfaces, EAF differences, anytime curves.
+"""The comparison's pictures (issues 12 and 30): attainment surfaces, EAF differences, anytime
+curves, the hypervolume per run and its convergence.
 
 Every function takes data already computed (``study.experiments.compare_stats``: attainment
 surfaces and EAF differences from moocore, anytime curves from the runs' history) and returns
@@ -38,7 +39,9 @@ def attainment_figure(surfaces: dict, pairs, box: dict, title: str = ""):
         ``reference`` and ``ideal`` (5,) of the indicators' box: the panels' limits.
         [mm, mm, mm, deg, deg]
     """
-    fig, axes = plt.subplots(1, len(pairs), figsize=(4.2 * len(pairs), 3.8), squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(pairs), figsize=(4.2 * len(pairs), 3.8), squeeze=False, layout="constrained"
+    )
     ref, ideal = np.asarray(box["reference"], float), np.asarray(box["ideal"], float)
     for ax, (i, j) in zip(axes[0], pairs):
         for k, (name, by_pair) in enumerate(surfaces.items()):
@@ -64,7 +67,9 @@ def eafdiff_figure(diffs: dict, pairs, box: dict, names: tuple[str, str], title:
     from matplotlib.colors import Normalize
     from matplotlib.patches import Rectangle
 
-    fig, axes = plt.subplots(1, len(pairs), figsize=(4.2 * len(pairs), 3.8), squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(pairs), figsize=(4.2 * len(pairs), 3.8), squeeze=False, layout="constrained"
+    )
     ref, ideal = np.asarray(box["reference"], float), np.asarray(box["ideal"], float)
     norm, cmap = Normalize(-1, 1), plt.get_cmap("RdBu_r")
     for ax, (i, j) in zip(axes[0], pairs):
@@ -87,7 +92,7 @@ def eafdiff_figure(diffs: dict, pairs, box: dict, names: tuple[str, str], title:
 def anytime_figure(curves: pd.DataFrame, indicator: str = "hv_beyond_paper", title: str = ""):
     """Anytime curves: the median over the seeds against evaluations, one line per algorithm,
     the interquartile band shaded (``compare_stats.anytime``'s columns)."""
-    fig, ax = plt.subplots(figsize=(9, 4))
+    fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
     for k, (name, g) in enumerate(curves.groupby("algorithm", sort=False)):
         color = f"C{k % 10}"
         ax.plot(
@@ -98,4 +103,49 @@ def anytime_figure(curves: pd.DataFrame, indicator: str = "hv_beyond_paper", tit
     ax.set_ylabel(f"archive {indicator} [-]")
     ax.set_title(title or f"{indicator} against evaluations: median and interquartile band over the seeds")
     ax.legend(fontsize=6, ncol=3)
+    return fig
+
+
+def plot_hv_boxes(runs: pd.DataFrame, study: str, algorithms, ax=None):
+    """Box plot of hv_beyond_paper per algorithm over the seeds, points overlaid, the algorithms
+    in the order of ``algorithms``. Returns the figure."""
+    r = runs[runs["study"] == study]
+    algs = [a for a in algorithms if a in set(r["algorithm"])]
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
+    else:
+        fig = ax.figure
+    data = [r.loc[r["algorithm"] == a, "hv_beyond_paper"].to_numpy() for a in algs]
+    ax.boxplot(data, showfliers=False)
+    for k, d in enumerate(data):
+        ax.plot(np.full(len(d), k + 1) + np.linspace(-0.1, 0.1, len(d)), d, "o", ms=3, color="k", alpha=0.6)
+    ax.set_xticks(range(1, len(algs) + 1), algs, rotation=30, ha="right")
+    ax.set_ylabel("hv_beyond_paper [-] (share of the box paper-x .. ideal)")
+    ax.set_title(f"{study}: archive hypervolume beyond paper-x per run, equal budget")
+    return fig
+
+
+def plot_convergence(history: pd.DataFrame, study: str, algorithms, defaults=(), ax=None):
+    """The archive's hv_beyond_paper over evaluations, median over seeds per algorithm in the
+    order of ``algorithms``, the ``defaults`` drawn bold (never falls within a run: it is
+    measured on the archive). Returns the figure."""
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
+    else:
+        fig = ax.figure
+    h = history[history["study"] == study] if len(history) else history
+    for a in [a for a in algorithms if len(h) and a in set(h["algorithm"]) and a != "goal-attainment"]:
+        g = h[h["algorithm"] == a]
+        grid = np.linspace(0, g["evaluations"].max(), 60)
+        curves = []
+        for _, run in g.groupby("seed"):
+            run = run.sort_values("evaluations")
+            idx = np.searchsorted(run["evaluations"].to_numpy(), grid, side="right") - 1
+            vals = np.where(idx >= 0, run["hv_beyond_paper"].to_numpy()[np.maximum(idx, 0)], 0.0)
+            curves.append(vals)
+        ax.plot(grid, np.median(curves, axis=0), label=a, lw=2 if a in defaults else 1)
+    ax.set_xlabel("evaluations [-]")
+    ax.set_ylabel("archive hv_beyond_paper [-]")
+    ax.set_title(f"{study}: convergence on the archive (median over seeds)")
+    ax.legend(fontsize=7, ncol=2)
     return fig
