@@ -23,7 +23,8 @@ def add_arguments(sub) -> None:
         description="With no options: the recommendation itself, the design of DIR/recommended.parquet"
         " (the same rule, study.experiments.manufacture.made_recommendation: the design as made, over"
         " the global fronts of every study of [campaign] studies). With --study, --rule, --where,"
-        " --top or --weights: designs of one study's global front (default the paper study's, by the recommended rule).",
+        " --top or --weights: designs of one study's global front (default the paper study's, by the"
+        " recommended rule).",
     )
     add_config(ch)
     ch.add_argument("--data", default="data", help="root folder of the stored results")
