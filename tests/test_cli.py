@@ -121,10 +121,13 @@ def test_bad_row_one_line_exit_2(tmp_path, suffix, drop, needle):
     assert not (tmp_path / "figs").exists()
 
 
-def test_evaluate_json_is_strict_json_with_null_for_a_missing_value(capsys):
-    """paper is not accepted, so it has no spacing interval (NaN in the stored rows): `evaluate
-    --json` prints null there, never NaN, which strict JSON parsers refuse."""
-    assert main(["evaluate", "--design", "paper", "--json"]) == 0
+def test_evaluate_json_is_strict_json_with_null_for_a_missing_value(capsys, tmp_path):
+    """paper is not accepted under a 13 N m drive limit (its peak 13.39), so it has no spacing
+    interval (NaN in the stored rows): `evaluate --json` prints null there, never NaN, which
+    strict JSON parsers refuse."""
+    f = tmp_path / "motor.toml"
+    f.write_text("[acceptance]\ndrive_torque_peak_max_N_m = 13.0\n")
+    assert main(["evaluate", "--design", "paper", "--json", "--config", str(f)]) == 0
     out = capsys.readouterr().out
     rec = json.loads(out, parse_constant=lambda c: pytest.fail(f"not strict JSON: {c}"))
     assert rec["accepted"] is False

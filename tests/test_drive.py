@@ -9,7 +9,7 @@ from conftest import random_designs
 from dynamics_reference import reference
 
 from study.app.cli import main
-from study.inputs.config import load_config
+from study.inputs.config import DRIVE_TIE, load_config
 from study.model.dynamics import MassModel
 from study.model.kernel_dynamics import DYNAMICS_METRICS
 from study.model.kinematics import crank_grid
@@ -115,4 +115,5 @@ def test_the_default_limit_is_paper_x_at_the_configured_operating_point(tmp_path
     path.write_text("[mechanism]\ncrank_speed_r_min = 90.0\nforward_speed_m_s = 0.45\n")
     slow, fast = load_config(), load_config(path)
     assert fast.acceptance.drive_torque_peak_max > slow.acceptance.drive_torque_peak_max
-    assert slow.acceptance.drive_torque_peak_max == pytest.approx(13.35, abs=0.01)
+    # paper-x's own peak and the 1 % tie of "beats paper-x everywhere"
+    assert slow.acceptance.drive_torque_peak_max == pytest.approx(13.35 * (1 + DRIVE_TIE), abs=0.01)

@@ -27,8 +27,8 @@ def test_no_worse_margins_are_the_everywhere_test(cfg):
     p = TargetProblem(cfg, np.zeros(5), everywhere=True)
     x = random_designs(400, np.random.default_rng(3))
     _, G, A = p.inner._kernel(x)
-    assert len(p.constraint_names) == G.shape[1] + A.shape[1]
     margins = p.no_worse_margins(A)
+    assert len(p.constraint_names) == G.shape[1] + margins.shape[1]
     assert np.isfinite(margins).all()  # a design without dynamics (nan) gets a finite violation
     assert np.all(margins[~np.isfinite(A).all(axis=1)].max(axis=1) > 0)
     np.testing.assert_array_equal(np.all(margins <= 0, axis=1), no_worse_everywhere_core(A, p.inner.a_paper))

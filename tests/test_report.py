@@ -123,7 +123,8 @@ def test_report_refuses_results_of_another_configuration(tiny_results, tmp_path,
     from study.errors import InputError
     from study.inputs.config import build_config
 
-    other = build_config({**cfg.as_dict(), "mechanism": {"forward_speed_m_s": 0.4}})
+    other = build_config({**cfg.as_dict(), "mechanism": {"forward_speed_m_s": 0.4},
+                          "spacing": {**cfg["spacing"], "range_mm": [300.0, 400.0]}})  # fmt: skip
     with pytest.raises(InputError, match="another configuration"):
         build_report(tiny_results, tmp_path, other)
 

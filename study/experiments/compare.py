@@ -700,13 +700,12 @@ def run_identity(cfg, settings: CompareSettings, study: str, algorithm: str) -> 
     }
 
 
-def _stored_run(path: Path, identity: dict):
-    """A run stored by an earlier (possibly killed) comparison, if it has ``identity``: (row,
-    history, archive F), else None."""
+def _stored_run(path: Path, parts: tuple[Path, Path], identity: dict):
+    """A run stored by an earlier (possibly killed) comparison at ``path`` with its ``parts``
+    (``Layout.compare_run_parts``), if it has ``identity``: (row, history, archive F), else None."""
     from study.results.store import read_meta, read_table
 
-    archive = path.parent / "archive.parquet"
-    history = path.parent / "history.parquet"
+    archive, history = parts
     if not (path.exists() and archive.exists() and history.exists()):
         return None
     try:
@@ -795,15 +794,17 @@ def run_compare(
         path = layout.compare_run(row["study"], row["algorithm"], row["seed"])
         where = {"study": row["study"], "algorithm": row["algorithm"], "seed": row["seed"]}
         ident = {"identity": run_identity(cfg, settings, row["study"], row["algorithm"]), **where}
-        write_parquet(pd.DataFrame(F, columns=F_COLS), path.parent / "archive.parquet", where)
-        write_parquet(hist, path.parent / "history.parquet", where)
+        archive, history = layout.compare_run_parts(row["study"], row["algorithm"], row["seed"])
+        write_parquet(pd.DataFrame(F, columns=F_COLS), archive, where)
+        write_parquet(hist, history, where)
         write_parquet(pd.DataFrame([row]), path, ident)  # last: marks the run done
         return f"{row['study']} {row['algorithm']} seed {row['seed']}: {row['wall_time_s']:.0f}s"
 
     with results_lock(out):
         todo = []
         for st, a, s in tasks(settings):
-            stored = _stored_run(layout.compare_run(st, a, s), run_identity(cfg, settings, st, a))
+            stored = _stored_run(layout.compare_run(st, a, s), layout.compare_run_parts(st, a, s),
+                                 run_identity(cfg, settings, st, a))  # fmt: skip
             if stored is None:
                 todo.append((st, a, s))
             else:
@@ -865,7 +866,7 @@ def run_compare(
                 {"study": row["study"], "algorithm": row["algorithm"], "seed": row["seed"]},
             )
         history = pd.concat([r[1] for r in results if len(r[1])], ignore_index=True)
-        write_parquet(history, out / "history.parquet", meta)
+        write_parquet(history, layout.compare_history, meta)
         write_parquet(summary, out / "summary.parquet", meta)
         write_parquet(pairs, out / "pairs.parquet", meta)
         meta["wall_time_s"] = time.perf_counter() - t0

@@ -133,11 +133,21 @@ class Layout:
         run = f"study={study}/algorithm={algorithm}/seed={int(seed)}"
         return self.compare / "archive" / run / "archive.parquet"
 
+    @property
+    def compare_history(self) -> Path:
+        """The comparison's convergence table: the archive's indicators over every run."""
+        return self.compare / RUN_FILES["history"]
+
     def compare_run(self, study: str, algorithm: str, seed: int) -> Path:
-        """One comparison run's row as it arrived (its history and archive beside it): what a
-        killed comparison continues from."""
+        """One comparison run's row as it arrived (its history and archive beside it:
+        :meth:`compare_run_parts`): what a killed comparison continues from."""
         run = f"study={study}/algorithm={algorithm}/seed={int(seed)}"
         return self.compare / "runs" / run / "run.parquet"
+
+    def compare_run_parts(self, study: str, algorithm: str, seed: int) -> tuple[Path, Path]:
+        """The archive (f1..f5) and the history stored beside one run's row as it arrived."""
+        folder = self.compare_run(study, algorithm, seed).parent
+        return folder / RUN_FILES["archive"], folder / RUN_FILES["history"]
 
     @property
     def questions(self) -> Path:

@@ -36,7 +36,9 @@ def _load(root: Path):
         return None
     runs = read_table(path)
     summary = read_table(Path(root) / "compare" / "summary.parquet")
-    hist_path = Path(root) / "compare" / "history.parquet"
+    from study.results.layout import Layout
+
+    hist_path = Layout(root).compare_history
     history = read_table(hist_path) if hist_path.exists() else pd.DataFrame()
     pairs_path = Path(root) / "compare" / "pairs.parquet"
     pairs = read_table(pairs_path) if pairs_path.exists() else pd.DataFrame()
