@@ -142,3 +142,25 @@ def test_the_tiny_campaign_is_the_same_whatever_was_compiled_before_and_for_what
                     assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), (name, col)
                 else:
                     assert np.array_equal(a, b), (name, col)
+
+
+@pytest.mark.slow
+def test_the_baselines_slsqp_ends_where_it_ends_whatever_the_blas_threads():
+    """Issue 28 item 1: the paper's method (SLSQP from x0) gave another end point with OpenBLAS's
+    thread count and the process it ran in; run with one BLAS thread it ends at the same bits in
+    fresh processes started with 1 and 2 threads and with numpy's BLAS warmed by other work first."""
+    code = (
+        "import sys, numpy as np\n"
+        "if sys.argv[1] == 'warm':\n"
+        "    a = np.random.default_rng(0).random((400, 400)); (a @ a).sum()\n"
+        "from study.search.baseline import goal_attainment\n"
+        "r = goal_attainment(maxiter=25, samples=90)[0]\n"
+        "print(r['method'], r['x'].tobytes().hex(), r['evaluations'])\n"
+    )
+    out = set()
+    for threads, warm in (("1", "cold"), ("2", "cold"), ("2", "warm")):
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": threads, "OMP_NUM_THREADS": threads}
+        run = subprocess.run([sys.executable, "-c", code, warm], env=env, capture_output=True, text=True,
+                             check=True)  # fmt: skip
+        out.add(run.stdout.strip().splitlines()[-1])
+    assert len(out) == 1 and next(iter(out)).startswith("SLSQP"), out

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from study.inputs.designs import bounds_deg, named_design_deg
 from study.model.kernel import evaluate_fg
@@ -94,34 +95,36 @@ def goal_attainment(
     attain = {"type": "ineq", "fun": lambda z: goal + z[14] * w - fg(z)[0]}
     dead = {"type": "ineq", "fun": lambda z: -fg(z)[1]}
     out = []
-    # SLSQP's end point from the unassemblable x0 is not reproducible between processes (it moved
-    # with the BLAS thread count and with the process it ran in: docs/decisions.md, "The
-    # baseline"); COBYLA's is
-    for method in ("SLSQP", "COBYLA"):
-        before = 0 if method == "SLSQP" else count["n"]  # SLSQP also counts the start
-        if method == "SLSQP":
-            res = minimize(
-                lambda z: z[14], start, method="SLSQP", constraints=[attain, dead],
-                bounds=[(0.0, 1.0)] * 14 + [(None, None)], options={"maxiter": maxiter, "eps": 1e-3},
-            )  # fmt: skip
-        else:
-            box = [
-                {"type": "ineq", "fun": lambda z: z[:14]},
-                {"type": "ineq", "fun": lambda z: 1.0 - z[:14]},
-            ]
-            res = minimize(
-                lambda z: z[14], start, method="COBYLA", constraints=[attain, dead, *box],
-                options={"maxiter": 20 * maxiter, "rhobeg": 0.05},
-            )  # fmt: skip
-        z = np.clip(res.x[:14], 0.0, 1.0)
-        F, _ = fg(z)
-        out.append(
-            {
-                "method": method,
-                "x": lb + z * span,
-                "attain_factor": float(np.max((F - goal) / w)),
-                "message": str(res.message),
-                "evaluations": int(count["n"] - before),
-            }
-        )
+    # SLSQP's QP steps call LAPACK through OpenBLAS, whose results differ in the last bits with its
+    # thread count, and SLSQP's path from the unassemblable x0 turns them into another end point:
+    # one BLAS thread while the solvers run gives the same end point in every process
+    # (docs/decisions.md, "The baseline")
+    with threadpool_limits(limits=1, user_api="blas"):
+        for method in ("SLSQP", "COBYLA"):
+            before = 0 if method == "SLSQP" else count["n"]  # SLSQP also counts the start
+            if method == "SLSQP":
+                res = minimize(
+                    lambda z: z[14], start, method="SLSQP", constraints=[attain, dead],
+                    bounds=[(0.0, 1.0)] * 14 + [(None, None)], options={"maxiter": maxiter, "eps": 1e-3},
+                )  # fmt: skip
+            else:
+                box = [
+                    {"type": "ineq", "fun": lambda z: z[:14]},
+                    {"type": "ineq", "fun": lambda z: 1.0 - z[:14]},
+                ]
+                res = minimize(
+                    lambda z: z[14], start, method="COBYLA", constraints=[attain, dead, *box],
+                    options={"maxiter": 20 * maxiter, "rhobeg": 0.05},
+                )  # fmt: skip
+            z = np.clip(res.x[:14], 0.0, 1.0)
+            F, _ = fg(z)
+            out.append(
+                {
+                    "method": method,
+                    "x": lb + z * span,
+                    "attain_factor": float(np.max((F - goal) / w)),
+                    "message": str(res.message),
+                    "evaluations": int(count["n"] - before),
+                }
+            )
     return out
