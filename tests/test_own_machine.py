@@ -205,8 +205,8 @@ def test_the_reports_figures_draw_without_warnings(tmp_path):
     import matplotlib.pyplot as plt
     import pandas as pd
 
-    from study.documents.compare_section import plot_convergence, plot_hv_boxes
     from study.figures import plots
+    from study.figures.compare_plots import plot_convergence, plot_hv_boxes
 
     plots.use_style()
     hv = [0.3, 0.4, 0.5, 0.1, 0.2, 0.25]
@@ -214,9 +214,10 @@ def test_the_reports_figures_draw_without_warnings(tmp_path):
                          "seed": [1, 2, 3] * 2, "hv_beyond_paper": hv})  # fmt: skip
     history = pd.concat(runs.assign(evaluations=e, hv_beyond_paper=runs["hv_beyond_paper"] * e / 100.0)
                         for e in (10, 50, 100))  # fmt: skip
+    algs = ["default-nsga2", "lib-nsga2"]
     for name, fig in (
-        ("boxes", plot_hv_boxes(runs, "paper")),
-        ("convergence", plot_convergence(history, "paper")),
+        ("boxes", plot_hv_boxes(runs, "paper", algs)),
+        ("convergence", plot_convergence(history, "paper", algs, algs[:1])),
     ):
         fig.savefig(tmp_path / f"{name}.png")
         plt.close(fig)
