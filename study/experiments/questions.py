@@ -53,6 +53,7 @@ import pandas as pd
 
 from study.experiments.spacing import setting_column, shift_columns, spacing_label
 from study.inputs.designs import pressed_bounds
+from study.model.columns import DRIVE_LOADS
 from study.model.kernel_spacing import spacing_metrics
 from study.model.metrics import constraint_names
 from study.model.units import DESIGN_COLUMNS, from_core
@@ -346,7 +347,7 @@ TARGETED = (1, 2, 3)
 #: the plant-spacing question (issue 20, :func:`search_spacing`)
 SPACING_QUESTION = 4
 #: the drive's criteria of question 3, compared with paper-x's in the answer
-DRIVE = ("drive_torque_peak_N_m", "shaking_force_peak_N", "pin_force_peak_N")
+DRIVE = DRIVE_LOADS
 
 
 def summary_lines(df: pd.DataFrame, meta: dict) -> list[str]:

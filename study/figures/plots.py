@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from study.model.columns import DRIVE_TORQUE_PEAK, F_COLUMNS, HOLE_WIDTH, PIN_FORCE_PEAK, heading
 from study.model.metrics import Evaluation, Goals
 
 STYLE = {
@@ -34,13 +35,11 @@ STYLE = {
 def obj_labels(goals: Goals = Goals()) -> dict[str, str]:
     """Axis labels of f1..f5 with the goal values of ``goals`` (two lines: name, definition)."""
     deg = 180.0 / np.pi  # goal angles are stored in rad; the labels speak degrees
-    return {
-        "f1": f"f1 [mm]\n{goals.height:g} - H",
-        "f2": f"f2 [mm]\nd1 - {goals.lower_width:g}",
-        "f3": f"f3 [mm]\n{goals.upper_width:g} - d2",
-        "f4": f"f4 [deg]\nmax θ10 - {goals.theta10_max * deg:.0f}",
-        "f5": f"f5 [deg]\n{goals.theta10_min * deg:.0f} - min θ10",
-    }
+    definitions = (
+        f"{goals.height:g} - H", f"d1 - {goals.lower_width:g}", f"{goals.upper_width:g} - d2",
+        f"max θ10 - {goals.theta10_max * deg:.0f}", f"{goals.theta10_min * deg:.0f} - min θ10",
+    )  # fmt: skip
+    return {f: f"{heading(f)}\n{definition}" for f, definition in zip(F_COLUMNS, definitions)}
 
 
 def use_style() -> None:
@@ -327,7 +326,7 @@ def pair_plot(front: pd.DataFrame, marks: pd.DataFrame | None = None, goals: Goa
     One legend, in the empty upper right of the corner plot; goals (f = 0) as thin lines."""
     import seaborn as sns
 
-    cols = ["f1", "f2", "f3", "f4", "f5"]
+    cols = F_COLUMNS
     labels = obj_labels(goals)
     g = sns.pairplot(
         front,
@@ -605,13 +604,11 @@ def rate_peaks(rates: pd.DataFrame):
     planting rate [plants/min], one line per design
     (``study.documents.sections.kinetostatics.rate_table``)."""
     fig, axes = plt.subplots(1, 3, figsize=(11.0, 3.6), layout="constrained")
-    for ax, (col, label) in zip(axes, [("drive_torque_peak_N_m", "peak drive torque [N m]"),
-                                       ("drive_power_peak_W", "peak drive power [W]"),
-                                       ("pin_force_peak_N", "largest pin force [N]")]):  # fmt: skip
+    for ax, col in zip(axes, (DRIVE_TORQUE_PEAK, "drive_power_peak_W", PIN_FORCE_PEAK)):
         for name, r in rates.groupby("design", sort=False):
             ax.plot(r["rate_per_min"], r[col], marker="o", ms=3, label=name)
         ax.set_xlabel("planting rate [plants/min]")
-        ax.set_ylabel(label)
+        ax.set_ylabel(heading(col))
     axes[0].legend()
     return fig
 
@@ -621,15 +618,15 @@ def torque_tradeoff(front: pd.DataFrame, torque_paper: float, ax=None):
     marked. [N m, mm]"""
     fig, ax = _axes(ax)
     acc = front[front["accepted"]] if "accepted" in front else front
-    ax.scatter(acc["drive_torque_peak_N_m"], acc["height_mm"], s=3, alpha=0.3, color="C0",
+    ax.scatter(acc[DRIVE_TORQUE_PEAK], acc["height_mm"], s=3, alpha=0.3, color="C0",
                label="accepted designs")  # fmt: skip
     if "beats_paper_everywhere" in acc:
         best = acc[acc["beats_paper_everywhere"]]
-        ax.scatter(best["drive_torque_peak_N_m"], best["height_mm"], s=8, color="C3",
+        ax.scatter(best[DRIVE_TORQUE_PEAK], best["height_mm"], s=8, color="C3",
                    label="beat paper-x everywhere")  # fmt: skip
     ax.axvline(torque_paper, color="0.3", ls="--", lw=1.0, label="paper-x's peak")
-    ax.set_xlabel("peak drive torque [N m]")
-    ax.set_ylabel("path height H [mm]")
+    ax.set_xlabel(heading(DRIVE_TORQUE_PEAK))
+    ax.set_ylabel(heading("height_mm"))
     ax.legend(fontsize="small")
     return fig
 
@@ -643,7 +640,7 @@ def spacing_curves(curves: pd.DataFrame):
         for setting, ls in (("fixed", "-"), ("re-tuned", "--")):
             r = g[g["setting"] == setting]
             label = f"{name}, {setting}"
-            axes[0].plot(r["spacing_mm"], r["hole_width_max_mm"], ls=ls, color=f"C{k}", marker="o", ms=3,
+            axes[0].plot(r["spacing_mm"], r[HOLE_WIDTH], ls=ls, color=f"C{k}", marker="o", ms=3,
                          label=label)  # fmt: skip
             axes[1].plot(r["spacing_mm"], r["abs_vx_at_lowest_m_s"], ls=ls, color=f"C{k}", marker="o", ms=3,
                          label=label)  # fmt: skip
@@ -653,7 +650,7 @@ def spacing_curves(curves: pd.DataFrame):
     axes[0].plot(first["spacing_mm"], first["hole_limit_mm"], color="0.3", ls=":", lw=1.0, label="limit")
     axes[0].set_yscale("log")
     axes[0].set_xlabel("plant spacing [mm]")
-    axes[0].set_ylabel("hole width [mm]")
+    axes[0].set_ylabel(heading(HOLE_WIDTH))
     axes[1].set_xlabel("plant spacing [mm]")
     axes[1].set_ylabel("|vx| at the lowest point [m/s]")
     axes[0].legend(fontsize="small")

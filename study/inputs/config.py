@@ -516,10 +516,11 @@ def drive_limit(value: float | str, mechanism: Mechanism, mass: MassModel, sampl
     rounding; decision "The drive is charged"). [N m]"""
     if value != DRIVE_LIMIT_DEFAULT:
         return float(value)
+    from study.model.columns import DRIVE_TORQUE_PEAK
     from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
 
     x = to_core(named_design_deg("paper-x"))
-    peak = dynamics_metrics(x, mechanism, mass, samples)[0, DYNAMICS_METRICS.index("drive_torque_peak_N_m")]
+    peak = dynamics_metrics(x, mechanism, mass, samples)[0, DYNAMICS_METRICS.index(DRIVE_TORQUE_PEAK)]
     if not math.isfinite(peak):
         raise InputError("paper-x cannot be assembled at this configuration: give [acceptance]"
                          f" {DRIVE_LIMIT_KEY} in N m")  # fmt: skip

@@ -83,6 +83,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from study.model.columns import DRIVE_TORQUE_PEAK, PIN_FORCE_PEAK, SHAKING_FORCE_PEAK
 from study.model.kinematics import Kinematics, Mechanism, _dyad_rates, crank_grid, solve
 
 #: The one length conversion of this module: mm (the kinematics) -> m (the dynamics).
@@ -536,7 +537,7 @@ def cycle_metrics(
     T = loads.drive_torque
     positive = T > 0
     out = {
-        "drive_torque_peak_N_m": _peak(T),
+        DRIVE_TORQUE_PEAK: _peak(T),
         "drive_torque_min_N_m": np.min(T, axis=-1),
         "drive_torque_max_N_m": np.max(T, axis=-1),
         "drive_torque_rms_N_m": np.sqrt(np.mean(T * T, axis=-1)),
@@ -545,9 +546,9 @@ def cycle_metrics(
         "crank_torque_peak_BF_N_m": _peak(loads.T_BF),
     }
     pins = {p: _peak(loads.pin(p)) for p in PINS}
-    out["pin_force_peak_N"] = np.max(np.stack(list(pins.values())), axis=0)
+    out[PIN_FORCE_PEAK] = np.max(np.stack(list(pins.values())), axis=0)
     out.update({f"pin_force_peak_{p}_N": v for p, v in pins.items()})
-    out["shaking_force_peak_N"] = _peak(ks.shaking_force(loads))
+    out[SHAKING_FORCE_PEAK] = _peak(ks.shaking_force(loads))
     out["shaking_moment_peak_N_m"] = _peak(ks.shaking_moment(loads))
     out["drive_power_peak_W"] = np.maximum(np.max(T, axis=-1) * omega, 0.0)
     kinetic, _ = _energies(body, mass.gravity_m_s2)

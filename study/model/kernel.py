@@ -20,6 +20,7 @@ import math
 import numba as nb
 import numpy as np
 
+from study.model.columns import DRIVE_LOADS
 from study.model.compiled import JIT as _JIT
 from study.model.compiled import cdyad as _cdyad
 from study.model.compiled import dyad_rates
@@ -660,7 +661,7 @@ def _evaluate(
 #: lowest point's height Y_lowest [mm]
 PATH_METRICS = ("swing_planting_abs_max", "swing_planting_range", "hole_width_max", "VX_lowest",
                 "min_transmission_DEF", "min_transmission_GHC")  # fmt: skip
-DRIVE_METRICS = ("drive_torque_peak_N_m", "shaking_force_peak_N", "pin_force_peak_N")
+DRIVE_METRICS = DRIVE_LOADS  # study.model.columns, the one table of columns
 POSITION_METRICS = ("X_receiving", "Y_receiving", "theta10_receiving", "Y_lowest")
 KERNEL_METRICS = (*PATH_METRICS, *DRIVE_METRICS, *POSITION_METRICS)
 

@@ -20,6 +20,7 @@ import math
 import numba as nb
 import numpy as np
 
+from study.model.columns import DYNAMICS_COLUMNS
 from study.model.compiled import JIT as _JIT
 from study.model.compiled import cdyad as _dyad
 from study.model.compiled import cross as _cross
@@ -29,13 +30,7 @@ from study.model.kinematics import Mechanism, as_design_array, crank_grid
 
 #: the kernel's dynamics metrics, in the order of its output columns (``dynamics.cycle_metrics``'s
 #: keys, units in the names)
-DYNAMICS_METRICS = (
-    "drive_torque_peak_N_m", "drive_torque_min_N_m", "drive_torque_max_N_m", "drive_torque_rms_N_m",
-    "drive_torque_reversals", "crank_torque_peak_AD_N_m", "crank_torque_peak_BF_N_m", "pin_force_peak_N",
-    "pin_force_peak_A_N", "pin_force_peak_B_N", "pin_force_peak_C_N", "pin_force_peak_D_N",
-    "pin_force_peak_E_N", "pin_force_peak_F_N", "pin_force_peak_G_N", "pin_force_peak_H_N",
-    "shaking_force_peak_N", "shaking_moment_peak_N_m", "drive_power_peak_W", "kinetic_energy_fluctuation_J",
-)  # fmt: skip
+DYNAMICS_METRICS = DYNAMICS_COLUMNS  # study.model.columns, the one table of columns
 _K = len(DYNAMICS_METRICS)
 _MM = 1e-3  # m per mm
 

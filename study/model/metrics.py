@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from study.model.columns import DRIVE_TORQUE_PEAK
 from study.model.dynamics import MassModel, cycle_metrics
 from study.model.hole import HOLE_DEPTHS, hole_width_max
 from study.model.kinematics import Kinematics, Mechanism, as_design_array, crank_grid, df_range, solve
@@ -697,7 +698,7 @@ def acceptance_constraints(
     limit = acceptance.drive_torque_peak_max
     if math.isfinite(limit) and dynamics is None:
         raise ValueError("a drive torque limit needs the designs' dynamics (evaluate with a mass model)")
-    peak = dynamics["drive_torque_peak_N_m"] if dynamics is not None else np.zeros(len(cols[0]))
+    peak = dynamics[DRIVE_TORQUE_PEAK] if dynamics is not None else np.zeros(len(cols[0]))
     return np.stack([*cols, drive_margin(peak, limit)], axis=1)
 
 

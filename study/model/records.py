@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from study.model.columns import F_COLUMNS, METRIC_COLUMNS
 from study.model.hole import HOLE_DEPTHS
 from study.model.kernel_spacing import SPACING_METRICS, spacing_metrics
 from study.model.metrics import (
@@ -24,42 +25,7 @@ from study.model.metrics import (
 from study.model.units import DESIGN_COLUMNS, from_core
 
 #: the objective columns f1..f5 of every stored row (a list, for pandas indexing)
-F_COLS = list(OBJECTIVES)
-
-#: metric key in the core -> (column name, factor from core units to the column's unit)
-_COLUMNS: dict[str, tuple[str, float]] = {
-    "H": ("height_mm", 1.0),
-    "d1": ("lower_width_mm", 1.0),
-    "d2": ("top_width_mm", 1.0),
-    "theta10_min": ("theta10_min_deg", 180.0 / np.pi),
-    "theta10_max": ("theta10_max_deg", 180.0 / np.pi),
-    "theta3_lowest": ("crank_at_lowest_deg", 180.0 / np.pi),
-    "theta3_highest": ("crank_at_highest_deg", 180.0 / np.pi),
-    "psi_lowest": ("swing_at_lowest_deg", 180.0 / np.pi),
-    "psi_highest": ("swing_at_highest_deg", 180.0 / np.pi),
-    "psi_planting_min": ("swing_planting_min_deg", 180.0 / np.pi),
-    "psi_planting_max": ("swing_planting_max_deg", 180.0 / np.pi),
-    "psi_receiving_min": ("swing_receiving_min_deg", 180.0 / np.pi),
-    "psi_receiving_max": ("swing_receiving_max_deg", 180.0 / np.pi),
-    "VX_lowest": ("vx_at_lowest_m_s", 1e-3),
-    "VY_lowest": ("vy_at_lowest_m_s", 1e-3),
-    "AX_lowest": ("ax_at_lowest_m_s2", 1e-3),
-    "AY_lowest": ("ay_at_lowest_m_s2", 1e-3),
-    "mu_DEF_min": ("mu_DEF_min_deg", 180.0 / np.pi),
-    "mu_DEF_max": ("mu_DEF_max_deg", 180.0 / np.pi),
-    "mu_GHC_min": ("mu_GHC_min_deg", 180.0 / np.pi),
-    "mu_GHC_max": ("mu_GHC_max_deg", 180.0 / np.pi),
-    "planting_lo": ("crank_planting_start_deg", 180.0 / np.pi),
-    "planting_hi": ("crank_planting_end_deg", 180.0 / np.pi),
-    "receiving_lo": ("crank_receiving_start_deg", 180.0 / np.pi),
-    "receiving_hi": ("crank_receiving_end_deg", 180.0 / np.pi),
-    "theta3_c": ("crank_at_c_deg", 180.0 / np.pi),
-    "swing_planting_range": ("swing_planting_range_deg", 180.0 / np.pi),
-    "swing_planting_abs_max": ("swing_planting_abs_max_deg", 180.0 / np.pi),
-    "hole_width_max": ("hole_width_max_mm", 1.0),
-    "min_transmission_DEF": ("min_transmission_DEF_deg", 180.0 / np.pi),
-    "min_transmission_GHC": ("min_transmission_GHC_deg", 180.0 / np.pi),
-}
+F_COLS = F_COLUMNS
 
 #: accept_* verdict -> the acceptance margins it needs at or below 0
 VERDICTS: dict[str, tuple[str, ...]] = {
@@ -92,7 +58,7 @@ def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dic
         out[name] = ev.f[:, k]
     for k in range(ev.g.shape[1]):
         out[f"g{k + 1}"] = ev.g[:, k]
-    for key, (name, factor) in _COLUMNS.items():
+    for key, (name, factor) in METRIC_COLUMNS.items():
         if key in ev.metrics:
             out[name] = ev.metrics[key] * factor
     out["theta10_range_deg"] = out["theta10_max_deg"] - out["theta10_min_deg"]

@@ -8,6 +8,12 @@ from __future__ import annotations
 import numpy as np
 
 from study.inputs.config import DRIVE_TIE
+from study.model.columns import COLUMNS, DRIVE_LOADS, HOLE_WIDTH
+from study.model.kernel import KERNEL_METRICS
+
+#: the column of "no worse than paper-x" that is the absolute value of a stored one
+ABS_VX = "abs_vx_at_lowest_m_s"
+
 
 #: the metrics of "no worse than paper-x": column -> (the direction that is better, the tie within
 #: which a design counts as no worse, and whether the tie is absolute or relative to paper-x's
@@ -16,13 +22,11 @@ from study.inputs.config import DRIVE_TIE
 EVERYWHERE: dict[str, tuple[str, float, str]] = {
     "swing_planting_range_deg": ("lower", 0.1, "absolute"),
     "swing_planting_abs_max_deg": ("lower", 0.1, "absolute"),
-    "hole_width_max_mm": ("lower", 0.01, "absolute"),
-    "abs_vx_at_lowest_m_s": ("lower", 0.001, "absolute"),
+    HOLE_WIDTH: ("lower", 0.01, "absolute"),
+    ABS_VX: ("lower", 0.001, "absolute"),
     "min_transmission_DEF_deg": ("higher", 0.1, "absolute"),
     "min_transmission_GHC_deg": ("higher", 0.1, "absolute"),
-    "drive_torque_peak_N_m": ("lower", DRIVE_TIE, "relative"),
-    "shaking_force_peak_N": ("lower", DRIVE_TIE, "relative"),
-    "pin_force_peak_N": ("lower", DRIVE_TIE, "relative"),
+    **{name: ("lower", DRIVE_TIE, "relative") for name in DRIVE_LOADS},
 }
 
 
@@ -31,25 +35,23 @@ def tie(value: float, tie: float, kind: str) -> float:
     return tie * abs(value) if kind == "relative" else tie
 
 
+def _kernel_column(col: str) -> tuple[int, float]:
+    """The position in ``study.model.kernel.KERNEL_METRICS`` of an EVERYWHERE column's metric (by
+    its core key in ``study.model.columns``) and the factor from the kernel's units to the
+    column's."""
+    c = COLUMNS[col.removeprefix("abs_")]
+    return KERNEL_METRICS.index(c.core), c.factor
+
+
 #: the kernel's acceptance metrics (``study.model.kernel.KERNEL_METRICS``, core units; the drive's
 #: in SI) of each EVERYWHERE column, and the factor from the kernel's units to the column's
-KERNEL_COLUMNS = {
-    "swing_planting_abs_max_deg": (0, 180.0 / np.pi),
-    "swing_planting_range_deg": (1, 180.0 / np.pi),
-    "hole_width_max_mm": (2, 1.0),
-    "abs_vx_at_lowest_m_s": (3, 1e-3),
-    "min_transmission_DEF_deg": (4, 180.0 / np.pi),
-    "min_transmission_GHC_deg": (5, 180.0 / np.pi),
-    "drive_torque_peak_N_m": (6, 1.0),
-    "shaking_force_peak_N": (7, 1.0),
-    "pin_force_peak_N": (8, 1.0),
-}
+KERNEL_COLUMNS: dict[str, tuple[int, float]] = {col: _kernel_column(col) for col in EVERYWHERE}
 
 
 def _values(A: np.ndarray, ref: np.ndarray, col: str) -> tuple[np.ndarray, float]:
     k, factor = KERNEL_COLUMNS[col]
     v, r = A[:, k] * factor, ref[k] * factor
-    return (np.abs(v), abs(r)) if col == "abs_vx_at_lowest_m_s" else (v, r)
+    return (np.abs(v), abs(r)) if col == ABS_VX else (v, r)
 
 
 def no_worse_everywhere_core(A: np.ndarray, ref: np.ndarray) -> np.ndarray:

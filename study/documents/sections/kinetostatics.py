@@ -20,6 +20,7 @@ from study.documents.markdown import save_figure as _save
 from study.documents.markdown import table as _table
 from study.figures import plots
 from study.inputs.designs import design_deg_from_row, named_design_deg
+from study.model.columns import DRIVE_LOADS, DRIVE_TORQUE_PEAK, PIN_FORCE_PEAK
 from study.model.dynamics import MassModel, cycle_metrics, kinetostatics
 from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
 from study.model.kinematics import crank_grid, solve
@@ -39,7 +40,7 @@ MASS_VARIANTS = {
     "linear density doubled": {"link_mass_kg_per_m": 2.36},
 }
 #: the drive's criteria of "no worse than paper-x"
-DRIVE_COLUMNS = ("drive_torque_peak_N_m", "shaking_force_peak_N", "pin_force_peak_N")
+DRIVE_COLUMNS = DRIVE_LOADS
 
 
 def _omega(rate: float) -> float:
@@ -75,7 +76,7 @@ def rate_table(x_deg: np.ndarray, cfg, rates=RATES, samples: int = 360) -> pd.Da
     for rate in rates:
         m = cycle_metrics(kin, cfg.mass, omega=_omega(rate))
         rows.append({"rate_per_min": rate, **{k: float(m[k][0]) for k in
-                     ("drive_torque_peak_N_m", "drive_power_peak_W", "pin_force_peak_N")}})  # fmt: skip
+                     (DRIVE_TORQUE_PEAK, "drive_power_peak_W", PIN_FORCE_PEAK)}})  # fmt: skip
     return pd.DataFrame(rows)
 
 
@@ -93,9 +94,9 @@ def tradeoff(front: pd.DataFrame, torque_paper: float, accepted_only: bool = Tru
     relative to paper-x's, the best of each objective and the tallest path in each band.
     [-, mm, deg]"""
     acc = front[front["accepted"]] if accepted_only and "accepted" in front else front
-    if acc.empty or "drive_torque_peak_N_m" not in acc:
+    if acc.empty or DRIVE_TORQUE_PEAK not in acc:
         return pd.DataFrame()
-    ratio = acc["drive_torque_peak_N_m"] / torque_paper
+    ratio = acc[DRIVE_TORQUE_PEAK] / torque_paper
     edges = [0.0, 0.5, 0.75, 0.9, 1.0, 1.25, 1.5, 2.0, 3.0, np.inf]
     band = pd.cut(ratio, edges, right=True)
     rows = []
@@ -168,10 +169,10 @@ def section(res, fig_dir: Path, root: Path) -> list[str]:
         "",
     ]
     md += [_table(rates.pivot_table(index="rate_per_min", columns="design",
-                                    values="drive_torque_peak_N_m").reset_index()), ""]  # fmt: skip
+                                    values=DRIVE_TORQUE_PEAK).reset_index()), ""]  # fmt: skip
     md += _counts(res)
     eng = res.studies.get("engineering")
-    torque_paper = float(table.set_index("quantity").loc["drive_torque_peak_N_m", "paper-x"])
+    torque_paper = float(table.set_index("quantity").loc[DRIVE_TORQUE_PEAK, "paper-x"])
     if eng is not None and len(eng.front):
         md += ["### What a newton-metre buys", "",
                "The engineering study's global front (its accepted designs: the drive's limit caps them at"

@@ -20,6 +20,7 @@ from study.documents.markdown import save_figure as _save
 from study.documents.markdown import table as _table
 from study.figures import plots
 from study.inputs.designs import design_deg_from_row, named_design_deg
+from study.model.columns import DRIVE_TORQUE_PEAK
 from study.model.records import F_COLS
 from study.model.units import DESIGN_COLUMNS, to_core
 from study.results.layout import Layout
@@ -184,7 +185,7 @@ def _reach(folder, cfg) -> list[str]:
     for _, a in r.iterrows():
         served = "none" if a["served_min_mm"] != a["served_min_mm"] else (
             f"{a['served_min_mm']:g}..{a['served_max_mm']:g}")  # fmt: skip
-        cost = "" if served == "none" else (f"{_f(a)}; drive {a['drive_torque_peak_N_m']:.2f} N m")
+        cost = "" if served == "none" else (f"{_f(a)}; drive {a[DRIVE_TORQUE_PEAK]:.2f} N m")
         rows.append({"adjustment": a["adjustment"].replace("+", ", "), "served [mm]": served,
                      "stopped below by": a["stopped_below"] or "-",
                      "stopped above by": a["stopped_above"] or "-",
