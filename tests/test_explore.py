@@ -618,9 +618,9 @@ def test_panel_rows_are_the_models_verdicts():
     from study.app.explorer.panel import VERDICT_ROWS
     from study.model.records import VERDICTS
 
-    assert [flag for flag, _, _ in VERDICT_ROWS] == list(VERDICTS)
+    assert [flag for flag, _ in VERDICT_ROWS] == list(VERDICTS)
     _, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
-    for _, _, keys in VERDICT_ROWS:
+    for _, keys in VERDICT_ROWS:
         assert all(k in rec for k in keys)
 
 
@@ -632,7 +632,7 @@ def test_design_view_of_paper_x_shows_the_models_verdicts(browser, server):
     _load(browser, server)
     assert _text(browser, "design-label") == "design: paper-x"
     _, rec = evaluate_design(named_design_deg("paper-x"), DEFAULT)
-    for flag, _, _ in VERDICT_ROWS:
+    for flag, _ in VERDICT_ROWS:
         assert _text(browser, f"m-{flag}") == ("pass" if rec[flag] else "fail")
     assert _text(browser, "m-accepted") == ("accepted" if rec["accepted"] else "not accepted")
     assert _text(browser, "m-hole_width_max_mm") == f"{rec['hole_width_max_mm']:.2f} mm"
@@ -641,8 +641,10 @@ def test_design_view_of_paper_x_shows_the_models_verdicts(browser, server):
     from study.model.metrics import Acceptance  # the depths evaluate takes the hole width over
 
     lo, hi = Acceptance().hole_depths
+    # the verdict's row and the metric's: one label of the hole width, with its depths
     assert (
-        f"hole width at {lo:g}..{hi:g} mm depth" in page and f"largest hole width ({lo:g}..{hi:g} mm)" in page
+        f"largest hole width ({lo:g}..{hi:g} mm)" in page
+        and page.count(f"hole width ({lo:g}..{hi:g} mm)") == 2
     )
     # f3 of the continuous top band (issue 9), not the one-degree sampling's
     assert _text(browser, "m-f3") == f"{rec['f'][2]:.2f} mm"
@@ -887,7 +889,7 @@ def test_panel_shows_every_dynamics_metric_and_the_drive_verdict():
         assert f"m-{key}" in shown
     assert shown["m-shaking_force_peak_N"] == f"{rec['shaking_force_peak_N']:.2f} N"
     text = json.dumps(panel[2].to_plotly_json(), default=str)
-    assert f"peak drive torque |T_AD + T_BF| \\u2264 {limit:.2f} N m" in text
+    assert f"peak drive torque \\u2264 {limit:.2f} N m" in text
     assert f"{rec['drive_torque_peak_N_m']:.3f} N m" in text
     assert "drive at 60 plants/min" in json.dumps(panel[3].to_plotly_json(), default=str)
 

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from study.errors import InputError
+from study.model.columns import HOLE_WIDTH, heading
 from study.model.metrics import OBJECTIVES
 from study.model.units import DESIGN_COLUMNS
 from study.results.store import read_table
@@ -20,15 +21,12 @@ from study.results.store import read_table
 #: Largest number of front designs drawn in the front view (see :func:`front_subset`).
 FRONT_LIMIT = 2000
 
-#: Axes of the parallel coordinates beyond f1..f5, where the front has them: (column, label).
+#: Axes of the parallel coordinates beyond f1..f5, where the front has them (labelled with
+#: :func:`study.model.columns.heading`).
 EXTRA_AXES = (
-    ("height_mm", "H [mm]"),
-    ("swing_planting_range_deg", "swing range [deg]"),
-    ("hole_width_max_mm", "hole width [mm]"),
-    ("vx_at_lowest_m_s", "vx at a [m/s]"),
-    ("min_transmission_DEF_deg", "μ min at E [deg]"),
-    ("min_transmission_GHC_deg", "μ min at H [deg]"),
-)
+    "height_mm", "swing_planting_range_deg", HOLE_WIDTH, "vx_at_lowest_m_s", "min_transmission_DEF_deg",
+    "min_transmission_GHC_deg",
+)  # fmt: skip
 
 #: Columns of the front table beyond the row number and f1..f5, where the front has them.
 EXTRA_TABLE_COLUMNS = (
@@ -106,7 +104,7 @@ def front_summary(front: Front, drawn: pd.DataFrame) -> str:
 
 def front_axes(df: pd.DataFrame) -> list[tuple[str, str]]:
     """The axes of the parallel coordinates: f1..f5, then :data:`EXTRA_AXES` the front has."""
-    return [(f, f) for f in OBJECTIVES] + [(c, label) for c, label in EXTRA_AXES if c in df.columns]
+    return [(f, f) for f in OBJECTIVES] + [(c, heading(c)) for c in EXTRA_AXES if c in df.columns]
 
 
 def table_columns(df: pd.DataFrame) -> list[str]:

@@ -8,61 +8,44 @@ from __future__ import annotations
 
 import math
 
+from study.model.columns import (
+    DRIVE_TORQUE_PEAK,
+    DYNAMICS_COLUMNS,
+    HOLE_WIDTH,
+    PIN_FORCE_PEAK,
+    SPACING_COLUMNS,
+    label,
+)
 from study.model.metrics import OBJECTIVES, Acceptance, Goals
 
-#: Metrics of the record shown in the design view: (record key, label; ``{depths}``: the planting
-#: depths of the hole width).
+#: Metrics of the record shown in the design view, in order (their labels:
+#: :func:`study.model.columns.label`, the hole width's naming the planting depths).
 SHOWN_METRICS = (
-    ("height_mm", "path height H"),
-    ("lower_width_mm", "d1, width of the lower band"),
-    ("top_width_mm", "d2, width of the top band"),
-    ("theta10_min_deg", "smallest θ10"),
-    ("theta10_max_deg", "largest θ10"),
-    ("crank_at_lowest_deg", "crank angle at the lowest point a"),
-    ("crank_at_highest_deg", "crank angle at the highest point b"),
-    ("swing_planting_min_deg", "smallest swing ψ while planting"),
-    ("swing_planting_max_deg", "largest swing ψ while planting"),
-    ("swing_receiving_min_deg", "smallest swing ψ while receiving"),
-    ("swing_receiving_max_deg", "largest swing ψ while receiving"),
-    ("vx_at_lowest_m_s", "horizontal velocity at a"),
-    ("vy_at_lowest_m_s", "vertical velocity at a"),
-    ("min_transmission_DEF_deg", "smallest transmission angle at E"),
-    ("min_transmission_GHC_deg", "smallest transmission angle at H"),
-    ("swing_planting_range_deg", "swing range while planting"),
-    ("swing_planting_abs_max_deg", "largest |ψ| while planting"),
-    ("hole_width_max_mm", "largest hole width ({depths})"),
-    ("spacing_accepted_min_mm", "smallest spacing still accepted (rate kept)"),
-    ("spacing_accepted_max_mm", "largest spacing still accepted (rate kept)"),
-    ("spacing_zero_speed_mm", "spacing at which vx at a vanishes"),
-)
-
-#: The acceptance verdicts of a record (:data:`study.model.records.VERDICTS`, one row each) as
-#: the panel shows them: (verdict key, label, the record's metrics behind it).
-VERDICT_ROWS = (
-    ("accept_swing", "swing while planting", ("swing_planting_range_deg", "swing_planting_abs_max_deg")),
-    ("accept_hole", "hole width at {depths} depth", ("hole_width_max_mm",)),
-    ("accept_vx", "horizontal velocity at the lowest point", ("vx_at_lowest_m_s",)),
-    ("accept_transmission", "transmission angles", ("min_transmission_DEF_deg", "min_transmission_GHC_deg")),
-    ("accept_height", "path height", ("height_mm",)),
-    ("accept_drive", "peak drive torque |T_AD + T_BF|{limit}", ("drive_torque_peak_N_m",)),
+    "height_mm", "lower_width_mm", "top_width_mm", "theta10_min_deg", "theta10_max_deg",
+    "crank_at_lowest_deg", "crank_at_highest_deg", "swing_planting_min_deg", "swing_planting_max_deg",
+    "swing_receiving_min_deg", "swing_receiving_max_deg", "vx_at_lowest_m_s", "vy_at_lowest_m_s",
+    "min_transmission_DEF_deg", "min_transmission_GHC_deg", "swing_planting_range_deg",
+    "swing_planting_abs_max_deg", HOLE_WIDTH, *SPACING_COLUMNS,
 )  # fmt: skip
 
+#: The acceptance verdicts of a record (:data:`study.model.records.VERDICTS`, one row each) as
+#: the panel shows them: (verdict key, the record's metrics behind it); the verdict's label from
+#: :func:`study.model.columns.label` (the drive's with its limit).
+VERDICT_ROWS = (
+    ("accept_swing", ("swing_planting_range_deg", "swing_planting_abs_max_deg")),
+    ("accept_hole", (HOLE_WIDTH,)),
+    ("accept_vx", ("vx_at_lowest_m_s",)),
+    ("accept_transmission", ("min_transmission_DEF_deg", "min_transmission_GHC_deg")),
+    ("accept_height", ("height_mm",)),
+    ("accept_drive", (DRIVE_TORQUE_PEAK,)),
+)
+
 #: The dynamics metrics of a record (``study.model.dynamics.cycle_metrics``, the twenty of
-#: ``study.model.kernel_dynamics.DYNAMICS_METRICS``) as the drive's table shows them: (record
-#: key, label); the peak force of each pin A..H goes on one row (:data:`PIN_KEYS`).
-DRIVE_METRICS = (
-    ("drive_torque_peak_N_m", "drive torque T_AD + T_BF, peak |T|"),
-    ("drive_torque_min_N_m", "drive torque, smallest"),
-    ("drive_torque_max_N_m", "drive torque, largest"),
-    ("drive_torque_rms_N_m", "drive torque, rms over a turn"),
-    ("drive_torque_reversals", "sign changes of the drive torque per turn"),
-    ("crank_torque_peak_AD_N_m", "crank AD torque T_AD, peak"),
-    ("crank_torque_peak_BF_N_m", "crank BF torque T_BF, peak"),
-    ("pin_force_peak_N", "pin force, peak over all pins"),
-    ("shaking_force_peak_N", "shaking force on the frame, peak"),
-    ("shaking_moment_peak_N_m", "shaking moment about A, peak"),
-    ("drive_power_peak_W", "drive power, peak"),
-    ("kinetic_energy_fluctuation_J", "kinetic energy fluctuation over a turn"),
+#: ``study.model.kernel_dynamics.DYNAMICS_METRICS``) as the drive's table shows them, in order
+#: (their labels: :func:`study.model.columns.label`); the peak force of each pin A..H goes on one
+#: row (:data:`PIN_KEYS`).
+DRIVE_METRICS = tuple(
+    name for name in DYNAMICS_COLUMNS if not (name.startswith("pin_force_peak_") and name != PIN_FORCE_PEAK)
 )
 #: The record keys of the pins' peak forces, A..H. [N]
 PIN_KEYS = tuple(f"pin_force_peak_{p}_N" for p in "ABCDEFGH")
@@ -114,18 +97,18 @@ def metrics_panel(
     """
     from dash import html
 
-    lo, hi = Acceptance().hole_depths if hole_depths is None else hole_depths
-    words = {"depths": f"{lo:g}..{hi:g} mm", "limit": "", "at": ""}
+    depths = Acceptance().hole_depths if hole_depths is None else hole_depths
+    words = {"depths": depths, "limit": "", "at": ""}
     if spacing is not None and math.isfinite(spacing):
         words["at"] = f" at {spacing:g} mm spacing"
     if drive_limit is not None and math.isfinite(drive_limit):
         words["limit"] = f" ≤ {drive_limit:.2f} N m"
     tables = [
         html.Table(_objective_rows(rec, goals), className="tbl"),
-        html.Table(_metric_rows(rec, words["depths"]), className="tbl"),
+        html.Table(_metric_rows(rec, depths), className="tbl"),
         html.Div([_acceptance_table(rec, words), _constraints_line(rec)]),
     ]
-    if "drive_torque_peak_N_m" in rec:
+    if DRIVE_TORQUE_PEAK in rec:
         tables.append(_drive_table(rec, rate))
     return tables
 
@@ -156,16 +139,16 @@ def _objective_rows(rec: dict, goals: Goals) -> list:
     return rows
 
 
-def _metric_rows(rec: dict, depths: str) -> list:
+def _metric_rows(rec: dict, depths: tuple[float, float]) -> list:
     from dash import html
 
     rows = [html.Tr([html.Th("quantity"), html.Th("value")])]
-    for key, label in SHOWN_METRICS:
+    for key in SHOWN_METRICS:
         if key in rec:
             digits = 3 if key.endswith("_m_s") else 2
             value = f"{number_text(rec[key], digits)} {unit_of(key)}"
             cell = html.Td(value, id=f"m-{key}", className="num")
-            rows.append(html.Tr([html.Td(label.format(depths=depths)), cell]))
+            rows.append(html.Tr([html.Td(label(key, depths)), cell]))
     return rows
 
 
@@ -175,15 +158,16 @@ def _acceptance_table(rec: dict, words: dict):
     from dash import html
 
     rows = []
-    for flag, label, keys in VERDICT_ROWS:
+    for flag, keys in VERDICT_ROWS:
         if flag in rec:
             vals = ", ".join(f"{number_text(rec[k], 3)} {unit_of(k)}" for k in keys if k in rec)
             ok = bool(rec[flag])
             verdict = html.Td("pass" if ok else "fail", id=f"m-{flag}", className="pass" if ok else "fail")
-            rows.append(html.Tr([html.Td(label.format(**words)), html.Td(vals, className="num"), verdict]))
+            text = label(flag, words["depths"]) + (words["limit"] if DRIVE_TORQUE_PEAK in keys else "")
+            rows.append(html.Tr([html.Td(text), html.Td(vals, className="num"), verdict]))
     if not rows:
         return html.Div(NO_VERDICTS, className="label")
-    ok = bool(rec.get("accepted", all(rec[f] for f, _, _ in VERDICT_ROWS if f in rec)))
+    ok = bool(rec.get("accepted", all(rec[f] for f, _ in VERDICT_ROWS if f in rec)))
     overall = html.Th(
         "accepted" if ok else "not accepted", id="m-accepted", className="pass" if ok else "fail"
     )
@@ -198,12 +182,12 @@ def _drive_table(rec: dict, rate: float | None):
 
     at = "" if rate is None else f" at {rate:g} plants/min"
     rows = [html.Tr([html.Th(f"drive{at}"), html.Th("value")])]
-    for key, label in DRIVE_METRICS:
+    for key in DRIVE_METRICS:
         if key in rec:
             digits = 0 if key == "drive_torque_reversals" else 2
             text = f"{number_text(rec[key], digits)} {unit_of(key)}".strip()
             cell = html.Td(text, id=f"m-{key}", className="num")
-            rows.append(html.Tr([html.Td(label), cell]))
+            rows.append(html.Tr([html.Td(label(key)), cell]))
     pins = [html.Span(f"{k[15]} {number_text(rec[k], 1)}  ", id=f"m-{k}") for k in PIN_KEYS if k in rec]
     if pins:
         rows.append(html.Tr([html.Td("peak force of each pin [N]"), html.Td(pins, className="num")]))
