@@ -48,6 +48,7 @@ from study.figures.drawing import LAYERS, Skeleton, mechanism_dxf, svg_text
 from study.inputs.config import Config
 from study.inputs.designs import parse_row_spec
 from study.inputs.sheet_settings import SheetSettings
+from study.model.columns import DRIVE_TORQUE_PEAK, F_COLUMNS, HOLE_WIDTH, SHAKING_FORCE_PEAK, heading, label
 from study.model.kinematics import DESIGN_VARIABLES, crank_grid, solve
 from study.model.metrics import Evaluation, evaluate, failure
 from study.model.records import VERDICTS, columns, stage_windows_deg
@@ -231,15 +232,14 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
 
 
 #: the peak loads the sheet shows, from ``study.model.dynamics.cycle_metrics``: key -> label
+#: (``study.model.columns.heading``)
 LOAD_ROWS = {
-    "drive_torque_peak_N_m": "drive torque T_AD + T_BF, peak |T| [N m]",
-    "drive_torque_rms_N_m": "drive torque, rms over a turn [N m]",
-    "crank_torque_peak_AD_N_m": "crank AD torque, peak [N m]",
-    "crank_torque_peak_BF_N_m": "crank BF torque, peak [N m]",
-    **{f"pin_force_peak_{p}_N": f"pin {p}, peak force [N]" for p in "ABCDEFGH"},
-    "shaking_force_peak_N": "shaking force on the frame, peak [N]",
-    "drive_power_peak_W": "drive power, peak [W]",
-}
+    key: heading(key)
+    for key in (
+        DRIVE_TORQUE_PEAK, "drive_torque_rms_N_m", "crank_torque_peak_AD_N_m", "crank_torque_peak_BF_N_m",
+        *(f"pin_force_peak_{p}_N" for p in "ABCDEFGH"), SHAKING_FORCE_PEAK, "drive_power_peak_W",
+    )
+}  # fmt: skip
 
 
 def made_dynamics(x: np.ndarray, cfg: Config) -> dict:
@@ -302,8 +302,8 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
         setting = {n: float(c[DESIGN_COLUMNS.index(n)]) for n in adj.names}
         return {"spacing_mm": float(spacing), "setting": setting,
                 "as_drawn": m["as_drawn"], "accepted": ev["accepted"] and m["placed"], "served": False,
-                **shifts, "pivots_mm": pivots, "hole_width_max_mm": ev["hole_width_max_mm"],
-                "f": [ev[f"f{i}"] for i in range(1, 6)]}  # fmt: skip
+                **shifts, "pivots_mm": pivots, HOLE_WIDTH: ev[HOLE_WIDTH],
+                "f": [ev[f] for f in F_COLUMNS]}  # fmt: skip
 
     rows = {s0: judge(s0)}
     rows[s0]["served"] = rows[s0]["accepted"]
@@ -331,38 +331,32 @@ def _failure(ev: Evaluation) -> str:
 
 # ---------------------------------------------------------------- the page as blocks
 
-#: the criteria of the verdict columns, in words
-CRITERIA = {
-    "accept_swing": "swing angle over the planting stage",
-    "accept_hole": "hole width",
-    "accept_vx": "horizontal speed at the lowest point",
-    "accept_transmission": "transmission angles",
-    "accept_height": "path height",
-    "accept_drive": "peak drive torque",
-}
-#: the metric rows: column, label, limit or goal (from the configuration), format
+#: the criteria of the verdict columns, in words (``study.model.columns.label``)
+CRITERIA = {verdict: label(verdict) for verdict in VERDICTS}
+#: the metric rows: column (its label: ``study.model.columns.heading``, the hole width's with the
+#: planting depths), limit or goal (from the configuration), format
 METRIC_ROWS = [
-    ("height_mm", "path height H [mm]", "goal >= {height_mm}, limit <= {height_max_mm}", "{:.2f}"),
-    ("lower_width_mm", "lower width d1 [mm]", "goal <= {lower_width_mm}", "{:.2f}"),
-    ("top_width_mm", "top width d2 [mm]", "goal >= {upper_width_mm}", "{:.2f}"),
-    ("theta10_min_deg", "min θ10 [deg]", "goal >= {theta10_min_deg}", "{:.2f}"),
-    ("theta10_max_deg", "max θ10 [deg]", "goal <= {theta10_max_deg}", "{:.2f}"),
-    ("f1", "f1 [mm]", "<= 0 meets the goal", "{:.3f}"),
-    ("f2", "f2 [mm]", "<= 0", "{:.3f}"),
-    ("f3", "f3 [mm]", "<= 0", "{:.3f}"),
-    ("f4", "f4 [deg]", "<= 0", "{:.3f}"),
-    ("f5", "f5 [deg]", "<= 0", "{:.3f}"),
-    ("swing_planting_min_deg", "min swing ψ, planting stage [deg]", "|ψ| <= {swing_abs_max_deg}", "{:.2f}"),
-    ("swing_planting_max_deg", "max swing ψ, planting stage [deg]", "|ψ| <= {swing_abs_max_deg}", "{:.2f}"),
-    ("swing_planting_range_deg", "swing range, planting stage [deg]", "<= {swing_range_max_deg}", "{:.2f}"),
-    ("hole_width_max_mm", "hole width, {d0:g}..{d1:g} mm deep [mm]", "<= {hole_width_max_mm}", "{:.3f}"),
-    ("vx_at_lowest_m_s", "horizontal speed at a [m/s]", "|vx| <= {vx_limit:.3f}", "{:.4f}"),
-    ("min_transmission_DEF_deg", "min transmission angle DEF [deg]", ">= {min_transmission_deg}", "{:.3f}"),
-    ("min_transmission_GHC_deg", "min transmission angle GHC [deg]", ">= {min_transmission_deg}", "{:.3f}"),
-    ("drive_torque_peak_N_m", "peak drive torque [N m]", "<= {drive_limit:.2f}", "{:.2f}"),
-    ("spacing_accepted_min_mm", "accepted from plant spacing [mm]", "set to {spacing:.1f}", "{:.1f}"),
-    ("spacing_accepted_max_mm", "accepted up to plant spacing [mm]", "set to {spacing:.1f}", "{:.1f}"),
-    ("spacing_zero_speed_mm", "spacing of zero speed at a [mm]", "", "{:.1f}"),
+    ("height_mm", "goal >= {height_mm}, limit <= {height_max_mm}", "{:.2f}"),
+    ("lower_width_mm", "goal <= {lower_width_mm}", "{:.2f}"),
+    ("top_width_mm", "goal >= {upper_width_mm}", "{:.2f}"),
+    ("theta10_min_deg", "goal >= {theta10_min_deg}", "{:.2f}"),
+    ("theta10_max_deg", "goal <= {theta10_max_deg}", "{:.2f}"),
+    ("f1", "<= 0 meets the goal", "{:.3f}"),
+    ("f2", "<= 0", "{:.3f}"),
+    ("f3", "<= 0", "{:.3f}"),
+    ("f4", "<= 0", "{:.3f}"),
+    ("f5", "<= 0", "{:.3f}"),
+    ("swing_planting_min_deg", "|ψ| <= {swing_abs_max_deg}", "{:.2f}"),
+    ("swing_planting_max_deg", "|ψ| <= {swing_abs_max_deg}", "{:.2f}"),
+    ("swing_planting_range_deg", "<= {swing_range_max_deg}", "{:.2f}"),
+    (HOLE_WIDTH, "<= {hole_width_max_mm}", "{:.3f}"),
+    ("vx_at_lowest_m_s", "|vx| <= {vx_limit:.3f}", "{:.4f}"),
+    ("min_transmission_DEF_deg", ">= {min_transmission_deg}", "{:.3f}"),
+    ("min_transmission_GHC_deg", ">= {min_transmission_deg}", "{:.3f}"),
+    (DRIVE_TORQUE_PEAK, "<= {drive_limit:.2f}", "{:.2f}"),
+    ("spacing_accepted_min_mm", "set to {spacing:.1f}", "{:.1f}"),
+    ("spacing_accepted_max_mm", "set to {spacing:.1f}", "{:.1f}"),
+    ("spacing_zero_speed_mm", "", "{:.1f}"),
 ]
 
 
@@ -465,9 +459,10 @@ def blocks(d: SheetData, cfg: Config) -> list[tuple]:
     names = {"exact": "exact", "nearest": "nearest step", "made": "as made"}
     head = ["quantity", "goal or limit", *(names[k] for k in keys), "made - exact"]
     rows = []
-    for col, label, rule, fmt in METRIC_ROWS:
+    for col, rule, fmt in METRIC_ROWS:
         diff = ("{:+" + fmt[2:]).format(ev["made"][col] - ev["exact"][col])
-        rows.append([label.format(**lim), rule.format(**lim), *(fmt.format(ev[k][col]) for k in keys), diff])
+        text = heading(col, (lim["d0"], lim["d1"]))
+        rows.append([text, rule.format(**lim), *(fmt.format(ev[k][col]) for k in keys), diff])
     for verdict, words in CRITERIA.items():
         rows.append([f"verdict: {words}", "", *("pass" if ev[k][verdict] else "**fails**" for k in keys), ""])
     values = ["**yes**" if ev[k]["accepted"] else "**no**" for k in keys]
@@ -571,7 +566,7 @@ def _spacing_blocks(d: SheetData, cfg: Config) -> list[tuple]:
              *(f"{r['setting'][n]:.1f}" for n in names),
              "**yes**" if r["accepted"] else "**no**", "yes" if r["served"] else "no",
              f"{r['receiving_shift_mm']:.1f}",
-             f"{r['receiving_turn_deg']:.1f}", f"{r['lowest_shift_mm']:.1f}", f"{r['hole_width_max_mm']:.2f}",
+             f"{r['receiving_turn_deg']:.1f}", f"{r['lowest_shift_mm']:.1f}", f"{r[HOLE_WIDTH]:.2f}",
              ", ".join(f"{v:+.1f}" for v in r["f"])] for r in d.spacings]  # fmt: skip
     head = ["spacing [mm]", *names, "accepted", "served", "c moved [mm]", "duckbill at c turned [°]",
             "lowest point moved [mm]", "hole width [mm]", "f1..f5"]  # fmt: skip
