@@ -118,10 +118,7 @@ def store_run(folder: StudyFolder, cfg: Config, task: TaskResult) -> dict:
     history = pd.concat(
         [de.assign(phase="de"), pd.DataFrame(r.history).assign(phase="nsga")], ignore_index=True
     )
-    snaps = [
-        pd.DataFrame(s, columns=[f"f{i + 1}" for i in range(5)]).assign(record=k)
-        for k, s in enumerate(r.snapshots)
-    ]
+    snaps = [pd.DataFrame(s, columns=F_COLS).assign(record=k) for k, s in enumerate(r.snapshots)]
     snapshot_df = pd.concat(snaps, ignore_index=True) if snaps else pd.DataFrame()
     for kind, df in (("archive", archive), ("everywhere", everywhere), ("snapshots", snapshot_df),
                      ("history", history), ("pareto", front)):  # fmt: skip

@@ -205,9 +205,9 @@ def run_spacing_study(cfg: Config, s: SpacingSettings = SpacingSettings()) -> tu
         c["pressed_bounds"] = _pressed(tracked.closest, problem, s.pressed)
         closest.append(c)
     runs = pd.concat(fronts, ignore_index=True)
-    F = runs[[f"f{i}" for i in range(1, 6)]].to_numpy()
+    F = runs[F_COLS].to_numpy()
     keep = nondominated(F) if len(runs) else np.zeros(0, dtype=bool)
-    front = runs[keep].drop_duplicates(subset=[f"f{i}" for i in range(1, 6)]).reset_index(drop=True)
+    front = runs[keep].drop_duplicates(subset=F_COLS).reset_index(drop=True)
     return runs, front, pd.concat(closest, ignore_index=True)
 
 

@@ -10,6 +10,7 @@ from study.app.cli.options import (
     config,
 )
 from study.errors import InputError
+from study.model.columns import F_COLUMNS, HOLE_WIDTH
 from study.model.units import DESIGN_COLUMNS
 from study.results.layout import Layout
 
@@ -74,7 +75,7 @@ def run(args) -> int:
         rec = default_recommendation(pool, cfg)
         rows, reason = rec["row"], rec["reason"]
     else:
-        ranking = make_rule(rule, weights).do(pool[["f1", "f2", "f3", "f4", "f5"]].to_numpy(dtype=float))
+        ranking = make_rule(rule, weights).do(pool[F_COLUMNS].to_numpy(dtype=float))
         rows = pool.iloc[ranking.order[:top]].assign(score=ranking.score[:top])
         reason = ranking.reason
     print(f"{len(pool)} of {len(front)} designs of {folder.front.parent} (the global Pareto front); {reason}")
@@ -102,9 +103,11 @@ def choose_table(rows) -> str:
     return rows[shown].to_string(index=False, float_format=lambda v: f"{v:.4g}")
 
 
+#: the columns ``choose`` prints, where the rows have them: the score, then stored columns
+#: (``study.model.columns.COLUMNS``)
 CHOOSE_COLUMNS = (
-    "score", *DESIGN_COLUMNS, "f1", "f2", "f3", "f4", "f5", "height_mm", "lower_width_mm", "top_width_mm",
-    "swing_planting_range_deg", "hole_width_max_mm", "vx_at_lowest_m_s", "min_transmission_DEF_deg",
+    "score", *DESIGN_COLUMNS, *F_COLUMNS, "height_mm", "lower_width_mm", "top_width_mm",
+    "swing_planting_range_deg", HOLE_WIDTH, "vx_at_lowest_m_s", "min_transmission_DEF_deg",
     "min_transmission_GHC_deg", "accepted", "meets_all_goals", "dominates_paper", "found_by",
 )  # fmt: skip
 

@@ -14,6 +14,7 @@ from study.app.cli.options import (
 )
 from study.errors import InputError
 from study.inputs.designs import parse_design_deg
+from study.model.columns import F_COLUMNS, HOLE_WIDTH
 from study.model.units import to_core
 from study.results.layout import Layout
 
@@ -53,7 +54,7 @@ def run(args) -> int:
     adjustable = list(cfg["spacing"]["adjustable"])
     cols = ["spacing_mm", "setting", *adjustable, "accepted", "accept_swing", "accept_hole", "accept_vx",
             "accept_drive", "accept_placement", "receiving_shift_mm", "receiving_turn_deg", "lowest_shift_mm",
-            "hole_width_max_mm", "f1", "f2", "f3", "f4", "f5"]  # fmt: skip
+            HOLE_WIDTH, *F_COLUMNS]  # fmt: skip
     print(f"{label} re-tuned by {', '.join(adjustable)} (seed {args.seed}; the rate kept):")
     print(df[cols].to_string(index=False, float_format=lambda v: f"{v:.2f}"))
     print(f"wrote {path}")

@@ -20,6 +20,7 @@ from study.inputs.config import (
     COMPARE_LIBRARY,
     COMPARE_PEERS,
 )
+from study.model.columns import F_COLUMNS
 
 #: the headline indicator of each study: the engineering study's feasible designs rarely
 #: dominate paper-x (hv_beyond_paper is 0 for most of its runs), the union's nadir they reach
@@ -296,8 +297,7 @@ def _pictures(root: Path, runs: pd.DataFrame, history: pd.DataFrame, meta: dict,
         if a == "goal-attainment":
             continue
         archives[a] = [
-            read_table(Layout(root).compare_archive(study, a, s))[["f1", "f2", "f3", "f4", "f5"]].to_numpy()
-            for s in g["seed"]
+            read_table(Layout(root).compare_archive(study, a, s))[F_COLUMNS].to_numpy() for s in g["seed"]
         ]
     figures = []
     if len(history):

@@ -11,6 +11,7 @@ import numpy as np
 from study.documents.markdown import table as _table
 from study.documents.report_data import Results, design_core
 from study.inputs.designs import named_design_deg
+from study.model.columns import HOLE_WIDTH
 from study.model.records import F_COLS
 from study.model.units import DESIGN_COLUMNS, to_core
 from study.results.decide import default_recommendation
@@ -25,7 +26,7 @@ COMPARED = [
 
 #: the acceptance rows of the comparison table (where the stored rows have them)
 ACCEPTANCE_ROWS = [
-    "swing_planting_range_deg", "swing_planting_abs_max_deg", "hole_width_max_mm", "vx_at_lowest_m_s",
+    "swing_planting_range_deg", "swing_planting_abs_max_deg", HOLE_WIDTH, "vx_at_lowest_m_s",
     "min_transmission_DEF_deg", "min_transmission_GHC_deg", "accept_swing", "accept_hole", "accept_vx",
     "accept_transmission", "accept_height", "accepted", "dominates_paper", "meets_all_goals",
     "beats_paper_everywhere",

@@ -20,7 +20,7 @@ from study.documents.markdown import save_figure as _save
 from study.documents.markdown import table as _table
 from study.figures import plots
 from study.inputs.designs import design_deg_from_row, named_design_deg
-from study.model.columns import DRIVE_TORQUE_PEAK
+from study.model.columns import COLUMNS, DRIVE_TORQUE_PEAK, HOLE_WIDTH
 from study.model.records import F_COLS
 from study.model.units import DESIGN_COLUMNS, to_core
 from study.results.layout import Layout
@@ -54,7 +54,7 @@ def curves(designs: dict[str, np.ndarray], cfg, spacings=CURVE_SPACINGS_MM) -> p
                 r = evaluate_at(at, xs[None, :], own)
                 A = r.metrics
                 rows.append({"design": name, "setting": setting, "spacing_mm": float(s),
-                             "hole_width_max_mm": A[0, KERNEL_METRICS.index("hole_width_max")],
+                             HOLE_WIDTH: A[0, KERNEL_METRICS.index(COLUMNS[HOLE_WIDTH].core)],
                              "abs_vx_at_lowest_m_s": abs(A[0, KERNEL_METRICS.index("VX_lowest")]) * 1e-3,
                              "vx_limit_m_s": at.acceptance.vx_max_share * at.mechanism.v * 1e-3,
                              "hole_limit_mm": at.acceptance.hole_width_max,
