@@ -204,8 +204,8 @@ def test_the_reports_figures_draw_without_warnings(tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import pandas as pd
-
     from study.documents.compare_section import plot_convergence, plot_hv_boxes
+
     from study.figures import plots
 
     plots.use_style()
