@@ -9,7 +9,7 @@ from hypothesis.extra.numpy import arrays
 from study.inputs.designs import bounds_deg
 from study.model.metrics import evaluate
 from study.model.units import to_core
-from study.search.problem import Archive, MechanismProblem, dominates, nondominated
+from study.search.problem import Archive, MechanismProblem, dominates, nondominated, on_search_grid
 
 # ---------------------------------------------------------------- the reference definitions
 # The archive and the non-dominated filter as they were defined before moocore (issue 10): the
@@ -160,15 +160,19 @@ def test_archive_keeps_the_first_of_equal_rows_across_merges():
 
 
 def test_archive_on_kernel_designs_equals_the_reference():
-    """Real objective values of random designs, in population-sized batches, as a run adds them."""
+    """Real objective values of random designs, in population-sized batches, as a run adds them.
+    The archive compares its designs on the search's grid (``on_search_grid``) and stores the
+    values: the reference definition gets the values on that grid. (On the raw values the two
+    differ wherever two designs straddle a grid point by a few ulp: here f2 = 280 mm, the lower band
+    a whole turn, for many designs.)"""
     p = MechanismProblem(samples=90)
     ref = ReferenceArchive()
     x = random_designs(3000, seed=5)
     for part in np.array_split(x, 20):
         F, G = p.evaluate_fg(part)
-        ref.add(part, F, G)
+        ref.add(part, *on_search_grid(F, G))
     np.testing.assert_array_equal(p.archive.X, ref.X)
-    np.testing.assert_array_equal(p.archive.F, ref.F)
+    np.testing.assert_array_equal(on_search_grid(p.archive.F), ref.F)
 
 
 def test_constrained_problem_charges_the_drive_last():

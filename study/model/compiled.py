@@ -1,17 +1,31 @@
-"""The closed form at one crank angle, compiled (numba): one dyad's joint and its links' rates,
-shared by the two kernels (``kernel``: f and g; ``kernel_dynamics``: the kinetostatics).
+"""The closed form, compiled (numba): the one place every kernel solves the loop.
 
-Complex numbers are plane points, as in ``study.model.kinematics``; units mm, rad, s.
+``kernel`` (f and g), ``kernel_spacing`` (the plant spacings) and ``kernel_dynamics`` (the
+kinetostatics) all take a design's joints, and their velocities and accelerations, at a crank
+angle from :func:`loop_positions` and :func:`loop` (``kinematics.solve`` for one design and one
+angle: the dyad closure of the two RR dyads, :func:`dyad` and :func:`dyad_rates`), with the
+design's parameters laid out once by :func:`params`; and every bracketed root they locate (a
+crossing of the path, a stationary hole width over the depth, an end of the accepted spacings) is
+narrowed by the one Illinois step :func:`illinois`. Plain IEEE arithmetic (no fastmath, no fused
+multiply-add): the same bits in every kernel that inlines them.
+
+Complex numbers are plane points, as in ``study.model.kinematics``; units mm, rad, s (or m: the
+lengths are scaled by ``params``' ``scale``).
 """
 
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba as nb
+import numpy as np
 
 #: the options of every compiled function: cached on disk, numpy's error model
 JIT = {"cache": True, "error_model": "numpy"}
+
+#: the length of a design's parameter vector (``params``) [-]
+N_PARAMS = 20
 
 
 @nb.njit(inline="always", **JIT)
@@ -43,16 +57,27 @@ def cross_compensated(p, q):
     return (x - y) + (_product_error(p.real, q.imag, x) - _product_error(p.imag, q.real, y))
 
 
+# ------------------------------------------------------------------------------------------
+# One dyad
+# ------------------------------------------------------------------------------------------
+
+
 @nb.njit(inline="always", **JIT)
-def cdyad(P0, P1, r0, r1, sigma):
+def dyad(P0, P1, r0, r1, sigma):
     """Joint Q of a dyad (``kinematics._dyad``): |Q - P0| = r0, |Q - P1| = r1, on side sigma of
-    P0->P1, continued collinear where the triangle does not exist; and the margin (h / r0)^2."""
-    d = P1 - P0
-    dist = abs(d)
+    P0->P1, continued collinear where the triangle does not exist. -> Q, the margin (h / r0)^2 [-]
+    and the distance |P0 P1| [mm]
+
+    The reference's operations in its order (|d| as hypot, d / |d| per component, the complex
+    product written out): the same bits as ``kinematics._dyad`` on the same inputs."""
+    dx = P1.real - P0.real
+    dy = P1.imag - P0.imag
+    dist = math.hypot(dx, dy)
     a = (r0 * r0 - r1 * r1 + dist * dist) / (2.0 * dist)
     margin = (r0 * r0 - a * a) / (r0 * r0)
-    h = r0 * math.sqrt(max(margin, 0.0))
-    return P0 + (a + 1j * sigma * h) * (d / dist), margin
+    h = sigma * (r0 * math.sqrt(max(margin, 0.0)))
+    ux, uy = dx / dist, dy / dist
+    return complex(P0.real + (a * ux - h * uy), P0.imag + (a * uy + h * ux)), margin, dist
 
 
 @nb.njit(inline="always", **JIT)
@@ -69,3 +94,112 @@ def dyad_rates(Q, P0, vP0, aP0, P1, vP1, aP1):
     w1 = cross(u, rhs) / det
     rhs = aP1 - aP0 + w0 * w0 * (Q - P0) - w1 * w1 * (Q - P1)
     return w0, w1, cross(rhs, w) / det, cross(u, rhs) / det
+
+
+# ------------------------------------------------------------------------------------------
+# The loop at one crank angle
+# ------------------------------------------------------------------------------------------
+
+
+@nb.njit(inline="always", **JIT)
+def params(x, n, l10, omega, sE, sH, v, scale, prm):
+    """Design n of x laid out for the closed form, into prm (N_PARAMS,): B, C (2 each), l3, l6,
+    l4, l5, l9, l8, e^{i gamma}, (l7 / l4) e^{i alpha}, (l10 / l9) e^{i beta} (2 each), omega,
+    sigma_E, sigma_H, v. Lengths times ``scale`` (1: mm; 1e-3: m). [mm or m, -, rad/s, mm/s]"""
+    l1, l2, l3, l4, l5, l6 = x[n, 0] * scale, x[n, 1] * scale, x[n, 2] * scale, x[n, 3] * scale, \
+        x[n, 4] * scale, x[n, 5] * scale  # fmt: skip
+    l7, l8, l9, L10 = x[n, 6] * scale, x[n, 7] * scale, x[n, 8] * scale, l10 * scale
+    th1, th2, al, be, ga = x[n, 9], x[n, 10], x[n, 11], x[n, 12], x[n, 13]
+    prm[0], prm[1] = l1 * math.cos(th1), l1 * math.sin(th1)
+    prm[2], prm[3] = l2 * math.cos(th2), l2 * math.sin(th2)
+    prm[4], prm[5], prm[6], prm[7], prm[8], prm[9] = l3, l6, l4, l5, l9, l8
+    prm[10], prm[11] = math.cos(ga), math.sin(ga)
+    prm[12], prm[13] = (l7 / l4) * math.cos(al), (l7 / l4) * math.sin(al)
+    prm[14], prm[15] = (L10 / l9) * math.cos(be), (L10 / l9) * math.sin(be)
+    prm[16], prm[17], prm[18], prm[19] = omega, sE, sH, v
+
+
+#: the joints at one crank angle (``loop_positions``): complex plane points; BF, DG, GP the
+#: vectors of the links from their inner joints; m1, m2 the margins of dyads DEF and GHC (h / r0)^2
+#: and dGC the distance |GC|
+Positions = namedtuple("Positions", "D BF F E DG G H GP P m1 m2 dGC")
+
+#: the joints, their velocities and accelerations and the links' rates at one crank angle
+#: (``loop``): w4, a4 of DEG, w5, a5 of EF, w9, a9 of GHP, w8, a8 of the rocker CH
+State = namedtuple(
+    "State",
+    "D BF F E G H P DG GP vD aD vF aF vE aE vG aG vH aH vP aP w4 a4 w5 a5 w9 a9 w8 a8 m1 m2",
+)
+
+
+@nb.njit(inline="always", **JIT)
+def loop_positions(prm, e3):
+    """The joints of the design ``prm`` (``params``) at the crank angle e3 = e^{i theta3}
+    (``kinematics.solve``): both dyads closed. -> Positions"""
+    D = prm[4] * e3
+    BF = prm[5] * e3 * complex(prm[10], prm[11])
+    F = complex(prm[0], prm[1]) + BF
+    E, m1, _ = dyad(D, F, prm[6], prm[7], prm[17])  # E from D (l4) and F (l5)
+    DG = complex(prm[12], prm[13]) * (E - D)  # G - D = (l7 / l4) e^{i alpha} (E - D)
+    G = D + DG
+    H, m2, dGC = dyad(G, complex(prm[2], prm[3]), prm[8], prm[9], prm[18])  # H from G (l9), C (l8)
+    GP = complex(prm[14], prm[15]) * (H - G)  # P - G = (l10 / l9) e^{i beta} (H - G)
+    return Positions(D, BF, F, E, DG, G, H, GP, G + GP, m1, m2, dGC)
+
+
+@nb.njit(inline="always", **JIT)
+def loop(prm, e3):
+    """The joints with their velocities and accelerations and the links' rates at e3 = e^{i
+    theta3}, both cranks at omega (``kinematics.solve``). -> State [mm, mm/s, mm/s^2, rad/s, rad/s^2]"""
+    p = loop_positions(prm, e3)
+    w = prm[16]
+    D, E, F, G, H = p.D, p.E, p.F, p.G, p.H
+    vD, aD = 1j * w * D, -w * w * D
+    vF, aF = 1j * w * p.BF, -w * w * p.BF
+    w4, w5, a4, a5 = dyad_rates(E, D, vD, aD, F, vF, aF)
+    vG, aG = vD + 1j * w4 * p.DG, aD + (1j * a4 - w4 * w4) * p.DG
+    vE, aE = vD + 1j * w4 * (E - D), aD + (1j * a4 - w4 * w4) * (E - D)
+    zero = 0j
+    w9, w8, a9, a8 = dyad_rates(H, G, vG, aG, complex(prm[2], prm[3]), zero, zero)
+    vH, aH = vG + 1j * w9 * (H - G), aG + (1j * a9 - w9 * w9) * (H - G)
+    vP, aP = vG + 1j * w9 * p.GP, aG + (1j * a9 - w9 * w9) * p.GP
+    return State(D, p.BF, F, E, G, H, p.P, p.DG, p.GP, vD, aD, vF, aF, vE, aE, vG, aG, vH, aH, vP, aP,
+                 w4, a4, w5, a5, w9, a9, w8, a8, p.m1, p.m2)  # fmt: skip
+
+
+@nb.njit(inline="always", **JIT)
+def at_angle(th):
+    """e^{i th} as the closed form takes the crank angle. [-]"""
+    return complex(math.cos(th), math.sin(th))
+
+
+# ------------------------------------------------------------------------------------------
+# The root finder
+# ------------------------------------------------------------------------------------------
+
+
+@nb.njit(inline="always", **JIT)
+def false_position(a, fa, b, fb):
+    """The secant's root through (a, fa) and (b, fb) (regula falsi); not finite where fa = fb."""
+    return (a * fb - b * fa) / (fb - fa)
+
+
+@nb.njit(inline="always", **JIT)
+def illinois(a, fa, b, fb, side, t, ft, at_a):
+    """One step of the Illinois variant of regula falsi: the estimate t (value ft) replaces the
+    bracket's end a if ``at_a`` (ft on a's side of the root), else b; an end kept twice running has
+    its value halved (so that the next estimate moves past the root). ``side``: which end the last
+    step replaced (1: a, -1: b, 0: none yet). -> a, fa, b, fb, side"""
+    if at_a:
+        if side == 1:
+            fb = 0.5 * fb
+        return t, ft, b, fb, 1
+    if side == -1:
+        fa = 0.5 * fa
+    return a, fa, t, ft, -1
+
+
+@nb.njit(inline="always", **JIT)
+def same_sign(f, g):
+    """Whether f and g have the same sign (numpy.sign's: 0 its own). [-]"""
+    return np.sign(f) == np.sign(g)

@@ -21,8 +21,16 @@ import numba as nb
 import numpy as np
 
 from study.model.compiled import JIT as _JIT
-from study.model.compiled import cdyad as _cdyad
-from study.model.compiled import dyad_rates
+from study.model.compiled import (
+    N_PARAMS,
+    at_angle,
+    false_position,
+    illinois,
+    loop,
+    loop_positions,
+    params,
+    same_sign,
+)
 from study.model.dynamics import MassModel
 from study.model.hole import HOLE_DEPTH_TOL, HOLE_DEPTHS, hole_depth_nodes
 from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
@@ -95,20 +103,6 @@ def _atan2(y, x):
 
 
 @nb.njit(inline="always", **_JIT)
-def _dyad(x0, y0, x1, y1, r0sq, r1sq, sigma):
-    """Joint of a dyad (as ``kinematics._dyad``): |Q - P0| = r0, |Q - P1| = r1, on side sigma
-    of the line P0->P1, continued collinear where the triangle does not exist. -> Qx, Qy, |P0P1|"""
-    dx, dy = x1 - x0, y1 - y0
-    d2 = dx * dx + dy * dy
-    dist = math.sqrt(d2)
-    inv = 1.0 / dist
-    a = (r0sq - r1sq + d2) * (0.5 * inv)
-    h = math.sqrt(max(r0sq - a * a, 0.0))
-    ux, uy = dx * inv, dy * inv
-    return x0 + a * ux - sigma * h * uy, y0 + a * uy + sigma * h * ux, dist
-
-
-@nb.njit(inline="always", **_JIT)
 def _parabolic(ym, y0, yp, sign):
     curv = ym - 2.0 * y0 + yp
     if sign * curv > 0:
@@ -123,46 +117,13 @@ def _parabolic(ym, y0, yp, sign):
 # ------------------------------------------------------------------------------------------
 
 
-@nb.njit(inline="always", **_JIT)
-def _rates(Q, P0, vP0, aP0, P1, vP1, aP1):
-    """Angular velocity and acceleration of the link P0-Q (``kinematics._dyad_rates``)."""
-    w0, _, a0, _ = dyad_rates(Q, P0, vP0, aP0, P1, vP1, aP1)
-    return w0, a0
-
-
 @nb.njit(**_JIT)
 def _state(prm, th):
     """Positions, velocities and accelerations of G and P and the duckbill's rates at crank
-    angle th. ``prm``: the design's parameters (see ``_params``)."""
-    B = complex(prm[0], prm[1])
-    C = complex(prm[2], prm[3])
-    l3, l6, l4, l5, l9, l8 = prm[4], prm[5], prm[6], prm[7], prm[8], prm[9]
-    eg = complex(prm[10], prm[11])
-    k7 = complex(prm[12], prm[13])
-    k10 = complex(prm[14], prm[15])
-    w, sE, sH = prm[16], prm[17], prm[18]
-    e3 = complex(math.cos(th), math.sin(th))
-    D = l3 * e3
-    vD = 1j * w * D
-    aD = -w * w * D
-    BF = l6 * e3 * eg
-    F = B + BF
-    vF = 1j * w * BF
-    aF = -w * w * BF
-    E, m1 = _cdyad(D, F, l4, l5, sE)
-    w4, a4 = _rates(E, D, vD, aD, F, vF, aF)
-    DG = k7 * (E - D)
-    G = D + DG
-    vG = vD + 1j * w4 * DG
-    aG = aD + (1j * a4 - w4 * w4) * DG
-    H, m2 = _cdyad(G, C, l9, l8, sH)
-    zero = 0j
-    w9, a9 = _rates(H, G, vG, aG, C, zero, zero)
-    GP = k10 * (H - G)
-    P = G + GP
-    vP = vG + 1j * w9 * GP
-    aP = aG + (1j * a9 - w9 * w9) * GP
-    return P, vP, aP, G, vG, aG, GP, w9, a9, min(m1, m2) >= MARGIN_NEWTON
+    angle th (``compiled.loop``), and whether a Newton step may trust them (both dyads' margins
+    at least ``MARGIN_NEWTON``). ``prm``: the design's parameters (``compiled.params``)."""
+    s = loop(prm, at_angle(th))
+    return s.P, s.vP, s.aP, s.G, s.vG, s.aG, s.GP, s.w9, s.a9, min(s.m1, s.m2) >= MARGIN_NEWTON
 
 
 @nb.njit(**_JIT)
@@ -220,7 +181,7 @@ def _stationary(prm, t0, t1, t2, v0, v1, v2, kind, sign):
 @nb.njit(**_JIT)
 def _crossing(prm, a, b, fa, fb, level, t2, f2):
     """Crossing Y_P = level in [a, b] and X_P there (``metrics._newton_crossing``). [rad, mm]"""
-    th = (a * fb - b * fa) / (fb - fa)
+    th = false_position(a, fa, b, fb)
     q = (
         a * fb * f2 / ((fa - fb) * (fa - f2))
         + b * fa * f2 / ((fb - fa) * (fb - f2))
@@ -230,25 +191,15 @@ def _crossing(prm, a, b, fa, fb, level, t2, f2):
         th = q
     if not math.isfinite(th):
         th = 0.5 * (a + b)
-    side = 0.0
+    side = 0
     for _ in range(4 * NEWTON_ITERATIONS):
         P, vP, aP, _, _, _, _, _, _, ok = _state(prm, th)
         w, v = prm[16], prm[19]
         f, q1, q2 = P.imag - level, vP.imag / w, aP.imag / (w * w)
         x, x1, x2 = P.real - v * (th / w), (vP.real - v) / w, aP.real / (w * w)
-        left = np.sign(f) == np.sign(fa)
-        if left and side == 1.0:
-            fb = 0.5 * fb
-        if (not left) and side == -1.0:
-            fa = 0.5 * fa
-        if left:
-            a, fa = th, f
-            side = 1.0
-        else:
-            b, fb = th, f
-            side = -1.0
+        a, fa, b, fb, side = illinois(a, fa, b, fb, side, th, f, same_sign(f, fa))
         newton = th - f / q1
-        falsi = (a * fb - b * fa) / (fb - fa)
+        falsi = false_position(a, fa, b, fb)
         lo, hi = min(a, b), max(a, b)
         use = ok and math.isfinite(newton) and newton > lo and newton < hi
         new = newton if use else falsi
@@ -472,22 +423,13 @@ def _hole_width(prm, Y, j0, y_lo, nodes, spacing):
         if not dW[i] * dW[i + 1] < 0:
             continue
         a, b, fa, fb = nodes[i], nodes[i + 1], dW[i], dW[i + 1]
-        side = 0.0
+        side = 0
         for _ in range(4 * NEWTON_ITERATIONS):
-            hd = (a * fb - b * fa) / (fb - fa)
+            hd = false_position(a, fa, b, fb)
             if not (math.isfinite(hd) and hd >= a and hd <= b):
                 hd = 0.5 * (a + b)
             _, f = _branches(prm, Y, j0, y_lo + hd, spacing)
-            left = np.sign(f) == np.sign(fa)
-            if left and side == 1.0:
-                fb = 0.5 * fb
-            if (not left) and side == -1.0:
-                fa = 0.5 * fa
-            if left:
-                a, fa = hd, f
-            else:
-                b, fb = hd, f
-            side = 1.0 if left else -1.0
+            a, fa, b, fb, side = illinois(a, fa, b, fb, side, hd, f, same_sign(f, fa))
             if not (b - a > HOLE_DEPTH_TOL and f != 0):
                 break
         for he in (a, b):  # both ends: w may jump inside the bracket (metrics._illinois_depth)
@@ -495,20 +437,6 @@ def _hole_width(prm, Y, j0, y_lo, nodes, spacing):
             if abs(wv) > width:
                 width = abs(wv)
     return width
-
-
-@nb.njit(**_JIT)
-def _params(x, n, l10, omega, sE, sH, v, prm):
-    l1, l2, l3, l4, l5, l6, l7, l8, l9 = x[n, 0], x[n, 1], x[n, 2], x[n, 3], x[n, 4], \
-        x[n, 5], x[n, 6], x[n, 7], x[n, 8]  # fmt: skip
-    th1, th2, al, be, ga = x[n, 9], x[n, 10], x[n, 11], x[n, 12], x[n, 13]
-    prm[0], prm[1] = l1 * math.cos(th1), l1 * math.sin(th1)
-    prm[2], prm[3] = l2 * math.cos(th2), l2 * math.sin(th2)
-    prm[4], prm[5], prm[6], prm[7], prm[8], prm[9] = l3, l6, l4, l5, l9, l8
-    prm[10], prm[11] = math.cos(ga), math.sin(ga)
-    prm[12], prm[13] = (l7 / l4) * math.cos(al), (l7 / l4) * math.sin(al)
-    prm[14], prm[15] = (l10 / l9) * math.cos(be), (l10 / l9) * math.sin(be)
-    prm[16], prm[17], prm[18], prm[19] = omega, sE, sH, v
 
 
 @nb.njit(parallel=True, fastmath=FASTMATH, **_JIT)
@@ -530,19 +458,11 @@ def _evaluate(
     (height, lower_band, lower_width, upper_band, upper_width, th_max, th_min, mu_req) = goals
     centre = 0.5 * (th_min + th_max)
     for n in nb.prange(N):
-        l1, l2, l3, l4, l5, l6, l7, l8, l9 = x[n, 0], x[n, 1], x[n, 2], x[n, 3], x[n, 4], \
-            x[n, 5], x[n, 6], x[n, 7], x[n, 8]  # fmt: skip
-        th1, th2, al, be, ga = x[n, 9], x[n, 10], x[n, 11], x[n, 12], x[n, 13]
-        prm = np.empty(20)
-        _params(x, n, l10, omega, sE, sH, v, prm)
-        Bx, By = l1 * math.cos(th1), l1 * math.sin(th1)
-        Cx, Cy = l2 * math.cos(th2), l2 * math.sin(th2)
+        l1, l3, l4, l5, l6, l8, l9 = x[n, 0], x[n, 2], x[n, 3], x[n, 4], x[n, 5], x[n, 7], x[n, 8]
+        ga = x[n, 13]
+        prm = np.empty(N_PARAMS)
+        params(x, n, l10, omega, sE, sH, v, 1.0, prm)
         cg, sg = math.cos(ga), math.sin(ga)
-        ca, sa = math.cos(al), math.sin(al)
-        cb, sb = math.cos(be), math.sin(be)
-        k7 = l7 / l4
-        l44, l55, l88, l99 = l4 * l4, l5 * l5, l8 * l8, l9 * l9
-        k10 = l10 / l9
         X = np.empty(M)
         Y = np.empty(M)
         TH = np.empty(M)
@@ -550,25 +470,13 @@ def _evaluate(
         GC = np.empty(M)
         T = np.empty(2 * M + 2)
         V = np.empty(2 * M + 2)
-        for i in range(M):
-            Dx, Dy = l3 * c3[i], l3 * s3[i]
-            Fx = Bx + l6 * (c3[i] * cg - s3[i] * sg)
-            Fy = By + l6 * (s3[i] * cg + c3[i] * sg)
-            Ex, Ey, _ = _dyad(Dx, Dy, Fx, Fy, l44, l55, sE)  # E from D (l4) and F (l5)
-            # G = D + (l7/l4) e^{i alpha} (E - D)
-            ex, ey = Ex - Dx, Ey - Dy
-            Gx = Dx + k7 * (ca * ex - sa * ey)
-            Gy = Dy + k7 * (sa * ex + ca * ey)
-            Hx, Hy, dist2 = _dyad(Gx, Gy, Cx, Cy, l99, l88, sH)  # H from G (l9) and C (l8)
-            # P = G + (l10/l9) e^{i beta} (H - G)
-            hx, hy = Hx - Gx, Hy - Gy
-            px = k10 * (cb * hx - sb * hy)
-            py = k10 * (sb * hx + cb * hy)
-            X[i] = Gx + px - v * (i * dt)
-            Y[i] = Gy + py
-            PX[i] = px
-            TH[i] = py
-            GC[i] = dist2
+        for i in range(M):  # the joints over the cycle (the closed form's positions)
+            p = loop_positions(prm, complex(c3[i], s3[i]))
+            X[i] = p.P.real - v * (i * dt)
+            Y[i] = p.P.imag
+            PX[i] = p.GP.real
+            TH[i] = p.GP.imag
+            GC[i] = p.dGC
         for i in range(M):  # a separate, branch-light loop: it vectorises
             TH[i] = _atan2(TH[i], PX[i])
         # lowest and highest points on the continuous path

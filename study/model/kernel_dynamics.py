@@ -21,9 +21,8 @@ import numba as nb
 import numpy as np
 
 from study.model.compiled import JIT as _JIT
-from study.model.compiled import cdyad as _dyad
+from study.model.compiled import N_PARAMS, loop, loop_positions, params
 from study.model.compiled import cross as _cross
-from study.model.compiled import dyad_rates as _rates
 from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism, as_design_array, crank_grid
 
@@ -69,24 +68,21 @@ def _dynamics(x, c3, s3, l10, omega, sE, sH, mass, out):
 
     Why one function: numba parallelises the loop over designs (``prange``) only within one
     function, and the per-sample Newton-Euler solution (two dyads, two cranks) feeds the running
-    peaks of that design without storing the cycle; its steps are the helpers above (``_dyad``,
-    ``_rates``, ``_bar``, ``_solve2``)."""
+    peaks of that design without storing the cycle; its steps are the closed form
+    (``compiled.loop``, in m) and the helpers above (``_bar``, ``_solve2``)."""
     rho, m_unit, offset, I_unit, g = mass[0], mass[1], mass[2] * _MM, mass[3], mass[4]
     soil, depth = mass[5], mass[6] * _MM
     N, M = x.shape[0], c3.shape[0]
     w = omega
     for n in nb.prange(N):
-        l1, l2, l3, l4, l5 = x[n, 0] * _MM, x[n, 1] * _MM, x[n, 2] * _MM, x[n, 3] * _MM, x[n, 4] * _MM
-        l6, l7, l8, l9 = x[n, 5] * _MM, x[n, 6] * _MM, x[n, 7] * _MM, x[n, 8] * _MM
-        th1, th2, al, be, ga = x[n, 9], x[n, 10], x[n, 11], x[n, 12], x[n, 13]
+        l3, l4, l5, l6 = x[n, 2] * _MM, x[n, 3] * _MM, x[n, 4] * _MM, x[n, 5] * _MM
+        l7, l8, l9 = x[n, 6] * _MM, x[n, 7] * _MM, x[n, 8] * _MM
         L10 = l10 * _MM
         m3, m6, m4, m5, m7, m8, m9, m10 = rho * l3, rho * l6, rho * l4, rho * l5, rho * l7, \
             rho * l8, rho * l9, rho * L10  # fmt: skip
-        B = l1 * complex(math.cos(th1), math.sin(th1))
-        C = l2 * complex(math.cos(th2), math.sin(th2))
-        eg = complex(math.cos(ga), math.sin(ga))
-        k7 = (l7 / l4) * complex(math.cos(al), math.sin(al))
-        k10 = (L10 / l9) * complex(math.cos(be), math.sin(be))
+        prm = np.empty(N_PARAMS)
+        params(x, n, l10, omega, sE, sH, 0.0, _MM, prm)  # in m
+        B, C = complex(prm[0], prm[1]), complex(prm[2], prm[3])
         s = offset / L10
         m_all = m3 + m6 + m4 + m5 + m7 + m8 + m9 + m10 + m_unit
         # moments of inertia about the centres [kg m^2]: the cranks, DEG, EF, GHP, CH
@@ -103,39 +99,21 @@ def _dynamics(x, c3, s3, l10, omega, sE, sH, mass, out):
         if soil != 0.0:
             y_low = np.inf
             for i in range(M):
-                e3 = complex(c3[i], s3[i])
-                D = l3 * e3
-                E, _ = _dyad(D, B + l6 * e3 * eg, l4, l5, sE)
-                G = D + k7 * (E - D)
-                H, _ = _dyad(G, C, l9, l8, sH)
-                y_low = min(y_low, (G + k10 * (H - G)).imag)
+                y_low = min(y_low, loop_positions(prm, complex(c3[i], s3[i])).P.imag)
             surface = y_low + depth
         t_min, t_max, t_sq, p_max = np.inf, -np.inf, 0.0, 0.0
         e_min, e_max = np.inf, -np.inf
         ok = True
         for i in range(M):
-            e3 = complex(c3[i], s3[i])
-            D = l3 * e3
-            vD, aD = 1j * w * D, -w * w * D
-            BF = l6 * e3 * eg
-            F = B + BF
-            vF, aF = 1j * w * BF, -w * w * BF
-            E, mg1 = _dyad(D, F, l4, l5, sE)
-            w4, w5, a4, a5 = _rates(E, D, vD, aD, F, vF, aF)
-            DG = k7 * (E - D)
-            G = D + DG
-            vG, aG = vD + 1j * w4 * DG, aD + (1j * a4 - w4 * w4) * DG
-            vE, aE = vD + 1j * w4 * (E - D), aD + (1j * a4 - w4 * w4) * (E - D)
-            H, mg2 = _dyad(G, C, l9, l8, sH)
-            if not (mg1 > 0.0 and mg2 > 0.0):
+            q = loop(prm, complex(c3[i], s3[i]))  # the closed form at the sample, in m
+            if not (q.m1 > 0.0 and q.m2 > 0.0):
                 ok = False
                 break
+            D, E, F, G, H, P, BF, GP = q.D, q.E, q.F, q.G, q.H, q.P, q.BF, q.GP
+            vD, aD, vE, aE, vF, aF, vG, aG = q.vD, q.aD, q.vE, q.aE, q.vF, q.aF, q.vG, q.aG
+            vH, aH, vP, aP = q.vH, q.aH, q.vP, q.aP
+            w4, a4, w5, a5, w9, a9, w8, a8 = q.w4, q.a4, q.w5, q.a5, q.w9, q.a9, q.w8, q.a8
             zero = 0j
-            w9, w8, a9, a8 = _rates(H, G, vG, aG, C, zero, zero)
-            GP = k10 * (H - G)
-            P = G + GP
-            vH, aH = vG + 1j * w9 * (H - G), aG + (1j * a9 - w9 * w9) * (H - G)
-            vP, aP = vG + 1j * w9 * GP, aG + (1j * a9 - w9 * w9) * GP
             U = G + s * GP  # the planting unit's centre
             vU, aU = vG + s * (vP - vG), aG + s * (aP - aG)
 

@@ -30,9 +30,9 @@ import numba as nb
 import numpy as np
 
 from study.model.compiled import JIT as _JIT
-from study.model.compiled import cdyad as _cdyad
+from study.model.compiled import N_PARAMS, at_angle, false_position, illinois, loop_positions, params
 from study.model.hole import hole_depth_nodes
-from study.model.kernel import _TWO_PI, _Y, _cycle_extremes, _hole_width, _params, _state, _x_at
+from study.model.kernel import _TWO_PI, _Y, _cycle_extremes, _hole_width, _state, _x_at
 from study.model.kernel import FASTMATH as _FASTMATH
 from study.model.kinematics import Mechanism, as_design_array, crank_grid
 from study.model.metrics import Acceptance
@@ -47,18 +47,6 @@ SPACING_SEARCH_MM = (100.0, 600.0)
 SPACING_TOL_MM = 0.01
 #: the first step outward from the configured spacing when bracketing an end (then doubled) [mm]
 SPACING_FIRST_STEP_MM = 1.0
-
-
-@nb.njit(inline="always", fastmath=_FASTMATH, **_JIT)
-def _p_at(prm, th):
-    """P at crank angle th, positions only (``kernel._state``'s first result). [mm]"""
-    e3 = complex(math.cos(th), math.sin(th))
-    D = prm[4] * e3
-    F = complex(prm[0], prm[1]) + prm[5] * e3 * complex(prm[10], prm[11])
-    E, _ = _cdyad(D, F, prm[6], prm[7], prm[17])
-    G = D + complex(prm[12], prm[13]) * (E - D)
-    H, _ = _cdyad(G, complex(prm[2], prm[3]), prm[8], prm[9], prm[18])
-    return G + complex(prm[14], prm[15]) * (H - G)
 
 
 @nb.njit(fastmath=_FASTMATH, **_JIT)
@@ -99,22 +87,12 @@ def _end(prm, Y, j0, y_lo, nodes, omega, s0, g0, limit, hole_max, tol, step0):
     for _ in range(200):
         if abs(outside - inside) <= tol:
             break
-        s = inside + g_in * (outside - inside) / (g_in - g_out)
+        s = false_position(inside, g_in, outside, g_out)
         if not (math.isfinite(s) and sign * (s - inside) > 0.0 and sign * (outside - s) > 0.0):
             s = 0.5 * (inside + outside)
         g = _hole_excess(prm, Y, j0, y_lo, nodes, omega, s, hole_max)
-        if g <= 0.0:
-            inside, g_in = s, g
-            if side == 1:
-                g_out *= 0.5
-            side = 1
-            t = s + sign * 0.5 * tol  # a probe just beyond: the bracket closes on a linear excess
-        else:
-            outside, g_out = s, g
-            if side == -1:
-                g_in *= 0.5
-            side = -1
-            t = s - sign * 0.5 * tol
+        inside, g_in, outside, g_out, side = illinois(inside, g_in, outside, g_out, side, s, g, g <= 0.0)
+        t = s + side * (sign * 0.5 * tol)  # a probe just beyond: the bracket closes on a linear excess
         if sign * (t - inside) > 0.0 and sign * (outside - t) > 0.0:
             g = _hole_excess(prm, Y, j0, y_lo, nodes, omega, t, hole_max)
             if g <= 0.0:
@@ -132,11 +110,11 @@ def _spacings(x, th, l10, omega, sE, sH, s0, share, hole_max, nodes, ok, lo, hi,
     design's steps (its path's heights, its lowest point, vx there, the two ends) are helpers."""
     N, M = x.shape[0], th.shape[0]
     for n in nb.prange(N):
-        prm = np.empty(20)
-        _params(x, n, l10, omega, sE, sH, 0.0, prm)  # v = 0: P relative to the frame
+        prm = np.empty(N_PARAMS)
+        params(x, n, l10, omega, sE, sH, 0.0, 1.0, prm)  # v = 0: P relative to the frame
         Y = np.empty(M)
         for i in range(M):
-            Y[i] = _p_at(prm, th[i]).imag
+            Y[i] = loop_positions(prm, at_angle(th[i])).P.imag
         T = np.empty(2 * M + 2)
         V = np.empty(2 * M + 2)
         y_lo, t_lo, j_lo, _, _, _ = _cycle_extremes(prm, Y, 0.0, _Y, T, V)
