@@ -24,8 +24,8 @@ import numpy as np
 #: the options of every compiled function: cached on disk, numpy's error model
 JIT = {"cache": True, "error_model": "numpy"}
 
-#: the length of a design's parameter vector (``params``) [-]
-N_PARAMS = 20
+#: the length of a design's parameter tuple (``params``) [-]
+N_PARAMS = 22
 
 
 @nb.njit(inline="always", **JIT)
@@ -68,16 +68,19 @@ def dyad(P0, P1, r0, r1, sigma):
     P0->P1, continued collinear where the triangle does not exist. -> Q, the margin (h / r0)^2 [-]
     and the distance |P0 P1| [mm]
 
-    The reference's operations in its order (|d| as hypot, d / |d| per component, the complex
-    product written out): the same bits as ``kinematics._dyad`` on the same inputs."""
+    Real arithmetic, one square root for the distance and one reciprocal (no hypot, no complex
+    division): the loops over the crank samples vectorise. Agrees with the reference to rounding."""
     dx = P1.real - P0.real
     dy = P1.imag - P0.imag
-    dist = math.hypot(dx, dy)
-    a = (r0 * r0 - r1 * r1 + dist * dist) / (2.0 * dist)
-    margin = (r0 * r0 - a * a) / (r0 * r0)
-    h = sigma * (r0 * math.sqrt(max(margin, 0.0)))
-    ux, uy = dx / dist, dy / dist
-    return complex(P0.real + (a * ux - h * uy), P0.imag + (a * uy + h * ux)), margin, dist
+    d2 = dx * dx + dy * dy
+    dist = math.sqrt(d2)
+    inv = 1.0 / dist
+    r0sq = r0 * r0
+    a = (r0sq - r1 * r1 + d2) * (0.5 * inv)
+    hsq = r0sq - a * a
+    sh = sigma * math.sqrt(max(hsq, 0.0))
+    ux, uy = dx * inv, dy * inv
+    return complex(P0.real + a * ux - sh * uy, P0.imag + a * uy + sh * ux), hsq / r0sq, dist
 
 
 @nb.njit(inline="always", **JIT)
@@ -102,21 +105,26 @@ def dyad_rates(Q, P0, vP0, aP0, P1, vP1, aP1):
 
 
 @nb.njit(inline="always", **JIT)
-def params(x, n, l10, omega, sE, sH, v, scale, prm):
-    """Design n of x laid out for the closed form, into prm (N_PARAMS,): B, C (2 each), l3, l6,
-    l4, l5, l9, l8, e^{i gamma}, (l7 / l4) e^{i alpha}, (l10 / l9) e^{i beta} (2 each), omega,
-    sigma_E, sigma_H, v. Lengths times ``scale`` (1: mm; 1e-3: m). [mm or m, -, rad/s, mm/s]"""
+def params(x, n, l10, omega, sE, sH, v, scale):
+    """Design n of x laid out for the closed form: a tuple (N_PARAMS,) of B, C (2 each), l3, l6,
+    l4, l5, l9, l8, e^{i gamma}, e^{i alpha}, e^{i beta} (2 each), omega, sigma_E, sigma_H, v, l7 /
+    l4, l10 / l9. Lengths times ``scale`` (1: mm; 1e-3: m). A tuple, not an array: the compiler
+    keeps it in registers (an array might alias the samples' arrays the loops write, and their
+    loops would not vectorise). [mm or m, -, rad/s, mm/s]"""
     l1, l2, l3, l4, l5, l6 = x[n, 0] * scale, x[n, 1] * scale, x[n, 2] * scale, x[n, 3] * scale, \
         x[n, 4] * scale, x[n, 5] * scale  # fmt: skip
     l7, l8, l9, L10 = x[n, 6] * scale, x[n, 7] * scale, x[n, 8] * scale, l10 * scale
     th1, th2, al, be, ga = x[n, 9], x[n, 10], x[n, 11], x[n, 12], x[n, 13]
-    prm[0], prm[1] = l1 * math.cos(th1), l1 * math.sin(th1)
-    prm[2], prm[3] = l2 * math.cos(th2), l2 * math.sin(th2)
-    prm[4], prm[5], prm[6], prm[7], prm[8], prm[9] = l3, l6, l4, l5, l9, l8
-    prm[10], prm[11] = math.cos(ga), math.sin(ga)
-    prm[12], prm[13] = (l7 / l4) * math.cos(al), (l7 / l4) * math.sin(al)
-    prm[14], prm[15] = (L10 / l9) * math.cos(be), (L10 / l9) * math.sin(be)
-    prm[16], prm[17], prm[18], prm[19] = omega, sE, sH, v
+    return (l1 * math.cos(th1), l1 * math.sin(th1), l2 * math.cos(th2), l2 * math.sin(th2),
+            l3, l6, l4, l5, l9, l8, math.cos(ga), math.sin(ga), math.cos(al), math.sin(al),
+            math.cos(be), math.sin(be), float(omega), float(sE), float(sH), float(v), l7 / l4,
+            L10 / l9)  # fmt: skip
+
+
+@nb.njit(inline="always", **JIT)
+def at_speed(prm, v):
+    """The parameters ``prm`` at the forward speed v. [mm/s]"""
+    return prm[:19] + (float(v),) + prm[20:]
 
 
 #: the joints at one crank angle (``loop_positions``): complex plane points; BF, DG, GP the
@@ -137,13 +145,13 @@ def loop_positions(prm, e3):
     """The joints of the design ``prm`` (``params``) at the crank angle e3 = e^{i theta3}
     (``kinematics.solve``): both dyads closed. -> Positions"""
     D = prm[4] * e3
-    BF = prm[5] * e3 * complex(prm[10], prm[11])
+    BF = prm[5] * (e3 * complex(prm[10], prm[11]))
     F = complex(prm[0], prm[1]) + BF
     E, m1, _ = dyad(D, F, prm[6], prm[7], prm[17])  # E from D (l4) and F (l5)
-    DG = complex(prm[12], prm[13]) * (E - D)  # G - D = (l7 / l4) e^{i alpha} (E - D)
+    DG = prm[20] * (complex(prm[12], prm[13]) * (E - D))  # G - D = (l7 / l4) e^{i alpha} (E - D)
     G = D + DG
     H, m2, dGC = dyad(G, complex(prm[2], prm[3]), prm[8], prm[9], prm[18])  # H from G (l9), C (l8)
-    GP = complex(prm[14], prm[15]) * (H - G)  # P - G = (l10 / l9) e^{i beta} (H - G)
+    GP = prm[21] * (complex(prm[14], prm[15]) * (H - G))  # P - G = (l10 / l9) e^{i beta} (H - G)
     return Positions(D, BF, F, E, DG, G, H, GP, G + GP, m1, m2, dGC)
 
 
@@ -163,8 +171,8 @@ def loop(prm, e3):
     w9, w8, a9, a8 = dyad_rates(H, G, vG, aG, complex(prm[2], prm[3]), zero, zero)
     vH, aH = vG + 1j * w9 * (H - G), aG + (1j * a9 - w9 * w9) * (H - G)
     vP, aP = vG + 1j * w9 * p.GP, aG + (1j * a9 - w9 * w9) * p.GP
-    return State(D, p.BF, F, E, G, H, p.P, p.DG, p.GP, vD, aD, vF, aF, vE, aE, vG, aG, vH, aH, vP, aP,
-                 w4, a4, w5, a5, w9, a9, w8, a8, p.m1, p.m2)  # fmt: skip
+    return State(D, p.BF, F, E, G, H, p.P, p.DG, p.GP, vD, aD, vF, aF, vE, aE, vG, aG, vH, aH, vP,
+                 aP, w4, a4, w5, a5, w9, a9, w8, a8, p.m1, p.m2)  # fmt: skip
 
 
 @nb.njit(inline="always", **JIT)

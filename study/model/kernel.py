@@ -22,7 +22,6 @@ import numpy as np
 
 from study.model.compiled import JIT as _JIT
 from study.model.compiled import (
-    N_PARAMS,
     at_angle,
     false_position,
     illinois,
@@ -460,8 +459,7 @@ def _evaluate(
     for n in nb.prange(N):
         l1, l3, l4, l5, l6, l8, l9 = x[n, 0], x[n, 2], x[n, 3], x[n, 4], x[n, 5], x[n, 7], x[n, 8]
         ga = x[n, 13]
-        prm = np.empty(N_PARAMS)
-        params(x, n, l10, omega, sE, sH, v, 1.0, prm)
+        prm = params(x, n, l10, omega, sE, sH, v, 1.0)
         cg, sg = math.cos(ga), math.sin(ga)
         X = np.empty(M)
         Y = np.empty(M)

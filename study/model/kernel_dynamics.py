@@ -21,8 +21,8 @@ import numba as nb
 import numpy as np
 
 from study.model.compiled import JIT as _JIT
-from study.model.compiled import N_PARAMS, loop, loop_positions, params
 from study.model.compiled import cross as _cross
+from study.model.compiled import loop, loop_positions, params
 from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism, as_design_array, crank_grid
 
@@ -80,8 +80,7 @@ def _dynamics(x, c3, s3, l10, omega, sE, sH, mass, out):
         L10 = l10 * _MM
         m3, m6, m4, m5, m7, m8, m9, m10 = rho * l3, rho * l6, rho * l4, rho * l5, rho * l7, \
             rho * l8, rho * l9, rho * L10  # fmt: skip
-        prm = np.empty(N_PARAMS)
-        params(x, n, l10, omega, sE, sH, 0.0, _MM, prm)  # in m
+        prm = params(x, n, l10, omega, sE, sH, 0.0, _MM)  # in m
         B, C = complex(prm[0], prm[1]), complex(prm[2], prm[3])
         s = offset / L10
         m_all = m3 + m6 + m4 + m5 + m7 + m8 + m9 + m10 + m_unit

@@ -30,7 +30,7 @@ import numba as nb
 import numpy as np
 
 from study.model.compiled import JIT as _JIT
-from study.model.compiled import N_PARAMS, at_angle, false_position, illinois, loop_positions, params
+from study.model.compiled import at_angle, at_speed, false_position, illinois, loop_positions, params
 from study.model.hole import hole_depth_nodes
 from study.model.kernel import _TWO_PI, _Y, _cycle_extremes, _hole_width, _state, _x_at
 from study.model.kernel import FASTMATH as _FASTMATH
@@ -52,8 +52,7 @@ SPACING_FIRST_STEP_MM = 1.0
 @nb.njit(fastmath=_FASTMATH, **_JIT)
 def _hole_excess(prm, Y, j0, y_lo, nodes, omega, s, hole_max):
     """The hole width at spacing s (forward speed s omega / 2 pi) less its limit, <= 0 passes. [mm]"""
-    prm[19] = s * omega / _TWO_PI
-    return _hole_width(prm, Y, j0, y_lo, nodes, s) - hole_max
+    return _hole_width(at_speed(prm, s * omega / _TWO_PI), Y, j0, y_lo, nodes, s) - hole_max
 
 
 @nb.njit(fastmath=_FASTMATH, **_JIT)
@@ -110,8 +109,7 @@ def _spacings(x, th, l10, omega, sE, sH, s0, share, hole_max, nodes, ok, lo, hi,
     design's steps (its path's heights, its lowest point, vx there, the two ends) are helpers."""
     N, M = x.shape[0], th.shape[0]
     for n in nb.prange(N):
-        prm = np.empty(N_PARAMS)
-        params(x, n, l10, omega, sE, sH, 0.0, 1.0, prm)  # v = 0: P relative to the frame
+        prm = params(x, n, l10, omega, sE, sH, 0.0, 1.0)  # v = 0: P relative to the frame
         Y = np.empty(M)
         for i in range(M):
             Y[i] = loop_positions(prm, at_angle(th[i])).P.imag
