@@ -19,6 +19,7 @@ def test_bench_quick_json(tmp_path):
     for key in (
         "kernel_designs_per_s",
         "kernel_acceptance_designs_per_s",
+        "kernel_spacing_designs_per_s",
         "kernel_dynamics_designs_per_s",
         "reference_designs_per_s",
         "loop_designs_per_s",

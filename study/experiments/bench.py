@@ -2,7 +2,8 @@
 
 Measures, in one run on one machine:
 - designs per second of the compiled kernel (``study.model.kernel``; with the acceptance metrics;
-  the compiled dynamics ``study.model.kernel_dynamics``), the numpy reference
+  the plant spacings ``study.model.kernel_spacing``; the compiled dynamics
+  ``study.model.kernel_dynamics``), the numpy reference
   (``study.model.metrics.evaluate``) and a plain per-design Python loop over the reference, for
   populations 10..100,000 and 90, 360, 3,600 crank samples (full evaluation: f1..f5 and g);
 - peak memory per design of the kernel and of the reference (tracemalloc);
@@ -99,22 +100,27 @@ def throughput(quick: bool) -> pd.DataFrame:
 
 
 def model_rates(n: int = 10_000, samples: int = 360) -> dict[str, float]:
-    """Designs per second of the three compiled parts at population ``n``: f and g alone, f and g
-    with the acceptance metrics (the engineering study's evaluation), and the dynamics
+    """Designs per second of the compiled parts at population ``n``: f and g alone, f and g with
+    the acceptance metrics (the engineering study's evaluation), the plant spacings
+    (``study.model.kernel_spacing``; every design searched for its accepted interval, as if every
+    one were accepted: the most work per design) and the dynamics
     (``study.model.kernel_dynamics``) with the default mass model."""
     from study.model.dynamics import MassModel
     from study.model.kernel import KERNEL_METRICS
     from study.model.kernel_dynamics import dynamics_metrics
+    from study.model.kernel_spacing import spacing_metrics
     from study.model.kinematics import Mechanism
     from study.model.metrics import Acceptance
 
     x = _designs(n, seed=5)
     acc = np.empty((n, len(KERNEL_METRICS)))
+    every = np.ones(n, dtype=bool)
     calls = {
         "kernel_designs_per_s": lambda: evaluate_fg(x, samples=samples),
         "kernel_acceptance_designs_per_s": lambda: evaluate_fg(
             x, samples=samples, acceptance=Acceptance(), metrics_out=acc
         ),
+        "kernel_spacing_designs_per_s": lambda: spacing_metrics(x, Mechanism(), Acceptance(), samples, every),
         "kernel_dynamics_designs_per_s": lambda: dynamics_metrics(x, Mechanism(), MassModel(), samples),
     }
     for call in calls.values():  # compile (or load the cache) outside the timings
@@ -252,7 +258,8 @@ def markdown(table: pd.DataFrame, summary: dict) -> str:
         f" ({summary['kernel_designs_per_s']:,.0f} vs {summary['reference_designs_per_s']:,.0f} designs/s;"
         f" per-design loop {summary['loop_designs_per_s']:,.0f} designs/s)",
         f"- compiled, population 10,000, 360 samples: f and g {summary['kernel_designs_per_s']:,.0f},"
-        f" with the acceptance metrics {summary['kernel_acceptance_designs_per_s']:,.0f}, the dynamics"
+        f" with the acceptance metrics {summary['kernel_acceptance_designs_per_s']:,.0f}, the plant"
+        f" spacings {summary['kernel_spacing_designs_per_s']:,.0f}, the dynamics"
         f" {summary['kernel_dynamics_designs_per_s']:,.0f} designs/s",
         f"- peak memory per design (population 1,000, 360 samples): kernel"
         f" {summary['kernel_bytes_per_design']:,.0f} B,"
