@@ -1,6 +1,8 @@
 """The algorithm comparison (study.experiments.compare, `study compare`): budgets, statistics, a run."""
 
+import importlib.util
 import re
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -12,8 +14,10 @@ from scipy.stats import mannwhitneyu
 from study.app.cli import main
 from study.errors import InputError
 from study.experiments.compare import (
+    OWN_COST_S,
     CompareSettings,
     default_settings,
+    expected_seconds,
     run_compare,
     run_one,
     settings_from,
@@ -189,6 +193,12 @@ def test_a_small_comparison(cfg, tmp_path):
     summary = pd.read_parquet(tmp_path / "compare" / "summary.parquet")
     assert {"median", "iqr", "a_vs_default_nsga2", "p_vs_default_nsga3"} <= set(summary)
     assert meta["settings"]["budget"] == 300
+    # an independent recomputation of the p-values, Holm's adjustment and A12 (tools/) agrees
+    tool = Path(__file__).parents[1] / "tools" / "recheck_compare.py"
+    spec = importlib.util.spec_from_file_location("recheck", tool)
+    recheck = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(recheck)
+    assert recheck.main(tmp_path / "compare") == 0
 
     from study.documents.sections.compare import section
 
@@ -544,3 +554,11 @@ def test_a_killed_comparison_continues_with_the_runs_it_lacks(cfg, tmp_path):
         cfg, tmp_path, CompareSettings(**{**s.__dict__, "budget": 70}), workers=1, progress=False
     )
     assert meta["runs_done_now"] == 3
+
+
+def test_the_expected_time_counts_optunas_own_cost_per_trial(cfg):
+    # the model's cost alone put a 60,000-trial Optuna NSGA-II run at seconds; it takes minutes
+    s = CompareSettings(seeds=(1,), budget=1000)
+    with_own, _ = expected_seconds(cfg, s, [("paper", "opt-nsga2", 1)], 1, [])
+    model, _ = expected_seconds(cfg, s, [("paper", "lib-nsga2", 1)], 1, [])
+    assert with_own >= 1000 * OWN_COST_S["opt-nsga2"] > 10 * model

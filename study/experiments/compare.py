@@ -718,11 +718,19 @@ def _stored_run(path: Path, parts: tuple[Path, Path], identity: dict):
         return None
 
 
+#: an algorithm's own cost per evaluation beyond the model's, where it dominates a run's time:
+#: Optuna's NSGA-II sampler asks and tells one trial at a time (3,000 trials took 38 s, 6,000 took
+#: 86 s on the 2-core machine under load, 2026-12-23: about 14 ms per trial against the model's
+#: 0.1..0.3 ms; a 60,000-trial run about 15 min) [s]
+OWN_COST_S = {"opt-nsga2": 0.014}
+
+
 def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored: list) -> tuple[float, str]:
     """A rough wall time of ``todo`` on ``workers`` workers, and how it was estimated: seconds per
     evaluation of each (study, algorithm) from the stored runs where there are some, else the
-    model's own cost measured now on 200 random designs (an algorithm's own overhead not
-    included: SMS-EMOA's hypervolume contributions, TPE's sampling). [s]"""
+    model's own cost measured now on 200 random designs plus the algorithm's own where it is known
+    (:data:`OWN_COST_S`; other overheads not included: SMS-EMOA's hypervolume contributions,
+    TPE's sampling). [s]"""
     from study.search.problem import make_problem
 
     per_eval = {}
@@ -744,7 +752,7 @@ def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored:
                 t = time.perf_counter()
                 problem.evaluate_fg(X)
                 model[study] = (time.perf_counter() - t) / len(X)
-            cost = model[study]
+            cost = model[study] + OWN_COST_S.get(algorithm, 0.0)
         budget = settings.budget_of(algorithm, study) if algorithm != "goal-attainment" else 2_000
         total += cost * budget
     how = (f"{measured} of {len(todo)} runs timed from stored runs, the others from the model's cost"
