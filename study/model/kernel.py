@@ -127,6 +127,13 @@ def _state(prm, th):
 
 
 @nb.njit(**_JIT)
+def _closes(prm, th):
+    """Whether both dyads close strictly at crank angle th (``Kinematics.assembled``). [-]"""
+    s = loop_positions(prm, at_angle(th))
+    return s.m1 > 0.0 and s.m2 > 0.0
+
+
+@nb.njit(**_JIT)
 def _q(prm, th, kind, ref):
     """A crank function, its first two crank derivatives at th (``metrics._q_*``) and whether
     they can be trusted for a Newton step (``metrics.newton_ok``)."""
@@ -441,7 +448,25 @@ def _hole_width(prm, Y, j0, y_lo, nodes, spacing):
 
 @nb.njit(parallel=True, fastmath=FASTMATH, **_JIT)
 def _evaluate(
-    x, c3, s3, l10, v, omega, spacing, sE, sH, goals, with_mu, with_acc, stage, limits, nodes, F, G, A
+    x,
+    c3,
+    s3,
+    l10,
+    v,
+    omega,
+    spacing,
+    sE,
+    sH,
+    goals,
+    with_mu,
+    with_acc,
+    with_rows,
+    stage,
+    limits,
+    nodes,
+    F,
+    G,
+    A,
 ):
     """The compiled body of :func:`evaluate_fg`: one parallel loop over the designs, writing F, G
     and A in place.
@@ -536,7 +561,7 @@ def _evaluate(
             k = 5
         if with_acc:
             # stages anchored to the lowest point (or fixed), as Stages.windows
-            anchor_none, anchor, p_lo, p_hi, rp = stage
+            anchor_none, anchor, p_lo, p_hi, rp, r_lo, r_hi = stage
             a = t_lo if anchor_none else anchor
             c = (a + rp) % _TWO_PI
             lo = a + p_lo
@@ -546,7 +571,7 @@ def _evaluate(
             s_lo, s_hi = _window_theta10(prm, TH, wind, lo, hi, T, V)
             s_lo, s_hi = s_lo - th_c, s_hi - th_c
             hole = _hole_width(prm, Y, j_lo, y_lo, nodes, spacing)
-            _, vP, _, _, _, _, _, _, _, ok = _state(prm, t_lo)
+            _, vP, aP, _, _, _, _, _, _, ok = _state(prm, t_lo)
             vx = vP.real - v
             if not ok:  # next to a dead point: the central difference (metrics.vx_at)
                 vx = (_x_at(prm, t_lo + VX_STEP) - _x_at(prm, t_lo - VX_STEP)) / (2.0 * VX_STEP) * omega
@@ -558,6 +583,28 @@ def _evaluate(
             # where the path is on the frame: P and theta10 at c, the lowest point's height
             Pc = _state(prm, c)[0]
             A[n, 9], A[n, 10], A[n, 11], A[n, 12] = Pc.real, Pc.imag, th_c, y_lo
+            if not with_rows:
+                continue
+            # the rest of a stored row (ROW_METRICS): the path, its extremes' crank angles, psi at
+            # them and over the receiving stage (around c, as Stages.windows), P's state at the
+            # lowest point, the transmission angles' extremes
+            K = _ROW0
+            A[n, K], A[n, K + 1], A[n, K + 2] = y_hi - y_lo, d1_hi - d1_lo, d2_hi - d2_lo
+            A[n, K + 3], A[n, K + 4], A[n, K + 5], A[n, K + 6] = t_lo10, t_hi10, t_lo, t_hi
+            A[n, K + 7] = _theta10_at(prm, TH, wind, t_lo) - th_c
+            A[n, K + 8] = _theta10_at(prm, TH, wind, t_hi) - th_c
+            A[n, K + 9], A[n, K + 10] = s_lo, s_hi
+            lo = a + rp + r_lo
+            turns = math.floor(lo / _TWO_PI) * _TWO_PI
+            r_min, r_max = _window_theta10(prm, TH, wind, lo - turns, a + rp + r_hi - turns, T, V)
+            A[n, K + 11], A[n, K + 12] = r_min - th_c, r_max - th_c
+            if _closes(prm, t_lo):
+                A[n, K + 13], A[n, K + 14], A[n, K + 15] = vP.imag, aP.real, aP.imag
+            else:  # the loop does not close there: no rates (metrics._stage_metrics_continuous)
+                A[n, K + 13], A[n, K + 14], A[n, K + 15] = math.nan, math.nan, math.nan
+            A[n, K + 16], A[n, K + 17] = _mu(df_min, l4, l5), _mu(df_max, l4, l5)
+            A[n, K + 18], A[n, K + 19] = _mu(gc_lo, l9, l8), _mu(gc_hi, l9, l8)
+            A[n, K + 20] = y_hi
 
 
 #: the metrics ``evaluate_fg(..., metrics_out=...)`` fills, in order: the path's six acceptance
@@ -570,6 +617,17 @@ PATH_METRICS = ("swing_planting_abs_max", "swing_planting_range", "hole_width_ma
 DRIVE_METRICS = DRIVE_LOADS  # study.model.columns, the one table of columns
 POSITION_METRICS = ("X_receiving", "Y_receiving", "theta10_receiving", "Y_lowest")
 KERNEL_METRICS = (*PATH_METRICS, *DRIVE_METRICS, *POSITION_METRICS)
+#: the metrics ``evaluate_fg(..., rows_out=...)`` fills besides ``KERNEL_METRICS``, the rest of a
+#: stored row (``study.results.rows``; keys of ``metrics.evaluate(...).metrics``): H, d1, d2 [mm],
+#: theta10's extremes, the crank angles of the lowest and highest points, psi there, psi's
+#: extremes over the planting and the receiving stage [rad], P's VY [mm/s], AX, AY [mm/s^2] at the
+#: lowest point (nan where the loop does not close there, as the reference), the extremes of both
+#: transmission angles [rad], the highest point's height [mm]
+ROW_METRICS = ("H", "d1", "d2", "theta10_min", "theta10_max", "theta3_lowest", "theta3_highest",
+               "psi_lowest", "psi_highest", "psi_planting_min", "psi_planting_max", "psi_receiving_min",
+               "psi_receiving_max", "VY_lowest", "AX_lowest", "AY_lowest", "mu_DEF_min", "mu_DEF_max",
+               "mu_GHC_min", "mu_GHC_max", "Y_highest")  # fmt: skip
+_ROW0 = len(KERNEL_METRICS)  # the first of ROW_METRICS in the kernel's metrics array
 
 
 def evaluate_fg(
@@ -582,6 +640,7 @@ def evaluate_fg(
     metrics_out: np.ndarray | None = None,
     mass: MassModel = MassModel(),
     dynamics_rows: np.ndarray | None = None,
+    rows_out: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """f1..f5 and g of N designs, as ``study.model.metrics.evaluate`` computes them, fast.
 
@@ -614,6 +673,9 @@ def evaluate_fg(
         With ``acceptance``, the designs whose dynamics are computed (``kernel_dynamics``; default
         all): the others get nan in the drive's constraint and metrics (not computed). A search
         that needs them only where a design could beat paper-x asks for those.
+    rows_out : array (N, 21) or None
+        With ``acceptance``, filled with ``ROW_METRICS`` (core units): with ``metrics_out`` every
+        metric of a stored row (``study.results.rows.kernel_evaluation``).
 
     Returns
     -------
@@ -637,7 +699,8 @@ def evaluate_fg(
         stages.validate()
     anchor = stages.anchor
     stage = (anchor is None, 0.0 if anchor is None else float(anchor), float(stages.planting[0]),
-             float(stages.planting[1]), float(stages.receiving_point))  # fmt: skip
+             float(stages.planting[1]), float(stages.receiving_point), float(stages.receiving[0]),
+             float(stages.receiving[1]))  # fmt: skip
     limits = acceptance.limits(mechanism.v) if with_acc else (1.0,) * 6
     nodes = hole_depth_nodes(acceptance.hole_depths if with_acc else HOLE_DEPTHS)
     N, n_path = x.shape[0], len(PATH_METRICS)
@@ -645,23 +708,27 @@ def evaluate_fg(
     G = np.empty((N, 4 + with_mu + (n_path + 1) * with_acc))
     if metrics_out is not None and (not with_acc or metrics_out.shape != (N, len(KERNEL_METRICS))):
         raise ValueError(f"metrics_out needs acceptance limits and shape (N, {len(KERNEL_METRICS)})")
+    if rows_out is not None and (not with_acc or rows_out.shape != (N, len(ROW_METRICS))):
+        raise ValueError(f"rows_out needs acceptance limits and shape (N, {len(ROW_METRICS)})")
     # whole C-contiguous arrays of its own, so that numba compiles the kernel for one signature
     # (a view such as G[:, :-1], or a caller's strided metrics_out, is typed "A" and costs a
     # second compilation of about 15 s); the kernel writes the path's columns only, the drive's
     # are filled below
-    A = np.empty((N if with_acc else 1, len(KERNEL_METRICS)))
+    A = np.empty((N if with_acc else 1, len(KERNEL_METRICS) + len(ROW_METRICS)))
     m = mechanism
     _evaluate(
         x, np.cos(th3), np.sin(th3), float(m.l10), float(m.v), float(m.omega),
         float(plant_spacing(m.v, m.omega)), float(m.sigma_E), float(m.sigma_H), g, with_mu, with_acc,
-        stage, tuple(float(v) for v in limits), nodes, F, G, A,
+        rows_out is not None, stage, tuple(float(v) for v in limits), nodes, F, G, A,
     )  # fmt: skip
     if with_acc:
         A[:, n_path : n_path + len(DRIVE_METRICS)], G[:, -1] = np.nan, np.nan
         rows = np.ones(N, dtype=bool) if dynamics_rows is None else np.asarray(dynamics_rows, dtype=bool)
         fill_drive(x, rows, mechanism, mass, samples, acceptance, G, A)
         if metrics_out is not None:
-            metrics_out[...] = A
+            metrics_out[...] = A[:, : len(KERNEL_METRICS)]
+        if rows_out is not None:
+            rows_out[...] = A[:, len(KERNEL_METRICS) :]
     return F, G
 
 

@@ -449,6 +449,9 @@ def stage_metrics(
     ``AX_lowest``, ``AY_lowest``, ``mu_DEF_min``/``max``, ``mu_GHC_min``/``max``,
     ``min_transmission_DEF``/``GHC`` (min(mu, pi - mu) of each dyad), ``mu_min`` (of both),
     ``hole_width_max`` [mm] and ``hole_depth_at_max`` [mm] (``hole_width_max``, over ``depths``).
+    ``VY_lowest``, ``AX_lowest`` and ``AY_lowest`` are NaN where the loop does not close at the
+    lowest point (``Kinematics.assembled``: the dyads are continued collinear there, and their
+    rates are rounding noise); ``VX_lowest`` is then the central difference (``vx_at``).
 
     With ``bands="continuous"`` (the default) the windows' ends, the lowest point and the
     transmission extremes lie on the continuous path (``window_theta10``,
@@ -487,9 +490,12 @@ def _stage_metrics_continuous(kin: Kinematics, path: dict[str, np.ndarray], stag
         out[f"psi_{name}_min"], out[f"psi_{name}_max"] = vmin - th_c, vmax - th_c
     k = kin.at(rows, path["theta3_lowest"])
     out["VX_lowest"] = vx_at(kin, path["theta3_lowest"], k)
-    out["VY_lowest"] = k.VY_P[:, 0]
-    out["AX_lowest"] = k.aP.real[:, 0]
-    out["AY_lowest"] = k.aP.imag[:, 0]
+    # P's rates where the loop does not close (the dyads continued collinear) are rounding
+    # noise (the links' rates divide by a vanishing cross product): NaN, there is no motion
+    closes = k.assembled[:, 0]
+    out["VY_lowest"] = np.where(closes, k.VY_P[:, 0], np.nan)
+    out["AX_lowest"] = np.where(closes, k.aP.real[:, 0], np.nan)
+    out["AY_lowest"] = np.where(closes, k.aP.imag[:, 0], np.nan)
     out.update(transmission_extremes(kin))
     return out
 
@@ -521,9 +527,10 @@ def _stage_metrics_sampled(kin: Kinematics, path: dict[str, np.ndarray], stages:
         out[f"psi_{name}_min"] = np.where(inside, psi, np.inf).min(axis=1)
         out[f"psi_{name}_max"] = np.where(inside, psi, -np.inf).max(axis=1)
     out["VX_lowest"] = kin.VX_P[rows, i_lo]
-    out["VY_lowest"] = kin.VY_P[rows, i_lo]
-    out["AX_lowest"] = kin.aP.real[rows, i_lo]
-    out["AY_lowest"] = kin.aP.imag[rows, i_lo]
+    closes = kin.assembled[rows, i_lo]  # no rates where the loop does not close (as continuous)
+    out["VY_lowest"] = np.where(closes, kin.VY_P[rows, i_lo], np.nan)
+    out["AX_lowest"] = np.where(closes, kin.aP.real[rows, i_lo], np.nan)
+    out["AY_lowest"] = np.where(closes, kin.aP.imag[rows, i_lo], np.nan)
     mu1, mu2 = transmission(kin)
     out["mu_DEF_min"], out["mu_DEF_max"] = mu1.min(axis=1), mu1.max(axis=1)
     out["mu_GHC_min"], out["mu_GHC_max"] = mu2.min(axis=1), mu2.max(axis=1)
@@ -715,7 +722,8 @@ class Evaluation:
     f: np.ndarray  #: goal functions f1..f5, (N, 5) [mm, mm, mm, deg, deg]
     g: np.ndarray  #: constraints g1..g4 (g5) (a_* with acceptance), <= 0 feasible [-]
     metrics: dict[str, np.ndarray]  #: path and stage metrics [mm, rad, mm/s, mm/s^2]
-    kinematics: Kinematics
+    #: the kinematics over the cycle; None for an evaluation by the kernels (``results.rows``)
+    kinematics: Kinematics | None
     #: the dynamics metrics at the operating point (``dynamics.cycle_metrics``), with a mass model
     dynamics: dict[str, np.ndarray] | None = None
 

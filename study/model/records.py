@@ -13,6 +13,7 @@ import numpy as np
 from study.model.columns import F_COLUMNS, METRIC_COLUMNS
 from study.model.hole import HOLE_DEPTHS
 from study.model.kernel_spacing import SPACING_METRICS, spacing_metrics
+from study.model.kinematics import Mechanism, crank_grid, solve
 from study.model.metrics import (
     ACCEPTANCE,
     OBJECTIVES,
@@ -38,8 +39,16 @@ VERDICTS: dict[str, tuple[str, ...]] = {
 }
 
 
-def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dict[str, np.ndarray]:
+def columns(
+    ev: Evaluation,
+    acceptance: Acceptance | None = Acceptance(),
+    mechanism: Mechanism | None = None,
+    samples: int | None = None,
+) -> dict[str, np.ndarray]:
     """Flat columns (N,) of an evaluation: design, f1..f5, g, metrics, flags. [units in names]
+
+    ``mechanism`` and ``samples``: the evaluation's operating point and crank samples (those of
+    ``ev.kinematics`` when None; needed where the evaluation has no kinematics, the kernels').
 
     Where the evaluation has its dynamics (a mass model), their twenty columns
     (``dynamics.cycle_metrics``: N, N m, W, J). Where it has its stage metrics and ``acceptance``
@@ -66,24 +75,39 @@ def columns(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> dic
     for name, values in (ev.dynamics or {}).items():
         out[name] = np.asarray(values, dtype=float)
     if acceptance is not None and "hole_width_max" in ev.metrics:
-        a = acceptance_constraints(ev.metrics, acceptance, ev.kinematics.v, ev.dynamics)
+        if ev.kinematics is None and (mechanism is None or samples is None):
+            raise ValueError("the kernels' evaluation has no kinematics: give its mechanism and samples")
+        mechanism = ev.kinematics.mechanism if mechanism is None else mechanism
+        samples = ev.kinematics.theta3.shape[-1] if samples is None else samples
+        a = acceptance_constraints(ev.metrics, acceptance, mechanism.v, ev.dynamics)
         for k, name in enumerate(ACCEPTANCE):
             out[name] = a[:, k]
         for verdict, names in VERDICTS.items():
             out[verdict] = np.all([out[n] <= 0 for n in names], axis=0)
         out["accepted"] = np.all([out[v] for v in VERDICTS], axis=0) & ev.assemblable
-        k = ev.kinematics
-        S = spacing_metrics(k.x, k.mechanism, acceptance, k.theta3.shape[-1], out["accepted"])
+        S = spacing_metrics(ev.x, mechanism, acceptance, samples, out["accepted"])
         for j, name in enumerate(SPACING_METRICS):
             out[name] = S[:, j]
     return out
 
 
-def records(ev: Evaluation, acceptance: Acceptance | None = Acceptance()) -> list[dict]:
+def records(
+    ev: Evaluation,
+    acceptance: Acceptance | None = Acceptance(),
+    mechanism: Mechanism | None = None,
+    samples: int | None = None,
+) -> list[dict]:
     """One JSON-ready dict per design, with the keys the CLI promises; the verdicts against
-    ``acceptance`` (the configuration's, at the command line)."""
-    cols = columns(ev, acceptance)
-    fails = failure(ev.kinematics, ev.g)
+    ``acceptance`` (the configuration's, at the command line). ``mechanism``, ``samples``: as
+    :func:`columns` (an evaluation by the kernels has no kinematics: the failing dyad is then read
+    off the designs' kinematics solved anew)."""
+    cols = columns(ev, acceptance, mechanism, samples)
+    kin = ev.kinematics
+    if kin is None:
+        if mechanism is None or samples is None:
+            raise ValueError("the kernels' evaluation has no kinematics: give its mechanism and samples")
+        kin = solve(ev.x, crank_grid(samples), mechanism)
+    fails = failure(kin, ev.g)
     out = []
     for n in range(ev.f.shape[0]):
         rec = {
@@ -132,6 +156,8 @@ def cycle_columns(ev: Evaluation, n: int = 0) -> dict[str, np.ndarray]:
     [deg, mm, m/s, m/s^2]
     """
     k = ev.kinematics
+    if k is None:
+        raise ValueError("an evaluation by the kernels has no cycle: evaluate with metrics.evaluate")
     out = {
         "crank_deg": np.degrees(k.theta3[n]),
         "X_P_mm": k.X_P[n],

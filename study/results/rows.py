@@ -1,8 +1,9 @@
 """The stored rows: the columns of N designs, with their verdicts, as every result file holds them.
 
-Every value comes from the reference model (``study.model.metrics.evaluate``) with the model of
-the configuration, the hole width from the compiled kernel; units in every column name
-(``study.model.records``).
+Every value comes from the compiled kernels (``study.model.kernel``, ``kernel_dynamics``,
+``kernel_spacing``) with the model of the configuration; with ``[goals] bands = "sampled"``,
+which the kernel does not compute, from the reference model (``study.model.metrics.evaluate``)
+with the kernels' hole width and dynamics. Units in every column name (``study.model.records``).
 """
 
 from __future__ import annotations
@@ -12,8 +13,9 @@ import pandas as pd
 
 from study.inputs.config import Config
 from study.inputs.designs import bounds_deg, named_design_deg
-from study.model.kernel import KERNEL_METRICS, evaluate_fg
+from study.model.kernel import KERNEL_METRICS, PATH_METRICS, ROW_METRICS, evaluate_fg
 from study.model.kernel_dynamics import DYNAMICS_METRICS, dynamics_metrics
+from study.model.kinematics import as_design_array
 from study.model.metrics import Evaluation, evaluate
 from study.model.records import columns
 from study.model.units import to_core
@@ -25,10 +27,40 @@ def reference_row(cfg: Config) -> pd.Series:
     """Paper-x's columns at the configured operating point: the reference of
     ``beats_paper_everywhere``."""
     ev = evaluate_rows(to_core(named_design_deg("paper-x"))[None, :], cfg)
-    return pd.DataFrame(columns(ev, cfg.acceptance)).iloc[0]
+    return pd.DataFrame(columns(ev, cfg.acceptance, cfg.mechanism, cfg.samples)).iloc[0]
+
+
+def kernel_evaluation(x: np.ndarray, cfg: Config) -> Evaluation:
+    """The evaluation of N designs to store, from the compiled kernels, with the model of ``cfg``
+    (``goals.bands`` "continuous"): f, g1..g4 (g5), every metric a stored row takes (``kernel``'s
+    ``PATH_METRICS`` and ``ROW_METRICS``, the stage windows of ``cfg.stages``) and the dynamics.
+    The same values as :func:`reference_evaluation` (tested to 1e-9, ``tests/test_results.py``);
+    no kinematics over the cycle (``Evaluation.kinematics`` None).
+    """
+    x = np.ascontiguousarray(as_design_array(x))
+    A = np.empty((len(x), len(KERNEL_METRICS)))
+    R = np.empty((len(x), len(ROW_METRICS)))
+    F, G = evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=A,
+                       rows_out=R, dynamics_rows=np.zeros(len(x), dtype=bool))  # fmt: skip
+    m = {name: R[:, k] for k, name in enumerate(ROW_METRICS)}
+    for name in (*PATH_METRICS, "Y_lowest"):
+        m[name] = A[:, KERNEL_METRICS.index(name)]
+    m.update(cfg.stages.windows(m["theta3_lowest"]))
+    D = dynamics_metrics(x, cfg.mechanism, cfg.mass, cfg.samples)
+    g = G[:, : 4 + (cfg.goals.min_transmission is not None)]
+    dynamics = {name: D[:, k] for k, name in enumerate(DYNAMICS_METRICS)}
+    return Evaluation(x=x, f=F, g=g, metrics=m, kinematics=None, dynamics=dynamics)
 
 
 def evaluate_rows(x: np.ndarray, cfg: Config) -> Evaluation:
+    """The evaluation of N designs to store: :func:`kernel_evaluation`, or with ``[goals] bands =
+    "sampled"`` (which the kernel does not compute) :func:`reference_evaluation`."""
+    if cfg.goals.bands == "continuous":
+        return kernel_evaluation(x, cfg)
+    return reference_evaluation(x, cfg)
+
+
+def reference_evaluation(x: np.ndarray, cfg: Config) -> Evaluation:
     """The reference evaluation (``study.model.metrics.evaluate``) of N designs to store, with the
     model of ``cfg``, the hole width and the dynamics from the compiled kernels.
 
@@ -55,12 +87,12 @@ def evaluate_rows(x: np.ndarray, cfg: Config) -> Evaluation:
 def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 256) -> pd.DataFrame:
     """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name.
 
-    Every value comes from the reference path with the model of ``cfg`` (``evaluate_rows``: the
-    hole width from the kernel); the verdicts ``accepted`` (the limits of ``cfg.acceptance``),
-    ``dominates_paper``, ``meets_all_goals`` and ``beats_paper_everywhere`` (better than paper-x
-    in f1..f5 and no worse in each acceptance metric, ``study.results.fronts.no_worse_everywhere``), in
-    chunks of ``chunk`` designs (they bound the (chunk, samples) complex arrays' memory; each
-    design's values do not depend on the others in its chunk).
+    Every value comes from the kernels with the model of ``cfg`` (``evaluate_rows``); the verdicts
+    ``accepted`` (the limits of ``cfg.acceptance``), ``dominates_paper``, ``meets_all_goals`` and
+    ``beats_paper_everywhere`` (better than paper-x in f1..f5 and no worse in each acceptance
+    metric, ``study.results.fronts.no_worse_everywhere``), in chunks of ``chunk`` designs (they
+    bound the reference's (chunk, samples) complex arrays' memory; each design's values do not
+    depend on the others in its chunk).
     """
     empty = len(x) == 0
     if empty:  # the same columns, no rows: evaluate one placeholder design and drop it
@@ -69,7 +101,7 @@ def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 2
     parts = []
     for start in range(0, len(x), chunk):
         ev = evaluate_rows(x[start : start + chunk], cfg)
-        df = pd.DataFrame(columns(ev, cfg.acceptance))
+        df = pd.DataFrame(columns(ev, cfg.acceptance, cfg.mechanism, cfg.samples))
         df["dominates_paper"] = ev.assemblable & dominates(ev.f, f_paper)
         df["meets_all_goals"] = ev.assemblable & np.all(ev.f <= 0, axis=1)
         df["beats_paper_everywhere"] = df["dominates_paper"] & no_worse_everywhere(df, paper)
