@@ -21,6 +21,7 @@ def test_bench_quick_json(tmp_path):
         "kernel_acceptance_designs_per_s",
         "kernel_spacing_designs_per_s",
         "kernel_dynamics_designs_per_s",
+        "rows_designs_per_s",
         "reference_designs_per_s",
         "loop_designs_per_s",
         "generation_eval_s",
@@ -46,3 +47,22 @@ def test_bench_quick_json(tmp_path):
     assert summary["run_evaluations"] == hybrid + nsga3
     text = (tmp_path / "bench.md").read_text()
     assert "Designs per second" in text and "where a run's time goes" in text
+
+
+def test_rows_rate_times_the_stored_rows(monkeypatch):
+    """``rows_designs_per_s``: the stored rows' rate, design_frame of n designs timed (no time
+    asserted, only that it is the rows that are timed)."""
+    import study.results.rows
+    from study.experiments import bench
+
+    sizes = []
+    frame = study.results.rows.design_frame
+
+    def counted(x, *args, **kwargs):
+        sizes.append(len(x))
+        return frame(x, *args, **kwargs)
+
+    monkeypatch.setattr(study.results.rows, "design_frame", counted)
+    rate = bench.rows_rate(n=20)
+    assert set(rate) == {"rows_designs_per_s"} and rate["rows_designs_per_s"] > 0
+    assert sizes == [8, 20, 20, 20]  # compiled first, then best of three

@@ -3,7 +3,7 @@
 Measures, in one run on one machine:
 - designs per second of the compiled kernel (``study.model.kernel``; with the acceptance metrics;
   the plant spacings ``study.model.kernel_spacing``; the compiled dynamics
-  ``study.model.kernel_dynamics``), the numpy reference
+  ``study.model.kernel_dynamics``; the stored rows ``study.results.rows.design_frame``), the numpy reference
   (``study.model.metrics.evaluate``) and a plain per-design Python loop over the reference, for
   populations 10..100,000 and 90, 360, 3,600 crank samples (full evaluation: f1..f5 and g);
 - peak memory per design of the kernel and of the reference (tracemalloc);
@@ -128,6 +128,21 @@ def model_rates(n: int = 10_000, samples: int = 360) -> dict[str, float]:
     return {key: _rate(call, n, repeats=3) for key, call in calls.items()}
 
 
+def rows_rate(n: int = 2_000) -> dict[str, float]:
+    """Designs per second of the stored rows (``study.results.rows.design_frame``: every column
+    from the kernels, the verdicts against paper-x) for ``n`` random designs with the default
+    configuration (``data/study.toml``)."""
+    from study.inputs.config import load_config
+    from study.results.rows import design_frame
+    from study.search.problem import paper_objectives
+
+    cfg = load_config()
+    x = _designs(n, seed=7)
+    f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
+    design_frame(x[:8], cfg, f_paper)  # compile (or load the caches) outside the timings
+    return {"rows_designs_per_s": _rate(lambda: design_frame(x, cfg, f_paper), n, repeats=3)}
+
+
 def memory(n: int = 1_000, samples: int = 360) -> dict[str, float]:
     """Peak traced memory per design [bytes] of kernel and reference, population n."""
     x = _designs(n, seed=3)
@@ -232,6 +247,7 @@ def run_bench(quick: bool = False) -> tuple[pd.DataFrame, dict]:
     )
     summary = {
         **model_rates(),
+        **rows_rate(),
         "reference_designs_per_s": pick("reference"),
         "loop_designs_per_s": pick("loop"),
         **memory(),
@@ -261,6 +277,8 @@ def markdown(table: pd.DataFrame, summary: dict) -> str:
         f" with the acceptance metrics {summary['kernel_acceptance_designs_per_s']:,.0f}, the plant"
         f" spacings {summary['kernel_spacing_designs_per_s']:,.0f}, the dynamics"
         f" {summary['kernel_dynamics_designs_per_s']:,.0f} designs/s",
+        f"- the stored rows (every column and verdict, `design_frame`, the default configuration),"
+        f" 2,000 designs: {summary['rows_designs_per_s']:,.0f} designs/s",
         f"- peak memory per design (population 1,000, 360 samples): kernel"
         f" {summary['kernel_bytes_per_design']:,.0f} B,"
         f" reference {summary['reference_bytes_per_design']:,.0f} B",

@@ -5,10 +5,11 @@ and constraints with the continuous definition of the path metrics (``Goals.band
 "continuous"``; the paper's sampled definition lives in the reference only): the same assembly
 mode, the same brackets on the samples, the same Newton and Illinois refinements on the closed
 form between them, the same wrap-around and theta10 unwrapping. It is tested against the
-reference to 1e-9 relative (``tests/test_kernel.py``). It skips what the optimiser does not
-need (the stage metrics) and shares the crank's cos/sin over all designs. Designs run in
-parallel over the machine's cores (numba ``prange``); the compiled code is cached on disk, so
-only the first call on a machine pays for compilation.
+reference to 1e-9 relative (``tests/test_kernel.py``). It computes the rest of the stage metrics
+only on request (``evaluate_fg(..., rows_out=...)``: the stored rows, ``study.results.rows``,
+tested against the reference in ``tests/test_rows.py``) and shares the crank's cos/sin over all
+designs. Designs run in parallel over the machine's cores (numba ``prange``); the compiled code is
+cached on disk, so only the first call on a machine pays for compilation.
 
 Units as in the core: mm, rad, s; f4 and f5 in degrees.
 """

@@ -3,7 +3,7 @@
 Every value comes from the compiled kernels (``study.model.kernel``, ``kernel_dynamics``,
 ``kernel_spacing``) with the model of the configuration; with ``[goals] bands = "sampled"``,
 which the kernel does not compute, from the reference model (``study.model.metrics.evaluate``)
-with the kernels' hole width and dynamics. Units in every column name (``study.model.records``).
+with the compiled dynamics. Units in every column name (``study.model.records``).
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ def kernel_evaluation(x: np.ndarray, cfg: Config) -> Evaluation:
     """The evaluation of N designs to store, from the compiled kernels, with the model of ``cfg``
     (``goals.bands`` "continuous"): f, g1..g4 (g5), every metric a stored row takes (``kernel``'s
     ``PATH_METRICS`` and ``ROW_METRICS``, the stage windows of ``cfg.stages``) and the dynamics.
-    The same values as :func:`reference_evaluation` (tested to 1e-9, ``tests/test_results.py``);
+    The same values as :func:`reference_evaluation` (tested to 1e-9, ``tests/test_rows.py``);
     no kinematics over the cycle (``Evaluation.kinematics`` None).
     """
     x = np.ascontiguousarray(as_design_array(x))
@@ -62,7 +62,9 @@ def evaluate_rows(x: np.ndarray, cfg: Config) -> Evaluation:
 
 def reference_evaluation(x: np.ndarray, cfg: Config) -> Evaluation:
     """The reference evaluation (``study.model.metrics.evaluate``) of N designs to store, with the
-    model of ``cfg``, the hole width and the dynamics from the compiled kernels.
+    model of ``cfg``, the dynamics (and with ``[goals] bands = "continuous"`` the hole width) from
+    the compiled kernels: the stored rows with ``bands = "sampled"``, and the reference
+    :func:`kernel_evaluation` is tested against (``tests/test_rows.py``).
 
     The hole width is about three quarters of the reference path's cost, and the reference
     dynamics cost as much again; the kernels compute the same quantities (tested against
@@ -84,16 +86,25 @@ def reference_evaluation(x: np.ndarray, cfg: Config) -> Evaluation:
     )  # fmt: skip
 
 
-def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int = 256) -> pd.DataFrame:
+#: designs per chunk of ``design_frame``: the reference path's (chunk, samples) complex arrays
+#: bound its memory; the kernels' memory is per design, and larger batches keep both cores busy
+#: (numba's static schedule over 256 designs of unequal cost leaves one waiting)
+CHUNK = {"reference": 256, "kernels": 4096}
+
+
+def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int | None = None) -> pd.DataFrame:
     """Columns of N designs (core units): design, f, g, metrics, flags. Units in every name.
 
-    Every value comes from the kernels with the model of ``cfg`` (``evaluate_rows``); the verdicts
-    ``accepted`` (the limits of ``cfg.acceptance``), ``dominates_paper``, ``meets_all_goals`` and
-    ``beats_paper_everywhere`` (better than paper-x in f1..f5 and no worse in each acceptance
-    metric, ``study.results.fronts.no_worse_everywhere``), in chunks of ``chunk`` designs (they
-    bound the reference's (chunk, samples) complex arrays' memory; each design's values do not
-    depend on the others in its chunk).
+    Every value comes from the kernels with the model of ``cfg`` (``evaluate_rows``; the reference
+    path with ``[goals] bands = "sampled"``); the verdicts ``accepted`` (the limits of
+    ``cfg.acceptance``), ``dominates_paper``, ``meets_all_goals`` and ``beats_paper_everywhere``
+    (better than paper-x in f1..f5 and no worse in each acceptance metric,
+    ``study.results.fronts.no_worse_everywhere``), in chunks of ``chunk`` designs (default
+    ``CHUNK`` of the path; each design's values do not depend on the others in its chunk,
+    ``tests/test_rows.py``).
     """
+    if chunk is None:
+        chunk = CHUNK["kernels" if cfg.goals.bands == "continuous" else "reference"]
     empty = len(x) == 0
     if empty:  # the same columns, no rows: evaluate one placeholder design and drop it
         x = to_core(bounds_deg()[0])[None, :]
