@@ -358,7 +358,7 @@ def test_engineering_study_searches_under_the_acceptance_criteria(campaign):
 def test_engineering_runs_aim_at_designs_beating_paper_x_everywhere(cfg):
     """The engineering study's second DE phase (f - f_paper-x under the acceptance constraints and
     "no worse than paper-x"): its evaluations count toward the run, and every design the run keeps
-    as beating paper-x everywhere is one by the stored rows' own verdict (reference model)."""
+    as beating paper-x everywhere is one by the stored rows' own verdict (from the kernels)."""
     from study.results.rows import design_frame
     from study.search.problem import paper_objectives
 

@@ -79,7 +79,7 @@ def test_question_4_reports_an_accepted_design_and_its_interval(cfg):
     assert len(d) == 1
     r = d.iloc[0]
     assert r["feasible"] and r["violation"] == 0 and r["violated"] == ""
-    assert r["accepted"]  # the stored columns' verdict (the reference path) at the configured spacing
+    assert r["accepted"]  # the stored columns' verdict (from the kernels) at the configured spacing
     assert r["spacing_width_mm"] == r["spacing_accepted_max_mm"] - r["spacing_accepted_min_mm"] >= 0
     spacing = cfg.mechanism.spacing
     assert r["spacing_accepted_min_mm"] <= spacing <= r["spacing_accepted_max_mm"]

@@ -500,9 +500,9 @@ def verdict_counts(cfg, X: np.ndarray, F: np.ndarray) -> dict[str, float]:
     NaN for a verdict the rows do not carry (yet).
 
     Both are counted among the archive's designs that dominate paper-x or meet all five goals (the
-    reference path with the acceptance metrics takes about 6 ms per design, too slow for whole
-    archives): exact for ``beats_paper_everywhere`` (it implies dominating paper-x), a count of
-    the accepted designs of interest for ``accepted``.
+    stored rows of whole archives, about 0.25 ms per design from the kernels, cost more than the
+    comparison needs): exact for ``beats_paper_everywhere`` (it implies dominating paper-x), a
+    count of the accepted designs of interest for ``accepted``.
     """
     from study.results.rows import design_frame
     from study.search.problem import dominates, paper_objectives
