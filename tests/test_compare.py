@@ -562,3 +562,11 @@ def test_the_expected_time_counts_optunas_own_cost_per_trial(cfg):
     with_own, _ = expected_seconds(cfg, s, [("paper", "opt-nsga2", 1)], 1, [])
     model, _ = expected_seconds(cfg, s, [("paper", "lib-nsga2", 1)], 1, [])
     assert with_own >= 1000 * OWN_COST_S["opt-nsga2"] > 10 * model
+
+
+def test_a_smaller_budget_caps_an_algorithms_own_budget(cfg):
+    # a quick try (--budget 300) must not run SMS-EMOA for its own 6,000 evaluations
+    s = settings_from(cfg, budget=300)
+    assert s.budget_of("lib-smsemoa") == s.budget_of("lib-nsga2") == 300
+    t = settings_from(cfg, budget=10_000_000)
+    assert t.budget_of("lib-smsemoa") == settings_from(cfg).budget_of("lib-smsemoa")

@@ -135,6 +135,8 @@ def settings_from(cfg, **override) -> CompareSettings:
         if "seeds" in t:
             t["seeds"] = tuple(t["seeds"])
     s.update({k: v for k, v in override.items() if v is not None})
+    if override.get("budget") is not None:  # a smaller --budget caps an algorithm's own budget too
+        s["budgets"] = {a: min(int(b), s["budget"]) for a, b in s["budgets"].items()}
     if s["budget"] < 1:
         raise InputError(f"--budget {s['budget']} must be at least 1")
     return CompareSettings(**s)
@@ -721,8 +723,9 @@ def _stored_run(path: Path, parts: tuple[Path, Path], identity: dict):
 #: an algorithm's own cost per evaluation beyond the model's, where it dominates a run's time:
 #: Optuna's NSGA-II sampler asks and tells one trial at a time (3,000 trials took 38 s, 6,000 took
 #: 86 s on the 2-core machine under load, 2026-12-23: about 14 ms per trial against the model's
-#: 0.1..0.3 ms; a 60,000-trial run about 15 min) [s]
-OWN_COST_S = {"opt-nsga2": 0.014}
+#: 0.1..0.3 ms; a 60,000-trial run about 15 min); pymoo's MOEA/D evaluates one offspring per call
+#: (a 60,060-evaluation run took 773 s there, 13 ms per evaluation) [s]
+OWN_COST_S = {"opt-nsga2": 0.014, "lib-moead": 0.013}
 
 
 def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored: list) -> tuple[float, str]:

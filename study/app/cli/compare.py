@@ -20,7 +20,11 @@ def add_arguments(sub) -> None:
     cp.add_argument("--data", default="data", help="root folder of the results (writes DATA/compare)")
     cp.add_argument("--seeds", type=int, nargs="+", default=None, help="seeds (default: [compare] seeds)")
     cp.add_argument(
-        "--budget", type=int, default=None, help="evaluations per run (default: [compare] budget)"
+        "--budget",
+        type=int,
+        default=None,
+        help="evaluations per run of every study and algorithm (default: [compare] budget;"
+        " an algorithm's own budget stays where smaller)",
     )
     cp.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     cp.add_argument("--no-progress", action="store_true", help="no progress bar")
