@@ -86,6 +86,10 @@ def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path,
     assert count("designs") == len(front)
     assert count("better than paper-x in all five objectives") == int(front["dominates_paper"].sum())
     assert count("meeting all five goals") == int(front["meets_all_goals"].sum())
+    # beating paper-x everywhere: counted in the everywhere front, each figure beside its spread
+    every_front = pd.read_parquet(root / "everywhere_front")
+    assert count("beating paper-x everywhere") == int(every_front["beats_paper_everywhere"].sum())
+    assert "| paper study, 4 runs: median [min, max] |" in text
     rec = pd.read_parquet(root / "recommended.parquet")
     assert rec["reason"].iloc[0] in text
     for name in re.findall(r"\(figures/([^)]+)\)", text):
@@ -194,3 +198,115 @@ def test_closest_to_goals_is_the_smallest_goal_attainment_of_the_accepted_design
     line = closest_to_goals_lines(res)[0]
     assert ": 0.800, f = (-80.00, 0.50, 8.00, 0.20, 0.70), path height 380 mm." in line
     assert closest_to_goals_lines(SimpleNamespace(cfg={"hybrid": {}}, studies={})) == []
+
+
+def _spread(values) -> str:
+    """A median and range as the report prints them: ``median [min, max]``."""
+    v = np.asarray(values, dtype=float)
+    return f"{np.median(v):.4g} [{v.min():.4g}, {v.max():.4g}]"
+
+
+@pytest.mark.slow
+def test_the_study_in_numbers_gives_the_spread_over_the_runs_from_the_run_files(tiny_results, cfg):
+    """Each figure of the opening table: the study's global set beside the median and range over
+    its runs, each run's figure recomputed here from its own archive and everywhere/ files; the
+    designs beating paper-x everywhere counted in the everywhere front, the others (and the
+    hypervolume) in the global front."""
+    from study.documents.report_data import load_results
+    from study.documents.sections.summary import study_figures
+    from study.search.indicators import hv_beyond_paper
+
+    res = load_results(tiny_results, cfg)
+    ideal = np.asarray(cfg["history"]["ideal"], dtype=float)
+    for name, folder in (("paper", tiny_results), ("engineering", tiny_results / "engineering")):
+        fig = study_figures(res.studies[name], res.f_paper, ideal).set_index("figure")
+        archives = [pd.read_parquet(p) for p in sorted(folder.glob("archive/algorithm=*/seed=*/*.parquet"))]
+        every = [pd.read_parquet(p) for p in sorted(folder.glob("everywhere/algorithm=*/seed=*/*.parquet"))]
+        assert len(archives) == len(every) == 4  # nsga2, nsga3 x seeds 1, 2
+        front = pd.read_parquet(folder / "front")
+        every_front = pd.read_parquet(folder / "everywhere_front")
+
+        n_every = lambda df: int(df["beats_paper_everywhere"].sum())  # noqa: E731
+        want = {  # figure: the global set's value, each run's, the set it is counted in
+            "designs": (len(front), [len(a) for a in archives], "global Pareto front"),
+            "beating paper-x everywhere": (
+                n_every(every_front), list(map(n_every, every)), "everywhere front"),
+            "beating paper-x everywhere, among the global front's designs": (
+                n_every(front), list(map(n_every, archives)), "global Pareto front"),
+        }  # fmt: skip
+        verdicts = {"better than paper-x in all five objectives": "dominates_paper",
+                    "meeting all five goals": "meets_all_goals", "accepted": "accepted"}  # fmt: skip
+        for label, col in verdicts.items():
+            want[label] = (
+                int(front[col].sum()),
+                [int(a[col].sum()) for a in archives],
+                "global Pareto front",
+            )
+        for label, (whole, runs, kind) in want.items():
+            assert fig.loc[label, "global"] == str(whole), (name, label)
+            assert fig.loc[label, "per run"] == _spread(runs), (name, label)
+            assert fig.loc[label, "counted in"].startswith(kind), (name, label)
+        hv = lambda df: hv_beyond_paper(df[["f1", "f2", "f3", "f4", "f5"]].to_numpy(), res.f_paper, ideal)  # noqa: E731
+        assert float(fig.loc["hypervolume beyond paper-x [-]", "global"]) == pytest.approx(
+            hv(front), abs=5e-5
+        )
+        assert fig.loc["hypervolume beyond paper-x [-]", "per run"] == " ".join(
+            [f"{np.median([hv(a) for a in archives]):.4f}", f"[{min(map(hv, archives)):.4f},",
+             f"{max(map(hv, archives)):.4f}]"]
+        )  # fmt: skip
+
+
+def test_beating_paper_x_everywhere_is_counted_in_the_everywhere_front_not_the_global_one():
+    """A global front without a design beating paper-x everywhere, an everywhere front with three:
+    the opening table says 3 (everywhere front) and 0 among the global front's designs; a run
+    whose files are empty counts 0 in the spread."""
+    from study.documents.report_data import StudyResults
+    from study.documents.sections.summary import study_figures
+
+    def rows(n, every, run=("nsga2", 1)):
+        f = np.arange(5 * n, dtype=float).reshape(n, 5) - 50.0
+        df = pd.DataFrame(f, columns=["f1", "f2", "f3", "f4", "f5"])
+        return df.assign(dominates_paper=True, meets_all_goals=False, accepted=every,
+                         beats_paper_everywhere=every, algorithm=run[0], seed=run[1])  # fmt: skip
+
+    archives = pd.concat([rows(4, False), rows(2, False, ("nsga2", 2))], ignore_index=True)
+    st = StudyResults(
+        name="engineering", front=rows(5, False), summary={},
+        runs=pd.DataFrame({"algorithm": ["nsga2", "nsga2", "nsga3"], "seed": [1, 2, 1]}),
+        history=pd.DataFrame(), archives=archives,
+        everywhere=pd.concat([rows(3, True), rows(1, True, ("nsga2", 2))], ignore_index=True),
+        everywhere_front=rows(3, True),
+    )  # fmt: skip
+    fig = study_figures(st, np.zeros(5), np.full(5, -100.0)).set_index("figure")
+    assert fig.loc["beating paper-x everywhere", "global"] == "3"
+    assert fig.loc["beating paper-x everywhere", "per run"] == "1 [0, 3]"  # runs: 3, 1, none
+    assert fig.loc["beating paper-x everywhere, among the global front's designs", "global"] == "0"
+    assert fig.loc["designs", "per run"] == "2 [0, 4]"
+    assert fig.loc["beating paper-x everywhere", "counted in"] == (
+        "everywhere front; per run: its everywhere/ file"
+    )
+
+
+@pytest.mark.slow
+def test_the_pareto_summary_line_names_the_set_of_each_count(tiny_results, monkeypatch, capsys):
+    """`python -m study pareto`'s summary: the global front's counts and the everywhere front's
+    designs, each with its set, read from the result files (the campaign itself stubbed out)."""
+    import argparse
+
+    from conftest import TINY
+
+    from study.app.cli import pareto
+
+    monkeypatch.setattr("study.experiments.campaign.run_campaign", lambda *a, **k: [])
+    args = argparse.Namespace(config=str(TINY), data=str(tiny_results), scheduler=None, workers=1,
+                              no_progress=True)  # fmt: skip
+    assert pareto.run(args) == 0
+    out = capsys.readouterr().out
+    for folder, name in ((tiny_results, "paper"), (tiny_results / "engineering", "engineering")):
+        front, every = pd.read_parquet(folder / "front"), pd.read_parquet(folder / "everywhere_front")
+        assert (
+            f"{name} study: global Pareto front (non-dominated union of 4 runs' archives):"
+            f" {len(front)} designs, {int(front['dominates_paper'].sum())} dominate paper-x,"
+            f" {int(front['meets_all_goals'].sum())} meet all five goals; everywhere front"
+            f" (non-dominated union of the runs' designs beating paper-x everywhere): {len(every)} designs"
+        ) in out

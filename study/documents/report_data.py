@@ -5,7 +5,7 @@ recommendation and the baseline, checked against the configuration they were mad
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
@@ -15,6 +15,7 @@ import pandas as pd
 from study.errors import InputError
 from study.inputs.config import Config, run_hash
 from study.inputs.designs import design_deg_from_row
+from study.model.records import F_COLS
 from study.model.units import to_core
 from study.results.layout import Layout, StudyFolder
 from study.results.store import read_meta, read_table
@@ -23,13 +24,25 @@ from study.search.problem import paper_objectives
 
 @dataclass(frozen=True)
 class StudyResults:
-    """One study's stored results: its global Pareto front and its runs."""
+    """One study's stored results: its global Pareto front, its runs and their stored designs."""
 
     name: str
     front: pd.DataFrame  #: the global Pareto front (non-dominated union of the runs' archives)
     summary: dict  #: the front file's metadata: counts, runs, the set it counts
     runs: pd.DataFrame  #: one row per run: the metadata of its front file
     history: pd.DataFrame
+    #: every run's archive (``archive/``), f1..f5 and the verdicts only, with algorithm and seed
+    archives: pd.DataFrame = field(default_factory=pd.DataFrame)
+    #: every run's designs beating paper-x everywhere (``everywhere/``), the same columns
+    everywhere: pd.DataFrame = field(default_factory=pd.DataFrame)
+    #: the non-dominated union of ``everywhere`` (``everywhere_front/``)
+    everywhere_front: pd.DataFrame = field(default_factory=pd.DataFrame)
+
+    @property
+    def run_keys(self) -> list[tuple[str, int]]:
+        """The study's runs as (algorithm, seed), in that order."""
+        keys = {(str(a), int(s)) for a, s in zip(self.runs["algorithm"], self.runs["seed"])}
+        return sorted(keys)
 
 
 @dataclass(frozen=True)
@@ -57,8 +70,13 @@ class Results:
         return paper_objectives(self.samples, self.cfg.mechanism, self.cfg.goals)
 
 
+#: the columns of the runs' stored designs the report counts in (besides algorithm and seed)
+RUN_COLUMNS = [*F_COLS, "dominates_paper", "meets_all_goals", "accepted", "beats_paper_everywhere"]
+
+
 def load_study(folder: StudyFolder, name: str) -> StudyResults:
-    """A study's global front, run metadata and history; a damaged file is named."""
+    """A study's global front, run metadata and history, every run's archive and designs beating
+    paper-x everywhere (``RUN_COLUMNS``) and their everywhere front; a damaged file is named."""
     runs = pd.DataFrame([read_meta(p) for p in folder.run_files("pareto")])
     return StudyResults(
         name=name,
@@ -66,6 +84,9 @@ def load_study(folder: StudyFolder, name: str) -> StudyResults:
         summary=read_meta(folder.front),
         runs=runs,
         history=folder.load_runs("history"),
+        archives=folder.load_runs("archive", RUN_COLUMNS),
+        everywhere=folder.load_runs("everywhere", RUN_COLUMNS),
+        everywhere_front=folder.load_everywhere_front(),
     )
 
 

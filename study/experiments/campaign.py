@@ -287,7 +287,9 @@ def finalise(cfg: Config, folder: StudyFolder, chash: str, workers: int | None =
     summary = {
         "study": cfg.study, "config_hash": chash, "inputs": _inputs_of_summary(cfg, folder),
         "set": "global Pareto front: the non-dominated union of every run's archive",
-        "runs": sorted({f"{a}/{s}" for a, s in zip(archives["algorithm"], archives["seed"])}),
+        # every stored run, an empty archive's too (from its partition folders)
+        "runs": sorted({f"{p.parent.parent.name.split('=', 1)[1]}/{p.parent.name.split('=', 1)[1]}"
+                        for p in folder.run_files("archive")}),  # fmt: skip
         "archive_rows": int(len(archives)),
         "front_designs": int(len(front)),
         "dominating_paper": int(front["dominates_paper"].sum()),
@@ -369,9 +371,9 @@ COUNTS = ("runs", "archive_rows", "front_designs", "dominating_paper", "meeting_
 def write_recommended(studies: list[Config], layout: Layout) -> dict:
     """The recommended design as made, chosen from the global fronts of all studies
     (``study.experiments.manufacture.made_recommendation``: the rule of
-    ``study.results.decide.recommend_over_studies``, which ``study choose`` with no options calls
-    too, then the first candidate that stays accepted and robust when rounded to the sheet's
-    steps), written to ``root/recommended.parquet`` with every study's counts and the reason in
+    ``study.results.decide.recommend_over_studies``, which ``python -m study choose`` with no
+    options calls too, then the first candidate that stays accepted and robust when rounded to
+    the sheet's steps), written to ``root/recommended.parquet`` with every study's counts and the reason in
     its metadata."""
     from study.experiments.manufacture import made_recommendation
 

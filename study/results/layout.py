@@ -91,10 +91,17 @@ class StudyFolder:
         """The global Pareto front as a frame; a missing or damaged file is named."""
         return read_table(self.root / "front")
 
-    def load_runs(self, kind: str) -> pd.DataFrame:
+    def load_everywhere_front(self) -> pd.DataFrame:
+        """The non-dominated union of the runs' designs beating paper-x everywhere, as a frame; a
+        missing or damaged file is named."""
+        return read_table(self.everywhere_front)
+
+    def load_runs(self, kind: str, columns: list[str] | None = None) -> pd.DataFrame:
         """Every run's file of dataset ``kind`` as one frame, with ``algorithm`` (str) and
-        ``seed`` (int) from the partition folders; a damaged file is named."""
-        df = read_table(self.dataset(kind))
+        ``seed`` (int) from the partition folders (``columns``: only those besides); a damaged
+        file is named."""
+        wanted = None if columns is None else [*dict.fromkeys([*columns, "algorithm", "seed"])]
+        df = read_table(self.dataset(kind), wanted)
         df["algorithm"] = df["algorithm"].astype(str)
         df["seed"] = df["seed"].astype(int)
         return df

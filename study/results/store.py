@@ -140,15 +140,16 @@ def read_meta(path: Path) -> dict:
         raise UnreadableResult(f"result file {str(path)!r} cannot be read ({_short(exc)})") from None
 
 
-def read_table(path: Path) -> pd.DataFrame:
-    """A Parquet file or folder of files as one DataFrame; UnreadableResult naming the first file
-    that cannot be read, never a pyarrow traceback."""
+def read_table(path: Path, columns: list[str] | None = None) -> pd.DataFrame:
+    """A Parquet file or folder of files as one DataFrame (``columns``: only those, a folder's
+    partition columns among them); UnreadableResult naming the first file that cannot be read,
+    never a pyarrow traceback."""
     path = Path(path)
     files = sorted(path.rglob("*.parquet")) if path.is_dir() else [path]
     for f in files:
         read_meta(f)
     try:
-        return pd.read_parquet(path)
+        return pd.read_parquet(path, columns=columns)
     except FileNotFoundError:
         raise InputError(f"result {str(path)!r} does not exist: run `make pareto` first") from None
     except Exception as exc:

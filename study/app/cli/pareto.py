@@ -44,7 +44,8 @@ def run(args) -> int:
         print(
             f"{study} study: global Pareto front (non-dominated union of {len(m['runs'])} runs' archives):"
             f" {m['front_designs']} designs, {m['dominating_paper']} dominate paper-x,"
-            f" {m['meeting_all_goals']} meet all five goals"
+            f" {m['meeting_all_goals']} meet all five goals; everywhere front (non-dominated union of"
+            f" the runs' designs beating paper-x everywhere): {m['everywhere_designs']} designs"
         )
     print(f"recommended: {rec['recommended']}")
     if cfg.runs_spacing_study:
