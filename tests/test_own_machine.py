@@ -228,10 +228,19 @@ def test_the_reports_figures_draw_without_warnings(tmp_path):
         fig.savefig(tmp_path / f"{name}.png")
         assert fig.get_layout_engine() is not None
         plt.close(fig)
+    # the fronts' pair plot: seaborn lays its grid out with tight_layout, twice
+    rng = np.random.default_rng(0)
+    front = pd.DataFrame(rng.normal(size=(40, 5)), columns=["f1", "f2", "f3", "f4", "f5"])
+    front["algorithm"] = ["nsga2", "nsga3"] * 20
+    marks = front.iloc[:1].assign(label="paper-x")
+    fig = plots.pair_plot(front, marks)
+    fig.savefig(tmp_path / "pairs.png")
+    plt.close(fig)
 
 
 def test_no_figure_is_laid_out_twice():
-    """No plotting code calls tight_layout: the style lays every figure out (constrained)."""
+    """No plotting code calls tight_layout: the style lays every figure out (constrained), but
+    seaborn's pair plot, made without it (seaborn calls tight_layout itself)."""
     folder = Path(__file__).resolve().parents[1] / "study"
     calls = [p for p in folder.rglob("*.py") if "tight_layout(" in p.read_text()]
     assert calls == []

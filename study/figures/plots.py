@@ -328,16 +328,20 @@ def pair_plot(front: pd.DataFrame, marks: pd.DataFrame | None = None, goals: Goa
 
     cols = F_COLUMNS
     labels = obj_labels(goals)
-    g = sns.pairplot(
-        front,
-        vars=cols,
-        hue="algorithm",
-        hue_order=sorted(front["algorithm"].unique()),
-        corner=True,
-        plot_kws={"s": 8, "alpha": 0.5},
-        diag_kind="hist",
-        height=1.8,
-    )
+    # seaborn lays its grid out itself (tight_layout, twice): its figure is made without the
+    # style's constrained layout, which tight_layout would replace with a warning ("The figure
+    # layout has changed to tight")
+    with plt.rc_context({"figure.constrained_layout.use": False}):
+        g = sns.pairplot(
+            front,
+            vars=cols,
+            hue="algorithm",
+            hue_order=sorted(front["algorithm"].unique()),
+            corner=True,
+            plot_kws={"s": 8, "alpha": 0.5},
+            diag_kind="hist",
+            height=1.8,
+        )
     handles = list(g._legend_data.values())
     names = list(g._legend_data.keys())
     if g._legend is not None:
