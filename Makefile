@@ -122,7 +122,9 @@ $(QUESTIONS): $(STAMP) $(CORE) $(INPUTS) $(CONFIGS)
 questions: $(QUESTIONS) ## search on purpose for accepted designs meeting all goals (issue 11 item 6; minutes)
 
 # The multi-spacing study (issue 20): one mechanism, one setting of [spacing] adjustable per spacing
-# of [spacing] spacings_mm, accepted at every spacing; DE from random starts, 3 seeds (about 40 s).
+# of [spacing] spacings_mm, accepted at every spacing; DE from random starts, 3 seeds (about 30 s),
+# then the reach of each of [spacing] adjustment_sets (221 s; docs/decisions.md, "Which adjustment
+# buys the range").
 # Not part of `all` (it would make `all` longer still; `[campaign] studies` may list "spacing",
 # then `make pareto` runs it too): the report says when it has not been run.
 SPACING := $(OUT)/spacing/front/front.parquet
@@ -146,8 +148,8 @@ $(SHEET): $(PARETO) $(CORE) $(INPUTS) $(CONFIGS)
 
 sheet: $(SHEET) ## the recommended design's workshop sheet: REPORTS/sheet (DXF, SVG, dimensions, tolerances)
 
-# the speed of this machine's kernels; `study bench` has no --config (it measures at the data
-# folder's study.toml), so CONFIG does not change what it measures
+# the speed of this machine's kernels; `python -m study bench` has no --config (it measures at
+# the data folder's study.toml), so CONFIG does not change what it measures
 BENCH := $(OUT)/bench/bench.md
 $(BENCH): $(STAMP) $(CORE) data/study.toml
 	$(PY) -m study bench --out $(OUT)/bench

@@ -46,6 +46,7 @@ validation:
 nav:
   - Home: index.md
   - User guide:
+      - Design your own machine: own-machine.md
       - Model and nomenclature: model.md
       - Configuration: configuration.md
       - Results and their columns: results.md
@@ -54,6 +55,7 @@ nav:
       - Explorer: explorer.md
       - Workshop sheet: sheet.md
       - Performance: performance.md
+      - Glossary: glossary.md
   - Developer guide:
       - Architecture: architecture.md
       - Decisions: decisions.md
@@ -63,6 +65,7 @@ nav:
       - study.errors: api/study.errors.md
       - study.model:
           - study.model: api/study.model.md
+          - study.model.columns: api/study.model.columns.md
           - study.model.compiled: api/study.model.compiled.md
           - study.model.dynamics: api/study.model.dynamics.md
           - study.model.hole: api/study.model.hole.md

@@ -152,6 +152,36 @@ def test_every_picture_and_link_of_the_pages_is_a_file_of_the_repository():
     assert generated == [], "links to generated (git-ignored) files: not on a fresh clone"
 
 
+def nav_pages(text: str) -> set[str]:
+    """The pages named in the nav of mkdocs.yml (``- Title: page.md`` entries)."""
+    import yaml
+
+    def walk(node):
+        if isinstance(node, str):
+            yield node
+        elif isinstance(node, list):
+            for item in node:
+                yield from walk(item)
+        elif isinstance(node, dict):
+            for value in node.values():
+                yield from walk(value)
+
+    config = yaml.load(text, Loader=yaml.BaseLoader)  # mkdocs.yml's tags need no constructor here
+    return set(walk(config["nav"]))
+
+
+def test_every_page_of_the_docs_is_in_the_nav():
+    """Every Markdown page under docs/ is reached from the site's nav (mkdocs.yml), and the nav
+    names no page that does not exist; a page left out is found."""
+    text = (ROOT / "mkdocs.yml").read_text()
+    pages = {p.relative_to(DOCS).as_posix() for p in DOCS.rglob("*.md")}
+    nav = nav_pages(text)
+    assert sorted(pages - nav) == [], "pages of docs/ not in the nav of mkdocs.yml"
+    assert sorted(nav - pages) == [], "the nav of mkdocs.yml names pages that do not exist"
+    cut = "\n".join(line for line in text.splitlines() if "glossary.md" not in line)
+    assert "glossary.md" in pages - nav_pages(cut)
+
+
 def test_every_section_and_key_of_the_configuration_is_documented():
     """docs/configuration.md has a section for each table of data/study.toml (its heading names
     it) and names each key in it, sub-tables such as [compare.engineering] too."""
@@ -229,7 +259,7 @@ REWRITES: dict[str, tuple[bool, dict[str, str | list[str] | None]]] = {
     "evaluate": (False, {}),
     "sheet": (True, {"--out": "{tmp}/sheet", "--tolerance-samples": "100", "--overwrite": None}),
     "reproduce": (False, {"--out": "{tmp}/reproduction.md"}),
-    "choose": (True, {}),
+    "choose": (True, {"--data": "{data}"}),
     "report": (True, {"--config": str(TINY), "--data": "{data}", "--out": "{tmp}/out"}),
     "pareto": (
         True,
