@@ -752,7 +752,8 @@ def evaluate(
         Stage windows for the swing-angle and acceptance metrics; None skips those metrics
         (unless ``acceptance`` is given: then the default ``Stages()``).
     acceptance : Acceptance or None
-        With limits, G gets the six acceptance constraints (``ACCEPTANCE``) after g1..g4 (g5);
+        With limits, G gets the seven acceptance constraints (``ACCEPTANCE``, the drive's last)
+        after g1..g4 (g5);
         the hole width is taken over its ``hole_depths``.
     hole_depths : (float, float) or None
         Planting depths of the hole width [mm]; None: those of ``acceptance`` (or the paper's,

@@ -1,12 +1,14 @@
 """Sets of designs across runs: the global Pareto front of a study (issue 11 item 3).
 
 Each run keeps an archive of every non-dominated feasible design it saw. The study's **global
-Pareto front** is the non-dominated set of the union of all its runs' archives, in f1..f5: the one
-set every headline count is taken from. A design found by several runs (equal f1..f5) appears
-once, with the runs that found it.
+Pareto front** is the non-dominated set of the union of all its runs' archives, in f1..f5: the
+headline counts are taken from it but one, the designs beating paper-x everywhere, counted in the
+**everywhere front**, the same union of the runs' ``everywhere/`` files (a run's five-objective
+archive can push them out). A design found by several runs (equal f1..f5) appears once, with the
+runs that found it.
 
 Pure pandas/numpy on frames already read: no I/O here. The test of "no worse than paper-x"
-on the kernel's metrics, which the search uses, is ``study.search.hybrid.pareto``.
+on the kernel's metrics, which the search uses, is ``study.search.pareto``.
 """
 
 from __future__ import annotations
