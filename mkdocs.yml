@@ -74,7 +74,6 @@ nav:
           - study.model.kernel_spacing: api/study.model.kernel_spacing.md
           - study.model.kinematics: api/study.model.kinematics.md
           - study.model.metrics: api/study.model.metrics.md
-          - study.model.columns: api/study.model.columns.md
           - study.model.records: api/study.model.records.md
           - study.model.refine: api/study.model.refine.md
           - study.model.units: api/study.model.units.md
