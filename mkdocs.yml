@@ -63,6 +63,7 @@ nav:
       - study.errors: api/study.errors.md
       - study.model:
           - study.model: api/study.model.md
+          - study.model.columns: api/study.model.columns.md
           - study.model.compiled: api/study.model.compiled.md
           - study.model.dynamics: api/study.model.dynamics.md
           - study.model.hole: api/study.model.hole.md
@@ -78,7 +79,10 @@ nav:
           - study.inputs: api/study.inputs.md
           - study.inputs.config: api/study.inputs.config.md
           - study.inputs.designs: api/study.inputs.designs.md
+          - study.inputs.loading: api/study.inputs.loading.md
+          - study.inputs.schema: api/study.inputs.schema.md
           - study.inputs.sheet_settings: api/study.inputs.sheet_settings.md
+          - study.inputs.validation: api/study.inputs.validation.md
       - study.figures:
           - study.figures: api/study.figures.md
           - study.figures.compare_plots: api/study.figures.compare_plots.md
@@ -97,6 +101,7 @@ nav:
           - study.results: api/study.results.md
           - study.results.decide: api/study.results.decide.md
           - study.results.fronts: api/study.results.fronts.md
+          - study.results.identity: api/study.results.identity.md
           - study.results.layout: api/study.results.layout.md
           - study.results.rows: api/study.results.rows.md
           - study.results.store: api/study.results.store.md

@@ -21,12 +21,12 @@ from study.inputs.config import (
     check_seeds,
     load_config,
     packaged_path,
-    run_hash,
 )
 from study.inputs.designs import data_dir
 from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism
 from study.model.metrics import DEG, Acceptance, Goals, Stages
+from study.results.identity import run_hash
 
 TINY = Path(__file__).with_name("tiny_study.toml")
 OTHER_MACHINE = """
@@ -302,3 +302,19 @@ def test_the_growers_range_follows_a_files_spacing(tmp_path):
     with pytest.raises(InputError, match="must hold the configured spacing 250"):
         load_config(tiny_with("[mechanism]\nplant_spacing_mm = 250.0\n[spacing]\nrange_mm = [280.0, 320.0]\n",
                               tmp_path))  # fmt: skip
+
+
+def test_the_run_hash_of_the_shipped_file_does_not_move(monkeypatch):
+    """The configuration's part of the run hash for data/study.toml, pinned (issue 29: the schema's
+    refactoring must not invalidate stored results); the code's digest is held fixed so that a
+    change of the model's code, which must change the hash, does not fail this test."""
+    import study.results.identity as identity
+
+    monkeypatch.setattr(identity, "_code_digest", lambda parts=identity.RUN_CODE: "code")
+    cfg = load_config(Path(__file__).parents[1] / "data" / "study.toml")
+    studies = ("paper", "engineering")
+    got = {s: {a: run_hash(cfg.for_study(s), a) for a in ("nsga2", "nsga3")} for s in studies}
+    assert got == {
+        "paper": {"nsga2": "5be4f4fb1bab2737", "nsga3": "3f4b6999be8fce36"},
+        "engineering": {"nsga2": "670c6699136d255f", "nsga3": "83c73881f261723b"},
+    }

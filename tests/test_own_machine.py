@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from study.errors import InputError
-from study.inputs.config import build_config, load_config, model_identity, packaged_path, run_hash
+from study.inputs.config import build_config, load_config, packaged_path
 from study.inputs.designs import bounds_deg
 from study.model.units import DESIGN_COLUMNS, to_core
+from study.results.identity import model_identity, run_hash
 from study.search.problem import make_problem
 
 TINY = Path(__file__).with_name("tiny_study.toml")

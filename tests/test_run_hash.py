@@ -5,15 +5,16 @@ from pathlib import Path
 
 import pytest
 
-import study.inputs.config as config
-from study.inputs.config import load_config, run_hash
+import study.results.identity as identity
+from study.inputs.config import load_config
+from study.results.identity import run_hash
 
-PACKAGE = Path(config.__file__).resolve().parents[1]
+PACKAGE = Path(identity.__file__).resolve().parents[1]
 
 
 def covered() -> set[str]:
     files = set()
-    for part in config.RUN_CODE:
+    for part in identity.RUN_CODE:
         path = PACKAGE / part
         files |= {
             p.relative_to(PACKAGE).as_posix() for p in (path.rglob("*.py") if path.is_dir() else [path])

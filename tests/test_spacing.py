@@ -7,13 +7,14 @@ import spacing_reference as ref
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from study.inputs.config import load_config, run_hash
+from study.inputs.config import load_config
 from study.inputs.designs import named_design_deg
 from study.model.kernel import KERNEL_METRICS, evaluate_fg
 from study.model.kernel_spacing import SPACING_METRICS, SPACING_SEARCH_MM, spacing_metrics
 from study.model.metrics import evaluate
 from study.model.records import columns
 from study.model.units import to_core
+from study.results.identity import run_hash
 from study.search.problem import MechanismProblem
 
 CFG = load_config()
@@ -436,7 +437,8 @@ def test_the_spacing_study_hash_follows_what_the_study_uses(cfg):
     from dataclasses import asdict
 
     from study.experiments.spacing import SpacingSettings
-    from study.inputs.config import build_config, spacing_study_hash
+    from study.inputs.config import build_config
+    from study.results.identity import spacing_study_hash
 
     raw, s = cfg.as_dict(), asdict(SpacingSettings())
     h = spacing_study_hash(cfg, s)

@@ -13,9 +13,10 @@ import numpy as np
 import pandas as pd
 
 from study.errors import InputError
-from study.inputs.config import Config, run_hash
+from study.inputs.config import Config
 from study.inputs.designs import design_deg_from_row
 from study.model.units import to_core
+from study.results.identity import run_hash
 from study.results.layout import Layout, StudyFolder
 from study.results.store import read_meta, read_table
 from study.search.problem import paper_objectives

@@ -22,9 +22,10 @@ import pandas as pd
 from study.errors import InputError
 from study.experiments.spacing import ensure_spacing_study
 from study.experiments.tasks import Task, run_tasks
-from study.inputs.config import Config, baseline_hash, config_hash, run_hash
+from study.inputs.config import Config
 from study.model.records import F_COLS
 from study.model.units import DESIGN_COLUMNS
+from study.results.identity import baseline_hash, config_hash, run_hash
 from study.results.layout import Layout, StudyFolder
 from study.results.rows import design_frame
 from study.results.store import UnreadableResult, read_meta, read_table, results_lock, versions, write_parquet
@@ -36,7 +37,7 @@ def done_runs(folder: StudyFolder, cfg: Config) -> set[tuple[str, int]]:
     """Runs already finished with this configuration; stop on results of another one.
 
     A run is done when its front file (written last) is readable and carries the run hash of
-    ``cfg`` for its algorithm (``study.inputs.config.run_hash``: the seeds are not part of it, so
+    ``cfg`` for its algorithm (``study.results.identity.run_hash``: the seeds are not part of it, so
     adding a seed keeps the finished runs). A front file that cannot be read (truncated, not
     Parquet) is named and its run is run again. A front of another configuration or model code
     stops the campaign: results are never mixed.

@@ -687,7 +687,7 @@ def run_identity(cfg, settings: CompareSettings, study: str, algorithm: str) -> 
     """What makes a stored run of (study, algorithm) the one these settings would run: the
     configuration's hash, the run's budget and the settings it reads. A stored run with another
     identity is run again."""
-    from study.inputs.config import config_hash
+    from study.results.identity import config_hash
 
     return {
         "config_hash": config_hash(cfg),
@@ -779,7 +779,7 @@ def run_compare(
     import os
 
     from study.experiments.tasks import Task, run_tasks
-    from study.inputs.config import config_hash
+    from study.results.identity import config_hash
     from study.results.store import results_lock, versions, write_parquet
     from study.search.problem import paper_objectives
 

@@ -25,10 +25,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from study.inputs.config import Config, spacing_study_hash
+from study.inputs.config import Config
 from study.model.metrics import constraint_names
 from study.model.records import F_COLS
 from study.model.units import DESIGN_COLUMNS, from_core, to_core
+from study.results.identity import spacing_study_hash
 from study.results.layout import Layout
 from study.results.rows import design_frame
 from study.results.store import UnreadableResult, read_meta, versions, write_parquet
@@ -238,7 +239,8 @@ def write_spacing_study(cfg: Config, root, s: SpacingSettings = SpacingSettings(
 
 def spacing_study_done(cfg: Config, root, s: SpacingSettings = SpacingSettings()) -> bool:
     """True when the stored multi-spacing study was made with this model, ``[spacing]``,
-    ``[hybrid]`` and budgets (``config.spacing_study_hash``), and is whole (its front written)."""
+    ``[hybrid]`` and budgets (``study.results.identity.spacing_study_hash``), and is whole (its
+    front written)."""
     path = Layout(root).study("spacing").front
     try:
         return path.exists() and read_meta(path).get("study_hash") == spacing_study_hash(cfg, asdict(s))

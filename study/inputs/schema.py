@@ -1,0 +1,256 @@
+"""The schema of the study configuration: the sections a file may have, the keys of each, their
+units and defaults (``data/study.toml`` states every default; :mod:`study.inputs.loading` reads a
+file, :mod:`study.inputs.validation` checks it against this).
+
+The model sections (``[mechanism]``, ``[goals]``, ``[stages]``, ``[acceptance]``, ``[dynamics]``)
+set the fields of the model objects: :data:`MODEL_KEYS` maps each file key to its field and unit,
+and their defaults are the default model objects' fields read in the file's units
+(:data:`MODEL_DEFAULTS`), so that the paper's values are defined once, in ``study.model``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from study.inputs.sheet_settings import SheetSettings
+from study.model.dynamics import MassModel
+from study.model.kinematics import Mechanism
+from study.model.metrics import DEG, Acceptance, Goals, Stages
+from study.model.units import DESIGN_COLUMNS
+
+__all__ = [
+    "UNITS",
+    "MODEL_KEYS",
+    "DRIVE_LIMIT_KEY",
+    "DRIVE_LIMIT_DEFAULT",
+    "DRIVE_TIE",
+    "SPACING_KEY",
+    "SPEED_KEY",
+    "SPACING_DEFAULTS",
+    "OPTIONAL_KEYS",
+    "HEIGHT_LIMIT_KEY",
+    "HEIGHT_FACTOR_KEY",
+    "HEIGHT_FACTOR_DEFAULT",
+    "BOUNDS_SECTION",
+    "ROBUSTNESS_DEFAULTS",
+    "MODEL_DEFAULTS",
+    "STUDIES",
+    "SPACING_STUDY",
+    "CAMPAIGN_STUDIES",
+    "DEFAULT_STUDIES",
+    "ALGORITHMS",
+    "VARIANTS",
+    "COMPARE_DEFAULTS",
+    "COMPARE_LIBRARY",
+    "COMPARE_PEERS",
+    "COMPARE_ABLATIONS",
+    "COMPARE_ENGINEERING_ONLY",
+    "COMPARE_AT_TPE_BUDGET",
+    "COMPARE_ALGORITHMS",
+    "COMPARE_KEYS",
+    "COMPARE_STUDY_KEYS",
+    "KEYS",
+    "SECTIONS",
+]
+
+
+def _deg(angle: float) -> float:
+    """An angle of the core [rad] as the file writes it [deg], rounded to 1e-9 deg so that the
+    default 30 deg reads 30.0 and not 29.999999999999996."""
+    return round(angle / DEG, 9)
+
+
+#: unit of a file's value -> (to the model object's unit, back to the file's)
+UNITS: dict[str, tuple[Any, Any]] = {
+    "mm": (float, float),
+    "-": (float, float),
+    "sign": (int, int),
+    "name": (str, str),
+    "m/s": (lambda v: 1000.0 * float(v), lambda v: v / 1000.0),  # core: mm/s
+    "r/min": (lambda v: 2.0 * math.pi * (float(v) / 60.0), lambda w: w / (2.0 * math.pi) * 60.0),  # rad/s
+    "deg": (lambda v: float(v) * DEG, _deg),
+    "mm pair": (lambda v: (float(v[0]), float(v[1])), list),
+    "deg pair": (lambda v: (float(v[0]) * DEG, float(v[1]) * DEG), lambda t: [_deg(t[0]), _deg(t[1])]),
+    "anchor": (lambda v: None if v == "lowest" else float(v) * DEG,
+               lambda a: "lowest" if a is None else _deg(a)),
+}  # fmt: skip
+
+#: the model sections: file key -> (field of the model object it sets, unit of the file's value)
+MODEL_KEYS: dict[str, tuple[type, dict[str, tuple[str, str]]]] = {
+    "mechanism": (Mechanism, {
+        "forward_speed_m_s": ("v", "m/s"), "crank_speed_r_min": ("omega", "r/min"),
+        "duckbill_length_mm": ("l10", "mm"), "sigma_E": ("sigma_E", "sign"), "sigma_H": ("sigma_H", "sign"),
+    }),
+    "goals": (Goals, {
+        "height_mm": ("height", "mm"), "lower_band_mm": ("lower_band", "mm"),
+        "lower_width_mm": ("lower_width", "mm"), "upper_band_mm": ("upper_band", "mm"),
+        "upper_width_mm": ("upper_width", "mm"), "theta10_min_deg": ("theta10_min", "deg"),
+        "theta10_max_deg": ("theta10_max", "deg"), "bands": ("bands", "name"),
+    }),
+    "acceptance": (Acceptance, {
+        "swing_abs_max_deg": ("swing_abs_max", "deg"), "swing_range_max_deg": ("swing_range_max", "deg"),
+        "hole_width_max_mm": ("hole_width_max", "mm"), "hole_depths_mm": ("hole_depths", "mm pair"),
+        "vx_max_share_of_forward_speed": ("vx_max_share", "-"),
+        "min_transmission_deg": ("min_transmission", "deg"), "height_max_mm": ("height_max", "mm"),
+    }),
+    "stages": (Stages, {
+        "anchor": ("anchor", "anchor"), "planting_deg": ("planting", "deg pair"),
+        "receiving_point_deg": ("receiving_point", "deg"), "receiving_deg": ("receiving", "deg pair"),
+    }),
+    "dynamics": (MassModel, {
+        "link_mass_kg_per_m": ("link_mass_kg_per_m", "-"),
+        "planting_unit_mass_kg": ("planting_unit_mass_kg", "-"),
+        "planting_unit_offset_mm": ("planting_unit_offset_mm", "mm"),
+        "planting_unit_inertia_kg_m2": ("planting_unit_inertia_kg_m2", "-"),
+        "gravity_m_s2": ("gravity_m_s2", "-"),
+        "soil_force_N": ("soil_force_N", "-"),
+        "soil_depth_mm": ("soil_depth_mm", "mm"),
+    }),
+}  # fmt: skip
+#: the acceptance limit of the peak drive torque (issue 19): a number [N m], or "paper-x" for
+#: paper-x's own peak at the configured operating point and mass model (the machine the paper
+#: built drives paper-x); resolved when the configuration is built
+DRIVE_LIMIT_KEY, DRIVE_LIMIT_DEFAULT = "drive_torque_peak_max_N_m", "paper-x"
+#: the tie of the drive's loads against paper-x's, relative: "paper-x" as the drive's limit is
+#: paper-x's own peak plus this share (paper-x as printed, rounded, peaks 13.37 N m against its
+#: exact 13.35), and "no worse than paper-x" in the loads (``search.pareto.EVERYWHERE``) uses it
+#: too (issue 19 item 4, issue 27 item 4) [-]
+DRIVE_TIE = 0.01
+#: the operating point by its plant spacing (issue 20): ``[mechanism] plant_spacing_mm`` [mm]
+#: instead of ``forward_speed_m_s`` (one of the two), with the crank speed the planting rate (one
+#: plant per turn); normalised to the forward speed v = s n / 60,000 [m/s] before anything
+#: is built or hashed, so two files stating the same point are the same configuration
+SPACING_KEY, SPEED_KEY = "plant_spacing_mm", "forward_speed_m_s"
+#: ``[spacing]``: the workshop's adjustments that re-tune a design for other spacings (issue 20)
+SPACING_DEFAULTS: dict[str, Any] = {
+    "adjustable": ["gamma_deg", "theta1_deg"],
+    "gamma_step_deg": 0.0,
+    "spacings_mm": [200.0, 250.0, 300.0],
+    # where the path stays on the frame at every other setting (issue 27): the receiving point
+    # c (P there, frame coordinates), the duckbill's angle there, the lowest point's height
+    "receiving_shift_max_mm": 5.0,
+    "receiving_turn_max_deg": 3.0,
+    "lowest_shift_max_mm": 20.0,
+    # which adjustment buys a range of spacings (issue 27 item 2): the candidate adjustments a
+    # workshop can build, and the step every interval of spacings is checked at
+    "adjustment_sets": [
+        ["gamma_deg"],
+        ["gamma_deg", "theta1_deg"],
+        ["gamma_deg", "theta1_deg", "l1_mm"],
+        ["gamma_deg", "l3_mm"],
+    ],  # fmt: skip
+    "check_step_mm": 10.0,
+    # a grower's range of spacings the recommendation must serve (issue 27 item 3) [mm]
+    "range_mm": [300.0, 300.0],
+}
+#: keys of the model sections a file may leave out without a default (absent: not used)
+OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
+#: the height limit of ``[acceptance]``: a factor of the height goal (``[goals] height_mm``), so
+#: that it follows the goal, or stated in mm; the absolute limit wins where a table has both (a
+#: file may state only one of the two). 1.5 x 300 mm = 450 mm, ``Acceptance().height_max`` [-]
+HEIGHT_LIMIT_KEY, HEIGHT_FACTOR_KEY, HEIGHT_FACTOR_DEFAULT = "height_max_mm", "height_max_factor", 1.5
+#: ``[bounds]``: a design variable's search interval [lower, upper] in the file's units (mm, deg),
+#: keyed by its column (``l1_mm`` .. ``gamma_deg``); a variable left out keeps the default bounds,
+#: :func:`study.inputs.designs.bounds_deg` (the paper's, section 3.4)
+BOUNDS_SECTION = "bounds"
+
+#: the tolerance Monte Carlo of the recommendation (issue 11; ``study.experiments.sensitivity``
+#: and ``study.results.decide``): the one place of its defaults, as the file writes them
+ROBUSTNESS_DEFAULTS: dict[str, Any] = {
+    "length_tolerance_mm": 0.1,
+    "angle_tolerance_deg": 0.1,
+    "samples": 64,
+    "seed": 0,
+    "max_designs": 2000,
+    "min_share": 0.95,
+}
+
+
+def _file_defaults(section: str) -> dict[str, Any]:
+    """A model section's defaults as the file writes them: the default model object's fields
+    (the paper's values, defined once, in ``study.model``) in the file's units."""
+    cls, keys = MODEL_KEYS[section]
+    default = cls()
+    return {key: UNITS[unit][1](getattr(default, field)) for key, (field, unit) in keys.items()}
+
+
+#: the defaults of the model sections and [robustness] (a key a file or a table built in code
+#: leaves out takes these): the paper's values of sections 3.1, 3.2 and 4, and the practical
+#: limits and robustness check of issue 11
+MODEL_DEFAULTS: dict[str, dict[str, Any]] = {
+    "mechanism": _file_defaults("mechanism"),
+    "goals": _file_defaults("goals"),
+    "acceptance": {
+        **{k: v for k, v in _file_defaults("acceptance").items() if k != HEIGHT_LIMIT_KEY},
+        HEIGHT_FACTOR_KEY: HEIGHT_FACTOR_DEFAULT,
+        DRIVE_LIMIT_KEY: DRIVE_LIMIT_DEFAULT,
+    },
+    "robustness": ROBUSTNESS_DEFAULTS,
+    "stages": _file_defaults("stages"),
+    "dynamics": _file_defaults("dynamics"),
+    "spacing": SPACING_DEFAULTS,
+}
+
+#: the studies a campaign searches with NSGA-II/III: the paper's problem, and the same under the
+#: acceptance criteria (``Config.for_study``)
+STUDIES = ("paper", "engineering")
+#: the multi-spacing study (``study.experiments.spacing``), which a campaign runs beside them when
+#: ``[campaign] studies`` lists it
+SPACING_STUDY = "spacing"
+CAMPAIGN_STUDIES = (*STUDIES, SPACING_STUDY)
+#: ``[campaign] studies`` of a file that does not name it (the packaged file names both studies)
+DEFAULT_STUDIES = ("paper",)
+#: the study's own search algorithms (``study.search.hybrid``) and their variants
+ALGORITHMS = ("nsga2", "nsga3")
+VARIANTS = ("plain", "reference-point")
+
+#: the algorithm comparison (``study.experiments.compare``): the study's defaults, pymoo's own
+#: algorithms, the peers of other libraries (Optuna, jMetalPy), the DE phase alone, the paper's
+#: goal attainment, the default at the TPE's budget and the ablation of the default (issue 30)
+COMPARE_DEFAULTS = ("default-nsga2", "default-nsga3")
+COMPARE_LIBRARY = ("lib-nsga2", "lib-nsga3", "lib-unsga3", "lib-agemoea2", "lib-ctaea", "lib-smsemoa",
+                   "lib-moead", "lib-rvea", "lib-spea2")  # fmt: skip
+#: peers from other libraries (the ``compare`` extra: optuna, jmetalpy)
+COMPARE_PEERS = ("opt-nsga2", "opt-tpe", "jmetal-nsga2")
+#: the default method without one of its parts (of default-nsga2); the last three only in the
+#: engineering study (the paper study has no later DE phases and no start from the archive)
+COMPARE_ABLATIONS = ("abl-no-de", "abl-no-refpoints", "abl-no-compress", "abl-no-everywhere",
+                     "abl-no-attainment", "abl-random-start")  # fmt: skip
+COMPARE_ENGINEERING_ONLY = ("abl-no-everywhere", "abl-no-attainment", "abl-random-start")
+#: the default method at opt-tpe's budget (``[compare.budgets] opt-tpe``)
+COMPARE_AT_TPE_BUDGET = "default-nsga2-tpe-budget"
+COMPARE_ALGORITHMS = (*COMPARE_DEFAULTS, *COMPARE_LIBRARY, *COMPARE_PEERS, "de-phase", "goal-attainment",
+                      COMPARE_AT_TPE_BUDGET, *COMPARE_ABLATIONS)  # fmt: skip
+COMPARE_KEYS = (
+    "seeds", "budget", "algorithms", "budgets", "every", "goal_attainment_maxiter", "studies", "de_share",
+    "paper", "engineering",
+)  # fmt: skip
+#: keys of a study's own table of the comparison, ``[compare.paper]`` and ``[compare.engineering]``
+COMPARE_STUDY_KEYS = ("budget", "de_share", "seeds")
+
+#: the keys each section may have, in the order of the sections of a file
+KEYS: dict[str, tuple[str, ...]] = {
+    "mechanism": (*MODEL_KEYS["mechanism"][1], SPACING_KEY),
+    "goals": (*MODEL_KEYS["goals"][1], *OPTIONAL_KEYS["goals"]),
+    "stages": tuple(MODEL_KEYS["stages"][1]),
+    "acceptance": (*MODEL_KEYS["acceptance"][1], HEIGHT_FACTOR_KEY, DRIVE_LIMIT_KEY),
+    "bounds": DESIGN_COLUMNS,
+    "dynamics": tuple(MODEL_KEYS["dynamics"][1]),
+    "robustness": tuple(ROBUSTNESS_DEFAULTS),
+    "spacing": tuple(SPACING_DEFAULTS),
+    "problem": ("samples", "compress"),
+    "campaign": ("studies", "algorithms", "seeds", "aspiration", "beyond_paper"),
+    "hybrid": ("directions_partitions", "direction_floor", "pop_size", "n_gen", "scales", "everywhere_n_gen",
+               "everywhere_partitions", "attainment_n_gen", "attainment_populations", "attainment_scales",
+               "start_from_archive"),
+    "nsga2": ("variant", "epsilon", "normalization", "pop_size", "n_gen"),
+    "nsga3": ("variant", "n_partitions", "mu", "pop_size", "n_gen"),
+    "history": ("every", "ideal", "nadir"),
+    "baseline": ("weights", "maxiter"),
+    "compare": COMPARE_KEYS,
+    "sheet": tuple(f.name for f in dataclasses.fields(SheetSettings)),
+}  # fmt: skip
+#: sections a file may have
+SECTIONS = tuple(KEYS)

@@ -1,0 +1,472 @@
+"""Validation of the study configuration: one check per key, one message format for every bad
+value, ``"configuration <source>: [section] key = <value> <reason>"`` (an
+:class:`~study.errors.InputError`, exit code 2 at the command line), before anything is built.
+
+:func:`validate_config` checks a whole configuration (every section and key known, each value
+against :mod:`study.inputs.schema`), :func:`validate_compare` a ``[compare]`` table and
+:func:`check_seeds` any list of seeds (the command line's too).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from study.errors import InputError
+from study.inputs.designs import bounds_deg
+from study.inputs.schema import (
+    ALGORITHMS,
+    BOUNDS_SECTION,
+    CAMPAIGN_STUDIES,
+    COMPARE_ALGORITHMS,
+    COMPARE_STUDY_KEYS,
+    DEFAULT_STUDIES,
+    DRIVE_LIMIT_DEFAULT,
+    DRIVE_LIMIT_KEY,
+    HEIGHT_FACTOR_KEY,
+    HEIGHT_LIMIT_KEY,
+    KEYS,
+    MODEL_DEFAULTS,
+    SECTIONS,
+    SPACING_KEY,
+    SPEED_KEY,
+    STUDIES,
+    VARIANTS,
+)
+from study.inputs.sheet_settings import SheetSettings
+from study.model.metrics import BANDS
+from study.model.units import DESIGN_COLUMNS
+
+__all__ = [
+    "is_integer",
+    "is_number",
+    "SEEDS_RULE",
+    "check_seeds",
+    "validate_config",
+    "BOUNDS_RULE",
+    "validate_compare",
+]
+
+_MISSING = object()
+
+
+def is_integer(v: Any) -> bool:
+    """An integer of the file (not a bool, which Python counts as one)."""
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def is_number(v: Any) -> bool:
+    """A finite number of the file (an integer or a float, not a bool)."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+SEEDS_RULE = "must be distinct non-negative integers"
+
+
+def check_seeds(seeds: Any, label: str) -> tuple[int, ...]:
+    """The one rule for a list of seeds (``[campaign] seeds``, ``[compare] seeds``, the command
+    line's ``--seeds`` and ``--seed``): at least one, each an integer >= 0, none twice. Raise
+    InputError ``"{label} {seeds!r} must be distinct non-negative integers"``."""
+    if (
+        not isinstance(seeds, (list, tuple))
+        or not seeds
+        or not all(is_integer(s) and s >= 0 for s in seeds)
+        or len(set(seeds)) != len(seeds)
+    ):
+        raise InputError(f"{label} {seeds!r} {SEEDS_RULE}")
+    return tuple(seeds)
+
+
+def _where(source: str) -> str:
+    return f"configuration {source}" if source else "configuration"
+
+
+class _Checks:
+    """The checks of one configuration: each refuses a bad value with one message naming the
+    file, the section, the key and the value. ``section`` may name a table inside a table
+    (``"compare.engineering"``); a key left out takes ``default``, else is missing."""
+
+    def __init__(self, cfg: Mapping, where: str):
+        self.cfg, self.where = cfg, where
+
+    def table(self, section: str) -> Mapping:
+        t = self.cfg
+        for part in section.split("."):
+            t = t.get(part, {}) if isinstance(t, Mapping) else {}
+        return t
+
+    def fail(self, section: str, key: str, value: Any, why: str) -> InputError:
+        return InputError(f"{self.where}: [{section}] {key} = {value!r} {why}")
+
+    def value(self, section: str, key: str, default: Any = _MISSING) -> Any:
+        table = self.table(section)
+        if key in table:
+            return table[key]
+        if default is _MISSING:
+            default = MODEL_DEFAULTS.get(section, {}).get(key, _MISSING)
+        if default is _MISSING:
+            raise InputError(f"{self.where}: missing [{section}] {key}")
+        return default
+
+    def integer(self, section: str, key: str, least: int, default: Any = _MISSING) -> int:
+        v = self.value(section, key, default)
+        if not is_integer(v) or v < least:
+            raise self.fail(section, key, v, f"must be an integer >= {least}")
+        return v
+
+    def number(self, section: str, key: str, why: str = "must be a number", ok=None, default: Any = _MISSING):
+        """A finite number, and ``ok(value)`` when given."""
+        v = self.value(section, key, default)
+        if not is_number(v) or (ok is not None and not ok(v)):
+            raise self.fail(section, key, v, why)
+        return v
+
+    def positive(self, section: str, key: str, default: Any = _MISSING) -> float:
+        """The one "positive finite number" check."""
+        v = self.value(section, key, default)
+        if not is_number(v) or v <= 0:
+            raise self.fail(section, key, v, "must be a positive number")
+        return v
+
+    def numbers(self, section: str, key: str, n: int = 5, positive: bool = False) -> np.ndarray:
+        v = self.value(section, key)
+        if not isinstance(v, list) or len(v) != n or not all(is_number(e) for e in v):
+            raise self.fail(section, key, v, f"needs {n} numbers")
+        if positive and min(v) <= 0:
+            raise self.fail(section, key, v, f"needs {n} positive numbers")
+        return np.asarray(v, dtype=float)
+
+    def window(self, section: str, key: str, why: str, turn: float = 360.0, least: float = -math.inf):
+        """Two numbers [from, to] with least < from < to <= from + turn."""
+        v = self.value(section, key)
+        if not (isinstance(v, list) and len(v) == 2 and all(is_number(e) for e in v)
+                and least < v[0] < v[1] <= v[0] + turn):  # fmt: skip
+            raise self.fail(section, key, v, why)
+        return v
+
+    def choice(self, section: str, key: str, options, default: Any = _MISSING, why: str | None = None):
+        v = self.value(section, key, default)
+        if v not in options:
+            raise self.fail(section, key, v, why or f"is unknown; known: {', '.join(map(str, options))}")
+        return v
+
+    def flag(self, section: str, key: str, default: Any = _MISSING) -> bool:
+        v = self.value(section, key, default)
+        if not isinstance(v, bool):
+            raise self.fail(section, key, v, "must be true or false")
+        return v
+
+    def names(self, section: str, key: str, options, what: str, default: Any = _MISSING) -> list:
+        """A list of at least one name (the caller names a name not among ``options``)."""
+        v = self.value(section, key, default)
+        if not isinstance(v, list) or not v:
+            raise self.fail(section, key, v, f"must be a list of {what} out of {', '.join(options)}")
+        return v
+
+    def seeds(self, section: str, key: str, default: Any = _MISSING) -> tuple[int, ...]:
+        return check_seeds(self.value(section, key, default), f"{self.where}: [{section}] {key} =")
+
+
+def _check_names(cfg: Mapping, where: str) -> None:
+    """Every section and every key known (the tables of a comparison's studies too)."""
+    for section, table in cfg.items():
+        if section not in SECTIONS:
+            raise InputError(f"{where}: unknown section [{section}]; known: {', '.join(SECTIONS)}")
+        if not isinstance(table, Mapping):
+            raise InputError(f"{where}: [{section}] must be a table")
+        tables = [(section, table, KEYS[section])]
+        if section == "compare":
+            tables += [(f"compare.{s}", table[s], COMPARE_STUDY_KEYS) for s in STUDIES if s in table]
+        for name, t, known in tables:
+            if not isinstance(t, Mapping):
+                raise InputError(f"{where}: [{name}] must be a table")
+            for key in t:
+                if key not in known:
+                    raise InputError(
+                        f"{where}: unknown key [{name}] {key}; known: {', '.join(sorted(known))}"
+                    )
+
+
+def validate_config(cfg: Mapping, source: str = "") -> None:
+    """Raise InputError naming the first bad setting (file, section, key, value), before any run."""
+    where = _where(source)
+    _check_names(cfg, where)
+    c = _Checks(cfg, where)
+    _check_mechanism(c)
+    _check_goals(c)
+    _check_stages(c)
+    _check_acceptance(c)
+    _check_dynamics(c)
+    _check_spacing(c)
+    _check_robustness(c)
+    _check_problem(c)
+    algorithms = _check_campaign(c)
+    _check_search(c, algorithms)
+    if "baseline" in cfg:
+        c.numbers("baseline", "weights", positive=True)
+        c.integer("baseline", "maxiter", 1, default=1)
+    if "compare" in cfg:  # the algorithm comparison (study.experiments.compare)
+        validate_compare(cfg["compare"], where)
+    if "sheet" in cfg:  # the workshop sheet (study.documents.sheet)
+        SheetSettings.from_table(cfg["sheet"], where)
+    _check_bounds(c)
+
+
+#: the rule of one ``[bounds]`` key, by the variable's unit
+BOUNDS_RULE = {
+    "mm": "must be [lower, upper] in mm with 0 < lower < upper (a length)",
+    "deg": "must be [lower, upper] in deg with lower < upper <= lower + 360 (an angle, within one turn)",
+}
+
+
+def _check_bounds(c: _Checks) -> None:
+    """[bounds]: each given variable two finite numbers [lower, upper], lower < upper, a length's
+    lower bound above 0, an angle's interval within one turn; the defaults (designs.toml) too."""
+    table = c.table(BOUNDS_SECTION)
+    lb, ub = bounds_deg()
+    for k, col in enumerate(DESIGN_COLUMNS):
+        unit = col.rsplit("_", 1)[1]
+        given = col in table
+        v = table[col] if given else [float(lb[k]), float(ub[k])]
+        ok = isinstance(v, list) and len(v) == 2 and all(is_number(e) for e in v) and v[0] < v[1]
+        ok = ok and (v[0] > 0 if unit == "mm" else v[1] <= v[0] + 360.0)
+        if not ok and given:
+            raise c.fail(BOUNDS_SECTION, col, v, BOUNDS_RULE[unit])
+        if not ok:
+            raise InputError(f"bounds of designs.toml (lb, ub): {col} = {v!r} {BOUNDS_RULE[unit]}")
+
+
+def _check_mechanism(c: _Checks) -> None:
+    """[mechanism] (paper 3.1; the spacing instead of the speed, issue 20)."""
+    table = c.table("mechanism")
+    if SPACING_KEY in table and SPEED_KEY in table:
+        raise InputError(f"{c.where}: [mechanism] states both {SPEED_KEY} = {table[SPEED_KEY]!r} and"
+                         f" {SPACING_KEY} = {table[SPACING_KEY]!r}: give one of the two")  # fmt: skip
+    speed = SPACING_KEY if SPACING_KEY in table else SPEED_KEY
+    for key in (speed, "crank_speed_r_min", "duckbill_length_mm"):
+        c.positive("mechanism", key)
+    for key in ("sigma_E", "sigma_H"):
+        c.choice("mechanism", key, (-1, 1), why="must be -1 or +1")
+
+
+def _check_goals(c: _Checks) -> None:
+    """[goals] (paper 3.2)."""
+    for key in ("height_mm", "lower_band_mm", "upper_band_mm", "upper_width_mm"):
+        c.positive("goals", key)
+    c.number("goals", "lower_width_mm", "must be a non-negative number", ok=lambda v: v >= 0)
+    lo, hi = (c.number("goals", k, "must be a number (deg)") for k in ("theta10_min_deg", "theta10_max_deg"))
+    if not lo < hi <= lo + 360.0:
+        raise c.fail(
+            "goals", "theta10_max_deg", hi, f"must lie above theta10_min_deg = {lo} and within one turn of it"
+        )
+    height = c.value("goals", "height_mm")
+    if c.value("goals", "lower_band_mm") >= height:
+        raise c.fail("goals", "lower_band_mm", c.value("goals", "lower_band_mm"),
+                     f"must be smaller than height_mm = {height}")  # fmt: skip
+    c.choice("goals", "bands", BANDS)
+    if "min_transmission_deg" in c.table("goals"):
+        v = c.value("goals", "min_transmission_deg")
+        if not (is_number(v) and 0 < v < 90):
+            raise c.fail("goals", "min_transmission_deg", v, "must lie between 0 and 90 deg")
+
+
+def _check_stages(c: _Checks) -> None:
+    """[stages] (paper 4)."""
+    anchor = c.value("stages", "anchor")
+    if anchor != "lowest" and not is_number(anchor):
+        raise c.fail("stages", "anchor", anchor, 'must be "lowest" or a crank angle in deg')
+    for key in ("planting_deg", "receiving_deg"):
+        c.window("stages", key, "needs two offsets [from, to] in deg, from < to, within one turn")
+    c.number("stages", "receiving_point_deg", "must be a number (deg)")
+
+
+def _check_acceptance(c: _Checks) -> None:
+    """[acceptance] (issue 11: practical limits)."""
+    for key in ("swing_abs_max_deg", "swing_range_max_deg", "hole_width_max_mm",
+                "vx_max_share_of_forward_speed", "min_transmission_deg"):  # fmt: skip
+        c.positive("acceptance", key)
+    table = c.table("acceptance")
+    if HEIGHT_LIMIT_KEY in table:  # the absolute limit wins
+        c.positive("acceptance", HEIGHT_LIMIT_KEY)
+    else:
+        c.number("acceptance", HEIGHT_FACTOR_KEY, "must be a number >= 1 (the limit x the height goal)",
+                 ok=lambda v: v >= 1)  # fmt: skip
+    if c.value("acceptance", "min_transmission_deg") >= 90:
+        raise c.fail("acceptance", "min_transmission_deg", c.value("acceptance", "min_transmission_deg"),
+                     "must lie below 90 deg")  # fmt: skip
+    c.window("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to",
+             turn=math.inf, least=0.0)  # fmt: skip
+    limit = c.value("acceptance", DRIVE_LIMIT_KEY)
+    if limit != DRIVE_LIMIT_DEFAULT and not (is_number(limit) and limit > 0):
+        raise c.fail("acceptance", DRIVE_LIMIT_KEY, limit, 'must be a positive number (N m) or "paper-x"')
+
+
+def _check_dynamics(c: _Checks) -> None:
+    """[dynamics] (issue 19: the mass model, ``study.model.dynamics.MassModel``)."""
+    for key in ("link_mass_kg_per_m", "planting_unit_mass_kg"):
+        c.positive("dynamics", key)
+    c.number("dynamics", "planting_unit_inertia_kg_m2", "must be a number >= 0", ok=lambda v: v >= 0)
+    l10 = c.value("mechanism", "duckbill_length_mm")
+    c.number("dynamics", "planting_unit_offset_mm", f"must lie within 0..l10 = {l10} mm",
+             ok=lambda v: 0 <= v <= l10)  # fmt: skip
+    for key in ("gravity_m_s2", "soil_force_N"):
+        c.number("dynamics", key, "must be a finite number")
+    c.number("dynamics", "soil_depth_mm", "must be a number >= 0", ok=lambda v: v >= 0)
+
+
+def _check_spacing(c: _Checks) -> None:
+    """[spacing] (issue 20): adjustable design variables, the coupling's step, the spacings."""
+    names = c.names("spacing", "adjustable", DESIGN_COLUMNS, "design variables")
+    if any(n not in DESIGN_COLUMNS for n in names) or len(set(names)) != len(names):
+        raise c.fail("spacing", "adjustable", names,
+                     f"must be distinct design variables out of {', '.join(DESIGN_COLUMNS)}")  # fmt: skip
+    c.number("spacing", "gamma_step_deg", "must be a number >= 0 (0: any angle)", ok=lambda v: 0 <= v < 360)
+    v = c.value("spacing", "spacings_mm")
+    if (not isinstance(v, list) or not v or not all(is_number(e) and e > 0 for e in v)
+            or len(set(v)) != len(v)):  # fmt: skip
+        raise c.fail("spacing", "spacings_mm", v, "must be a list of distinct positive numbers (mm)")
+    for key in ("receiving_shift_max_mm", "receiving_turn_max_deg", "lowest_shift_max_mm", "check_step_mm"):
+        c.positive("spacing", key)
+    from study.model.kernel_spacing import SPACING_SEARCH_MM  # the spacings the model judges
+
+    r = c.value("spacing", "range_mm")
+    lo, hi = SPACING_SEARCH_MM
+    pair = isinstance(r, list) and len(r) == 2 and all(is_number(v) for v in r)
+    if not (pair and lo <= r[0] <= r[1] <= hi):
+        raise c.fail("spacing", "range_mm", r, f"must be [from, to] with {lo:g} <= from <= to <= {hi:g} (mm)")
+    s0 = _configured_spacing(c.table("mechanism"))
+    if s0 is not None and not r[0] - 1e-9 <= s0 <= r[1] + 1e-9:
+        raise c.fail("spacing", "range_mm", r, f"must hold the configured spacing {s0:g} mm")
+    sets = c.value("spacing", "adjustment_sets")
+
+    def one_set(a) -> bool:
+        return isinstance(a, list) and bool(a) and len(set(a)) == len(a) and set(a) <= set(DESIGN_COLUMNS)
+
+    if not isinstance(sets, list) or not sets or not all(one_set(a) for a in sets):
+        raise c.fail("spacing", "adjustment_sets", sets, "must be a list of lists of distinct design"
+                     f" variables out of {', '.join(DESIGN_COLUMNS)}")  # fmt: skip
+
+
+def _configured_spacing(mechanism: Mapping) -> float | None:
+    """The plant spacing [mm] of a ``[mechanism]`` table, or None where it states neither the
+    spacing nor the speed, or states them not as positive numbers (its own check says so)."""
+    rate = mechanism.get("crank_speed_r_min", MODEL_DEFAULTS["mechanism"]["crank_speed_r_min"])
+    v = mechanism.get(SPACING_KEY, mechanism.get(SPEED_KEY, MODEL_DEFAULTS["mechanism"].get(SPEED_KEY)))
+    if not (is_number(v) and is_number(rate) and v > 0 and rate > 0):
+        return None
+    return (
+        float(v) if SPACING_KEY in mechanism else float(v) * 60000.0 / float(rate)
+    )  # speed_of_spacing inverted
+
+
+def _check_robustness(c: _Checks) -> None:
+    """[robustness] (issue 11: the tolerance Monte Carlo of the recommendation)."""
+    for key in ("length_tolerance_mm", "angle_tolerance_deg"):
+        c.number("robustness", key, "must be a number >= 0", ok=lambda v: v >= 0)
+    for key, least in (("samples", 1), ("seed", 0), ("max_designs", 1)):
+        c.integer("robustness", key, least)
+    c.number("robustness", "min_share", "must lie in (0, 1]", ok=lambda v: 0 < v <= 1)
+
+
+def _check_problem(c: _Checks) -> None:
+    """[problem]: the crank samples and the compression the algorithms see."""
+    c.integer("problem", "samples", 8)
+    if c.table("problem").get("compress") is not None:
+        c.numbers("problem", "compress", positive=True)
+
+
+def _check_campaign(c: _Checks) -> list[str]:
+    """[campaign]: which runs (algorithms, studies, seeds) and the reference points; returns the
+    algorithms."""
+    algorithms = c.names("campaign", "algorithms", ALGORITHMS, "algorithms")
+    for a in algorithms:
+        if a not in ALGORITHMS:
+            raise InputError(f"{c.where}: unknown algorithm {a!r}; known: {', '.join(ALGORITHMS)}")
+    studies = c.names("campaign", "studies", CAMPAIGN_STUDIES, "studies", default=list(DEFAULT_STUDIES))
+    if any(s not in CAMPAIGN_STUDIES for s in studies) or len(set(studies)) < len(studies):
+        known = ", ".join(CAMPAIGN_STUDIES)
+        raise c.fail("campaign", "studies", studies, f"must be a list of studies out of {known}, each once")
+    if not any(s in STUDIES for s in studies):
+        raise c.fail("campaign", "studies", studies, f"must name {' or '.join(STUDIES)} too (a campaign"
+                     " recommends a design from their global fronts)")  # fmt: skip
+    c.seeds("campaign", "seeds")
+    for key in ("aspiration", "beyond_paper"):
+        if key in c.table("campaign"):
+            c.numbers("campaign", key)
+    return algorithms
+
+
+def _check_search(c: _Checks, algorithms: list[str]) -> None:
+    """[hybrid], the algorithms' sections and [history]: sizes, scales, reference directions."""
+    for section in [*algorithms, "hybrid"]:
+        c.integer(section, "pop_size", 1)
+        c.integer(section, "n_gen", 0)
+    for a in algorithms:
+        c.choice(a, "variant", VARIANTS, default="plain")
+    if "nsga3" in algorithms:
+        _check_nsga3(c, n_points=1 + ("beyond_paper" in c.table("campaign")))
+    c.integer("history", "every", 1)
+    ideal, nadir = c.numbers("history", "ideal"), c.numbers("history", "nadir")
+    if np.any(nadir <= ideal):
+        raise c.fail("history", "nadir", c.value("history", "nadir"),
+                     f"must lie above ideal = {ideal.tolist()} in every objective")  # fmt: skip
+    c.numbers("hybrid", "scales", positive=True)
+    for key, least in (("everywhere_n_gen", 0), ("everywhere_partitions", 1), ("attainment_n_gen", 0),
+                       ("attainment_populations", 0)):  # fmt: skip
+        c.integer("hybrid", key, least, default=least)
+    c.flag("hybrid", "start_from_archive", default=False)
+    h = c.table("hybrid")
+    if h.get("attainment_n_gen", 0) > 0 and h.get("attainment_populations", 0) > 0:
+        c.numbers("hybrid", "attainment_scales", positive=True)
+
+
+def _check_nsga3(c: _Checks, n_points: int) -> None:
+    """[nsga3]: its population against its Das-Dennis reference directions (R-NSGA-III: one set
+    per reference point, and 5 more)."""
+    from pymoo.util.ref_dirs import get_reference_directions
+
+    n_dirs = len(
+        get_reference_directions("das-dennis", 5, n_partitions=c.integer("nsga3", "n_partitions", 1))
+    )
+    pop_size = c.value("nsga3", "pop_size")
+    if c.value("nsga3", "variant", "plain") == "reference-point":
+        expected = n_points * n_dirs + 5
+        if pop_size != expected:
+            raise c.fail("nsga3", "pop_size", pop_size, f"but R-NSGA-III with {n_points} reference points x"
+                         f" {n_dirs} directions + 5 has {expected}")  # fmt: skip
+    elif pop_size < n_dirs:
+        raise c.fail("nsga3", "pop_size", pop_size, f"is smaller than its {n_dirs} reference directions")
+
+
+def validate_compare(c: Mapping, where: str = "configuration") -> None:
+    """Raise InputError naming the first bad key of a ``[compare]`` table."""
+    _check_names({"compare": c}, where)
+    k = _Checks({"compare": c}, where)
+    k.seeds("compare", "seeds", default=[1])
+    for key in ("budget", "every", "goal_attainment_maxiter"):
+        k.integer("compare", key, 1, default=1)
+    algorithms = k.names("compare", "algorithms", COMPARE_ALGORITHMS, "algorithms",
+                         default=list(COMPARE_ALGORITHMS))  # fmt: skip
+    for a in algorithms:
+        if a not in COMPARE_ALGORITHMS:
+            raise InputError(
+                f"{where}: [compare] unknown algorithm {a!r}; known: {', '.join(COMPARE_ALGORITHMS)}"
+            )
+    budgets = k.value("compare", "budgets", {})
+    if not isinstance(budgets, Mapping):
+        raise InputError(f"{where}: [compare.budgets] must be a table")
+    for a in budgets:
+        if a not in COMPARE_ALGORITHMS:
+            raise InputError(f"{where}: [compare.budgets] unknown algorithm {a!r}")
+        k.integer("compare.budgets", a, 1)
+    for table in ["compare"] + [f"compare.{s}" for s in STUDIES if s in c]:
+        if table != "compare":
+            k.integer(table, "budget", 1, default=1)
+            k.seeds(table, "seeds", default=[1])
+        k.number(table, "de_share", "must lie between 0 and 1", ok=lambda v: 0 < v < 1, default=0.5)
+    studies = k.names("compare", "studies", STUDIES, "studies", default=["paper"])
+    if any(s not in STUDIES for s in studies):
+        raise k.fail("compare", "studies", studies, f"must be a list out of {', '.join(STUDIES)}")

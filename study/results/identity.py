@@ -1,0 +1,108 @@
+"""The identity of stored results: the hashes that make results comparable (moved here from
+``study.inputs.config``; the values are unchanged).
+
+:func:`run_hash` covers the settings that change a run's result, the model and search code
+(:data:`RUN_CODE`), the bounds and the design the reference points use; not the list of seeds or
+algorithms (:data:`RUN_LIST_KEYS`), so adding a seed runs only the new one. A stored result whose
+hash differs from the configuration's is stale.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from study.inputs.designs import named_design_deg
+from study.inputs.loading import Config, resolved_acceptance
+
+#: the code that defines a run's results: every module of these packages (and these modules of the
+#: results package, which build the stored rows); a change to any of them makes old results stale
+RUN_CODE = ("model", "search", "results/rows.py", "results/fronts.py")
+#: the code of the multi-spacing study beyond ``RUN_CODE``: a change makes its stored results stale
+SPACING_CODE = ("experiments/spacing.py", "experiments/questions.py")
+#: settings that choose which runs to do, not what a run gives: outside the hash
+RUN_LIST_KEYS = ("algorithms", "seeds", "studies")
+
+
+def _code_digest(parts: tuple[str, ...] = RUN_CODE) -> str:
+    """SHA-256 of the code of ``parts`` (default ``RUN_CODE``): every file's path in the package
+    and its bytes."""
+    package = Path(__file__).resolve().parents[1]
+    files = []
+    for part in parts:
+        path = package / part
+        files += sorted(path.rglob("*.py")) if path.is_dir() else [path]
+    digest = hashlib.sha256()
+    for f in files:
+        digest.update(f.relative_to(package).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def _digest(obj: Any) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=float).encode()).hexdigest()[:16]
+
+
+def model_identity(cfg: Config) -> dict:
+    """What defines the problem and its evaluation: model sections (the height limit in mm, so a
+    factor and the limit it gives hash alike), the bounds (``[bounds]`` over the default
+    ones, as lists like before), the reference design
+    (paper-x, whose objectives the reference points and dominance use), and the code."""
+    lb, ub = cfg.bounds  # [bounds] over the default bounds
+    model = {k: cfg.settings[k] for k in ("mechanism", "goals", "stages", "dynamics", "problem")
+             if k in cfg.settings}  # fmt: skip
+    model["acceptance"] = resolved_acceptance(cfg.settings)  # the height limit in mm
+    return {
+        "model": model,
+        "lb": list(lb),
+        "ub": list(ub),
+        "paper_x": named_design_deg("paper-x").tolist(),
+        "objects": [repr(cfg.mechanism), repr(cfg.goals), cfg.samples, cfg.compress],
+        "code": _code_digest(),
+    }
+
+
+def run_hash(cfg: Config, algorithm: str) -> str:
+    """Hash of what changes one run's result: the model identity, the search settings that run
+    uses (campaign reference points, hybrid phase, its algorithm's section, history), not the
+    list of seeds or algorithms."""
+    campaign = {k: v for k, v in cfg.settings["campaign"].items() if k not in RUN_LIST_KEYS}
+    return _digest(
+        {
+            **model_identity(cfg),
+            "study": cfg.study,
+            "campaign": campaign,
+            "hybrid": cfg.settings["hybrid"],
+            "algorithm": algorithm,
+            "algorithm_settings": cfg.settings[algorithm],
+            "history": cfg.settings["history"],
+        }
+    )
+
+
+def config_hash(cfg: Config) -> str:
+    """Hash of the whole study: every run's hash and the baseline's settings (derived products)."""
+    return _digest(
+        {
+            "runs": {a: run_hash(cfg, a) for a in sorted(cfg["campaign"]["algorithms"])},
+            "seeds": sorted(cfg["campaign"]["seeds"]),
+            "baseline": cfg.settings.get("baseline"),
+        }
+    )
+
+
+def spacing_study_hash(cfg: Config, settings: Mapping) -> str:
+    """Hash of what changes the multi-spacing study: the model identity, its own code
+    (``SPACING_CODE``), ``[spacing]``, the DE phase's directions and scales (the keys of
+    ``[hybrid]`` it uses) and its own budgets ``settings``."""
+    used = ("directions_partitions", "direction_floor", "scales")
+    hybrid = {k: cfg.settings["hybrid"].get(k) for k in used}
+    return _digest({**model_identity(cfg), "spacing_code": _code_digest(SPACING_CODE), "hybrid": hybrid,
+                    "spacing": cfg.settings.get("spacing"), "settings": dict(settings)})  # fmt: skip
+
+
+def baseline_hash(cfg: Config) -> str:
+    """Hash of what changes the goal-attainment baseline: the model identity and its settings."""
+    return _digest({**model_identity(cfg), "baseline": cfg.settings.get("baseline")})
