@@ -79,6 +79,7 @@ nav:
           - study.inputs: api/study.inputs.md
           - study.inputs.config: api/study.inputs.config.md
           - study.inputs.designs: api/study.inputs.designs.md
+          - study.inputs.keys: api/study.inputs.keys.md
           - study.inputs.loading: api/study.inputs.loading.md
           - study.inputs.schema: api/study.inputs.schema.md
           - study.inputs.sheet_settings: api/study.inputs.sheet_settings.md

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -78,10 +78,15 @@ INDICATOR_COLUMNS = (
 
 @dataclass(frozen=True)
 class CompareSettings:
-    """What one comparison runs (from ``[compare]``, overridable on the command line)."""
+    """What one comparison runs (from ``[compare]``, overridable on the command line).
 
-    seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
-    budget: int = 30_000  #: evaluations per run [-]
+    The defaults are data/study.toml's ``[compare]`` values (a test checks it), so that a
+    configuration without ``[compare]`` (a table built in code) compares alike; ``de_share`` is
+    the exception: None, the study's own split, where the shipped file states 0.6 (a comparison
+    built in code keeps the campaign's split unless it says otherwise)."""
+
+    seeds: tuple[int, ...] = tuple(range(1, 22))  #: the paper study's seeds [-]
+    budget: int = 60_000  #: evaluations per run [-]
     algorithms: tuple[str, ...] = COMPARE_ALGORITHMS
     budgets: dict = field(default_factory=dict)  #: per-algorithm budgets that differ, with reason
     every: int = 5  #: record the archive's indicators every this many generations [-]
@@ -113,17 +118,16 @@ def settings_from(cfg, **override) -> CompareSettings:
     c = dict(cfg.settings.get("compare", {}))
     validate_compare(c)
     studies = c.get("studies", available_studies(cfg))
+    default = {f.name: f.default for f in fields(CompareSettings) if f.default is not MISSING}
     s = {
-        "seeds": tuple(c.get("seeds", CompareSettings.seeds)),
-        "budget": int(c.get("budget", CompareSettings.budget)),
-        "algorithms": tuple(c.get("algorithms", COMPARE_ALGORITHMS)),
+        "seeds": tuple(c.get("seeds", default["seeds"])),
+        "budget": int(c.get("budget", default["budget"])),
+        "algorithms": tuple(c.get("algorithms", default["algorithms"])),
         "budgets": dict(c.get("budgets", {})),
-        "every": int(c.get("every", CompareSettings.every)),
-        "goal_attainment_maxiter": int(
-            c.get("goal_attainment_maxiter", CompareSettings.goal_attainment_maxiter)
-        ),
+        "every": int(c.get("every", default["every"])),
+        "goal_attainment_maxiter": int(c.get("goal_attainment_maxiter", default["goal_attainment_maxiter"])),
         "studies": tuple(s for s in studies if s in available_studies(cfg)),
-        "de_share": c.get("de_share"),
+        "de_share": c.get("de_share", default["de_share"]),
         "per_study": {st: dict(c[st]) for st in ("paper", "engineering") if st in c},
     }
     for key in ("budget", "seeds"):  # --budget, --seeds: one for every study
@@ -135,8 +139,8 @@ def settings_from(cfg, **override) -> CompareSettings:
         if "seeds" in t:
             t["seeds"] = tuple(t["seeds"])
     s.update({k: v for k, v in override.items() if v is not None})
-    if s["budget"] < 1:
-        raise InputError(f"--budget {s['budget']} must be at least 1")
+    if s["budget"] < 1:  # the option's message in the one format
+        raise InputError(f"--budget = {s['budget']!r} must be an integer >= 1")
     return CompareSettings(**s)
 
 

@@ -21,6 +21,7 @@ import pandas as pd
 
 from study.errors import InputError
 from study.inputs.designs import bounds_deg, named_design_deg
+from study.inputs.keys import key, settings_from
 from study.model.metrics import OBJECTIVES, evaluate
 from study.model.records import columns
 from study.model.units import DESIGN_COLUMNS, to_core
@@ -28,45 +29,82 @@ from study.model.units import DESIGN_COLUMNS, to_core
 METRICS = ["height_mm", "lower_width_mm", "top_width_mm", "theta10_range_deg", *OBJECTIVES]
 
 
+def _odd(v) -> bool:
+    return int(v) % 2 == 1
+
+
+def _power_of_two(v) -> bool:
+    return int(v) & (int(v) - 1) == 0
+
+
 @dataclass(frozen=True)
 class SensitivitySettings:
-    """Options of a sensitivity study (validated by :meth:`validate`, before any work).
+    """Options of a sensitivity study, each declared once on its field (default, unit, comment,
+    bounds: :func:`study.inputs.keys.key`); :meth:`from_options` takes the command line's options
+    (None: not given, the default applies) and :meth:`validate` checks every value before any work,
+    one message ``"--span = -0.1 must be ..."``.
 
     span : fraction of each parameter's bound range swept either side of the baseline [-]
     points : points per sweep (odd, so the baseline is the centre point) [-]
     tol_mm, tol_deg : half-widths of the manufacturing tolerances [mm], [deg]
     distribution : "uniform" (within +-tol) or "normal" (tol = 3 sigma)
     mc_samples : Monte Carlo samples [-]; sobol_n : SALib base sample size (power of 2) [-]
-    seed : seed of every random draw [-]; samples : crank samples per revolution [-]
+    seed : seed of every random draw [-]; samples : crank samples per revolution [-] (the
+    command line's default is the configuration's ``[problem] samples``)
     """
 
-    span: float = 0.10
-    points: int = 41
-    tol_mm: float = 0.1
-    tol_deg: float = 0.1
-    distribution: str = "uniform"
-    mc_samples: int = 2000
-    sobol_n: int = 256
-    seed: int = 0
-    samples: int = 360
+    span: float = key(
+        0.10,
+        "-",
+        "sweep half-width, share of the bound range",
+        low=0,
+        high=1,
+        low_open=True,
+        reason="must be in (0, 1] (a fraction of the bound range)",
+    )
+    points: int = key(
+        41, "-", "points per sweep (odd)", kind="integer", low=3, ok=_odd, reason="must be an odd number >= 3"
+    )
+    tol_mm: float = key(0.1, "mm", "length tolerance", low=0, reason="must be a non-negative number")
+    tol_deg: float = key(0.1, "deg", "angle tolerance", low=0, reason="must be a non-negative number")
+    distribution: str = key(
+        "uniform",
+        "-",
+        "uniform or normal (tol = 3 sigma)",
+        kind="choice",
+        choices=("uniform", "normal"),
+        reason="expected uniform or normal",
+    )
+    mc_samples: int = key(
+        2000, "-", "Monte Carlo samples", kind="integer", low=10, reason="must be at least 10"
+    )
+    sobol_n: int = key(
+        256,
+        "-",
+        "Sobol base sample size (power of 2)",
+        kind="integer",
+        low=8,
+        ok=_power_of_two,
+        reason="must be a power of 2, at least 8",
+    )
+    seed: int = key(0, "-", "seed of every random draw", kind="integer", low=0)
+    samples: int = key(360, "-", "crank samples per revolution", kind="integer", low=8)
     parameters: tuple[str, ...] = DESIGN_COLUMNS
 
+    @classmethod
+    def from_options(cls, **options) -> SensitivitySettings:
+        """The settings of the command line's ``options`` (a None option keeps its default),
+        every value checked against its declaration."""
+        return settings_from(cls, "sensitivity", {}, **options)
+
     def validate(self) -> None:
-        if not (np.isfinite(self.span) and 0 < self.span <= 1):
-            raise InputError(f"--span {self.span} must be in (0, 1] (a fraction of the bound range)")
-        if self.points < 3 or self.points % 2 == 0:
-            raise InputError(f"--points {self.points} must be an odd number >= 3")
-        for name in ("tol_mm", "tol_deg"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v >= 0):
-                raise InputError(f"--{name.replace('_', '-')} {v} must be a non-negative number")
-        if self.distribution not in ("uniform", "normal"):
-            raise InputError(f"--distribution {self.distribution!r}: expected uniform or normal")
-        if self.mc_samples < 10:
-            raise InputError(f"--mc-samples {self.mc_samples} must be at least 10")
-        if self.sobol_n < 8 or self.sobol_n & (self.sobol_n - 1):
-            raise InputError(f"--sobol-n {self.sobol_n} must be a power of 2, at least 8")
-        for p in self.parameters:
+        """Raise InputError naming the first bad option (``--span``, ...) and its value."""
+        settings_from(type(self), "sensitivity", {}, **asdict(self))
+
+    @staticmethod
+    def check_together(values, labels) -> None:
+        """Every parameter a design variable."""
+        for p in values["parameters"]:
             if p not in DESIGN_COLUMNS:
                 raise InputError(f"unknown parameter {p!r}; known: {', '.join(DESIGN_COLUMNS)}")
 

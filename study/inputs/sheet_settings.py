@@ -2,19 +2,20 @@
 steps and tolerance Monte Carlo (issue 21; used by ``study.experiments.manufacture`` and
 ``study.documents.sheet``).
 
-Its defaults and validation live here, beside ``study.inputs.config``, which validates a file's
-``[sheet]`` table through :meth:`SheetSettings.from_table`.
+Each key is declared once, on its field (:func:`study.inputs.keys.key`: default, unit, comment,
+bounds); the file's ``[sheet]`` table (``study.inputs.validation`` checks it through
+:meth:`SheetSettings.from_table`) and the ``sheet`` command's options are checked against it.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
 from study.errors import InputError
+from study.inputs.keys import key, settings_from
 from study.model.units import DESIGN_COLUMNS
 
 #: the lengths' positions in the design vector (the others are angles)
@@ -45,15 +46,16 @@ class SheetSettings:
         reported as ">= cap". [mm], [deg] (5.0)
     """
 
-    step_mm: float = 0.5
-    step_deg: float = 0.5
-    tolerance_samples: int = 1000
-    seed: int = 0
-    min_share: float = 0.95
-    resolution_mm: float = 0.001
-    resolution_deg: float = 0.001
-    max_tolerance_mm: float = 5.0
-    max_tolerance_deg: float = 5.0
+    step_mm: float = key(0.5, "mm", "manufacturing step of the lengths l1..l9", low=0, low_open=True)
+    step_deg: float = key(0.5, "deg", "manufacturing step of the angles", low=0, low_open=True)
+    tolerance_samples: int = key(1000, "-", "copies of the tolerance Monte Carlo", kind="integer", low=20)
+    seed: int = key(0, "-", "seed of the copies' errors", kind="integer", low=0)
+    min_share: float = key(0.95, "-", "share of copies kept accepted", low=0, high=1, low_open=True,
+                           high_open=True)  # fmt: skip
+    resolution_mm: float = key(0.001, "mm", "grid of a length's tolerance", low=0, low_open=True)
+    resolution_deg: float = key(0.001, "deg", "grid of an angle's tolerance", low=0, low_open=True)
+    max_tolerance_mm: float = key(5.0, "mm", "largest length tolerance searched", low=0, low_open=True)
+    max_tolerance_deg: float = key(5.0, "deg", "largest angle tolerance searched", low=0, low_open=True)
 
     @classmethod
     def from_config(cls, cfg, **overrides) -> SheetSettings:
@@ -66,26 +68,18 @@ class SheetSettings:
 
     @classmethod
     def from_table(cls, table: Mapping, where: str = "configuration", **overrides) -> SheetSettings:
-        """The settings of a ``[sheet]`` table as read from TOML (``study.inputs.config``'s
-        validation calls this), then the non-None ``overrides``; InputError naming ``where``,
-        the key and the value."""
-        raw = dict(table)
-        known = {f.name for f in fields(cls)}
-        for key in raw:
-            if key not in known:
-                raise InputError(f"{where}: unknown key [sheet] {key}; known: {', '.join(sorted(known))}")
-        labels = {key: f"{where}: [sheet] {key}" for key in known}
-        for key, value in overrides.items():
-            if key not in known:
-                raise TypeError(f"unknown sheet setting {key!r}")
-            if value is not None:
-                raw[key] = value
-                labels[key] = "--" + key.replace("_", "-")
-        values = {f.name: raw.get(f.name, f.default) for f in fields(cls)}
-        _validate(values, labels)
-        return cls(
-            **{k: (int(v) if k in ("tolerance_samples", "seed") else float(v)) for k, v in values.items()}
-        )
+        """The settings of a ``[sheet]`` table as read from TOML (``study.inputs.validation``
+        calls this), then the non-None ``overrides``; InputError naming ``where``, the key and
+        the value (each key's declaration, :func:`study.inputs.keys.settings_from`)."""
+        return settings_from(cls, "sheet", table, where, **overrides)
+
+    @staticmethod
+    def check_together(values: Mapping, labels: Mapping) -> None:
+        """Each tolerance's grid finer than its largest tolerance."""
+        for unit in ("mm", "deg"):
+            res = f"resolution_{unit}"
+            if values[res] >= values[f"max_tolerance_{unit}"]:
+                raise InputError(f"{labels[res]} = {values[res]!r} must be smaller than max_tolerance_{unit}")
 
     @property
     def steps(self) -> np.ndarray:
@@ -101,31 +95,3 @@ class SheetSettings:
     def caps(self) -> np.ndarray:
         """The largest tolerance searched for each design variable. [mm, deg] (14,)"""
         return np.where(IS_LENGTH, self.max_tolerance_mm, self.max_tolerance_deg)
-
-
-def _validate(values: Mapping, labels: Mapping) -> None:
-    def bad(key: str, why: str) -> InputError:
-        return InputError(f"{labels[key]} = {values[key]!r} {why}")
-
-    def number(v) -> bool:
-        return isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool)
-
-    for key in ("step_mm", "step_deg", "resolution_mm", "resolution_deg", "max_tolerance_mm",
-                "max_tolerance_deg"):  # fmt: skip
-        v = values[key]
-        if not (number(v) and math.isfinite(v) and v > 0):
-            raise bad(key, "must be a positive finite number")
-    for key in ("tolerance_samples", "seed"):
-        v = values[key]
-        if not (number(v) and math.isfinite(v) and float(v) == int(v)):
-            raise bad(key, "must be an integer")
-    if values["tolerance_samples"] < 20:
-        raise bad("tolerance_samples", "must be at least 20")
-    if values["seed"] < 0:
-        raise bad("seed", "must be a non-negative integer")
-    v = values["min_share"]
-    if not (number(v) and 0 < v < 1):
-        raise bad("min_share", "must be a share strictly between 0 and 1")
-    for unit in ("mm", "deg"):
-        if values[f"resolution_{unit}"] >= values[f"max_tolerance_{unit}"]:
-            raise bad(f"resolution_{unit}", f"must be smaller than max_tolerance_{unit}")

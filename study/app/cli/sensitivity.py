@@ -21,15 +21,18 @@ def add_arguments(sub) -> None:
     se.add_argument("--x", action="append", help="a design l1,...,gamma (mm, deg)")
     add_config(se)
     se.add_argument("--data", default="data", help="root folder (writes DATA/sensitivity)")
-    se.add_argument("--span", type=float, default=0.10, help="sweep half-width, share of bounds")
-    se.add_argument("--points", type=int, default=41, help="points per sweep (odd)")
-    se.add_argument("--tol-mm", type=float, default=0.1, help="length tolerance [mm]")
-    se.add_argument("--tol-deg", type=float, default=0.1, help="angle tolerance [deg]")
-    se.add_argument("--distribution", default="uniform", help="uniform or normal (tol = 3 sigma)")
-    se.add_argument("--mc-samples", type=int, default=2000, help="Monte Carlo samples")
-    se.add_argument("--sobol-n", type=int, default=256, help="Sobol base sample size (power of 2)")
-    se.add_argument("--seed", type=int, default=0, help="seed of every random draw")
-    se.add_argument("--samples", type=sample_count, default=360, help="crank samples per revolution")
+    # defaults None: an option not given keeps SensitivitySettings' default (declared once, on its
+    # field), --samples the configuration's [problem] samples
+    se.add_argument("--span", type=float, default=None, help="sweep half-width, share of bounds")
+    se.add_argument("--points", type=int, default=None, help="points per sweep (odd)")
+    se.add_argument("--tol-mm", type=float, default=None, help="length tolerance [mm]")
+    se.add_argument("--tol-deg", type=float, default=None, help="angle tolerance [deg]")
+    se.add_argument("--distribution", default=None, help="uniform or normal (tol = 3 sigma)")
+    se.add_argument("--mc-samples", type=int, default=None, help="Monte Carlo samples")
+    se.add_argument("--sobol-n", type=int, default=None, help="Sobol base sample size (power of 2)")
+    se.add_argument("--seed", type=int, default=None, help="seed of every random draw")
+    se.add_argument("--samples", type=sample_count, default=None,
+                    help="crank samples per revolution (default: [problem] samples)")  # fmt: skip
     se.add_argument("--parameters", default=None, help="comma-separated subset, e.g. l1_mm,gamma_deg")
     se.add_argument("--no-progress", action="store_true", help="no progress bar")
     se.set_defaults(
@@ -45,12 +48,18 @@ def run(args) -> int:
 
     cfg = config(args)  # validated before any work
     params = tuple(p.strip() for p in args.parameters.split(",")) if args.parameters else None
-    s = SensitivitySettings(
-        span=args.span, points=args.points, tol_mm=args.tol_mm, tol_deg=args.tol_deg,
-        distribution=args.distribution, mc_samples=args.mc_samples, sobol_n=args.sobol_n,
-        seed=args.seed, samples=args.samples, **({"parameters": params} if params else {}),
-    )  # fmt: skip
-    s.validate()  # every option is checked before any work
+    s = SensitivitySettings.from_options(
+        span=args.span,
+        points=args.points,
+        tol_mm=args.tol_mm,
+        tol_deg=args.tol_deg,
+        distribution=args.distribution,
+        mc_samples=args.mc_samples,
+        sobol_n=args.sobol_n,
+        seed=args.seed,
+        samples=cfg.samples if args.samples is None else args.samples,
+        parameters=params,
+    )  # every option is checked before any work
     labels, x_deg = designs_from_args(args, cfg, x_label="x{k}")
     for name, x in zip(labels, x_deg):
         out = run_sensitivity(x, name, s, Path(args.data), progress=not args.no_progress, cfg=cfg)
