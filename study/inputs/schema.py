@@ -53,6 +53,9 @@ __all__ = [
     "COMPARE_STUDY_KEYS",
     "KEYS",
     "SECTIONS",
+    "PER_OBJECTIVE",
+    "KEY_UNITS",
+    "NOT_SHIPPED",
 ]
 
 
@@ -254,3 +257,55 @@ KEYS: dict[str, tuple[str, ...]] = {
 }  # fmt: skip
 #: sections a file may have
 SECTIONS = tuple(KEYS)
+
+#: the objectives' units, of a key with one value per objective f1..f5
+PER_OBJECTIVE = "mm, mm, mm, deg, deg"
+#: every key's unit as the file writes its value ("-": none; docs/configuration.md's tables state
+#: the same, a test checks it); ``KEYS`` and this name the same keys
+KEY_UNITS: dict[str, dict[str, str]] = {
+    "mechanism": {"forward_speed_m_s": "m/s", "crank_speed_r_min": "r/min", "duckbill_length_mm": "mm",
+                  "sigma_E": "-", "sigma_H": "-", SPACING_KEY: "mm"},
+    "goals": {"height_mm": "mm", "lower_band_mm": "mm", "lower_width_mm": "mm", "upper_band_mm": "mm",
+              "upper_width_mm": "mm", "theta10_min_deg": "deg", "theta10_max_deg": "deg", "bands": "-",
+              "min_transmission_deg": "deg"},
+    "stages": {"anchor": "- or deg", "planting_deg": "deg", "receiving_point_deg": "deg",
+               "receiving_deg": "deg"},
+    "acceptance": {"swing_abs_max_deg": "deg", "swing_range_max_deg": "deg", "hole_width_max_mm": "mm",
+                   "hole_depths_mm": "mm", "vx_max_share_of_forward_speed": "-",
+                   "min_transmission_deg": "deg", HEIGHT_LIMIT_KEY: "mm", HEIGHT_FACTOR_KEY: "-",
+                   DRIVE_LIMIT_KEY: "N m"},
+    "bounds": {col: col.rsplit("_", 1)[1] for col in DESIGN_COLUMNS},
+    "dynamics": {"link_mass_kg_per_m": "kg/m", "planting_unit_mass_kg": "kg", "planting_unit_offset_mm": "mm",
+                 "planting_unit_inertia_kg_m2": "kg m^2", "gravity_m_s2": "m/s^2", "soil_force_N": "N",
+                 "soil_depth_mm": "mm"},
+    "robustness": {"length_tolerance_mm": "mm", "angle_tolerance_deg": "deg", "samples": "-", "seed": "-",
+                   "max_designs": "-", "min_share": "-"},
+    "spacing": {"adjustable": "-", "gamma_step_deg": "deg", "spacings_mm": "mm",
+                "receiving_shift_max_mm": "mm", "receiving_turn_max_deg": "deg", "lowest_shift_max_mm": "mm",
+                "adjustment_sets": "-",
+                "check_step_mm": "mm", "range_mm": "mm"},
+    "problem": {"samples": "-", "compress": PER_OBJECTIVE},
+    "campaign": {"studies": "-", "algorithms": "-", "seeds": "-", "aspiration": PER_OBJECTIVE,
+                 "beyond_paper": PER_OBJECTIVE},
+    "hybrid": {"directions_partitions": "-", "direction_floor": "-", "pop_size": "-", "n_gen": "-",
+               "scales": PER_OBJECTIVE, "everywhere_n_gen": "-", "everywhere_partitions": "-",
+               "attainment_n_gen": "-", "attainment_populations": "-", "attainment_scales": PER_OBJECTIVE,
+               "start_from_archive": "-"},
+    "nsga2": {"variant": "-", "epsilon": "mm or deg", "normalization": "-", "pop_size": "-", "n_gen": "-"},
+    "nsga3": {"variant": "-", "n_partitions": "-", "mu": "-", "pop_size": "-", "n_gen": "-"},
+    "history": {"every": "-", "ideal": PER_OBJECTIVE, "nadir": PER_OBJECTIVE},
+    "baseline": {"weights": "-", "maxiter": "-"},
+    "compare": {k: "-" for k in COMPARE_KEYS},
+    "sheet": {f.name: f.metadata["unit"] for f in dataclasses.fields(SheetSettings)},
+}  # fmt: skip
+#: keys the shipped data/study.toml does not state as a key, and why: an alternative to a stated
+#: key or an optional one (its comments name it), or a list whose default is every choice
+NOT_SHIPPED: dict[tuple[str, str], str] = {
+    ("mechanism", SPACING_KEY): "instead of forward_speed_m_s (one of the two)",
+    ("goals", "min_transmission_deg"): "optional: absent, no constraint g5",
+    ("acceptance", HEIGHT_LIMIT_KEY): "instead of height_max_factor (one of the two)",
+    **{("bounds", col): "a variable left out keeps the paper's bounds" for col in DESIGN_COLUMNS},
+    ("compare", "algorithms"): "absent: every algorithm of COMPARE_ALGORITHMS",
+    ("compare", "studies"): "absent: [campaign] studies",
+    ("compare", "paper"): "absent: the paper study takes [compare]'s own budget, split and seeds",
+}

@@ -414,6 +414,14 @@ def _check_search(c: _Checks, algorithms: list[str]) -> None:
         raise c.fail("history", "nadir", c.value("history", "nadir"),
                      f"must lie above ideal = {ideal.tolist()} in every objective")  # fmt: skip
     c.numbers("hybrid", "scales", positive=True)
+    # the directions of the DE phase and the algorithms' own parameters (where a table states them)
+    if "directions_partitions" in c.table("hybrid"):
+        c.integer("hybrid", "directions_partitions", 1)
+    if "direction_floor" in c.table("hybrid"):
+        c.number("hybrid", "direction_floor", "must lie in [0, 1)", ok=lambda v: 0 <= v < 1)
+    for section, key in (("nsga2", "epsilon"), ("nsga3", "mu")):
+        if key in c.table(section):
+            c.positive(section, key)
     for key, least in (("everywhere_n_gen", 0), ("everywhere_partitions", 1), ("attainment_n_gen", 0),
                        ("attainment_populations", 0)):  # fmt: skip
         c.integer("hybrid", key, least, default=least)
