@@ -24,6 +24,7 @@ from study.inputs.schema import (
     KEY_UNITS,
     KEYS,
     NOT_SHIPPED,
+    RULES,
     SECTIONS,
 )
 from study.inputs.sheet_settings import SheetSettings
@@ -192,6 +193,30 @@ def out_of_bounds(rule) -> list:
     if rule.high is not None:
         out.append(rule.high if rule.high_open else rule.high + 1)
     return out
+
+
+DECLARED_OUT = [
+    (s, k, v) for s, rules in RULES.items() for k, rule in rules.items() for v in out_of_bounds(rule)
+]
+
+
+def test_every_declared_rule_is_a_shipped_or_documented_key_and_holds_its_default():
+    for section, rules in RULES.items():
+        assert set(rules) <= set(KEYS[section]), section
+        for key, rule in rules.items():
+            if key in SHIPPED[section]:
+                assert rule.holds(SHIPPED[section][key]), (section, key)
+
+
+@pytest.mark.parametrize("section, key, value", DECLARED_OUT)
+def test_an_out_of_bounds_value_of_every_declared_key_is_named(tmp_path, section, key, value):
+    """Just outside the declared bounds (``schema.RULES``): one message naming the file, the
+    section, the key and the value, before anything is built."""
+    path = with_value(tmp_path, section, key, repr(value))
+    with pytest.raises(
+        InputError, match=r"^" + re.escape(f"configuration {path}: [{section}] {key} = {value!r} ")
+    ):
+        load_config(path)
 
 
 SHEET_OUT = [

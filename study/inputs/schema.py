@@ -14,6 +14,7 @@ import dataclasses
 import math
 from typing import Any
 
+from study.inputs.keys import Rule, declared
 from study.inputs.sheet_settings import SheetSettings
 from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism
@@ -56,6 +57,9 @@ __all__ = [
     "PER_OBJECTIVE",
     "KEY_UNITS",
     "NOT_SHIPPED",
+    "POSITIVE",
+    "NON_NEGATIVE",
+    "RULES",
 ]
 
 
@@ -298,6 +302,58 @@ KEY_UNITS: dict[str, dict[str, str]] = {
     "compare": {k: "-" for k in COMPARE_KEYS},
     "sheet": {f.name: f.metadata["unit"] for f in dataclasses.fields(SheetSettings)},
 }  # fmt: skip
+#: the bounds of the scalar numeric keys whose rule is their own (no other key in it), declared
+#: once: the validator checks a file's value against it (``study.inputs.validation``), with the one
+#: message ``[section] key = value <reason>``; a rule between keys (an offset within l10, a
+#: window within one turn) stays a check of its section
+POSITIVE = Rule(low=0, low_open=True, reason="must be a positive number")
+NON_NEGATIVE = Rule(low=0, reason="must be a number >= 0")
+
+
+def _integer(least: int) -> Rule:
+    return Rule(kind="integer", low=least)
+
+
+RULES: dict[str, dict[str, Rule]] = {
+    "mechanism": {SPEED_KEY: POSITIVE, SPACING_KEY: POSITIVE, "crank_speed_r_min": POSITIVE,
+                  "duckbill_length_mm": POSITIVE},
+    "goals": {"height_mm": POSITIVE, "lower_band_mm": POSITIVE, "upper_band_mm": POSITIVE,
+              "upper_width_mm": POSITIVE,
+              "lower_width_mm": Rule(low=0, reason="must be a non-negative number")},
+    "acceptance": {k: POSITIVE for k in ("swing_abs_max_deg", "swing_range_max_deg", "hole_width_max_mm",
+                                         "vx_max_share_of_forward_speed", HEIGHT_LIMIT_KEY)}
+                  | {"min_transmission_deg": Rule(low=0, high=90, low_open=True, high_open=True,
+                                                  reason="must be a positive number below 90 deg"),
+                     HEIGHT_FACTOR_KEY: Rule(low=1,
+                                             reason="must be a number >= 1 (the limit x the height goal)")},
+    "dynamics": {"link_mass_kg_per_m": POSITIVE, "planting_unit_mass_kg": POSITIVE,
+                 "planting_unit_inertia_kg_m2": Rule(low=0, reason="must be a number >= 0"),
+                 "gravity_m_s2": Rule(reason="must be a finite number"),
+                 "soil_force_N": Rule(reason="must be a finite number"),
+                 "soil_depth_mm": Rule(low=0, reason="must be a number >= 0")},
+    "spacing": {"gamma_step_deg": Rule(low=0, high=360, high_open=True,
+                                       reason="must be a number >= 0 (0: any angle)"),
+                **{k: POSITIVE for k in ("receiving_shift_max_mm", "receiving_turn_max_deg",
+                                         "lowest_shift_max_mm", "check_step_mm")}},
+    "robustness": {"length_tolerance_mm": NON_NEGATIVE, "angle_tolerance_deg": NON_NEGATIVE,
+                   "samples": _integer(1), "seed": _integer(0), "max_designs": _integer(1),
+                   "min_share": Rule(low=0, high=1, low_open=True, reason="must lie in (0, 1]")},
+    "problem": {"samples": _integer(8)},
+    "hybrid": {"pop_size": _integer(1), "n_gen": _integer(0), "directions_partitions": _integer(1),
+               "direction_floor": Rule(low=0, high=1, high_open=True, reason="must lie in [0, 1)"),
+               "everywhere_n_gen": _integer(0), "everywhere_partitions": _integer(1),
+               "attainment_n_gen": _integer(0), "attainment_populations": _integer(0)},
+    "nsga2": {"pop_size": _integer(1), "n_gen": _integer(0), "epsilon": POSITIVE},
+    "nsga3": {"pop_size": _integer(1), "n_gen": _integer(0), "mu": POSITIVE, "n_partitions": _integer(1)},
+    "history": {"every": _integer(1)},
+    "baseline": {"maxiter": _integer(1)},
+    "compare": {"budget": _integer(1), "every": _integer(1), "goal_attainment_maxiter": _integer(1),
+                "de_share": Rule(low=0, high=1, low_open=True, high_open=True,
+                                 reason="must lie between 0 and 1")},
+    "sheet": {name: f.metadata["rule"] for name, f in declared(SheetSettings).items()},
+}  # fmt: skip
+
+
 #: keys the shipped data/study.toml does not state as a key, and why: an alternative to a stated
 #: key or an optional one (its comments name it), or a list whose default is every choice
 NOT_SHIPPED: dict[tuple[str, str], str] = {

@@ -30,6 +30,7 @@ from study.inputs.schema import (
     HEIGHT_LIMIT_KEY,
     KEYS,
     MODEL_DEFAULTS,
+    RULES,
     SECTIONS,
     SPACING_KEY,
     SPEED_KEY,
@@ -110,6 +111,16 @@ class _Checks:
         if default is _MISSING:
             raise InputError(f"{self.where}: missing [{section}] {key}")
         return default
+
+    def declared(self, section: str, key: str, default: Any = _MISSING) -> Any:
+        """A key's value checked against its declared rule (``study.inputs.schema.RULES``; a
+        table inside a table, ``compare.engineering``, has its section's rules); an integer key
+        takes an integer of the file, not 2.0."""
+        v = self.value(section, key, default)
+        rule = RULES[section.split(".")[0]][key]
+        if not rule.holds(v) or (rule.kind == "integer" and not is_integer(v)):
+            raise self.fail(section, key, v, rule.why())
+        return v
 
     def integer(self, section: str, key: str, least: int, default: Any = _MISSING) -> int:
         v = self.value(section, key, default)
@@ -207,7 +218,7 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
     _check_search(c, algorithms)
     if "baseline" in cfg:
         c.numbers("baseline", "weights", positive=True)
-        c.integer("baseline", "maxiter", 1, default=1)
+        c.declared("baseline", "maxiter", default=1)
     if "compare" in cfg:  # the algorithm comparison (study.experiments.compare)
         validate_compare(cfg["compare"], where)
     if "sheet" in cfg:  # the workshop sheet (study.documents.sheet)
@@ -247,16 +258,15 @@ def _check_mechanism(c: _Checks) -> None:
                          f" {SPACING_KEY} = {table[SPACING_KEY]!r}: give one of the two")  # fmt: skip
     speed = SPACING_KEY if SPACING_KEY in table else SPEED_KEY
     for key in (speed, "crank_speed_r_min", "duckbill_length_mm"):
-        c.positive("mechanism", key)
+        c.declared("mechanism", key)
     for key in ("sigma_E", "sigma_H"):
         c.choice("mechanism", key, (-1, 1), why="must be -1 or +1")
 
 
 def _check_goals(c: _Checks) -> None:
     """[goals] (paper 3.2)."""
-    for key in ("height_mm", "lower_band_mm", "upper_band_mm", "upper_width_mm"):
-        c.positive("goals", key)
-    c.number("goals", "lower_width_mm", "must be a non-negative number", ok=lambda v: v >= 0)
+    for key in ("height_mm", "lower_band_mm", "upper_band_mm", "upper_width_mm", "lower_width_mm"):
+        c.declared("goals", key)
     lo, hi = (c.number("goals", k, "must be a number (deg)") for k in ("theta10_min_deg", "theta10_max_deg"))
     if not lo < hi <= lo + 360.0:
         raise c.fail(
@@ -287,16 +297,10 @@ def _check_acceptance(c: _Checks) -> None:
     """[acceptance] (issue 11: practical limits)."""
     for key in ("swing_abs_max_deg", "swing_range_max_deg", "hole_width_max_mm",
                 "vx_max_share_of_forward_speed", "min_transmission_deg"):  # fmt: skip
-        c.positive("acceptance", key)
+        c.declared("acceptance", key)
     table = c.table("acceptance")
-    if HEIGHT_LIMIT_KEY in table:  # the absolute limit wins
-        c.positive("acceptance", HEIGHT_LIMIT_KEY)
-    else:
-        c.number("acceptance", HEIGHT_FACTOR_KEY, "must be a number >= 1 (the limit x the height goal)",
-                 ok=lambda v: v >= 1)  # fmt: skip
-    if c.value("acceptance", "min_transmission_deg") >= 90:
-        raise c.fail("acceptance", "min_transmission_deg", c.value("acceptance", "min_transmission_deg"),
-                     "must lie below 90 deg")  # fmt: skip
+    # the absolute limit wins
+    c.declared("acceptance", HEIGHT_LIMIT_KEY if HEIGHT_LIMIT_KEY in table else HEIGHT_FACTOR_KEY)
     c.window("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to",
              turn=math.inf, least=0.0)  # fmt: skip
     limit = c.value("acceptance", DRIVE_LIMIT_KEY)
@@ -306,15 +310,12 @@ def _check_acceptance(c: _Checks) -> None:
 
 def _check_dynamics(c: _Checks) -> None:
     """[dynamics] (issue 19: the mass model, ``study.model.dynamics.MassModel``)."""
-    for key in ("link_mass_kg_per_m", "planting_unit_mass_kg"):
-        c.positive("dynamics", key)
-    c.number("dynamics", "planting_unit_inertia_kg_m2", "must be a number >= 0", ok=lambda v: v >= 0)
+    for key in ("link_mass_kg_per_m", "planting_unit_mass_kg", "planting_unit_inertia_kg_m2", "gravity_m_s2",
+                "soil_force_N", "soil_depth_mm"):  # fmt: skip
+        c.declared("dynamics", key)
     l10 = c.value("mechanism", "duckbill_length_mm")
     c.number("dynamics", "planting_unit_offset_mm", f"must lie within 0..l10 = {l10} mm",
              ok=lambda v: 0 <= v <= l10)  # fmt: skip
-    for key in ("gravity_m_s2", "soil_force_N"):
-        c.number("dynamics", key, "must be a finite number")
-    c.number("dynamics", "soil_depth_mm", "must be a number >= 0", ok=lambda v: v >= 0)
 
 
 def _check_spacing(c: _Checks) -> None:
@@ -323,13 +324,13 @@ def _check_spacing(c: _Checks) -> None:
     if any(n not in DESIGN_COLUMNS for n in names) or len(set(names)) != len(names):
         raise c.fail("spacing", "adjustable", names,
                      f"must be distinct design variables out of {', '.join(DESIGN_COLUMNS)}")  # fmt: skip
-    c.number("spacing", "gamma_step_deg", "must be a number >= 0 (0: any angle)", ok=lambda v: 0 <= v < 360)
+    c.declared("spacing", "gamma_step_deg")
     v = c.value("spacing", "spacings_mm")
     if (not isinstance(v, list) or not v or not all(is_number(e) and e > 0 for e in v)
             or len(set(v)) != len(v)):  # fmt: skip
         raise c.fail("spacing", "spacings_mm", v, "must be a list of distinct positive numbers (mm)")
     for key in ("receiving_shift_max_mm", "receiving_turn_max_deg", "lowest_shift_max_mm", "check_step_mm"):
-        c.positive("spacing", key)
+        c.declared("spacing", key)
     from study.model.kernel_spacing import SPACING_SEARCH_MM  # the spacings the model judges
 
     r = c.value("spacing", "range_mm")
@@ -364,16 +365,13 @@ def _configured_spacing(mechanism: Mapping) -> float | None:
 
 def _check_robustness(c: _Checks) -> None:
     """[robustness] (issue 11: the tolerance Monte Carlo of the recommendation)."""
-    for key in ("length_tolerance_mm", "angle_tolerance_deg"):
-        c.number("robustness", key, "must be a number >= 0", ok=lambda v: v >= 0)
-    for key, least in (("samples", 1), ("seed", 0), ("max_designs", 1)):
-        c.integer("robustness", key, least)
-    c.number("robustness", "min_share", "must lie in (0, 1]", ok=lambda v: 0 < v <= 1)
+    for key in ("length_tolerance_mm", "angle_tolerance_deg", "samples", "seed", "max_designs", "min_share"):
+        c.declared("robustness", key)
 
 
 def _check_problem(c: _Checks) -> None:
     """[problem]: the crank samples and the compression the algorithms see."""
-    c.integer("problem", "samples", 8)
+    c.declared("problem", "samples")
     if c.table("problem").get("compress") is not None:
         c.numbers("problem", "compress", positive=True)
 
@@ -402,29 +400,26 @@ def _check_campaign(c: _Checks) -> list[str]:
 def _check_search(c: _Checks, algorithms: list[str]) -> None:
     """[hybrid], the algorithms' sections and [history]: sizes, scales, reference directions."""
     for section in [*algorithms, "hybrid"]:
-        c.integer(section, "pop_size", 1)
-        c.integer(section, "n_gen", 0)
+        c.declared(section, "pop_size")
+        c.declared(section, "n_gen")
     for a in algorithms:
         c.choice(a, "variant", VARIANTS, default="plain")
     if "nsga3" in algorithms:
         _check_nsga3(c, n_points=1 + ("beyond_paper" in c.table("campaign")))
-    c.integer("history", "every", 1)
+    c.declared("history", "every")
     ideal, nadir = c.numbers("history", "ideal"), c.numbers("history", "nadir")
     if np.any(nadir <= ideal):
         raise c.fail("history", "nadir", c.value("history", "nadir"),
                      f"must lie above ideal = {ideal.tolist()} in every objective")  # fmt: skip
     c.numbers("hybrid", "scales", positive=True)
     # the directions of the DE phase and the algorithms' own parameters (where a table states them)
-    if "directions_partitions" in c.table("hybrid"):
-        c.integer("hybrid", "directions_partitions", 1)
-    if "direction_floor" in c.table("hybrid"):
-        c.number("hybrid", "direction_floor", "must lie in [0, 1)", ok=lambda v: 0 <= v < 1)
-    for section, key in (("nsga2", "epsilon"), ("nsga3", "mu")):
+    for section, key in (("hybrid", "directions_partitions"), ("hybrid", "direction_floor"),
+                         ("nsga2", "epsilon"), ("nsga3", "mu")):  # fmt: skip
         if key in c.table(section):
-            c.positive(section, key)
+            c.declared(section, key)
     for key, least in (("everywhere_n_gen", 0), ("everywhere_partitions", 1), ("attainment_n_gen", 0),
                        ("attainment_populations", 0)):  # fmt: skip
-        c.integer("hybrid", key, least, default=least)
+        c.declared("hybrid", key, default=least)
     c.flag("hybrid", "start_from_archive", default=False)
     h = c.table("hybrid")
     if h.get("attainment_n_gen", 0) > 0 and h.get("attainment_populations", 0) > 0:
@@ -436,9 +431,7 @@ def _check_nsga3(c: _Checks, n_points: int) -> None:
     per reference point, and 5 more)."""
     from pymoo.util.ref_dirs import get_reference_directions
 
-    n_dirs = len(
-        get_reference_directions("das-dennis", 5, n_partitions=c.integer("nsga3", "n_partitions", 1))
-    )
+    n_dirs = len(get_reference_directions("das-dennis", 5, n_partitions=c.declared("nsga3", "n_partitions")))
     pop_size = c.value("nsga3", "pop_size")
     if c.value("nsga3", "variant", "plain") == "reference-point":
         expected = n_points * n_dirs + 5
@@ -455,7 +448,7 @@ def validate_compare(c: Mapping, where: str = "configuration") -> None:
     k = _Checks({"compare": c}, where)
     k.seeds("compare", "seeds", default=[1])
     for key in ("budget", "every", "goal_attainment_maxiter"):
-        k.integer("compare", key, 1, default=1)
+        k.declared("compare", key, default=1)
     algorithms = k.names("compare", "algorithms", COMPARE_ALGORITHMS, "algorithms",
                          default=list(COMPARE_ALGORITHMS))  # fmt: skip
     for a in algorithms:
@@ -472,9 +465,9 @@ def validate_compare(c: Mapping, where: str = "configuration") -> None:
         k.integer("compare.budgets", a, 1)
     for table in ["compare"] + [f"compare.{s}" for s in STUDIES if s in c]:
         if table != "compare":
-            k.integer(table, "budget", 1, default=1)
+            k.declared(table, "budget", default=1)
             k.seeds(table, "seeds", default=[1])
-        k.number(table, "de_share", "must lie between 0 and 1", ok=lambda v: 0 < v < 1, default=0.5)
+        k.declared(table, "de_share", default=0.5)
     studies = k.names("compare", "studies", STUDIES, "studies", default=["paper"])
     if any(s not in STUDIES for s in studies):
         raise k.fail("compare", "studies", studies, f"must be a list out of {', '.join(STUDIES)}")
