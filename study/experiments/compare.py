@@ -53,6 +53,7 @@ from study.inputs.config import (
     COMPARE_DEFAULTS,
     COMPARE_ENGINEERING_ONLY,
     COMPARE_PEERS,
+    RULES,
     validate_compare,
 )
 from study.inputs.designs import named_design_deg
@@ -139,8 +140,9 @@ def settings_from(cfg, **override) -> CompareSettings:
         if "seeds" in t:
             t["seeds"] = tuple(t["seeds"])
     s.update({k: v for k, v in override.items() if v is not None})
-    if s["budget"] < 1:  # the option's message in the one format
-        raise InputError(f"--budget = {s['budget']!r} must be an integer >= 1")
+    rule = RULES["compare"]["budget"]  # --budget against [compare] budget's declaration
+    if not rule.holds(s["budget"]):
+        raise InputError(f"--budget = {s['budget']!r} {rule.why()}")
     return CompareSettings(**s)
 
 
