@@ -81,7 +81,11 @@ nav:
           - study.inputs: api/study.inputs.md
           - study.inputs.config: api/study.inputs.config.md
           - study.inputs.designs: api/study.inputs.designs.md
+          - study.inputs.keys: api/study.inputs.keys.md
+          - study.inputs.loading: api/study.inputs.loading.md
+          - study.inputs.schema: api/study.inputs.schema.md
           - study.inputs.sheet_settings: api/study.inputs.sheet_settings.md
+          - study.inputs.validation: api/study.inputs.validation.md
       - study.figures:
           - study.figures: api/study.figures.md
           - study.figures.compare_plots: api/study.figures.compare_plots.md
@@ -100,6 +104,7 @@ nav:
           - study.results: api/study.results.md
           - study.results.decide: api/study.results.decide.md
           - study.results.fronts: api/study.results.fronts.md
+          - study.results.identity: api/study.results.identity.md
           - study.results.layout: api/study.results.layout.md
           - study.results.rows: api/study.results.rows.md
           - study.results.store: api/study.results.store.md

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -53,6 +53,7 @@ from study.inputs.config import (
     COMPARE_DEFAULTS,
     COMPARE_ENGINEERING_ONLY,
     COMPARE_PEERS,
+    RULES,
     validate_compare,
 )
 from study.inputs.designs import named_design_deg
@@ -78,10 +79,15 @@ INDICATOR_COLUMNS = (
 
 @dataclass(frozen=True)
 class CompareSettings:
-    """What one comparison runs (from ``[compare]``, overridable on the command line)."""
+    """What one comparison runs (from ``[compare]``, overridable on the command line).
 
-    seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
-    budget: int = 30_000  #: evaluations per run [-]
+    The defaults are data/study.toml's ``[compare]`` values (a test checks it), so that a
+    configuration without ``[compare]`` (a table built in code) compares alike; ``de_share`` is
+    the exception: None, the study's own split, where the shipped file states 0.6 (a comparison
+    built in code keeps the campaign's split unless it says otherwise)."""
+
+    seeds: tuple[int, ...] = tuple(range(1, 22))  #: the paper study's seeds [-]
+    budget: int = 60_000  #: evaluations per run [-]
     algorithms: tuple[str, ...] = COMPARE_ALGORITHMS
     budgets: dict = field(default_factory=dict)  #: per-algorithm budgets that differ, with reason
     every: int = 5  #: record the archive's indicators every this many generations [-]
@@ -113,17 +119,16 @@ def settings_from(cfg, **override) -> CompareSettings:
     c = dict(cfg.settings.get("compare", {}))
     validate_compare(c)
     studies = c.get("studies", available_studies(cfg))
+    default = {f.name: f.default for f in fields(CompareSettings) if f.default is not MISSING}
     s = {
-        "seeds": tuple(c.get("seeds", CompareSettings.seeds)),
-        "budget": int(c.get("budget", CompareSettings.budget)),
-        "algorithms": tuple(c.get("algorithms", COMPARE_ALGORITHMS)),
+        "seeds": tuple(c.get("seeds", default["seeds"])),
+        "budget": int(c.get("budget", default["budget"])),
+        "algorithms": tuple(c.get("algorithms", default["algorithms"])),
         "budgets": dict(c.get("budgets", {})),
-        "every": int(c.get("every", CompareSettings.every)),
-        "goal_attainment_maxiter": int(
-            c.get("goal_attainment_maxiter", CompareSettings.goal_attainment_maxiter)
-        ),
+        "every": int(c.get("every", default["every"])),
+        "goal_attainment_maxiter": int(c.get("goal_attainment_maxiter", default["goal_attainment_maxiter"])),
         "studies": tuple(s for s in studies if s in available_studies(cfg)),
-        "de_share": c.get("de_share"),
+        "de_share": c.get("de_share", default["de_share"]),
         "per_study": {st: dict(c[st]) for st in ("paper", "engineering") if st in c},
     }
     for key in ("budget", "seeds"):  # --budget, --seeds: one for every study
@@ -137,8 +142,9 @@ def settings_from(cfg, **override) -> CompareSettings:
     s.update({k: v for k, v in override.items() if v is not None})
     if override.get("budget") is not None:  # a smaller --budget caps an algorithm's own budget too
         s["budgets"] = {a: min(int(b), s["budget"]) for a, b in s["budgets"].items()}
-    if s["budget"] < 1:
-        raise InputError(f"--budget {s['budget']} must be at least 1")
+    rule = RULES["compare"]["budget"]  # --budget against [compare] budget's declaration
+    if not rule.holds(s["budget"]):
+        raise InputError(f"--budget = {s['budget']!r} {rule.why()}")
     return CompareSettings(**s)
 
 
@@ -689,7 +695,7 @@ def run_identity(cfg, settings: CompareSettings, study: str, algorithm: str) -> 
     """What makes a stored run of (study, algorithm) the one these settings would run: the
     configuration's hash, the run's budget and the settings it reads. A stored run with another
     identity is run again."""
-    from study.inputs.config import config_hash
+    from study.results.identity import config_hash
 
     return {
         "config_hash": config_hash(cfg),
@@ -790,7 +796,7 @@ def run_compare(
     import os
 
     from study.experiments.tasks import Task, run_tasks
-    from study.inputs.config import config_hash
+    from study.results.identity import config_hash
     from study.results.store import results_lock, versions, write_parquet
     from study.search.problem import paper_objectives
 
