@@ -24,6 +24,19 @@ BASH = shutil.which("bash") or "/bin/bash"
 ENABLE = "apt-get install chromium chromium-driver"
 
 
+#: ``make -n`` as from a shell, also when these tests run under ``make test``: a sub-make prints
+#: "make[1]: Entering directory" on stdout and inherits the parent's MAKEFLAGS
+SHELL_ENV = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+
+
+def make_n(*args: str) -> subprocess.CompletedProcess:
+    """``make -n ARGS`` in the repository, as from a shell."""
+    make = shutil.which("make")
+    assert make, "make is not installed: the study's commands are its targets"
+    argv = [make, "--no-print-directory", "-n", *args]
+    return subprocess.run(argv, cwd=ROOT, env=SHELL_ENV, capture_output=True, text=True, timeout=120)
+
+
 def _fake(folder: Path, name: str, body: str) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / name).write_text(f"#!{BASH}\n{body}\n")
@@ -105,13 +118,11 @@ def test_both_there_nothing_to_do(tmp_path):
 
 
 def test_make_test_runs_the_script_before_the_tests_and_the_docs_need_no_browser():
-    make = shutil.which("make")
-    assert make, "make is not installed: the study's commands are its targets"
-    p = subprocess.run([make, "-n", "test"], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    p = make_n("test")
     assert p.returncode == 0, p.stderr
     lines = p.stdout.splitlines()
     assert lines.index("bash tools/chromium.sh") < next(i for i, x in enumerate(lines) if "-m pytest" in x)
-    p = subprocess.run([make, "-n", "docs"], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    p = make_n("docs")
     assert p.returncode == 0 and "chromium" not in p.stdout and "--screenshot" not in p.stdout, p.stdout
     assert "mkdocs build --strict" in p.stdout
 
@@ -165,9 +176,7 @@ NO_CONFIG = {"reproduce", "bench"}
 
 def _dry_run(*args: str) -> list[list[str]]:
     """The study's command lines (``python -m study ...``) ``make -n`` prints, split in words."""
-    make = shutil.which("make")
-    assert make, "make is not installed: the study's commands are its targets"
-    p = subprocess.run([make, "-n", *args], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    p = make_n(*args)
     assert p.returncode == 0, p.stderr
     return [line.split() for line in p.stdout.splitlines() if " -m study " in line]
 
@@ -208,9 +217,7 @@ def test_the_defaults_are_the_repositorys_own_folders():
 
 
 def test_clean_removes_under_data_and_reports_only(tmp_path):
-    make = shutil.which("make")
-    p = subprocess.run([make, "-n", "clean", f"DATA={tmp_path}/r/"], cwd=ROOT, capture_output=True, text=True,
-                       timeout=120)  # fmt: skip
+    p = make_n("clean", f"DATA={tmp_path}/r/")
     assert p.returncode == 0, p.stderr
     words = p.stdout.split()
     assert words[:2] == ["rm", "-rf"]

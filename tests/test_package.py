@@ -123,9 +123,10 @@ def test_wheel_carries_the_inputs_once(tmp_path):
         f"study/data/{n}" for n in sorted(INPUTS)
     ]
     assert not [n for n in names if n.endswith(".parquet")]
-    assert "study/app/cli.py" in names and any(
-        n.endswith("licenses/LICENSE") or n.endswith("/LICENSE") for n in names
-    )
+    # every module of the checkout (a package left out of pyproject's list breaks `python -m study`)
+    modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "study").rglob("*.py")}
+    assert sorted(modules - set(names)) == []
+    assert any(n.endswith("licenses/LICENSE") or n.endswith("/LICENSE") for n in names)
 
 
 def _run_notebook(cwd: Path, monkeypatch, results: Path | None = None):
