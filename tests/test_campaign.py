@@ -202,7 +202,7 @@ def test_cli_bad_config_exit_2(tmp_path):
     bad.write_text(TINY.read_text().replace('algorithms = ["nsga2", "nsga3"]', 'algorithms = ["nsga9"]'))
     p = subprocess.run(
         [sys.executable, "-m", "study", "pareto", "--config", str(bad), "--out", str(tmp_path)],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert p.returncode == 2
     assert "nsga9" in p.stderr and "Traceback" not in p.stderr

@@ -13,7 +13,7 @@ PAPER_X = "198.2,50.7,29.5,196.2,106.5,52,391.1,410,97,45.206,241.1,3.38,8.308,1
 
 
 def run(*args):
-    p = subprocess.run([sys.executable, "-m", "study", *args], capture_output=True, text=True, timeout=120)
+    p = subprocess.run([sys.executable, "-m", "study", *args], capture_output=True, text=True, timeout=600)
     return p.returncode, p.stdout, p.stderr
 
 

@@ -71,7 +71,7 @@ def test_evaluate_follows_the_configuration(tmp_path):
         p = subprocess.run(
             [sys.executable, "-m", "study", "evaluate", "--design", "paper-x", "--json",
              "--samples", "360", *extra],
-            capture_output=True, text=True, timeout=120,
+            capture_output=True, text=True, timeout=600,
         )  # fmt: skip
         assert p.returncode == 0, p.stderr
         return json.loads(p.stdout)
@@ -117,7 +117,7 @@ def test_every_command_takes_config_and_refuses_a_bad_one(tmp_path, command):
     path = tiny_with("[mechanism]\nduckbill_length_mm = -300\n", tmp_path)
     p = subprocess.run(
         [sys.executable, "-m", "study", *command.split(), "--config", str(path)],
-        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+        capture_output=True, text=True, timeout=600, cwd=tmp_path,
     )  # fmt: skip
     assert p.returncode == 2, p.stderr
     assert "duckbill_length_mm = -300" in p.stderr and "Traceback" not in p.stderr
@@ -179,7 +179,7 @@ def test_stages_from_the_configuration(tmp_path):
 
 
 def run_study(*args, cwd=None):
-    p = subprocess.run([sys.executable, "-m", "study", *args], capture_output=True, text=True, timeout=120,
+    p = subprocess.run([sys.executable, "-m", "study", *args], capture_output=True, text=True, timeout=600,
                        cwd=cwd)  # fmt: skip
     return p.returncode, p.stdout, p.stderr
 

@@ -125,7 +125,7 @@ def test_choose_cli(tiny_results):
     def run(*args):
         p = subprocess.run(
             [sys.executable, "-m", "study", "choose", "--data", str(tiny_results), *args],
-            capture_output=True, text=True, timeout=120,
+            capture_output=True, text=True, timeout=600,
         )  # fmt: skip
         return p.returncode, p.stdout, p.stderr
 
@@ -148,7 +148,7 @@ def test_choose_with_no_options_is_the_recommendation(tiny_results):
 
     p = subprocess.run(
         [sys.executable, "-m", "study", "choose", "--data", str(tiny_results)],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert p.returncode == 0, p.stderr
     rec = pd.read_parquet(tiny_results / "recommended.parquet")

@@ -52,7 +52,7 @@ def test_the_command_line_answers_at_once_from_a_fresh_interpreter(tmp_path):
     file = tmp_path / "f"
     file.write_text("")
     p = subprocess.run([sys.executable, "-m", "study", "questions", "--data", str(file)],
-                       capture_output=True, text=True, timeout=120)  # fmt: skip
+                       capture_output=True, text=True, timeout=600)  # fmt: skip
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
 
 

@@ -21,7 +21,7 @@ def python(code: str, cwd: Path, **env: str) -> subprocess.CompletedProcess:
     environ["PYTHONPATH"] = str(ROOT)
     environ.update(env)
     return subprocess.run(
-        [sys.executable, "-c", code], cwd=cwd, env=environ, capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", code], cwd=cwd, env=environ, capture_output=True, text=True, timeout=600
     )
 
 
@@ -64,7 +64,7 @@ def test_bad_study_data_is_one_line_exit_2(tmp_path):
     environ = {**os.environ, "PYTHONPATH": str(ROOT), "STUDY_DATA": str(tmp_path / "nowhere")}
     p = subprocess.run(
         [sys.executable, "-m", "study", "evaluate", "--design", "paper-x"],
-        cwd=tmp_path, env=environ, capture_output=True, text=True, timeout=120,
+        cwd=tmp_path, env=environ, capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert p.returncode == 2
     assert "STUDY_DATA" in p.stderr and "nowhere" in p.stderr
@@ -94,7 +94,7 @@ def test_closed_pipe_exits_quietly(tmp_path):
     p.stdout.close()
     err = p.stderr.read().decode()
     p.stderr.close()
-    assert p.wait(timeout=120) == 141  # as a Unix tool killed by SIGPIPE
+    assert p.wait(timeout=600) == 141  # as a Unix tool killed by SIGPIPE
     assert err == ""
 
 

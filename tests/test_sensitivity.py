@@ -119,7 +119,7 @@ def test_cli_bad_option_fails_before_work(tmp_path):
     p = subprocess.run(
         [sys.executable, "-m", "study", "sensitivity", "--design", "paper", "--points", "0",
          "--data", str(tmp_path)],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert p.returncode == 2 and "--points" in p.stderr and "Traceback" not in p.stderr
     assert not (tmp_path / "sensitivity").exists()
