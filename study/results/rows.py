@@ -30,6 +30,18 @@ def reference_row(cfg: Config) -> pd.Series:
     return pd.DataFrame(columns(ev, cfg.acceptance, cfg.mechanism, cfg.samples)).iloc[0]
 
 
+def from_kernels(cfg: Config) -> bool:
+    """Whether the stored rows of ``cfg`` come from the kernels: every ``[goals] bands`` but
+    "sampled", which the kernel does not compute."""
+    return cfg.goals.bands == "continuous"
+
+
+def _dynamics(x: np.ndarray, cfg: Config) -> dict[str, np.ndarray]:
+    """The dynamics columns of N designs from the compiled kernel (``kernel_dynamics``)."""
+    D = dynamics_metrics(x, cfg.mechanism, cfg.mass, cfg.samples)
+    return {name: D[:, k] for k, name in enumerate(DYNAMICS_METRICS)}
+
+
 def kernel_evaluation(x: np.ndarray, cfg: Config) -> Evaluation:
     """The evaluation of N designs to store, from the compiled kernels, with the model of ``cfg``
     (``goals.bands`` "continuous"): f, g1..g4 (g5), every metric a stored row takes (``kernel``'s
@@ -46,18 +58,14 @@ def kernel_evaluation(x: np.ndarray, cfg: Config) -> Evaluation:
     for name in (*PATH_METRICS, "Y_lowest"):
         m[name] = A[:, KERNEL_METRICS.index(name)]
     m.update(cfg.stages.windows(m["theta3_lowest"]))
-    D = dynamics_metrics(x, cfg.mechanism, cfg.mass, cfg.samples)
     g = G[:, : 4 + (cfg.goals.min_transmission is not None)]
-    dynamics = {name: D[:, k] for k, name in enumerate(DYNAMICS_METRICS)}
-    return Evaluation(x=x, f=F, g=g, metrics=m, kinematics=None, dynamics=dynamics)
+    return Evaluation(x=x, f=F, g=g, metrics=m, kinematics=None, dynamics=_dynamics(x, cfg))
 
 
 def evaluate_rows(x: np.ndarray, cfg: Config) -> Evaluation:
     """The evaluation of N designs to store: :func:`kernel_evaluation`, or with ``[goals] bands =
     "sampled"`` (which the kernel does not compute) :func:`reference_evaluation`."""
-    if cfg.goals.bands == "continuous":
-        return kernel_evaluation(x, cfg)
-    return reference_evaluation(x, cfg)
+    return kernel_evaluation(x, cfg) if from_kernels(cfg) else reference_evaluation(x, cfg)
 
 
 def reference_evaluation(x: np.ndarray, cfg: Config) -> Evaluation:
@@ -73,16 +81,14 @@ def reference_evaluation(x: np.ndarray, cfg: Config) -> Evaluation:
     (which the kernel does not compute) the reference computes the hole width too.
     """
     hole = None
-    if cfg.goals.bands == "continuous":
+    if from_kernels(cfg):
         acc = np.empty((len(x), len(KERNEL_METRICS)))
         evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=acc,
                     dynamics_rows=np.zeros(len(x), dtype=bool))  # fmt: skip
         hole = acc[:, KERNEL_METRICS.index("hole_width_max")]
-    D = dynamics_metrics(x, cfg.mechanism, cfg.mass, cfg.samples)
-    dynamics = {name: D[:, k] for k, name in enumerate(DYNAMICS_METRICS)}
     return evaluate(
         x, **cfg.model, samples=cfg.samples, hole_depths=cfg.acceptance.hole_depths,
-        hole_width_max=hole, dynamics=dynamics,
+        hole_width_max=hole, dynamics=_dynamics(x, cfg),
     )  # fmt: skip
 
 
@@ -104,7 +110,7 @@ def design_frame(x: np.ndarray, cfg: Config, f_paper: np.ndarray, chunk: int | N
     ``tests/test_rows.py``).
     """
     if chunk is None:
-        chunk = CHUNK["kernels" if cfg.goals.bands == "continuous" else "reference"]
+        chunk = CHUNK["kernels" if from_kernels(cfg) else "reference"]
     empty = len(x) == 0
     if empty:  # the same columns, no rows: evaluate one placeholder design and drop it
         x = to_core(bounds_deg()[0])[None, :]
