@@ -76,6 +76,7 @@ nav:
           - study.model.metrics: api/study.model.metrics.md
           - study.model.records: api/study.model.records.md
           - study.model.refine: api/study.model.refine.md
+          - study.model.rules: api/study.model.rules.md
           - study.model.units: api/study.model.units.md
       - study.inputs:
           - study.inputs: api/study.inputs.md

@@ -111,6 +111,31 @@ def test_one_message_per_bad_value(tmp_path, text, needle):
 
 
 @pytest.mark.parametrize(
+    "text, needle, model",
+    [
+        ("[stages]\nplanting_deg = [0.0, 360.0]\n", "[stages] planting_deg = [0.0, 360.0] needs two offsets",
+         lambda: Stages(planting=(0.0, 2 * np.pi)).validate()),
+        ("[stages]\nreceiving_deg = [1.0, 2.0, 3.0]\n", "[stages] receiving_deg = [1.0, 2.0, 3.0]", None),
+        ("[acceptance]\nhole_depths_mm = [0.0, 100.0]\n", "[acceptance] hole_depths_mm = [0.0, 100.0]",
+         lambda: Acceptance(hole_depths=(0.0, 100.0)).validate()),
+        ("[dynamics]\nplanting_unit_offset_mm = 300.5\n", "planting_unit_offset_mm = 300.5 must lie within",
+         lambda: MassModel(planting_unit_offset_mm=300.5).validate(300.0)),
+    ],
+)  # fmt: skip
+def test_a_rule_between_fields_is_the_model_objects(tmp_path, text, needle, model):
+    """A rule that joins fields (a window less than a turn wide, the hole's depths, the planting
+    unit within GP) is the model object's ``validate`` (issue 29 item 1): the file refuses what
+    the model refuses, with the file's message (a window of a whole turn passed the file's own
+    check before and then failed inside the model)."""
+    with pytest.raises(InputError) as err:
+        load_config(tiny_with(text, tmp_path))
+    assert needle in str(err.value)
+    if model is not None:
+        with pytest.raises(ValueError):
+            model()
+
+
+@pytest.mark.parametrize(
     "command", ["evaluate --design paper-x", "pareto", "report", "sensitivity --design paper"]
 )
 def test_every_command_takes_config_and_refuses_a_bad_one(tmp_path, command):

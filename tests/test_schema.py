@@ -23,9 +23,11 @@ from study.inputs.schema import (
     COMPARE_STUDY_KEYS,
     KEY_UNITS,
     KEYS,
+    MODEL_KEYS,
     NOT_SHIPPED,
     RULES,
     SECTIONS,
+    UNITS,
 )
 from study.inputs.sheet_settings import SheetSettings
 from study.model.units import DESIGN_COLUMNS
@@ -217,6 +219,27 @@ def test_an_out_of_bounds_value_of_every_declared_key_is_named(tmp_path, section
         InputError, match=r"^" + re.escape(f"configuration {path}: [{section}] {key} = {value!r} ")
     ):
         load_config(path)
+
+
+MODEL_OUT = [
+    (s, k, v) for s, rules in RULES.items() if s in MODEL_KEYS for k, rule in rules.items()
+    if k in MODEL_KEYS[s][1] and rule.kind == "number" for v in [*out_of_bounds(rule), math.nan]
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("section, key, value", MODEL_OUT)
+def test_a_model_key_and_the_field_it_sets_refuse_the_same_values(tmp_path, section, key, value):
+    """One rule for a model key (issue 29 item 1): the file's rule is the model field's
+    (``study.model.rules.ruled``), so a value the file refuses, the model object refuses too,
+    named by its class and field, and the shipped value passes both."""
+    cls, keys = MODEL_KEYS[section]
+    name, unit = keys[key]
+    check = (lambda o: o.validate(300.0)) if section == "dynamics" else (lambda o: o.validate())
+    check(cls(**{name: UNITS[unit][0](SHIPPED[section].get(key, getattr(cls(), name)))}))
+    with pytest.raises(ValueError, match=rf"^{cls.__name__}\.{name} = "):
+        check(cls(**{name: UNITS[unit][0](value)}))
+    with pytest.raises(InputError, match=re.escape(f"[{section}] {key} = ")):
+        load_config(with_value(tmp_path, section, key, repr(value)))
 
 
 SHEET_OUT = [

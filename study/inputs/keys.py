@@ -16,76 +16,13 @@ Not pydantic: dataclasses already carry the settings, the declaration is a field
 from __future__ import annotations
 
 import dataclasses
-import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping
 from typing import Any
 
 from study.errors import InputError
+from study.model.rules import Rule
 
 __all__ = ["Rule", "key", "declared", "check", "settings_from", "option_label"]
-
-
-def _number(v: Any) -> bool:
-    """A finite number of a file or an option (an integer or a float, not a bool; numpy's too)."""
-    try:
-        return not isinstance(v, (bool, str)) and math.isfinite(v)
-    except TypeError:
-        return False
-
-
-def _integral(v: Any) -> bool:
-    return _number(v) and float(v) == int(v)
-
-
-@dataclass(frozen=True)
-class Rule:
-    """What a key's value may be: ``kind`` "number" (finite), "integer" (a whole number), "choice"
-    (one of ``choices``) or "names" (a list of distinct names out of ``choices``); a number's bounds
-    ``low``, ``high`` (``*_open``: the bound itself is refused); ``ok`` a further test (odd, a power
-    of 2); ``reason`` the message's reason, else one said from the bounds."""
-
-    kind: str = "number"
-    low: float | None = None
-    high: float | None = None
-    low_open: bool = False
-    high_open: bool = False
-    choices: tuple = ()
-    ok: Callable[[Any], bool] | None = None
-    reason: str = ""
-
-    def holds(self, v: Any) -> bool:
-        """True when ``v`` is a value of this key."""
-        if self.kind == "choice":
-            return v in self.choices
-        if self.kind == "names":
-            names = list(v) if isinstance(v, (list, tuple)) else None
-            return bool(names) and len(set(names)) == len(names) and set(names) <= set(self.choices)
-        if not (_integral(v) if self.kind == "integer" else _number(v)):
-            return False
-        if self.low is not None and (v <= self.low if self.low_open else v < self.low):
-            return False
-        if self.high is not None and (v >= self.high if self.high_open else v > self.high):
-            return False
-        return self.ok is None or bool(self.ok(v))
-
-    def why(self) -> str:
-        """The reason of the message of a value that does not hold."""
-        if self.reason:
-            return self.reason
-        if self.kind in ("choice", "names"):
-            return ("must be " if self.kind == "choice" else "must be distinct names out of ") + ", ".join(
-                map(repr, self.choices)
-            )
-        what = "an integer" if self.kind == "integer" else "a number"
-        if self.low is not None and self.high is not None:
-            lo, hi = ("(" if self.low_open else "["), (")" if self.high_open else "]")
-            return f"must be {what} in {lo}{self.low:g}, {self.high:g}{hi}"
-        if self.low is not None:
-            return f"must be {what} {'>' if self.low_open else '>='} {self.low:g}"
-        if self.high is not None:
-            return f"must be {what} {'<' if self.high_open else '<='} {self.high:g}"
-        return f"must be {'an integer' if self.kind == 'integer' else 'a finite number'}"
 
 
 def key(default: Any, unit: str, comment: str, **rule: Any) -> Any:

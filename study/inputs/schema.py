@@ -14,11 +14,12 @@ import dataclasses
 import math
 from typing import Any
 
-from study.inputs.keys import Rule, declared
+from study.inputs.keys import declared
 from study.inputs.sheet_settings import SheetSettings
 from study.model.dynamics import MassModel
 from study.model.kinematics import Mechanism
 from study.model.metrics import DEG, Acceptance, Goals, Stages
+from study.model.rules import NON_NEGATIVE, POSITIVE, Rule
 from study.model.units import DESIGN_COLUMNS
 
 __all__ = [
@@ -302,35 +303,42 @@ KEY_UNITS: dict[str, dict[str, str]] = {
     "compare": {k: "-" for k in COMPARE_KEYS},
     "sheet": {f.name: f.metadata["unit"] for f in dataclasses.fields(SheetSettings)},
 }  # fmt: skip
-#: the bounds of the scalar numeric keys whose rule is their own (no other key in it), declared
-#: once: the validator checks a file's value against it (``study.inputs.validation``), with the one
-#: message ``[section] key = value <reason>``; a rule between keys (an offset within l10, a
-#: window within one turn) stays a check of its section
-POSITIVE = Rule(low=0, low_open=True, reason="must be a positive number")
-NON_NEGATIVE = Rule(low=0, reason="must be a number >= 0")
+#: the bounds of the scalar keys whose rule is their own (no other key in it), declared once: the
+#: validator checks a file's value against it (``study.inputs.validation``), with the one message
+#: ``[section] key = value <reason>``; a rule between keys (an offset within l10, a window within
+#: one turn) stays a check of its section. A key of a model section has the rule of the model
+#: field it sets (:func:`_model_rules`), written once, in ``study.model``.
 
 
 def _integer(least: int) -> Rule:
     return Rule(kind="integer", low=least)
 
 
+def _model_rules(section: str) -> dict[str, Rule]:
+    """The rules of a model section's keys: each the rule of the field it sets
+    (``study.model.rules.ruled``), its bounds in the file's units (MODEL_KEYS); a field without a
+    rule leaves its key to its section's check."""
+    cls, keys = MODEL_KEYS[section]
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    out = {}
+    for key, (name, unit) in keys.items():
+        rule = fields[name].metadata.get("rule")
+        if rule is not None:
+            to_file = UNITS[unit][1]
+            out[key] = dataclasses.replace(
+                rule, low=None if rule.low is None else to_file(rule.low),
+                high=None if rule.high is None else to_file(rule.high))  # fmt: skip
+    return out
+
+
 RULES: dict[str, dict[str, Rule]] = {
-    "mechanism": {SPEED_KEY: POSITIVE, SPACING_KEY: POSITIVE, "crank_speed_r_min": POSITIVE,
-                  "duckbill_length_mm": POSITIVE},
-    "goals": {"height_mm": POSITIVE, "lower_band_mm": POSITIVE, "upper_band_mm": POSITIVE,
-              "upper_width_mm": POSITIVE,
-              "lower_width_mm": Rule(low=0, reason="must be a non-negative number")},
-    "acceptance": {k: POSITIVE for k in ("swing_abs_max_deg", "swing_range_max_deg", "hole_width_max_mm",
-                                         "vx_max_share_of_forward_speed", HEIGHT_LIMIT_KEY)}
-                  | {"min_transmission_deg": Rule(low=0, high=90, low_open=True, high_open=True,
-                                                  reason="must be a positive number below 90 deg"),
-                     HEIGHT_FACTOR_KEY: Rule(low=1,
+    "mechanism": _model_rules("mechanism") | {SPACING_KEY: POSITIVE},
+    "goals": _model_rules("goals"),
+    "stages": _model_rules("stages"),
+    "acceptance": _model_rules("acceptance")
+                  | {HEIGHT_FACTOR_KEY: Rule(low=1,
                                              reason="must be a number >= 1 (the limit x the height goal)")},
-    "dynamics": {"link_mass_kg_per_m": POSITIVE, "planting_unit_mass_kg": POSITIVE,
-                 "planting_unit_inertia_kg_m2": Rule(low=0, reason="must be a number >= 0"),
-                 "gravity_m_s2": Rule(reason="must be a finite number"),
-                 "soil_force_N": Rule(reason="must be a finite number"),
-                 "soil_depth_mm": Rule(low=0, reason="must be a number >= 0")},
+    "dynamics": _model_rules("dynamics"),
     "spacing": {"gamma_step_deg": Rule(low=0, high=360, high_open=True,
                                        reason="must be a number >= 0 (0: any angle)"),
                 **{k: POSITIVE for k in ("receiving_shift_max_mm", "receiving_turn_max_deg",

@@ -9,7 +9,6 @@ against :mod:`study.inputs.schema`), :func:`validate_compare` a ``[compare]`` ta
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -30,15 +29,18 @@ from study.inputs.schema import (
     HEIGHT_LIMIT_KEY,
     KEYS,
     MODEL_DEFAULTS,
+    MODEL_KEYS,
     RULES,
     SECTIONS,
     SPACING_KEY,
     SPEED_KEY,
     STUDIES,
+    UNITS,
     VARIANTS,
 )
 from study.inputs.sheet_settings import SheetSettings
 from study.model.metrics import BANDS
+from study.model.rules import is_number
 from study.model.units import DESIGN_COLUMNS
 
 __all__ = [
@@ -57,11 +59,6 @@ _MISSING = object()
 def is_integer(v: Any) -> bool:
     """An integer of the file (not a bool, which Python counts as one)."""
     return isinstance(v, int) and not isinstance(v, bool)
-
-
-def is_number(v: Any) -> bool:
-    """A finite number of the file (an integer or a float, not a bool)."""
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 SEEDS_RULE = "must be distinct non-negative integers"
@@ -150,12 +147,22 @@ class _Checks:
             raise self.fail(section, key, v, f"needs {n} positive numbers")
         return np.asarray(v, dtype=float)
 
-    def window(self, section: str, key: str, why: str, turn: float = 360.0, least: float = -math.inf):
-        """Two numbers [from, to] with least < from < to <= from + turn."""
+    def by_model(self, section: str, key: str, why: str, **others: Any) -> Any:
+        """A key of a model section whose rule joins other fields (a window within one turn, the
+        planting unit within GP): checked by the model object it sets (its ``validate``, called
+        with ``others``), so the rule is written once, in ``study.model``, in its units; ``why`` is
+        the message's reason in the file's. A pair must be two numbers, anything else one."""
         v = self.value(section, key)
-        if not (isinstance(v, list) and len(v) == 2 and all(is_number(e) for e in v)
-                and least < v[0] < v[1] <= v[0] + turn):  # fmt: skip
-            raise self.fail(section, key, v, why)
+        cls, keys = MODEL_KEYS[section]
+        name, unit = keys[key]
+        pair = unit.endswith("pair")
+        shaped = (isinstance(v, list) and len(v) == 2 and all(map(is_number, v))) if pair else is_number(v)
+        try:
+            if not shaped:
+                raise ValueError(v)
+            cls(**{name: UNITS[unit][0](v)}).validate(**others)
+        except ValueError:
+            raise self.fail(section, key, v, why) from None
         return v
 
     def choice(self, section: str, key: str, options, default: Any = _MISSING, why: str | None = None):
@@ -257,10 +264,8 @@ def _check_mechanism(c: _Checks) -> None:
         raise InputError(f"{c.where}: [mechanism] states both {SPEED_KEY} = {table[SPEED_KEY]!r} and"
                          f" {SPACING_KEY} = {table[SPACING_KEY]!r}: give one of the two")  # fmt: skip
     speed = SPACING_KEY if SPACING_KEY in table else SPEED_KEY
-    for key in (speed, "crank_speed_r_min", "duckbill_length_mm"):
+    for key in (speed, "crank_speed_r_min", "duckbill_length_mm", "sigma_E", "sigma_H"):
         c.declared("mechanism", key)
-    for key in ("sigma_E", "sigma_H"):
-        c.choice("mechanism", key, (-1, 1), why="must be -1 or +1")
 
 
 def _check_goals(c: _Checks) -> None:
@@ -289,8 +294,8 @@ def _check_stages(c: _Checks) -> None:
     if anchor != "lowest" and not is_number(anchor):
         raise c.fail("stages", "anchor", anchor, 'must be "lowest" or a crank angle in deg')
     for key in ("planting_deg", "receiving_deg"):
-        c.window("stages", key, "needs two offsets [from, to] in deg, from < to, within one turn")
-    c.number("stages", "receiving_point_deg", "must be a number (deg)")
+        c.by_model("stages", key, "needs two offsets [from, to] in deg, from < to, less than a turn apart")
+    c.declared("stages", "receiving_point_deg")
 
 
 def _check_acceptance(c: _Checks) -> None:
@@ -301,8 +306,7 @@ def _check_acceptance(c: _Checks) -> None:
     table = c.table("acceptance")
     # the absolute limit wins
     c.declared("acceptance", HEIGHT_LIMIT_KEY if HEIGHT_LIMIT_KEY in table else HEIGHT_FACTOR_KEY)
-    c.window("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to",
-             turn=math.inf, least=0.0)  # fmt: skip
+    c.by_model("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to")
     limit = c.value("acceptance", DRIVE_LIMIT_KEY)
     if limit != DRIVE_LIMIT_DEFAULT and not (is_number(limit) and limit > 0):
         raise c.fail("acceptance", DRIVE_LIMIT_KEY, limit, 'must be a positive number (N m) or "paper-x"')
@@ -314,8 +318,7 @@ def _check_dynamics(c: _Checks) -> None:
                 "soil_force_N", "soil_depth_mm"):  # fmt: skip
         c.declared("dynamics", key)
     l10 = c.value("mechanism", "duckbill_length_mm")
-    c.number("dynamics", "planting_unit_offset_mm", f"must lie within 0..l10 = {l10} mm",
-             ok=lambda v: 0 <= v <= l10)  # fmt: skip
+    c.by_model("dynamics", "planting_unit_offset_mm", f"must lie within 0..l10 = {l10} mm", l10=float(l10))
 
 
 def _check_spacing(c: _Checks) -> None:

@@ -85,6 +85,7 @@ import numpy as np
 
 from study.model.columns import DRIVE_TORQUE_PEAK, PIN_FORCE_PEAK, SHAKING_FORCE_PEAK
 from study.model.kinematics import Kinematics, Mechanism, _dyad_rates, crank_grid, solve
+from study.model.rules import FINITE, NON_NEGATIVE, POSITIVE, check_fields, ruled
 
 #: The one length conversion of this module: mm (the kinematics) -> m (the dynamics).
 MM = 1e-3
@@ -127,13 +128,13 @@ class MassModel:
         planting depths of the hole width (60..100 mm). Used only with a soil force.
     """
 
-    link_mass_kg_per_m: float = 1.18
-    planting_unit_mass_kg: float = 1.5
-    planting_unit_offset_mm: float = 250.0
-    planting_unit_inertia_kg_m2: float = 0.01
-    gravity_m_s2: float = 9.81
-    soil_force_N: float = 0.0
-    soil_depth_mm: float = 80.0
+    link_mass_kg_per_m: float = ruled(1.18, POSITIVE)
+    planting_unit_mass_kg: float = ruled(1.5, POSITIVE)
+    planting_unit_offset_mm: float = ruled(250.0, FINITE)
+    planting_unit_inertia_kg_m2: float = ruled(0.01, NON_NEGATIVE)
+    gravity_m_s2: float = ruled(9.81, FINITE)
+    soil_force_N: float = ruled(0.0, FINITE)
+    soil_depth_mm: float = ruled(80.0, NON_NEGATIVE)
 
     def validate(self, l10: float | None = None) -> None:
         """Raise ``ValueError`` naming the first bad parameter.
@@ -143,19 +144,7 @@ class MassModel:
         l10 : float or None
             Length of GP [mm]; when given, the planting unit's offset must lie within 0..l10.
         """
-        for name in ("link_mass_kg_per_m", "planting_unit_mass_kg"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-        if not np.isfinite(self.planting_unit_inertia_kg_m2) or self.planting_unit_inertia_kg_m2 < 0:
-            raise ValueError(
-                f"planting_unit_inertia_kg_m2 must be a finite number >= 0, "
-                f"got {self.planting_unit_inertia_kg_m2!r}"
-            )
-        for name in ("gravity_m_s2", "soil_force_N", "soil_depth_mm", "planting_unit_offset_mm"):
-            value = getattr(self, name)
-            if not np.isfinite(value):
-                raise ValueError(f"{name} must be finite, got {value!r}")
+        check_fields(self)
         off = self.planting_unit_offset_mm
         if off < 0 or (l10 is not None and off > l10):
             raise ValueError(f"planting_unit_offset_mm must lie within 0..l10 = {l10}, got {off!r}")

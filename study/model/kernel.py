@@ -688,6 +688,7 @@ def evaluate_fg(
     x = np.ascontiguousarray(as_design_array(x))
     if check_bands(goals.bands) != "continuous":
         raise ValueError(f"the kernel computes bands='continuous' only, got bands={goals.bands!r}")
+    goals.validate()
     th3 = crank_grid(samples)
     with_mu = goals.min_transmission is not None
     g = tuple(float(v) for v in (

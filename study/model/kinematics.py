@@ -42,6 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from study.model.rules import POSITIVE, Rule, check_fields, ruled
+
 #: Names of the 14 design variables, in the paper's order X = x(1)..x(14) (section 3.1).
 DESIGN_VARIABLES: tuple[str, ...] = (
     "l1", "l2", "l3", "l4", "l5", "l6", "l7", "l8", "l9",
@@ -72,6 +74,10 @@ def plant_spacing(v: float, omega: float) -> float:
     return v * 2.0 * np.pi / omega
 
 
+#: an assembly mode: which of a dyad's two closures
+_SIGN = Rule(kind="choice", choices=(-1, 1), reason="must be -1 or +1")
+
+
 @dataclass(frozen=True)
 class Mechanism:
     """Fixed parameters of the mechanism and the assembly mode (paper section 3.1).
@@ -92,11 +98,11 @@ class Mechanism:
         right. [-] (default +1, the paper's mode)
     """
 
-    l10: float = 300.0
-    v: float = 300.0
-    omega: float = 2.0 * np.pi
-    sigma_E: int = -1
-    sigma_H: int = 1
+    l10: float = ruled(300.0, POSITIVE)
+    v: float = ruled(300.0, POSITIVE)
+    omega: float = ruled(2.0 * np.pi, POSITIVE)
+    sigma_E: int = ruled(-1, _SIGN)
+    sigma_H: int = ruled(1, _SIGN)
 
     @property
     def period(self) -> float:
@@ -109,16 +115,8 @@ class Mechanism:
         return plant_spacing(self.v, self.omega)
 
     def validate(self) -> None:
-        """Raise ``ValueError`` naming the first bad parameter."""
-        for name in ("l10", "omega"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-        if not np.isfinite(self.v):
-            raise ValueError(f"v must be finite, got {self.v!r}")
-        for name in ("sigma_E", "sigma_H"):
-            if getattr(self, name) not in (-1, 1):
-                raise ValueError(f"{name} must be -1 or +1, got {getattr(self, name)!r}")
+        """Raise ``ValueError`` naming the first bad parameter (each field's rule)."""
+        check_fields(self)
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,7 @@ from study.model.refine import (
     theta10_winding,
     window_theta10,
 )
+from study.model.rules import FINITE, POSITIVE, Rule, check_fields, ruled
 
 DEG = np.pi / 180.0
 
@@ -83,15 +84,19 @@ class Goals:
         over whole crank samples (j1, j2, k1, k2 are sample indices; section 3.2).
     """
 
-    height: float = 300.0
-    lower_band: float = 200.0
-    lower_width: float = 20.0
-    upper_band: float = 25.0
-    upper_width: float = 200.0
+    height: float = ruled(300.0, POSITIVE)
+    lower_band: float = ruled(200.0, POSITIVE)
+    lower_width: float = ruled(20.0, Rule(low=0, reason="must be a non-negative number"))
+    upper_band: float = ruled(25.0, POSITIVE)
+    upper_width: float = ruled(200.0, POSITIVE)
     theta10_max: float = 315.0 * DEG
     theta10_min: float = 285.0 * DEG
     min_transmission: float | None = None
     bands: str = "continuous"
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad field (each field's rule)."""
+        check_fields(self)
 
     @property
     def constraint_names(self) -> tuple[str, ...]:
@@ -126,7 +131,7 @@ class Stages:
 
     anchor: float | None = None
     planting: tuple[float, float] = (-12 * DEG, 6 * DEG)
-    receiving_point: float = -102 * DEG
+    receiving_point: float = ruled(-102 * DEG, FINITE)
     receiving: tuple[float, float] = (-9 * DEG, 9 * DEG)
 
     @classmethod
@@ -138,8 +143,7 @@ class Stages:
         """Raise ``ValueError`` naming the first bad field."""
         if self.anchor is not None and not np.isfinite(self.anchor):
             raise ValueError(f"Stages.anchor must be None or a finite crank angle, got {self.anchor!r}")
-        if not np.isfinite(self.receiving_point):
-            raise ValueError(f"Stages.receiving_point must be finite, got {self.receiving_point!r}")
+        check_fields(self)
         for name in ("planting", "receiving"):
             lo, hi = getattr(self, name)
             if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi < lo + 2.0 * np.pi):
@@ -571,6 +575,12 @@ PATH_ACCEPTANCE = ("a_swing_abs", "a_swing_range", "a_hole", "a_vx", "a_transmis
 ACCEPTANCE = (*PATH_ACCEPTANCE, "a_drive")
 
 
+#: a transmission angle's limit: min(mu, pi - mu) is at most 90 deg, so a limit of 90 or more
+#: refuses every design
+_BELOW_RIGHT_ANGLE = Rule(low=0, high=math.pi / 2, low_open=True, high_open=True,
+                          reason="must be a positive number below 90 deg")  # fmt: skip
+
+
 @dataclass(frozen=True)
 class Acceptance:
     """Practical limits a design must meet to be built (issue 11; core units).
@@ -600,22 +610,19 @@ class Acceptance:
         operating point, issue 19)
     """
 
-    swing_abs_max: float = 3 * DEG
-    swing_range_max: float = 6 * DEG
-    hole_width_max: float = 1.5
+    swing_abs_max: float = ruled(3 * DEG, POSITIVE)
+    swing_range_max: float = ruled(6 * DEG, POSITIVE)
+    hole_width_max: float = ruled(1.5, POSITIVE)
     hole_depths: tuple[float, float] = HOLE_DEPTHS
-    vx_max_share: float = 1 / 6
-    min_transmission: float = 30 * DEG
-    height_max: float = 450.0
+    vx_max_share: float = ruled(1 / 6, POSITIVE)
+    min_transmission: float = ruled(30 * DEG, _BELOW_RIGHT_ANGLE)
+    height_max: float = ruled(450.0, POSITIVE)
     drive_torque_peak_max: float = math.inf
 
     def validate(self) -> None:
-        """Raise ``ValueError`` naming the first bad field."""
-        for name in ("swing_abs_max", "swing_range_max", "hole_width_max", "vx_max_share",
-                     "min_transmission", "height_max"):  # fmt: skip
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"Acceptance.{name} must be a positive finite number, got {value!r}")
+        """Raise ``ValueError`` naming the first bad field (each field's rule, then the drive's
+        limit, which may be infinite, and the hole's depths)."""
+        check_fields(self)
         if not (self.drive_torque_peak_max > 0):  # infinity: no limit
             raise ValueError(
                 "Acceptance.drive_torque_peak_max must be a positive number,"
@@ -784,6 +791,7 @@ def evaluate(
     """
     x = as_design_array(x)
     check_bands(goals.bands)
+    goals.validate()
     if acceptance is not None:
         acceptance.validate()
         stages = Stages() if stages is None else stages
