@@ -413,39 +413,25 @@ def _run_library(cfg, algorithm: str, seed: int, budget: int, every: int, ideal)
         termination = ("n_gen", 1 + math.ceil((budget - alg.pop_size) / alg.n_offsprings))
     minimize(searched, alg, termination, seed=seed, callback=hist.callback)
     hist.record()
-    return CompareRun(
-        study="",
-        algorithm=algorithm,
-        seed=seed,
-        budget=budget,
-        evaluations=problem.n_evals,
-        archive_F=problem.archive.F.copy(),
-        archive_X=problem.archive.X.copy(),
-        history=pd.DataFrame(hist.rows),
-        first_dominating=problem.first_dominating,
-        first_meeting_goals=problem.first_meeting_goals,
-        wall_s=0.0,
-    )
+    return _finished(problem, algorithm, seed, budget, hist.rows)
 
 
 def _run_peer(cfg, algorithm: str, seed: int, budget: int, every: int, ideal) -> CompareRun:
     from study.experiments.compare_peers import run_peer
 
     problem, rows, note, _ = run_peer(cfg, algorithm, seed, budget, every, ideal)
+    return _finished(problem, algorithm, seed, budget, rows, note)
+
+
+def _finished(problem, algorithm: str, seed: int, budget: int, rows: list, note: str = "") -> CompareRun:
+    """The run of a library algorithm or a peer from its problem's archive and counters and its
+    history's rows (its study and wall time set by the caller)."""
     return CompareRun(
-        study="",
-        algorithm=algorithm,
-        seed=seed,
-        budget=budget,
-        evaluations=problem.n_evals,
-        archive_F=problem.archive.F.copy(),
-        archive_X=problem.archive.X.copy(),
-        history=pd.DataFrame(rows),
-        first_dominating=problem.first_dominating,
-        first_meeting_goals=problem.first_meeting_goals,
-        wall_s=0.0,
-        note=note,
-    )
+        study="", algorithm=algorithm, seed=seed, budget=budget, evaluations=problem.n_evals,
+        archive_F=problem.archive.F.copy(), archive_X=problem.archive.X.copy(), history=pd.DataFrame(rows),
+        first_dominating=problem.first_dominating, first_meeting_goals=problem.first_meeting_goals,
+        wall_s=0.0, note=note,
+    )  # fmt: skip
 
 
 def goal_attainment_start(seed: int, bounds=None) -> np.ndarray:
