@@ -381,6 +381,22 @@ def test_eaf_difference_of_two_known_point_sets_is_moocores_documented_example()
     np.testing.assert_allclose(shared[:, -1], expected[:, -1] / 3)
 
 
+def test_eaf_difference_where_every_run_attains_one_point():
+    """Where every run of both algorithms attains only the box's ideal corner on a pair of
+    objectives (the 21-seed comparison's f1-f3 face: its report stopped there, moocore failing to
+    shape its answer), the difference is one rectangle from the corner, its runs of a minus runs
+    of b over n_runs, as moocore gives it for two sets that differ (its documented example)."""
+    from study.experiments.compare_stats import eaf_difference
+
+    corner, sets = np.full((21, 2), -100.0), np.arange(21)
+    same = eaf_difference(corner, sets, corner.copy(), sets, n_runs=21)
+    np.testing.assert_array_equal(same, [[-100.0, -100.0, np.inf, np.inf, 0.0]])
+    fewer = eaf_difference(corner, sets, corner[:20], sets[:20], n_runs=21)
+    np.testing.assert_allclose(fewer, [[-100.0, -100.0, np.inf, np.inf, 1 / 21]])
+    A1, _, _ = _moocore_eafdiff_example()  # two sets that differ nowhere: zero everywhere
+    assert not eaf_difference(A1[:, :2], A1[:, 2], A1[:, :2], A1[:, 2], n_runs=3)[:, -1].any()
+
+
 def test_median_attainment_surface_is_moocores_documented_example():
     import moocore
 

@@ -234,7 +234,13 @@ def eaf_difference(a_points, a_sets, b_points, b_sets, n_runs: int) -> np.ndarra
         return np.empty((0, 5))
     A = np.column_stack([a_points, _renumbered(a_sets)])
     B = np.column_stack([b_points, _renumbered(b_sets)])
-    out = np.asarray(moocore.eafdiff(A, B, rectangles=True), dtype=float)
+    corner = np.unique(np.concatenate([A[:, :2], B[:, :2]]), axis=0)
+    if len(corner) == 1:  # every run attains one point (the box's ideal corner where a pair lies
+        # beyond its face): one rectangle from it, its runs of a minus runs of b (moocore 0.3.2
+        # fails to shape its answer here)
+        out = np.array([[*corner[0], np.inf, np.inf, float(A[:, -1].max() - B[:, -1].max())]])
+    else:
+        out = np.asarray(moocore.eafdiff(A, B, rectangles=True), dtype=float)
     out[:, -1] = out[:, -1] / n_runs
     return out
 
