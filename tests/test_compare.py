@@ -586,3 +586,23 @@ def test_a_smaller_budget_caps_an_algorithms_own_budget(cfg):
     assert s.budget_of("lib-smsemoa") == s.budget_of("lib-nsga2") == 300
     t = settings_from(cfg, budget=10_000_000)
     assert t.budget_of("lib-smsemoa") == settings_from(cfg).budget_of("lib-smsemoa")
+
+
+def test_the_reports_sentence_of_significance_is_holms_verdict():
+    """The report's sentence of which library algorithms the default beats is the Holm-adjusted
+    verdict of the table of tests, not the raw p (the 21-seed run: lib-rvea's raw p 0.022 against
+    default-nsga3, p_Holm 0.11, no significant difference; the sentence listed it as p < 0.05)."""
+    from study.documents.sections.compare import interpretation
+
+    names = ["default-nsga3", "lib-rvea", "lib-nsga2"]
+    runs = pd.DataFrame({"study": "paper", "algorithm": np.repeat(names, 3), "seed": [1, 2, 3] * 3,
+                         "hv_beyond_paper": [3.0, 2.0, 1.0, 1.0, 0.5, 0.2, 0, 0, 0]})  # fmt: skip
+    summary = pd.DataFrame({
+        "study": "paper", "indicator": "hv_beyond_paper", "algorithm": names,
+        "p_vs_default_nsga3": [np.nan, 0.022, 1e-6], "p_holm_vs_default_nsga3": [np.nan, 0.11, 2e-6],
+        "verdict_vs_default_nsga3": ["", "no significant difference", "better"],
+    })  # fmt: skip
+    said = [line for line in interpretation(runs, "paper", summary) if "Holm" in line]
+    assert said == ["default-nsga3 against the library algorithms on hv_beyond_paper (Mann-Whitney U, Holm's"
+                    " correction, 0.05): better than lib-nsga2; worse than none; no significant difference:"
+                    " lib-rvea."]  # fmt: skip

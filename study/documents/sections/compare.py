@@ -61,8 +61,7 @@ def comparison_table(runs: pd.DataFrame, summary: pd.DataFrame, study: str) -> l
     head = (
         "| algorithm | runs | evaluations (median) | hv_beyond_paper median [IQR] | hv_beyond_goals median"
         " | IGD+ median | closest to the goals median | better than paper-x (median) | meeting all goals"
-        " (median) | A vs default-nsga2"
-        " (p) | A vs default-nsga3 (p) |"
+        " (median) | A vs default-nsga2 (p before Holm) | A vs default-nsga3 (p before Holm) |"
     )
     lines = [head, "|" + "---|" * head.count(" | ") + "---|"]
     for a in [a for a in COMPARE_ALGORITHMS if a in set(r["algorithm"])]:
@@ -104,14 +103,15 @@ def interpretation(runs: pd.DataFrame, study: str, summary: pd.DataFrame | None 
             f"{d}: median {_fmt(med[d])}, {verdict} every plain library algorithm"
             f" (best of them {lib_best}, {_fmt(med[lib_best])})."
         )
-        if summary is not None:
+        if summary is not None:  # the verdicts after Holm's correction, as the table of tests
             s = summary[(summary["study"] == study) & (summary["indicator"] == "hv_beyond_paper")]
-            p = s.set_index("algorithm")[f"p_vs_{d.replace('-', '_')}"]
-            sig = [a for a in libs if a in p and p[a] < 0.05]
-            not_sig = [a for a in libs if a in p and not p[a] < 0.05]
+            verdict = s.set_index("algorithm")[f"verdict_vs_{d.replace('-', '_')}"]
+            said = {v: ", ".join(a for a in libs if verdict.get(a) == v) or "none"
+                    for v in ("better", "worse", "no significant difference")}  # fmt: skip
             out.append(
-                f"{d} against the library algorithms, Mann-Whitney U p < 0.05: {', '.join(sig) or 'none'};"
-                f" not significant over these seeds: {', '.join(not_sig) or 'none'}."
+                f"{d} against the library algorithms on hv_beyond_paper (Mann-Whitney U, Holm's"
+                f" correction, 0.05): better than {said['better']}; worse than {said['worse']};"
+                f" no significant difference: {said['no significant difference']}."
             )
         if "de-phase" in med:
             rel = "above" if med[d] > med["de-phase"] else "not above"
