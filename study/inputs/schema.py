@@ -305,9 +305,10 @@ KEY_UNITS: dict[str, dict[str, str]] = {
 }  # fmt: skip
 #: the bounds of the scalar keys whose rule is their own (no other key in it), declared once: the
 #: validator checks a file's value against it (``study.inputs.validation``), with the one message
-#: ``[section] key = value <reason>``; a rule between keys (an offset within l10, a window within
-#: one turn) stays a check of its section. A key of a model section has the rule of the model
-#: field it sets (:func:`_model_rules`), written once, in ``study.model``.
+#: ``[section] key = value <reason>``. A key of a model section has the rule of the model field it
+#: sets (:func:`_model_rules`), written once, in ``study.model``; a rule between a model object's
+#: fields (the planting unit within l10, a window less than a turn wide) is the object's
+#: ``validate``, which its section's check calls; other rules between keys are a section's check.
 
 
 def _integer(least: int) -> Rule:

@@ -156,14 +156,13 @@ class _Checks:
         cls, keys = MODEL_KEYS[section]
         name, unit = keys[key]
         pair = unit.endswith("pair")
-        shaped = (isinstance(v, list) and len(v) == 2 and all(map(is_number, v))) if pair else is_number(v)
-        try:
-            if not shaped:
-                raise ValueError(v)
-            cls(**{name: UNITS[unit][0](v)}).validate(**others)
-        except ValueError:
-            raise self.fail(section, key, v, why) from None
-        return v
+        if (isinstance(v, list) and len(v) == 2 and all(map(is_number, v))) if pair else is_number(v):
+            try:
+                cls(**{name: UNITS[unit][0](v)}).validate(**others)
+                return v
+            except ValueError:
+                pass
+        raise self.fail(section, key, v, why)
 
     def choice(self, section: str, key: str, options, default: Any = _MISSING, why: str | None = None):
         v = self.value(section, key, default)
