@@ -606,3 +606,19 @@ def test_the_reports_sentence_of_significance_is_holms_verdict():
     assert said == ["default-nsga3 against the library algorithms on hv_beyond_paper (Mann-Whitney U, Holm's"
                     " correction, 0.05): better than lib-nsga2; worse than none; no significant difference:"
                     " lib-rvea."]  # fmt: skip
+
+
+def test_an_eaf_difference_panel_without_a_difference_says_so():
+    """A pair of objectives on which the two algorithms' runs attain the same (the f1-f3 face of
+    the 21-seed comparison) gets a panel that says so, not an empty one."""
+    import matplotlib.pyplot as plt
+
+    from study.figures.compare_plots import eafdiff_figure
+
+    box = {"reference": [0.0, 0.0, 0.0, 0.0, 0.0], "ideal": [-100.0, -20.0, -100.0, -30.0, -30.0]}
+    diffs = {(0, 2): np.array([[-100.0, -100.0, np.inf, np.inf, 0.0]]),
+             (1, 2): np.array([[-20.0, -100.0, -10.0, -50.0, 0.5]])}  # fmt: skip
+    fig = eafdiff_figure(diffs, [(0, 2), (1, 2)], box, ("a", "b"))
+    said = [[t.get_text() for t in ax.texts] for ax in fig.axes[:2]]
+    plt.close(fig)
+    assert said == [["no difference in this box"], []]

@@ -73,12 +73,16 @@ def eafdiff_figure(diffs: dict, pairs, box: dict, names: tuple[str, str], title:
     ref, ideal = np.asarray(box["reference"], float), np.asarray(box["ideal"], float)
     norm, cmap = Normalize(-1, 1), plt.get_cmap("RdBu_r")
     for ax, (i, j) in zip(axes[0], pairs):
+        drawn = 0
         for x1, y1, x2, y2, d in np.asarray(diffs.get((i, j), np.empty((0, 5)))):
             if d == 0:
                 continue
             x2, y2 = min(x2, ref[i]), min(y2, ref[j])
             if x2 > x1 and y2 > y1:
                 ax.add_patch(Rectangle((x1, y1), x2 - x1, y2 - y1, color=cmap(norm(d)), lw=0))
+                drawn += 1
+        if not drawn:  # an empty panel is an answer, not a missing picture
+            ax.text(0.5, 0.5, "no difference in this box", transform=ax.transAxes, ha="center", va="center")
         ax.set_xlim(ideal[i], ref[i])
         ax.set_ylim(ideal[j], ref[j])
         ax.set_xlabel(F_LABELS[i])
