@@ -75,6 +75,8 @@ def test_report_builds_and_its_numbers_match_the_parquet(tiny_results, tmp_path,
     root = tiny_results
     path = build_report(root, tmp_path, cfg)
     text = path.read_text()
+    # it names the folder it read and the configuration, not a fixed `data/` (a user's DATA=results/)
+    assert f"from the stored results in `{root.as_posix()}/` (configuration `{cfg.source}`)" in text
     front = pd.read_parquet(root / "front")  # the counts are the global front's, recomputed here
     union = pd.read_parquet(root / "archive")
     assert len(front) <= len(union)
