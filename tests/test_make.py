@@ -175,8 +175,9 @@ NO_CONFIG = {"reproduce", "bench"}
 
 
 def _dry_run(*args: str) -> list[list[str]]:
-    """The study's command lines (``python -m study ...``) ``make -n`` prints, split in words."""
-    p = make_n(*args)
+    """The study's command lines (``python -m study ...``) ``make -n -B`` prints, split in words:
+    every step, whether or not its products are up to date (a checkout after ``make all`` has them)."""
+    p = make_n("-B", *args)
     assert p.returncode == 0, p.stderr
     return [line.split() for line in p.stdout.splitlines() if " -m study " in line]
 
