@@ -1,0 +1,47 @@
+"""Compare the products of two `make all` folders file by file (issue 29: "no result may move").
+
+    python tools/compare_products.py BEFORE/data AFTER/data
+
+Every Parquet file under BEFORE is read with pandas and compared with its namesake under AFTER,
+exactly (``assert_frame_equal(check_exact=True)``, no column left out: the stored rows hold no
+timing column). Prints one line per file that differs or is missing, then the count; exits 1 when
+any differs or is missing. The report and the drawing hold wall times and creation stamps: compare
+them by eye (``diff``) or entity by entity (ezdxf).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+
+def main(before: Path, after: Path) -> int:
+    files = sorted(p.relative_to(before) for p in before.rglob("*.parquet"))
+    bad = 0
+    for rel in files:
+        if not (after / rel).exists():
+            print(f"missing in {after}: {rel}")
+            bad += 1
+            continue
+        try:
+            b, a = pd.read_parquet(before / rel), pd.read_parquet(after / rel)
+            pd.testing.assert_frame_equal(b, a, check_exact=True)
+        except AssertionError as e:
+            print(f"differs: {rel}: {str(e).splitlines()[0]}")
+            bad += 1
+    extra = sorted({p.relative_to(after) for p in after.rglob("*.parquet")} - set(files))
+    for rel in extra:
+        print(f"only in {after}: {rel}")
+    print(
+        f"{len(files)} Parquet files of {before}: {len(files) - bad} identical, {bad} differ or are"
+        f" missing; {len(extra)} only in {after}"
+    )
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit("usage: python tools/compare_products.py BEFORE AFTER")
+    sys.exit(main(Path(sys.argv[1]), Path(sys.argv[2])))
