@@ -423,9 +423,9 @@ def _run_peer(cfg, algorithm: str, seed: int, budget: int, every: int, ideal) ->
     return _finished(problem, algorithm, seed, budget, rows, note)
 
 
-def _finished(problem, algorithm: str, seed: int, budget: int, rows: list, note: str = "") -> CompareRun:
-    """The run of a library algorithm or a peer from its problem's archive and counters and its
-    history's rows (its study and wall time set by the caller)."""
+def _finished(problem, algorithm: str, seed: int, budget: int, rows, note: str = "") -> CompareRun:
+    """The run of a library algorithm, a peer or goal attainment from its problem's archive and
+    counters and its history (rows or a frame; its study and wall time set by the caller)."""
     return CompareRun(
         study="", algorithm=algorithm, seed=seed, budget=budget, evaluations=problem.n_evals,
         archive_F=problem.archive.F.copy(), archive_X=problem.archive.X.copy(), history=pd.DataFrame(rows),
@@ -469,20 +469,7 @@ def _run_goal_attainment(cfg, seed: int, settings: CompareSettings) -> CompareRu
     note = "; ".join(
         f"{r['method']}: gamma {r['attain_factor']:.3g}, {r['evaluations']} evals" for r in results
     )
-    return CompareRun(
-        study="",
-        algorithm="goal-attainment",
-        seed=seed,
-        budget=0,
-        evaluations=problem.n_evals,
-        archive_F=problem.archive.F.copy(),
-        archive_X=problem.archive.X.copy(),
-        history=hist,
-        first_dominating=problem.first_dominating,
-        first_meeting_goals=problem.first_meeting_goals,
-        wall_s=0.0,
-        note=note,
-    )
+    return _finished(problem, "goal-attainment", seed, 0, hist, note)
 
 
 # ---------------------------------------------------------------- verdicts of the constrained study
