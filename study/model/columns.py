@@ -104,6 +104,21 @@ _TABLE: tuple[Column, ...] = (
     _angle(
         "crank_at_highest_deg", "crank angle at the highest point b", "the crank angle of b", "theta3_highest"
     ),
+    _metric(
+        "y_at_lowest_mm",
+        "mm",
+        "height of the lowest point a",
+        "P's y at a, from the crank pivot A (the frame's height above the soil sets the planting depth"
+        " from it)",
+        "Y_lowest",
+    ),
+    _metric(
+        "y_at_highest_mm",
+        "mm",
+        "height of the highest point b",
+        "P's y at b, from the crank pivot A",
+        "Y_highest",
+    ),  # fmt: skip
     _angle("swing_at_lowest_deg", "swing ψ at a", "the swing angle psi at the lowest point", "psi_lowest"),
     _angle("swing_at_highest_deg", "swing ψ at b", "the swing angle psi at the highest point", "psi_highest"),
     _angle(

@@ -146,7 +146,7 @@ def spacing_metrics(
     Parameters
     ----------
     x : array (N, 14) or (14,)
-        Designs (l1..l9 [mm], theta1, theta2, alpha, beta, gamma [rad]).
+        Designs in core units: l1..l9 [mm], theta1, theta2, alpha, beta, gamma [rad].
     mechanism : Mechanism
         The operating point (its spacing is the configured one), l10, the assembly modes.
     acceptance : Acceptance

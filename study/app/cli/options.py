@@ -60,6 +60,35 @@ def check_workers(workers: int | None) -> None:
         raise InputError(f"--workers {workers} must be at least 1")
 
 
+def add_seeded_search(parser: argparse.ArgumentParser, writes: str) -> None:
+    """``--data`` (the root folder; the command writes DATA/``writes``), ``--seed`` (repeat) and
+    ``--n-gen`` of a seeded DE search. Defaults None: an option not given keeps the default of
+    the command's settings (declared once, on their field; :func:`seeded_settings`)."""
+    parser.add_argument("--data", default="data", help=f"root folder (writes DATA/{writes})")
+    parser.add_argument("--seed", type=int, action="append", help="a seed (repeat; default: the settings')")
+    parser.add_argument(
+        "--n-gen", type=int, default=None, help="DE generations a seed (default: the settings')"
+    )
+
+
+def seeded_settings(args, settings):
+    """``settings`` (a dataclass of a seeded search, with ``seeds`` and ``n_gen``) with the
+    ``--seed`` and ``--n-gen`` of :func:`add_seeded_search` where given, each checked: one
+    InputError naming the bad value."""
+    from dataclasses import replace
+
+    from study.inputs.validation import check_seeds
+
+    given = {}
+    if args.seed:
+        given["seeds"] = check_seeds(args.seed, "--seed")
+    if args.n_gen is not None:
+        if args.n_gen < 1:
+            raise InputError(f"--n-gen {args.n_gen} must be at least 1")
+        given["n_gen"] = args.n_gen
+    return replace(settings, **given)
+
+
 # ---------------------------------------------------------------- designs
 
 #: how the message of a missing design names each design option

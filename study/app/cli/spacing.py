@@ -4,12 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from study.app.cli.options import (
-    RESULTS,
-    add_config,
-    config,
-)
-from study.errors import InputError
+from study.app.cli.options import RESULTS, add_config, add_seeded_search, config, seeded_settings
 from study.results.layout import Layout
 
 
@@ -17,9 +12,7 @@ def add_arguments(sub) -> None:
     """The ``spacing`` command's parser, its options and the folders it writes."""
     sp = sub.add_parser("spacing", help="the multi-spacing study: one mechanism accepted at every spacing")
     add_config(sp)
-    sp.add_argument("--data", default="data", help="root folder (writes DATA/spacing)")
-    sp.add_argument("--seed", type=int, action="append", help="a seed (repeat; default 1, 2, 3)")
-    sp.add_argument("--n-gen", type=int, default=150, help="DE generations per seed")
+    add_seeded_search(sp, "spacing")
     sp.set_defaults(func=run, writes=lambda a: [(RESULTS, Layout(a.data).study("spacing").root)])
 
 
@@ -27,15 +20,11 @@ def run(args) -> int:
     """The multi-spacing study: one mechanism, one setting of the adjustable variables per
     spacing of ``[spacing] spacings_mm``, accepted at every spacing (``make spacing``)."""
     from study.experiments.spacing import SpacingSettings, summary_line, write_spacing_study
-    from study.inputs.config import check_seeds
-
-    cfg = config(args)
-    seeds = check_seeds(args.seed, "--seed") if args.seed else SpacingSettings().seeds
-    if args.n_gen < 1:
-        raise InputError(f"--n-gen {args.n_gen} must be at least 1")
     from study.results.store import results_lock
 
+    cfg = config(args)
+    settings = seeded_settings(args, SpacingSettings())
     with results_lock(Layout(args.data).study("spacing").root):  # a campaign may write it too
-        counts = write_spacing_study(cfg, Path(args.data), SpacingSettings(seeds=seeds, n_gen=args.n_gen))
+        counts = write_spacing_study(cfg, Path(args.data), settings)
     print(summary_line(counts, args.data))
     return 0

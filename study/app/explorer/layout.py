@@ -143,45 +143,40 @@ SHEET_HINT = (
 )
 
 
-def rate_row(rate: float):
-    """The planting rate [plants/min] (the crank speed, one plant per turn; the spacing kept):
-    a text field within :data:`~study.app.explorer.design.RATE_BOUNDS` and its message line."""
+def _operating_row(name: str, value: float, unit: str, title: str, words: str):
+    """A field of the operating point: its unit, the words under it, the text field
+    ``{name}-input`` and the message line ``{name}-msg``."""
     from dash import dcc, html
 
-    lo, hi = RATE_BOUNDS
     field = dcc.Input(
-        id="rate-input", type="text", debounce=True, size="8", value=f"{rate:g}", className="pinput"
+        id=f"{name}-input", type="text", debounce=True, size="8", value=f"{value:g}", className="pinput"
     )
     return html.Div(
         className="param",
         children=[
-            html.Label("plants/min", htmlFor="rate-input", className="plabel", title="planting rate"),
-            html.Div(f"planting rate {lo:g}..{hi:g} (the crank speed [r/min])", className="label"),
+            html.Label(unit, htmlFor=f"{name}-input", className="plabel", title=title),
+            html.Div(words, className="label"),
             field,
-            html.Div(id="rate-msg", className="pmsg"),
+            html.Div(id=f"{name}-msg", className="pmsg"),
         ],
     )
+
+
+def rate_row(rate: float):
+    """The planting rate [plants/min] (the crank speed, one plant per turn; the spacing kept):
+    a text field within :data:`~study.app.explorer.design.RATE_BOUNDS` and its message line."""
+    lo, hi = RATE_BOUNDS
+    words = f"planting rate {lo:g}..{hi:g} (the crank speed [r/min])"
+    return _operating_row("rate", rate, "plants/min", "planting rate", words)
 
 
 def spacing_row(spacing: float):
     """The plant spacing [mm] (the distance travelled per crank turn, 2 pi v / omega; the rate
     kept, the forward speed follows): a text field within
     :data:`~study.app.explorer.design.SPACING_BOUNDS` and its message line."""
-    from dash import dcc, html
-
     lo, hi = SPACING_BOUNDS
-    field = dcc.Input(
-        id="spacing-input", type="text", debounce=True, size="8", value=f"{spacing:g}", className="pinput"
-    )
-    return html.Div(
-        className="param",
-        children=[
-            html.Label("mm", htmlFor="spacing-input", className="plabel", title="plant spacing"),
-            html.Div(f"plant spacing {lo:g}..{hi:g} (the forward speed follows)", className="label"),
-            field,
-            html.Div(id="spacing-msg", className="pmsg"),
-        ],
-    )
+    words = f"plant spacing {lo:g}..{hi:g} (the forward speed follows)"
+    return _operating_row("spacing", spacing, "mm", "plant spacing", words)
 
 
 def parameter_row(k: int, lb: float, ub: float, value: float):
