@@ -580,6 +580,18 @@ def test_the_expected_time_counts_optunas_own_cost_per_trial(cfg):
     assert with_own >= 1000 * OWN_COST_S["opt-nsga2"] > 10 * model
 
 
+def test_an_algorithm_without_stored_runs_is_timed_from_its_studys(cfg):
+    # the engineering comparison's new algorithms were put at 13 min from the bare model's cost
+    # (0.04 ms per design); the stored runs of the study's other algorithms took 0.17..0.43 ms
+    s = CompareSettings(seeds=(1,), budget=1000)
+    stored = [{"study": "paper", "algorithm": "lib-nsga2", "evaluations": 1000, "wall_time_s": t}
+              for t in (40.0, 50.0, 60.0)]  # fmt: skip
+    seconds, how = expected_seconds(cfg, s, [("paper", "lib-rvea", 1), ("paper", "lib-rvea", 2)], 2, stored)
+    assert seconds == pytest.approx(50.0) and "2 from the stored runs of their study" in how
+    own, _ = expected_seconds(cfg, s, [("paper", "opt-nsga2", 1)], 1, stored)
+    assert own == pytest.approx(50.0 + 1000 * OWN_COST_S["opt-nsga2"])
+
+
 def test_a_smaller_budget_caps_an_algorithms_own_budget(cfg):
     # a quick try (--budget 300) must not run SMS-EMOA for its own 6,000 evaluations
     s = settings_from(cfg, budget=300)

@@ -1,12 +1,15 @@
 """Compare the products of two `make all` folders file by file (issue 29: "no result may move").
 
-    python tools/compare_products.py BEFORE/data AFTER/data
+    python tools/compare_products.py BEFORE/data AFTER/data [--added COLUMN,...]
 
 Every Parquet file under BEFORE is read with pandas and compared with its namesake under AFTER,
 exactly (``assert_frame_equal(check_exact=True)``, no column left out: the stored rows hold no
 timing column). Prints one line per file that differs or is missing, then the count; exits 1 when
 any differs or is missing. The report and the drawing hold wall times and creation stamps: compare
-them by eye (``diff``) or entity by entity (ezdxf).
+them by eye (``diff``) or entity by entity (ezdxf). ``--added``: the columns the change between
+BEFORE and AFTER adds (a new stored column, docs/architecture.md); they are dropped from AFTER's
+files before the comparison, so every other column must still be the same, and the count of files
+that hold them is printed.
 """
 
 from __future__ import annotations
@@ -17,9 +20,9 @@ from pathlib import Path
 import pandas as pd
 
 
-def main(before: Path, after: Path) -> int:
+def main(before: Path, after: Path, added: tuple[str, ...] = ()) -> int:
     files = sorted(p.relative_to(before) for p in before.rglob("*.parquet"))
-    bad = 0
+    bad = holding = 0
     for rel in files:
         if not (after / rel).exists():
             print(f"missing in {after}: {rel}")
@@ -27,6 +30,9 @@ def main(before: Path, after: Path) -> int:
             continue
         try:
             b, a = pd.read_parquet(before / rel), pd.read_parquet(after / rel)
+            new = [c for c in added if c in a.columns and c not in b.columns]
+            holding += bool(new)
+            a = a.drop(columns=new)
             pd.testing.assert_frame_equal(b, a, check_exact=True)
         except AssertionError as e:
             print(f"differs: {rel}: {str(e).splitlines()[0]}")
@@ -37,11 +43,16 @@ def main(before: Path, after: Path) -> int:
     print(
         f"{len(files)} Parquet files of {before}: {len(files) - bad} identical, {bad} differ or are"
         f" missing; {len(extra)} only in {after}"
+        + (f"; {holding} hold the added columns {', '.join(added)}" if added else "")
     )
     return 1 if bad else 0
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit("usage: python tools/compare_products.py BEFORE AFTER")
-    sys.exit(main(Path(sys.argv[1]), Path(sys.argv[2])))
+    args = sys.argv[1:]
+    cols: tuple[str, ...] = ()
+    if len(args) == 4 and args[2] == "--added":
+        cols, args = tuple(c for c in args[3].split(",") if c), args[:2]
+    if len(args) != 2:
+        sys.exit("usage: python tools/compare_products.py BEFORE AFTER [--added COLUMN,...]")
+    sys.exit(main(Path(args[0]), Path(args[1]), cols))

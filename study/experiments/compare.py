@@ -709,23 +709,29 @@ OWN_COST_S = {"opt-nsga2": 0.014, "lib-moead": 0.013}
 
 def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored: list) -> tuple[float, str]:
     """A rough wall time of ``todo`` on ``workers`` workers, and how it was estimated: seconds per
-    evaluation of each (study, algorithm) from the stored runs where there are some, else the
-    model's own cost measured now on 200 random designs plus the algorithm's own where it is known
-    (:data:`OWN_COST_S`; other overheads not included: SMS-EMOA's hypervolume contributions,
-    TPE's sampling). [s]"""
+    evaluation of each (study, algorithm) from its stored runs where there are some; else the
+    median of the study's stored runs of every algorithm (a run costs 1.2 to 6 times the model's
+    bare evaluation: the archive, the sorting, the DE phases; the 21-seed comparison); else the
+    model's own cost measured now on 200 random designs; plus the algorithm's own where it is
+    known (:data:`OWN_COST_S`; other overheads not included: SMS-EMOA's hypervolume
+    contributions, TPE's sampling). [s]"""
     from study.search.problem import make_problem
 
-    per_eval = {}
+    per_eval, per_study = {}, {}
     for row in stored:
         if row.get("evaluations"):
             cost = row["wall_time_s"] / row["evaluations"]
             per_eval.setdefault((row["study"], row["algorithm"]), []).append(cost)
+            per_study.setdefault(row["study"], []).append(cost)
     model = {}
-    total, measured = 0.0, 0
+    total, measured, alike = 0.0, 0, 0
     for study, algorithm, _ in todo:
         if (study, algorithm) in per_eval:
             cost = float(np.median(per_eval[(study, algorithm)]))
             measured += 1
+        elif study in per_study:
+            cost = float(np.median(per_study[study])) + OWN_COST_S.get(algorithm, 0.0)
+            alike += 1
         else:
             if study not in model:
                 problem = make_problem(study_config(cfg, study))
@@ -737,8 +743,12 @@ def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored:
             cost = model[study] + OWN_COST_S.get(algorithm, 0.0)
         budget = settings.budget_of(algorithm, study) if algorithm != "goal-attainment" else 2_000
         total += cost * budget
-    how = (f"{measured} of {len(todo)} runs timed from stored runs, the others from the model's cost"
-           f" ({', '.join(f'{s} {1e3 * c:.2f} ms' for s, c in model.items())} per design)")  # fmt: skip
+    how = f"{measured} of {len(todo)} runs timed from stored runs of their algorithm"
+    if alike:
+        how += f", {alike} from the stored runs of their study"
+    if model:
+        costs = ", ".join(f"{s} {1e3 * c:.2f} ms" for s, c in model.items())
+        how += f", the others from the model's cost ({costs} per design)"
     return total / max(1, workers), how
 
 

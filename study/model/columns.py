@@ -118,7 +118,7 @@ _TABLE: tuple[Column, ...] = (
         "height of the highest point b",
         "P's y at b, from the crank pivot A",
         "Y_highest",
-    ),  # fmt: skip
+    ),
     _angle("swing_at_lowest_deg", "swing ψ at a", "the swing angle psi at the lowest point", "psi_lowest"),
     _angle("swing_at_highest_deg", "swing ψ at b", "the swing angle psi at the highest point", "psi_highest"),
     _angle(
