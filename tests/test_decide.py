@@ -168,3 +168,14 @@ def test_default_rule_weighs_misses_in_engineering_units(cfg):
     F = candidates()[F_COLS].to_numpy()
     far = np.vstack([F, [[-5000.0, 50.0, 50.0, 50.0, 50.0]]])
     assert rule.do(F).order[0] == rule.do(far).order[0]
+
+
+def test_choose_on_a_folder_without_results_is_one_line(tmp_path, capsys):
+    """A folder with no stored front: one line naming the missing file and exit 2, not pyarrow's
+    FileNotFoundError from reading its metadata (found writing architecture.md's worked example
+    of a new command)."""
+    from study.app.cli import main
+
+    assert main(["choose", "--data", str(tmp_path), "--rule", "asf"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "does not exist" in err and "front" in err

@@ -145,13 +145,13 @@ def read_table(path: Path, columns: list[str] | None = None) -> pd.DataFrame:
     partition columns among them); UnreadableResult naming the first file that cannot be read,
     never a pyarrow traceback."""
     path = Path(path)
+    if not path.exists():  # before read_meta, whose FileNotFoundError would be a traceback
+        raise InputError(f"result {str(path)!r} does not exist: run `make pareto` first")
     files = sorted(path.rglob("*.parquet")) if path.is_dir() else [path]
     for f in files:
         read_meta(f)
     try:
         return pd.read_parquet(path, columns=columns)
-    except FileNotFoundError:
-        raise InputError(f"result {str(path)!r} does not exist: run `make pareto` first") from None
     except Exception as exc:
         raise UnreadableResult(f"result {str(path)!r} cannot be read ({_short(exc)})") from None
 
