@@ -67,7 +67,7 @@ def add_seeded_search(parser: argparse.ArgumentParser, writes: str) -> None:
     parser.add_argument("--data", default="data", help=f"root folder (writes DATA/{writes})")
     parser.add_argument("--seed", type=int, action="append", help="a seed (repeat; default: the settings')")
     parser.add_argument(
-        "--n-gen", type=int, default=None, help="DE generations a seed (default: the settings')"
+        "--n-gen", type=int, default=None, help="DE generations per seed (default: the settings')"
     )
 
 
