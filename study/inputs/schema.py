@@ -83,7 +83,12 @@ UNITS: dict[str, tuple[Any, Any]] = {
     "deg pair": (lambda v: (float(v[0]) * DEG, float(v[1]) * DEG), lambda t: [_deg(t[0]), _deg(t[1])]),
     "anchor": (lambda v: None if v == "lowest" else float(v) * DEG,
                lambda a: "lowest" if a is None else _deg(a)),
+    # the mass model's SI units: the core keeps them as they are
+    **{unit: (float, float) for unit in ("kg", "kg/m", "kg m^2", "m/s^2", "N")},
 }  # fmt: skip
+#: the unit a reader sees of a key whose conversion unit (``UNITS``) is not one: "-" for a sign or
+#: a name, a pair's element unit
+SHOWN_UNIT = {"sign": "-", "name": "-", "mm pair": "mm", "deg pair": "deg", "anchor": "- or deg"}
 
 #: the model sections: file key -> (field of the model object it sets, unit of the file's value)
 MODEL_KEYS: dict[str, tuple[type, dict[str, tuple[str, str]]]] = {
@@ -108,12 +113,12 @@ MODEL_KEYS: dict[str, tuple[type, dict[str, tuple[str, str]]]] = {
         "receiving_point_deg": ("receiving_point", "deg"), "receiving_deg": ("receiving", "deg pair"),
     }),
     "dynamics": (MassModel, {
-        "link_mass_kg_per_m": ("link_mass_kg_per_m", "-"),
-        "planting_unit_mass_kg": ("planting_unit_mass_kg", "-"),
+        "link_mass_kg_per_m": ("link_mass_kg_per_m", "kg/m"),
+        "planting_unit_mass_kg": ("planting_unit_mass_kg", "kg"),
         "planting_unit_offset_mm": ("planting_unit_offset_mm", "mm"),
-        "planting_unit_inertia_kg_m2": ("planting_unit_inertia_kg_m2", "-"),
-        "gravity_m_s2": ("gravity_m_s2", "-"),
-        "soil_force_N": ("soil_force_N", "-"),
+        "planting_unit_inertia_kg_m2": ("planting_unit_inertia_kg_m2", "kg m^2"),
+        "gravity_m_s2": ("gravity_m_s2", "m/s^2"),
+        "soil_force_N": ("soil_force_N", "N"),
         "soil_depth_mm": ("soil_depth_mm", "mm"),
     }),
 }  # fmt: skip
@@ -265,24 +270,22 @@ SECTIONS = tuple(KEYS)
 
 #: the objectives' units, of a key with one value per objective f1..f5
 PER_OBJECTIVE = "mm, mm, mm, deg, deg"
+
+
 #: every key's unit as the file writes its value ("-": none; docs/configuration.md's tables state
 #: the same, a test checks it); ``KEYS`` and this name the same keys
+def _model_units(section: str) -> dict[str, str]:
+    """The units a reader sees of a model section's keys, from ``MODEL_KEYS``."""
+    return {key: SHOWN_UNIT.get(unit, unit) for key, (_, unit) in MODEL_KEYS[section][1].items()}
+
+
 KEY_UNITS: dict[str, dict[str, str]] = {
-    "mechanism": {"forward_speed_m_s": "m/s", "crank_speed_r_min": "r/min", "duckbill_length_mm": "mm",
-                  "sigma_E": "-", "sigma_H": "-", SPACING_KEY: "mm"},
-    "goals": {"height_mm": "mm", "lower_band_mm": "mm", "lower_width_mm": "mm", "upper_band_mm": "mm",
-              "upper_width_mm": "mm", "theta10_min_deg": "deg", "theta10_max_deg": "deg", "bands": "-",
-              "min_transmission_deg": "deg"},
-    "stages": {"anchor": "- or deg", "planting_deg": "deg", "receiving_point_deg": "deg",
-               "receiving_deg": "deg"},
-    "acceptance": {"swing_abs_max_deg": "deg", "swing_range_max_deg": "deg", "hole_width_max_mm": "mm",
-                   "hole_depths_mm": "mm", "vx_max_share_of_forward_speed": "-",
-                   "min_transmission_deg": "deg", HEIGHT_LIMIT_KEY: "mm", HEIGHT_FACTOR_KEY: "-",
-                   DRIVE_LIMIT_KEY: "N m"},
+    "mechanism": _model_units("mechanism") | {SPACING_KEY: "mm"},
+    "goals": _model_units("goals") | {"min_transmission_deg": "deg"},
+    "stages": _model_units("stages"),
+    "acceptance": _model_units("acceptance") | {HEIGHT_FACTOR_KEY: "-", DRIVE_LIMIT_KEY: "N m"},
     "bounds": {col: col.rsplit("_", 1)[1] for col in DESIGN_COLUMNS},
-    "dynamics": {"link_mass_kg_per_m": "kg/m", "planting_unit_mass_kg": "kg", "planting_unit_offset_mm": "mm",
-                 "planting_unit_inertia_kg_m2": "kg m^2", "gravity_m_s2": "m/s^2", "soil_force_N": "N",
-                 "soil_depth_mm": "mm"},
+    "dynamics": _model_units("dynamics"),
     "robustness": {"length_tolerance_mm": "mm", "angle_tolerance_deg": "deg", "samples": "-", "seed": "-",
                    "max_designs": "-", "min_share": "-"},
     "spacing": {"adjustable": "-", "gamma_step_deg": "deg", "spacings_mm": "mm",

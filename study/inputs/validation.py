@@ -25,8 +25,6 @@ from study.inputs.schema import (
     DEFAULT_STUDIES,
     DRIVE_LIMIT_DEFAULT,
     DRIVE_LIMIT_KEY,
-    HEIGHT_FACTOR_KEY,
-    HEIGHT_LIMIT_KEY,
     KEYS,
     MODEL_DEFAULTS,
     MODEL_KEYS,
@@ -118,6 +116,16 @@ class _Checks:
         if not rule.holds(v) or (rule.kind == "integer" and not is_integer(v)):
             raise self.fail(section, key, v, rule.why())
         return v
+
+    def declared_all(self, section: str, but: tuple[str, ...] = ()) -> None:
+        """Every key of ``section`` the file holds that has a declared rule (``RULES``: a model
+        section's, the rule of the field it sets), checked by :meth:`declared` in the schema's
+        order, but ``but`` (which the section checks with its own message). A new key of a
+        model section needs no line here."""
+        table = self.table(section)
+        for key in RULES[section]:
+            if key in table and key not in but:
+                self.declared(section, key)
 
     def integer(self, section: str, key: str, least: int, default: Any = _MISSING) -> int:
         v = self.value(section, key, default)
@@ -262,15 +270,12 @@ def _check_mechanism(c: _Checks) -> None:
     if SPACING_KEY in table and SPEED_KEY in table:
         raise InputError(f"{c.where}: [mechanism] states both {SPEED_KEY} = {table[SPEED_KEY]!r} and"
                          f" {SPACING_KEY} = {table[SPACING_KEY]!r}: give one of the two")  # fmt: skip
-    speed = SPACING_KEY if SPACING_KEY in table else SPEED_KEY
-    for key in (speed, "crank_speed_r_min", "duckbill_length_mm", "sigma_E", "sigma_H"):
-        c.declared("mechanism", key)
+    c.declared_all("mechanism")
 
 
 def _check_goals(c: _Checks) -> None:
     """[goals] (paper 3.2)."""
-    for key in ("height_mm", "lower_band_mm", "upper_band_mm", "upper_width_mm", "lower_width_mm"):
-        c.declared("goals", key)
+    c.declared_all("goals")
     lo, hi = (c.number("goals", k, "must be a number (deg)") for k in ("theta10_min_deg", "theta10_max_deg"))
     if not lo < hi <= lo + 360.0:
         raise c.fail(
@@ -294,17 +299,12 @@ def _check_stages(c: _Checks) -> None:
         raise c.fail("stages", "anchor", anchor, 'must be "lowest" or a crank angle in deg')
     for key in ("planting_deg", "receiving_deg"):
         c.by_model("stages", key, "needs two offsets [from, to] in deg, from < to, less than a turn apart")
-    c.declared("stages", "receiving_point_deg")
+    c.declared_all("stages")
 
 
 def _check_acceptance(c: _Checks) -> None:
     """[acceptance] (issue 11: practical limits)."""
-    for key in ("swing_abs_max_deg", "swing_range_max_deg", "hole_width_max_mm",
-                "vx_max_share_of_forward_speed", "min_transmission_deg"):  # fmt: skip
-        c.declared("acceptance", key)
-    table = c.table("acceptance")
-    # the absolute limit wins
-    c.declared("acceptance", HEIGHT_LIMIT_KEY if HEIGHT_LIMIT_KEY in table else HEIGHT_FACTOR_KEY)
+    c.declared_all("acceptance")  # the height limit in mm, or the factor of the height goal
     c.by_model("acceptance", "hole_depths_mm", "needs two depths [from, to] in mm, 0 < from < to")
     limit = c.value("acceptance", DRIVE_LIMIT_KEY)
     if limit != DRIVE_LIMIT_DEFAULT and not (is_number(limit) and limit > 0):
@@ -313,9 +313,7 @@ def _check_acceptance(c: _Checks) -> None:
 
 def _check_dynamics(c: _Checks) -> None:
     """[dynamics] (issue 19: the mass model, ``study.model.dynamics.MassModel``)."""
-    for key in ("link_mass_kg_per_m", "planting_unit_mass_kg", "planting_unit_inertia_kg_m2", "gravity_m_s2",
-                "soil_force_N", "soil_depth_mm"):  # fmt: skip
-        c.declared("dynamics", key)
+    c.declared_all("dynamics", but=("planting_unit_offset_mm",))
     l10 = c.value("mechanism", "duckbill_length_mm")
     c.by_model("dynamics", "planting_unit_offset_mm", f"must lie within 0..l10 = {l10} mm", l10=float(l10))
 
