@@ -14,6 +14,7 @@ that hold them is printed.
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -49,10 +50,9 @@ def main(before: Path, after: Path, added: tuple[str, ...] = ()) -> int:
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    cols: tuple[str, ...] = ()
-    if len(args) == 4 and args[2] == "--added":
-        cols, args = tuple(c for c in args[3].split(",") if c), args[:2]
-    if len(args) != 2:
-        sys.exit("usage: python tools/compare_products.py BEFORE AFTER [--added COLUMN,...]")
-    sys.exit(main(Path(args[0]), Path(args[1]), cols))
+    parser = argparse.ArgumentParser(description="compare two make-all folders' Parquet files exactly")
+    parser.add_argument("before", type=Path)
+    parser.add_argument("after", type=Path)
+    parser.add_argument("--added", default="", help="COLUMN,...: columns the change adds, set aside")
+    a = parser.parse_args()
+    sys.exit(main(a.before, a.after, tuple(c for c in a.added.split(",") if c)))

@@ -7,6 +7,7 @@ from pathlib import Path
 from study.app.cli.options import (
     RESULTS,
     add_config,
+    at_least_one,
     config,
 )
 from study.errors import InputError
@@ -55,8 +56,7 @@ def run(args) -> int:
         return print_recommendation(Layout(Path(args.data)), cfg)
     study, rule, top = args.study or "paper", args.rule or "recommended", 5 if args.top is None else args.top
     folder = Layout(Path(args.data)).study(study)
-    if top < 1:
-        raise InputError(f"--top {top} must be at least 1")
+    at_least_one("--top", top)
     weights = None
     if args.weights:
         try:

@@ -54,10 +54,16 @@ def positive(text: str) -> float:
     return value
 
 
+def at_least_one(option: str, value: int | None) -> None:
+    """A count option (``--workers``, ``--n-gen``, ``--top``): not given, or at least 1; one
+    InputError naming the option and its value otherwise."""
+    if value is not None and value < 1:
+        raise InputError(f"{option} {value} must be at least 1")
+
+
 def check_workers(workers: int | None) -> None:
     """``--workers``: none given (every core), or at least 1."""
-    if workers is not None and workers < 1:
-        raise InputError(f"--workers {workers} must be at least 1")
+    at_least_one("--workers", workers)
 
 
 def add_seeded_search(parser: argparse.ArgumentParser, writes: str) -> None:
@@ -82,9 +88,8 @@ def seeded_settings(args, settings):
     given = {}
     if args.seed:
         given["seeds"] = check_seeds(args.seed, "--seed")
+    at_least_one("--n-gen", args.n_gen)
     if args.n_gen is not None:
-        if args.n_gen < 1:
-            raise InputError(f"--n-gen {args.n_gen} must be at least 1")
         given["n_gen"] = args.n_gen
     return replace(settings, **given)
 
