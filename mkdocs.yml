@@ -96,6 +96,7 @@ nav:
       - study.search:
           - study.search: api/study.search.md
           - study.search.baseline: api/study.search.baseline.md
+          - study.search.de: api/study.search.de.md
           - study.search.hybrid: api/study.search.hybrid.md
           - study.search.indicators: api/study.search.indicators.md
           - study.search.pareto: api/study.search.pareto.md

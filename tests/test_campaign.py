@@ -221,7 +221,7 @@ def _de_problem():
 @settings(max_examples=30, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(1, 12), st.integers(1, 4))
 def test_de_trials_stay_within_bounds_and_take_a_donor_component(seed, pop, dirs):
-    from study.search.hybrid import de_trials
+    from study.search.de import de_trials
 
     p = _de_problem()
     rng = np.random.default_rng(seed)

@@ -1,6 +1,8 @@
 """The plant spacings a design serves (issue 20): the operating point by its spacing, the
 accepted interval of spacings and the zero-speed spacing, against an independent model."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import spacing_reference as ref
@@ -461,9 +463,9 @@ def test_the_widest_interval_is_served_at_every_checked_spacing_with_its_setting
     """Issue 27 item 2: the design a reach search returns is accepted at every spacing of its
     interval (every check_step_mm) with the setting it stores, its path in place there; checked
     again from the stored columns, the positions by the independent model."""
-    from study.experiments.spacing import ReachSettings, check_grid, setting_column, widest_interval
+    from study.experiments.spacing import ReachSettings, setting_column, widest_interval
     from study.model.units import DESIGN_COLUMNS
-    from study.search.retune import Adjustment, evaluate_at, position_of
+    from study.search.retune import Adjustment, check_grid, evaluate_at, position_of
 
     adj = Adjustment(("gamma_deg", "theta1_deg", "l1_mm"))
     x0 = to_core(named_design_deg("paper-x"))
@@ -488,7 +490,7 @@ def test_the_widest_interval_is_served_at_every_checked_spacing_with_its_setting
 
 
 def test_check_grid_includes_both_ends():
-    from study.experiments.spacing import check_grid
+    from study.search.retune import check_grid
 
     np.testing.assert_array_equal(check_grid(200.0, 300.0, 10.0), np.arange(200.0, 300.1, 10.0))
     np.testing.assert_array_equal(check_grid(300.0, 300.0, 10.0), [300.0])
@@ -542,10 +544,11 @@ def test_with_a_range_the_recommendation_serves_every_step_of_it_or_says_none_do
     serves every 10 mm of it with made settings, or its reason says that none of the candidates
     does."""
     from study.experiments.manufacture import made_recommendation
-    from study.experiments.spacing import range_grid, serves_range
+    from study.experiments.spacing import serves_range
     from study.inputs.sheet_settings import SheetSettings
     from study.model.units import DESIGN_COLUMNS
     from study.results.layout import Layout
+    from study.search.retune import range_grid
 
     f = tmp_path / "range.toml"
     f.write_text("[spacing]\nrange_mm = [280.0, 320.0]\n")
@@ -559,3 +562,93 @@ def test_with_a_range_the_recommendation_serves_every_step_of_it_or_says_none_do
         assert "serving 280..320 mm every 10 mm" in rec["reason"]
     else:
         assert "and serves 280..320 mm every 10 mm: the exact design" in rec["reason"]
+
+
+#: a grower's range paper-x's own setting serves (accepted 298.1..304.9 mm, the path where it is)
+NEAR_RANGE = "[spacing]\nrange_mm = [298.5, 304.5]\ncheck_step_mm = 3.0\n"
+
+
+def _with_range(tmp_path, text: str = NEAR_RANGE):
+    f = tmp_path / "range.toml"
+    f.write_text(text)
+    return load_config(f)
+
+
+def test_the_engineering_search_asks_every_step_of_a_growers_range(tmp_path):
+    """Issue 27 item 3: with ``range_mm`` wider than the configured spacing, the engineering
+    study's problem holds one setting of ``adjustable`` per other spacing of the range as extra
+    variables (298.5, 301.5 and 304.5 mm: the configured 300 mm is not on this grid) and one
+    constraint more, last: 0 where the settings serve every spacing (paper-x with its own setting
+    at each); the settings' total violation where one does not
+    (pivot B turned 1 deg at 304.5 mm moves c about 6.5 mm, limit 5); 0 for a design that fails
+    at the configured spacing (charged last, as the drive is). The paper study is unchanged."""
+    from study.search.problem import make_problem
+    from study.search.retune import evaluate_at, position_of, violation
+
+    cfg = _with_range(tmp_path).for_study("engineering")
+    p = make_problem(cfg)
+    plain = make_problem(CFG.for_study("engineering"))
+    assert (p.n_var, p.n_ieq_constr) == (14 + 3 * 2, plain.n_ieq_constr + 1)
+    assert make_problem(_with_range(tmp_path).for_study("paper")).n_var == 14
+    x = to_core(named_design_deg("paper-x"))
+    own = x[[13, 9]]  # gamma, theta1: [spacing] adjustable's order
+    served = np.concatenate([x, own, own, own])
+    moved = served.copy()
+    moved[-1] += np.radians(1.0)  # theta1 at 304.5 mm
+    broken = served.copy()
+    broken[2] += 20.0  # l3 20 mm longer: fails at 300 mm already
+    _, G = p.evaluate_fg(np.array([served, moved, broken]))
+    np.testing.assert_array_equal(G[0], np.minimum(G[0], 0.0))  # every constraint met
+    assert G[0, -1] == 0.0 and G[2, -1] == 0.0 and np.any(G[2, :-1] > 0)
+    at = cfg.at_spacing(304.5)
+    x_moved = x.copy()
+    x_moved[9] += np.radians(1.0)
+    expected = violation(evaluate_at(at, x_moved[None, :], position_of(cfg, x[None, :])).G)[0]
+    assert G[1, -1] == pytest.approx(expected, rel=1e-12) and 0.2 < expected < 0.5
+    # a margin of 1e-13 is met as the search sees it (its grid): such a design is charged too
+    A = np.empty((1, len(KERNEL_METRICS)))
+    _, G300 = evaluate_fg(
+        x[None, :], **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=A
+    )
+    G300[0, 5] = 1e-13
+    assert p.range_margin(moved[None, :], G300, A)[0] == pytest.approx(expected, rel=1e-12)
+    G300[0, 5] = 1e-11
+    assert p.range_margin(moved[None, :], G300, A)[0] == 0.0
+
+
+def test_a_run_with_a_growers_range_stores_each_spacings_setting_and_verdict(tmp_path):
+    """The stored rows of a run with a range carry every spacing's setting and verdict
+    (``spacing_rows``): paper-x served at each spacing of the range, moved at one not."""
+    from study.experiments.campaign import run_task
+    from study.experiments.spacing import spacing_rows
+    from study.search.problem import range_problem
+
+    cfg = _with_range(tmp_path).for_study("engineering")
+    x = to_core(named_design_deg("paper-x"))
+    own = x[[13, 9]]
+    turned = own + [0.0, np.radians(1.0)]  # pivot B 1 deg further at 304.5 mm
+    z = np.array([np.concatenate([x, own, own, own]), np.concatenate([x, own, own, turned])])
+    rows = spacing_rows(range_problem(cfg), z)
+    assert rows["accepted_at_every_spacing"].tolist() == [True, False]
+    assert rows["accepted_at_298.5"].tolist() == [True, True]
+    assert rows["accepted_at_304.5"].tolist() == [True, False]
+    np.testing.assert_allclose(rows["theta1_at_304.5_deg"], np.degrees(z[:, -1]))
+    tiny = (Path(__file__).parent / "tiny_study.toml").read_text()
+    cfg = _with_range(tmp_path, tiny + NEAR_RANGE).for_study("engineering")
+    task = run_task(cfg, "nsga2", 1)
+    for frame in (task.front, task.archive, task.everywhere):
+        assert {"gamma_at_298.5_deg", "accepted_at_304.5", "accepted_at_every_spacing"} <= set(frame.columns)
+
+
+def test_a_growers_range_is_part_of_the_engineering_runs_identity_only(tmp_path):
+    """A wider range changes the engineering study's run hash, not the paper study's; with the
+    configured spacing alone, the keys that define the range leave every run hash as it is."""
+    wide = _with_range(tmp_path)
+    assert run_hash(wide.for_study("engineering"), "nsga2") != run_hash(CFG.for_study("engineering"), "nsga2")
+    assert run_hash(wide.for_study("paper"), "nsga2") == run_hash(CFG.for_study("paper"), "nsga2")
+    f = tmp_path / "limit.toml"
+    f.write_text("[spacing]\nreceiving_shift_max_mm = 6.0\n")
+    other = load_config(f)
+    assert run_hash(other.for_study("engineering"), "nsga2") == run_hash(
+        CFG.for_study("engineering"), "nsga2"
+    )

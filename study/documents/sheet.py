@@ -28,6 +28,7 @@ import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -70,6 +71,7 @@ class Source:
 
     label: str
     lines: list[tuple[str, str]] = field(default_factory=list)
+    row: Any = None  #: the stored row (pandas Series) where the design came from one
 
 
 #: the columns of a stored row that say where it came from
@@ -85,7 +87,7 @@ def row_source(spec: str) -> Source:
     row = pd.read_parquet(path).iloc[k]
     lines = [("file", path), ("row", str(k))]
     lines += [(c, str(row[c])) for c in ROW_PROVENANCE if c in row.index]
-    return Source(f"{Path(path).name}:{k}", lines)
+    return Source(f"{Path(path).name}:{k}", lines, row)
 
 
 def recommended_source(root: Path, name: str) -> Source:
@@ -104,7 +106,7 @@ def recommended_source(root: Path, name: str) -> Source:
     lines = [(k, v) for k, v in source.lines if k != "reason"]
     if "recommended" in meta:
         lines.append(("why", str(meta["recommended"])))
-    return Source("recommended", lines)
+    return Source("recommended", lines, source.row)
 
 
 # ---------------------------------------------------------------- the output folder
@@ -208,7 +210,7 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
     depths = tuple(float(d) for d in cfg.acceptance.hole_depths)
     params = [(SYMBOLS.get(n, n), _fmt_param(j, v)) for j, (n, v) in enumerate(zip(DESIGN_VARIABLES, r.made))]
     params.append(("l10", f"{cfg.mechanism.l10:.1f} mm (duckbill GP, fixed)"))
-    spacings = spacing_settings(x_made, cfg, s)
+    spacings = spacing_settings(x_made, cfg, s, source.row)
     adjustments = {
         f"{r['spacing_mm']:g} mm: " + ", ".join(f"{SYMBOLS.get(DESIGN_VARIABLES[DESIGN_COLUMNS.index(n)], n)}"
                                                 f" {v:g}" for n, v in r["setting"].items()):
@@ -262,16 +264,19 @@ def made_dynamics(x: np.ndarray, cfg: Config) -> dict:
 MAX_WALK_STEPS = 20
 
 
-def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[dict]:
+def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings, found=None) -> list[dict]:
     """The adjustment table of the design as made (core units (14,)): its setting of
     ``[spacing] adjustable`` at the sheet's steps for every ``[spacing] check_step_mm`` of the
     interval it serves (walked out from the configured spacing each way up to the first spacing
     it does not serve, which is listed too, at most ``MAX_WALK_STEPS`` steps and within
-    ``kernel_spacing.SPACING_SEARCH_MM``) and for each spacing of ``[spacing] spacings_mm``; its
-    verdict at each (the rate kept), in the order of the spacings.
+    ``kernel_spacing.SPACING_SEARCH_MM``) and for each spacing of ``[spacing] spacings_mm`` and
+    of the grower's range (``range_mm`` every ``check_step_mm``); its verdict at each (the rate
+    kept), in the order of the spacings.
 
     At each spacing the candidates are the setting as drawn and every floor/ceiling rounding to
-    the sheet's steps of the model's re-tuned setting (``study.search.retune``, seed ``s.seed``);
+    the sheet's steps of the model's re-tuned setting (``study.search.retune``, seed ``s.seed``)
+    and of the setting the stored row ``found`` holds there (``spacing.found_setting``: the
+    recommendation's made settings for a grower's range);
     the rule of ``retune.rank_key`` picks one (accepted first, then closest to the goals), so the
     answer is never worse than the drawn setting. Every setting is judged where its path is on
     the frame too (``retune.Placement``: the receiving point and the lowest point against the
@@ -280,9 +285,9 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
     connected interval of accepted spacings around the configured one), the shifts of c and of
     the lowest point (``receiving_shift_mm``, ``receiving_turn_deg``, ``lowest_shift_mm``), the
     pivots B and C of the setting [mm], hole width [mm], f1..f5."""
-    from study.experiments.spacing import made_setting, shift_columns
+    from study.experiments.spacing import found_setting, made_setting, shift_columns
     from study.model.kernel_spacing import SPACING_SEARCH_MM
-    from study.search.retune import Adjustment, position_of
+    from study.search.retune import Adjustment, position_of, range_grid
 
     adj = Adjustment.of(cfg)
     rng = np.random.default_rng(s.seed)
@@ -291,7 +296,7 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
 
     def judge(spacing: float) -> dict:
         at = cfg.at_spacing(spacing)
-        m = made_setting(cfg, x_made, spacing, s.steps, rng, own)
+        m = made_setting(cfg, x_made, spacing, s.steps, rng, own, found_setting(cfg, found, spacing))
         c = m["x_deg"]
         ev = _one(evaluate(to_core(c)[None, :], **at.model, samples=at.samples, acceptance=at.acceptance), at)
         pivots = {}
@@ -315,7 +320,7 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings) -> list[
                 break
             rows[spacing] = judge(spacing)
             serving = rows[spacing]["served"] = rows[spacing]["accepted"]
-    for spacing in cfg["spacing"]["spacings_mm"]:
+    for spacing in (*cfg["spacing"]["spacings_mm"], *range_grid(cfg)):
         if float(spacing) not in rows:
             rows[float(spacing)] = judge(float(spacing))
     return [rows[k] for k in sorted(rows)]

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from study.errors import InputError
-from study.experiments.spacing import ensure_spacing_study
+from study.experiments.spacing import ensure_spacing_study, spacing_rows
 from study.experiments.tasks import Task, run_tasks
 from study.inputs.config import Config
 from study.model.records import F_COLS
@@ -30,7 +30,7 @@ from study.results.layout import Layout, StudyFolder
 from study.results.rows import design_frame
 from study.results.store import UnreadableResult, read_meta, read_table, results_lock, versions, write_parquet
 from study.search.hybrid import RunResult, hv_normalise
-from study.search.problem import paper_objectives
+from study.search.problem import paper_objectives, range_problem
 
 
 def done_runs(folder: StudyFolder, cfg: Config) -> set[tuple[str, int]]:
@@ -87,8 +87,13 @@ def run_task(cfg: Config, algorithm: str, seed: int) -> TaskResult:
     r = run(cfg, algorithm, seed)
     t, c = time.perf_counter(), time.process_time()
     f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
-    front, archive = design_frame(r.X, cfg, f_paper), design_frame(r.archive_X, cfg, f_paper)
-    everywhere = design_frame(r.everywhere_X, cfg, f_paper)
+    served = range_problem(cfg)
+
+    def rows(z: np.ndarray) -> pd.DataFrame:
+        # the design's columns; with a grower's range, each other spacing's setting and verdicts too
+        return design_frame(z, cfg, f_paper) if served is None else spacing_rows(served, z)
+
+    front, archive, everywhere = rows(r.X), rows(r.archive_X), rows(r.everywhere_X)
     return TaskResult(r, front, archive, everywhere, time.perf_counter() - t, time.process_time() - c)
 
 

@@ -490,6 +490,7 @@ def verdict_counts(cfg, X: np.ndarray, F: np.ndarray) -> dict[str, float]:
 
     names = {"n_accepted": "accepted", "n_beats_paper_everywhere": "beats_paper_everywhere"}
     f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
+    X = X[:, :14]  # the design; the settings of a grower's range (if any) are not judged here
     X = X[dominates(F, f_paper) | np.all(F <= 0, axis=1)] if len(X) else X
     columns = set(design_frame(X[:0], cfg, f_paper).columns)
     if not any(c in columns for c in names.values()):

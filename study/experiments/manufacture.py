@@ -367,7 +367,9 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
     and the first whose made design is accepted, keeps ``[robustness] min_share`` of its
     manufactured copies accepted (``tolerance_share`` of the made values) and, where ``[spacing]
     range_mm`` is wider than the configured spacing, serves every ``check_step_mm`` of it with
-    a made setting (``spacing.serves_range``) is recommended. Its
+    a made setting (``spacing.serves_range``, which tries the settings the engineering search
+    stored with the exact design too) is recommended, with its made setting at each spacing of
+    the range (``gamma_at_S_deg``, ...: the sheet's). Its
     row is the made design's, evaluated anew (``results.rows.design_frame``), with the exact
     design beside it (``exact_l1_mm``, ...), ``made_margin`` [-], ``tolerance_share`` of the made
     design, ``score`` and ``reason``. Where none of the first ``tries`` survives rounding, the
@@ -381,11 +383,12 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
         The model, ``[robustness]`` and ``[sheet]``.
     """
     from study.experiments.sensitivity import tolerance_share
-    from study.experiments.spacing import range_grid, serves_range
+    from study.experiments.spacing import serves_range, setting_column
     from study.model.units import DESIGN_COLUMNS
     from study.results.decide import recommend_over_studies
     from study.results.rows import design_frame
     from study.search.problem import paper_objectives
+    from study.search.retune import Adjustment, range_grid
 
     s = SheetSettings.from_config(cfg)
     f_paper = paper_objectives(cfg.samples, cfg.mechanism, cfg.goals)
@@ -407,11 +410,15 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
         exact = row[cols].to_numpy(dtype=float)[0]
         r = round_design(exact, cfg, s)
         share = float(tolerance_share(r.made[None, :], cfg)[0]) if r.made_accepted else 0.0
-        serves = r.made_accepted and share >= min_share and (
-            not wide or serves_range(cfg, r.made, s.steps, s.seed)[0])  # fmt: skip
+        serves, settings = r.made_accepted and share >= min_share, []
+        if serves and wide:
+            serves, settings = serves_range(cfg, r.made, s.steps, s.seed, row.iloc[0])
         if serves:
             made = design_frame(to_core(r.made)[None, :], cfg, f_paper)
             made[cols] = r.made[None, :]  # the drawing's numbers, not their round trip through radians
+            for m in settings:  # the made setting at each spacing of the range, for the sheet
+                for name in Adjustment.of(cfg).names:
+                    made[setting_column(name, m["spacing_mm"])] = m["x_deg"][cols.index(name)]
             for c in cols:
                 made[f"exact_{c}"] = exact[cols.index(c)]
             made["made_margin"], made["tolerance_share"] = r.margin, share

@@ -35,7 +35,15 @@ from study.results.rows import design_frame
 from study.results.store import UnreadableResult, read_meta, versions, write_parquet
 from study.search.hybrid import de_phase, everywhere_directions, hybrid_directions
 from study.search.problem import Archive, nondominated, paper_objectives
-from study.search.retune import PLACEMENT, Adjustment, SpacingProblem, retune, violation
+from study.search.retune import (
+    PLACEMENT,
+    Adjustment,
+    SpacingProblem,
+    check_grid,
+    range_grid,
+    retune,
+    violation,
+)
 
 
 @dataclass(frozen=True)
@@ -271,11 +279,6 @@ def set_label(names) -> str:
     return "+".join(names)
 
 
-def check_grid(lo: float, hi: float, step: float) -> np.ndarray:
-    """The spacings checked from lo to hi every step, both ends included. [mm]"""
-    return lo + step * np.arange(int(round((hi - lo) / step)) + 1)
-
-
 def _from_rows(problem: SpacingProblem, rows: pd.DataFrame) -> np.ndarray:
     """Stored multi-spacing rows (another adjustment set's, ``spacing_rows``) as variables of
     ``problem``: the mechanism, and at each spacing the setting the rows store for a variable
@@ -431,12 +434,16 @@ def run_reach_study(cfg: Config, s: ReachSettings = ReachSettings(), log=None) -
 # ---------------------------------------------------------------- a made design's settings
 
 
-def made_setting(cfg: Config, x_made: np.ndarray, spacing: float, steps: np.ndarray, rng, own=None) -> dict:
+def made_setting(
+    cfg: Config, x_made: np.ndarray, spacing: float, steps: np.ndarray, rng, own=None, found=None
+) -> dict:
     """The setting of ``[spacing] adjustable`` a workshop makes for design x_made (14,) [mm, rad]
     at ``spacing`` [mm]: the setting as drawn, or a floor/ceiling rounding to ``steps`` (14,)
-    [mm, deg] of the model's re-tuned setting (``retune.retune`` with ``rng``), whichever the
-    rule of ``retune.rank_key`` prefers (never worse than as drawn), judged where its path is on
-    the frame too (against ``own``, the drawn setting's ``POSITION_METRICS``; computed when None).
+    [mm, deg] of the model's re-tuned setting (``retune.retune`` with ``rng``) or of ``found``
+    (the adjustable values [mm, deg] the search found with the exact design, where it stored
+    them: the engineering study with a grower's range), whichever the rule of
+    ``retune.rank_key`` prefers (never worse than as drawn), judged where its path is on the
+    frame too (against ``own``, the drawn setting's ``POSITION_METRICS``; computed when None).
     Returns ``x_deg`` (14,) [mm, deg], ``as_drawn``, ``accepted`` (the kernel's verdict, every
     criterion), ``placed`` (the path in place) and ``shifts`` (3,) [mm, rad, mm]."""
     import itertools
@@ -450,14 +457,13 @@ def made_setting(cfg: Config, x_made: np.ndarray, spacing: float, steps: np.ndar
     candidates = [from_core(x_made)]
     if abs(at.mechanism.spacing - cfg.mechanism.spacing) > 1e-9:
         tuned = from_core(retune(cfg, x_made, spacing, adj, rng).x)
-        ends = [
-            (np.floor(tuned[j] / steps[j]) * steps[j], np.ceil(tuned[j] / steps[j]) * steps[j])
-            for j in adj.index
-        ]
-        for values in itertools.product(*ends):
-            c = tuned.copy()
-            c[adj.index] = values
-            candidates.append(c)
+        for values in [tuned[adj.index]] + ([] if found is None else [np.asarray(found, dtype=float)]):
+            ends = [(np.floor(v / steps[j]) * steps[j], np.ceil(v / steps[j]) * steps[j])
+                    for v, j in zip(values, adj.index)]  # fmt: skip
+            for rounded in itertools.product(*ends):
+                c = candidates[0].copy()
+                c[adj.index] = rounded
+                candidates.append(c)
     r = evaluate_at(at, to_core(np.array(candidates)), own)
     best = int(np.argmin(rank_key(r.F, r.G, np.asarray(cfg["hybrid"]["scales"], dtype=float))))
     G = np.nan_to_num(r.G[best : best + 1], nan=1.0)
@@ -465,19 +471,22 @@ def made_setting(cfg: Config, x_made: np.ndarray, spacing: float, steps: np.ndar
             "placed": bool(np.all(G[0, -len(PLACEMENT) :] <= 0)), "shifts": r.shifts[best]}  # fmt: skip
 
 
-def range_grid(cfg: Config) -> np.ndarray:
-    """The spacings a grower's range asks to be served: ``[spacing] range_mm`` every
-    ``check_step_mm``. [mm]"""
-    lo, hi = (float(v) for v in cfg["spacing"]["range_mm"])
-    return check_grid(lo, hi, float(cfg["spacing"]["check_step_mm"]))
+def found_setting(cfg: Config, row, spacing: float) -> np.ndarray | None:
+    """The setting of ``[spacing] adjustable`` at ``spacing`` that a stored row holds (its
+    ``gamma_at_S_deg``, ... columns: the engineering study's rows with a grower's range, and the
+    recommendation made to serve it), or None. (k,) [mm, deg]"""
+    names = [setting_column(n, round(float(spacing), 6)) for n in Adjustment.of(cfg).names]
+    values = None if row is None or not set(names) <= set(row.index) else row[names].to_numpy(dtype=float)
+    return None if values is None or np.isnan(values).any() else values
 
 
 def serves_range(
-    cfg: Config, x_made_deg: np.ndarray, steps: np.ndarray, seed: int
+    cfg: Config, x_made_deg: np.ndarray, steps: np.ndarray, seed: int, found=None
 ) -> tuple[bool, list[dict]]:
     """Whether the made design x_made_deg (14,) [mm, deg] serves every spacing of the grower's
     range (:func:`range_grid`) with a made setting (:func:`made_setting`, one generator seeded by
-    ``seed``); and the settings, stopping at the first spacing it does not serve."""
+    ``seed``; ``found``: the stored row of the exact design, whose settings the search found, if
+    it holds them); and the settings, stopping at the first spacing it does not serve."""
     from study.search.retune import position_of
 
     x = to_core(np.asarray(x_made_deg, dtype=float))
@@ -485,7 +494,10 @@ def serves_range(
     rng = np.random.default_rng(seed)
     out = []
     for spacing in range_grid(cfg):
-        out.append({"spacing_mm": float(spacing), **made_setting(cfg, x, float(spacing), steps, rng, own)})
+        hint = found_setting(cfg, found, float(spacing))
+        out.append(
+            {"spacing_mm": float(spacing), **made_setting(cfg, x, float(spacing), steps, rng, own, hint)}
+        )
         if not out[-1]["accepted"]:
             return False, out
     return True, out

@@ -17,12 +17,17 @@ from typing import Any
 
 from study.inputs.designs import named_design_deg
 from study.inputs.loading import Config, resolved_acceptance
+from study.search.problem import asks_range
 
 #: the code that defines a run's results: every module of these packages (and these modules of the
 #: results package, which build the stored rows); a change to any of them makes old results stale
 RUN_CODE = ("model", "search", "results/rows.py", "results/fronts.py")
 #: the code of the multi-spacing study beyond ``RUN_CODE``: a change makes its stored results stale
 SPACING_CODE = ("experiments/spacing.py", "experiments/questions.py")
+#: the ``[spacing]`` keys that change the engineering study's runs where it asks a grower's range
+#: (``study.search.problem.range_problem``; otherwise outside the hash, as the whole section is)
+RANGE_KEYS = ("range_mm", "check_step_mm", "adjustable", "gamma_step_deg", "receiving_shift_max_mm",
+              "receiving_turn_max_deg", "lowest_shift_max_mm")  # fmt: skip
 #: settings that choose which runs to do, not what a run gives: outside the hash
 RUN_LIST_KEYS = ("algorithms", "seeds", "studies")
 
@@ -66,8 +71,8 @@ def model_identity(cfg: Config) -> dict:
 
 def run_hash(cfg: Config, algorithm: str) -> str:
     """Hash of what changes one run's result: the model identity, the search settings that run
-    uses (campaign reference points, hybrid phase, its algorithm's section, history), not the
-    list of seeds or algorithms."""
+    uses (campaign reference points, hybrid phase, its algorithm's section, history; the grower's
+    range where the study asks one, ``RANGE_KEYS``), not the list of seeds or algorithms."""
     campaign = {k: v for k, v in cfg.settings["campaign"].items() if k not in RUN_LIST_KEYS}
     return _digest(
         {
@@ -78,6 +83,7 @@ def run_hash(cfg: Config, algorithm: str) -> str:
             "algorithm": algorithm,
             "algorithm_settings": cfg.settings[algorithm],
             "history": cfg.settings["history"],
+            **({"range": {k: cfg.settings["spacing"][k] for k in RANGE_KEYS}} if asks_range(cfg) else {}),
         }
     )
 

@@ -22,6 +22,7 @@ from study.model.kinematics import Mechanism
 from study.model.metrics import ACCEPTANCE, Acceptance, Goals, Stages
 from study.model.units import to_core
 from study.search.pareto import no_worse_everywhere_core
+from study.search.retune import POSITION, SpacingProblem, range_grid
 
 #: decimals of the grid on which the optimisers compare objectives: 1e-9 of their units (mm, deg;
 #: for the compressed objectives, 1e-9 of c asinh(f / c), which is 1e-9 mm or deg near the goals)
@@ -49,6 +50,13 @@ def on_search_grid(F: np.ndarray, G: np.ndarray | None = None):
     if G is None:
         return Fg
     return Fg, np.round(np.asarray(G, dtype=float), SEARCH_DECIMALS_G)
+
+
+def meets_all(G: np.ndarray) -> np.ndarray:
+    """Whether designs meet every constraint of G (N, K) as the search sees them: on its grid
+    (:func:`on_search_grid`), so a margin of 1e-13 is met. The test behind charging the drive
+    and the range last: a design the search takes for feasible is charged both. (N,) bool"""
+    return np.all(np.round(np.asarray(G, dtype=float), SEARCH_DECIMALS_G) <= 0, axis=1)
 
 
 def random_designs(n: int, rng: np.random.Generator, bounds=None) -> np.ndarray:
@@ -157,9 +165,9 @@ class Archive:
         Buffered feasible designs that trigger a merge. [-]
     """
 
-    def __init__(self, merge_every: int = 4096) -> None:
+    def __init__(self, merge_every: int = 4096, n_var: int = 14) -> None:
         self.merge_every = int(merge_every)
-        self._X = np.empty((0, 14))
+        self._X = np.empty((0, n_var))
         self._F = np.empty((0, 5))
         self._Fs = np.empty((0, 5))  # F on the search's grid, what the merges compare
         self._G: np.ndarray | None = None  # (0, K) once the first batch says K
@@ -209,7 +217,7 @@ class Archive:
 
     @property
     def X(self) -> np.ndarray:
-        """Designs of the archive, core units. (m, 14) [mm, rad]"""
+        """Designs of the archive, core units. (m, n_var) [mm, rad]"""
         self.flush()
         return self._X
 
@@ -235,6 +243,12 @@ class MechanismProblem(Problem):
 
     Counts evaluations and notes when the first design dominating the paper's and the first
     meeting all goals (every f <= 0) appeared; keeps an :class:`Archive`.
+
+    With ``served`` (the engineering study when ``[spacing] range_mm`` is wider than the
+    configured spacing: a ``study.search.retune.SpacingProblem`` over the grower's range), the
+    variables are the 14 design variables and then one setting of the adjustable variables per
+    other spacing of the range (``served``'s layout and bounds), and one constraint more, last:
+    the range (:meth:`range_margin`).
     """
 
     def __init__(
@@ -248,12 +262,16 @@ class MechanismProblem(Problem):
         constrained: bool = False,
         mass: MassModel = MassModel(),
         bounds: tuple[np.ndarray, np.ndarray] | None = None,
+        served: SpacingProblem | None = None,
     ):
         # the search bounds lb, ub, core units: the configuration's ([bounds]), default the paper's
         lb, ub = (to_core(b) for b in bounds_deg()) if bounds is None else map(np.asarray, bounds)
         self.n_dead = len(goals.constraint_names)
-        n_constr = self.n_dead + (len(ACCEPTANCE) if constrained else 0)
-        super().__init__(n_var=14, n_obj=5, n_ieq_constr=n_constr, xl=lb, xu=ub)
+        n_constr = self.n_dead + (len(ACCEPTANCE) if constrained else 0) + (served is not None)
+        if served is not None:  # the settings at the range's other spacings follow the design
+            lb, ub = np.concatenate([lb, served.xl[14:]]), np.concatenate([ub, served.xu[14:]])
+        super().__init__(n_var=lb.size, n_obj=5, n_ieq_constr=n_constr, xl=lb, xu=ub)
+        self.served = served
         self.samples, self.mechanism, self.goals = samples, mechanism, goals
         self.stages, self.acceptance, self.constrained = stages, acceptance, constrained
         self.mass = mass
@@ -261,8 +279,8 @@ class MechanismProblem(Problem):
         x_paper = to_core(named_design_deg("paper-x"))[None, :]
         self.f_paper, _, self.a_paper = self._kernel(x_paper)
         self.f_paper, self.a_paper = self.f_paper[0], self.a_paper[0]
-        self.archive = Archive()
-        self.everywhere = Archive()  #: designs better than paper-x in f1..f5 and no worse in acceptance
+        self.archive = Archive(n_var=self.n_var)
+        self.everywhere = Archive(n_var=self.n_var)  #: better than paper-x in f1..f5, no worse in acceptance
         self.n_evals = 0
         self.model_s = 0.0  #: wall time in the model (kernel) [s]
         self.bookkeeping_s = 0.0  #: wall time in the first-found checks and buffering [s]
@@ -286,21 +304,25 @@ class MechanismProblem(Problem):
         archive. The dynamics (about half of an evaluation's cost) are computed with
         ``all_dynamics`` for every design; otherwise only where they can matter: for the designs
         that could beat paper-x everywhere (feasible and better in f1..f5) and, in the constrained
-        study, for those that meet every other constraint (the drive is charged last: a design
+        study, for those that meet every other constraint on the search's grid (:func:`meets_all`;
+        the drive is charged last: a design
         that fails a dead-point or a path criterion gets a drive margin of 0, no violation added,
         so its ranking among infeasible designs is by its other violations; decision "The drive
         is charged"). The others carry nan in the drive's metrics.
         Returns F and the constraints the search sees (g1..g4, plus the acceptance margins when
-        constrained).
+        constrained, and the range's last with ``served``).
         """
         t0 = time.perf_counter()
-        F, G_all, A = self._kernel(x, None if all_dynamics else np.zeros(len(x), dtype=bool))
+        design = x[:, :14]
+        F, G_all, A = self._kernel(design, None if all_dynamics else np.zeros(len(x), dtype=bool))
         if not all_dynamics:
             could = np.all(G_all[:, : self.n_dead] <= 0, axis=1) & dominates(F, self.f_paper)
             if self.constrained:
-                could |= np.all(G_all[:, :-1] <= 0, axis=1)
-            fill_drive(x, could, self.mechanism, self.mass, self.samples, self.acceptance, G_all, A)
+                could |= meets_all(G_all[:, :-1])
+            fill_drive(design, could, self.mechanism, self.mass, self.samples, self.acceptance, G_all, A)
             G_all[~could, -1] = 0.0
+        if self.served is not None:
+            G_all = np.hstack([G_all, self.range_margin(x, G_all, A)[:, None]])
         self.last_metrics = A  #: the batch's acceptance metrics (``kernel.KERNEL_METRICS``)
         G = G_all if self.constrained else G_all[:, : self.n_dead]
         t1 = time.perf_counter()
@@ -329,6 +351,19 @@ class MechanismProblem(Problem):
         )
         return F, G
 
+    def range_margin(self, x: np.ndarray, G: np.ndarray, A: np.ndarray) -> np.ndarray:
+        """The range's constraint of designs x (N, n_var) whose constraints at the configured
+        spacing are G (N, K) and kernel metrics A: charged last, as the drive is. A design that
+        meets every constraint at the configured spacing gets the total violation of its settings
+        at the range's other spacings (``SpacingProblem.others_violation``: every criterion and
+        the path in place, against the design's own setting), 0 where it serves them all; any
+        other design 0, so its ranking is by its other violations. (N,) [-]"""
+        out = np.zeros(len(x))
+        ok = meets_all(G)
+        if ok.any():
+            out[ok] = self.served.others_violation(x[ok], A[ok][:, POSITION])
+        return out
+
     def seen_by_algorithm(self, F: np.ndarray) -> np.ndarray:
         """The objectives as the algorithm sees them: f, or c asinh(f / c) with ``compress``.
 
@@ -352,8 +387,25 @@ class MechanismProblem(Problem):
 def make_problem(cfg) -> MechanismProblem:
     """The problem of a study configuration (``study.inputs.config.Config``): its operating point,
     goals, stages, acceptance limits, sampling, compression and bounds; the engineering study
-    searches under the acceptance criteria. The one place where a configuration becomes a problem."""
+    searches under the acceptance criteria, and, where ``[spacing] range_mm`` is wider than the
+    configured spacing, at every ``check_step_mm`` of the range too (issue 27 item 3: one setting
+    per other spacing as extra variables, ``served``). The one place where a configuration
+    becomes a problem."""
     return MechanismProblem(
         cfg.samples, cfg.mechanism, cfg.goals, compress=cfg.compress, stages=cfg.stages,
         acceptance=cfg.acceptance, constrained=cfg.constrained, mass=cfg.mass, bounds=cfg.bounds_core(),
+        served=range_problem(cfg),
     )  # fmt: skip
+
+
+def range_problem(cfg) -> SpacingProblem | None:
+    """The grower's range as the engineering study asks it: the multi-spacing problem over
+    ``[spacing] range_mm`` every ``check_step_mm`` (``study.search.retune.range_grid``), or None
+    where the range is the configured spacing alone or the study is not constrained (the paper
+    study judges the path's shape only)."""
+    return SpacingProblem(cfg, spacings=range_grid(cfg)) if asks_range(cfg) else None
+
+
+def asks_range(cfg) -> bool:
+    """Whether the study of ``cfg`` asks a grower's range (:func:`range_problem` is not None)."""
+    return bool(cfg.constrained) and len(range_grid(cfg)) > 1

@@ -26,7 +26,7 @@ from study.inputs.config import Config
 from study.inputs.designs import bounds_deg
 from study.model.kernel import KERNEL_METRICS, POSITION_METRICS, evaluate_fg
 from study.model.units import DESIGN_COLUMNS, to_core
-from study.search.hybrid import de_trials
+from study.search.de import de_trials
 
 GAMMA = DESIGN_COLUMNS.index("gamma_deg")
 
@@ -70,7 +70,8 @@ class Adjustment:
 
 #: the constraints of a setting's place on the frame, after the acceptance margins (issue 27)
 PLACEMENT = ("receiving_shift", "receiving_turn", "lowest_shift")
-_POSITION = [KERNEL_METRICS.index(k) for k in POSITION_METRICS]
+#: the columns of ``POSITION_METRICS`` in the kernel's metrics
+POSITION = [KERNEL_METRICS.index(k) for k in POSITION_METRICS]
 
 
 @dataclass(frozen=True)
@@ -127,7 +128,7 @@ def evaluate_at(cfg: Config, x: np.ndarray, own: np.ndarray | None = None) -> At
     designs' own settings (shifts 0)."""
     A = np.empty((len(x), len(KERNEL_METRICS)))
     F, G = evaluate_fg(x, **cfg.model, samples=cfg.samples, acceptance=cfg.acceptance, metrics_out=A)
-    position = A[:, _POSITION]
+    position = A[:, POSITION]
     shifts = Placement.of(cfg).shifts(position, position if own is None else own)
     G = np.concatenate([G, Placement.of(cfg).margins(shifts)], axis=1)
     return AtSpacing(F, G, shifts, position, A)
@@ -181,7 +182,7 @@ def retune(
 ) -> Retuned:
     """The best setting of ``adjustment`` for design x (14,) at ``spacing_mm``, the rate kept.
 
-    DE/rand/1/bin (``hybrid.de_trials``) over the adjustable variables, ``pop_size`` settings
+    DE/rand/1/bin (``study.search.de.de_trials``) over the adjustable variables, ``pop_size`` settings
     (the design's own first, the others uniform within the bounds from ``rng``), ``n_gen``
     generations; a trial replaces its target when its rank key is no larger. Every setting is
     judged where its path is on the frame too (:class:`Placement`, against the design's own)."""
@@ -208,6 +209,18 @@ def retune(
     b = int(np.argmin(key))
     return Retuned(float(spacing_mm), X[b].copy(), F[b].copy(), G[b].copy(), S[b].copy(), float(key[b]),
                    own_key, pop_size * (n_gen + 1))  # fmt: skip
+
+
+def check_grid(lo: float, hi: float, step: float) -> np.ndarray:
+    """The spacings checked from lo to hi every step, both ends included. [mm]"""
+    return lo + step * np.arange(int(round((hi - lo) / step)) + 1)
+
+
+def range_grid(cfg: Config) -> np.ndarray:
+    """The spacings a grower's range asks to be served: ``[spacing] range_mm`` every
+    ``check_step_mm``. [mm]"""
+    lo, hi = (float(v) for v in cfg["spacing"]["range_mm"])
+    return check_grid(lo, hi, float(cfg["spacing"]["check_step_mm"]))
 
 
 class SpacingProblem:
@@ -260,6 +273,13 @@ class SpacingProblem:
         xs = self.designs(z)
         own = evaluate_at(self.cfg, xs[0])
         return [own, *(evaluate_at(cfg, x, own.position) for cfg, x in zip(self.at, xs[1:]))]
+
+    def others_violation(self, z: np.ndarray, own_position: np.ndarray) -> np.ndarray:
+        """The total violation (:func:`violation`) of designs z (N, n_var) summed over the other
+        spacings, each setting judged against ``own_position`` (N, 4), the ``POSITION_METRICS`` of
+        the designs at the configured spacing: 0 where every other spacing is served. (N,) [-]"""
+        parts = zip(self.at, self.designs(z)[1:])
+        return np.sum([violation(evaluate_at(cfg, x, own_position).G) for cfg, x in parts], axis=0)
 
     def evaluate_fg(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """f1..f5 at the configured spacing and every spacing's constraints. (N, 5), (N, 14 n_s)"""
