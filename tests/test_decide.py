@@ -94,6 +94,19 @@ def test_recommend_without_accepted_or_goal_meeting_designs_says_so():
     assert not rec["meets_all_goals"] and "none meets all five goals" in rec["reason"]
 
 
+def test_recommend_prefers_the_designs_that_serve_a_growers_range():
+    """Where the front carries ``accepted_at_every_spacing`` (the engineering study with a grower's
+    range), the accepted designs that serve it are the pool; where none does, the reason says so
+    and the rule goes on as without the column (rows of another study: NaN, not serving)."""
+    df = candidates()
+    df["accepted_at_every_spacing"] = [True, False, False, True, np.nan]
+    rec = recommend(df)
+    assert rec["row"]["f1"].iloc[0] == -1.0 and "1 of them serve the grower's range" in rec["reason"]
+    df["accepted_at_every_spacing"] = [True, False, False, False, np.nan]  # only a rejected design
+    rec = recommend(df)
+    assert rec["row"]["f1"].iloc[0] == -3.0 and "none serves the grower's range" in rec["reason"]
+
+
 def test_rules():
     F = candidates()[F_COLS].to_numpy()
     asf = AchievementRule().do(F)

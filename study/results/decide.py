@@ -189,8 +189,10 @@ def recommend(front: pd.DataFrame, rule=AchievementRule(), min_share: float = MI
     """The recommended design of a front, and why (the default decision of the study).
 
     Filters, each applied only where it leaves at least one design (and said in the reason):
-    accepted designs (``accepted``, the practical limits of ``[acceptance]``); among them those
-    that stay accepted under manufacturing tolerances (``tolerance_share`` >= ``min_share``,
+    accepted designs (``accepted``, the practical limits of ``[acceptance]``); among them, where
+    the front says (``accepted_at_every_spacing``: the engineering study with a grower's range,
+    ``[spacing] range_mm``), those that serve every spacing of the range with the settings the
+    search found; among them those that stay accepted under manufacturing tolerances (``tolerance_share`` >= ``min_share``,
     computed by the campaign); among them those meeting all five goals; then ``rule``.
 
     Returns
@@ -209,6 +211,13 @@ def recommend(front: pd.DataFrame, rule=AchievementRule(), min_share: float = MI
             said.append(f"{len(pool)} accepted designs")
         else:
             said.append("no accepted design; all designs")
+    if accepted and "accepted_at_every_spacing" in pool:  # the engineering study asked a grower's range
+        serving = pool[pool["accepted_at_every_spacing"].fillna(False).astype(bool)]
+        if len(serving):
+            pool = serving
+            said.append(f"{len(pool)} of them serve the grower's range with the settings found")
+        else:
+            said.append("none serves the grower's range with the settings found")
     if accepted and "tolerance_share" in pool:
         robust = pool[pool["tolerance_share"] >= min_share]
         if len(robust):
