@@ -192,8 +192,9 @@ def recommend(front: pd.DataFrame, rule=AchievementRule(), min_share: float = MI
     accepted designs (``accepted``, the practical limits of ``[acceptance]``); among them, where
     the front says (``accepted_at_every_spacing``: the engineering study with a grower's range,
     ``[spacing] range_mm``), those that serve every spacing of the range with the settings the
-    search found; among them those that stay accepted under manufacturing tolerances (``tolerance_share`` >= ``min_share``,
-    computed by the campaign); among them those meeting all five goals; then ``rule``.
+    search found; among them those that stay accepted under manufacturing tolerances
+    (``tolerance_share`` >= ``min_share``, computed by the campaign); among them those meeting
+    all five goals; then ``rule``.
 
     Returns
     -------
