@@ -304,16 +304,16 @@ class MechanismProblem(Problem):
         archive. The dynamics (about half of an evaluation's cost) are computed with
         ``all_dynamics`` for every design; otherwise only where they can matter: for the designs
         that could beat paper-x everywhere (feasible and better in f1..f5) and, in the constrained
-        study, for those that meet every other constraint on the search's grid (:func:`meets_all`;
-        the drive is charged last: a design
-        that fails a dead-point or a path criterion gets a drive margin of 0, no violation added,
-        so its ranking among infeasible designs is by its other violations; decision "The drive
-        is charged"). The others carry nan in the drive's metrics.
+        study, for those that meet every other constraint on the search's grid
+        (:func:`meets_all`; the drive is charged last: a design that fails a dead-point or a path
+        criterion gets a drive margin of 0, no violation added, so its ranking among infeasible
+        designs is by its other violations; decision "The drive is charged"). The others carry
+        nan in the drive's metrics.
         Returns F and the constraints the search sees (g1..g4, plus the acceptance margins when
         constrained, and the range's last with ``served``).
         """
         t0 = time.perf_counter()
-        design = x[:, :14]
+        design = x[:, :14]  # the settings of a grower's range (if any) follow the design
         F, G_all, A = self._kernel(design, None if all_dynamics else np.zeros(len(x), dtype=bool))
         if not all_dynamics:
             could = np.all(G_all[:, : self.n_dead] <= 0, axis=1) & dominates(F, self.f_paper)
