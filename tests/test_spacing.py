@@ -616,6 +616,32 @@ def test_the_engineering_search_asks_every_step_of_a_growers_range(tmp_path):
     assert p.range_margin(moved[None, :], G300, A)[0] == 0.0
 
 
+def test_the_goal_attainment_phase_judges_a_growers_range_at_every_design(tmp_path):
+    """Where the study asks a range, the goal-attainment phase sees the range's violation of
+    every design (``hybrid._AtEverySpacing``), not only of those that meet every constraint at
+    the configured spacing: l3 20 mm longer fails at 300 mm, and its own settings at the range's
+    spacings are charged as ``SpacingProblem.others_violation`` says; a design that meets every
+    constraint at 300 mm keeps the problem's own charge."""
+    from study.search.hybrid import _AtEverySpacing
+    from study.search.problem import make_problem
+    from study.search.retune import position_of
+
+    cfg = _with_range(tmp_path).for_study("engineering")
+    p = make_problem(cfg)
+    x = to_core(named_design_deg("paper-x"))
+    own = x[[13, 9]]
+    served = np.concatenate([x, own, own, own])
+    broken = served.copy()
+    broken[2] += 20.0
+    z = np.array([served, broken])
+    _, G_problem = p.evaluate_fg(z)
+    _, G = _AtEverySpacing(p).evaluate_fg(z)
+    assert G_problem[1, -1] == 0.0 and G[0, -1] == G_problem[0, -1] == 0.0
+    expected = p.served.others_violation(broken[None, :], position_of(cfg, broken[None, :14]))[0]
+    assert G[1, -1] == pytest.approx(expected, rel=1e-12) and expected > 0
+    np.testing.assert_array_equal(G[:, :-1], G_problem[:, :-1])
+
+
 def test_a_run_with_a_growers_range_stores_each_spacings_setting_and_verdict(tmp_path):
     """The stored rows of a run with a range carry every spacing's setting and verdict
     (``spacing_rows``): paper-x served at each spacing of the range, moved at one not."""

@@ -34,11 +34,13 @@ from pymoo.util.ref_dirs import get_reference_directions
 
 from study.inputs.config import ALGORITHMS
 from study.search.de import de_trials
+from study.search.retune import POSITION
 from study.search.indicators import archive_indicators
 from study.search.problem import (
     MechanismProblem,
     dominates,
     make_problem,
+    meets_all,
     nondominated,
     on_search_grid,
     random_designs,
@@ -167,6 +169,27 @@ class _BeyondPaper:
         F, G = self.problem.evaluate_fg(x, all_dynamics=True)
         margins = no_worse_margins(self.problem.last_metrics, self.problem.a_paper)
         return F - self.problem.f_paper, np.hstack([G, margins])
+
+
+class _AtEverySpacing:
+    """The run's problem as its goal-attainment phase sees it where the study asks a grower's
+    range (``MechanismProblem.served``): the range judged at every design, not charged last, so
+    that the phase is led toward designs that serve it from its first generation (the
+    multi-spacing study's way). A design that meets every constraint at the configured spacing
+    already carries the range's violation (``MechanismProblem.range_margin``); any other gets it
+    here, from the metrics of its evaluation (``last_metrics``). Every evaluation goes through the
+    run's problem, so its archives and counters see it. Duck-types what :func:`de_phase` reads."""
+
+    def __init__(self, problem: MechanismProblem):
+        self.problem, self.xl, self.xu, self.n_var = problem, problem.xl, problem.xu, problem.n_var
+
+    def evaluate_fg(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        F, G = self.problem.evaluate_fg(x)
+        rest = ~meets_all(G[:, :-1])
+        if rest.any():
+            position = self.problem.last_metrics[rest][:, POSITION]
+            G[rest, -1] = self.problem.served.others_violation(x[rest], position)
+        return F, G
 
 
 def hv_normalise(F: np.ndarray, ideal: np.ndarray, nadir: np.ndarray) -> np.ndarray:
@@ -374,11 +397,13 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
         )
     if "attainment_n_gen" in extra:
         # and at the goals along one goal-attainment direction, under the acceptance
-        # constraints, with independent populations from random starts
+        # constraints (and a grower's range, judged at every design), with independent
+        # populations from random starts
         n = extra["attainment_n_gen"]
         start3 = np.array([random_designs(h["pop_size"], rng, bounds) for _ in range(n)])
         scales3 = np.tile(np.asarray(h["attainment_scales"], dtype=float), (n, 1))
-        winners = _join(winners, de_phase(problem, start3, scales3, h["attainment_n_gen"], de_rng))
+        aimed = problem if problem.served is None else _AtEverySpacing(problem)
+        winners = _join(winners, de_phase(aimed, start3, scales3, h["attainment_n_gen"], de_rng))
     if extra:
         record_de()  # the archive at the end of all DE phases
     t2 = time.perf_counter()  # every DE phase, the engineering study's extra ones included
