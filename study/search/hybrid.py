@@ -34,7 +34,6 @@ from pymoo.util.ref_dirs import get_reference_directions
 
 from study.inputs.config import ALGORITHMS
 from study.search.de import de_trials
-from study.search.retune import POSITION
 from study.search.indicators import archive_indicators
 from study.search.problem import (
     MechanismProblem,
@@ -45,6 +44,7 @@ from study.search.problem import (
     on_search_grid,
     random_designs,
 )
+from study.search.retune import POSITION
 
 
 @dataclass
