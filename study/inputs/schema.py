@@ -272,13 +272,13 @@ SECTIONS = tuple(KEYS)
 PER_OBJECTIVE = "mm, mm, mm, deg, deg"
 
 
-#: every key's unit as the file writes its value ("-": none; docs/configuration.md's tables state
-#: the same, a test checks it); ``KEYS`` and this name the same keys
 def _model_units(section: str) -> dict[str, str]:
     """The units a reader sees of a model section's keys, from ``MODEL_KEYS``."""
     return {key: SHOWN_UNIT.get(unit, unit) for key, (_, unit) in MODEL_KEYS[section][1].items()}
 
 
+#: every key's unit as the file writes its value ("-": none; docs/configuration.md's tables state
+#: the same, a test checks it); ``KEYS`` and this name the same keys
 KEY_UNITS: dict[str, dict[str, str]] = {
     "mechanism": _model_units("mechanism") | {SPACING_KEY: "mm"},
     "goals": _model_units("goals") | {"min_transmission_deg": "deg"},

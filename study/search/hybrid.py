@@ -44,7 +44,6 @@ from study.search.problem import (
     on_search_grid,
     random_designs,
 )
-from study.search.retune import POSITION
 
 
 @dataclass
@@ -187,8 +186,7 @@ class _AtEverySpacing:
         F, G = self.problem.evaluate_fg(x)
         rest = ~meets_all(G[:, :-1])
         if rest.any():
-            position = self.problem.last_metrics[rest][:, POSITION]
-            G[rest, -1] = self.problem.served.others_violation(x[rest], position)
+            G[rest, -1] = self.problem.served_violation(x[rest], self.problem.last_metrics[rest])
         return F, G
 
 

@@ -361,8 +361,14 @@ class MechanismProblem(Problem):
         out = np.zeros(len(x))
         ok = meets_all(G)
         if ok.any():
-            out[ok] = self.served.others_violation(x[ok], A[ok][:, POSITION])
+            out[ok] = self.served_violation(x[ok], A[ok])
         return out
+
+    def served_violation(self, x: np.ndarray, A: np.ndarray) -> np.ndarray:
+        """The total violation of designs x (N, n_var) at the range's other spacings, each setting
+        judged against where the design's own setting has the path (from A (N, ...), its kernel
+        metrics at the configured spacing): ``SpacingProblem.others_violation``. (N,) [-]"""
+        return self.served.others_violation(x, A[:, POSITION])
 
     def seen_by_algorithm(self, F: np.ndarray) -> np.ndarray:
         """The objectives as the algorithm sees them: f, or c asinh(f / c) with ``compress``.

@@ -7,7 +7,7 @@ from pathlib import Path
 from study.app.cli.options import (
     RESULTS,
     add_config,
-    check_workers,
+    at_least_one,
     config,
 )
 from study.results.layout import Layout
@@ -39,7 +39,7 @@ def run(args) -> int:
     from study.inputs.config import check_seeds
 
     cfg = config(args)
-    check_workers(args.workers)
+    at_least_one("--workers", args.workers)  # none given: every core
     if args.seeds is not None:
         check_seeds(args.seeds, "--seeds")
     settings = settings_from(cfg, seeds=tuple(args.seeds) if args.seeds else None, budget=args.budget)

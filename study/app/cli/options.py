@@ -61,11 +61,6 @@ def at_least_one(option: str, value: int | None) -> None:
         raise InputError(f"{option} {value} must be at least 1")
 
 
-def check_workers(workers: int | None) -> None:
-    """``--workers``: none given (every core), or at least 1."""
-    at_least_one("--workers", workers)
-
-
 def add_seeded_search(parser: argparse.ArgumentParser, writes: str) -> None:
     """``--data`` (the root folder; the command writes DATA/``writes``), ``--seed`` (repeat) and
     ``--n-gen`` of a seeded DE search. Defaults None: an option not given keeps the default of

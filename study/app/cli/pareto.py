@@ -8,7 +8,7 @@ from pathlib import Path
 from study.app.cli.options import (
     RESULTS,
     add_config,
-    check_workers,
+    at_least_one,
     config,
 )
 from study.results.layout import Layout
@@ -32,7 +32,7 @@ def run(args) -> int:
     from study.results.store import read_meta
 
     cfg = config(args)
-    check_workers(args.workers)
+    at_least_one("--workers", args.workers)  # none given: every core
     metas = run_campaign(
         cfg, Path(args.data), scheduler=args.scheduler, workers=args.workers,
         progress=not args.no_progress,
