@@ -5,13 +5,17 @@ file, :mod:`study.inputs.validation` checks it against this).
 The model sections (``[mechanism]``, ``[goals]``, ``[stages]``, ``[acceptance]``, ``[dynamics]``)
 set the fields of the model objects: :data:`MODEL_KEYS` maps each file key to its field and unit,
 and their defaults are the default model objects' fields read in the file's units
-(:data:`MODEL_DEFAULTS`), so that the paper's values are defined once, in ``study.model``.
+(:data:`MODEL_DEFAULTS`), so that the paper's values are defined once, in ``study.model``. Every
+other key is one :class:`Key` of :data:`DECLARED` (unit, rule, default), the ``[sheet]`` keys
+one field each of ``SheetSettings``; :data:`KEYS`, :data:`KEY_UNITS` and :data:`RULES` are read
+off these declarations.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from dataclasses import dataclass
 from typing import Any
 
 from study.inputs.keys import declared
@@ -51,8 +55,9 @@ __all__ = [
     "COMPARE_ENGINEERING_ONLY",
     "COMPARE_AT_TPE_BUDGET",
     "COMPARE_ALGORITHMS",
-    "COMPARE_KEYS",
     "COMPARE_STUDY_KEYS",
+    "Key",
+    "DECLARED",
     "KEYS",
     "SECTIONS",
     "PER_OBJECTIVE",
@@ -136,28 +141,6 @@ DRIVE_TIE = 0.01
 #: plant per turn); normalised to the forward speed v = s n / 60,000 [m/s] before anything
 #: is built or hashed, so two files stating the same point are the same configuration
 SPACING_KEY, SPEED_KEY = "plant_spacing_mm", "forward_speed_m_s"
-#: ``[spacing]``: the workshop's adjustments that re-tune a design for other spacings (issue 20)
-SPACING_DEFAULTS: dict[str, Any] = {
-    "adjustable": ["gamma_deg", "theta1_deg"],
-    "gamma_step_deg": 0.0,
-    "spacings_mm": [200.0, 250.0, 300.0],
-    # where the path stays on the frame at every other setting (issue 27): the receiving point
-    # c (P there, frame coordinates), the duckbill's angle there, the lowest point's height
-    "receiving_shift_max_mm": 5.0,
-    "receiving_turn_max_deg": 3.0,
-    "lowest_shift_max_mm": 20.0,
-    # which adjustment buys a range of spacings (issue 27 item 2): the candidate adjustments a
-    # workshop can build, and the step every interval of spacings is checked at
-    "adjustment_sets": [
-        ["gamma_deg"],
-        ["gamma_deg", "theta1_deg"],
-        ["gamma_deg", "theta1_deg", "l1_mm"],
-        ["gamma_deg", "l3_mm"],
-    ],  # fmt: skip
-    "check_step_mm": 10.0,
-    # a grower's range of spacings the recommendation must serve (issue 27 item 3) [mm]
-    "range_mm": [300.0, 300.0],
-}
 #: keys of the model sections a file may leave out without a default (absent: not used)
 OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
 #: the height limit of ``[acceptance]``: a factor of the height goal (``[goals] height_mm``), so
@@ -169,16 +152,112 @@ HEIGHT_LIMIT_KEY, HEIGHT_FACTOR_KEY, HEIGHT_FACTOR_DEFAULT = "height_max_mm", "h
 #: :func:`study.inputs.designs.bounds_deg` (the paper's, section 3.4)
 BOUNDS_SECTION = "bounds"
 
-#: the tolerance Monte Carlo of the recommendation (issue 11; ``study.experiments.sensitivity``
-#: and ``study.results.decide``): the one place of its defaults, as the file writes them
-ROBUSTNESS_DEFAULTS: dict[str, Any] = {
-    "length_tolerance_mm": 0.1,
-    "angle_tolerance_deg": 0.1,
-    "samples": 64,
-    "seed": 0,
-    "max_designs": 2000,
-    "min_share": 0.95,
-}
+
+@dataclass(frozen=True)
+class Key:
+    """A key that sets no model field, declared once: the unit a file writes its value in ("-":
+    none; the reader sees it in ``KEY_UNITS`` and docs/configuration.md's tables), its own
+    :class:`Rule` (None: free, or its section's check in ``study.inputs.validation`` says what it
+    may be, as for a rule between keys), and its default where the code holds one (None:
+    ``data/study.toml`` states it). ``KEYS``, ``KEY_UNITS``, ``RULES`` and the defaults below
+    are read off these declarations."""
+
+    unit: str = "-"
+    rule: Rule | None = None
+    default: Any = None
+
+
+def _integer(least: int) -> Rule:
+    return Rule(kind="integer", low=least)
+
+
+#: the objectives' units, of a key with one value per objective f1..f5
+PER_OBJECTIVE = "mm, mm, mm, deg, deg"
+_FRACTION = Rule(low=0, high=1, high_open=True, reason="must lie in [0, 1)")
+
+#: every key that sets no field of a model object, by section: the model sections' further keys
+#: (an alternative to a field's key, an optional one, a limit resolved when the configuration is
+#: built) and the keys of the other sections, the sheet's aside (declared on ``SheetSettings``'
+#: fields). A new key of these sections is one entry here.
+DECLARED: dict[str, dict[str, Key]] = {
+    "mechanism": {SPACING_KEY: Key("mm", POSITIVE)},
+    "goals": {k: Key(SHOWN_UNIT.get(u, u)) for k, (_, u) in OPTIONAL_KEYS["goals"].items()},
+    "acceptance": {
+        HEIGHT_FACTOR_KEY: Key("-", Rule(low=1, reason="must be a number >= 1 (the limit x the height goal)"),
+                               HEIGHT_FACTOR_DEFAULT),
+        DRIVE_LIMIT_KEY: Key("N m", default=DRIVE_LIMIT_DEFAULT),
+    },
+    # the tolerance Monte Carlo of the recommendation (issue 11; ``study.experiments.sensitivity``
+    # and ``study.results.decide``)
+    "robustness": {
+        "length_tolerance_mm": Key("mm", NON_NEGATIVE, 0.1),
+        "angle_tolerance_deg": Key("deg", NON_NEGATIVE, 0.1),
+        "samples": Key("-", _integer(1), 64),
+        "seed": Key("-", _integer(0), 0),
+        "max_designs": Key("-", _integer(1), 2000),
+        "min_share": Key("-", Rule(low=0, high=1, low_open=True, reason="must lie in (0, 1]"), 0.95),
+    },
+    # the workshop's adjustments that re-tune a design for other spacings (issue 20)
+    "spacing": {
+        "adjustable": Key(default=["gamma_deg", "theta1_deg"]),
+        "gamma_step_deg": Key("deg", Rule(low=0, high=360, high_open=True,
+                                          reason="must be a number >= 0 (0: any angle)"), 0.0),
+        "spacings_mm": Key("mm", default=[200.0, 250.0, 300.0]),
+        # where the path stays on the frame at every other setting (issue 27): the receiving
+        # point c (P there, frame coordinates), the duckbill's angle there, the lowest point's
+        # height
+        "receiving_shift_max_mm": Key("mm", POSITIVE, 5.0),
+        "receiving_turn_max_deg": Key("deg", POSITIVE, 3.0),
+        "lowest_shift_max_mm": Key("mm", POSITIVE, 20.0),
+        # which adjustment buys a range of spacings (issue 27 item 2): the candidate adjustments
+        # a workshop can build, and the step every interval of spacings is checked at
+        "adjustment_sets": Key(default=[
+            ["gamma_deg"],
+            ["gamma_deg", "theta1_deg"],
+            ["gamma_deg", "theta1_deg", "l1_mm"],
+            ["gamma_deg", "l3_mm"],
+        ]),
+        "check_step_mm": Key("mm", POSITIVE, 10.0),
+        # a grower's range of spacings the recommendation must serve (issue 27 item 3)
+        "range_mm": Key("mm", default=[300.0, 300.0]),
+    },
+    "problem": {"samples": Key("-", _integer(8)), "compress": Key(PER_OBJECTIVE)},
+    "campaign": {"studies": Key(), "algorithms": Key(), "seeds": Key(), "aspiration": Key(PER_OBJECTIVE),
+                 "beyond_paper": Key(PER_OBJECTIVE)},
+    "hybrid": {
+        "directions_partitions": Key("-", _integer(1)), "direction_floor": Key("-", _FRACTION),
+        "pop_size": Key("-", _integer(1)), "n_gen": Key("-", _integer(0)), "scales": Key(PER_OBJECTIVE),
+        "everywhere_n_gen": Key("-", _integer(0)), "everywhere_partitions": Key("-", _integer(1)),
+        "attainment_n_gen": Key("-", _integer(0)), "attainment_populations": Key("-", _integer(0)),
+        "attainment_scales": Key(PER_OBJECTIVE), "start_from_archive": Key(),
+    },
+    "nsga2": {"variant": Key(), "epsilon": Key("mm or deg", POSITIVE), "normalization": Key(),
+              "pop_size": Key("-", _integer(1)), "n_gen": Key("-", _integer(0))},
+    "nsga3": {"variant": Key(), "n_partitions": Key("-", _integer(1)), "mu": Key("-", POSITIVE),
+              "pop_size": Key("-", _integer(1)), "n_gen": Key("-", _integer(0))},
+    "history": {"every": Key("-", _integer(1)), "ideal": Key(PER_OBJECTIVE), "nadir": Key(PER_OBJECTIVE)},
+    "baseline": {"weights": Key(), "maxiter": Key("-", _integer(1))},
+    # the algorithm comparison; ``paper`` and ``engineering`` are a study's own table
+    # (``COMPARE_STUDY_KEYS``)
+    "compare": {
+        "seeds": Key(), "budget": Key("-", _integer(1)), "algorithms": Key(), "budgets": Key(),
+        "every": Key("-", _integer(1)), "goal_attainment_maxiter": Key("-", _integer(1)), "studies": Key(),
+        "de_share": Key("-", Rule(low=0, high=1, low_open=True, high_open=True,
+                                  reason="must lie between 0 and 1")),
+        "paper": Key(), "engineering": Key(),
+    },
+}  # fmt: skip
+
+
+def _code_defaults(section: str) -> dict[str, Any]:
+    """A section's defaults that the code holds (``DECLARED``), as the file writes them."""
+    return {k: key.default for k, key in DECLARED[section].items() if key.default is not None}
+
+
+#: ``[spacing]``'s defaults (issue 20, 27)
+SPACING_DEFAULTS: dict[str, Any] = _code_defaults("spacing")
+#: ``[robustness]``'s defaults: the one place of them, as the file writes them
+ROBUSTNESS_DEFAULTS: dict[str, Any] = _code_defaults("robustness")
 
 
 def _file_defaults(section: str) -> dict[str, Any]:
@@ -236,86 +315,18 @@ COMPARE_ENGINEERING_ONLY = ("abl-no-everywhere", "abl-no-attainment", "abl-rando
 COMPARE_AT_TPE_BUDGET = "default-nsga2-tpe-budget"
 COMPARE_ALGORITHMS = (*COMPARE_DEFAULTS, *COMPARE_LIBRARY, *COMPARE_PEERS, "de-phase", "goal-attainment",
                       COMPARE_AT_TPE_BUDGET, *COMPARE_ABLATIONS)  # fmt: skip
-COMPARE_KEYS = (
-    "seeds", "budget", "algorithms", "budgets", "every", "goal_attainment_maxiter", "studies", "de_share",
-    "paper", "engineering",
-)  # fmt: skip
 #: keys of a study's own table of the comparison, ``[compare.paper]`` and ``[compare.engineering]``
 COMPARE_STUDY_KEYS = ("budget", "de_share", "seeds")
 
-#: the keys each section may have, in the order of the sections of a file
-KEYS: dict[str, tuple[str, ...]] = {
-    "mechanism": (*MODEL_KEYS["mechanism"][1], SPACING_KEY),
-    "goals": (*MODEL_KEYS["goals"][1], *OPTIONAL_KEYS["goals"]),
-    "stages": tuple(MODEL_KEYS["stages"][1]),
-    "acceptance": (*MODEL_KEYS["acceptance"][1], HEIGHT_FACTOR_KEY, DRIVE_LIMIT_KEY),
-    "bounds": DESIGN_COLUMNS,
-    "dynamics": tuple(MODEL_KEYS["dynamics"][1]),
-    "robustness": tuple(ROBUSTNESS_DEFAULTS),
-    "spacing": tuple(SPACING_DEFAULTS),
-    "problem": ("samples", "compress"),
-    "campaign": ("studies", "algorithms", "seeds", "aspiration", "beyond_paper"),
-    "hybrid": ("directions_partitions", "direction_floor", "pop_size", "n_gen", "scales", "everywhere_n_gen",
-               "everywhere_partitions", "attainment_n_gen", "attainment_populations", "attainment_scales",
-               "start_from_archive"),
-    "nsga2": ("variant", "epsilon", "normalization", "pop_size", "n_gen"),
-    "nsga3": ("variant", "n_partitions", "mu", "pop_size", "n_gen"),
-    "history": ("every", "ideal", "nadir"),
-    "baseline": ("weights", "maxiter"),
-    "compare": COMPARE_KEYS,
-    "sheet": tuple(f.name for f in dataclasses.fields(SheetSettings)),
-}  # fmt: skip
-#: sections a file may have
-SECTIONS = tuple(KEYS)
-
-#: the objectives' units, of a key with one value per objective f1..f5
-PER_OBJECTIVE = "mm, mm, mm, deg, deg"
+#: the sections a file may have, in the order of a file
+SECTIONS = ("mechanism", "goals", "stages", "acceptance", "bounds", "dynamics", "robustness", "spacing",
+            "problem", "campaign", "hybrid", "nsga2", "nsga3", "history", "baseline", "compare",
+            "sheet")  # fmt: skip
 
 
 def _model_units(section: str) -> dict[str, str]:
     """The units a reader sees of a model section's keys, from ``MODEL_KEYS``."""
     return {key: SHOWN_UNIT.get(unit, unit) for key, (_, unit) in MODEL_KEYS[section][1].items()}
-
-
-#: every key's unit as the file writes its value ("-": none; docs/configuration.md's tables state
-#: the same, a test checks it); ``KEYS`` and this name the same keys
-KEY_UNITS: dict[str, dict[str, str]] = {
-    "mechanism": _model_units("mechanism") | {SPACING_KEY: "mm"},
-    "goals": _model_units("goals") | {"min_transmission_deg": "deg"},
-    "stages": _model_units("stages"),
-    "acceptance": _model_units("acceptance") | {HEIGHT_FACTOR_KEY: "-", DRIVE_LIMIT_KEY: "N m"},
-    "bounds": {col: col.rsplit("_", 1)[1] for col in DESIGN_COLUMNS},
-    "dynamics": _model_units("dynamics"),
-    "robustness": {"length_tolerance_mm": "mm", "angle_tolerance_deg": "deg", "samples": "-", "seed": "-",
-                   "max_designs": "-", "min_share": "-"},
-    "spacing": {"adjustable": "-", "gamma_step_deg": "deg", "spacings_mm": "mm",
-                "receiving_shift_max_mm": "mm", "receiving_turn_max_deg": "deg", "lowest_shift_max_mm": "mm",
-                "adjustment_sets": "-",
-                "check_step_mm": "mm", "range_mm": "mm"},
-    "problem": {"samples": "-", "compress": PER_OBJECTIVE},
-    "campaign": {"studies": "-", "algorithms": "-", "seeds": "-", "aspiration": PER_OBJECTIVE,
-                 "beyond_paper": PER_OBJECTIVE},
-    "hybrid": {"directions_partitions": "-", "direction_floor": "-", "pop_size": "-", "n_gen": "-",
-               "scales": PER_OBJECTIVE, "everywhere_n_gen": "-", "everywhere_partitions": "-",
-               "attainment_n_gen": "-", "attainment_populations": "-", "attainment_scales": PER_OBJECTIVE,
-               "start_from_archive": "-"},
-    "nsga2": {"variant": "-", "epsilon": "mm or deg", "normalization": "-", "pop_size": "-", "n_gen": "-"},
-    "nsga3": {"variant": "-", "n_partitions": "-", "mu": "-", "pop_size": "-", "n_gen": "-"},
-    "history": {"every": "-", "ideal": PER_OBJECTIVE, "nadir": PER_OBJECTIVE},
-    "baseline": {"weights": "-", "maxiter": "-"},
-    "compare": {k: "-" for k in COMPARE_KEYS},
-    "sheet": {f.name: f.metadata["unit"] for f in dataclasses.fields(SheetSettings)},
-}  # fmt: skip
-#: the bounds of the scalar keys whose rule is their own (no other key in it), declared once: the
-#: validator checks a file's value against it (``study.inputs.validation``), with the one message
-#: ``[section] key = value <reason>``. A key of a model section has the rule of the model field it
-#: sets (:func:`_model_rules`), written once, in ``study.model``; a rule between a model object's
-#: fields (the planting unit within l10, a window less than a turn wide) is the object's
-#: ``validate``, which its section's check calls; other rules between keys are a section's check.
-
-
-def _integer(least: int) -> Rule:
-    return Rule(kind="integer", low=least)
 
 
 def _model_rules(section: str) -> dict[str, Rule]:
@@ -335,35 +346,37 @@ def _model_rules(section: str) -> dict[str, Rule]:
     return out
 
 
-RULES: dict[str, dict[str, Rule]] = {
-    "mechanism": _model_rules("mechanism") | {SPACING_KEY: POSITIVE},
-    "goals": _model_rules("goals"),
-    "stages": _model_rules("stages"),
-    "acceptance": _model_rules("acceptance")
-                  | {HEIGHT_FACTOR_KEY: Rule(low=1,
-                                             reason="must be a number >= 1 (the limit x the height goal)")},
-    "dynamics": _model_rules("dynamics"),
-    "spacing": {"gamma_step_deg": Rule(low=0, high=360, high_open=True,
-                                       reason="must be a number >= 0 (0: any angle)"),
-                **{k: POSITIVE for k in ("receiving_shift_max_mm", "receiving_turn_max_deg",
-                                         "lowest_shift_max_mm", "check_step_mm")}},
-    "robustness": {"length_tolerance_mm": NON_NEGATIVE, "angle_tolerance_deg": NON_NEGATIVE,
-                   "samples": _integer(1), "seed": _integer(0), "max_designs": _integer(1),
-                   "min_share": Rule(low=0, high=1, low_open=True, reason="must lie in (0, 1]")},
-    "problem": {"samples": _integer(8)},
-    "hybrid": {"pop_size": _integer(1), "n_gen": _integer(0), "directions_partitions": _integer(1),
-               "direction_floor": Rule(low=0, high=1, high_open=True, reason="must lie in [0, 1)"),
-               "everywhere_n_gen": _integer(0), "everywhere_partitions": _integer(1),
-               "attainment_n_gen": _integer(0), "attainment_populations": _integer(0)},
-    "nsga2": {"pop_size": _integer(1), "n_gen": _integer(0), "epsilon": POSITIVE},
-    "nsga3": {"pop_size": _integer(1), "n_gen": _integer(0), "mu": POSITIVE, "n_partitions": _integer(1)},
-    "history": {"every": _integer(1)},
-    "baseline": {"maxiter": _integer(1)},
-    "compare": {"budget": _integer(1), "every": _integer(1), "goal_attainment_maxiter": _integer(1),
-                "de_share": Rule(low=0, high=1, low_open=True, high_open=True,
-                                 reason="must lie between 0 and 1")},
-    "sheet": {name: f.metadata["rule"] for name, f in declared(SheetSettings).items()},
-}  # fmt: skip
+def _units(section: str) -> dict[str, str]:
+    """Every key of ``section`` with the unit a reader sees, in the order of ``KEYS``: a model
+    field's key from ``MODEL_KEYS``, the others from their declaration."""
+    if section == "bounds":
+        return {col: col.rsplit("_", 1)[1] for col in DESIGN_COLUMNS}
+    if section == "sheet":
+        return {f.name: f.metadata["unit"] for f in dataclasses.fields(SheetSettings)}
+    model = _model_units(section) if section in MODEL_KEYS else {}
+    return model | {k: key.unit for k, key in DECLARED.get(section, {}).items()}
+
+
+def _rules(section: str) -> dict[str, Rule]:
+    """The keys of ``section`` with a rule of their own: a model field's, or its declaration's."""
+    if section == "sheet":
+        return {name: f.metadata["rule"] for name, f in declared(SheetSettings).items()}
+    model = _model_rules(section) if section in MODEL_KEYS else {}
+    return model | {k: key.rule for k, key in DECLARED.get(section, {}).items() if key.rule is not None}
+
+
+#: every key's unit as the file writes its value ("-": none; docs/configuration.md's tables state
+#: the same, a test checks it), by section
+KEY_UNITS: dict[str, dict[str, str]] = {section: _units(section) for section in SECTIONS}
+#: the keys each section may have, in the order of the sections of a file
+KEYS: dict[str, tuple[str, ...]] = {section: tuple(units) for section, units in KEY_UNITS.items()}
+#: the bounds of the keys whose rule is their own (no other key in it): the validator checks a
+#: file's value against it (``study.inputs.validation``), with the one message ``[section] key =
+#: value <reason>``. A key of a model section has the rule of the model field it sets, written
+#: once, in ``study.model``; a rule between a model object's fields (the planting unit within
+#: l10, a window less than a turn wide) is the object's ``validate``, which its section's check
+#: calls; other rules between keys are a section's check.
+RULES: dict[str, dict[str, Rule]] = {section: rules for section in SECTIONS if (rules := _rules(section))}
 
 
 #: keys the shipped data/study.toml does not state as a key, and why: an alternative to a stated

@@ -117,14 +117,16 @@ class _Checks:
             raise self.fail(section, key, v, rule.why())
         return v
 
-    def declared_all(self, section: str, but: tuple[str, ...] = ()) -> None:
+    def declared_all(self, section: str, but: tuple[str, ...] = (), required: tuple[str, ...] = ()) -> None:
         """Every key of ``section`` the file holds that has a declared rule (``RULES``: a model
-        section's, the rule of the field it sets), checked by :meth:`declared` in the schema's
-        order, but ``but`` (which the section checks with its own message). A new key of a
-        model section needs no line here."""
+        section's, the rule of the field it sets; any other key's, its ``schema.DECLARED``
+        entry), checked by :meth:`declared` in the schema's order, but ``but`` (which the section
+        checks with its own message); a key of ``required`` is checked where the file leaves it
+        out too (its default, else "missing"). A new key with a rule of its own needs no line
+        here."""
         table = self.table(section)
-        for key in RULES[section]:
-            if key in table and key not in but:
+        for key in RULES.get(section.split(".")[0], {}):
+            if (key in table or key in required) and key not in but:
                 self.declared(section, key)
 
     def integer(self, section: str, key: str, least: int, default: Any = _MISSING) -> int:
@@ -232,7 +234,7 @@ def validate_config(cfg: Mapping, source: str = "") -> None:
     _check_search(c, algorithms)
     if "baseline" in cfg:
         c.numbers("baseline", "weights", positive=True)
-        c.declared("baseline", "maxiter", default=1)
+        c.declared_all("baseline")
     if "compare" in cfg:  # the algorithm comparison (study.experiments.compare)
         validate_compare(cfg["compare"], where)
     if "sheet" in cfg:  # the workshop sheet (study.documents.sheet)
@@ -324,13 +326,11 @@ def _check_spacing(c: _Checks) -> None:
     if any(n not in DESIGN_COLUMNS for n in names) or len(set(names)) != len(names):
         raise c.fail("spacing", "adjustable", names,
                      f"must be distinct design variables out of {', '.join(DESIGN_COLUMNS)}")  # fmt: skip
-    c.declared("spacing", "gamma_step_deg")
+    c.declared_all("spacing")
     v = c.value("spacing", "spacings_mm")
     if (not isinstance(v, list) or not v or not all(is_number(e) and e > 0 for e in v)
             or len(set(v)) != len(v)):  # fmt: skip
         raise c.fail("spacing", "spacings_mm", v, "must be a list of distinct positive numbers (mm)")
-    for key in ("receiving_shift_max_mm", "receiving_turn_max_deg", "lowest_shift_max_mm", "check_step_mm"):
-        c.declared("spacing", key)
     from study.model.kernel_spacing import SPACING_SEARCH_MM  # the spacings the model judges
 
     r = c.value("spacing", "range_mm")
@@ -365,13 +365,12 @@ def _configured_spacing(mechanism: Mapping) -> float | None:
 
 def _check_robustness(c: _Checks) -> None:
     """[robustness] (issue 11: the tolerance Monte Carlo of the recommendation)."""
-    for key in ("length_tolerance_mm", "angle_tolerance_deg", "samples", "seed", "max_designs", "min_share"):
-        c.declared("robustness", key)
+    c.declared_all("robustness")
 
 
 def _check_problem(c: _Checks) -> None:
     """[problem]: the crank samples and the compression the algorithms see."""
-    c.declared("problem", "samples")
+    c.declared_all("problem", required=("samples",))
     if c.table("problem").get("compress") is not None:
         c.numbers("problem", "compress", positive=True)
 
@@ -399,27 +398,18 @@ def _check_campaign(c: _Checks) -> list[str]:
 
 def _check_search(c: _Checks, algorithms: list[str]) -> None:
     """[hybrid], the algorithms' sections and [history]: sizes, scales, reference directions."""
-    for section in [*algorithms, "hybrid"]:
-        c.declared(section, "pop_size")
-        c.declared(section, "n_gen")
+    for section in ("hybrid", *ALGORITHMS):  # an algorithm's sizes are required where it runs
+        c.declared_all(section, required=("pop_size", "n_gen") if section in ("hybrid", *algorithms) else ())
     for a in algorithms:
         c.choice(a, "variant", VARIANTS, default="plain")
     if "nsga3" in algorithms:
         _check_nsga3(c, n_points=1 + ("beyond_paper" in c.table("campaign")))
-    c.declared("history", "every")
+    c.declared_all("history", required=("every",))
     ideal, nadir = c.numbers("history", "ideal"), c.numbers("history", "nadir")
     if np.any(nadir <= ideal):
         raise c.fail("history", "nadir", c.value("history", "nadir"),
                      f"must lie above ideal = {ideal.tolist()} in every objective")  # fmt: skip
     c.numbers("hybrid", "scales", positive=True)
-    # the directions of the DE phase and the algorithms' own parameters (where a table states them)
-    for section, key in (("hybrid", "directions_partitions"), ("hybrid", "direction_floor"),
-                         ("nsga2", "epsilon"), ("nsga3", "mu")):  # fmt: skip
-        if key in c.table(section):
-            c.declared(section, key)
-    for key, least in (("everywhere_n_gen", 0), ("everywhere_partitions", 1), ("attainment_n_gen", 0),
-                       ("attainment_populations", 0)):  # fmt: skip
-        c.declared("hybrid", key, default=least)
     c.flag("hybrid", "start_from_archive", default=False)
     h = c.table("hybrid")
     if h.get("attainment_n_gen", 0) > 0 and h.get("attainment_populations", 0) > 0:
@@ -447,8 +437,7 @@ def validate_compare(c: Mapping, where: str = "configuration") -> None:
     _check_names({"compare": c}, where)
     k = _Checks({"compare": c}, where)
     k.seeds("compare", "seeds", default=[1])
-    for key in ("budget", "every", "goal_attainment_maxiter"):
-        k.declared("compare", key, default=1)
+    k.declared_all("compare")
     algorithms = k.names("compare", "algorithms", COMPARE_ALGORITHMS, "algorithms",
                          default=list(COMPARE_ALGORITHMS))  # fmt: skip
     for a in algorithms:
@@ -463,11 +452,9 @@ def validate_compare(c: Mapping, where: str = "configuration") -> None:
         if a not in COMPARE_ALGORITHMS:
             raise InputError(f"{where}: [compare.budgets] unknown algorithm {a!r}")
         k.integer("compare.budgets", a, 1)
-    for table in ["compare"] + [f"compare.{s}" for s in STUDIES if s in c]:
-        if table != "compare":
-            k.declared(table, "budget", default=1)
-            k.seeds(table, "seeds", default=[1])
-        k.declared(table, "de_share", default=0.5)
+    for table in [f"compare.{s}" for s in STUDIES if s in c]:
+        k.declared_all(table)
+        k.seeds(table, "seeds", default=[1])
     studies = k.names("compare", "studies", STUDIES, "studies", default=["paper"])
     if any(s not in STUDIES for s in studies):
         raise k.fail("compare", "studies", studies, f"must be a list out of {', '.join(STUDIES)}")
