@@ -100,7 +100,9 @@ nav:
           - study.search.hybrid: api/study.search.hybrid.md
           - study.search.indicators: api/study.search.indicators.md
           - study.search.pareto: api/study.search.pareto.md
+          - study.search.phases: api/study.search.phases.md
           - study.search.problem: api/study.search.problem.md
+          - study.search.reach: api/study.search.reach.md
           - study.search.retune: api/study.search.retune.md
       - study.results:
           - study.results: api/study.results.md

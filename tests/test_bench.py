@@ -39,7 +39,7 @@ def test_bench_quick_json(tmp_path):
     assert set(table["method"]) == {"kernel", "reference", "loop"}
     assert 0 < summary["run_model_share"] < 1 and summary["run_evals_per_s"] > 0
     from study.inputs.config import load_config
-    from study.search.hybrid import hybrid_directions
+    from study.search.phases import hybrid_directions
 
     c = load_config()  # the quick run is the default configuration with fewer generations
     hybrid = len(hybrid_directions(c)) * c["hybrid"]["pop_size"] * summary["run_hybrid_generations"]

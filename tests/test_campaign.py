@@ -235,7 +235,7 @@ def test_de_trials_stay_within_bounds_and_take_a_donor_component(seed, pop, dirs
 
 
 def test_de_phase_same_seed_same_result_and_never_worse(cfg):
-    from study.search.hybrid import de_phase, hybrid_directions
+    from study.search.phases import de_phase, hybrid_directions
 
     w = hybrid_directions(cfg) * np.asarray(cfg["hybrid"]["scales"])
     D, P, n_gen = len(w), 12, 8

@@ -28,7 +28,8 @@ from study.inputs.config import COMPARE_ALGORITHMS, COMPARE_ENGINEERING_ONLY, lo
 
 
 def spent(cfg, algorithm, h, a):
-    from study.search.hybrid import extra_evaluations, hybrid_directions
+    from study.search.hybrid import extra_evaluations
+    from study.search.phases import hybrid_directions
 
     extra = extra_evaluations(cfg, h)
     return len(hybrid_directions(cfg)) * h["pop_size"] * h["n_gen"] + a["pop_size"] * a["n_gen"] + extra
@@ -466,6 +467,31 @@ def test_each_new_algorithm_spends_its_budget_and_keeps_its_archive(cfg, study, 
         F, G = make_problem(study_config_of(cfg, study)).evaluate_fg(r.archive_X)
         np.testing.assert_allclose(F, r.archive_F)  # the archive's designs, evaluated again
         assert (G <= 0).all() and nondominated(F).all()
+
+
+def test_a_run_that_pymoos_age_moea_ii_stops_keeps_its_archive_and_says_why(cfg, monkeypatch):
+    """pymoo 0.6.2's AGE-MOEA-II survival can divide by zero on a degenerate front (upstream
+    issue 751; it stopped an engineering comparison at seed 6): the run ends there with its
+    archive so far and a note that names the cause and the evaluations spent; any other
+    algorithm's ZeroDivisionError is not taken for it."""
+    import pymoo.optimize
+
+    from study.search.problem import nondominated
+
+    real = pymoo.optimize.minimize
+
+    def stopped(problem, algorithm, termination, **kwargs):  # AGE-MOEA-II's crash after 2 generations
+        real(problem, algorithm, ("n_gen", 2), **kwargs)
+        raise ZeroDivisionError("division by zero")
+
+    monkeypatch.setattr(pymoo.optimize, "minimize", stopped)
+    s = CompareSettings(seeds=(1,), budget=1000, every=1)
+    r = run_one(cfg, "paper", "lib-agemoea2", 2, s)
+    assert 0 < r.evaluations < 1000 and len(r.archive_F) > 0 and nondominated(r.archive_F).all()
+    assert r.note == (f"stopped by pymoo's AGE-MOEA-II survival (ZeroDivisionError, pymoo issue 751)"
+                      f" after {r.evaluations} of 1000 evaluations")  # fmt: skip
+    with pytest.raises(ZeroDivisionError):
+        run_one(cfg, "paper", "lib-nsga2", 2, s)
 
 
 def study_config_of(cfg, study):

@@ -175,7 +175,8 @@ def default_settings(cfg, algorithm: str, budget: int, de_share: float | None = 
     study's own budget (by default 115,000 evaluations for NSGA-II and 126,250 for NSGA-III in the
     paper study, 307,000 and 318,250 in the engineering study) and share nothing changes.
     """
-    from study.search.hybrid import extra_evaluations, extra_phases, hybrid_directions
+    from study.search.hybrid import extra_evaluations, extra_phases
+    from study.search.phases import hybrid_directions
 
     h, a = dict(cfg["hybrid"]), dict(cfg[algorithm])
     per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
@@ -369,7 +370,8 @@ def _run_default(cfg, algorithm: str, seed: int, budget: int, de_share: float | 
     if algorithm == "de-phase":
         # the DE phase alone on the whole budget; the one NSGA generation left only evaluates the
         # DE phase's winners with random designs (the initial population), pop_size evaluations
-        from study.search.hybrid import extra_evaluations, hybrid_directions
+        from study.search.hybrid import extra_evaluations
+        from study.search.phases import hybrid_directions
 
         per_de_gen = len(hybrid_directions(cfg)) * h["pop_size"]
         # the engineering study's extra DE phases keep their (scaled) shares
@@ -411,9 +413,18 @@ def _run_library(cfg, algorithm: str, seed: int, budget: int, every: int, ideal)
     termination = ("n_eval", budget)
     if algorithm == "lib-rvea":  # RVEA turns n_eval into generations one short of the budget
         termination = ("n_gen", 1 + math.ceil((budget - alg.pop_size) / alg.n_offsprings))
-    minimize(searched, alg, termination, seed=seed, callback=hist.callback)
+    note = ""
+    try:
+        minimize(searched, alg, termination, seed=seed, callback=hist.callback)
+    except ZeroDivisionError:
+        # pymoo 0.6.2's AGE-MOEA-II survival divides by a front's zero curvature estimate
+        # (upstream issue 751, open): the run ends there, its archive so far is its result
+        if algorithm != "lib-agemoea2":
+            raise
+        note = (f"stopped by pymoo's AGE-MOEA-II survival (ZeroDivisionError, pymoo issue 751) after"
+                f" {problem.n_evals} of {budget} evaluations")  # fmt: skip
     hist.record()
-    return _finished(problem, algorithm, seed, budget, hist.rows)
+    return _finished(problem, algorithm, seed, budget, hist.rows, note)
 
 
 def _run_peer(cfg, algorithm: str, seed: int, budget: int, every: int, ideal) -> CompareRun:

@@ -18,7 +18,7 @@ Das-Dennis directions of the study's hybrid phase), subject to the dead-point co
 acceptance criteria (graded, as in the engineering study, the drive's limit included) and, for
 questions 2 and 3, "no worse than paper-x" in each acceptance metric and the drive's three as
 graded constraints too. ASF <= 0 answers yes (question 3: < 0). The search is the study's vectorised
-DE/rand/1/bin (``study.search.hybrid.de_phase``) from random starts, several seeds; no paper design
+DE/rand/1/bin (``study.search.phases.de_phase``) from random starts, several seeds; no paper design
 is used as a start. Then the bounds the best design presses against are widened (by
 ``widen`` of their range, on the pressed side) and the search is run again: how the answer
 changes when those bounds are relaxed.
@@ -89,7 +89,7 @@ class QuestionsSettings:
 class TargetProblem:
     """The engineering problem seen from a target: f - t, and the constraints of the question.
 
-    Duck-types what ``study.search.hybrid.de_phase`` reads (``xl``, ``xu``, ``n_var``, ``evaluate_fg``).
+    Duck-types what ``study.search.phases.de_phase`` reads (``xl``, ``xu``, ``n_var``, ``evaluate_fg``).
     """
 
     def __init__(self, cfg, target: np.ndarray, everywhere: bool, xl=None, xu=None):
@@ -147,7 +147,7 @@ class SpacingWidthProblem(TargetProblem):
 
 def search(cfg, question: int, s: QuestionsSettings, xl=None, xu=None) -> list[dict]:
     """The best design of each seed for one question, within bounds (xl, xu) [core units]."""
-    from study.search.hybrid import de_phase, hybrid_directions
+    from study.search.phases import de_phase, hybrid_directions
 
     f_paper = make_problem(cfg).f_paper
     target = {1: np.zeros(5), 2: np.minimum(f_paper, 0.0), 3: f_paper}[question]
@@ -184,10 +184,10 @@ def search(cfg, question: int, s: QuestionsSettings, xl=None, xu=None) -> list[d
 def search_spacing(cfg, s: QuestionsSettings) -> list[dict]:
     """Question 4: the design of each seed with the widest accepted interval of spacings.
 
-    DE/rand/1/bin (``study.search.hybrid.de_phase``) minimising -width (:class:`SpacingWidthProblem`)
+    DE/rand/1/bin (``study.search.phases.de_phase``) minimising -width (:class:`SpacingWidthProblem`)
     from ``spacing_populations`` random populations per seed, within the paper's bounds; the
     widest accepted design of the last populations, without one the least violating."""
-    from study.search.hybrid import de_phase
+    from study.search.phases import de_phase
 
     out = []
     for seed in s.seeds:

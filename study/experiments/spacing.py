@@ -8,7 +8,7 @@ multi-spacing study.
   setting of the adjustable variables per other spacing of ``[spacing] spacings_mm``, under the
   acceptance constraints at every spacing, the five objectives at the configured spacing
   (``study.search.retune.SpacingProblem``). The search is the study's vectorised DE/rand/1/bin
-  along the hybrid phase's directions (``hybrid.de_phase``), from random starts, one run per
+  along the hybrid phase's directions (``phases.de_phase``), from random starts, one run per
   seed; every feasible design it evaluates goes through an archive (non-dominated in f1..f5).
   Each run also keeps its least violating design: how close it came, which criterion at which
   spacing stops it, and the bounds it presses against.
@@ -33,28 +33,17 @@ from study.results.identity import spacing_study_hash
 from study.results.layout import Layout
 from study.results.rows import design_frame
 from study.results.store import UnreadableResult, read_meta, versions, write_parquet
-from study.search.hybrid import de_phase, everywhere_directions, hybrid_directions
-from study.search.problem import Archive, nondominated, paper_objectives
+from study.search.phases import de_phase, hybrid_directions
+from study.search.problem import nondominated, paper_objectives
+from study.search.reach import ReachSettings, Tracked, grow
 from study.search.retune import (
     PLACEMENT,
     Adjustment,
     SpacingProblem,
-    check_grid,
     range_grid,
     retune,
     violation,
 )
-
-
-@dataclass(frozen=True)
-class ReachSettings:
-    """Budget of the search for the widest interval of spacings one mechanism serves (issue 27
-    item 2), per adjustment set and expansion step (every search seeded)."""
-
-    seed: int = 1  #: one search per adjustment set, its generator seeded by this
-    pop_size: int = 16  #: DE population per direction
-    n_gen: int = 60  #: DE generations of each expansion step
-    directions: int = 1  #: Das-Dennis partitions of its directions in 5-D (1: 5 directions)
 
 
 @dataclass(frozen=True)
@@ -138,25 +127,6 @@ def write_retune(cfg: Config, root, label: str, x: np.ndarray, spacings: list[fl
 # ---------------------------------------------------------------- the multi-spacing study
 
 
-class _Tracked:
-    """The problem as ``de_phase`` sees it, keeping every feasible design in an archive and the
-    least violating design seen."""
-
-    def __init__(self, problem: SpacingProblem):
-        self.problem, self.xl, self.xu, self.n_var = problem, problem.xl, problem.xu, problem.n_var
-        self.archive = Archive()
-        self.closest, self.closest_violation = None, np.inf
-
-    def evaluate_fg(self, z):
-        F, G = self.problem.evaluate_fg(z)
-        self.archive.add(z, F, G)
-        v = violation(G)
-        k = int(np.argmin(v))
-        if v[k] < self.closest_violation:
-            self.closest, self.closest_violation = z[k].copy(), float(v[k])
-        return F, G
-
-
 def spacing_rows(problem: SpacingProblem, z: np.ndarray) -> pd.DataFrame:
     """Stored rows of multi-spacing designs z (N, n_var): the mechanism's columns at the
     configured spacing, and per spacing of the list its setting (``gamma_at_200_deg``, ...), its
@@ -201,7 +171,7 @@ def run_spacing_study(cfg: Config, s: SpacingSettings = SpacingSettings()) -> tu
     scales = W * np.asarray(h["scales"], dtype=float)
     for seed in s.seeds:
         problem = SpacingProblem(cfg)
-        tracked = _Tracked(problem)
+        tracked = Tracked(problem)
         rng = np.random.default_rng(seed)
         start = problem.xl + rng.random((len(W), s.pop_size, problem.n_var)) * (problem.xu - problem.xl)
         de_phase(tracked, start, scales, s.n_gen, rng, least_violating=True)
@@ -297,36 +267,6 @@ def _from_rows(problem: SpacingProblem, rows: pd.DataFrame) -> np.ndarray:
     return z
 
 
-def _warm(problem: SpacingProblem, feasible: np.ndarray, old: SpacingProblem | None, shape, rng,
-          seeds: pd.DataFrame | None = None) -> np.ndarray:  # fmt: skip
-    """Start populations (D, P, n_var): the previous step's feasible designs (their setting at a
-    new spacing taken from the nearest spacing it served) and the rows of ``seeds``
-    (:func:`_from_rows`), cycled, every copy after the first perturbed by 1 % of each variable's
-    range; uniform random designs where there are none."""
-    D, P = shape
-    lb, ub = problem.xl, problem.xu
-    parts = [] if seeds is None or not len(seeds) else [_from_rows(problem, seeds)]
-    if old is not None and len(feasible):
-        k = len(problem.adjustment.names)
-        served = np.array((problem.cfg.mechanism.spacing, *old.others))
-        z = np.empty((len(feasible), problem.n_var))
-        z[:, :14] = feasible[:, :14]
-        for j, s in enumerate(problem.others):
-            near = int(np.argmin(np.abs(served - s)))  # 0: the configured spacing's own setting
-            own = feasible[:, problem.adjustment.index]
-            z[:, 14 + j * k : 14 + (j + 1) * k] = (
-                own if near == 0 else feasible[:, 14 + (near - 1) * k : 14 + near * k]
-            )
-        parts.append(z)
-    if not parts:
-        return lb + rng.random((D, P, problem.n_var)) * (ub - lb)
-    z = np.concatenate(parts)[: D * P]
-    start = z[np.arange(D * P) % len(z)]
-    noise = rng.normal(0.0, 0.01, start.shape) * (ub - lb)
-    noise[: len(z)] = 0.0
-    return np.clip(start + noise, lb, ub).reshape(D, P, problem.n_var)
-
-
 def _stop(problem: SpacingProblem, z: np.ndarray) -> str:
     """What stops a multi-spacing search: its least violating design's worst criterion at the
     first spacing it is not accepted at, the violation there and the bounds it presses."""
@@ -345,64 +285,30 @@ def widest_interval(
     serves with ``adjustment`` (one setting per spacing, the path kept in place, every criterion),
     checked every ``[spacing] check_step_mm`` within ``kernel_spacing.SPACING_SEARCH_MM``.
 
-    The search grows the interval one step at a time, below first (growers plant rapeseed at
-    200..300 mm, below the paper's 300), then above, in turn: at each step a multi-spacing DE
-    (``hybrid.de_phase`` along Das-Dennis directions, the least violating design kept) on the
-    grid of the wider interval, started from the feasible designs of the step before (random
-    designs at the first step, the configured spacing alone). An interval is served when the
-    search finds a design accepted at every spacing of its grid; a side that fails is closed
-    (a wider interval only adds constraints). Returns the interval, the design that serves it
-    with the smallest ASF to the goals at the configured spacing (``rows``: its stored columns,
-    ``spacing_rows``), what stops each side (:func:`_stop`) and the evaluations. ``start``
-    (N, 14) [mm, rad], optional: designs the first step starts from instead of random ones;
-    ``seeds``, optional: another adjustment set's stored rows (``rows``), in every step's start
-    population (a set that holds a smaller one then serves at least what the smaller one does)."""
+    The search is :func:`study.search.reach.grow` (one step at a time, below first). An interval
+    is served when the search finds a design accepted at every spacing of its grid. Returns the
+    interval, the design that serves it with the smallest ASF to the goals at the configured
+    spacing (``rows``: its stored columns, ``spacing_rows``), what stops each side
+    (:func:`_stop`) and the evaluations. ``start`` (N, 14) [mm, rad], optional: designs the
+    first step starts from instead of random ones; ``seeds``, optional: another adjustment set's
+    stored rows (``rows``), in every step's start population (a set that holds a smaller one
+    then serves at least what the smaller one does)."""
     from study.model.kernel_spacing import SPACING_SEARCH_MM
     from study.search.retune import asf
 
-    s0, step = float(cfg.mechanism.spacing), float(cfg["spacing"]["check_step_mm"])
     h = cfg["hybrid"]
-    W = everywhere_directions({"hybrid": {**h, "everywhere_partitions": s.directions}})
-    rng = np.random.default_rng(s.seed)
-    evaluations = 0
-
-    def attempt(a: float, b: float, feasible, old):
-        nonlocal evaluations
-        problem = SpacingProblem(cfg, adjustment, check_grid(a, b, step))
-        tracked = _Tracked(problem)
-        start = _warm(problem, feasible, old, (len(W), s.pop_size), rng, seeds)
-        de_phase(tracked, start, W * np.asarray(h["scales"], dtype=float), s.n_gen, rng, least_violating=True)
-        evaluations += problem.n_evals
-        return problem, tracked
-
-    lo = hi = s0
-    first = SpacingProblem(cfg, adjustment, [s0])
-    served, tracked = attempt(s0, s0, *((np.empty((0, 14)), None) if start is None else (start, first)))
-    feasible = tracked.archive.X
-    stops = {"below": "", "above": ""}
-    if not len(feasible):
-        stops = dict.fromkeys(stops, _stop(served, tracked.closest))
-    sides = ["below", "above"] if len(feasible) else []
-    while sides:
-        for side in list(sides):
-            a, b = (lo - step, hi) if side == "below" else (lo, hi + step)
-            if a < SPACING_SEARCH_MM[0] - 1e-9 or b > SPACING_SEARCH_MM[1] + 1e-9:
-                sides.remove(side)
-                continue
-            problem, tracked = attempt(a, b, feasible, served)
-            if len(tracked.archive):
-                lo, hi, served, feasible = a, b, problem, tracked.archive.X
-            else:
-                stops[side] = _stop(problem, tracked.closest)
-                sides.remove(side)
+    held = None if seeds is None or not len(seeds) else (lambda problem: _from_rows(problem, seeds))
+    g = grow(cfg, adjustment, SPACING_SEARCH_MM, s, np.random.default_rng(s.seed), start, held)
+    stops = {side: _stop(problem, closest) for side, (problem, closest) in g.failed.items()}
     out = {"adjustment": set_label(adjustment.names), "served_min_mm": np.nan, "served_max_mm": np.nan,
-           "served_width_mm": np.nan, "stopped_below": stops["below"], "stopped_above": stops["above"],
-           "evaluations": evaluations, "seed": s.seed, "check_step_mm": step}  # fmt: skip
-    if not len(feasible):
+           "served_width_mm": np.nan, "stopped_below": stops.get("below", ""),
+           "stopped_above": stops.get("above", ""), "evaluations": g.evaluations, "seed": s.seed,
+           "check_step_mm": float(cfg["spacing"]["check_step_mm"])}  # fmt: skip
+    if not len(g.feasible):
         return {**out, "rows": None}
-    rows = spacing_rows(served, feasible)
+    rows = spacing_rows(g.served, g.feasible)
     k = int(np.argmin(asf(rows[F_COLS].to_numpy(), np.asarray(h["scales"], dtype=float))))
-    out.update(served_min_mm=lo, served_max_mm=hi, served_width_mm=hi - lo)
+    out.update(served_min_mm=g.lo, served_max_mm=g.hi, served_width_mm=g.hi - g.lo)
     return {**out, "rows": rows.iloc[[k]].reset_index(drop=True)}
 
 

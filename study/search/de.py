@@ -1,6 +1,6 @@
 """Differential evolution's operators as pymoo's DE applies them (DE/rand/1/bin, then its
 polynomial mutation), vectorised over D independent populations: the hybrid phase
-(``study.search.hybrid.de_phase``), re-tuning (``study.search.retune``) and the multi-spacing
+(``study.search.phases.de_phase``), re-tuning (``study.search.retune``) and the multi-spacing
 study draw their trial designs here.
 """
 

@@ -33,8 +33,8 @@ from pymoo.optimize import minimize
 from pymoo.util.ref_dirs import get_reference_directions
 
 from study.inputs.config import ALGORITHMS
-from study.search.de import de_trials
 from study.search.indicators import archive_indicators
+from study.search.phases import de_phase, everywhere_directions, hybrid_directions
 from study.search.problem import (
     MechanismProblem,
     dominates,
@@ -44,6 +44,7 @@ from study.search.problem import (
     on_search_grid,
     random_designs,
 )
+from study.search.reach import ReachSettings, grow, warm
 
 
 @dataclass
@@ -68,89 +69,6 @@ class RunResult:
     #: included: ``phase`` ("de" or "nsga"), ``evaluations`` and one list per indicator
     archive_history: dict[str, list] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)  #: where the wall time went [s]
-
-
-def _violation(G: np.ndarray) -> np.ndarray:
-    """pymoo's constraint violation: the sum of the positive g. [-]"""
-    return np.maximum(G, 0.0).sum(axis=-1)
-
-
-def de_phase(
-    problem: MechanismProblem,
-    start: np.ndarray,
-    scales: np.ndarray,
-    n_gen: int,
-    rng: np.random.Generator,
-    on_generation=None,
-    least_violating: bool = False,
-) -> np.ndarray:
-    """Minimise ASF_d(x) = max_i f_i(x) / scales_d,i along D directions at once (DE/rand/1/bin).
-
-    Every generation evaluates all D x P trial designs in one call of ``problem.evaluate_fg``
-    (so the run's archive and counters see them all); the ASF and the violation are computed from
-    F and G on the search's grid (``problem.on_search_grid``). Replacement as pymoo's DE: a trial
-    replaces its target if it is feasible and the target is not, if both are infeasible and its
-    constraint violation is smaller, or if both are feasible and its ASF is smaller; never a
-    trial equal to a member of its population. ``n_gen`` counts the start population as the
-    first generation, as pymoo does.
-
-    Parameters
-    ----------
-    start : array (D, P, 14)
-        Start populations. [mm, rad]
-    scales : array (D, 5)
-        w_d s per direction: the ASF's divisors. [mm, mm, mm, deg, deg]
-    on_generation : callable, optional
-        Called as ``on_generation(k)`` after the evaluation of generation k = 1 .. n_gen.
-    least_violating : bool
-        A direction without a feasible design gives its least violating one (the smallest
-        constraint violation) instead of none: how close a search came (``make questions``).
-
-    Returns
-    -------
-    array (k, 14)
-        Per direction (in order), the best feasible design of the last population (smallest
-        ASF, the first on ties); a direction without a feasible design gives none. [mm, rad]
-
-    Notes
-    -----
-    One function: mutation, crossover, evaluation and replacement of all D populations are one
-    vectorised generation; split, the (D, P, 14) state would travel through every piece.
-    """
-    D, P, n_var = start.shape
-    if n_gen < 1 or P < 1:
-        return np.empty((0, n_var))
-    lb, ub = problem.xl, problem.xu
-
-    def evaluate(X):
-        F, G = on_search_grid(*problem.evaluate_fg(X.reshape(D * P, n_var)))
-        asf = np.max(F.reshape(D, P, -1) / scales[:, None, :], axis=2)
-        cv = _violation(G).reshape(D, P)
-        return asf, cv
-
-    X = start.copy()
-    asf, cv = evaluate(X)
-    if on_generation is not None:
-        on_generation(1)
-    for k in range(2, n_gen + 1):
-        T = de_trials(X, lb, ub, rng)
-        asf_t, cv_t = evaluate(T)
-        feas, feas_t = cv <= 0, cv_t <= 0
-        better = (~feas & ~feas_t & (cv_t < cv)) | (~feas & feas_t) | (feas & feas_t & (asf_t < asf))
-        if better.any():  # pymoo never lets a duplicate of a population member in
-            dup = np.all(T[:, :, None, :] == X[:, None, :, :], axis=3).any(axis=2)
-            better &= ~dup
-        X[better], asf[better], cv[better] = T[better], asf_t[better], cv_t[better]
-        if on_generation is not None:
-            on_generation(k)
-    winners = []
-    for d in range(D):
-        ok = np.flatnonzero(cv[d] <= 0)
-        if ok.size:
-            winners.append(X[d, ok[np.argmin(asf[d, ok])]])
-        elif least_violating:
-            winners.append(X[d, np.argmin(cv[d])])
-    return np.array(winners) if winners else np.empty((0, n_var))
 
 
 class _BeyondPaper:
@@ -279,22 +197,6 @@ def aspiration_points(cfg: dict, f_paper: np.ndarray) -> np.ndarray:
     return np.array(points)
 
 
-def hybrid_directions(cfg: dict) -> np.ndarray:
-    """Weights w of the hybrid phase, one row per direction. [-]"""
-    h = cfg["hybrid"]
-    u = get_reference_directions("das-dennis", 5, n_partitions=h["directions_partitions"])
-    return h["direction_floor"] + (1.0 - h["direction_floor"]) * u
-
-
-def everywhere_directions(cfg) -> np.ndarray:
-    """Weights w of the engineering study's second DE phase (aimed at designs beating paper-x
-    everywhere), one row per direction: Das-Dennis with ``[hybrid] everywhere_partitions``,
-    floored like the first phase's. [-]"""
-    h = cfg["hybrid"]
-    u = get_reference_directions("das-dennis", 5, n_partitions=h.get("everywhere_partitions", 1))
-    return h["direction_floor"] + (1.0 - h["direction_floor"]) * u
-
-
 def _join(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Two sets of winners (k, 14), either possibly empty, one after the other."""
     return np.vstack([a, b]) if len(a) and len(b) else (a if len(a) else b)
@@ -313,6 +215,31 @@ def archive_starts(initial: np.ndarray, k: int, problem: MechanismProblem, rng: 
     out = initial.copy()
     out[k : k + n] = problem.archive.X[rng.choice(beyond, n, replace=False)]
     return out
+
+
+def toward_range(cfg, problem: MechanismProblem, start: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """The goal-attainment phase's start populations (D, P, n_var) where the study asks a
+    grower's range (``problem.served``): the designs that serve the widest part of the range
+    the growth reaches from the configured spacing, a check step at a time
+    (``study.search.reach.grow``, with the reach study's budget per step), each with its setting
+    at every spacing of the range (the nearest spacing it serves), cycled and perturbed. The
+    growth starts from the designs the run found so far that meet every constraint at the
+    configured spacing (``problem.at_configured``), those nearest the goals along ``[hybrid]
+    attainment_scales`` first; ``start`` (random
+    designs) stays where the growth serves not even the configured spacing. Its evaluations
+    count toward the run's (``problem.n_evals``): each judges one mechanism with its settings
+    at every spacing of a step's grid, as one evaluation of the run's problem does at the
+    range's."""
+    served = problem.served
+    problem.at_configured.flush()
+    X, F = problem.at_configured.X, problem.at_configured.F
+    nearest = np.argsort(np.max(F / np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float), axis=1))
+    seeds = X[nearest, :14] if len(X) else None
+    g = grow(cfg, served.adjustment, tuple(cfg["spacing"]["range_mm"]), ReachSettings(), rng, start=seeds)
+    problem.n_evals += g.evaluations
+    if not len(g.feasible):
+        return start
+    return warm(served, g.feasible, g.served, start.shape[:2], rng)
 
 
 def extra_phases(cfg) -> dict[str, int]:
@@ -400,7 +327,10 @@ def run(cfg: dict, algorithm: str, seed: int) -> RunResult:
         n = extra["attainment_n_gen"]
         start3 = np.array([random_designs(h["pop_size"], rng, bounds) for _ in range(n)])
         scales3 = np.tile(np.asarray(h["attainment_scales"], dtype=float), (n, 1))
-        aimed = problem if problem.served is None else _AtEverySpacing(problem)
+        aimed = problem
+        if problem.served is not None:  # a grower's range: reached from the configured spacing
+            aimed = _AtEverySpacing(problem)
+            start3 = toward_range(cfg, problem, start3, np.random.default_rng(int(rng.integers(2**31))))
         winners = _join(winners, de_phase(aimed, start3, scales3, h["attainment_n_gen"], de_rng))
     if extra:
         record_de()  # the archive at the end of all DE phases

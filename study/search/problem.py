@@ -41,7 +41,7 @@ def on_search_grid(F: np.ndarray, G: np.ndarray | None = None):
     (1e-15 mm) into another trajectory and another archive. Rounded to 1e-9 mm / deg and 1e-12 of a
     margin, a difference of a few ulp changes what the search sees only where a value lies within
     it of a grid point, and most such changes fall below every comparison's resolution. This is the
-    one place of the grid: ``MechanismProblem._evaluate`` (pymoo) and ``hybrid.de_phase`` (every DE
+    one place of the grid: ``MechanismProblem._evaluate`` (pymoo) and ``phases.de_phase`` (every DE
     phase) hand the optimisers these values, and an :class:`Archive` compares its designs on it; the
     archives, the stored rows and everything reported keep the unrounded values. NaN and inf stay
     as they are. -> F (and G) on the grid
@@ -281,6 +281,9 @@ class MechanismProblem(Problem):
         self.f_paper, self.a_paper = self.f_paper[0], self.a_paper[0]
         self.archive = Archive(n_var=self.n_var)
         self.everywhere = Archive(n_var=self.n_var)  #: better than paper-x in f1..f5, no worse in acceptance
+        #: with ``served``: the designs that meet every constraint at the configured spacing, the
+        #: range's aside (where a run's growth toward the range starts, ``hybrid.toward_range``)
+        self.at_configured = Archive(n_var=self.n_var)
         self.n_evals = 0
         self.model_s = 0.0  #: wall time in the model (kernel) [s]
         self.bookkeeping_s = 0.0  #: wall time in the first-found checks and buffering [s]
@@ -323,6 +326,9 @@ class MechanismProblem(Problem):
             G_all[~could, -1] = 0.0
         if self.served is not None:
             G_all = np.hstack([G_all, self.range_margin(x, G_all, A)[:, None]])
+            at = meets_all(G_all[:, :-1])
+            if at.any():
+                self.at_configured.add(x[at], F[at], G_all[at, :-1])
         self.last_metrics = A  #: the batch's acceptance metrics (``kernel.KERNEL_METRICS``)
         G = G_all if self.constrained else G_all[:, : self.n_dead]
         t1 = time.perf_counter()

@@ -233,7 +233,7 @@ class SpacingProblem:
     and the acceptance margins at the configured spacing, then the same of the adjusted design
     at each other spacing with its place on the frame (:class:`Placement`, against the
     mechanism's own setting; graded, so pymoo sees no ties). Duck-types what
-    ``study.search.hybrid.de_phase`` reads (``xl``, ``xu``, ``n_var``, ``evaluate_fg``).
+    ``study.search.phases.de_phase`` reads (``xl``, ``xu``, ``n_var``, ``evaluate_fg``).
     """
 
     def __init__(self, cfg: Config, adjustment: Adjustment | None = None, spacings=None):
