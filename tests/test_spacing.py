@@ -645,20 +645,25 @@ def test_the_goal_attainment_phase_judges_a_growers_range_at_every_design(tmp_pa
 def test_the_goal_attainment_phase_starts_a_growers_range_from_designs_that_serve_it(tmp_path):
     """Issue 27 item 3: where the study asks a range, the aimed phase starts from the growth
     toward it (``study.search.reach.grow``, from the configured spacing a check step at a time,
-    ``hybrid.toward_range``), not from random designs: its first start design, with its setting
-    at each spacing of the range taken from the nearest spacing the growth served (300 mm for
-    298.5, 303 mm for 304.5), meets every constraint, the range's included; the growth's
-    evaluations count toward the run's."""
+    ``hybrid.toward_range``), not from random designs. The growth starts half from the run's
+    designs accepted at the configured spacing (here paper-x, evaluated once: the problem keeps
+    it in ``at_configured``), half from random ones; its first start design, with its setting at
+    each spacing of the range, meets every constraint, the range's included, where random
+    designs meet none; the growth's evaluations count toward the run's."""
     from study.search.hybrid import _AtEverySpacing, toward_range
     from study.search.problem import make_problem, meets_all, random_designs
 
-    cfg = _with_range(tmp_path).for_study("engineering")
-    p = make_problem(cfg)
+    cfg = _with_range(tmp_path, "[spacing]\nrange_mm = [297.0, 303.0]\ncheck_step_mm = 3.0\n")
+    p = make_problem(cfg.for_study("engineering"))
+    x = to_core(named_design_deg("paper-x"))
+    own = x[[13, 9]]  # gamma, theta1 at 297 and 303 mm: paper-x's own
+    p.evaluate_fg(np.concatenate([x, own, own])[None, :])
+    assert len(p.at_configured) == 1
     rng = np.random.default_rng(1)
     start = np.array([random_designs(8, rng, (p.xl, p.xu)) for _ in range(3)])
     _, G_random = _AtEverySpacing(p).evaluate_fg(start[:, 0])
     before = p.n_evals
-    out = toward_range(cfg, p, start, np.random.default_rng(2))
+    out = toward_range(cfg.for_study("engineering"), p, start, np.random.default_rng(2))
     assert out.shape == start.shape and p.n_evals > before + 3 * 8  # at least one growth step
     assert not meets_all(G_random).any()  # random designs serve nothing
     _, G = _AtEverySpacing(p).evaluate_fg(out[0, :1])

@@ -44,7 +44,7 @@ from study.search.problem import (
     on_search_grid,
     random_designs,
 )
-from study.search.reach import ReachSettings, grow, warm
+from study.search.reach import ReachSettings, directions, grow, warm
 
 
 @dataclass
@@ -223,19 +223,21 @@ def toward_range(cfg, problem: MechanismProblem, start: np.ndarray, rng: np.rand
     the growth reaches from the configured spacing, a check step at a time
     (``study.search.reach.grow``, with the reach study's budget per step), each with its setting
     at every spacing of the range (the nearest spacing it serves), cycled and perturbed. The
-    growth starts from the designs the run found so far that meet every constraint at the
-    configured spacing (``problem.at_configured``), those nearest the goals along ``[hybrid]
-    attainment_scales`` first; ``start`` (random
-    designs) stays where the growth serves not even the configured spacing. Its evaluations
-    count toward the run's (``problem.n_evals``): each judges one mechanism with its settings
-    at every spacing of a step's grid, as one evaluation of the run's problem does at the
-    range's."""
-    served = problem.served
+    growth's first step starts half from the designs the run found so far that meet every
+    constraint at the configured spacing (``problem.at_configured``, those nearest the goals
+    along ``[hybrid] attainment_scales``), half from random designs: the first lead nearer the
+    goals, the second serve a wide range more often (decision "The engineering study asks a
+    grower's range"). ``start`` (random designs) stays where the growth serves not even the
+    configured spacing. Its evaluations count toward the run's (``problem.n_evals``): each
+    judges one mechanism with its settings at every spacing of a step's grid, as one
+    evaluation of the run's problem does at the range's."""
+    served, s = problem.served, ReachSettings()
     problem.at_configured.flush()
     X, F = problem.at_configured.X, problem.at_configured.F
+    half = len(directions(cfg, s)) * s.pop_size // 2
     nearest = np.argsort(np.max(F / np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float), axis=1))
-    seeds = X[nearest, :14] if len(X) else None
-    g = grow(cfg, served.adjustment, tuple(cfg["spacing"]["range_mm"]), ReachSettings(), rng, start=seeds)
+    seeds = np.vstack([X[nearest[:half], :14], random_designs(half, rng, (problem.xl[:14], problem.xu[:14]))])
+    g = grow(cfg, served.adjustment, tuple(cfg["spacing"]["range_mm"]), s, rng, start=seeds)
     problem.n_evals += g.evaluations
     if not len(g.feasible):
         return start

@@ -23,7 +23,7 @@ from study.search.phases import de_phase, everywhere_directions
 from study.search.problem import Archive
 from study.search.retune import Adjustment, SpacingProblem, check_grid, violation
 
-__all__ = ["ReachSettings", "Tracked", "warm", "Growth", "grow"]
+__all__ = ["ReachSettings", "Tracked", "warm", "Growth", "directions", "grow"]
 
 
 @dataclass(frozen=True)
@@ -86,6 +86,12 @@ def warm(problem: SpacingProblem, feasible: np.ndarray, old: SpacingProblem | No
     return np.clip(start + noise, lb, ub).reshape(D, P, problem.n_var)
 
 
+def directions(cfg: Config, s: ReachSettings) -> np.ndarray:
+    """The weights of a growth step's DE populations, one row per direction: the everywhere
+    phase's floored Das-Dennis set with ``s.directions`` partitions. [-]"""
+    return everywhere_directions({"hybrid": {**cfg["hybrid"], "everywhere_partitions": s.directions}})
+
+
 @dataclass
 class Growth:
     """What :func:`grow` reached: the interval ``lo``..``hi`` served [mm], the problem of its grid
@@ -114,7 +120,7 @@ def grow(
     further designs in every step's start population, in that step's layout."""
     s0, step = float(cfg.mechanism.spacing), float(cfg["spacing"]["check_step_mm"])
     h = cfg["hybrid"]
-    W = everywhere_directions({"hybrid": {**h, "everywhere_partitions": s.directions}})
+    W = directions(cfg, s)
     evaluations = 0
 
     def attempt(a: float, b: float, feasible, old):
