@@ -10,7 +10,7 @@ the paper's design. All designs evaluated in either phase count toward the run's
 
 Hybrid phase. For each direction u of a Das-Dennis set in 5-D, with weights
 w = floor + (1 - floor) u, differential evolution (DE/rand/1/bin with pymoo's DE operators and
-replacement, :func:`de_phase`) minimises the achievement scalarising function
+replacement, :func:`study.search.phases.de_phase`) minimises the achievement scalarising function
 ASF(x) = max_i f_i(x) / (w_i s_i) (goals 0, scales s from the configuration) under the same
 constraints g <= 0, starting from random designs drawn with the run's seed. The directions'
 populations are independent but step together: one generation of all of them is one
@@ -75,7 +75,7 @@ class _BeyondPaper:
     """The run's problem seen from paper-x: f - f_paper-x, under its constraints and "no worse than
     paper-x" in each acceptance metric and the drive's (``study.search.pareto.no_worse_margins``).
     Every evaluation goes through the run's problem (with the dynamics of every design), so its
-    archives and counters see it. Duck-types what :func:`de_phase` reads."""
+    archives and counters see it. Duck-types what :func:`~study.search.phases.de_phase` reads."""
 
     def __init__(self, problem: MechanismProblem):
         self.problem, self.xl, self.xu, self.n_var = problem, problem.xl, problem.xu, problem.n_var
@@ -95,7 +95,8 @@ class _AtEverySpacing:
     multi-spacing study's way). A design that meets every constraint at the configured spacing
     already carries the range's violation (``MechanismProblem.range_margin``); any other gets it
     here, from the metrics of its evaluation (``last_metrics``). Every evaluation goes through the
-    run's problem, so its archives and counters see it. Duck-types what :func:`de_phase` reads."""
+    run's problem, so its archives and counters see it. Duck-types what
+    :func:`~study.search.phases.de_phase` reads."""
 
     def __init__(self, problem: MechanismProblem):
         self.problem, self.xl, self.xu, self.n_var = problem, problem.xl, problem.xu, problem.n_var
