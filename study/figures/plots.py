@@ -104,6 +104,15 @@ def locus(ev: Evaluation, n: int = 0, ax=None, title: str | None = None, goals: 
     return fig
 
 
+def loci(evs: list[tuple[Evaluation, str]], goals: Goals = Goals()):
+    """Several designs' loci side by side (:func:`locus` each, with its title): paper Fig. 3's
+    three loci of different quality."""
+    fig, axes = plt.subplots(1, len(evs), figsize=(10, 4.2))
+    for ax, (ev, title) in zip(np.atleast_1d(axes), evs):
+        locus(ev, ax=ax, title=title, goals=goals)
+    return fig
+
+
 def absolute_path(
     ev: Evaluation,
     n: int = 0,

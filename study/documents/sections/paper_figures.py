@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
@@ -131,11 +130,17 @@ def section(res: Results, fig_dir: Path, root: Path) -> list[str]:
     # three loci of different quality (paper Fig. 3): worst, middle and best d1 of the front
     order = res.paper.front.sort_values("f2")
     picks = [order.iloc[-1], order.iloc[len(order) // 2], order.iloc[0]]
-    fig, axes = plt.subplots(1, 3, figsize=(10, 4.2))
-    for ax, row, name in zip(axes, picks, ("I", "II", "III")):
-        ev = evaluate(design_core(row), **res.cfg.model, samples=FIGURE_SAMPLES)
-        plots.locus(ev, ax=ax, title=f"locus {name} ({row['algorithm']} seed {row['seed']})", goals=goals)
-    loci = _save(fig, fig_dir / "loci.png")
+    loci = _save(
+        plots.loci(
+            [
+                (evaluate(design_core(row), **res.cfg.model, samples=FIGURE_SAMPLES),
+                 f"locus {name} ({row['algorithm']} seed {row['seed']})")
+                for row, name in zip(picks, ("I", "II", "III"))
+            ],
+            goals=goals,
+        ),
+        fig_dir / "loci.png",
+    )  # fmt: skip
     stage_fig = _save(
         plots.planting_stage({"paper-x": planting_table(ev_paper), "recommended": planting_table(ev_rec)}),
         fig_dir / "planting_stage.png",
