@@ -45,6 +45,7 @@ from study.search.problem import (
     random_designs,
 )
 from study.search.reach import ReachSettings, directions, grow, warm
+from study.search.retune import asf
 
 
 @dataclass
@@ -236,7 +237,7 @@ def toward_range(cfg, problem: MechanismProblem, start: np.ndarray, rng: np.rand
     problem.at_configured.flush()
     X, F = problem.at_configured.X, problem.at_configured.F
     half = len(directions(cfg, s)) * s.pop_size // 2
-    nearest = np.argsort(np.max(F / np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float), axis=1))
+    nearest = np.argsort(asf(F, np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float)))
     seeds = np.vstack([X[nearest[:half], :14], random_designs(half, rng, (problem.xl[:14], problem.xu[:14]))])
     g = grow(cfg, served.adjustment, tuple(cfg["spacing"]["range_mm"]), s, rng, start=seeds)
     problem.n_evals += g.evaluations
