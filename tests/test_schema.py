@@ -13,9 +13,11 @@ from pathlib import Path
 
 import pytest
 
+from study.documents import configuration
 from study.errors import InputError
 from study.experiments.compare import CompareSettings
 from study.experiments.sensitivity import SensitivitySettings
+from study.inputs import schema
 from study.inputs.config import load_config
 from study.inputs.keys import declared, option_label
 from study.inputs.schema import (
@@ -28,6 +30,7 @@ from study.inputs.schema import (
     RULES,
     SECTIONS,
     UNITS,
+    declaration,
 )
 from study.inputs.sheet_settings import SheetSettings
 from study.model.units import DESIGN_COLUMNS
@@ -233,7 +236,7 @@ def test_a_model_key_and_the_field_it_sets_refuse_the_same_values(tmp_path, sect
     (``study.model.rules.ruled``), so a value the file refuses, the model object refuses too,
     named by its class and field, and the shipped value passes both."""
     cls, keys = MODEL_KEYS[section]
-    name, unit = keys[key]
+    name, unit = keys[key].field, keys[key].unit
     check = (lambda o: o.validate(300.0)) if section == "dynamics" else (lambda o: o.validate())
     check(cls(**{name: UNITS[unit][0](SHIPPED[section].get(key, getattr(cls(), name)))}))
     with pytest.raises(ValueError, match=rf"^{cls.__name__}\.{name} = "):
@@ -279,3 +282,74 @@ def test_a_bad_value_exits_2_with_its_one_message(tmp_path):
     )
     assert p.returncode == 2, p.stderr
     assert f"configuration {path}: [sheet] step_mm = -0.5 must be a number > 0" in p.stderr
+
+
+# ---------------------------------------------------------------- the generated tables
+
+
+def test_the_pages_key_tables_are_the_ones_the_schema_writes():
+    """docs/configuration.md's tables are made from the declarations (issue 29 item 1): the page
+    as committed is the page ``python -m study.documents.configuration`` writes."""
+    assert configuration.render(DOC, SHIPPED) == DOC, "stale: python -m study.documents.configuration"
+
+
+@pytest.mark.parametrize("section", configuration.GENERATED)
+def test_every_key_says_what_it_means_and_where_it_comes_from(section):
+    for key in KEYS[section]:
+        k = declaration(section, key)
+        assert k.comment and k.source, f"[{section}] {key} has no comment or source"
+        assert "|" not in k.comment + k.source + k.note, f"[{section}] {key}: a '|' breaks its row"
+
+
+def test_a_new_declaration_changes_its_row_and_a_stale_page_is_refused(tmp_path, monkeypatch, capsys):
+    page = tmp_path / "configuration.md"
+    page.write_text(DOC)
+    assert configuration.main(["--check", "--page", str(page)]) == 0
+    hybrid = dict(schema.DECLARED["hybrid"])
+    hybrid["pop_size"] = dataclasses.replace(hybrid["pop_size"], comment="DE individuals per direction")
+    monkeypatch.setitem(schema.DECLARED, "hybrid", hybrid)
+    assert configuration.main(["--check", "--page", str(page)]) == 1
+    assert page.read_text() == DOC  # --check writes nothing
+    assert configuration.main(["--page", str(page)]) == 0
+    new = page.read_text()
+    assert "| `pop_size` | DE individuals per direction | - | `40` |" in new
+    assert "| `pop_size` | DE population per direction |" not in new
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["configuration.md"]  # no temporary left
+    page.write_text(DOC.replace("<!-- keys: sheet -->", ""))
+    capsys.readouterr()
+    assert configuration.main(["--page", str(page)]) == 2
+    assert "are not the sections" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value, text", [
+    (60.0, "60"), (0.3, "0.3"), (-1, "-1"), (True, "true"), ("lowest", '"lowest"'),
+    ([1, 2, 3, 4], "1..4"), ([1, 2, 3], "[1, 2, 3]"), ([1, 3, 4, 5], "[1, 3, 4, 5]"),
+    ([1.0, 2.0, 3.0, 4.0], "[1, 2, 3, 4]"), ([["a"], ["b", "c"]], '[["a"], ["b", "c"]]'),
+    ({"budget": 10, "seeds": [1, 2]}, "budget = 10, seeds = [1, 2]"),
+])  # fmt: skip
+def test_a_default_is_shown_as_the_file_writes_it(value, text):
+    assert configuration.value_text(value) == text
+    if not isinstance(value, dict) and ".." not in text:
+        assert tomllib.loads(f"v = {text}")["v"] == value
+
+
+def test_every_key_of_the_shipped_file_states_its_declared_unit():
+    """data/study.toml's comment above each key says its unit as ``[unit]``, the unit the schema
+    declares (``KEY_UNITS``; a sub-table's keys, ``[compare.engineering] budget``, are counts)."""
+    lines = SHIPPED_PATH.read_text().splitlines()
+    section, checked = "", 0
+    for k, line in enumerate(lines):
+        if m := re.match(r"^\[([\w.]+)\]", line):
+            section = m[1]
+        elif m := re.match(r"^([\w-]+) = ", line):
+            above = []
+            for j in range(k - 1, -1, -1):
+                if not lines[j].startswith("#"):
+                    break
+                above.insert(0, lines[j].lstrip("# "))
+            unit = "-" if "." in section else KEY_UNITS[section][m[1]]
+            assert f"[{unit}]" in " ".join(above), (
+                f"data/study.toml [{section}] {m[1]}: no [{unit}] in its comment"
+            )
+            checked += 1
+    assert checked >= 90  # every key line of the file, not a few

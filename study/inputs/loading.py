@@ -293,7 +293,7 @@ def resolved_bounds(table: Mapping) -> tuple[tuple[float, ...], tuple[float, ...
 def _model_object(section: str, table: Mapping):
     cls, keys = MODEL_KEYS[section]
     keys = {**keys, **{k: v for k, v in OPTIONAL_KEYS.get(section, {}).items() if k in table}}
-    return cls(**{field: UNITS[unit][0](table[key]) for key, (field, unit) in keys.items()})
+    return cls(**{k.field: UNITS[k.unit][0](table[key]) for key, k in keys.items()})
 
 
 def drive_limit(value: float | str, mechanism: Mechanism, mass: MassModel, samples: int) -> float:

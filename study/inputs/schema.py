@@ -58,6 +58,7 @@ __all__ = [
     "COMPARE_STUDY_KEYS",
     "Key",
     "DECLARED",
+    "declaration",
     "KEYS",
     "SECTIONS",
     "PER_OBJECTIVE",
@@ -95,38 +96,199 @@ UNITS: dict[str, tuple[Any, Any]] = {
 #: a name, a pair's element unit
 SHOWN_UNIT = {"sign": "-", "name": "-", "mm pair": "mm", "deg pair": "deg", "anchor": "- or deg"}
 
-#: the model sections: file key -> (field of the model object it sets, unit of the file's value)
-MODEL_KEYS: dict[str, tuple[type, dict[str, tuple[str, str]]]] = {
-    "mechanism": (Mechanism, {
-        "forward_speed_m_s": ("v", "m/s"), "crank_speed_r_min": ("omega", "r/min"),
-        "duckbill_length_mm": ("l10", "mm"), "sigma_E": ("sigma_E", "sign"), "sigma_H": ("sigma_H", "sign"),
-    }),
-    "goals": (Goals, {
-        "height_mm": ("height", "mm"), "lower_band_mm": ("lower_band", "mm"),
-        "lower_width_mm": ("lower_width", "mm"), "upper_band_mm": ("upper_band", "mm"),
-        "upper_width_mm": ("upper_width", "mm"), "theta10_min_deg": ("theta10_min", "deg"),
-        "theta10_max_deg": ("theta10_max", "deg"), "bands": ("bands", "name"),
-    }),
-    "acceptance": (Acceptance, {
-        "swing_abs_max_deg": ("swing_abs_max", "deg"), "swing_range_max_deg": ("swing_range_max", "deg"),
-        "hole_width_max_mm": ("hole_width_max", "mm"), "hole_depths_mm": ("hole_depths", "mm pair"),
-        "vx_max_share_of_forward_speed": ("vx_max_share", "-"),
-        "min_transmission_deg": ("min_transmission", "deg"), "height_max_mm": ("height_max", "mm"),
-    }),
-    "stages": (Stages, {
-        "anchor": ("anchor", "anchor"), "planting_deg": ("planting", "deg pair"),
-        "receiving_point_deg": ("receiving_point", "deg"), "receiving_deg": ("receiving", "deg pair"),
-    }),
-    "dynamics": (MassModel, {
-        "link_mass_kg_per_m": ("link_mass_kg_per_m", "kg/m"),
-        "planting_unit_mass_kg": ("planting_unit_mass_kg", "kg"),
-        "planting_unit_offset_mm": ("planting_unit_offset_mm", "mm"),
-        "planting_unit_inertia_kg_m2": ("planting_unit_inertia_kg_m2", "kg m^2"),
-        "gravity_m_s2": ("gravity_m_s2", "m/s^2"),
-        "soil_force_N": ("soil_force_N", "N"),
-        "soil_depth_mm": ("soil_depth_mm", "mm"),
-    }),
-}  # fmt: skip
+
+@dataclass(frozen=True)
+class Key:
+    """A key of the file, declared once: the unit a file writes its value in ("-": none), its own
+    :class:`Rule` (None: free, the rule of the model field it sets, or its section's check in
+    ``study.inputs.validation`` says what it may be, as for a rule between keys), its default
+    where the code holds one (None: ``data/study.toml`` states it, or the default model object's
+    field), and what docs/configuration.md says of it: its meaning (``comment``), where it comes
+    from (``source``: the paper's section, practice, a decision) and a ``note`` on its default
+    (shown after the value, or alone where there is none). ``field``: the model object's field it
+    sets (a key of ``MODEL_KEYS`` or ``OPTIONAL_KEYS``; its ``unit`` is then the conversion's, one
+    of :data:`UNITS`); ``table``: the key is a sub-table (``[compare.engineering]``). ``KEYS``,
+    ``KEY_UNITS``, ``RULES``, the defaults below and docs/configuration.md's tables
+    (``study.documents.configuration``) are read off these declarations."""
+
+    unit: str = "-"
+    rule: Rule | None = None
+    default: Any = None
+    comment: str = ""
+    source: str = ""
+    note: str = ""
+    field: str | None = None
+    table: bool = False
+
+
+def _set(field: str, unit: str, comment: str, source: str, note: str = "") -> Key:
+    """The key of a model section that sets ``field`` of its model object, in ``unit``."""
+    return Key(unit, comment=comment, source=source, note=note, field=field)
+
+
+#: the model sections: file key -> the field of the model object it sets, the unit of the file's
+#: value, what it means (docs/configuration.md's tables)
+MODEL_KEYS: dict[str, tuple[type, dict[str, Key]]] = {
+    "mechanism": (
+        Mechanism,
+        {
+            "forward_speed_m_s": _set("v", "m/s", "v, the machine's forward speed", "3.1"),
+            "crank_speed_r_min": _set("omega", "r/min", "omega, the speed of both cranks", "3.1"),
+            "duckbill_length_mm": _set("l10", "mm", "l10 = GP, the duckbill's length", "3.1"),
+            "sigma_E": _set(
+                "sigma_E",
+                "sign",
+                "assembly mode of dyad DEF: -1, E on the right of the directed line D->F",
+                "2 (the paper's figures)",
+            ),
+            "sigma_H": _set(
+                "sigma_H",
+                "sign",
+                "assembly mode of dyad GHC: +1, H on the left of the directed line G->C",
+                "2 (the paper's figures)",
+            ),
+        },
+    ),
+    "goals": (
+        Goals,
+        {
+            "height_mm": _set("height", "mm", "f1 = height_mm - H", "3.2"),
+            "lower_band_mm": _set(
+                "lower_band", "mm", "d1 is the width of the path's lower part of this height (W1)", "3.2"
+            ),
+            "lower_width_mm": _set("lower_width", "mm", "f2 = d1 - lower_width_mm", "3.2"),
+            "upper_band_mm": _set(
+                "upper_band", "mm", "d2 is the width of the path's top part of this height (W2)", "3.2"
+            ),
+            "upper_width_mm": _set("upper_width", "mm", "f3 = upper_width_mm - d2", "3.2"),
+            "theta10_min_deg": _set("theta10_min", "deg", "f5 = theta10_min_deg - min theta10", "3.2"),
+            "theta10_max_deg": _set("theta10_max", "deg", "f4 = max theta10 - theta10_max_deg", "3.2"),
+            "bands": _set(
+                "bands",
+                "name",
+                '"continuous": the band edges located between crank samples; "sampled": '
+                "the paper's band ends j1, j2, k1, k2 as sample indices",
+                "[decision](decisions.md#continuous-path-metrics)",
+            ),
+        },
+    ),
+    "acceptance": (
+        Acceptance,
+        {
+            "swing_abs_max_deg": _set(
+                "swing_abs_max",
+                "deg",
+                "largest abs(psi) over the planting stage: the seedling stays upright",
+                "4 (paper-x -2.3..2.4 deg), practice",
+            ),
+            "swing_range_max_deg": _set(
+                "swing_range_max", "deg", "largest max - min of psi over the planting stage", "4, practice"
+            ),
+            "hole_width_max_mm": _set(
+                "hole_width_max",
+                "mm",
+                "largest distance between the entry and exit branches of the path",
+                "4 (the paper reports 0.15..0.91 mm), practice",
+            ),
+            "hole_depths_mm": _set(
+                "hole_depths",
+                "mm pair",
+                "the planting depths, [from, to] above the lowest point, over which the hole width is taken",
+                "4",
+            ),
+            "vx_max_share_of_forward_speed": _set(
+                "vx_max_share",
+                "-",
+                "largest abs(VX_P) at the lowest point as a share of v (zero-speed planting)",
+                "4 (the paper quotes 0.04 m/s), practice",
+                "1/6: 0.05 m/s at 0.3 m/s",
+            ),
+            "min_transmission_deg": _set(
+                "min_transmission",
+                "deg",
+                "smallest min(mu, 180 - mu) of each dyad over the cycle",
+                "practice (40 is the common rule; paper-x has 30.0 at E)",
+            ),
+            "height_max_mm": _set(
+                "height_max",
+                "mm",
+                "the height limit stated in mm instead (a file gives one of "
+                "the two; stated, it stays when the goal changes)",
+                "practice",
+                "from the factor",
+            ),
+        },
+    ),
+    "stages": (
+        Stages,
+        {
+            "anchor": _set(
+                "anchor",
+                "anchor",
+                '"lowest": each design\'s own lowest point a; a crank angle (111: '
+                "paper-x's lowest point) gives the paper's fixed windows for every design",
+                "4, [decision](decisions.md#each-design-its-own-stages)",
+            ),
+            "planting_deg": _set(
+                "planting", "deg pair", "the planting stage, [from, to] around the anchor", "4"
+            ),
+            "receiving_point_deg": _set(
+                "receiving_point",
+                "deg",
+                "the best receiving point c, as an offset from the anchor; psi(c) = 0",
+                "4",
+            ),
+            "receiving_deg": _set("receiving", "deg pair", "the receiving stage, [from, to] around c", "4"),
+        },
+    ),
+    "dynamics": (
+        MassModel,
+        {
+            "link_mass_kg_per_m": _set(
+                "link_mass_kg_per_m",
+                "kg/m",
+                "linear density of every link",
+                "practice",
+                "25 x 6 mm steel flat bar, 7,850 kg/m^3",
+            ),
+            "planting_unit_mass_kg": _set(
+                "planting_unit_mass_kg",
+                "kg",
+                "the duckbill and its opening parts, a lumped mass on GP",
+                "practice",
+            ),
+            "planting_unit_offset_mm": _set(
+                "planting_unit_offset_mm", "mm", "its centre from G towards P, 0..l10", "practice"
+            ),
+            "planting_unit_inertia_kg_m2": _set(
+                "planting_unit_inertia_kg_m2",
+                "kg m^2",
+                "its moment of inertia about its own centre",
+                "practice",
+            ),
+            "gravity_m_s2": _set(
+                "gravity_m_s2",
+                "m/s^2",
+                "gravity along -y of the machine frame (y up); 0 switches it off",
+                "-",
+            ),
+            "soil_force_N": _set(
+                "soil_force_N",
+                "N",
+                "a vertical reaction of the soil on P while P is below the surface, positive up",
+                "-",
+                "none",
+            ),
+            "soil_depth_mm": _set(
+                "soil_depth_mm",
+                "mm",
+                "the soil surface this far above the lowest sampled point of P (with a soil force)",
+                "-",
+                "the middle of 60..100 mm",
+            ),
+        },
+    ),
+}
 #: the acceptance limit of the peak drive torque (issue 19): a number [N m], or "paper-x" for
 #: paper-x's own peak at the configured operating point and mass model (the machine the paper
 #: built drives paper-x); resolved when the configuration is built
@@ -141,8 +303,6 @@ DRIVE_TIE = 0.01
 #: plant per turn); normalised to the forward speed v = s n / 60,000 [m/s] before anything
 #: is built or hashed, so two files stating the same point are the same configuration
 SPACING_KEY, SPEED_KEY = "plant_spacing_mm", "forward_speed_m_s"
-#: keys of the model sections a file may leave out without a default (absent: not used)
-OPTIONAL_KEYS = {"goals": {"min_transmission_deg": ("min_transmission", "deg")}}
 #: the height limit of ``[acceptance]``: a factor of the height goal (``[goals] height_mm``), so
 #: that it follows the goal, or stated in mm; the absolute limit wins where a table has both (a
 #: file may state only one of the two). 1.5 x 300 mm = 450 mm, ``Acceptance().height_max`` [-]
@@ -151,20 +311,6 @@ HEIGHT_LIMIT_KEY, HEIGHT_FACTOR_KEY, HEIGHT_FACTOR_DEFAULT = "height_max_mm", "h
 #: keyed by its column (``l1_mm`` .. ``gamma_deg``); a variable left out keeps the default bounds,
 #: :func:`study.inputs.designs.bounds_deg` (the paper's, section 3.4)
 BOUNDS_SECTION = "bounds"
-
-
-@dataclass(frozen=True)
-class Key:
-    """A key that sets no model field, declared once: the unit a file writes its value in ("-":
-    none; the reader sees it in ``KEY_UNITS`` and docs/configuration.md's tables), its own
-    :class:`Rule` (None: free, or its section's check in ``study.inputs.validation`` says what it
-    may be, as for a rule between keys), and its default where the code holds one (None:
-    ``data/study.toml`` states it). ``KEYS``, ``KEY_UNITS``, ``RULES`` and the defaults below
-    are read off these declarations."""
-
-    unit: str = "-"
-    rule: Rule | None = None
-    default: Any = None
 
 
 def _integer(least: int) -> Rule:
@@ -179,74 +325,360 @@ _FRACTION = Rule(low=0, high=1, high_open=True, reason="must lie in [0, 1)")
 #: (an alternative to a field's key, an optional one, a limit resolved when the configuration is
 #: built) and the keys of the other sections, the sheet's aside (declared on ``SheetSettings``'
 #: fields). A new key of these sections is one entry here.
+_SAME = "same decision"
+_HYBRID = "[decision](decisions.md#the-hybrid-de-phase)"
+_EVERYWHERE = "[decision](decisions.md#the-everywhere-phase)"
+_ATTAINMENT = "[decision](decisions.md#the-goal-attainment-phase)"
+_REFPOINTS = "[decision](decisions.md#reference-point-variants)"
+_BUDGETS = "[decision](decisions.md#the-comparisons-budgets)"
+_ROBUST = "[decision](decisions.md#the-recommendation-stays-accepted-when-manufactured)"
+_BOX = "[decision](decisions.md#indicators-of-the-region-that-matters)"
 DECLARED: dict[str, dict[str, Key]] = {
-    "mechanism": {SPACING_KEY: Key("mm", POSITIVE)},
-    "goals": {k: Key(SHOWN_UNIT.get(u, u)) for k, (_, u) in OPTIONAL_KEYS["goals"].items()},
+    "mechanism": {
+        SPACING_KEY: Key(
+            "mm",
+            POSITIVE,
+            comment="s, the plant spacing, instead of forward_speed_m_s "
+            "(one of the two): the operating point by its spacing, see below",
+            source="3.1",
+            note="absent: forward_speed_m_s",
+        )
+    },
+    "goals": {
+        "min_transmission_deg": Key(
+            "deg",
+            field="min_transmission",
+            source="practice",
+            note="absent",
+            comment="optional constraint g5: smallest min(mu, 180 - mu) of both dyads; absent, no g5",
+        )
+    },
     "acceptance": {
-        HEIGHT_FACTOR_KEY: Key("-", Rule(low=1, reason="must be a number >= 1 (the limit x the height goal)"),
-                               HEIGHT_FACTOR_DEFAULT),
-        DRIVE_LIMIT_KEY: Key("N m", default=DRIVE_LIMIT_DEFAULT),
+        HEIGHT_FACTOR_KEY: Key(
+            "-",
+            Rule(low=1, reason="must be a number >= 1 (the limit x the height goal)"),
+            HEIGHT_FACTOR_DEFAULT,
+            source="practice",
+            note="450 mm at the paper's 300 mm goal",
+            comment="largest path height H as a multiple of `[goals] height_mm`: the limit "
+            "follows the goal (a 250 mm goal gives 375 mm); a taller path means a larger, "
+            "faster mechanism for no gain in planting",
+        ),
+        DRIVE_LIMIT_KEY: Key(
+            "N m",
+            default=DRIVE_LIMIT_DEFAULT,
+            source="[decision](decisions.md#the-drive-is-charged)",
+            note="13.35 N m at the paper's point, and the 1 % tie",
+            comment="largest peak drive torque abs(T_AD + T_BF) over a turn: a number, or "
+            '`"paper-x"`, paper-x\'s own peak at this operating point and mass model (the '
+            "machine the paper built drives paper-x) with a 1 % tie",
+        ),
     },
     # the tolerance Monte Carlo of the recommendation (issue 11; ``study.experiments.sensitivity``
     # and ``study.results.decide``)
     "robustness": {
-        "length_tolerance_mm": Key("mm", NON_NEGATIVE, 0.1),
-        "angle_tolerance_deg": Key("deg", NON_NEGATIVE, 0.1),
-        "samples": Key("-", _integer(1), 64),
-        "seed": Key("-", _integer(0), 0),
-        "max_designs": Key("-", _integer(1), 2000),
-        "min_share": Key("-", Rule(low=0, high=1, low_open=True, reason="must lie in (0, 1]"), 0.95),
+        "length_tolerance_mm": Key(
+            "mm",
+            NON_NEGATIVE,
+            0.1,
+            "every length of a manufactured copy within +- this (uniform)",
+            "practice",
+        ),
+        "angle_tolerance_deg": Key(
+            "deg", NON_NEGATIVE, 0.1, "every angle of a copy within +- this (uniform)", "practice"
+        ),
+        "samples": Key("-", _integer(1), 64, "copies per design, the same errors for every design", _ROBUST),
+        "seed": Key("-", _integer(0), 0, "seed of the copies' errors", "-"),
+        "max_designs": Key(
+            "-",
+            _integer(1),
+            2000,
+            "at most this many accepted designs of a front, those the default rule ranks first, are checked",
+            _ROBUST,
+        ),
+        "min_share": Key(
+            "-",
+            Rule(low=0, high=1, low_open=True, reason="must lie in (0, 1]"),
+            0.95,
+            "the default rule keeps designs accepted in at least this share of the copies",
+            "practice",
+        ),
     },
     # the workshop's adjustments that re-tune a design for other spacings (issue 20)
     "spacing": {
-        "adjustable": Key(default=["gamma_deg", "theta1_deg"]),
-        "gamma_step_deg": Key("deg", Rule(low=0, high=360, high_open=True,
-                                          reason="must be a number >= 0 (0: any angle)"), 0.0),
-        "spacings_mm": Key("mm", default=[200.0, 250.0, 300.0]),
+        "adjustable": Key(
+            default=["gamma_deg", "theta1_deg"],
+            source='decision "Spacings"',
+            comment="the design variables a workshop changes without new parts: re-phase the "
+            "cranks, turn pivot B about A (the cranks' centre distance stays: a gear coupling "
+            "still meshes)",
+        ),
+        "gamma_step_deg": Key(
+            "deg",
+            Rule(low=0, high=360, high_open=True, reason="must be a number >= 0 (0: any angle)"),
+            0.0,
+            "a coupling that re-phases only in steps of 360 / z: its step; 0 = any angle",
+            "-",
+        ),
+        "spacings_mm": Key(
+            "mm",
+            default=[200.0, 250.0, 300.0],
+            source="Trans. CSAM 2019 (rapeseed 200..300 mm)",
+            comment="the spacings re-tuned for (`python -m study retune`) and served by the "
+            "multi-spacing study (`make spacing`)",
+        ),
         # where the path stays on the frame at every other setting (issue 27): the receiving
         # point c (P there, frame coordinates), the duckbill's angle there, the lowest point's
         # height
-        "receiving_shift_max_mm": Key("mm", POSITIVE, 5.0),
-        "receiving_turn_max_deg": Key("deg", POSITIVE, 3.0),
-        "lowest_shift_max_mm": Key("mm", POSITIVE, 20.0),
+        "receiving_shift_max_mm": Key(
+            "mm",
+            POSITIVE,
+            5.0,
+            "a setting for another spacing keeps P at the "
+            "receiving point c (frame coordinates) within this of where the design's "
+            "own setting has it: the feeder's handover",
+            "[decision](decisions.md#settings-keep-the-path-in-place)",
+        ),
+        "receiving_turn_max_deg": Key(
+            "deg", POSITIVE, 3.0, "and theta10 at c within this of the own setting's", _SAME
+        ),
+        "lowest_shift_max_mm": Key(
+            "mm",
+            POSITIVE,
+            20.0,
+            "and the lowest point's height within this of the own "
+            "setting's: what the frame's depth setting takes up",
+            _SAME,
+        ),
         # which adjustment buys a range of spacings (issue 27 item 2): the candidate adjustments
         # a workshop can build, and the step every interval of spacings is checked at
-        "adjustment_sets": Key(default=[
-            ["gamma_deg"],
-            ["gamma_deg", "theta1_deg"],
-            ["gamma_deg", "theta1_deg", "l1_mm"],
-            ["gamma_deg", "l3_mm"],
-        ]),
-        "check_step_mm": Key("mm", POSITIVE, 10.0),
+        "adjustment_sets": Key(
+            default=[
+                ["gamma_deg"],
+                ["gamma_deg", "theta1_deg"],
+                ["gamma_deg", "theta1_deg", "l1_mm"],
+                ["gamma_deg", "l3_mm"],
+            ],
+            source="[decision](decisions.md#which-adjustment-buys-the-range)",
+            comment="the adjustments a workshop can build, each searched (`make spacing`) for the "
+            "widest interval of spacings one mechanism serves: re-phasing; and pivot B turned about A; "
+            "B anywhere (a chain with a tensioner); an adjustable crank",
+        ),
+        "check_step_mm": Key(
+            "mm", POSITIVE, 10.0, "every interval of spacings is checked at this step", _SAME
+        ),
         # a grower's range of spacings the recommendation must serve (issue 27 item 3)
-        "range_mm": Key("mm", default=[300.0, 300.0]),
+        "range_mm": Key(
+            "mm",
+            default=[300.0, 300.0],
+            source=_SAME,
+            comment="a grower's range of spacings `[from, to]` (within 100..600, holding the "
+            "configured spacing): the engineering study searches for designs that serve every "
+            "`check_step_mm` of it (one setting of `adjustable` per spacing as extra variables, a "
+            "constraint charged last), and the recommendation serves it with made settings, or the "
+            "campaign says none does",
+        ),
     },
-    "problem": {"samples": Key("-", _integer(8)), "compress": Key(PER_OBJECTIVE)},
-    "campaign": {"studies": Key(), "algorithms": Key(), "seeds": Key(), "aspiration": Key(PER_OBJECTIVE),
-                 "beyond_paper": Key(PER_OBJECTIVE)},
+    "problem": {
+        "samples": Key(
+            "-", _integer(8), comment="crank samples per revolution", source="3.2 (one sample per degree)"
+        ),
+        "compress": Key(
+            PER_OBJECTIVE,
+            comment="c of c asinh(f / c) per objective (f1..f5); without the key the "
+            "algorithms see the raw f",
+            source="[decision](decisions.md#compressed-objectives)",
+        ),
+    },
+    "campaign": {
+        "studies": Key(
+            comment='"paper" (the problem as stated: `data/`) and "engineering" (the acceptance '
+            'criteria as graded constraints: `data/engineering/`), at least one of them; "spacing" '
+            "too runs the multi-spacing study after them (`data/spacing/`, as `make spacing`)",
+            source="[decision](decisions.md#an-engineering-study-beside-the-paper-study)",
+        ),
+        "algorithms": Key(comment='"nsga2", "nsga3"', source="-"),
+        "seeds": Key(
+            comment="one run per algorithm and seed", source="[decision](decisions.md#the-campaigns-budget)"
+        ),
+        "aspiration": Key(
+            PER_OBJECTIVE,
+            comment="a reference point beyond the goals (f = 0) in every objective",
+            source=_REFPOINTS,
+        ),
+        "beyond_paper": Key(
+            PER_OBJECTIVE,
+            comment="a margin below the paper's own f1..f5 (paper-x evaluated by "
+            "this model): the second reference point",
+            source=_REFPOINTS,
+        ),
+    },
     "hybrid": {
-        "directions_partitions": Key("-", _integer(1)), "direction_floor": Key("-", _FRACTION),
-        "pop_size": Key("-", _integer(1)), "n_gen": Key("-", _integer(0)), "scales": Key(PER_OBJECTIVE),
-        "everywhere_n_gen": Key("-", _integer(0)), "everywhere_partitions": Key("-", _integer(1)),
-        "attainment_n_gen": Key("-", _integer(0)), "attainment_populations": Key("-", _integer(0)),
-        "attainment_scales": Key(PER_OBJECTIVE), "start_from_archive": Key(),
+        "directions_partitions": Key(
+            "-",
+            _integer(1),
+            comment="Das-Dennis partitions of the directions w in 5-D (2: 15 directions)",
+            source=_HYBRID,
+        ),
+        "direction_floor": Key(
+            "-", _FRACTION, comment="w = floor + (1 - floor) direction, so no weight is zero", source=_HYBRID
+        ),
+        "pop_size": Key("-", _integer(1), comment="DE population per direction", source=_HYBRID),
+        "n_gen": Key("-", _integer(0), comment="DE generations per direction", source=_HYBRID),
+        "scales": Key(PER_OBJECTIVE, comment="s of the ASF max_i f_i / (w_i s_i)", source=_HYBRID),
+        "everywhere_n_gen": Key(
+            "-",
+            _integer(0),
+            comment="engineering study: generations of the second DE phase, "
+            "aimed at designs that beat paper-x everywhere",
+            source=_EVERYWHERE,
+        ),
+        "everywhere_partitions": Key(
+            "-",
+            _integer(1),
+            comment="engineering study: Das-Dennis partitions of its directions (1: 5 directions)",
+            source=_EVERYWHERE,
+        ),
+        "attainment_n_gen": Key(
+            "-",
+            _integer(0),
+            comment="engineering study: generations of the third DE phase, "
+            "along the goal-attainment direction",
+            source=_ATTAINMENT,
+        ),
+        "attainment_populations": Key(
+            "-",
+            _integer(0),
+            comment="engineering study: independent populations of that phase",
+            source=_ATTAINMENT,
+        ),
+        "attainment_scales": Key(
+            PER_OBJECTIVE, comment="the goal-attainment direction max_i f_i / s_i", source=_ATTAINMENT
+        ),
+        "start_from_archive": Key(
+            comment="engineering study: the NSGA's initial population takes the run's own "
+            "archive designs better than paper-x, not random designs",
+            source="[decision](decisions.md#engineering-runs-start-from-their-archive)",
+        ),
     },
-    "nsga2": {"variant": Key(), "epsilon": Key("mm or deg", POSITIVE), "normalization": Key(),
-              "pop_size": Key("-", _integer(1)), "n_gen": Key("-", _integer(0))},
-    "nsga3": {"variant": Key(), "n_partitions": Key("-", _integer(1)), "mu": Key("-", POSITIVE),
-              "pop_size": Key("-", _integer(1)), "n_gen": Key("-", _integer(0))},
-    "history": {"every": Key("-", _integer(1)), "ideal": Key(PER_OBJECTIVE), "nadir": Key(PER_OBJECTIVE)},
-    "baseline": {"weights": Key(), "maxiter": Key("-", _integer(1))},
+    "nsga2": {
+        "variant": Key(
+            comment='"plain" (NSGA-II) or "reference-point" (R-NSGA-II aimed at the two reference points)',
+            source=_REFPOINTS,
+        ),
+        "epsilon": Key("mm or deg", POSITIVE, comment="R-NSGA-II: clustering radius", source="pymoo"),
+        "normalization": Key(
+            comment='R-NSGA-II: "no", distances in the objectives\' own units', source="pymoo"
+        ),
+        "pop_size": Key("-", _integer(1), comment="population", source="pymoo"),
+        "n_gen": Key(
+            "-", _integer(0), comment="generations", source="[decision](decisions.md#the-campaigns-budget)"
+        ),
+    },
+    "nsga3": {
+        "variant": Key(
+            comment='"plain" (NSGA-III) or "reference-point" (R-NSGA-III aimed at the two reference points)',
+            source=_REFPOINTS,
+        ),
+        "n_partitions": Key(
+            "-",
+            _integer(1),
+            comment="NSGA-III: Das-Dennis partitions (4: 70 directions in 5-D)",
+            source="pymoo",
+        ),
+        "mu": Key(
+            "-",
+            POSITIVE,
+            comment="R-NSGA-III: shrinkage of the directions around each reference point",
+            source="pymoo",
+        ),
+        "pop_size": Key(
+            "-", _integer(1), comment="population (R-NSGA-III: 2 points x 70 directions + 5)", source="pymoo"
+        ),
+        "n_gen": Key(
+            "-", _integer(0), comment="generations", source="[decision](decisions.md#the-campaigns-budget)"
+        ),
+    },
+    "history": {
+        "every": Key("-", _integer(1), comment="record convergence every this many generations", source="-"),
+        "ideal": Key(
+            PER_OBJECTIVE,
+            comment="fixed normalisation of the hypervolume: f_i maps to (f_i - ideal_i) / "
+            "(nadir_i - ideal_i); also the corner of `hv_beyond_paper`",
+            source=_BOX,
+        ),
+        "nadir": Key(
+            PER_OBJECTIVE,
+            comment="the other end of that normalisation; the reference point is 1.1 in every coordinate",
+            source=_BOX,
+        ),
+    },
+    "baseline": {
+        "weights": Key(comment="fgoalattain's weights, goal 0", source="3.4"),
+        "maxiter": Key(
+            "-", _integer(1), comment="SLSQP iterations (COBYLA: 20 times as many function calls)", source="-"
+        ),
+    },
     # the algorithm comparison; ``paper`` and ``engineering`` are a study's own table
     # (``COMPARE_STUDY_KEYS``)
     "compare": {
-        "seeds": Key(), "budget": Key("-", _integer(1)), "algorithms": Key(), "budgets": Key(),
-        "every": Key("-", _integer(1)), "goal_attainment_maxiter": Key("-", _integer(1)), "studies": Key(),
-        "de_share": Key("-", Rule(low=0, high=1, low_open=True, high_open=True,
-                                  reason="must lie between 0 and 1")),
-        "paper": Key(), "engineering": Key(),
+        "seeds": Key(
+            comment="the seeds of every algorithm (goal-attainment also from x0, as seed 0)",
+            source="[decision](decisions.md#the-study-method-against-plain-library-algorithms)",
+        ),
+        "budget": Key("-", _integer(1), comment="evaluations per run, the paper study", source=_BUDGETS),
+        "algorithms": Key(
+            comment="the algorithms compared: the defaults, pymoo's, the peers (`opt-nsga2`, "
+            "`opt-tpe`, `jmetal-nsga2`), the ablations",
+            source="[comparison](comparison.md)",
+            note="every one of `schema.COMPARE_ALGORITHMS`",
+        ),
+        "budgets": Key(
+            table=True,
+            source=_BUDGETS,
+            comment="`NAME = evaluations`: an algorithm's own budget: "
+            "SMS-EMOA's exact 5-D hypervolume contributions are too slow for the common one; Optuna's "
+            "TPE is made for expensive evaluations (the default method also runs at its budget, "
+            "`default-nsga2-tpe-budget`)",
+        ),
+        "every": Key(
+            "-",
+            _integer(1),
+            comment="record each run archive's indicators every this many generations",
+            source="-",
+        ),
+        "goal_attainment_maxiter": Key(
+            "-", _integer(1), comment="SLSQP iterations of the goal-attainment runs", source="-"
+        ),
+        "studies": Key(comment="the studies compared", source="-", note="`[campaign] studies`"),
+        "de_share": Key(
+            "-",
+            Rule(low=0, high=1, low_open=True, high_open=True, reason="must lie between 0 and 1"),
+            comment="the default method's DE phase share of the budget",
+            source=_BUDGETS,
+        ),
+        "paper": Key(
+            table=True,
+            source="-",
+            note="the values above",
+            comment="`budget`, `de_share`, `seeds` of the paper study (absent: the values above)",
+        ),
+        "engineering": Key(
+            table=True,
+            source=_BUDGETS,
+            comment="`budget`, `de_share`, `seeds`: the engineering "
+            "study's own run budget, split and seeds (absent: the values above; `de_share` "
+            "absent: the study's own split)",
+        ),
     },
-}  # fmt: skip
+}
+#: keys of the model sections a file may leave out without a default (absent: not used), each
+#: setting a field of its model object
+OPTIONAL_KEYS: dict[str, dict[str, Key]] = {
+    section: optional
+    for section, keys in DECLARED.items()
+    if (optional := {k: v for k, v in keys.items() if v.field})
+}
 
 
 def _code_defaults(section: str) -> dict[str, Any]:
@@ -265,7 +697,7 @@ def _file_defaults(section: str) -> dict[str, Any]:
     (the paper's values, defined once, in ``study.model``) in the file's units."""
     cls, keys = MODEL_KEYS[section]
     default = cls()
-    return {key: UNITS[unit][1](getattr(default, field)) for key, (field, unit) in keys.items()}
+    return {key: UNITS[k.unit][1](getattr(default, k.field)) for key, k in keys.items()}
 
 
 #: the defaults of the model sections and [robustness] (a key a file or a table built in code
@@ -326,7 +758,7 @@ SECTIONS = ("mechanism", "goals", "stages", "acceptance", "bounds", "dynamics", 
 
 def _model_units(section: str) -> dict[str, str]:
     """The units a reader sees of a model section's keys, from ``MODEL_KEYS``."""
-    return {key: SHOWN_UNIT.get(unit, unit) for key, (_, unit) in MODEL_KEYS[section][1].items()}
+    return {key: SHOWN_UNIT.get(k.unit, k.unit) for key, k in MODEL_KEYS[section][1].items()}
 
 
 def _model_rules(section: str) -> dict[str, Rule]:
@@ -336,10 +768,10 @@ def _model_rules(section: str) -> dict[str, Rule]:
     cls, keys = MODEL_KEYS[section]
     fields = {f.name: f for f in dataclasses.fields(cls)}
     out = {}
-    for key, (name, unit) in keys.items():
-        rule = fields[name].metadata.get("rule")
+    for key, k in keys.items():
+        rule = fields[k.field].metadata.get("rule")
         if rule is not None:
-            to_file = UNITS[unit][1]
+            to_file = UNITS[k.unit][1]
             out[key] = dataclasses.replace(
                 rule, low=None if rule.low is None else to_file(rule.low),
                 high=None if rule.high is None else to_file(rule.high))  # fmt: skip
@@ -363,6 +795,18 @@ def _rules(section: str) -> dict[str, Rule]:
         return {name: f.metadata["rule"] for name, f in declared(SheetSettings).items()}
     model = _model_rules(section) if section in MODEL_KEYS else {}
     return model | {k: key.rule for k, key in DECLARED.get(section, {}).items() if key.rule is not None}
+
+
+def declaration(section: str, key: str) -> Key:
+    """The one declaration of ``[section] key``: its entry of ``MODEL_KEYS`` or ``DECLARED``, or
+    for a ``[sheet]`` key its field on ``SheetSettings`` (KeyError: not a key of the section;
+    ``[bounds]`` has none, its keys are the design variables)."""
+    if section == "sheet":
+        f = {f.name: f for f in dataclasses.fields(SheetSettings)}[key]
+        m = f.metadata
+        return Key(m["unit"], m["rule"], f.default, m["comment"], m["source"])
+    model = MODEL_KEYS[section][1] if section in MODEL_KEYS else {}
+    return model[key] if key in model else DECLARED[section][key]
 
 
 #: every key's unit as the file writes its value ("-": none; docs/configuration.md's tables state

@@ -164,7 +164,7 @@ class _Checks:
         the message's reason in the file's. A pair must be two numbers, anything else one."""
         v = self.value(section, key)
         cls, keys = MODEL_KEYS[section]
-        name, unit = keys[key]
+        name, unit = keys[key].field, keys[key].unit
         pair = unit.endswith("pair")
         if (isinstance(v, list) and len(v) == 2 and all(map(is_number, v))) if pair else is_number(v):
             try:
