@@ -61,6 +61,7 @@ nav:
       - Decisions: decisions.md
   - API reference:
       - Overview: api/index.md
+      # api pages
       - study: api/study.md
       - study.errors: api/study.errors.md
       - study.model:
@@ -126,6 +127,7 @@ nav:
           - study.experiments.tasks: api/study.experiments.tasks.md
       - study.documents:
           - study.documents: api/study.documents.md
+          - study.documents.api_pages: api/study.documents.api_pages.md
           - study.documents.configuration: api/study.documents.configuration.md
           - study.documents.markdown: api/study.documents.markdown.md
           - study.documents.report: api/study.documents.report.md
@@ -172,3 +174,4 @@ nav:
               - study.app.explorer.panel: api/study.app.explorer.panel.md
               - study.app.explorer.screenshot: api/study.app.explorer.screenshot.md
               - study.app.explorer.server: api/study.app.explorer.server.md
+      # /api pages

@@ -441,3 +441,40 @@ def test_a_module_left_off_the_architecture_page_is_found():
     text = (DOCS / "architecture.md").read_text()
     cut = "\n".join(line for line in text.splitlines() if "`study.results.fronts`" not in line)
     assert missing_from_architecture(cut, package_modules()) == ["study.results.fronts"]
+
+
+# --- the generated API reference --------------------------------------------------------------
+
+
+def test_the_api_pages_index_and_nav_are_the_ones_the_package_writes():
+    """docs/api/, the index's table and mkdocs.yml's API nav as committed are what
+    ``python -m study.documents.api_pages`` writes (issue 29 item 5): a new module's page, row and
+    nav entry come from the package, not from a hand-kept list."""
+    from study.documents import api_pages
+
+    stale = [str(p) for p, text in api_pages.expected().items() if not p.exists() or p.read_text() != text]
+    assert stale == [], "stale: python -m study.documents.api_pages"
+
+
+def test_a_module_without_its_page_is_found_and_written_and_a_page_of_no_module_named(tmp_path, capsys):
+    from study.documents import api_pages
+
+    shutil.copytree(DOCS / "api", tmp_path / "docs" / "api")
+    for name in ("mkdocs.yml", "pyproject.toml"):
+        shutil.copy(ROOT / name, tmp_path / name)
+    (tmp_path / "docs" / "api" / "study.search.reach.md").unlink()
+    index = tmp_path / "docs" / "api" / "index.md"
+    index.write_text(index.read_text().replace("| [`study.search.reach`]", "| [`study.search.reach_old`]"))
+    assert api_pages.main(["--check", "--root", str(tmp_path)]) == 1
+    assert not (tmp_path / "docs" / "api" / "study.search.reach.md").exists()  # --check writes nothing
+    assert api_pages.main(["--root", str(tmp_path)]) == 0
+    assert (tmp_path / "docs" / "api" / "study.search.reach.md").read_text() == (
+        DOCS / "api" / "study.search.reach.md").read_text()  # fmt: skip
+    assert index.read_text() == (DOCS / "api" / "index.md").read_text()
+    (tmp_path / "docs" / "api" / "study.nothing.md").write_text("# `study.nothing`\n")
+    capsys.readouterr()
+    assert api_pages.main(["--check", "--root", str(tmp_path)]) == 1
+    assert "study.nothing.md: a page of no module" in capsys.readouterr().err
+    mk = tmp_path / "mkdocs.yml"
+    mk.write_text(mk.read_text().replace("# /api pages", ""))
+    assert api_pages.main(["--root", str(tmp_path)]) == 2
