@@ -187,8 +187,8 @@ screenshots: docs/images/explorer.png docs/images/explorer-front.png ## docs/ima
 # The documentation site: docs/*.md, the API reference from the docstrings, the explorer's
 # committed picture. --strict: a broken link or a docstring warning fails the build.
 docs: $(DEV) ## the documentation site in site/ (mkdocs build --strict), its generated parts written first
-	$(PY) -m study.documents.api_pages
-	$(PY) -m study.documents.configuration
+	$(PY) tools/api_pages.py
+	$(PY) tools/configuration_tables.py
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site
 
 # what the commands write under DATA (never DATA itself, nor its inputs: data/ holds study.toml)

@@ -127,8 +127,6 @@ nav:
           - study.experiments.tasks: api/study.experiments.tasks.md
       - study.documents:
           - study.documents: api/study.documents.md
-          - study.documents.api_pages: api/study.documents.api_pages.md
-          - study.documents.configuration: api/study.documents.configuration.md
           - study.documents.markdown: api/study.documents.markdown.md
           - study.documents.report: api/study.documents.report.md
           - study.documents.report_data: api/study.documents.report_data.md

@@ -1,12 +1,11 @@
 """The algorithm comparison (study.experiments.compare, `study compare`): budgets, statistics, a run."""
 
-import importlib.util
 import re
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from checkout_tools import tool
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.stats import mannwhitneyu
@@ -195,11 +194,7 @@ def test_a_small_comparison(cfg, tmp_path):
     assert {"median", "iqr", "a_vs_default_nsga2", "p_vs_default_nsga3"} <= set(summary)
     assert meta["settings"]["budget"] == 300
     # an independent recomputation of the p-values, Holm's adjustment and A12 (tools/) agrees
-    tool = Path(__file__).parents[1] / "tools" / "recheck_compare.py"
-    spec = importlib.util.spec_from_file_location("recheck", tool)
-    recheck = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(recheck)
-    assert recheck.main(tmp_path / "compare") == 0
+    assert tool("recheck_compare").main(tmp_path / "compare") == 0
 
     from study.documents.sections.compare import section
 

@@ -8,7 +8,6 @@ says which example is run how; ``REWRITES`` below is the same list in code.
 from __future__ import annotations
 
 import os
-import pkgutil
 import re
 import shlex
 import shutil
@@ -17,8 +16,7 @@ import sys
 from pathlib import Path
 
 import pytest
-
-import study
+from checkout_tools import tool
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -56,18 +54,9 @@ def test_the_site_builds_with_strict(tmp_path):
     assert (site / "index.html").exists() and (site / "api" / "study.model.metrics" / "index.html").exists()
 
 
-def public_modules() -> set[str]:
-    """Every module of the package without a leading underscore in its name, and not __main__."""
-    names = {"study"}
-    for m in pkgutil.walk_packages(study.__path__, "study."):
-        if not any(part.startswith("_") for part in m.name.split(".")):
-            names.add(m.name)
-    return names
-
-
 def test_every_public_module_has_an_api_page_and_every_page_a_module():
     pages = {p.stem: p for p in (DOCS / "api").glob("*.md") if p.stem != "index"}
-    modules = public_modules()
+    modules = set(tool("api_pages").modules())
     assert sorted(modules - set(pages)) == [], "modules without docs/api/<module>.md"
     assert sorted(set(pages) - modules) == [], "API pages of no module"
     for name, page in pages.items():
@@ -448,17 +437,15 @@ def test_a_module_left_off_the_architecture_page_is_found():
 
 def test_the_api_pages_index_and_nav_are_the_ones_the_package_writes():
     """docs/api/, the index's table and mkdocs.yml's API nav as committed are what
-    ``python -m study.documents.api_pages`` writes (issue 29 item 5): a new module's page, row and
+    ``python tools/api_pages.py`` writes (issue 29 item 5): a new module's page, row and
     nav entry come from the package, not from a hand-kept list."""
-    from study.documents import api_pages
-
+    api_pages = tool("api_pages")
     stale = [str(p) for p, text in api_pages.expected().items() if not p.exists() or p.read_text() != text]
-    assert stale == [], "stale: python -m study.documents.api_pages"
+    assert stale == [], "stale: python tools/api_pages.py"
 
 
 def test_a_module_without_its_page_is_found_and_written_and_a_page_of_no_module_named(tmp_path, capsys):
-    from study.documents import api_pages
-
+    api_pages = tool("api_pages")
     shutil.copytree(DOCS / "api", tmp_path / "docs" / "api")
     for name in ("mkdocs.yml", "pyproject.toml"):
         shutil.copy(ROOT / name, tmp_path / name)

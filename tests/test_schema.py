@@ -12,8 +12,8 @@ import tomllib
 from pathlib import Path
 
 import pytest
+from checkout_tools import tool
 
-from study.documents import configuration
 from study.errors import InputError
 from study.experiments.compare import CompareSettings
 from study.experiments.sensitivity import SensitivitySettings
@@ -39,6 +39,7 @@ ROOT = Path(__file__).parents[1]
 SHIPPED_PATH = ROOT / "data" / "study.toml"
 SHIPPED = tomllib.loads(SHIPPED_PATH.read_text())
 DOC = (ROOT / "docs" / "configuration.md").read_text()
+configuration = tool("configuration_tables")
 
 
 # ---------------------------------------------------------------- the shipped file
@@ -289,8 +290,8 @@ def test_a_bad_value_exits_2_with_its_one_message(tmp_path):
 
 def test_the_pages_key_tables_are_the_ones_the_schema_writes():
     """docs/configuration.md's tables are made from the declarations (issue 29 item 1): the page
-    as committed is the page ``python -m study.documents.configuration`` writes."""
-    assert configuration.render(DOC, SHIPPED) == DOC, "stale: python -m study.documents.configuration"
+    as committed is the page ``python tools/configuration_tables.py`` writes."""
+    assert configuration.render(DOC, SHIPPED) == DOC, "stale: python tools/configuration_tables.py"
 
 
 @pytest.mark.parametrize("section", configuration.GENERATED)
@@ -299,6 +300,13 @@ def test_every_key_says_what_it_means_and_where_it_comes_from(section):
         k = declaration(section, key)
         assert k.comment and k.source, f"[{section}] {key} has no comment or source"
         assert "|" not in k.comment + k.source + k.note, f"[{section}] {key}: a '|' breaks its row"
+
+
+def test_no_key_is_declared_twice():
+    """A key of a model section is in ``MODEL_KEYS`` or in ``DECLARED``, never both, so that
+    ``declaration`` and the units (``KEY_UNITS``) read the same one."""
+    for section, (_, keys) in MODEL_KEYS.items():
+        assert not set(keys) & set(schema.DECLARED.get(section, {})), section
 
 
 def test_a_new_declaration_changes_its_row_and_a_stale_page_is_refused(tmp_path, monkeypatch, capsys):

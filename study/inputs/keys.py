@@ -25,10 +25,11 @@ from study.model.rules import Rule
 __all__ = ["Rule", "key", "declared", "check", "settings_from", "option_label"]
 
 
-def key(default: Any, unit: str, comment: str, source: str = "-", **rule: Any) -> Any:
+def key(default: Any, unit: str, comment: str, source: str = "", **rule: Any) -> Any:
     """A settings field declared once: its default, unit ("mm", "deg", "-"), comment (what it
-    means), source (where the default comes from: practice, a decision; docs/configuration.md's
-    tables show both) and :class:`Rule` (``low=0, low_open=True``: a positive number)."""
+    means), source (where the default comes from: practice, a decision, "-" for none;
+    docs/configuration.md's tables show both for a key of the file) and :class:`Rule`
+    (``low=0, low_open=True``: a positive number)."""
     return dataclasses.field(
         default=default, metadata={"unit": unit, "comment": comment, "source": source, "rule": Rule(**rule)}
     )

@@ -7,8 +7,10 @@ set the fields of the model objects: :data:`MODEL_KEYS` maps each file key to it
 and their defaults are the default model objects' fields read in the file's units
 (:data:`MODEL_DEFAULTS`), so that the paper's values are defined once, in ``study.model``. Every
 other key is one :class:`Key` of :data:`DECLARED` (unit, rule, default), the ``[sheet]`` keys
-one field each of ``SheetSettings``; :data:`KEYS`, :data:`KEY_UNITS` and :data:`RULES` are read
-off these declarations.
+one field each of ``SheetSettings``; each also says what the key means and where its default
+comes from (``comment``, ``source``). :data:`KEYS`, :data:`KEY_UNITS`, :data:`RULES` and
+docs/configuration.md's tables (``tools/configuration_tables.py``) are read off these
+declarations.
 """
 
 from __future__ import annotations
@@ -109,7 +111,7 @@ class Key:
     sets (a key of ``MODEL_KEYS`` or ``OPTIONAL_KEYS``; its ``unit`` is then the conversion's, one
     of :data:`UNITS`); ``table``: the key is a sub-table (``[compare.engineering]``). ``KEYS``,
     ``KEY_UNITS``, ``RULES``, the defaults below and docs/configuration.md's tables
-    (``study.documents.configuration``) are read off these declarations."""
+    (``tools/configuration_tables.py``) are read off these declarations."""
 
     unit: str = "-"
     rule: Rule | None = None
@@ -321,11 +323,9 @@ def _integer(least: int) -> Rule:
 PER_OBJECTIVE = "mm, mm, mm, deg, deg"
 _FRACTION = Rule(low=0, high=1, high_open=True, reason="must lie in [0, 1)")
 
-#: every key that sets no field of a model object, by section: the model sections' further keys
-#: (an alternative to a field's key, an optional one, a limit resolved when the configuration is
-#: built) and the keys of the other sections, the sheet's aside (declared on ``SheetSettings``'
-#: fields). A new key of these sections is one entry here.
-_SAME = "same decision"
+#: the sources the declarations below share
+_IN_PLACE = "[decision](decisions.md#settings-keep-the-path-in-place)"
+_RANGE = "[decision](decisions.md#which-adjustment-buys-the-range)"
 _HYBRID = "[decision](decisions.md#the-hybrid-de-phase)"
 _EVERYWHERE = "[decision](decisions.md#the-everywhere-phase)"
 _ATTAINMENT = "[decision](decisions.md#the-goal-attainment-phase)"
@@ -333,6 +333,11 @@ _REFPOINTS = "[decision](decisions.md#reference-point-variants)"
 _BUDGETS = "[decision](decisions.md#the-comparisons-budgets)"
 _ROBUST = "[decision](decisions.md#the-recommendation-stays-accepted-when-manufactured)"
 _BOX = "[decision](decisions.md#indicators-of-the-region-that-matters)"
+#: every key that is not one of ``MODEL_KEYS``, by section: the model sections' further keys (an
+#: alternative to a field's key, an optional one that sets a field only where a file states it,
+#: a limit resolved when the configuration is built) and the keys of the other sections, the
+#: sheet's aside (declared on ``SheetSettings``' fields). A new key of these sections is one
+#: entry here.
 DECLARED: dict[str, dict[str, Key]] = {
     "mechanism": {
         SPACING_KEY: Key(
@@ -408,7 +413,7 @@ DECLARED: dict[str, dict[str, Key]] = {
     "spacing": {
         "adjustable": Key(
             default=["gamma_deg", "theta1_deg"],
-            source='decision "Spacings"',
+            source="[decision](decisions.md#spacings)",
             comment="the design variables a workshop changes without new parts: re-phase the "
             "cranks, turn pivot B about A (the cranks' centre distance stays: a gear coupling "
             "still meshes)",
@@ -437,10 +442,10 @@ DECLARED: dict[str, dict[str, Key]] = {
             "a setting for another spacing keeps P at the "
             "receiving point c (frame coordinates) within this of where the design's "
             "own setting has it: the feeder's handover",
-            "[decision](decisions.md#settings-keep-the-path-in-place)",
+            _IN_PLACE,
         ),
         "receiving_turn_max_deg": Key(
-            "deg", POSITIVE, 3.0, "and theta10 at c within this of the own setting's", _SAME
+            "deg", POSITIVE, 3.0, "and theta10 at c within this of the own setting's", _IN_PLACE
         ),
         "lowest_shift_max_mm": Key(
             "mm",
@@ -448,7 +453,7 @@ DECLARED: dict[str, dict[str, Key]] = {
             20.0,
             "and the lowest point's height within this of the own "
             "setting's: what the frame's depth setting takes up",
-            _SAME,
+            _IN_PLACE,
         ),
         # which adjustment buys a range of spacings (issue 27 item 2): the candidate adjustments
         # a workshop can build, and the step every interval of spacings is checked at
@@ -459,19 +464,19 @@ DECLARED: dict[str, dict[str, Key]] = {
                 ["gamma_deg", "theta1_deg", "l1_mm"],
                 ["gamma_deg", "l3_mm"],
             ],
-            source="[decision](decisions.md#which-adjustment-buys-the-range)",
+            source=_RANGE,
             comment="the adjustments a workshop can build, each searched (`make spacing`) for the "
             "widest interval of spacings one mechanism serves: re-phasing; and pivot B turned about A; "
             "B anywhere (a chain with a tensioner); an adjustable crank",
         ),
         "check_step_mm": Key(
-            "mm", POSITIVE, 10.0, "every interval of spacings is checked at this step", _SAME
+            "mm", POSITIVE, 10.0, "every interval of spacings is checked at this step", _RANGE
         ),
         # a grower's range of spacings the recommendation must serve (issue 27 item 3)
         "range_mm": Key(
             "mm",
             default=[300.0, 300.0],
-            source=_SAME,
+            source="[decision](decisions.md#the-engineering-study-asks-a-growers-range)",
             comment="a grower's range of spacings `[from, to]` (within 100..600, holding the "
             "configured spacing): the engineering study searches for designs that serve every "
             "`check_step_mm` of it (one setting of `adjustable` per spacing as extra variables, a "
@@ -661,7 +666,8 @@ DECLARED: dict[str, dict[str, Key]] = {
             table=True,
             source="-",
             note="the values above",
-            comment="`budget`, `de_share`, `seeds` of the paper study (absent: the values above)",
+            comment="`budget`, `de_share`, `seeds` of the paper study (absent: the values above; "
+            "`de_share` absent: the study's own split)",
         ),
         "engineering": Key(
             table=True,
@@ -798,9 +804,12 @@ def _rules(section: str) -> dict[str, Rule]:
 
 
 def declaration(section: str, key: str) -> Key:
-    """The one declaration of ``[section] key``: its entry of ``MODEL_KEYS`` or ``DECLARED``, or
-    for a ``[sheet]`` key its field on ``SheetSettings`` (KeyError: not a key of the section;
-    ``[bounds]`` has none, its keys are the design variables)."""
+    """The one declaration of ``[section] key``: its entry of ``MODEL_KEYS`` or ``DECLARED`` (no
+    key is in both), or for a ``[sheet]`` key its field on ``SheetSettings`` (KeyError: not a key
+    of the section; ``[bounds]`` has none, its keys are the design variables). A model key's
+    ``unit`` is its conversion's (``"sign"``, ``"mm pair"``; the reader's is ``KEY_UNITS``) and
+    its ``rule`` None (it has the field's, ``RULES``); its ``default`` None (the default model
+    object's field, ``MODEL_DEFAULTS``)."""
     if section == "sheet":
         f = {f.name: f for f in dataclasses.fields(SheetSettings)}[key]
         m = f.metadata

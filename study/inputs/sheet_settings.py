@@ -46,48 +46,24 @@ class SheetSettings:
         reported as ">= cap". [mm], [deg] (5.0)
     """
 
-    step_mm: float = key(
-        0.5,
-        "mm",
-        "manufacturing step of the lengths l1..l9",
-        "practice (the paper prints its design to 0.5 mm)",
-        low=0,
-        low_open=True,
-    )
-    step_deg: float = key(
-        0.5,
-        "deg",
-        "manufacturing step of the angles theta1, theta2, alpha, beta, gamma",
-        "practice",
-        low=0,
-        low_open=True,
-    )
-    tolerance_samples: int = key(
-        1000,
-        "-",
-        "manufactured copies of the tolerance Monte Carlo: the share resolved to 1 / this (0.1 %)",
-        kind="integer",
-        low=20,
-    )
-    seed: int = key(0, "-", "seed of the copies' errors", kind="integer", low=0)
-    min_share: float = key(
-        0.95,
-        "-",
-        "each tolerance keeps at least this share of the copies accepted",
-        "practice",
-        low=0,
-        high=1,
-        low_open=True,
-        high_open=True,
-    )
-    resolution_mm: float = key(
-        0.001, "mm", "the grid on which a length's tolerance is located by bisection", low=0, low_open=True
-    )
-    resolution_deg: float = key(0.001, "deg", "the same for an angle's", low=0, low_open=True)
-    max_tolerance_mm: float = key(
-        5.0, "mm", 'the largest length tolerance searched: beyond it "or more"', low=0, low_open=True
-    )
-    max_tolerance_deg: float = key(5.0, "deg", "the largest angle tolerance searched", low=0, low_open=True)
+    # fmt: off
+    step_mm: float = key(0.5, "mm", "manufacturing step of the lengths l1..l9",
+                         "practice (the paper prints its design to 0.5 mm)", low=0, low_open=True)
+    step_deg: float = key(0.5, "deg", "manufacturing step of the angles theta1, theta2, alpha, beta, gamma",
+                          "practice", low=0, low_open=True)
+    tolerance_samples: int = key(1000, "-", "manufactured copies of the tolerance Monte Carlo: the share "
+                                 "resolved to 1 / this (0.1 %)", "-", kind="integer", low=20)
+    seed: int = key(0, "-", "seed of the copies' errors", "-", kind="integer", low=0)
+    min_share: float = key(0.95, "-", "each tolerance keeps at least this share of the copies accepted",
+                           "practice", low=0, high=1, low_open=True, high_open=True)
+    resolution_mm: float = key(0.001, "mm", "the grid on which a length's tolerance is located by bisection",
+                               "-", low=0, low_open=True)
+    resolution_deg: float = key(0.001, "deg", "the same for an angle's", "-", low=0, low_open=True)
+    max_tolerance_mm: float = key(5.0, "mm", 'the largest length tolerance searched: beyond it "or more"',
+                                  "-", low=0, low_open=True)
+    max_tolerance_deg: float = key(5.0, "deg", "the largest angle tolerance searched", "-", low=0,
+                                   low_open=True)
+    # fmt: on
 
     @classmethod
     def from_config(cls, cfg, **overrides) -> SheetSettings:

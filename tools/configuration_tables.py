@@ -1,13 +1,16 @@
 """docs/configuration.md's key tables, generated from the schema (issue 29 item 1): one row per key
 of a section, its meaning, unit and source from its declaration (``study.inputs.schema.MODEL_KEYS``,
-``DECLARED``, the ``[sheet]`` keys on ``SheetSettings``' fields) and its default from the shipped
-``data/study.toml``, so that a key's comment is written once, beside its unit and rule.
+``DECLARED``, the ``[sheet]`` keys on ``SheetSettings``' fields) and its default from the
+checkout's ``data/study.toml`` (the shipped file, whatever ``STUDY_DATA`` says), so that a key's
+comment is written once, beside its unit and rule.
 
-Each table stands between ``<!-- keys: SECTION -->`` and ``<!-- /keys -->`` in the page; the prose
-around it is the page's own. ``python -m study.documents.configuration`` writes the tables again
-after a declaration changes, ``--check`` only says whether the page is up to date (exit 1 if
-not; ``tests/test_schema.py`` checks it). ``[bounds]`` has no table here: its fourteen keys share
-one row and one rule, written on the page.
+Usage: ``python tools/configuration_tables.py [--check] [--page PAGE]``. Each table stands between
+``<!-- keys: SECTION -->`` and ``<!-- /keys -->`` in the page; the prose around it is the
+page's own. Without ``--check`` the tables are written again (``make docs`` does it first);
+``--check`` only says whether the page is up to date (exit 1 if not; ``tests/test_schema.py``
+checks it); a page without its blocks: one message, exit 2. ``[bounds]`` has no table here: its
+fourteen keys share one row and one rule, written on the page. A tool of the checkout, not of
+the package: it writes the checkout's documentation.
 """
 
 from __future__ import annotations
@@ -19,22 +22,21 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from study.inputs.designs import data_dir
-from study.inputs.schema import BOUNDS_SECTION, KEY_UNITS, KEYS, SECTIONS, declaration
+from study.inputs.schema import BOUNDS_SECTION, KEY_UNITS, KEYS, MODEL_DEFAULTS, SECTIONS, declaration
 from study.results.store import atomic_path
 
-__all__ = ["PAGE", "GENERATED", "value_text", "key_table", "render", "main"]
-
-#: the page, in a checkout (the tables' one reader)
-PAGE = Path(__file__).parents[2] / "docs" / "configuration.md"
+#: the checkout
+ROOT = Path(__file__).parents[1]
+#: the page, and the shipped file whose values it shows as the defaults
+PAGE, SHIPPED = ROOT / "docs" / "configuration.md", ROOT / "data" / "study.toml"
 #: the sections whose table is generated (every one but ``[bounds]``)
 GENERATED = tuple(s for s in SECTIONS if s != BOUNDS_SECTION)
 _BLOCK = re.compile(r"(<!-- keys: (?P<section>[a-z0-9_]+) -->\n)(?P<table>.*?)(<!-- /keys -->)", re.S)
 
 
 def value_text(v: Any) -> str:
-    """A value as the file writes it (``60.0`` as ``60``; four or more consecutive integers as
-    ``1..21``; a sub-table ``key = value, ...``)."""
+    """A value as the file writes it, but shorter for a reader: ``60.0`` as ``60``, four or more
+    consecutive integers as ``1..21``, a sub-table as ``key = value, ...``."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, str):
@@ -59,12 +61,14 @@ def _default_cell(value: Any, note: str) -> str:
 
 def key_table(section: str, shipped: dict[str, Any]) -> str:
     """The Markdown table of ``[section]``'s keys, in the schema's order, each default the
-    ``shipped`` file's value (or the code's, for a key the file leaves out)."""
+    ``shipped`` file's value, else the code's (a model key's the default model object's,
+    ``MODEL_DEFAULTS``; another's its declaration's), else the declaration's note alone."""
     lines = ["| key | meaning | unit | default | source |", "|---|---|---|---|---|"]
     for key in KEYS[section]:
         k = declaration(section, key)
         name = f"`[{section}.{key}]`" if k.table else f"`{key}`"
-        value = shipped.get(section, {}).get(key, k.default)
+        code = MODEL_DEFAULTS.get(section, {}).get(key, k.default)
+        value = shipped.get(section, {}).get(key, code)
         lines.append(f"| {name} | {k.comment} | {KEY_UNITS[section][key]} | {_default_cell(value, k.note)} | "
                      f"{k.source} |")  # fmt: skip
     return "\n".join(lines) + "\n"
@@ -81,22 +85,22 @@ def render(page: str, shipped: dict[str, Any]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Write the page's tables again (``--check``: only say whether they are up to date)."""
-    parser = argparse.ArgumentParser(prog="python -m study.documents.configuration", description=main.__doc__)
+    parser = argparse.ArgumentParser(prog="tools/configuration_tables.py", description=main.__doc__)
     parser.add_argument("--check", action="store_true", help="exit 1 if the page is not up to date")
     parser.add_argument("--page", type=Path, default=PAGE, help="the page (default: docs/configuration.md)")
     args = parser.parse_args(argv)
-    shipped = tomllib.loads((data_dir() / "study.toml").read_text())
-    page = args.page.read_text()
     try:
+        shipped = tomllib.loads(SHIPPED.read_text())
+        page = args.page.read_text()
         new = render(page, shipped)
-    except ValueError as e:
+    except (OSError, ValueError) as e:
         print(f"{args.page}: {e}", file=sys.stderr)
         return 2
     if new == page:
         print(f"{args.page}: the key tables are up to date")
         return 0
     if args.check:
-        print(f"{args.page}: the key tables differ from the schema: python -m study.documents.configuration",
+        print(f"{args.page}: the key tables differ from the schema: python tools/configuration_tables.py",
               file=sys.stderr)  # fmt: skip
         return 1
     with atomic_path(args.page) as tmp:

@@ -4,11 +4,14 @@ a package's page links its modules), the index's table of every module with the 
 of its docstring, and the "API reference" part of ``mkdocs.yml``'s nav, in the order of the
 layers (``pyproject.toml``'s import-linter contract, bottom up), a package before its modules.
 
-So a new module needs its docstring and its row on the architecture page, written by hand, and
-nothing else here: ``python -m study.documents.api_pages`` writes the pages, the index's table
-(between ``<!-- modules -->`` and ``<!-- /modules -->``) and the nav (between ``# api pages`` and
-``# /api pages``) again; ``--check`` only says whether they are up to date (exit 1 if not;
-``tests/test_docs.py`` checks it).
+Usage: ``python tools/api_pages.py [--check] [--root CHECKOUT]``. So a new module needs its
+docstring and its row on the architecture page, written by hand, and nothing else here: the tool
+writes the pages, the index's table (between ``<!-- modules -->`` and ``<!-- /modules -->``) and
+the nav (between ``# api pages`` and ``# /api pages``, at the markers' indentation) again
+(``make docs`` does it first); ``--check`` only says whether they are up to date (exit 1 if not;
+``tests/test_docs.py`` checks it). A page of no module is named, never deleted (exit 1); a
+missing marker or file: one message, exit 2. A tool of the checkout, not of the package: it
+imports every module of the package to read its docstring, which no layer of the package may.
 """
 
 from __future__ import annotations
@@ -25,12 +28,10 @@ from pathlib import Path
 import study
 from study.results.store import atomic_path
 
-__all__ = ["ROOT", "modules", "summary", "page", "index_table", "nav", "expected", "main"]
-
 #: the checkout (the pages, the index, mkdocs.yml and pyproject.toml)
-ROOT = Path(__file__).parents[2]
+ROOT = Path(__file__).parents[1]
 _INDEX = re.compile(r"(<!-- modules -->\n)(.*?)(<!-- /modules -->)", re.S)
-_NAV = re.compile(r"(\n *# api pages\n)(.*?\n)( *# /api pages\n)", re.S)
+_NAV = re.compile(r"(\n(?P<indent> *)# api pages\n)(.*?)( *# /api pages\n)", re.S)
 
 
 def _layers(root: Path) -> list[str]:
@@ -79,21 +80,22 @@ def page(name: str, names: list[str]) -> str:
     if not _is_package(name):
         return f"# `{name}`\n\n::: {name}\n"
     links = ", ".join(f"[`{m}`]({m}.md)" for m in _children(name, names))
+    listed = f"Modules: {links}.\n\n" if links else ""
     return (
-        f"# `{name}`\n\nModules: {links}.\n\n::: {name}\n"
+        f"# `{name}`\n\n{listed}::: {name}\n"
         "    options:\n      show_root_heading: false\n      members: false\n"
     )
 
 
 def index_table(names: list[str]) -> str:
     """The index's table: every module, linked, with its summary."""
-    rows = [f"| [`{m}`]({m}.md) | {summary(m)} |" for m in names]
+    rows = ["| [`{0}`]({0}.md) | {1} |".format(m, summary(m).replace("|", "\\|")) for m in names]
     return "\n".join(["| module | |", "|---|---|", *rows]) + "\n"
 
 
-def nav(names: list[str], indent: int = 6) -> str:
+def nav(names: list[str], indent: int) -> str:
     """The nav's entries of the reference: a module a line, a package a group that opens with its
-    own page (``study`` itself is a line: every module is below it)."""
+    own page (``study`` itself is a line: every module is below it), ``indent`` spaces in."""
     lines: list[str] = []
 
     def add(name: str, depth: int) -> None:
@@ -118,21 +120,20 @@ def expected(root: Path = ROOT) -> dict[Path, str]:
     names = modules(root)
     api = root / "docs" / "api"
     out = {api / f"{m}.md": page(m, names) for m in names}
-    for path, pattern, new in (
-        (api / "index.md", _INDEX, index_table(names)),
-        (root / "mkdocs.yml", _NAV, nav(names)),
-    ):
-        text = path.read_text()
+    index, mkdocs = (api / "index.md").read_text(), (root / "mkdocs.yml").read_text()
+    for path, text, pattern in ((api / "index.md", index, _INDEX), (root / "mkdocs.yml", mkdocs, _NAV)):
         if len(pattern.findall(text)) != 1:
-            raise ValueError(f"{path}: no generated part (its markers) to write")
-        out[path] = pattern.sub(lambda m, new=new: m[1] + new + m[3], text)
+            raise ValueError(f"{path}: not one generated part between its two markers")
+    out[api / "index.md"] = _INDEX.sub(lambda m: m[1] + index_table(names) + m[3], index)
+    out[root / "mkdocs.yml"] = _NAV.sub(lambda m: m[1] + nav(names, len(m["indent"])) + m[4], mkdocs)
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
     """Write the API pages, the index's table and the nav again (``--check``: only say whether
-    they are up to date; a page of no module is named, never deleted)."""
-    parser = argparse.ArgumentParser(prog="python -m study.documents.api_pages", description=main.__doc__)
+    they are up to date); exit 1 where a page of no module is left (named, never deleted) or,
+    with ``--check``, a file differs; 2 where a marker or a file is missing."""
+    parser = argparse.ArgumentParser(prog="tools/api_pages.py", description=main.__doc__)
     parser.add_argument("--check", action="store_true", help="exit 1 if a page, the index or the nav differs")
     parser.add_argument(
         "--root",
@@ -144,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         files = expected(args.root)
-    except ValueError as e:
+    except (OSError, ValueError, KeyError, StopIteration) as e:
         print(e, file=sys.stderr)
         return 2
     stale = [p for p, text in files.items() if not p.exists() or p.read_text() != text]
@@ -154,7 +155,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.check or not stale:
         for p in stale:
             print(
-                f"{p.relative_to(args.root)}: differs from the package: python -m {__name__}", file=sys.stderr
+                f"{p.relative_to(args.root)}: differs from the package: python tools/api_pages.py",
+                file=sys.stderr,
             )
         if not stale and not orphans:
             print("the API pages, the index and the nav are up to date")
