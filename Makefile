@@ -40,8 +40,9 @@ help: ## list the targets
 # machine's two cores; the output of each step printed whole when it ends): sensitivity beside
 # reproduce and the sheet, then the report. PARETO_FORCE=: the campaign, just run, is not run
 # again there; what depends on its file is remade when the campaign touched it.
-all: ## the main job end to end: reproduce, pareto, sensitivity, report, sheet (CONFIG=FILE DATA=DIR: your own machine)
+all: ## the main job end to end: reproduce, pareto, spacing, sensitivity, report, sheet (CONFIG=FILE DATA=DIR: your own machine)
 	@$(MAKE) --no-print-directory pareto
+	@$(MAKE) --no-print-directory spacing
 	@$(MAKE) --no-print-directory -j2 --output-sync=target PARETO_FORCE= report sheet
 
 # Two stamps: the package and what it needs to run (every product of `make all`), and on top of
@@ -122,16 +123,16 @@ $(QUESTIONS): $(STAMP) $(CORE) $(INPUTS) $(CONFIGS)
 questions: $(QUESTIONS) ## search on purpose for accepted designs meeting all goals (issue 11 item 6; minutes)
 
 # The multi-spacing study (issue 20): one mechanism, one setting of [spacing] adjustable per spacing
-# of [spacing] spacings_mm, accepted at every spacing; DE from random starts, 3 seeds (about 30 s),
-# then the reach of each of [spacing] adjustment_sets (221 s; docs/decisions.md, "Which adjustment
-# buys the range").
-# Not part of `all` (it would make `all` longer still; `[campaign] studies` may list "spacing",
-# then `make pareto` runs it too): the report says when it has not been run.
+# of [spacing] spacings_mm, accepted at every spacing; DE from random starts, 3 seeds, then the
+# reach of each of [spacing] adjustment_sets (docs/decisions.md, "Which adjustment buys the range");
+# 1 min 35 s together on the 2-core machine. Part of `all` (issue 27 item 6: the report answers
+# which adjustment buys the range); `[campaign] studies` may list "spacing", then `make pareto`
+# runs it too.
 SPACING := $(OUT)/spacing/front/front.parquet
 $(SPACING): $(STAMP) $(CORE) $(INPUTS) $(CONFIGS)
 	$(PY) -m study spacing $(STUDY)
 
-spacing: $(SPACING) ## the multi-spacing study: DATA/spacing (one mechanism re-tuned per spacing; not in all by default)
+spacing: $(SPACING) ## the multi-spacing study and the reach of each adjustment set: DATA/spacing
 
 REPORT := $(REPORTS)/report.md
 # the experiments outside `all` are read when they are there: a new one makes the report stale

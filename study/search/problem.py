@@ -46,17 +46,24 @@ def on_search_grid(F: np.ndarray, G: np.ndarray | None = None):
     archives, the stored rows and everything reported keep the unrounded values. NaN and inf stay
     as they are. -> F (and G) on the grid
     """
-    Fg = np.round(np.asarray(F, dtype=float), SEARCH_DECIMALS_F)
+    Fg = _on_grid(F, SEARCH_DECIMALS_F)
     if G is None:
         return Fg
-    return Fg, np.round(np.asarray(G, dtype=float), SEARCH_DECIMALS_G)
+    return Fg, _on_grid(G, SEARCH_DECIMALS_G)
+
+
+def _on_grid(a, decimals: int) -> np.ndarray:
+    """``a`` rounded to ``decimals``; a finite value too large to round (a total violation of
+    infinite margins, ``retune.violation``) becomes inf, without numpy's overflow warning."""
+    with np.errstate(over="ignore"):
+        return np.round(np.asarray(a, dtype=float), decimals)
 
 
 def meets_all(G: np.ndarray) -> np.ndarray:
     """Whether designs meet every constraint of G (N, K) as the search sees them: on its grid
     (:func:`on_search_grid`), so a margin of 1e-13 is met. The test behind charging the drive
     and the range last: a design the search takes for feasible is charged both. (N,) bool"""
-    return np.all(np.round(np.asarray(G, dtype=float), SEARCH_DECIMALS_G) <= 0, axis=1)
+    return np.all(_on_grid(G, SEARCH_DECIMALS_G) <= 0, axis=1)
 
 
 def random_designs(n: int, rng: np.random.Generator, bounds=None) -> np.ndarray:

@@ -141,8 +141,12 @@ def position_of(cfg: Config, x: np.ndarray) -> np.ndarray:
 
 
 def violation(G: np.ndarray) -> np.ndarray:
-    """The total violation: the sum of the positive margins (0: accepted). (N,) [-]"""
-    return np.maximum(np.nan_to_num(G, nan=1.0), 0.0).sum(axis=-1)
+    """The total violation: the sum of the positive margins (0: accepted). (N,) [-]
+
+    An infinite margin (a design that does not close) counts as the largest float; two of them
+    sum to inf, which is what it means: numpy's overflow warning is silenced, not the value."""
+    with np.errstate(over="ignore"):
+        return np.maximum(np.nan_to_num(G, nan=1.0), 0.0).sum(axis=-1)
 
 
 def asf(F: np.ndarray, scales: np.ndarray) -> np.ndarray:

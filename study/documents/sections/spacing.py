@@ -221,9 +221,9 @@ def _adjusted(front, folder, cfg, grid: pd.DataFrame) -> list[str]:
         each = "; ".join(f"{r['design']} at {r['accepted at [mm]']} mm" if r["accepted at [mm]"] != "none"
                          else f"{r['design']} at none" for _, r in retuned.iterrows())  # fmt: skip
         return [f"- **With the adjustment**: re-tuned for each spacing of the grid above, {each}. The"
-                f" multi-spacing study (one mechanism searched to be accepted at every spacing of {spacings}"
-                " mm) has not been run: `make spacing` (about 40 s; not part of `make all` unless"
-                ' `[campaign] studies` lists "spacing"), then `make report`.']  # fmt: skip
+                f" multi-spacing study (one mechanism searched to be accepted at every spacing of"
+                f" {spacings} mm) has not been run: `make spacing` (part of `make all`), then"
+                " `make report`."]  # fmt: skip
     ok = front[front["accepted_at_every_spacing"]] if len(front) else front
     if len(ok):
         best = ok.loc[(ok["f1"]).idxmin()]
