@@ -32,6 +32,51 @@ def test_svml_is_off():
     assert not numba.config.USING_SVML
 
 
+def _numpy_dispatch_off() -> dict:
+    """The environment that turns off numpy's CPU dispatch above its baseline (the loops an older
+    CPU would run), or {} where numpy dispatches nothing more on this machine."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    present = [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
+    return {"NPY_DISABLE_CPU_FEATURES": " ".join(present)} if present else {}
+
+
+SEEN = """
+import hashlib, numpy as np
+from study.model.compiled import compressed
+F = np.random.default_rng(0).normal(0.0, 100.0, (20_000, 5)); c = np.array([5.0, 5.0, 5.0, 5.0, 10.0])
+seen = compressed(F, c)
+for a in (seen, compressed(seen, c, inverse=True)):
+    print(hashlib.sha1(a.tobytes()).hexdigest())
+"""
+
+
+def test_what_the_algorithms_see_does_not_depend_on_numpys_cpu_dispatch():
+    """numpy picks its transcendental loops by the CPU (AVX-512 machines get SIMD approximations):
+    its arcsinh differs in the last bit for most arguments between them, so the compressed
+    objectives, and the search, differed between machines. The compression is the C library's
+    asinh (``compiled.compressed``): the same bits with numpy's dispatch on and off."""
+    off = _numpy_dispatch_off()
+    if not off:
+        pytest.skip("numpy dispatches no loop above its baseline on this CPU: nothing to switch off")
+
+    def hashes(extra):
+        env = {**os.environ, "PYTHONPATH": str(ROOT), **extra}
+        out = subprocess.run([sys.executable, "-c", SEEN], cwd=ROOT, timeout=600, check=True,
+                             capture_output=True, text=True, env=env)  # fmt: skip
+        return out.stdout.split()
+
+    on, without = hashes({}), hashes(off)
+    assert on == without
+    F = np.random.default_rng(0).normal(0.0, 100.0, (20_000, 5))
+    c = np.array([5.0, 5.0, 5.0, 5.0, 10.0])
+    p = problem.MechanismProblem.__new__(problem.MechanismProblem)
+    p.compress = c
+    assert p.seen_by_algorithm(F).tobytes() == problem.compressed(F, c).tobytes()
+    seen = problem.compressed(F, c)
+    assert p.raw(seen).tobytes() == problem.compressed(seen, c, inverse=True).tobytes()
+
+
 def test_the_search_grid():
     F = np.array([[1.0 + 1e-12, -3.0000000004, np.nan, np.inf, 280.0 * (1 + 4e-16)]])
     G = np.array([[2e-13, -2e-13, 0.5 + 1e-15]])

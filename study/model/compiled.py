@@ -211,3 +211,26 @@ def illinois(a, fa, b, fb, side, t, ft, at_a):
 def same_sign(f, g):
     """Whether f and g have the same sign (numpy.sign's: 0 its own). [-]"""
     return np.sign(f) == np.sign(g)
+
+
+@nb.njit(**JIT)
+def _scaled(F, c, inverse):
+    out = np.empty_like(F)
+    for i in range(F.shape[0]):
+        for j in range(F.shape[1]):
+            out[i, j] = c[j] * (math.sinh(F[i, j] / c[j]) if inverse else math.asinh(F[i, j] / c[j]))
+    return out
+
+
+def compressed(F: np.ndarray, c: np.ndarray, inverse: bool = False) -> np.ndarray:
+    """c asinh(F / c) per column (``inverse``: c sinh(F / c)), F (..., M), c (M,), by the C
+    library's asinh and sinh, compiled.
+
+    Why not numpy's ``np.arcsinh``: numpy picks its transcendental loops by the CPU it runs on
+    (AVX-512 machines get SIMD approximations, others another loop), and they differ in the last
+    bit for most arguments: the same code gave another search on another machine
+    (docs/decisions.md, "Reproducibility"). The C library's asinh and sinh are one scalar code for
+    every CPU. -> the same shape as F"""
+    F = np.asarray(F, dtype=float)
+    flat = np.ascontiguousarray(F.reshape(-1, F.shape[-1]))
+    return _scaled(flat, np.ascontiguousarray(c, dtype=float), inverse).reshape(F.shape)

@@ -16,6 +16,7 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from study.inputs.designs import bounds_deg, named_design_deg
+from study.model.compiled import compressed
 from study.model.dynamics import MassModel
 from study.model.kernel import KERNEL_METRICS, evaluate_fg, fill_drive
 from study.model.kinematics import Mechanism
@@ -392,11 +393,11 @@ class MechanismProblem(Problem):
         compressed logarithmically, so crowding and normalisation are not ruled by the huge
         range of the far side (f2 alone spans hundreds of mm within the bounds).
         """
-        return F if self.compress is None else self.compress * np.arcsinh(F / self.compress)
+        return F if self.compress is None else compressed(F, self.compress)
 
     def raw(self, F_seen: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`seen_by_algorithm`: back to f1..f5. [mm, mm, mm, deg, deg]"""
-        return F_seen if self.compress is None else self.compress * np.sinh(F_seen / self.compress)
+        return F_seen if self.compress is None else compressed(F_seen, self.compress, inverse=True)
 
     def _evaluate(self, x, out, *args, **kwargs):
         F, G = self.evaluate_fg(x)
