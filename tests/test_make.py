@@ -168,7 +168,7 @@ def test_browser_tests_without_a_browser_fail_under_ci(tmp_path):
 #: the targets that run a command of the study, and the commands `make all` runs
 STUDY_TARGETS = ("all", "reproduce", "pareto", "sensitivity", "questions", "spacing", "report", "sheet",
                  "bench", "compare", "explore")  # fmt: skip
-ALL_COMMANDS = {"pareto", "sensitivity", "reproduce", "report", "sheet"}
+ALL_COMMANDS = {"pareto", "spacing", "sensitivity", "reproduce", "report", "sheet"}
 #: commands without a configuration: the paper's figures at the paper's operating point, and the
 #: benchmark (``study bench`` has no --config: a CLI change, see docs/own-machine.md)
 NO_CONFIG = {"reproduce", "bench"}
@@ -189,7 +189,7 @@ def _after(words: list[str], option: str) -> str:
 
 def test_every_target_honours_config_and_data(tmp_path):
     """``make -n TARGET CONFIG=F DATA=D/``: every command line of the study names F as its
-    configuration and writes under D only (the reports in D/reports); `all` runs the five steps."""
+    configuration and writes under D only (the reports in D/reports); `all` runs the six steps."""
     config, data = tmp_path / "mine.toml", tmp_path / "results"
     config.write_text("[goals]\nheight_mm = 250.0\n")
     for target in STUDY_TARGETS:
