@@ -599,6 +599,12 @@ def test_the_expected_time_counts_optunas_own_cost_per_trial(cfg):
     with_own, _ = expected_seconds(cfg, s, [("paper", "opt-nsga2", 1)], 1, [])
     model, _ = expected_seconds(cfg, s, [("paper", "lib-nsga2", 1)], 1, [])
     assert with_own >= 1000 * OWN_COST_S["opt-nsga2"] > 10 * model
+    # TPE's own cost per trial is the study's: seconds in the paper study (5-D hypervolume subset
+    # selection over its many non-dominated trials), tens of ms in the engineering study
+    paper, _ = expected_seconds(cfg, s, [("paper", "opt-tpe", 1)], 1, [])
+    engineering, _ = expected_seconds(cfg, s, [("engineering", "opt-tpe", 1)], 1, [])
+    budget = s.budget_of("opt-tpe", "paper")
+    assert paper >= budget * 1.0 > 10 * engineering and engineering >= budget * 0.05
 
 
 def test_an_algorithm_without_stored_runs_is_timed_from_its_studys(cfg):

@@ -715,8 +715,20 @@ def _stored_run(path: Path, parts: tuple[Path, Path], identity: dict):
 #: Optuna's NSGA-II sampler asks and tells one trial at a time (3,000 trials took 38 s, 6,000 took
 #: 86 s on the 2-core machine under load, 2026-12-23: about 14 ms per trial against the model's
 #: 0.1..0.3 ms; a 60,000-trial run about 15 min); pymoo's MOEA/D evaluates one offspring per call
-#: (a 60,060-evaluation run took 773 s there, 13 ms per evaluation) [s]
-OWN_COST_S = {"opt-nsga2": 0.014, "lib-moead": 0.013}
+#: (a 60,060-evaluation run took 773 s there, 13 ms per evaluation); Optuna's TPE samples each
+#: trial from all told before it, and in the paper study, where most trials are non-dominated in
+#: 5-D, its hypervolume subset selection grows with them: a 2,000-trial run took 2,638 s (2,518 s of
+#: it in that selection) on the 2-core machine shared with two other jobs, 2026-12-24, 1.3 s per
+#: trial on average; the engineering study's took 111 s (median; most trials break a constraint).
+#: An algorithm's entry is one cost, or one per study [s]
+OWN_COST_S = {"opt-nsga2": 0.014, "lib-moead": 0.013, "opt-tpe": {"paper": 1.3, "engineering": 0.055}}
+
+
+def own_cost_s(study: str, algorithm: str) -> float:
+    """``algorithm``'s own cost per evaluation in ``study`` (:data:`OWN_COST_S`; 0 where not
+    known). [s]"""
+    cost = OWN_COST_S.get(algorithm, 0.0)
+    return float(cost.get(study, 0.0) if isinstance(cost, dict) else cost)
 
 
 def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored: list) -> tuple[float, str]:
@@ -725,8 +737,7 @@ def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored:
     median of the study's stored runs of every algorithm (a run costs 1.2 to 6 times the model's
     bare evaluation: the archive, the sorting, the DE phases; the 21-seed comparison); else the
     model's own cost measured now on 200 random designs; plus the algorithm's own where it is
-    known (:data:`OWN_COST_S`; other overheads not included: SMS-EMOA's hypervolume
-    contributions, TPE's sampling). [s]"""
+    known (:func:`own_cost_s`; SMS-EMOA's hypervolume contributions not included). [s]"""
     from study.search.problem import make_problem
 
     per_eval, per_study = {}, {}
@@ -742,7 +753,7 @@ def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored:
             cost = float(np.median(per_eval[(study, algorithm)]))
             measured += 1
         elif study in per_study:
-            cost = float(np.median(per_study[study])) + OWN_COST_S.get(algorithm, 0.0)
+            cost = float(np.median(per_study[study])) + own_cost_s(study, algorithm)
             alike += 1
         else:
             if study not in model:
@@ -752,7 +763,7 @@ def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored:
                 t = time.perf_counter()
                 problem.evaluate_fg(X)
                 model[study] = (time.perf_counter() - t) / len(X)
-            cost = model[study] + OWN_COST_S.get(algorithm, 0.0)
+            cost = model[study] + own_cost_s(study, algorithm)
         budget = settings.budget_of(algorithm, study) if algorithm != "goal-attainment" else 2_000
         total += cost * budget
     how = f"{measured} of {len(todo)} runs timed from stored runs of their algorithm"
