@@ -35,7 +35,10 @@ def test_svml_is_off():
 def _numpy_dispatch_off() -> dict:
     """The environment that turns off numpy's CPU dispatch above its baseline (the loops an older
     CPU would run), or {} where numpy dispatches nothing more on this machine."""
-    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    except ImportError:  # numpy 1
+        from numpy.core._multiarray_umath import __cpu_dispatch__, __cpu_features__
 
     present = [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
     return {"NPY_DISABLE_CPU_FEATURES": " ".join(present)} if present else {}
@@ -53,9 +56,10 @@ for a in (seen, compressed(seen, c, inverse=True)):
 
 def test_what_the_algorithms_see_does_not_depend_on_numpys_cpu_dispatch():
     """numpy picks its transcendental loops by the CPU (AVX-512 machines get SIMD approximations):
-    its arcsinh differs in the last bit for most arguments between them, so the compressed
-    objectives, and the search, differed between machines. The compression is the C library's
-    asinh (``compiled.compressed``): the same bits with numpy's dispatch on and off."""
+    on an AVX-512 machine its arcsinh differs from the other loop in the last bit for some 8 % of
+    the arguments, so what the algorithms saw depended on the CPU. The compression is the C
+    library's asinh (``compiled.compressed``): the same bits with numpy's dispatch on and off
+    (with ``np.arcsinh`` in SEEN this test fails on such a machine)."""
     off = _numpy_dispatch_off()
     if not off:
         pytest.skip("numpy dispatches no loop above its baseline on this CPU: nothing to switch off")

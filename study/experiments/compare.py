@@ -716,10 +716,11 @@ def _stored_run(path: Path, parts: tuple[Path, Path], identity: dict):
 #: 86 s on the 2-core machine under load, 2026-12-23: about 14 ms per trial against the model's
 #: 0.1..0.3 ms; a 60,000-trial run about 15 min); pymoo's MOEA/D evaluates one offspring per call
 #: (a 60,060-evaluation run took 773 s there, 13 ms per evaluation); Optuna's TPE samples each
-#: trial from all told before it, and in the paper study, where most trials are non-dominated in
-#: 5-D, its hypervolume subset selection grows with them: a 2,000-trial run took 2,638 s (2,518 s of
-#: it in that selection) on the 2-core machine shared with two other jobs, 2026-12-24, 1.3 s per
-#: trial on average; the engineering study's took 111 s (median; most trials break a constraint).
+#: trial from all told before it, and in the paper study, where more than half of the trials are
+#: non-dominated in 5-D, its hypervolume subset selection grows with them: a 2,000-trial run took
+#: 2,638 s (2,518 s of it in that selection) on the 2-core machine shared with two other jobs,
+#: 2026-12-24, 1.3 s per trial on average; the engineering study's took 111 s (median; most
+#: trials break a constraint).
 #: An algorithm's entry is one cost, or one per study [s]
 OWN_COST_S = {"opt-nsga2": 0.014, "lib-moead": 0.013, "opt-tpe": {"paper": 1.3, "engineering": 0.055}}
 

@@ -227,10 +227,10 @@ def compressed(F: np.ndarray, c: np.ndarray, inverse: bool = False) -> np.ndarra
     library's asinh and sinh, compiled.
 
     Why not numpy's ``np.arcsinh``: numpy picks its transcendental loops by the CPU it runs on
-    (AVX-512 machines get SIMD approximations, others another loop), and they differ in the last
-    bit for most arguments: the same code gave another search on another machine
-    (docs/decisions.md, "Reproducibility"). The C library's asinh and sinh are one scalar code for
-    every CPU. -> the same shape as F"""
+    (AVX-512 machines get SIMD approximations, others another loop), and on this study's AVX-512
+    machine its arcsinh differs from the other loop in the last bit for 8 % of the arguments, so
+    what the algorithms saw depended on the CPU (docs/decisions.md, "Reproducibility"). The C
+    library's asinh and sinh are one scalar code for every CPU. -> the same shape as F"""
     F = np.asarray(F, dtype=float)
     flat = np.ascontiguousarray(F.reshape(-1, F.shape[-1]))
     return _scaled(flat, np.ascontiguousarray(c, dtype=float), inverse).reshape(F.shape)
