@@ -358,6 +358,17 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
         assert (r["served_min_mm"] <= 300 <= r["served_max_mm"]) or (
             r["stopped_below"] and r["stopped_above"]
         )
+    # the report's answer (issue 27: which adjustment buys the range) is this file's, row by row
+    from study.documents.sections.spacing import _reach
+
+    text = "\n".join(_reach(folder, cfg))
+    for _, r in reach.iterrows():
+        served = "none" if pd.isna(r["served_min_mm"]) else f"{r['served_min_mm']:g}..{r['served_max_mm']:g}"
+        assert f"| {r['adjustment'].replace('+', ', ')} | {served} |" in text
+    serving = reach.loc[reach["serves_200_to_300"], "adjustment"]
+    assert (f"**Answer: {', '.join(serving)} serves 200..300 mm.**" if len(serving) else
+            "**Answer: no adjustment set serves 200..300 mm.**") in text  # fmt: skip
+    assert "Each interval is a lower bound" in text
 
 
 # ---------------------------------------------------------------- results independent of compile order

@@ -200,7 +200,10 @@ def _reach(folder, cfg) -> list[str]:
             f" place at each spacing, checked every {step:g} mm; one setting per spacing), below the"
             " configured spacing first, then above, each step a multi-spacing DE started from the step"
             f" before (seed {int(r['seed'].iloc[0])}). **Answer: {answer}.** What stops each side is the"
-            " least violating design's worst criterion at the first spacing it fails.", "",
+            " least violating design's worst criterion at the first spacing it fails. Each interval is"
+            " a lower bound: its design is evaluated at every spacing of it, but a search of this budget"
+            " does not show that no design serves more (another seed or budget moves the smaller sets'"
+            " intervals by 10 to 20 mm: decisions, \"Which adjustment buys the range\").", "",
             _table(pd.DataFrame(rows)), ""]  # fmt: skip
 
 
