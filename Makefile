@@ -36,9 +36,9 @@ PARETO := $(OUT)/recommended.parquet
 help: ## list the targets
 	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-14s %s\n", $$1, $$2}'
 
-# The campaign first (its progress shown as it runs), then what follows it two at a time (the
-# machine's two cores; the output of each step printed whole when it ends): sensitivity beside
-# reproduce and the sheet, then the report. PARETO_FORCE=: the campaign, just run, is not run
+# The campaign first (its progress shown as it runs), then the multi-spacing study (two processes
+# of its own), then what follows them two at a time (the machine's two cores; the output of each
+# step printed whole when it ends): sensitivity beside reproduce and the sheet, then the report. PARETO_FORCE=: the campaign, just run, is not run
 # again there; what depends on its file is remade when the campaign touched it.
 all: ## the main job end to end: reproduce, pareto, spacing, sensitivity, report, sheet (CONFIG=FILE DATA=DIR: your own machine)
 	@$(MAKE) --no-print-directory pareto
@@ -135,7 +135,8 @@ $(SPACING): $(STAMP) $(CORE) $(INPUTS) $(CONFIGS)
 spacing: $(SPACING) ## the multi-spacing study and the reach of each adjustment set: DATA/spacing
 
 REPORT := $(REPORTS)/report.md
-# the experiments outside `all` are read when they are there: a new one makes the report stale
+# the experiments it reads when they are there (the spacing study, which `all` runs before it, and
+# those outside `all`): a new one makes the report stale
 $(REPORT): $(PARETO) $(SENS) $(REPRODUCTION) $(CORE) $(CONFIGS) $(wildcard $(SPACING) $(QUESTIONS) $(COMPARE))
 	$(PY) -m study report $(STUDY) --out $(REPORTS)
 

@@ -60,6 +60,16 @@ def test_what_the_algorithms_see_does_not_depend_on_numpys_cpu_dispatch():
     the arguments, so what the algorithms saw depended on the CPU. The compression is the C
     library's asinh (``compiled.compressed``): the same bits with numpy's dispatch on and off
     (with ``np.arcsinh`` in SEEN this test fails on such a machine)."""
+    F = np.random.default_rng(0).normal(0.0, 100.0, (20_000, 5))
+    c = np.array([5.0, 5.0, 5.0, 5.0, 10.0])
+    p = problem.MechanismProblem.__new__(problem.MechanismProblem)
+    p.compress = c
+    assert p.seen_by_algorithm(F).tobytes() == problem.compressed(F, c).tobytes()
+    seen = problem.compressed(F, c)
+    assert p.raw(seen).tobytes() == problem.compressed(seen, c, inverse=True).tobytes()
+    assert problem.compressed(F[0], c).tobytes() == seen[0].tobytes()  # one design: its columns
+    with pytest.raises(ValueError):
+        problem.compressed(F[:, :3], c)  # a c per column, or one for all
     off = _numpy_dispatch_off()
     if not off:
         pytest.skip("numpy dispatches no loop above its baseline on this CPU: nothing to switch off")
@@ -72,13 +82,6 @@ def test_what_the_algorithms_see_does_not_depend_on_numpys_cpu_dispatch():
 
     on, without = hashes({}), hashes(off)
     assert on == without
-    F = np.random.default_rng(0).normal(0.0, 100.0, (20_000, 5))
-    c = np.array([5.0, 5.0, 5.0, 5.0, 10.0])
-    p = problem.MechanismProblem.__new__(problem.MechanismProblem)
-    p.compress = c
-    assert p.seen_by_algorithm(F).tobytes() == problem.compressed(F, c).tobytes()
-    seen = problem.compressed(F, c)
-    assert p.raw(seen).tobytes() == problem.compressed(seen, c, inverse=True).tobytes()
 
 
 def test_the_search_grid():

@@ -2,6 +2,7 @@
 accepted interval of spacings and the zero-speed spacing, against an independent model."""
 
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -369,6 +370,16 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
     assert (f"**Answer: {', '.join(serving)} serves 200..300 mm.**" if len(serving) else
             "**Answer: no adjustment set serves 200..300 mm.**") in text  # fmt: skip
     assert "Each interval is a lower bound" in text
+    # and where a set serves 200..300 mm, the answer names it (the tiny budget serves none)
+    served = reach.copy()
+    served.loc[0, ["served_min_mm", "served_max_mm", "serves_200_to_300"]] = [200.0, 300.0, True]
+    own = {"f1": 1.0, "f2": 2.0, "f3": 3.0, "f4": 4.0, "f5": 5.0, "drive_torque_peak_N_m": 9.0}
+    for col, v in own.items():
+        served.loc[0, col] = v  # a serving design's own columns (the tiny budget's sets have none)
+    served.to_parquet(tmp_path / "served.parquet")
+    text = "\n".join(_reach(SimpleNamespace(reach=tmp_path / "served.parquet"), cfg))
+    assert f"**Answer: {served.loc[0, 'adjustment']} serves 200..300 mm.**" in text
+    assert f"| {served.loc[0, 'adjustment'].replace('+', ', ')} | 200..300 |" in text
 
 
 # ---------------------------------------------------------------- results independent of compile order

@@ -719,8 +719,9 @@ def _stored_run(path: Path, parts: tuple[Path, Path], identity: dict):
 #: trial from all told before it, and in the paper study, where more than half of the trials are
 #: non-dominated in 5-D, its hypervolume subset selection grows with them: a 2,000-trial run took
 #: 2,638 s (2,518 s of it in that selection) on the 2-core machine shared with two other jobs,
-#: 2026-12-24, 1.3 s per trial on average; the engineering study's took 111 s (median; most
-#: trials break a constraint).
+#: 2026-12-24, 1.3 s per trial on average at that budget (the cost per trial grows with the
+#: trials: 7 ms over the first 100, about 3 s at 2,000); the engineering study's took 111 s
+#: (median; most trials break a constraint).
 #: An algorithm's entry is one cost, or one per study [s]
 OWN_COST_S = {"opt-nsga2": 0.014, "lib-moead": 0.013, "opt-tpe": {"paper": 1.3, "engineering": 0.055}}
 

@@ -230,7 +230,12 @@ def compressed(F: np.ndarray, c: np.ndarray, inverse: bool = False) -> np.ndarra
     (AVX-512 machines get SIMD approximations, others another loop), and on this study's AVX-512
     machine its arcsinh differs from the other loop in the last bit for 8 % of the arguments, so
     what the algorithms saw depended on the CPU (docs/decisions.md, "Reproducibility"). The C
-    library's asinh and sinh are one scalar code for every CPU. -> the same shape as F"""
+    library's functions differ far less: glibc picks FMA builds of the log and exp behind them,
+    whose last bit differs from the plain build's for 0.005 % (asinh) and 0.07 % (sinh) of the
+    arguments. ``c`` is one value per column, or one for all. -> the same shape as F"""
     F = np.asarray(F, dtype=float)
+    if F.ndim == 0:
+        raise ValueError("compressed: F needs at least one axis (its columns)")
+    c = np.ascontiguousarray(np.broadcast_to(np.asarray(c, dtype=float), F.shape[-1:]))
     flat = np.ascontiguousarray(F.reshape(-1, F.shape[-1]))
-    return _scaled(flat, np.ascontiguousarray(c, dtype=float), inverse).reshape(F.shape)
+    return _scaled(flat, c, inverse).reshape(F.shape)

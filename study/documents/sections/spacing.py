@@ -201,9 +201,10 @@ def _reach(folder, cfg) -> list[str]:
             " configured spacing first, then above, each step a multi-spacing DE started from the step"
             f" before (seed {int(r['seed'].iloc[0])}). **Answer: {answer}.** What stops each side is the"
             " least violating design's worst criterion at the first spacing it fails. Each interval is"
-            " a lower bound: its design is evaluated at every spacing of it, but a search of this budget"
-            " does not show that no design serves more (another seed or budget moves the smaller sets'"
-            " intervals by 10 to 20 mm: decisions, \"Which adjustment buys the range\").", "",
+            f" a lower bound: its design is accepted at every {step:g} mm of it, but a search of this"
+            " budget does not show that no design serves more, and another seed or budget moves the"
+            " intervals (by 10 to 20 mm for the smaller sets; with seed 2 the adjustable crank served"
+            " 260..340 mm, not 200..300: decisions, \"Which adjustment buys the range\").", "",
             _table(pd.DataFrame(rows)), ""]  # fmt: skip
 
 
