@@ -1,8 +1,10 @@
 """The command line: good and bad inputs (issue: evaluate, --json, exit codes)."""
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -133,3 +135,34 @@ def test_evaluate_json_is_strict_json_with_null_for_a_missing_value(capsys, tmp_
     assert rec["accepted"] is False
     assert rec["spacing_accepted_min_mm"] is None and rec["spacing_accepted_max_mm"] is None
     assert isinstance(rec["spacing_zero_speed_mm"], float)
+
+
+def test_a_command_is_its_module_alone(tmp_path):
+    """Every module of ``study.app.cli`` with ``add_arguments`` is a command (issue 29: a new
+    command is one module): a module dropped into a copy of the package appears in ``--help``
+    and runs, with no list to extend."""
+    import shutil
+
+    import study
+    import study.app.cli as cli
+
+    names = {m.__name__.rsplit(".", 1)[1] for m in cli.COMMANDS}
+    assert "options" not in names and {"evaluate", "pareto", "spacing", "sheet"} <= names
+    pkg = tmp_path / "study"
+    shutil.copytree(Path(study.__file__).parent, pkg,
+                    ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    (pkg / "app" / "cli" / "hello.py").write_text(
+        '"""``python -m study hello``."""\n\n\n'
+        "def add_arguments(sub):\n"
+        '    sub.add_parser("hello", help="say hello").set_defaults(func=run)\n\n\n'
+        "def run(args):\n"
+        '    print("hello from a new module")\n'
+        "    return 0\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(tmp_path)}
+    help_ = subprocess.run([sys.executable, "-m", "study", "--help"], capture_output=True, text=True, env=env,
+                           cwd=tmp_path, timeout=300)  # fmt: skip
+    assert help_.returncode == 0 and "say hello" in help_.stdout, help_.stderr
+    ran = subprocess.run([sys.executable, "-m", "study", "hello"], capture_output=True, text=True, env=env,
+                         cwd=tmp_path, timeout=300)  # fmt: skip
+    assert ran.returncode == 0 and ran.stdout == "hello from a new module\n", ran.stderr

@@ -399,6 +399,28 @@ def test_the_configurations_decisions_are_on_the_decisions_page():
             assert lines[k - 1].startswith("#"), f"data/study.toml: no comment above {line}"
 
 
+def configuration_readers(page: str) -> tuple[set[str], set[str]]:
+    """The commands the configuration page says read the file, and those it says do not (its
+    first paragraph: "Every command but `a` (...) and `b` (...) reads it once: `c`, `d`.")."""
+    head = page.split("reads it once:", 1)
+    but = set(re.findall(r"`([a-z-]+)`", head[0].split("Every command but", 1)[1]))
+    return set(re.findall(r"`([a-z-]+)`", head[1].split(". It is validated", 1)[0])), but
+
+
+def test_the_configuration_page_names_the_commands_that_read_the_file():
+    """Which commands read the configuration is the parser's (a ``--config`` option), so a new
+    command left off the page's list, or one listed that reads none, fails here."""
+    import argparse
+
+    from study.app.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    reads = {name for name, p in sub.choices.items() if "--config" in p._option_string_actions}
+    readers, others = configuration_readers((DOCS / "configuration.md").read_text())
+    assert "pareto" in reads and "reproduce" not in reads
+    assert (readers, others) == (reads, set(sub.choices) - reads)
+
+
 # --- the architecture page -------------------------------------------------------------------
 
 

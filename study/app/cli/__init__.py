@@ -5,42 +5,34 @@ value to stderr and exits with status 2; no traceback.
 
 One module per command (``study.app.cli.evaluate`` ... ``study.app.cli.sheet``), each with its
 ``add_arguments(sub)`` (its parser, options and the folders it writes) and its ``run(args)``;
-what they share is in ``study.app.cli.options``. A new command is a new module and one entry
-in :data:`COMMANDS`.
+what they share is in ``study.app.cli.options``. A new command is a new module: :data:`COMMANDS`
+is every module here that has ``add_arguments``.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
+import pkgutil
 import sys
 
-from study.app.cli import (
-    bench,
-    choose,
-    compare,
-    evaluate,
-    explore,
-    pareto,
-    questions,
-    report,
-    reproduce,
-    retune,
-    sensitivity,
-    sheet,
-    spacing,
-)
 from study.app.cli.choose import choose_table as _choose_table  # noqa: F401  (the tests' name)
 from study.app.cli.options import check_folders
 from study.app.cli.options import recommended_deg as _recommended_deg  # noqa: F401  (the tests' name)
 from study.app.cli.options import row_design as _row_design  # noqa: F401  (the tests' name)
 from study.errors import InputError
 
-#: the commands, in the order of ``--help``
-COMMANDS = (
-    evaluate, reproduce, pareto, compare, bench, report, sensitivity, explore, choose, questions, retune,
-    spacing, sheet,
-)  # fmt: skip
+
+def _commands() -> tuple:
+    """Every module of this package that defines ``add_arguments`` (all but ``options``), by name:
+    a new command is its module alone."""
+    found = (importlib.import_module(f"{__name__}.{m.name}") for m in pkgutil.iter_modules(__path__))
+    return tuple(m for m in found if hasattr(m, "add_arguments"))
+
+
+#: the commands, in the order of ``--help`` (by name)
+COMMANDS = _commands()
 
 
 class _Parser(argparse.ArgumentParser):
