@@ -361,8 +361,10 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
         )
     # the report's answer (issue 27: which adjustment buys the range) is this file's, row by row
     from study.documents.sections.spacing import _reach
+    from study.results.store import read_meta, write_parquet
 
     text = "\n".join(_reach(folder, cfg))
+    assert "within 200..300 mm (where growers plant rapeseed) first" in text and "seed 1;" in text
     for _, r in reach.iterrows():
         served = "none" if pd.isna(r["served_min_mm"]) else f"{r['served_min_mm']:g}..{r['served_max_mm']:g}"
         assert f"| {r['adjustment'].replace('+', ', ')} | {served} |" in text
@@ -376,7 +378,7 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
     own = {"f1": 1.0, "f2": 2.0, "f3": 3.0, "f4": 4.0, "f5": 5.0, "drive_torque_peak_N_m": 9.0}
     for col, v in own.items():
         served.loc[0, col] = v  # a serving design's own columns (the tiny budget's sets have none)
-    served.to_parquet(tmp_path / "served.parquet")
+    write_parquet(served, tmp_path / "served.parquet", read_meta(folder.reach))
     text = "\n".join(_reach(SimpleNamespace(reach=tmp_path / "served.parquet"), cfg))
     assert f"**Answer: {served.loc[0, 'adjustment']} serves 200..300 mm.**" in text
     assert f"| {served.loc[0, 'adjustment'].replace('+', ', ')} | 200..300 |" in text
@@ -509,6 +511,52 @@ def test_the_widest_interval_is_served_at_every_checked_spacing_with_its_setting
         assert np.hypot(d[0], d[1]) <= 5.0 + 1e-3 and abs(d[3]) <= 20.0 + 1e-3, s
     for side in ("below", "above"):  # each closed side says what stopped it, or the search range
         assert r[f"stopped_{side}"] or (side == "below" and lo <= 100.0) or (side == "above" and hi >= 600.0)
+
+
+def test_the_growth_fills_the_growers_range_first_and_tries_a_failed_step_again(monkeypatch):
+    """``reach.grow``'s order and retries, with the DE replaced by a stand-in that serves exactly
+    the grids within 250..320 mm: within ``first`` (200..300) it grows below until 240 fails
+    (the side closed by a failure stays closed), then above 300 within the limits until 330
+    fails; each failed step is tried ``retries`` times more, the k-th with (k + 1) x n_gen
+    generations and the last attempt's least violating design in its start."""
+    from study.search import reach
+    from study.search.retune import Adjustment
+
+    calls = []
+
+    def stand_in(tracked, z0, scales, n_gen, rng, least_violating=False):
+        grid = (tracked.problem.cfg.mechanism.spacing, *tracked.problem.others)
+        z = z0.reshape(-1, z0.shape[-1])
+        calls.append(
+            (min(grid), max(grid), n_gen, np.all(z == (tracked.xl + tracked.xu) / 2.0, axis=1).any())
+        )
+        if 250.0 <= min(grid) and max(grid) <= 320.0:
+            tracked.archive.add(z[:1], np.zeros((1, 5)), np.zeros((1, 1)))
+        else:
+            tracked.closest = (tracked.xl + tracked.xu) / 2.0  # its own design, to find in the next start
+        return z[:0]
+
+    monkeypatch.setattr(reach, "de_phase", stand_in)
+    s = reach.ReachSettings(pop_size=4, n_gen=3, retries=2)
+    adj = Adjustment(("gamma_deg",))
+    g = reach.grow(CFG, adj, (100.0, 600.0), s, np.random.default_rng(1), first=(200.0, 300.0))
+    assert (g.lo, g.hi) == (250.0, 320.0) and set(g.failed) == {"below", "above"}
+    tried = [(a, b) for a, b, _, _ in calls]
+    below = [(lo, 300.0) for lo in (290.0, 280.0, 270.0, 260.0, 250.0)]
+    assert tried == [(300.0, 300.0), *below, *[(240.0, 300.0)] * 3, (250.0, 310.0), (250.0, 320.0),
+                     *[(250.0, 330.0)] * 3]  # fmt: skip
+    assert [n for a, b, n, _ in calls if (a, b) == (240.0, 300.0)] == [3, 6, 9]
+    for k, (a, b, _, from_closest) in enumerate(calls):  # a retry starts from the design before's
+        assert from_closest == (k > 0 and calls[k - 1][:2] == (a, b)), (k, a, b)
+    # without ``first`` the sides alternate from the start: 290..310 before 280..310
+    calls.clear()
+    reach.grow(CFG, adj, (100.0, 600.0), reach.ReachSettings(pop_size=4, n_gen=3), np.random.default_rng(1))
+    assert [(a, b) for a, b, _, _ in calls][:4] == [
+        (300.0, 300.0),
+        (290.0, 300.0),
+        (290.0, 310.0),
+        (280.0, 310.0),
+    ]
 
 
 def test_check_grid_includes_both_ends():

@@ -45,6 +45,10 @@ from study.search.retune import (
     violation,
 )
 
+#: the spacings growers plant rapeseed at (Trans. CSAM 2019): the reach study's question, and the
+#: interval its growth fills first [mm]
+GROWERS_RANGE_MM = (200.0, 300.0)
+
 
 @dataclass(frozen=True)
 class SpacingSettings:
@@ -285,7 +289,8 @@ def widest_interval(
     serves with ``adjustment`` (one setting per spacing, the path kept in place, every criterion),
     checked every ``[spacing] check_step_mm`` within ``kernel_spacing.SPACING_SEARCH_MM``.
 
-    The search is :func:`study.search.reach.grow` (one step at a time, below first). An interval
+    The search is :func:`study.search.reach.grow` (one step at a time, below first, within
+    :data:`GROWERS_RANGE_MM` first, then beyond; a failed step tried ``s.retries`` times more). An interval
     is served when the search finds a design accepted at every spacing of its grid. Returns the
     interval, the design that serves it with the smallest ASF to the goals at the configured
     spacing (``rows``: its stored columns, ``spacing_rows``), what stops each side
@@ -298,7 +303,9 @@ def widest_interval(
 
     h = cfg["hybrid"]
     held = None if seeds is None or not len(seeds) else (lambda problem: _from_rows(problem, seeds))
-    g = grow(cfg, adjustment, SPACING_SEARCH_MM, s, np.random.default_rng(s.seed), start, held)
+    g = grow(
+        cfg, adjustment, SPACING_SEARCH_MM, s, np.random.default_rng(s.seed), start, held, GROWERS_RANGE_MM
+    )
     stops = {side: _stop(problem, closest) for side, (problem, closest) in g.failed.items()}
     out = {"adjustment": set_label(adjustment.names), "served_min_mm": np.nan, "served_max_mm": np.nan,
            "served_width_mm": np.nan, "stopped_below": stops.get("below", ""),
@@ -326,7 +333,9 @@ def run_reach_study(cfg: Config, s: ReachSettings = ReachSettings(), log=None) -
         rows = found[tuple(names)] = r.pop("rows")
         head = pd.DataFrame([r])
         lo, hi = r["served_min_mm"], r["served_max_mm"]
-        head["serves_200_to_300"] = bool(lo <= 200 + 1e-9 and hi >= 300 - 1e-9)
+        head["serves_200_to_300"] = bool(
+            lo <= GROWERS_RANGE_MM[0] + 1e-9 and hi >= GROWERS_RANGE_MM[1] - 1e-9
+        )
         if rows is not None:
             head = pd.concat([head, rows], axis=1)
         parts.append(head)

@@ -35,6 +35,9 @@ class ReachSettings:
     pop_size: int = 16  #: DE population per direction
     n_gen: int = 60  #: DE generations of each expansion step
     directions: int = 1  #: Das-Dennis partitions of its directions in 5-D (1: 5 directions)
+    #: further attempts at a step no design served before its side is closed, the k-th with
+    #: (k + 1) x ``n_gen`` generations and the last attempt's least violating design in its start
+    retries: int = 0
 
 
 class Tracked:
@@ -112,47 +115,61 @@ def grow(
     cfg: Config, adjustment: Adjustment, limits: tuple[float, float], s: ReachSettings,
     rng: np.random.Generator, start: np.ndarray | None = None,
     extra: Callable[[SpacingProblem], np.ndarray | None] | None = None,
+    first: tuple[float, float] | None = None,
 ) -> Growth:  # fmt: skip
     """Grow the interval of spacings served with ``adjustment`` from the configured spacing,
     every ``[spacing] check_step_mm``, below first (growers plant rapeseed below the paper's
-    300 mm), then above, in turn, within ``limits`` [mm]. ``start`` (N, 14) [mm, rad], optional:
-    designs the first step starts from instead of random ones; ``extra(problem)``, optional:
-    further designs in every step's start population, in that step's layout."""
+    300 mm), then above, in turn, within ``limits`` [mm]; where ``first`` [mm] is given, within
+    it first, until both its sides close, then on within ``limits`` on each side that closed at
+    ``first``'s end rather than on a step no design served. ``start`` (N, 14) [mm, rad],
+    optional: designs the first step starts from instead of random ones; ``extra(problem)``,
+    optional: further designs in every step's start population, in that step's layout."""
     s0, step = float(cfg.mechanism.spacing), float(cfg["spacing"]["check_step_mm"])
     h = cfg["hybrid"]
     W = directions(cfg, s)
     evaluations = 0
 
-    def attempt(a: float, b: float, feasible, old):
+    def attempt(a: float, b: float, feasible, old, n_gen: int, closest=None):
         nonlocal evaluations
         problem = SpacingProblem(cfg, adjustment, check_grid(a, b, step))
         tracked = Tracked(problem)
-        z0 = warm(
-            problem, feasible, old, (len(W), s.pop_size), rng, None if extra is None else extra(problem)
-        )
-        de_phase(tracked, z0, W * np.asarray(h["scales"], dtype=float), s.n_gen, rng, least_violating=True)
+        more = [e for e in (None if closest is None else closest[None, :], extra and extra(problem))
+                if e is not None and len(e)]  # fmt: skip
+        z0 = warm(problem, feasible, old, (len(W), s.pop_size), rng, np.concatenate(more) if more else None)
+        de_phase(tracked, z0, W * np.asarray(h["scales"], dtype=float), n_gen, rng, least_violating=True)
         evaluations += problem.n_evals
         return problem, tracked
 
+    def step_of(a: float, b: float, feasible, old):
+        """One step, tried again ``s.retries`` times (each longer) while no design serves it."""
+        problem, tracked = attempt(a, b, feasible, old, s.n_gen)
+        for k in range(s.retries):
+            if len(tracked.archive):
+                break
+            problem, tracked = attempt(a, b, feasible, old, (k + 2) * s.n_gen, tracked.closest)
+        return problem, tracked
+
     lo = hi = s0
-    first = SpacingProblem(cfg, adjustment, [s0])
-    served, tracked = attempt(s0, s0, *((np.empty((0, 14)), None) if start is None else (start, first)))
+    at_s0 = SpacingProblem(cfg, adjustment, [s0])
+    served, tracked = step_of(s0, s0, *((np.empty((0, 14)), None) if start is None else (start, at_s0)))
     feasible = tracked.archive.X
     if not len(feasible):
         return Growth(lo, hi, served, feasible, dict.fromkeys(("below", "above"), (served, tracked.closest)),
                       evaluations)  # fmt: skip
     failed: dict[str, tuple[SpacingProblem, np.ndarray]] = {}
-    sides = ["below", "above"]
-    while sides:
-        for side in list(sides):
-            a, b = (lo - step, hi) if side == "below" else (lo, hi + step)
-            if a < limits[0] - 1e-9 or b > limits[1] + 1e-9:
-                sides.remove(side)
-                continue
-            problem, tracked = attempt(a, b, feasible, served)
-            if len(tracked.archive):
-                lo, hi, served, feasible = a, b, problem, tracked.archive.X
-            else:
-                failed[side] = (problem, tracked.closest)
-                sides.remove(side)
+    bounds = [limits] if first is None else [(max(first[0], limits[0]), min(first[1], limits[1])), limits]
+    for bound in bounds:
+        sides = [side for side in ("below", "above") if side not in failed]
+        while sides:
+            for side in list(sides):
+                a, b = (lo - step, hi) if side == "below" else (lo, hi + step)
+                if a < bound[0] - 1e-9 or b > bound[1] + 1e-9:
+                    sides.remove(side)
+                    continue
+                problem, tracked = step_of(a, b, feasible, served)
+                if len(tracked.archive):
+                    lo, hi, served, feasible = a, b, problem, tracked.archive.X
+                else:
+                    failed[side] = (problem, tracked.closest)
+                    sides.remove(side)
     return Growth(lo, hi, served, feasible, failed, evaluations)
