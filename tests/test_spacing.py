@@ -364,7 +364,7 @@ def test_the_multi_spacing_study_writes_its_layout(tmp_path, cfg):
     from study.results.store import read_meta, write_parquet
 
     text = "\n".join(_reach(folder, cfg))
-    assert "within 200..300 mm (where growers plant rapeseed) first" in text and "seed 1;" in text
+    assert "within 200..300 mm (where growers plant rapeseed) first" in text and "(seed 1;" in text
     for _, r in reach.iterrows():
         served = "none" if pd.isna(r["served_min_mm"]) else f"{r['served_min_mm']:g}..{r['served_max_mm']:g}"
         assert f"| {r['adjustment'].replace('+', ', ')} | {served} |" in text
@@ -515,14 +515,15 @@ def test_the_widest_interval_is_served_at_every_checked_spacing_with_its_setting
 
 def test_the_growth_fills_the_growers_range_first_and_tries_a_failed_step_again(monkeypatch):
     """``reach.grow``'s order and retries, with the DE replaced by a stand-in that serves exactly
-    the grids within 250..320 mm: within ``first`` (200..300) it grows below until 240 fails
-    (the side closed by a failure stays closed), then above 300 within the limits until 330
-    fails; each failed step is tried ``retries`` times more, the k-th with (k + 1) x n_gen
-    generations and the last attempt's least violating design in its start."""
+    the grids within ``served`` (250..320 mm): within ``first`` (200..300) it grows below until
+    240 fails (the side closed by a failure stays closed), then above 300 within the limits until
+    330 fails; each failed step is tried ``retries`` times more, the k-th with (k + 1) x n_gen
+    generations and the last attempt's least violating design in its start. Served 180..320, the
+    side closed at ``first``'s end goes on below 200, in turn with the other."""
     from study.search import reach
     from study.search.retune import Adjustment
 
-    calls = []
+    calls, served = [], [250.0, 320.0]
 
     def stand_in(tracked, z0, scales, n_gen, rng, least_violating=False):
         grid = (tracked.problem.cfg.mechanism.spacing, *tracked.problem.others)
@@ -530,7 +531,7 @@ def test_the_growth_fills_the_growers_range_first_and_tries_a_failed_step_again(
         calls.append(
             (min(grid), max(grid), n_gen, np.all(z == (tracked.xl + tracked.xu) / 2.0, axis=1).any())
         )
-        if 250.0 <= min(grid) and max(grid) <= 320.0:
+        if served[0] <= min(grid) and max(grid) <= served[1]:
             tracked.archive.add(z[:1], np.zeros((1, 5)), np.zeros((1, 1)))
         else:
             tracked.closest = (tracked.xl + tracked.xu) / 2.0  # its own design, to find in the next start
@@ -548,6 +549,15 @@ def test_the_growth_fills_the_growers_range_first_and_tries_a_failed_step_again(
     assert [n for a, b, n, _ in calls if (a, b) == (240.0, 300.0)] == [3, 6, 9]
     for k, (a, b, _, from_closest) in enumerate(calls):  # a retry starts from the design before's
         assert from_closest == (k > 0 and calls[k - 1][:2] == (a, b)), (k, a, b)
+    # a side closed by ``first``'s end (not by a failure) goes on beyond it, in turn with the other
+    served[:] = [180.0, 320.0]
+    calls.clear()
+    plain = reach.ReachSettings(pop_size=4, n_gen=3)
+    g = reach.grow(CFG, adj, (100.0, 600.0), plain, np.random.default_rng(1), first=(200.0, 300.0))
+    assert (g.lo, g.hi) == (180.0, 320.0)
+    within = [(300.0, 300.0), *[(float(lo), 300.0) for lo in range(290, 190, -10)]]
+    beyond = [(190.0, 300.0), (190.0, 310.0), (180.0, 310.0), (180.0, 320.0), (170.0, 320.0), (180.0, 330.0)]
+    assert [(a, b) for a, b, _, _ in calls] == within + beyond
     # without ``first`` the sides alternate from the start: 290..310 before 280..310
     calls.clear()
     reach.grow(CFG, adj, (100.0, 600.0), reach.ReachSettings(pop_size=4, n_gen=3), np.random.default_rng(1))

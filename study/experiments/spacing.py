@@ -212,7 +212,8 @@ def write_spacing_study(cfg: Config, root, s: SpacingSettings = SpacingSettings(
         reach = run_reach_study(cfg, s.reach)
         sets = [list(a) for a in cfg["spacing"]["adjustment_sets"]]
         write_parquet(reach, folder.reach, {**meta, "check_step_mm": float(cfg["spacing"]["check_step_mm"]),
-                                            "adjustment_sets": sets})  # fmt: skip
+                                            "adjustment_sets": sets,
+                                            "first_mm": list(GROWERS_RANGE_MM)})  # fmt: skip
         counts["reach"] = {r["adjustment"]: [r["served_min_mm"], r["served_max_mm"]]
                            for _, r in reach.iterrows()}  # fmt: skip
     write_parquet(front, folder.front, {**meta, "counts": counts})

@@ -7,8 +7,8 @@ random designs at once).
 At each step a multi-spacing DE (:func:`study.search.phases.de_phase` along Das-Dennis
 directions, the least violating design kept) runs on the grid of the interval one step wider,
 started from the feasible designs of the step before (:func:`warm`); a side whose step finds no
-design accepted at every spacing of its grid is closed (a wider interval only adds
-constraints).
+design accepted at every spacing of its grid, in its ``ReachSettings.retries`` further attempts
+too, is closed (a wider interval only adds constraints).
 """
 
 from __future__ import annotations
@@ -121,7 +121,9 @@ def grow(
     every ``[spacing] check_step_mm``, below first (growers plant rapeseed below the paper's
     300 mm), then above, in turn, within ``limits`` [mm]; where ``first`` [mm] is given, within
     it first, until both its sides close, then on within ``limits`` on each side that closed at
-    ``first``'s end rather than on a step no design served. ``start`` (N, 14) [mm, rad],
+    ``first``'s end rather than on a step no design served (``first`` changes nothing where the
+    configured spacing lies outside it); a step no design serves is tried ``s.retries`` times
+    more before its side closes. ``start`` (N, 14) [mm, rad],
     optional: designs the first step starts from instead of random ones; ``extra(problem)``,
     optional: further designs in every step's start population, in that step's layout."""
     s0, step = float(cfg.mechanism.spacing), float(cfg["spacing"]["check_step_mm"])
@@ -133,8 +135,8 @@ def grow(
         nonlocal evaluations
         problem = SpacingProblem(cfg, adjustment, check_grid(a, b, step))
         tracked = Tracked(problem)
-        more = [e for e in (None if closest is None else closest[None, :], extra and extra(problem))
-                if e is not None and len(e)]  # fmt: skip
+        given = (None if closest is None else closest[None, :], None if extra is None else extra(problem))
+        more = [e for e in given if e is not None and len(e)]
         z0 = warm(problem, feasible, old, (len(W), s.pop_size), rng, np.concatenate(more) if more else None)
         de_phase(tracked, z0, W * np.asarray(h["scales"], dtype=float), n_gen, rng, least_violating=True)
         evaluations += problem.n_evals

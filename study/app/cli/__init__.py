@@ -3,10 +3,10 @@
 Bad input (a malformed design, an unknown name, a bad option) prints one line naming the bad
 value to stderr and exits with status 2; no traceback.
 
-One module per command (``study.app.cli.evaluate`` ... ``study.app.cli.sheet``), each with its
+One module per command (``study.app.cli.bench`` ... ``study.app.cli.spacing``), each with its
 ``add_arguments(sub)`` (its parser, options and the folders it writes) and its ``run(args)``;
 what they share is in ``study.app.cli.options``. A new command is a new module: :data:`COMMANDS`
-is every module here that has ``add_arguments``.
+is every module here that has ``add_arguments`` and ``run``.
 """
 
 from __future__ import annotations
@@ -25,10 +25,13 @@ from study.errors import InputError
 
 
 def _commands() -> tuple:
-    """Every module of this package that defines ``add_arguments`` (all but ``options``), by name:
-    a new command is its module alone."""
-    found = (importlib.import_module(f"{__name__}.{m.name}") for m in pkgutil.iter_modules(__path__))
-    return tuple(m for m in found if hasattr(m, "add_arguments"))
+    """Every public module of this package that defines both ``add_arguments`` and ``run`` (all
+    but ``options``), by name: a new command is its module alone."""
+    found = (importlib.import_module(f"{__name__}.{m.name}") for m in pkgutil.iter_modules(__path__)
+             if not m.name.startswith("_"))  # fmt: skip
+    return tuple(
+        m for m in found if callable(getattr(m, "add_arguments", None)) and callable(getattr(m, "run", None))
+    )
 
 
 #: the commands, in the order of ``--help`` (by name)

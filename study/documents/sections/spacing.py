@@ -194,14 +194,12 @@ def _reach(folder, cfg) -> list[str]:
     any_range = bool(r["serves_200_to_300"].any())
     answer = (f"{', '.join(r.loc[r['serves_200_to_300'], 'adjustment'])} serves 200..300 mm" if any_range
               else "no adjustment set serves 200..300 mm")  # fmt: skip
-    budget = _reach_budget(folder.reach)
     return [*head,
             "For each adjustment a workshop can build (`[spacing] adjustment_sets`), a search aimed at"
             " it grows the interval of spacings one mechanism serves (every criterion and the path in"
-            f" place at each spacing, checked every {step:g} mm; one setting per spacing): within"
-            f" {_range_text()} first, below the configured spacing first and then above, then beyond"
-            " on each side not yet closed, each step a multi-spacing DE started from the step before"
-            f" ({budget}). **Answer: {answer}.** What stops each side is the least violating design's"
+            f" place at each spacing, checked every {step:g} mm; one setting per spacing), each step a"
+            f" multi-spacing DE started from the step before: {_reach_search(folder.reach, cfg)}."
+            f" **Answer: {answer}.** What stops each side is the least violating design's"
             " worst criterion at the first spacing it fails. Each interval is a lower bound: its"
             f" design is accepted at every {step:g} mm of it, but a search of this budget does not show"
             " that no design serves more, and another seed moves the intervals (decisions, \"Which"
@@ -209,25 +207,28 @@ def _reach(folder, cfg) -> list[str]:
             _table(pd.DataFrame(rows)), ""]  # fmt: skip
 
 
-def _range_text() -> str:
-    from study.experiments.spacing import GROWERS_RANGE_MM
-
-    return f"{GROWERS_RANGE_MM[0]:g}..{GROWERS_RANGE_MM[1]:g} mm (where growers plant rapeseed)"
-
-
-def _reach_budget(path) -> str:
-    """The reach search's seed and budget per step, from its file's metadata."""
+def _reach_search(path, cfg) -> str:
+    """How the reach search grew, from its file's metadata: the order (within the range it fills
+    first where it has one and the configured spacing is in it), the seed and the budget."""
     from study.results.store import read_meta
 
-    r = read_meta(path)["settings"]["reach"]
+    meta = read_meta(path)
+    first, s0 = meta.get("first_mm"), float(cfg.mechanism.spacing)
+    order = "below the configured spacing first, then above, in turn"
+    if first and first[0] <= s0 <= first[1]:
+        order = (f"within {first[0]:g}..{first[1]:g} mm (where growers plant rapeseed) first, below the"
+                 " configured spacing first and then above, then beyond on each side not yet"
+                 " closed")  # fmt: skip
+    r = meta.get("settings", {}).get("reach")
+    if not r:
+        return order
     again = (
         f"; a step no design serves is tried {r['retries']} more times, each longer"
         if r.get("retries")
         else ""
     )
-    return (
-        f"seed {r['seed']}; {r['pop_size']} designs x {r['n_gen']} generations per direction and step{again}"
-    )
+    return (f"{order} (seed {r['seed']}; {r['pop_size']} designs x {r['n_gen']} generations per direction and"
+            f" step{again})")  # fmt: skip
 
 
 def _paper_range(cfg) -> str:
