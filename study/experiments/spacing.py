@@ -60,8 +60,9 @@ class SpacingSettings:
     retune_pop_size: int = 24  #: DE population of one re-tuning
     retune_n_gen: int = 40  #: its generations
     pressed: float = 0.01  #: within this share of a bound's range, a design presses it [-]
-    #: the search for the widest interval each adjustment set serves; None: not run
-    reach: ReachSettings | None = ReachSettings()
+    #: the search for the widest interval each adjustment set serves, a failed step tried once more
+    #: (decisions, "The reach search fills 200..300 mm first"); None: not run
+    reach: ReachSettings | None = ReachSettings(retries=1)
 
 
 def spacing_label(s: float) -> str:

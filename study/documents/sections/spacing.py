@@ -222,10 +222,9 @@ def _reach_search(path, cfg) -> str:
     r = meta.get("settings", {}).get("reach")
     if not r:
         return order
-    again = (
-        f"; a step no design serves is tried {r['retries']} more times, each longer"
-        if r.get("retries")
-        else ""
+    n = r.get("retries", 0)
+    again = {0: "", 1: "; a step no design serves is tried once more, longer"}.get(
+        n, f"; a step no design serves is tried {n} more times, each longer"
     )
     return (f"{order} (seed {r['seed']}; {r['pop_size']} designs x {r['n_gen']} generations per direction and"
             f" step{again})")  # fmt: skip
