@@ -38,7 +38,8 @@ help: ## list the targets
 
 # The campaign first (its progress shown as it runs), then the multi-spacing study (two processes
 # of its own), then what follows them two at a time (the machine's two cores; the output of each
-# step printed whole when it ends): sensitivity beside reproduce and the sheet, then the report. PARETO_FORCE=: the campaign, just run, is not run
+# step printed whole when it ends): sensitivity beside reproduce and the sheet, then the report.
+# PARETO_FORCE=: the campaign, just run, is not run
 # again there; what depends on its file is remade when the campaign touched it.
 all: ## the main job end to end: reproduce, pareto, spacing, sensitivity, report, sheet (CONFIG=FILE DATA=DIR: your own machine)
 	@$(MAKE) --no-print-directory pareto

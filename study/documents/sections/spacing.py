@@ -223,9 +223,8 @@ def _reach_search(path, cfg) -> str:
     if not r:
         return order
     n = r.get("retries", 0)
-    again = {0: "", 1: "; a step no design serves is tried once more, longer"}.get(
-        n, f"; a step no design serves is tried {n} more times, each longer"
-    )
+    tries = "once more, longer" if n == 1 else f"{n} more times, each longer"
+    again = f"; a step no design serves is tried {tries}" if n else ""
     return (f"{order} (seed {r['seed']}; {r['pop_size']} designs x {r['n_gen']} generations per direction and"
             f" step{again})")  # fmt: skip
 
