@@ -84,6 +84,46 @@ def test_what_the_algorithms_see_does_not_depend_on_numpys_cpu_dispatch():
     assert on == without
 
 
+MADE = """
+import hashlib, numpy as np
+from pymoo.core.population import Population
+from pymoo.core.problem import Problem
+from study.search.de import de_trials
+from study.model.compiled import power
+from study.search.operators import PM, SBX
+rng = np.random.default_rng(0)
+p = Problem(n_var=14, n_obj=2, xl=rng.uniform(-10, 0, 14), xu=rng.uniform(1, 10, 14))
+X = rng.uniform(p.xl, p.xu, (200, 14))
+sbx = SBX(eta=15, prob=0.9).do(p, Population.new(X=X), parents=np.arange(200).reshape(100, 2),
+                              random_state=np.random.default_rng(1)).get("X")
+pm = PM(eta=20, prob_var=0.5).do(p, Population.new(X=X), random_state=np.random.default_rng(2)).get("X")
+de = de_trials(X.reshape(4, 50, 14), p.xl, p.xu, np.random.default_rng(3))
+x = rng.uniform(0.0, 2.0, 100_000)
+for a in (sbx, pm, de, power(x, 1.0 / 21.0), power(x, 21.0)):
+    print(hashlib.sha1(np.ascontiguousarray(a).tobytes()).hexdigest())
+"""
+
+
+def test_the_designs_the_operators_make_do_not_depend_on_the_cpu(tmp_path):
+    """SBX, polynomial mutation and the DE's trials draw with ``study.model.compiled.power``: the
+    same bits with numpy's CPU dispatch off and with numba generating code for a generic CPU (no
+    FMA, SSE2 only). With ``np.power`` in the operators (pymoo's own) the first differs on an
+    AVX-512 machine; the second holds for any code without fused or vector-library arithmetic."""
+
+    def hashes(extra):
+        env = {**os.environ, "PYTHONPATH": str(ROOT), **extra}
+        out = subprocess.run([sys.executable, "-c", MADE], cwd=ROOT, timeout=600, check=True,
+                             capture_output=True, text=True, env=env)  # fmt: skip
+        return out.stdout.split()
+
+    here = hashes({})
+    assert len(here) == 5
+    assert hashes({"NUMBA_CPU_NAME": "generic", "NUMBA_CACHE_DIR": str(tmp_path)}) == here
+    off = _numpy_dispatch_off()
+    if off:  # on a CPU where numpy dispatches nothing above its baseline there is nothing to switch off
+        assert hashes(off) == here
+
+
 def test_the_search_grid():
     F = np.array([[1.0 + 1e-12, -3.0000000004, np.nan, np.inf, 280.0 * (1 + 4e-16)]])
     G = np.array([[2e-13, -2e-13, 0.5 + 1e-15]])

@@ -215,7 +215,9 @@ class CompareRun:
 
 
 def _lib_algorithm(name: str, cfg, rng: np.random.Generator):
-    """A pymoo algorithm as it comes (defaults but the reference directions and the sampling)."""
+    """A pymoo algorithm as it comes (defaults but the reference directions and the sampling),
+    its SBX and polynomial mutation on a power every machine computes alike (the study's own
+    algorithms' too: ``study.search.operators.strict``)."""
     from pymoo.algorithms.moo.age2 import AGEMOEA2
     from pymoo.algorithms.moo.ctaea import CTAEA
     from pymoo.algorithms.moo.moead import MOEAD
@@ -226,6 +228,8 @@ def _lib_algorithm(name: str, cfg, rng: np.random.Generator):
     from pymoo.algorithms.moo.spea2 import SPEA2
     from pymoo.algorithms.moo.unsga3 import UNSGA3
     from pymoo.util.ref_dirs import get_reference_directions
+
+    from study.search.operators import strict
 
     ref_dirs = get_reference_directions("das-dennis", 5, n_partitions=cfg["nsga3"]["n_partitions"])
     # pymoo's default population sizes: 100, or one per reference direction
@@ -242,7 +246,7 @@ def _lib_algorithm(name: str, cfg, rng: np.random.Generator):
         "lib-rvea": lambda: RVEA(ref_dirs=ref_dirs, sampling=initial),
         "lib-spea2": lambda: SPEA2(sampling=initial),
     }
-    return make[name]()
+    return strict(make[name]())
 
 
 #: lib-moead's penalty per unit of constraint violation. pymoo's MOEAD refuses a problem with

@@ -239,3 +239,73 @@ def compressed(F: np.ndarray, c: np.ndarray, inverse: bool = False) -> np.ndarra
     c = np.ascontiguousarray(np.broadcast_to(np.asarray(c, dtype=float), F.shape[-1:]))
     flat = np.ascontiguousarray(F.reshape(-1, F.shape[-1]))
     return _scaled(flat, c, inverse).reshape(F.shape)
+
+
+# ---------------------------------------------------------------------------------------------
+# A power every machine computes alike: what the search's operators draw with
+# ---------------------------------------------------------------------------------------------
+
+#: ln 2 in two parts (fdlibm's): k LN2_HI is exact for |k| < 2**11 [-]
+LN2_HI = 6.93147180369123816490e-01
+LN2_LO = 1.90821492927058770002e-10
+_INV_LN2 = 1.44269504088896338700e00
+#: Taylor coefficients of exp on |r| <= ln 2 / 2, highest first (1 / 13! .. 1 / 0!): the first
+#: term left out, r**14 / 14!, is below 4e-18 [-]
+_EXP_TAYLOR = tuple(1.0 / math.factorial(n) for n in range(13, -1, -1))
+#: 1 / (2 n + 1) of 2 atanh(s) = log((1 + s) / (1 - s)), highest first (n = 12 .. 0): with
+#: |s| <= 0.1716 the first term left out is below 1e-19 of s [-]
+_ATANH_SERIES = tuple(1.0 / (2 * n + 1) for n in range(12, -1, -1))
+
+
+@nb.njit(inline="always", **JIT)
+def _strict_log(a):
+    """ln a for a finite a > 0, from +, -, *, / and the exact frexp alone. [-]"""
+    m, k = math.frexp(a)  # a = m 2**k, 0.5 <= m < 1
+    if m < 0.7071067811865476:
+        m, k = 2.0 * m, k - 1
+    f = m - 1.0  # exact (Sterbenz)
+    s = f / (2.0 + f)
+    z = s * s
+    acc = 0.0
+    for c in _ATANH_SERIES:
+        acc = acc * z + c
+    return k * LN2_HI + (k * LN2_LO + 2.0 * s * acc)
+
+
+@nb.njit(inline="always", **JIT)
+def _strict_exp(y):
+    """e**y, from +, -, *, / and the exact ldexp alone (0 below -745.2, inf above 709.8). [-]"""
+    if y > 709.782712893384:
+        return math.inf
+    if y < -745.1332191019412:
+        return 0.0
+    k = math.floor(y * _INV_LN2 + 0.5)
+    r = (y - k * LN2_HI) - k * LN2_LO
+    acc = 0.0
+    for c in _EXP_TAYLOR:
+        acc = acc * r + c
+    return math.ldexp(acc, int(k))
+
+
+@nb.vectorize(["float64(float64, float64)"], cache=True)
+def power(a, b):
+    """a**b for a >= 0 (NaN for a < 0), the same bits on every machine: exp(b ln a) from IEEE
+    754's +, -, *, / alone, which are correctly rounded everywhere, compiled without fastmath so
+    that nothing is fused; a numpy ufunc (it broadcasts).
+
+    Why not numpy's ``np.power`` or ``**``: numpy picks its power loop by the CPU (AVX-512
+    machines get a SIMD approximation), and the C library's ``pow`` differs between its FMA and
+    plain builds and between systems; pymoo's SBX and polynomial mutation and the study's DE
+    mutation draw their offspring with it, and the search grid, which hides last bits in what the
+    algorithms see, does not reach the designs they make (docs/decisions.md, "Reproducibility").
+    Accuracy: relative error below 1e-15 (1 + |b ln a|) (``tests/test_reproducible.py``); an
+    operator's random draw needs no more. [-]"""
+    if b == 0.0 or a == 1.0:
+        return 1.0
+    if a != a or b != b or a < 0.0:
+        return math.nan
+    if a == 0.0:
+        return 0.0 if b > 0.0 else math.inf
+    if a == math.inf:
+        return math.inf if b > 0.0 else 0.0
+    return _strict_exp(b * _strict_log(a))

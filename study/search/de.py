@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from study.search.operators import polynomial
+
 #: pymoo 0.6.2's DE defaults (``pymoo.algorithms.soo.nonconvex.de.Variant``): F = 0.5 for every
 #: trial (no dither, no jitter), and polynomial mutation (eta 20) of 10 % of the trials, each
 #: variable with probability 1 / n_var, at least one; the crossover rate CR is the study's 0.9.
@@ -18,7 +20,8 @@ DE_MUTATION_ETA = 20.0
 
 
 def _polynomial_mutation(X: np.ndarray, lb: np.ndarray, ub: np.ndarray, rng: np.random.Generator) -> None:
-    """pymoo's PM with DE's settings, in place on the rows of X (n, n_var) it picks."""
+    """pymoo's PM with DE's settings, in place on the rows of X (n, n_var) it picks (its powers
+    every machine's alike: ``study.search.operators``)."""
     n, n_var = X.shape
     rows = np.flatnonzero(rng.random(n) <= DE_MUTATION_PROB)
     if not rows.size:
@@ -27,18 +30,7 @@ def _polynomial_mutation(X: np.ndarray, lb: np.ndarray, ub: np.ndarray, rng: np.
     none = ~mut.any(axis=1)
     mut[np.flatnonzero(none), rng.integers(n_var, size=int(none.sum()))] = True
     r, j = np.nonzero(mut)
-    x, lo, hi = X[rows[r], j], lb[j], ub[j]
-    d1, d2 = (x - lo) / (hi - lo), (hi - x) / (hi - lo)
-    u = rng.random(x.shape)
-    p = 1.0 / (DE_MUTATION_ETA + 1.0)
-    e = DE_MUTATION_ETA + 1.0
-    low = u <= 0.5
-    dq = np.where(
-        low,
-        (2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1) ** e) ** p - 1.0,
-        1.0 - (2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2) ** e) ** p,
-    )
-    X[rows[r], j] = np.clip(x + dq * (hi - lo), lo, hi)
+    X[rows[r], j] = polynomial(X[rows[r], j], lb[j], ub[j], rng.random(r.shape), DE_MUTATION_ETA)
 
 
 def de_trials(X: np.ndarray, lb: np.ndarray, ub: np.ndarray, rng: np.random.Generator) -> np.ndarray:

@@ -34,6 +34,7 @@ from pymoo.util.ref_dirs import get_reference_directions
 
 from study.inputs.config import ALGORITHMS
 from study.search.indicators import archive_indicators
+from study.search.operators import strict
 from study.search.phases import de_phase, everywhere_directions, hybrid_directions
 from study.search.problem import (
     MechanismProblem,
@@ -165,8 +166,13 @@ def make_algorithm(name: str, cfg: dict, initial: np.ndarray, problem: Mechanism
 
     ``variant = "reference-point"`` uses pymoo's R-NSGA-II (crowding replaced by the distance to
     the goal point f = 0, epsilon clustering) and R-NSGA-III (reference directions shrunk around
-    the goal point by ``mu``); pymoo's default operators (SBX, polynomial mutation) otherwise.
+    the goal point by ``mu``); pymoo's default operators (SBX, polynomial mutation) otherwise,
+    on a power every machine computes alike (``study.search.operators.strict``).
     """
+    return strict(_pymoo_algorithm(name, cfg, initial, problem))
+
+
+def _pymoo_algorithm(name: str, cfg: dict, initial: np.ndarray, problem: MechanismProblem):
     c = cfg[name] if name in ALGORITHMS else {}
     goal = on_search_grid(problem.seen_by_algorithm(aspiration_points(cfg, problem.f_paper)))
     if name == "nsga2":

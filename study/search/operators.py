@@ -1,0 +1,132 @@
+"""The search's variation operators on a power every machine computes alike.
+
+pymoo's simulated binary crossover (SBX) and polynomial mutation (PM), and the polynomial
+mutation of the study's DE (``study.search.de``), raise to powers as they draw offspring. With
+numpy's ``np.power`` the last bits of those offspring depended on the CPU (numpy picks its power
+loop by it), and the search grid, which hides last bits in what the algorithms *see*, does not
+reach the designs they *make*: a run's archive differed between CPU families
+(docs/decisions.md, "Reproducibility"). Here the same operators draw the same random numbers in
+the same order as pymoo 0.6.2's and compute the same formulas, with
+:func:`study.model.compiled.power` (IEEE 754's +, -, *, / alone) for the powers.
+
+:func:`strict` puts them into a pymoo algorithm in place of pymoo's own, with the same
+parameters: every pymoo algorithm the study runs (its own and the comparison's ``lib-*`` peers)
+is made through it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pymoo.core.variable import get
+from pymoo.operators.crossover.binx import mut_binomial
+from pymoo.operators.crossover.sbx import SBX as _PymooSBX
+from pymoo.operators.crossover.sbx import SimulatedBinaryCrossover as _PymooSimulatedBinaryCrossover
+from pymoo.operators.mutation.pm import PM as _PymooPM
+from pymoo.operators.mutation.pm import PolynomialMutation as _PymooPolynomialMutation
+
+from study.model.compiled import power
+
+
+def polynomial(x, lo, hi, u, eta):
+    """Deb's polynomial mutation of x within [lo, hi] by the uniform draws u and the index eta,
+    as pymoo's ``mut_pm`` computes it; clipped to the bounds. [core units] (the shape of x)"""
+    d1, d2 = (x - lo) / (hi - lo), (hi - x) / (hi - lo)
+    e = eta + 1.0
+    p = 1.0 / e
+    low = power(2.0 * u + (1.0 - 2.0 * u) * power(1.0 - d1, e), p) - 1.0
+    high = 1.0 - power(2.0 * (1.0 - u) + 2.0 * (u - 0.5) * power(1.0 - d2, e), p)
+    return np.clip(x + np.where(u <= 0.5, low, high) * (hi - lo), lo, hi)
+
+
+def _betaq(beta, eta, rand):
+    """SBX's spread factor for the distances ``beta`` to a bound (pymoo's ``calc_betaq``). [-]"""
+    alpha = 2.0 - power(beta, -(eta + 1.0))
+    inside = rand <= 1.0 / alpha
+    # the branch a draw does not take may be NaN; np.where drops it, as pymoo's masks do
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(inside, power(rand * alpha, 1.0 / (eta + 1.0)),
+                        power(1.0 / (2.0 - rand * alpha), 1.0 / (eta + 1.0)))  # fmt: skip
+
+
+def cross_sbx(X, xl, xu, eta, prob_var, prob_bin, random_state, eps=1.0e-14):
+    """pymoo 0.6.2's ``cross_sbx`` (the same draws, in the same order), with :func:`power`.
+
+    X (2, n_matings, n_var) parents; eta, prob_var, prob_bin (n_matings, 1). -> offspring, as X"""
+    _, n_matings, n_var = X.shape
+    cross = random_state.random((n_matings, n_var)) < prob_var
+    cross[np.abs(X[0] - X[1]) <= eps] = False  # parents too close: no crossover
+    cross[:, xl == xu] = False
+    p1, p2 = X[0][cross], X[1][cross]
+    sm = p1 < p2
+    y1, y2 = np.where(sm, p1, p2), np.where(sm, p2, p1)
+    lo = np.repeat(xl[None, :], n_matings, axis=0)[cross]
+    hi = np.repeat(xu[None, :], n_matings, axis=0)[cross]
+    eta = eta.repeat(n_var, axis=1)[cross]
+    prob_bin = prob_bin.repeat(n_var, axis=1)[cross]
+    rand = random_state.random(len(eta))
+    delta = y2 - y1
+    c1 = 0.5 * ((y1 + y2) - _betaq(1.0 + (2.0 * (y1 - lo) / delta), eta, rand) * delta)
+    c2 = 0.5 * ((y1 + y2) + _betaq(1.0 + (2.0 * (hi - y2) / delta), eta, rand) * delta)
+    child1, child2 = np.where(sm, c1, c2), np.where(sm, c2, c1)
+    swap = np.bitwise_xor(random_state.random(len(prob_bin)) < prob_bin, X[0, cross] > X[1, cross])
+    child1, child2 = np.where(swap, (child2, child1), (child1, child2))
+    Q = np.copy(X)
+    Q[0, cross], Q[1, cross] = child1, child2
+    return np.clip(Q, xl, xu)
+
+
+class SBX(_PymooSBX):
+    """pymoo's SBX (its parameters and defaults) drawing with :func:`cross_sbx`."""
+
+    def _do(self, problem, X, *args, random_state=None, **kwargs):
+        _, n_matings, _ = X.shape
+        eta, prob_var, prob_exch, prob_bin = get(
+            self.eta, self.prob_var, self.prob_exch, self.prob_bin, size=(n_matings, 1)
+        )
+        prob_bin[random_state.random((len(prob_bin), 1)) > prob_exch] = 0.0
+        Q = cross_sbx(X.astype(float), problem.xl, problem.xu, eta, prob_var, prob_bin, random_state)
+        if self.n_offsprings == 1:
+            first = random_state.random(size=n_matings) < 0.5
+            Q[0, first] = Q[1, first]
+            Q = Q[[0]]
+        return Q
+
+
+class PM(_PymooPM):
+    """pymoo's polynomial mutation (its parameters and defaults) drawing with :func:`polynomial`."""
+
+    def _do(self, problem, X, params=None, *args, random_state=None, **kwargs):
+        X = X.astype(float)
+        eta = get(self.eta, size=len(X))
+        prob = self.get_prob_var(problem, size=len(X))
+        xl, xu = problem.xl, problem.xu
+        mut = mut_binomial(
+            len(X), X.shape[1], prob, at_least_once=self.at_least_once, random_state=random_state
+        )
+        mut[:, xl == xu] = False
+        lo = np.repeat(xl[None, :], len(X), axis=0)[mut]
+        hi = np.repeat(xu[None, :], len(X), axis=0)[mut]
+        eta = np.tile(eta[:, None], (1, X.shape[1]))[mut]
+        x = X[mut]
+        Xp = X.copy()
+        Xp[mut] = polynomial(x, lo, hi, random_state.random(x.shape), eta)
+        return np.clip(Xp, xl, xu)
+
+
+#: pymoo's operator classes and the study's twin of each
+_TWINS = {_PymooSBX: SBX, _PymooSimulatedBinaryCrossover: SBX, _PymooPM: PM, _PymooPolynomialMutation: PM}
+
+
+def strict(algorithm):
+    """``algorithm`` with pymoo's SBX and PM in its mating replaced by :class:`SBX` and
+    :class:`PM`, with the same parameters (in place; an algorithm without them unchanged).
+    -> algorithm"""
+    mating = getattr(algorithm, "mating", None)
+    for name in ("crossover", "mutation"):
+        op = getattr(mating, name, None)
+        twin = _TWINS.get(type(op))
+        if twin is not None:
+            ours = twin.__new__(twin)
+            ours.__dict__.update(vars(op))
+            setattr(mating, name, ours)
+    return algorithm
