@@ -100,6 +100,7 @@ nav:
           - study.search.de: api/study.search.de.md
           - study.search.hybrid: api/study.search.hybrid.md
           - study.search.indicators: api/study.search.indicators.md
+          - study.search.operators: api/study.search.operators.md
           - study.search.pareto: api/study.search.pareto.md
           - study.search.phases: api/study.search.phases.md
           - study.search.problem: api/study.search.problem.md

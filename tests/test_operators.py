@@ -3,7 +3,6 @@ mutation, and the DE's mutation, on a power that every machine computes alike.""
 
 import math
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -59,14 +58,6 @@ def _problem(n_var=14, seed=0):
     return Problem(n_var=n_var, n_obj=2, xl=rng.uniform(-10, 0, n_var), xu=rng.uniform(1, 10, n_var))
 
 
-def _twin(op):
-    """The study's twin of a pymoo operator, as ``operators.strict`` makes it."""
-    crossover = "SBX" in type(op).__name__
-    mating = SimpleNamespace(crossover=op if crossover else None, mutation=None if crossover else op)
-    operators.strict(SimpleNamespace(mating=mating))
-    return mating.crossover or mating.mutation
-
-
 def _parameters(op) -> dict:
     return {k: getattr(v, "value", v) for k, v in vars(op).items()}
 
@@ -91,7 +82,7 @@ def test_the_study_operators_are_pymoos_but_for_the_last_bits(name, seed):
     X = rng.uniform(problem.xl, problem.xu, (40, problem.n_var))
     X[0, :3], X[1, 3:5], X[2:4, 5] = problem.xl[:3], problem.xu[3:5], X[4, 5]  # bounds, twins
     theirs = PYMOO_OPERATORS[name]()
-    ours = _twin(theirs)
+    ours = operators._twin(theirs)
     assert type(ours) in (operators.SBX, operators.PM) and _parameters(ours) == _parameters(theirs)
     kw = {"parents": np.arange(40).reshape(20, 2)} if "SBX" in name else {}
     r1, r2 = np.random.default_rng(seed), np.random.default_rng(seed)
@@ -146,3 +137,27 @@ def test_every_pymoo_algorithm_the_study_runs_draws_with_the_study_operators(mon
             assert type(mine) is {"crossover": operators.SBX, "mutation": operators.PM}[op], type(a).__name__
             assert type(pymoos).__module__.startswith("pymoo.")
             assert _parameters(mine) == _parameters(pymoos), type(a).__name__
+        if type(a).__name__ == "RNSGA2":
+            assert type(a.survival) is operators.RankAndModifiedCrowdingSurvival
+            assert a.survival.ref_points.tobytes() == b.survival.ref_points.tobytes()
+            assert (
+                a.survival.epsilon == b.survival.epsilon
+                and a.survival.normalization == b.survival.normalization
+            )
+        else:
+            assert type(a.survival) is type(b.survival)
+
+
+def test_the_stable_sorts_are_numpys_sort_with_ties_in_index_order():
+    """R-NSGA-II's survival runs pymoo's own code with only ``np.argsort`` stable: ties keep their
+    index order (on every machine), everything else is numpy's."""
+    keys = np.random.default_rng(0).integers(0, 5, (300, 3)).astype(float)
+    sorts = operators._StableSorts("numpy")
+    for axis in (0, 1, -1):
+        assert np.array_equal(
+            sorts.argsort(keys, axis=axis, kind="quicksort"), np.argsort(keys, axis=axis, kind="stable")
+        )
+    assert sorts.sqrt is np.sqrt and sorts.inf == np.inf
+    pymoos = operators._rnsga2.RankAndModifiedCrowdingSurvival._do
+    assert operators.RankAndModifiedCrowdingSurvival._do.__code__ is pymoos.__code__
+    assert operators._rnsga2.np is np  # pymoo's module is left as it is

@@ -90,7 +90,8 @@ from pymoo.core.population import Population
 from pymoo.core.problem import Problem
 from study.search.de import de_trials
 from study.model.compiled import power
-from study.search.operators import PM, SBX
+from pymoo.algorithms.moo.rnsga2 import RNSGA2
+from study.search.operators import PM, SBX, strict
 rng = np.random.default_rng(0)
 p = Problem(n_var=14, n_obj=2, xl=rng.uniform(-10, 0, 14), xu=rng.uniform(1, 10, 14))
 X = rng.uniform(p.xl, p.xu, (200, 14))
@@ -99,16 +100,23 @@ sbx = SBX(eta=15, prob=0.9).do(p, Population.new(X=X), parents=np.arange(200).re
 pm = PM(eta=20, prob_var=0.5).do(p, Population.new(X=X), random_state=np.random.default_rng(2)).get("X")
 de = de_trials(X.reshape(4, 50, 14), p.xl, p.xu, np.random.default_rng(3))
 x = rng.uniform(0.0, 2.0, 100_000)
-for a in (sbx, pm, de, power(x, 1.0 / 21.0), power(x, 21.0)):
+# R-NSGA-II's survival of 400 designs with many equal objective values (a coarse grid)
+p5 = Problem(n_var=14, n_obj=5, xl=p.xl, xu=p.xu)
+pop = Population.new(X=rng.random((400, 14)), F=np.round(4.0 * rng.random((400, 5))) / 4.0)
+pop.set("CV", np.zeros((400, 1)))
+alg = strict(RNSGA2(ref_points=np.array([[0.2] * 5, [0.6, 0.1, 0.5, 0.3, 0.2]]), epsilon=0.01, pop_size=100))
+kept = alg.survival.do(p5, pop, n_survive=100, random_state=np.random.default_rng(4)).get("X")
+for a in (sbx, pm, de, power(x, 1.0 / 21.0), power(x, 21.0), kept):
     print(hashlib.sha1(np.ascontiguousarray(a).tobytes()).hexdigest())
 """
 
 
 def test_the_designs_the_operators_make_do_not_depend_on_the_cpu(tmp_path):
-    """SBX, polynomial mutation and the DE's trials draw with ``study.model.compiled.power``: the
-    same bits with numpy's CPU dispatch off and with numba generating code for a generic CPU (no
-    FMA, SSE2 only). With ``np.power`` in the operators (pymoo's own) the first differs on an
-    AVX-512 machine; the second holds for any code without fused or vector-library arithmetic."""
+    """SBX, polynomial mutation and the DE's trials draw with ``study.model.compiled.power``, and
+    R-NSGA-II's survival sorts stably: the same bits and the same survivors with numpy's CPU
+    dispatch off and with numba generating code for a generic CPU (no FMA, SSE2 only). With
+    ``np.power`` in the operators, or pymoo's own survival, the first differs on an AVX-512
+    machine; the second holds for any code without fused or vector-library arithmetic."""
 
     def hashes(extra):
         env = {**os.environ, "PYTHONPATH": str(ROOT), **extra}
@@ -117,7 +125,7 @@ def test_the_designs_the_operators_make_do_not_depend_on_the_cpu(tmp_path):
         return out.stdout.split()
 
     here = hashes({})
-    assert len(here) == 5
+    assert len(here) == 6
     assert hashes({"NUMBA_CPU_NAME": "generic", "NUMBA_CACHE_DIR": str(tmp_path)}) == here
     off = _numpy_dispatch_off()
     if off:  # on a CPU where numpy dispatches nothing above its baseline there is nothing to switch off
@@ -213,15 +221,19 @@ def _campaign(out: Path, cache: Path, **env) -> dict[str, pd.DataFrame]:
 @pytest.mark.slow
 def test_the_tiny_campaign_is_the_same_whatever_was_compiled_before_and_for_whatever_cpu(tmp_path):
     """Three fresh processes: an empty numba cache; a cache into which the spacing and the dynamics
-    kernels were compiled first (by another process); NUMBA_CPU_NAME=generic (no FMA, SSE2): the
-    same archives, row for row, bit for bit. (With the kernels' former fastmath flags the path's bits
-    differed between the first and the last.) Each compiles the kernels: about 2 minutes each."""
+    kernels were compiled first (by another process); NUMBA_CPU_NAME=generic (no FMA, SSE2) with
+    numpy's CPU dispatch off: the same archives, row for row, bit for bit. (With the kernels' former
+    fastmath flags the path's bits differed between the first and the last; with numpy's power in the
+    operators or pymoo's own R-NSGA-II survival, the last differed on an AVX-512 machine.) Each
+    compiles the kernels: about 2 minutes each."""
     empty = _campaign(tmp_path / "empty", tmp_path / "cache-empty")
     others = tmp_path / "cache-others"
     subprocess.run([sys.executable, "-c", COMPILE_OTHERS_FIRST], cwd=ROOT, timeout=900, check=True,
                    env={**os.environ, "NUMBA_CACHE_DIR": str(others), "PYTHONPATH": str(ROOT)})  # fmt: skip
     after = _campaign(tmp_path / "after", others)
-    generic = _campaign(tmp_path / "generic", tmp_path / "cache-generic", NUMBA_CPU_NAME="generic")
+    # an older CPU: numba's code for a generic one, numpy's loops of its baseline
+    older = {"NUMBA_CPU_NAME": "generic", **_numpy_dispatch_off()}
+    generic = _campaign(tmp_path / "generic", tmp_path / "cache-generic", **older)
     assert set(empty) == set(after) == set(generic)
     assert sum(len(df) for name, df in empty.items() if "archive" in name) > 100
     for name, df in empty.items():

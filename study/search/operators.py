@@ -1,13 +1,20 @@
-"""The search's variation operators on a power every machine computes alike.
+"""What the search's pymoo algorithms draw and sort with, the same on every machine.
 
 pymoo's simulated binary crossover (SBX) and polynomial mutation (PM), and the polynomial
-mutation of the study's DE (``study.search.de``), raise to powers as they draw offspring. With
-numpy's ``np.power`` the last bits of those offspring depended on the CPU (numpy picks its power
-loop by it), and the search grid, which hides last bits in what the algorithms *see*, does not
-reach the designs they *make*: a run's archive differed between CPU families
-(docs/decisions.md, "Reproducibility"). Here the same operators draw the same random numbers in
-the same order as pymoo 0.6.2's and compute the same formulas, with
-:func:`study.model.compiled.power` (IEEE 754's +, -, *, / alone) for the powers.
+mutation of the study's DE (``study.search.de``), raise to powers as they draw offspring; R-NSGA-II's
+survival sorts its modified crowding, in which ties are the rule. numpy picks the loops of both by
+the CPU: its power loop (AVX-512 machines get a SIMD approximation) and its default sort (a SIMD
+quicksort on AVX-512 and AVX2 machines, which orders equal keys otherwise than the plain one). The
+search grid hides last bits in what the algorithms *see*, but it does not reach the designs they
+*make* or the order of equal keys: a run's archive differed between CPU families
+(docs/decisions.md, "Reproducibility").
+
+- :class:`SBX` and :class:`PM` draw the same random numbers in the same order as pymoo 0.6.2's and
+  compute the same formulas, with :func:`study.model.compiled.power` (IEEE 754's +, -, *, / alone)
+  for the powers; :func:`polynomial` is the mutation both PM and the DE use.
+- :class:`RankAndModifiedCrowdingSurvival` is pymoo's R-NSGA-II survival, its own code, run with
+  numpy's sorts stable: equal keys keep their index order, which every machine's sort agrees on;
+  where no keys are equal it is pymoo's to the bit.
 
 :func:`strict` puts them into a pymoo algorithm in place of pymoo's own, with the same
 parameters: every pymoo algorithm the study runs (its own and the comparison's ``lib-*`` peers)
@@ -16,7 +23,10 @@ is made through it.
 
 from __future__ import annotations
 
+import types
+
 import numpy as np
+from pymoo.algorithms.moo import rnsga2 as _rnsga2
 from pymoo.core.variable import get
 from pymoo.operators.crossover.binx import mut_binomial
 from pymoo.operators.crossover.sbx import SBX as _PymooSBX
@@ -41,11 +51,8 @@ def polynomial(x, lo, hi, u, eta):
 def _betaq(beta, eta, rand):
     """SBX's spread factor for the distances ``beta`` to a bound (pymoo's ``calc_betaq``). [-]"""
     alpha = 2.0 - power(beta, -(eta + 1.0))
-    inside = rand <= 1.0 / alpha
-    # the branch a draw does not take may be NaN; np.where drops it, as pymoo's masks do
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(inside, power(rand * alpha, 1.0 / (eta + 1.0)),
-                        power(1.0 / (2.0 - rand * alpha), 1.0 / (eta + 1.0)))  # fmt: skip
+    root = 1.0 / (eta + 1.0)
+    return np.where(rand <= 1.0 / alpha, power(rand * alpha, root), power(1.0 / (2.0 - rand * alpha), root))
 
 
 def cross_sbx(X, xl, xu, eta, prob_var, prob_bin, random_state, eps=1.0e-14):
@@ -113,20 +120,60 @@ class PM(_PymooPM):
         return np.clip(Xp, xl, xu)
 
 
-#: pymoo's operator classes and the study's twin of each
-_TWINS = {_PymooSBX: SBX, _PymooSimulatedBinaryCrossover: SBX, _PymooPM: PM, _PymooPolynomialMutation: PM}
+class _StableSorts(types.ModuleType):
+    """numpy, with ``argsort`` stable whatever kind a caller asks for (ties in index order)."""
+
+    def __getattr__(self, name):
+        return getattr(np, name)
+
+    @staticmethod
+    def argsort(a, axis=-1, kind=None, order=None, **kwargs):
+        return np.argsort(a, axis=axis, kind="stable", order=order)
+
+
+def _with_stable_sorts(function):
+    """``function``'s own code with ``np`` bound to :class:`_StableSorts` (pymoo's module itself
+    is left as it is). -> a new function"""
+    scope = {**function.__globals__, "np": _StableSorts("numpy")}
+    return types.FunctionType(
+        function.__code__, scope, function.__name__, function.__defaults__, function.__closure__
+    )
+
+
+class RankAndModifiedCrowdingSurvival(_rnsga2.RankAndModifiedCrowdingSurvival):
+    """pymoo's R-NSGA-II survival (its code, parameters and state) with numpy's sorts stable."""
+
+    _do = _with_stable_sorts(_rnsga2.RankAndModifiedCrowdingSurvival._do)
+
+
+#: pymoo's classes and the study's twin of each
+_TWINS = {
+    _PymooSBX: SBX,
+    _PymooSimulatedBinaryCrossover: SBX,
+    _PymooPM: PM,
+    _PymooPolynomialMutation: PM,
+    _rnsga2.RankAndModifiedCrowdingSurvival: RankAndModifiedCrowdingSurvival,
+}
+
+
+def _twin(op):
+    """The study's twin of a pymoo object, with its parameters and state; others as they are."""
+    twin = _TWINS.get(type(op))
+    if twin is None:
+        return op
+    ours = twin.__new__(twin)
+    ours.__dict__.update(vars(op))
+    return ours
 
 
 def strict(algorithm):
-    """``algorithm`` with pymoo's SBX and PM in its mating replaced by :class:`SBX` and
-    :class:`PM`, with the same parameters (in place; an algorithm without them unchanged).
+    """``algorithm`` with pymoo's SBX and PM in its mating, and R-NSGA-II's survival, replaced by
+    the study's twins, with the same parameters (in place; an algorithm without them unchanged).
     -> algorithm"""
     mating = getattr(algorithm, "mating", None)
     for name in ("crossover", "mutation"):
-        op = getattr(mating, name, None)
-        twin = _TWINS.get(type(op))
-        if twin is not None:
-            ours = twin.__new__(twin)
-            ours.__dict__.update(vars(op))
-            setattr(mating, name, ours)
+        if hasattr(mating, name):
+            setattr(mating, name, _twin(getattr(mating, name)))
+    if hasattr(algorithm, "survival"):
+        algorithm.survival = _twin(algorithm.survival)
     return algorithm
