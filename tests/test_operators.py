@@ -137,15 +137,13 @@ def test_every_pymoo_algorithm_the_study_runs_draws_with_the_study_operators(mon
             assert type(mine) is {"crossover": operators.SBX, "mutation": operators.PM}[op], type(a).__name__
             assert type(pymoos).__module__.startswith("pymoo.")
             assert _parameters(mine) == _parameters(pymoos), type(a).__name__
+        twin = {"RNSGA2": operators.RankAndModifiedCrowdingSurvival, "NSGA2": operators.RankAndCrowding}
+        assert type(a.survival) is twin.get(type(a).__name__, type(b.survival)), type(a).__name__
+        assert isinstance(a.survival, type(b.survival))  # a twin is pymoo's class, specialised
         if type(a).__name__ == "RNSGA2":
-            assert type(a.survival) is operators.RankAndModifiedCrowdingSurvival
             assert a.survival.ref_points.tobytes() == b.survival.ref_points.tobytes()
-            assert (
-                a.survival.epsilon == b.survival.epsilon
-                and a.survival.normalization == b.survival.normalization
-            )
-        else:
-            assert type(a.survival) is type(b.survival)
+            assert a.survival.epsilon == b.survival.epsilon
+            assert a.survival.normalization == b.survival.normalization
 
 
 def test_the_stable_sorts_are_numpys_sort_with_ties_in_index_order():
@@ -161,3 +159,24 @@ def test_the_stable_sorts_are_numpys_sort_with_ties_in_index_order():
     pymoos = operators._rnsga2.RankAndModifiedCrowdingSurvival._do
     assert operators.RankAndModifiedCrowdingSurvival._do.__code__ is pymoos.__code__
     assert operators._rnsga2.np is np  # pymoo's module is left as it is
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_randomized_sort_is_pymoos_where_keys_differ_and_stable_where_they_tie(seed):
+    """NSGA-II's survival sorts the crowding distances after a random permutation: without ties
+    the study's twin gives pymoo's order and leaves the generator as pymoo's does; with ties, equal
+    keys come in the permutation's order."""
+    from pymoo.util.randomized_argsort import randomized_argsort
+
+    A = np.random.default_rng(seed).random(200)
+    for order in ("ascending", "descending"):
+        r1, r2 = np.random.default_rng(seed), np.random.default_rng(seed)
+        theirs = randomized_argsort(A, order=order, method="numpy", random_state=r1)
+        assert np.array_equal(operators._randomized_argsort(A, order=order, random_state=r2), theirs)
+        assert r1.random() == r2.random()
+    ties = np.round(A * 3)
+    P = np.random.default_rng(seed).permutation(200)
+    got = operators._randomized_argsort(ties, random_state=np.random.default_rng(seed))
+    assert np.array_equal(got, P[np.argsort(ties[P], kind="stable")])
+    with pytest.raises(ValueError, match="quicksort"):
+        operators._randomized_argsort(A, method="quicksort", random_state=np.random.default_rng(0))

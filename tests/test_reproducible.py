@@ -90,6 +90,7 @@ from pymoo.core.population import Population
 from pymoo.core.problem import Problem
 from study.search.de import de_trials
 from study.model.compiled import power
+from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.algorithms.moo.rnsga2 import RNSGA2
 from study.search.operators import PM, SBX, strict
 rng = np.random.default_rng(0)
@@ -106,14 +107,16 @@ pop = Population.new(X=rng.random((400, 14)), F=np.round(4.0 * rng.random((400, 
 pop.set("CV", np.zeros((400, 1)))
 alg = strict(RNSGA2(ref_points=np.array([[0.2] * 5, [0.6, 0.1, 0.5, 0.3, 0.2]]), epsilon=0.01, pop_size=100))
 kept = alg.survival.do(p5, pop, n_survive=100, random_state=np.random.default_rng(4)).get("X")
-for a in (sbx, pm, de, power(x, 1.0 / 21.0), power(x, 21.0), kept):
+# and NSGA-II's, with many equal crowding distances (the infinite ones of each front's extremes)
+kept2 = strict(NSGA2()).survival.do(p5, pop, n_survive=100, random_state=np.random.default_rng(5)).get("X")
+for a in (sbx, pm, de, power(x, 1.0 / 21.0), power(x, 21.0), kept, kept2):
     print(hashlib.sha1(np.ascontiguousarray(a).tobytes()).hexdigest())
 """
 
 
 def test_the_designs_the_operators_make_do_not_depend_on_the_cpu(tmp_path):
     """SBX, polynomial mutation and the DE's trials draw with ``study.model.compiled.power``, and
-    R-NSGA-II's survival sorts stably: the same bits and the same survivors with numpy's CPU
+    the survivals of R-NSGA-II and NSGA-II sort stably: the same bits and survivors with numpy's CPU
     dispatch off and with numba generating code for a generic CPU (no FMA, SSE2 only). With
     ``np.power`` in the operators, or pymoo's own survival, the first differs on an AVX-512
     machine; the second holds for any code without fused or vector-library arithmetic."""
@@ -125,7 +128,7 @@ def test_the_designs_the_operators_make_do_not_depend_on_the_cpu(tmp_path):
         return out.stdout.split()
 
     here = hashes({})
-    assert len(here) == 6
+    assert len(here) == 7
     assert hashes({"NUMBA_CPU_NAME": "generic", "NUMBA_CACHE_DIR": str(tmp_path)}) == here
     off = _numpy_dispatch_off()
     if off:  # on a CPU where numpy dispatches nothing above its baseline there is nothing to switch off

@@ -1,9 +1,9 @@
 """What the search's pymoo algorithms draw and sort with, the same on every machine.
 
-pymoo's simulated binary crossover (SBX) and polynomial mutation (PM), and the polynomial
-mutation of the study's DE (``study.search.de``), raise to powers as they draw offspring; R-NSGA-II's
-survival sorts its modified crowding, in which ties are the rule. numpy picks the loops of both by
-the CPU: its power loop (AVX-512 machines get a SIMD approximation) and its default sort (a SIMD
+pymoo's simulated binary crossover (SBX) and polynomial mutation (PM), and the polynomial mutation
+of the study's DE (``study.search.de``), raise to powers as they draw offspring; the survivals of
+R-NSGA-II and NSGA-II sort their crowding, in which ties are common. numpy picks the loops of both
+by the CPU: its power loop (AVX-512 machines get a SIMD approximation) and its default sort (a SIMD
 quicksort on AVX-512 and AVX2 machines, which orders equal keys otherwise than the plain one). The
 search grid hides last bits in what the algorithms *see*, but it does not reach the designs they
 *make* or the order of equal keys: a run's archive differed between CPU families
@@ -14,7 +14,8 @@ search grid hides last bits in what the algorithms *see*, but it does not reach 
   for the powers; :func:`polynomial` is the mutation both PM and the DE use.
 - :class:`RankAndModifiedCrowdingSurvival` is pymoo's R-NSGA-II survival, its own code, run with
   numpy's sorts stable: equal keys keep their index order, which every machine's sort agrees on;
-  where no keys are equal it is pymoo's to the bit.
+  where no keys are equal it is pymoo's to the bit. :class:`RankAndCrowding`, NSGA-II's, likewise
+  (its sort of the crowding distances after a random permutation, stable).
 
 :func:`strict` puts them into a pymoo algorithm in place of pymoo's own, with the same
 parameters: every pymoo algorithm the study runs (its own and the comparison's ``lib-*`` peers)
@@ -33,6 +34,7 @@ from pymoo.operators.crossover.sbx import SBX as _PymooSBX
 from pymoo.operators.crossover.sbx import SimulatedBinaryCrossover as _PymooSimulatedBinaryCrossover
 from pymoo.operators.mutation.pm import PM as _PymooPM
 from pymoo.operators.mutation.pm import PolynomialMutation as _PymooPolynomialMutation
+from pymoo.operators.survival.rank_and_crowding import RankAndCrowding as _PymooRankAndCrowding
 
 from study.model.compiled import power
 
@@ -131,19 +133,35 @@ class _StableSorts(types.ModuleType):
         return np.argsort(a, axis=axis, kind="stable", order=order)
 
 
-def _with_stable_sorts(function):
-    """``function``'s own code with ``np`` bound to :class:`_StableSorts` (pymoo's module itself
-    is left as it is). -> a new function"""
-    scope = {**function.__globals__, "np": _StableSorts("numpy")}
+def _with_stable_sorts(function, **names):
+    """``function``'s own code with ``np`` bound to :class:`_StableSorts` and the global ``names``
+    to the values given (pymoo's module itself is left as it is). -> a new function"""
+    scope = {**function.__globals__, "np": _StableSorts("numpy"), **names}
     return types.FunctionType(
         function.__code__, scope, function.__name__, function.__defaults__, function.__closure__
     )
+
+
+def _randomized_argsort(A, method="numpy", order="ascending", random_state=None):
+    """pymoo's ``randomized_argsort`` (method "numpy": a random permutation, then a sort), the sort
+    stable: ties in the permutation's order, which the generator alone decides."""
+    if method != "numpy":
+        raise ValueError(f"randomized_argsort: method {method!r}; the study's twin has 'numpy' only")
+    P = random_state.permutation(len(A))
+    I = P[np.argsort(A[P], kind="stable")]  # noqa: E741
+    return I if order == "ascending" else np.flip(I, axis=0)
 
 
 class RankAndModifiedCrowdingSurvival(_rnsga2.RankAndModifiedCrowdingSurvival):
     """pymoo's R-NSGA-II survival (its code, parameters and state) with numpy's sorts stable."""
 
     _do = _with_stable_sorts(_rnsga2.RankAndModifiedCrowdingSurvival._do)
+
+
+class RankAndCrowding(_PymooRankAndCrowding):
+    """pymoo's NSGA-II survival (its code, parameters and state) with its randomized sort stable."""
+
+    _do = _with_stable_sorts(_PymooRankAndCrowding._do, randomized_argsort=_randomized_argsort)
 
 
 #: pymoo's classes and the study's twin of each
@@ -153,6 +171,7 @@ _TWINS = {
     _PymooPM: PM,
     _PymooPolynomialMutation: PM,
     _rnsga2.RankAndModifiedCrowdingSurvival: RankAndModifiedCrowdingSurvival,
+    _PymooRankAndCrowding: RankAndCrowding,
 }
 
 
@@ -167,7 +186,7 @@ def _twin(op):
 
 
 def strict(algorithm):
-    """``algorithm`` with pymoo's SBX and PM in its mating, and R-NSGA-II's survival, replaced by
+    """``algorithm`` with pymoo's SBX and PM in its mating, and (R-)NSGA-II's survival, replaced by
     the study's twins, with the same parameters (in place; an algorithm without them unchanged).
     -> algorithm"""
     mating = getattr(algorithm, "mating", None)
