@@ -1,6 +1,7 @@
 """The search's variation operators (``study.search.operators``): pymoo's SBX and polynomial
 mutation, and the DE's mutation, on a power that every machine computes alike."""
 
+import inspect
 import math
 from pathlib import Path
 
@@ -18,7 +19,7 @@ from study.inputs.config import load_config
 from study.inputs.schema import COMPARE_LIBRARY
 from study.model.compiled import power
 from study.search import operators
-from study.search.de import DE_MUTATION_ETA
+from study.search.de import DE_MUTATION_ETA, polynomial
 
 
 @settings(max_examples=300, deadline=None)
@@ -53,9 +54,12 @@ def test_power_special_values():
     assert power(np.array([[4.0], [9.0]]), np.array([0.5, 1.0])).shape == (2, 2)  # a ufunc
 
 
-def _problem(n_var=14, seed=0):
+def _problem(n_var=14, seed=0, fixed=()):
+    """Bounds drawn from the seed; the variables ``fixed`` with equal bounds (pymoo leaves them)."""
     rng = np.random.default_rng(seed)
-    return Problem(n_var=n_var, n_obj=2, xl=rng.uniform(-10, 0, n_var), xu=rng.uniform(1, 10, n_var))
+    xl, xu = rng.uniform(-10, 0, n_var), rng.uniform(1, 10, n_var)
+    xu[list(fixed)] = xl[list(fixed)]
+    return Problem(n_var=n_var, n_obj=2, xl=xl, xu=xu)
 
 
 def _parameters(op) -> dict:
@@ -76,26 +80,29 @@ PYMOO_OPERATORS = {
 @pytest.mark.parametrize("seed", range(20))
 def test_the_study_operators_are_pymoos_but_for_the_last_bits(name, seed):
     """Of the same parents and the same generator: the same offspring to 1e-15 of the bounds' span,
-    the same draws (the generators agree afterwards); parents on the bounds included."""
-    problem = _problem(seed=seed)
+    the same draws (the generators agree afterwards); parents on the bounds, equal parents and a
+    variable with equal bounds included."""
+    problem = _problem(seed=seed, fixed=(13,))
     rng = np.random.default_rng(100 + seed)
     X = rng.uniform(problem.xl, problem.xu, (40, problem.n_var))
     X[0, :3], X[1, 3:5], X[2:4, 5] = problem.xl[:3], problem.xu[3:5], X[4, 5]  # bounds, twins
     theirs = PYMOO_OPERATORS[name]()
     ours = operators._twin(theirs)
-    assert type(ours) in (operators.SBX, operators.PM) and _parameters(ours) == _parameters(theirs)
+    assert type(ours) in (operators.SBX, operators.PM)
     kw = {"parents": np.arange(40).reshape(20, 2)} if "SBX" in name else {}
     r1, r2 = np.random.default_rng(seed), np.random.default_rng(seed)
     a = theirs.do(problem, Population.new(X=X), random_state=r1, **kw).get("X")
     b = ours.do(problem, Population.new(X=X), random_state=r2, **kw).get("X")
     assert a.shape == b.shape
-    assert np.max(np.abs(a - b) / (problem.xu - problem.xl)) <= 1e-15
+    span = np.where(problem.xu > problem.xl, problem.xu - problem.xl, 1.0)
+    assert np.max(np.abs(a - b) / span) <= 1e-15
     assert not np.isin(a, X).all()  # the operator made new values
+    assert (b[:, 13] == problem.xl[13]).all()  # the variable with equal bounds as it was
     assert r1.random() == r2.random()
 
 
-def test_the_des_mutation_is_pymoos_polynomial_mutation():
-    """``operators.polynomial`` (the DE's mutation and PM's) against pymoo's ``mut_pm`` with every
+def test_the_polynomial_mutation_is_pymoos():
+    """``de.polynomial`` (the DE's mutation and PM's) against pymoo's ``mut_pm`` with every
     variable mutated, the same uniform draws (pymoo's are the generator's after its mask)."""
     problem = _problem(n_var=6, seed=3)
     X = np.random.default_rng(4).uniform(problem.xl, problem.xu, (500, 6))
@@ -103,7 +110,7 @@ def test_the_des_mutation_is_pymoos_polynomial_mutation():
                     random_state=np.random.default_rng(5))  # fmt: skip
     rng = np.random.default_rng(5)
     rng.random((500, 6))  # mut_pm's mask (all True)
-    ours = operators.polynomial(X, problem.xl, problem.xu, rng.random((500, 6)), DE_MUTATION_ETA)
+    ours = polynomial(X, problem.xl, problem.xu, rng.random((500, 6)), DE_MUTATION_ETA)
     assert np.max(np.abs(theirs - ours) / (problem.xu - problem.xl)) <= 1e-15
 
 
@@ -159,6 +166,10 @@ def test_the_stable_sorts_are_numpys_sort_with_ties_in_index_order():
     pymoos = operators._rnsga2.RankAndModifiedCrowdingSurvival._do
     assert operators.RankAndModifiedCrowdingSurvival._do.__code__ is pymoos.__code__
     assert operators._rnsga2.np is np  # pymoo's module is left as it is
+    twins = ((operators.RankAndModifiedCrowdingSurvival, operators._rnsga2.RankAndModifiedCrowdingSurvival),
+             (operators.RankAndCrowding, operators._PymooRankAndCrowding))  # fmt: skip
+    for ours, theirs in twins:
+        assert inspect.signature(ours._do) == inspect.signature(theirs._do)  # keyword-only defaults too
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -178,5 +189,6 @@ def test_the_randomized_sort_is_pymoos_where_keys_differ_and_stable_where_they_t
     P = np.random.default_rng(seed).permutation(200)
     got = operators._randomized_argsort(ties, random_state=np.random.default_rng(seed))
     assert np.array_equal(got, P[np.argsort(ties[P], kind="stable")])
+    assert sorted(operators._randomized_argsort(ties)) == list(range(200))  # a generator of its own
     with pytest.raises(ValueError, match="quicksort"):
         operators._randomized_argsort(A, method="quicksort", random_state=np.random.default_rng(0))

@@ -274,7 +274,7 @@ def _strict_log(a):
 
 @nb.njit(inline="always", **JIT)
 def _strict_exp(y):
-    """e**y, from +, -, *, / and the exact ldexp alone (0 below -745.2, inf above 709.8). [-]"""
+    """e**y, from +, -, *, / and the exact ldexp alone (0 below -745.13, inf above 709.78). [-]"""
     if y > 709.782712893384:
         return math.inf
     if y < -745.1332191019412:
@@ -298,8 +298,10 @@ def power(a, b):
     plain builds and between systems; pymoo's SBX and polynomial mutation and the study's DE
     mutation draw their offspring with it, and the search grid, which hides last bits in what the
     algorithms see, does not reach the designs they make (docs/decisions.md, "Reproducibility").
-    Accuracy: relative error below 1e-15 (1 + |b ln a|) (``tests/test_reproducible.py``); an
-    operator's random draw needs no more. [-]"""
+    Accuracy, for normal results: relative error below 1e-15 (1 + |b ln a|), within an ulp at the
+    operators' roots x**(1 / (eta + 1)) (``tests/test_operators.py``); not correctly rounded
+    (x**1 is x for 91 % of x), and subnormal results are coarser (relative 3e-10). An operator's
+    random draw needs no more. [-]"""
     if b == 0.0 or a == 1.0:
         return 1.0
     if a != a or b != b or a < 0.0:

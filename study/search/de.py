@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from study.search.operators import polynomial
+from study.model.compiled import power
 
 #: pymoo 0.6.2's DE defaults (``pymoo.algorithms.soo.nonconvex.de.Variant``): F = 0.5 for every
 #: trial (no dither, no jitter), and polynomial mutation (eta 20) of 10 % of the trials, each
@@ -19,9 +19,21 @@ DE_MUTATION_PROB = 0.1
 DE_MUTATION_ETA = 20.0
 
 
+def polynomial(x, lo, hi, u, eta):
+    """Deb's polynomial mutation of x within [lo, hi] (lo < hi) by the uniform draws u and the
+    index eta, as pymoo's ``mut_pm`` computes it, with :func:`study.model.compiled.power`; clipped
+    to the bounds. [core units] (the shape of x)"""
+    d1, d2 = (x - lo) / (hi - lo), (hi - x) / (hi - lo)
+    e = eta + 1.0
+    p = 1.0 / e
+    low = power(2.0 * u + (1.0 - 2.0 * u) * power(1.0 - d1, e), p) - 1.0
+    high = 1.0 - power(2.0 * (1.0 - u) + 2.0 * (u - 0.5) * power(1.0 - d2, e), p)
+    return np.clip(x + np.where(u <= 0.5, low, high) * (hi - lo), lo, hi)
+
+
 def _polynomial_mutation(X: np.ndarray, lb: np.ndarray, ub: np.ndarray, rng: np.random.Generator) -> None:
     """pymoo's PM with DE's settings, in place on the rows of X (n, n_var) it picks (its powers
-    every machine's alike: ``study.search.operators``)."""
+    every machine's alike: :func:`polynomial`)."""
     n, n_var = X.shape
     rows = np.flatnonzero(rng.random(n) <= DE_MUTATION_PROB)
     if not rows.size:

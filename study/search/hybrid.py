@@ -243,7 +243,8 @@ def toward_range(cfg, problem: MechanismProblem, start: np.ndarray, rng: np.rand
     problem.at_configured.flush()
     X, F = problem.at_configured.X, problem.at_configured.F
     half = len(directions(cfg, s)) * s.pop_size // 2
-    nearest = np.argsort(asf(F, np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float)))
+    # stable: designs of equal ASF in the archive's order, not in the order of the CPU's sort
+    nearest = np.argsort(asf(F, np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float)), kind="stable")
     seeds = np.vstack([X[nearest[:half], :14], random_designs(half, rng, (problem.xl[:14], problem.xu[:14]))])
     g = grow(cfg, served.adjustment, tuple(cfg["spacing"]["range_mm"]), s, rng, start=seeds)
     problem.n_evals += g.evaluations

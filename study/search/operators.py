@@ -11,7 +11,7 @@ search grid hides last bits in what the algorithms *see*, but it does not reach 
 
 - :class:`SBX` and :class:`PM` draw the same random numbers in the same order as pymoo 0.6.2's and
   compute the same formulas, with :func:`study.model.compiled.power` (IEEE 754's +, -, *, / alone)
-  for the powers; :func:`polynomial` is the mutation both PM and the DE use.
+  for the powers; PM mutates by ``study.search.de.polynomial``, as the DE does.
 - :class:`RankAndModifiedCrowdingSurvival` is pymoo's R-NSGA-II survival, its own code, run with
   numpy's sorts stable: equal keys keep their index order, which every machine's sort agrees on;
   where no keys are equal it is pymoo's to the bit. :class:`RankAndCrowding`, NSGA-II's, likewise
@@ -35,19 +35,10 @@ from pymoo.operators.crossover.sbx import SimulatedBinaryCrossover as _PymooSimu
 from pymoo.operators.mutation.pm import PM as _PymooPM
 from pymoo.operators.mutation.pm import PolynomialMutation as _PymooPolynomialMutation
 from pymoo.operators.survival.rank_and_crowding import RankAndCrowding as _PymooRankAndCrowding
+from pymoo.util import default_random_state
 
 from study.model.compiled import power
-
-
-def polynomial(x, lo, hi, u, eta):
-    """Deb's polynomial mutation of x within [lo, hi] by the uniform draws u and the index eta,
-    as pymoo's ``mut_pm`` computes it; clipped to the bounds. [core units] (the shape of x)"""
-    d1, d2 = (x - lo) / (hi - lo), (hi - x) / (hi - lo)
-    e = eta + 1.0
-    p = 1.0 / e
-    low = power(2.0 * u + (1.0 - 2.0 * u) * power(1.0 - d1, e), p) - 1.0
-    high = 1.0 - power(2.0 * (1.0 - u) + 2.0 * (u - 0.5) * power(1.0 - d2, e), p)
-    return np.clip(x + np.where(u <= 0.5, low, high) * (hi - lo), lo, hi)
+from study.search.de import polynomial
 
 
 def _betaq(beta, eta, rand):
@@ -134,14 +125,22 @@ class _StableSorts(types.ModuleType):
 
 
 def _with_stable_sorts(function, **names):
-    """``function``'s own code with ``np`` bound to :class:`_StableSorts` and the global ``names``
-    to the values given (pymoo's module itself is left as it is). -> a new function"""
+    """``function``'s own code with its global ``np`` bound to :class:`_StableSorts` and the global
+    ``names`` to the values given (pymoo's module itself is left as it is): a sort it calls as
+    ``np.argsort`` or through a name given is stable; one it reaches otherwise (a method
+    ``a.argsort()``, a helper of another module) is not, so each twin's test names what it
+    sorts. pymoo is pinned (``pymoo==0.6.2`` in ``pyproject.toml``). -> a new function"""
     scope = {**function.__globals__, "np": _StableSorts("numpy"), **names}
-    return types.FunctionType(
+    new = types.FunctionType(
         function.__code__, scope, function.__name__, function.__defaults__, function.__closure__
     )
+    new.__kwdefaults__ = dict(function.__kwdefaults__ or {}) or None  # keyword-only defaults
+    new.__annotations__ = dict(function.__annotations__)
+    new.__qualname__, new.__doc__ = function.__qualname__, function.__doc__
+    return new
 
 
+@default_random_state
 def _randomized_argsort(A, method="numpy", order="ascending", random_state=None):
     """pymoo's ``randomized_argsort`` (method "numpy": a random permutation, then a sort), the sort
     stable: ties in the permutation's order, which the generator alone decides."""
