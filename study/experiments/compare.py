@@ -216,8 +216,7 @@ class CompareRun:
 
 def _lib_algorithm(name: str, cfg, rng: np.random.Generator):
     """A pymoo algorithm as it comes (defaults but the reference directions and the sampling),
-    its SBX and polynomial mutation on a power every machine computes alike (the study's own
-    algorithms' too: ``study.search.operators.strict``)."""
+    made the same on every machine as the study's own are (``study.search.operators.strict``)."""
     from pymoo.algorithms.moo.age2 import AGEMOEA2
     from pymoo.algorithms.moo.ctaea import CTAEA
     from pymoo.algorithms.moo.moead import MOEAD
