@@ -536,9 +536,9 @@ def test_an_optuna_trial_with_a_failed_constraint_is_an_infeasible_evaluation(cf
         assert len(t.values) == 5 and tuple(t.params[f"x{k}"] for k in range(14)) not in archived
 
 
-# jmetal-nsga2 is not yet reproducible: two runs of one seed differ after the first generation,
-# the global generators seeded (an open point of issue 30, in the report)
-@pytest.mark.parametrize("algorithm", ["opt-nsga2", "opt-tpe"])
+# jmetal-nsga2 over 120 evaluations: two generations of 100, the second drawn by its operators
+# (with their own unseeded generators, as jMetalPy makes them, two runs of one seed differed there)
+@pytest.mark.parametrize("algorithm", ["opt-nsga2", "opt-tpe", "jmetal-nsga2"])
 def test_a_peer_is_deterministic_in_its_seed(cfg, algorithm):
     s = CompareSettings(seeds=(1,), budget=120, every=1)
     a = run_one(cfg, "paper", algorithm, 4, s)
@@ -550,6 +550,29 @@ def test_a_peer_is_deterministic_in_its_seed(cfg, algorithm):
     assert a.evaluations == b.evaluations
     np.testing.assert_array_equal(a.archive_F, b.archive_F)
     assert not np.array_equal(run_one(cfg, "paper", algorithm, 5, s).archive_F, a.archive_F)
+
+
+def test_jmetals_nsga2_ranks_by_constrained_dominance(cfg):
+    """jMetalPy's NSGAII compares the objectives alone unless told otherwise
+    (``DominanceComparator``): its runs ignored every constraint. Ranked as Deb's constrained
+    dominance, a feasible design comes before an infeasible one that dominates it."""
+    pytest.importorskip("jmetal")
+    from jmetal.core.solution import FloatSolution
+
+    from study.experiments.compare_peers import run_peer
+
+    ideal = np.asarray(cfg["history"]["ideal"], dtype=float)
+    problem, _, _, algorithm = run_peer(cfg, "jmetal-nsga2", 1, 100, 1, ideal)
+
+    def solution(f, g):
+        s = FloatSolution([0.0], [1.0], len(f), len(g))
+        s.objectives, s.constraints = list(f), [-v for v in g]  # jMetalPy: negative is violated
+        return s
+
+    feasible = solution([2.0] * 5, [-1.0] * problem.n_ieq_constr)
+    infeasible = solution([1.0] * 5, [0.5] + [-1.0] * (problem.n_ieq_constr - 1))
+    assert algorithm.dominance_comparator.compare(feasible, infeasible) == -1
+    assert algorithm.dominance_comparator.compare(infeasible, feasible) == 1
 
 
 def test_study_seeds_and_the_engineering_studys_own_variants():
@@ -566,7 +589,8 @@ def test_study_seeds_and_the_engineering_studys_own_variants():
     assert {s for st, a, s in t if st == "engineering" and a == "lib-nsga2"} == {7, 8}
 
 
-def test_a_killed_comparison_continues_with_the_runs_it_lacks(cfg, tmp_path):
+def test_a_killed_comparison_continues_with_the_runs_it_lacks(cfg, tmp_path, monkeypatch):
+    import study.results.identity as identity
     from study.results.layout import Layout
 
     s = CompareSettings(
@@ -591,6 +615,9 @@ def test_a_killed_comparison_continues_with_the_runs_it_lacks(cfg, tmp_path):
         cfg, tmp_path, CompareSettings(**{**s.__dict__, "budget": 70}), workers=1, progress=False
     )
     assert meta["runs_done_now"] == 3
+    # and so is another code of the comparison (how a peer is made, the workers' numpy loops)
+    monkeypatch.setattr(identity, "compare_code_digest", lambda: "other code")
+    assert run_compare(cfg, tmp_path, s, workers=1, progress=False)["runs_done_now"] == 3
 
 
 def test_the_expected_time_counts_optunas_own_cost_per_trial(cfg):

@@ -135,6 +135,30 @@ def test_the_designs_the_operators_make_do_not_depend_on_the_cpu(tmp_path):
         assert hashes(off) == here
 
 
+def test_the_task_loops_workers_run_numpys_baseline_loops():
+    """The comparison's peers sort and raise to powers with numpy in many places of their own
+    code (pymoo's MOEA/D, AGE-MOEA2, RVEA, NSGA-III, jMetalPy's NSGA-II gave other archives with
+    numpy's dispatch off, decisions "Reproducibility"): every worker of the task loop runs numpy's
+    baseline loops, whatever the CPU, and this process's environment is left as it was."""
+    from study.experiments.tasks import Task, numpy_baseline_env, run_tasks
+
+    def loops():  # in the worker
+        import os
+
+        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+        active = [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
+        return os.environ.get("NPY_DISABLE_CPU_FEATURES"), active
+
+    before = os.environ.get("NPY_DISABLE_CPU_FEATURES")
+    got = []
+    run_tasks([Task(loops, (), "loops")], lambda task, r: got.append(r), workers=1, progress=False)
+    ((env, active),) = got
+    assert active == []
+    assert env == numpy_baseline_env().get("NPY_DISABLE_CPU_FEATURES", before)
+    assert os.environ.get("NPY_DISABLE_CPU_FEATURES") == before
+
+
 def test_the_search_grid():
     F = np.array([[1.0 + 1e-12, -3.0000000004, np.nan, np.inf, 280.0 * (1 + 4e-16)]])
     G = np.array([[2e-13, -2e-13, 0.5 + 1e-15]])

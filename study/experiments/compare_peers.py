@@ -18,7 +18,10 @@ The peers see what pymoo's algorithms see: the compressed objectives
   (probability 1 / n_var, index 20), population and offspring 100, until
   ``StoppingByEvaluations(budget)`` (it stops after the generation that reaches it); its
   population is evaluated in one batch per generation (an ``Evaluator``). jMetalPy counts a
-  constraint as violated when it is negative: it is given -g.
+  constraint as violated when it is negative: it is given -g. Its ranking is Deb's constrained
+  dominance (``DominanceWithConstraintsComparator``, as jMetalPy's constrained examples set it):
+  NSGAII's default ``DominanceComparator`` compares the objectives alone, so without it the run
+  ignored every constraint.
 
 Optuna's constraints: its samplers' ``constraints_func`` is deprecated since Optuna 5.0 ("Use
 ``optuna.trial.Trial.set_constraint`` instead", a FutureWarning; removal announced for 7.0).
@@ -27,11 +30,10 @@ from the trial (``FrozenTrial.constraints``) where they read ``constraints_func`
 rank a trial with any value > 0 as infeasible. Such a trial is told as complete with its values:
 the archive does not take it, it counts as an evaluation, and no trial is pruned or failed.
 
-Seeds: ``seed`` goes to the sampler (Optuna) or to the algorithm's generator (jMetalPy's
-``rng``, which it hands to its operators, and Python's and numpy's global generators, which
-jMetalPy 1.10 still draws from: seeded for the run, restored after it); the run records it.
-Open: jmetal-nsga2 is not yet reproducible (two runs of one seed part after the first
-generation, the initial population the same); the Optuna peers are. These libraries are imported
+Seeds: ``seed`` goes to the sampler (Optuna) or to the one generator of a jMetalPy run, given to
+its algorithm and to its operators (jMetalPy 1.10's operators built without one make an unseeded
+generator of their own, which the algorithm does not replace); the run records it. Neither draws
+from Python's or numpy's global generators. These libraries are imported
 here only (the ``compare`` extra, ``pip install .[compare]``), so ``make all`` needs none.
 """
 
@@ -96,6 +98,7 @@ def _run_jmetal(problem, seed: int, budget: int, recorder: _Recorder):
     from jmetal.core.problem import FloatProblem
     from jmetal.operator.crossover import SBXCrossover
     from jmetal.operator.mutation import PolynomialMutation
+    from jmetal.util.comparator import DominanceWithConstraintsComparator
     from jmetal.util.evaluator import Evaluator
     from jmetal.util.termination_criterion import StoppingByEvaluations
 
@@ -133,25 +136,19 @@ def _run_jmetal(problem, seed: int, budget: int, recorder: _Recorder):
 
     logging.getLogger("jmetal").setLevel(logging.WARNING)  # its DEBUG lines for every generation
     n_var = problem.n_var
+    # one generator for the run, given to the operators too: jMetalPy 1.10's operators make an
+    # unseeded generator of their own when built without one, and the algorithm hands its
+    # generator only to operators that have none (``thread_rng_into_operators``), so theirs
+    # stayed unseeded and two runs of one seed parted after the first generation
+    rng = np.random.default_rng(seed)
     algorithm = NSGAII(
         problem=Mechanism(), population_size=JMETAL_POPULATION, offspring_population_size=JMETAL_POPULATION,
-        mutation=PolynomialMutation(probability=1.0 / n_var, distribution_index=20.0),
-        crossover=SBXCrossover(probability=0.9, distribution_index=20.0),
+        mutation=PolynomialMutation(probability=1.0 / n_var, distribution_index=20.0, rng=rng),
+        crossover=SBXCrossover(probability=0.9, distribution_index=20.0, rng=rng),
         termination_criterion=StoppingByEvaluations(max_evaluations=budget),
-        population_evaluator=Batch(), rng=np.random.default_rng(seed),
+        population_evaluator=Batch(), rng=rng, dominance_comparator=DominanceWithConstraintsComparator(),
     )  # fmt: skip
-    # jMetalPy 1.10 still draws from Python's and numpy's global generators in places its rng
-    # does not reach (the same seed gave different runs): seeded here, restored afterwards
-    import random
-
-    saved = random.getstate(), np.random.get_state()  # noqa: NPY002
-    random.seed(seed)
-    np.random.seed(seed)  # noqa: NPY002
-    try:
-        algorithm.run()
-    finally:
-        random.setstate(saved[0])
-        np.random.set_state(saved[1])  # noqa: NPY002
+    algorithm.run()
     return algorithm
 
 

@@ -19,15 +19,48 @@ def local_cluster(n_workers: int):
     fixes the allocator's mmap threshold: every large temporary array then costs fresh pages.
     Measured on one run's archive (13,629 stored rows, ``design_frame``): 4.5 s with glibc's
     defaults, 8.0 s (3.8 s of it system (OS) time) with Dask's setting.
+
+    The workers run numpy's baseline loops (:func:`numpy_baseline_env`), so that a run comes out
+    the same on every CPU its numpy build runs on. The nannies set the variable in this process
+    too as they spawn; it is put back as it was once the workers are up.
     """
     import dask
     from dask.distributed import LocalCluster
 
-    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
-        return LocalCluster(
-            n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address=None, silence_logs=logging.ERROR,
-        )  # fmt: skip
+    spawn = "distributed.nanny.pre-spawn-environ."
+    settings = {spawn + "MALLOC_TRIM_THRESHOLD_": None}
+    settings.update({spawn + k: v for k, v in numpy_baseline_env().items()})
+    before = {k: os.environ.get(k) for k in numpy_baseline_env()}
+    try:
+        with dask.config.set(settings):
+            return LocalCluster(
+                n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                dashboard_address=None, silence_logs=logging.ERROR,
+            )  # fmt: skip
+    finally:
+        for k, v in before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def numpy_baseline_env() -> dict[str, str]:
+    """The environment in which numpy runs its baseline loops alone: every CPU-specific loop its
+    build could dispatch to switched off (``NPY_DISABLE_CPU_FEATURES``; {} where it has none).
+
+    numpy picks loops by the CPU at import: its sorts (a SIMD quicksort on AVX2 and AVX-512
+    machines, which orders equal keys otherwise) and its power, exp and log (SIMD approximations
+    on AVX-512). The study's own algorithms do not depend on them (``study.search.operators``),
+    but the comparison's peers do, in many places (pymoo's MOEA/D, AGE-MOEA2, RVEA and NSGA-III,
+    jMetalPy's NSGA-II: docs/decisions.md, "Reproducibility"). The baseline (X86_V2 on x86-64 for
+    numpy 2.4's wheels) is the same code on every CPU of its architecture.
+    """
+    import numpy as np
+
+    simd = np.show_config(mode="dicts").get("SIMD Extensions", {})
+    targets = [*simd.get("found", []), *simd.get("not found", [])]
+    return {"NPY_DISABLE_CPU_FEATURES": " ".join(targets)} if targets else {}
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,9 @@ from study.search.problem import asks_range
 RUN_CODE = ("model", "search", "results/rows.py", "results/fronts.py")
 #: the code of the multi-spacing study beyond ``RUN_CODE``: a change makes its stored results stale
 SPACING_CODE = ("experiments/spacing.py", "experiments/questions.py")
+#: the code of the comparison's runs beyond ``RUN_CODE``: how each algorithm is made and run, and
+#: the task loop, which sets the workers' numpy loops; a change makes its stored runs stale
+COMPARE_CODE = ("experiments/compare.py", "experiments/compare_peers.py", "experiments/tasks.py")
 #: the ``[spacing]`` keys that change the engineering study's runs where it asks a grower's range
 #: (``study.search.problem.range_problem``; otherwise outside the hash, as the whole section is)
 RANGE_KEYS = ("range_mm", "check_step_mm", "adjustable", "gamma_step_deg", "receiving_shift_max_mm",
@@ -107,6 +110,12 @@ def spacing_study_hash(cfg: Config, settings: Mapping) -> str:
     hybrid = {k: cfg.settings["hybrid"].get(k) for k in used}
     return _digest({**model_identity(cfg), "spacing_code": _code_digest(SPACING_CODE), "hybrid": hybrid,
                     "spacing": cfg.settings.get("spacing"), "settings": dict(settings)})  # fmt: skip
+
+
+def compare_code_digest() -> str:
+    """SHA-256 of the comparison's own code (:data:`COMPARE_CODE`), part of a stored comparison
+    run's identity (``study.experiments.compare.run_identity``)."""
+    return _code_digest(COMPARE_CODE)
 
 
 def baseline_hash(cfg: Config) -> str:
