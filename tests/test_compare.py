@@ -554,8 +554,8 @@ def test_a_peer_is_deterministic_in_its_seed(cfg, algorithm):
 
 def test_jmetals_nsga2_ranks_by_constrained_dominance(cfg):
     """jMetalPy's NSGAII compares the objectives alone unless told otherwise
-    (``DominanceComparator``): its runs ignored every constraint. Ranked as Deb's constrained
-    dominance, a feasible design comes before an infeasible one that dominates it."""
+    (``DominanceComparator``): its runs ignored every constraint. Ranked by Deb's constrained
+    dominance, a feasible design survives an infeasible one that dominates it."""
     pytest.importorskip("jmetal")
     from jmetal.core.solution import FloatSolution
 
@@ -571,8 +571,11 @@ def test_jmetals_nsga2_ranks_by_constrained_dominance(cfg):
 
     feasible = solution([2.0] * 5, [-1.0] * problem.n_ieq_constr)
     infeasible = solution([1.0] * 5, [0.5] + [-1.0] * (problem.n_ieq_constr - 1))
-    assert algorithm.dominance_comparator.compare(feasible, infeasible) == -1
-    assert algorithm.dominance_comparator.compare(infeasible, feasible) == 1
+    # the survivors of one place, as its replacement ranks them (its tournament then compares
+    # the ranks this ranking wrote)
+    algorithm.population_size = 1
+    assert algorithm.replacement([infeasible], [feasible]) == [feasible]
+    assert feasible.attributes["dominance_ranking"] == 0 < infeasible.attributes["dominance_ranking"]
 
 
 def test_study_seeds_and_the_engineering_studys_own_variants():

@@ -135,28 +135,40 @@ def test_the_designs_the_operators_make_do_not_depend_on_the_cpu(tmp_path):
         assert hashes(off) == here
 
 
-def test_the_task_loops_workers_run_numpys_baseline_loops():
-    """The comparison's peers sort and raise to powers with numpy in many places of their own
-    code (pymoo's MOEA/D, AGE-MOEA2, RVEA, NSGA-III, jMetalPy's NSGA-II gave other archives with
-    numpy's dispatch off, decisions "Reproducibility"): every worker of the task loop runs numpy's
-    baseline loops, whatever the CPU, and this process's environment is left as it was."""
-    from study.experiments.tasks import Task, numpy_baseline_env, run_tasks
+def test_the_task_loops_workers_run_numpys_baseline_loops_and_openblass_baseline_kernels(monkeypatch):
+    """pymoo's feasibility split and the comparison's peers sort and raise to powers with numpy,
+    and NSGA-III and the baseline call OpenBLAS (pymoo's MOEA/D, AGE-MOEA2, RVEA and NSGA-III and
+    the ablation abl-no-de gave other archives with numpy's dispatch off, NSGA-III with another
+    OpenBLAS kernel: decisions "Reproducibility"): every worker of the task loop runs numpy's
+    baseline loops and, on x86-64, OpenBLAS's Nehalem kernels, whatever the CPU and whatever this
+    process's environment says, and this process's environment is put back afterwards."""
+    import platform
+
+    import threadpoolctl
+
+    from study.experiments.tasks import Task, run_tasks, worker_env
 
     def loops():  # in the worker
-        import os
-
+        import numpy  # noqa: F401  (its OpenBLAS loaded)
+        import scipy.linalg  # noqa: F401  (scipy's)
         from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
 
         active = [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
-        return os.environ.get("NPY_DISABLE_CPU_FEATURES"), active
+        blas = [i for i in threadpoolctl.threadpool_info() if i["internal_api"] == "openblas"]
+        kernels = {i.get("architecture") for i in blas}
+        return active, kernels
 
-    before = os.environ.get("NPY_DISABLE_CPU_FEATURES")
+    # values of this process's own, which must not reach the workers
+    monkeypatch.setenv("NPY_DISABLE_CPU_FEATURES", "AVX512_ICL")
+    monkeypatch.setenv("OPENBLAS_CORETYPE", "Haswell")
     got = []
     run_tasks([Task(loops, (), "loops")], lambda task, r: got.append(r), workers=1, progress=False)
-    ((env, active),) = got
+    ((active, kernels),) = got
     assert active == []
-    assert env == numpy_baseline_env().get("NPY_DISABLE_CPU_FEATURES", before)
-    assert os.environ.get("NPY_DISABLE_CPU_FEATURES") == before
+    if platform.machine() in ("x86_64", "AMD64"):
+        assert worker_env()["OPENBLAS_CORETYPE"] == "Nehalem" and kernels == {"Nehalem"}
+    assert os.environ["NPY_DISABLE_CPU_FEATURES"] == "AVX512_ICL"
+    assert os.environ["OPENBLAS_CORETYPE"] == "Haswell"
 
 
 def test_the_search_grid():

@@ -8,9 +8,9 @@ Both studies; every algorithm of ``schema.COMPARE_ALGORITHMS`` but Optuna's TPE 
 trials take most of an hour in the paper study) and the goal attainment (a local method); the
 engineering study's own ablation variants there only. Each line: study, algorithm, the SHA-256
 of the archive's X (first 16 hex digits), its designs, the evaluations. The runs are made in
-this process, as the comparison's tasks are made in a worker: in this process numpy's loops are
-the CPU's unless NPY_DISABLE_CPU_FEATURES says otherwise (``study.experiments.tasks.
-numpy_baseline_env`` gives the value the workers get).
+this process, as the comparison's tasks are made in a worker: here numpy's loops and OpenBLAS's
+kernels are the CPU's unless the environment says otherwise (``study.experiments.tasks.worker_env``
+gives what the workers get).
 """
 
 from __future__ import annotations

@@ -726,8 +726,13 @@ def _stored_run(path: Path, parts: tuple[Path, Path], identity: dict):
 #: 2026-12-24, 1.3 s per trial on average at that budget (the cost per trial grows with the
 #: trials: 7 ms over the first 100, about 3 s at 2,000); the engineering study's took 111 s
 #: (median; most trials break a constraint).
+#: jMetalPy's NSGA-II ranks by constrained dominance in a Python loop over pairs (its vectorised
+#: ranking serves its plain ``DominanceComparator`` only): 0.5 ms per evaluation more (3,000
+#: evaluations, 2.5 s against 1.0 s in the paper study, 2.0 s against 0.5 s in the engineering
+#: study, 2026-12-24).
 #: An algorithm's entry is one cost, or one per study [s]
-OWN_COST_S = {"opt-nsga2": 0.014, "lib-moead": 0.013, "opt-tpe": {"paper": 1.3, "engineering": 0.055}}
+OWN_COST_S = {"opt-nsga2": 0.014, "lib-moead": 0.013, "opt-tpe": {"paper": 1.3, "engineering": 0.055},
+              "jmetal-nsga2": 0.0005}  # fmt: skip
 
 
 def own_cost_s(study: str, algorithm: str) -> float:
