@@ -121,6 +121,7 @@ nav:
           - study.experiments.compare: api/study.experiments.compare.md
           - study.experiments.compare_peers: api/study.experiments.compare_peers.md
           - study.experiments.compare_stats: api/study.experiments.compare_stats.md
+          - study.experiments.compare_time: api/study.experiments.compare_time.md
           - study.experiments.manufacture: api/study.experiments.manufacture.md
           - study.experiments.questions: api/study.experiments.questions.md
           - study.experiments.sensitivity: api/study.experiments.sensitivity.md

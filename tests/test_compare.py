@@ -13,16 +13,15 @@ from scipy.stats import mannwhitneyu
 from study.app.cli import main
 from study.errors import InputError
 from study.experiments.compare import (
-    OWN_COST_S,
     CompareSettings,
     default_settings,
-    expected_seconds,
     run_compare,
     run_one,
     settings_from,
     statistics,
     vargha_delaney_a,
 )
+from study.experiments.compare_time import OWN_COST_S, expected_seconds
 from study.inputs.config import COMPARE_ALGORITHMS, COMPARE_ENGINEERING_ONLY, load_config, validate_compare
 
 

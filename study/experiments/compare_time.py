@@ -1,0 +1,86 @@
+"""How long a comparison's runs will take: the estimate ``python -m study compare`` prints
+before it starts (``study.experiments.compare.run_compare``).
+
+Apart from the comparison's code (``study.results.identity.COMPARE_CODE``), which is part of every
+stored run's identity: a better estimate changes no run, so it must not make a resumed comparison
+run its stored runs again.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from study.experiments.compare import CompareSettings, study_config
+from study.search.problem import random_designs
+
+#: an algorithm's own cost per evaluation beyond the model's, where it dominates a run's time:
+#: Optuna's NSGA-II sampler asks and tells one trial at a time (3,000 trials took 38 s, 6,000 took
+#: 86 s on the 2-core machine under load, 2026-12-23: about 14 ms per trial against the model's
+#: 0.1..0.3 ms; a 60,000-trial run about 15 min); pymoo's MOEA/D evaluates one offspring per call
+#: (a 60,060-evaluation run took 773 s there, 13 ms per evaluation); Optuna's TPE samples each
+#: trial from all told before it, and in the paper study, where more than half of the trials are
+#: non-dominated in 5-D, its hypervolume subset selection grows with them: a 2,000-trial run took
+#: 2,638 s (2,518 s of it in that selection) on the 2-core machine shared with two other jobs,
+#: 2026-12-24, 1.3 s per trial on average at that budget (the cost per trial grows with the
+#: trials: 7 ms over the first 100, about 3 s at 2,000); the engineering study's took 111 s
+#: (median; most trials break a constraint).
+#: jMetalPy's NSGA-II ranks by constrained dominance in a Python loop over pairs (its vectorised
+#: ranking serves its plain ``DominanceComparator`` only): 0.5 ms per evaluation more (3,000
+#: evaluations, 2.5 s against 1.0 s in the paper study, 2.0 s against 0.5 s in the engineering
+#: study, 2026-12-24).
+#: An algorithm's entry is one cost, or one per study [s]
+OWN_COST_S = {"opt-nsga2": 0.014, "lib-moead": 0.013, "opt-tpe": {"paper": 1.3, "engineering": 0.055},
+              "jmetal-nsga2": 0.0005}  # fmt: skip
+
+
+def own_cost_s(study: str, algorithm: str) -> float:
+    """``algorithm``'s own cost per evaluation in ``study`` (:data:`OWN_COST_S`; 0 where not
+    known). [s]"""
+    cost = OWN_COST_S.get(algorithm, 0.0)
+    return float(cost.get(study, 0.0) if isinstance(cost, dict) else cost)
+
+
+def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored: list) -> tuple[float, str]:
+    """A rough wall time of ``todo`` on ``workers`` workers, and how it was estimated: seconds per
+    evaluation of each (study, algorithm) from its stored runs where there are some; else the
+    median of the study's stored runs of every algorithm (a run costs 1.2 to 6 times the model's
+    bare evaluation: the archive, the sorting, the DE phases; the 21-seed comparison); else the
+    model's own cost measured now on 200 random designs; plus the algorithm's own where it is
+    known (:func:`own_cost_s`; SMS-EMOA's hypervolume contributions not included). [s]"""
+    from study.search.problem import make_problem
+
+    per_eval, per_study = {}, {}
+    for row in stored:
+        if row.get("evaluations"):
+            cost = row["wall_time_s"] / row["evaluations"]
+            per_eval.setdefault((row["study"], row["algorithm"]), []).append(cost)
+            per_study.setdefault(row["study"], []).append(cost)
+    model = {}
+    total, measured, alike = 0.0, 0, 0
+    for study, algorithm, _ in todo:
+        if (study, algorithm) in per_eval:
+            cost = float(np.median(per_eval[(study, algorithm)]))
+            measured += 1
+        elif study in per_study:
+            cost = float(np.median(per_study[study])) + own_cost_s(study, algorithm)
+            alike += 1
+        else:
+            if study not in model:
+                problem = make_problem(study_config(cfg, study))
+                X = random_designs(200, np.random.default_rng(0))
+                problem.evaluate_fg(X[:10])  # compiled
+                t = time.perf_counter()
+                problem.evaluate_fg(X)
+                model[study] = (time.perf_counter() - t) / len(X)
+            cost = model[study] + own_cost_s(study, algorithm)
+        budget = settings.budget_of(algorithm, study) if algorithm != "goal-attainment" else 2_000
+        total += cost * budget
+    how = f"{measured} of {len(todo)} runs timed from stored runs of their algorithm"
+    if alike:
+        how += f", {alike} from the stored runs of their study"
+    if model:
+        costs = ", ".join(f"{s} {1e3 * c:.2f} ms" for s, c in model.items())
+        how += f", the others from the model's cost ({costs} per design)"
+    return total / max(1, workers), how
