@@ -135,7 +135,25 @@ def test_the_designs_the_operators_make_do_not_depend_on_the_cpu(tmp_path):
         assert hashes(off) == here
 
 
-def test_the_task_loops_workers_run_numpys_baseline_loops_and_openblass_baseline_kernels(monkeypatch):
+def _workers_loops_and_kernels():  # in a worker
+    import numpy  # noqa: F401  (its OpenBLAS loaded)
+    import scipy.linalg  # noqa: F401  (scipy's)
+    import threadpoolctl
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    active = [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
+    blas = [i for i in threadpoolctl.threadpool_info() if i["internal_api"] == "openblas"]
+    return active, {i.get("architecture") for i in blas}
+
+
+@pytest.mark.parametrize("parent", [
+    # values of this process's own, which must not reach the workers (numpy refuses to import
+    # with both of its variables set)
+    {"NPY_DISABLE_CPU_FEATURES": "AVX512_ICL", "OPENBLAS_CORETYPE": "Haswell",
+     "NPY_ENABLE_CPU_FEATURES": "X86_V3"},
+    {"NPY_DISABLE_CPU_FEATURES": None, "OPENBLAS_CORETYPE": None, "NPY_ENABLE_CPU_FEATURES": None},
+], ids=["set", "unset"])  # fmt: skip
+def test_the_task_loops_workers_run_numpys_baseline_loops_and_openblass_baseline_kernels(monkeypatch, parent):
     """pymoo's feasibility split and the comparison's peers sort and raise to powers with numpy,
     and NSGA-III and the baseline call OpenBLAS (pymoo's MOEA/D, AGE-MOEA2, RVEA and NSGA-III and
     the ablation abl-no-de gave other archives with numpy's dispatch off, NSGA-III with another
@@ -144,31 +162,37 @@ def test_the_task_loops_workers_run_numpys_baseline_loops_and_openblass_baseline
     process's environment says, and this process's environment is put back afterwards."""
     import platform
 
-    import threadpoolctl
+    from study.experiments.tasks import Task, run_tasks
+    from study.results.identity import worker_env
 
-    from study.experiments.tasks import Task, run_tasks, worker_env
-
-    def loops():  # in the worker
-        import numpy  # noqa: F401  (its OpenBLAS loaded)
-        import scipy.linalg  # noqa: F401  (scipy's)
-        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
-
-        active = [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
-        blas = [i for i in threadpoolctl.threadpool_info() if i["internal_api"] == "openblas"]
-        kernels = {i.get("architecture") for i in blas}
-        return active, kernels
-
-    # values of this process's own, which must not reach the workers
-    monkeypatch.setenv("NPY_DISABLE_CPU_FEATURES", "AVX512_ICL")
-    monkeypatch.setenv("OPENBLAS_CORETYPE", "Haswell")
+    for k, v in parent.items():
+        if v is None:
+            monkeypatch.delenv(k, raising=False)
+        else:
+            monkeypatch.setenv(k, v)
     got = []
-    run_tasks([Task(loops, (), "loops")], lambda task, r: got.append(r), workers=1, progress=False)
+    task = Task(_workers_loops_and_kernels, (), "loops")
+    run_tasks([task], lambda task, r: got.append(r), workers=1, progress=False)
     ((active, kernels),) = got
     assert active == []
     if platform.machine() in ("x86_64", "AMD64"):
         assert worker_env()["OPENBLAS_CORETYPE"] == "Nehalem" and kernels == {"Nehalem"}
-    assert os.environ["NPY_DISABLE_CPU_FEATURES"] == "AVX512_ICL"
-    assert os.environ["OPENBLAS_CORETYPE"] == "Haswell"
+    assert {k: os.environ.get(k) for k in parent} == parent
+
+
+def test_a_scheduler_whose_workers_run_otherwise_is_named(capsys):
+    """A cluster of the user's own whose workers were not started in the workers' environment
+    computes with its CPU's loops: the task loop says so on stderr, and still runs the tasks."""
+    from dask.distributed import LocalCluster
+
+    from study.experiments.tasks import Task, run_tasks
+
+    got = []
+    with LocalCluster(n_workers=1, processes=False, dashboard_address=None) as cluster:
+        run_tasks([Task(abs, (-2,), "abs")], lambda task, r: got.append(r),
+                  scheduler=cluster.scheduler_address, progress=False)  # fmt: skip
+    assert got == [2]
+    assert "warning: 1 workers of" in capsys.readouterr().err
 
 
 def test_the_search_grid():

@@ -9,7 +9,7 @@ trials take most of an hour in the paper study) and the goal attainment (a local
 engineering study's own ablation variants there only. Each line: study, algorithm, the SHA-256
 of the archive's X (first 16 hex digits), its designs, the evaluations. The runs are made in
 this process, as the comparison's tasks are made in a worker: here numpy's loops and OpenBLAS's
-kernels are the CPU's unless the environment says otherwise (``study.experiments.tasks.worker_env``
+kernels are the CPU's unless the environment says otherwise (``study.results.identity.worker_env``
 gives what the workers get).
 """
 

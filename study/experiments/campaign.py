@@ -168,7 +168,10 @@ def run_campaign(
             tasks += [(c, a, s) for a, s in a_s if (a, s) not in done]
         paper = next((c for c in studies if c.study == "paper"), None)
         baseline = paper if paper is not None and not baseline_done(layout.study("paper"), paper) else None
-        metas = _run_tasks(tasks, layout, scheduler, workers, progress, baseline) if tasks else []
+        # the baseline in a worker even when it is the only task: the worker's environment is part
+        # of its identity (its OpenBLAS kernels move SLSQP's end point)
+        queued = tasks or baseline is not None
+        metas = _run_tasks(tasks, layout, scheduler, workers, progress, baseline) if queued else []
         for c in studies:
             r = layout.study(c.study)
             if c.study == "paper":

@@ -682,12 +682,14 @@ def tasks(settings: CompareSettings) -> list[tuple[str, str, int]]:
 def run_identity(cfg, settings: CompareSettings, study: str, algorithm: str) -> dict:
     """What makes a stored run of (study, algorithm) the one these settings would run: the
     configuration's hash (the model's and the search's code in it), the comparison's own code, the
-    run's budget and the settings it reads. A stored run with another identity is run again."""
-    from study.results.identity import compare_code_digest, config_hash
+    workers' environment, the run's budget and the settings it reads. A stored run with another
+    identity is run again."""
+    from study.results.identity import compare_code_digest, config_hash, worker_env
 
     return {
         "config_hash": config_hash(cfg),
         "compare_code": compare_code_digest(),
+        "worker_env": worker_env(),
         "study": study,
         "algorithm": algorithm,
         "budget": settings.budget_of(algorithm, study),

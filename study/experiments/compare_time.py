@@ -12,7 +12,6 @@ import time
 
 import numpy as np
 
-from study.experiments.compare import CompareSettings, study_config
 from study.search.problem import random_designs
 
 #: a run's cost per evaluation over the model's bare cost on random designs (measured by
@@ -22,8 +21,9 @@ from study.search.problem import random_designs
 #: environment; ``python -m study compare``'s first estimate had been the bare cost, 19 min for
 #: runs that took over an hour): paper study 1.5 (de-phase) to 6.9 (abl-no-de), median 4.1 over
 #: the study's method, its ablations and pymoo's NSGA-II, NSGA-III, U-NSGA-III and RVEA; the
-#: engineering study 1.0 (default-nsga2) and 1.8 (lib-nsga2), where random designs cost more
-#: than the search's (most of them fail a limit before the drive is computed). [-]
+#: engineering study 1.0 (default-nsga2) and 1.8 (lib-nsga2): there the designs a run evaluates
+#: cost less than random ones (the bare cost measured 0.03 ms per design in the paper study, 0.08
+#: ms in the engineering study, idle). [-]
 RUN_OVERHEAD = {"paper": 4.0, "engineering": 1.5}
 
 #: an algorithm's own cost per evaluation beyond such a run's, where it matters: Optuna's NSGA-II
@@ -57,12 +57,13 @@ def own_cost_s(study: str, algorithm: str) -> float:
     return float(cost.get(study, 0.0) if isinstance(cost, dict) else cost)
 
 
-def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored: list) -> tuple[float, str]:
-    """A rough wall time of ``todo`` on ``workers`` workers, and how it was estimated: seconds per
-    evaluation of each (study, algorithm) from its stored runs where there are some; else the
-    median of the study's stored runs of every algorithm; else the model's own cost measured now
-    on 200 random designs times the study's :data:`RUN_OVERHEAD`; plus the algorithm's own where
-    it is known (:func:`own_cost_s`). [s]"""
+def expected_seconds(cfg, settings, todo, workers: int, stored: list) -> tuple[float, str]:
+    """A rough wall time of ``todo`` ((study, algorithm, seed) of ``settings``, a
+    ``study.experiments.compare.CompareSettings``) on ``workers`` workers, and how it was
+    estimated: seconds per evaluation of each (study, algorithm) from its stored runs where there
+    are some; else the median of the study's stored runs of every algorithm; else the model's own
+    cost measured now on 200 random designs times the study's :data:`RUN_OVERHEAD`; plus the
+    algorithm's own where it is known (:func:`own_cost_s`). [s]"""
     from study.search.problem import make_problem
 
     per_eval, per_study = {}, {}
@@ -82,7 +83,7 @@ def expected_seconds(cfg, settings: CompareSettings, todo, workers: int, stored:
             alike += 1
         else:
             if study not in model:
-                problem = make_problem(study_config(cfg, study))
+                problem = make_problem(cfg.for_study(study))
                 X = random_designs(200, np.random.default_rng(0))
                 problem.evaluate_fg(X[:10])  # compiled
                 t = time.perf_counter()

@@ -7,15 +7,24 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
 
+@contextlib.contextmanager
 def local_cluster(n_workers: int):
-    """A Dask cluster on this machine for the study's tasks: ``n_workers`` processes of one
-    thread each, spawned, on the loopback interface, no dashboard. Start it within
-    :func:`worker_environment`, as :func:`run_tasks` does, for workers that compute alike on
-    every CPU.
+    """A Dask cluster on this machine for the study's tasks, while the ``with`` block lasts:
+    ``n_workers`` processes of one thread each, spawned, on the loopback interface, no dashboard,
+    each computing in the environment :func:`~study.results.identity.worker_env` gives.
+
+    That environment and the cluster's Dask settings hold in this process for the cluster's whole
+    life and are put back afterwards: a nanny spawns its worker, and spawns it again after a
+    crash, with this process's environment (where a value already set wins over Dask's own
+    pre-spawn settings) and with the Dask settings of that moment. Spawned, not forked, so that a
+    worker reads the variables as it imports numpy (a forked one would inherit this process's
+    numpy, loops and all). ``NPY_ENABLE_CPU_FEATURES`` is unset meanwhile: numpy refuses to import
+    with both it and ``NPY_DISABLE_CPU_FEATURES`` set.
 
     The workers keep glibc's own memory settings. Dask starts its workers with
     ``MALLOC_TRIM_THRESHOLD_=65536``, which hands freed memory back to the system at once and
@@ -26,66 +35,42 @@ def local_cluster(n_workers: int):
     import dask
     from dask.distributed import LocalCluster
 
+    from study.results.identity import worker_env
+
+    env = {**worker_env(), "NPY_ENABLE_CPU_FEATURES": None}
     settings = {
         "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
-        # a fresh interpreter reads worker_environment's variables as it imports numpy; a forked
-        # worker would inherit this process's numpy, loops and all
         "distributed.worker.multiprocessing-method": "spawn",
     }
-    with dask.config.set(settings):
-        return LocalCluster(
+    before = {k: os.environ.get(k) for k in env}
+    try:
+        for k, v in env.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+        with dask.config.set(settings), LocalCluster(
             n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
             dashboard_address=None, silence_logs=logging.ERROR,
-        )  # fmt: skip
-
-
-#: OpenBLAS's kernels for the workers, by machine: OpenBLAS picks its kernels by the CPU as it
-#: loads, and numpy's switch does not reach it; Nehalem's need SSE4.2, the level of numpy's own
-#: x86-64 baseline, so every CPU numpy runs on has them
-OPENBLAS_BASELINE = {"x86_64": "Nehalem", "AMD64": "Nehalem"}
-
-
-def worker_env() -> dict[str, str]:
-    """The environment of the task loop's workers: numpy's baseline loops alone (every
-    CPU-specific target of the installed numpy build switched off, ``NPY_DISABLE_CPU_FEATURES``)
-    and, on x86-64, OpenBLAS's Nehalem kernels (``OPENBLAS_CORETYPE``, :data:`OPENBLAS_BASELINE`),
-    so that a task computes the same on every CPU of its architecture.
-
-    numpy picks loops by the CPU at import: its sorts (a SIMD quicksort on AVX2 and AVX-512
-    machines, which orders equal keys otherwise) and its power, exp and log (SIMD approximations
-    on AVX-512). The study's own operators and survivals do not depend on them
-    (``study.search.operators``), but pymoo's feasibility split, which every survival uses, and
-    the comparison's peers do (docs/decisions.md, "Reproducibility"); pymoo's NSGA-III solves
-    with LAPACK, and the baseline's SLSQP uses BLAS.
-    """
-    import platform
-
-    import numpy as np
-
-    simd = np.show_config(mode="dicts").get("SIMD Extensions", {})
-    targets = [*simd.get("found", []), *simd.get("not found", [])]
-    env = {"NPY_DISABLE_CPU_FEATURES": " ".join(targets)} if targets else {}
-    core = OPENBLAS_BASELINE.get(platform.machine())
-    return {**env, "OPENBLAS_CORETYPE": core} if core else env
-
-
-@contextlib.contextmanager
-def worker_environment():
-    """This process's environment with :func:`worker_env` while a local cluster lives, put back
-    as it was afterwards. A nanny spawns its worker, and spawns it again after a crash, with this
-    process's environment, where a value already set wins over Dask's own pre-spawn settings: so
-    the values are set here, for the cluster's whole life."""
-    env = worker_env()
-    before = {k: os.environ.get(k) for k in env}
-    os.environ.update(env)
-    try:
-        yield env
+        ) as cluster:  # fmt: skip
+            yield cluster
     finally:
         for k, v in before.items():
             if v is None:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+def unlike_workers(client) -> list[str]:
+    """The workers of ``client``'s cluster whose environment is not
+    :func:`~study.results.identity.worker_env`'s (a scheduler of the user's own, whose workers
+    were started otherwise): their runs may differ from the local cluster's on another CPU."""
+    from study.results.identity import worker_env
+
+    want = worker_env()
+    got = client.run(lambda: {k: os.environ.get(k) for k in want})
+    return sorted(w for w, env in got.items() if env != want)
 
 
 @dataclass(frozen=True)
@@ -133,13 +118,19 @@ def run_tasks(
     if not tasks:
         return 0
     n = 0
-    with contextlib.ExitStack() as stack:  # closed in reverse: the client, the cluster, the environment
+    with contextlib.ExitStack() as stack:  # closed in reverse: the client, then the cluster
         if scheduler is None:
             n = workers or max(1, min(os.cpu_count() or 1, len(tasks)))
-            stack.enter_context(worker_environment())
             client = stack.enter_context(Client(stack.enter_context(local_cluster(n))))
         else:
             client = stack.enter_context(Client(scheduler))
+            odd = unlike_workers(client)
+            if odd:
+                from study.results.identity import worker_env
+
+                print(f"warning: {len(odd)} workers of {scheduler} do not run in the study's worker"
+                      f" environment {worker_env()} (started otherwise): their runs may differ from"
+                      " a local cluster's on another CPU", file=sys.stderr)  # fmt: skip
         futures = {client.submit(t.fn, *t.args, key=t.key, pure=False): t for t in tasks}
         bar = tqdm(total=sum(map(counted, tasks)), desc=desc, unit="run", disable=not progress)
         for fut in as_completed(futures):

@@ -24,9 +24,10 @@ from study.search.problem import asks_range
 RUN_CODE = ("model", "search", "results/rows.py", "results/fronts.py")
 #: the code of the multi-spacing study beyond ``RUN_CODE``: a change makes its stored results stale
 SPACING_CODE = ("experiments/spacing.py", "experiments/questions.py")
-#: the code of the comparison's runs beyond ``RUN_CODE``: how each algorithm is made and run, and
-#: the task loop, which sets the workers' numpy loops; a change makes its stored runs stale
-COMPARE_CODE = ("experiments/compare.py", "experiments/compare_peers.py", "experiments/tasks.py")
+#: the code of the comparison's runs beyond ``RUN_CODE``: how each algorithm is made and run; a
+#: change makes its stored runs stale (the workers' environment is part of a run's identity itself:
+#: :func:`worker_env`)
+COMPARE_CODE = ("experiments/compare.py", "experiments/compare_peers.py")
 #: the ``[spacing]`` keys that change the engineering study's runs where it asks a grower's range
 #: (``study.search.problem.range_problem``; otherwise outside the hash, as the whole section is)
 RANGE_KEYS = ("range_mm", "check_step_mm", "adjustable", "gamma_step_deg", "receiving_shift_max_mm",
@@ -119,5 +120,40 @@ def compare_code_digest() -> str:
 
 
 def baseline_hash(cfg: Config) -> str:
-    """Hash of what changes the goal-attainment baseline: the model identity and its settings."""
-    return _digest({**model_identity(cfg), "baseline": cfg.settings.get("baseline")})
+    """Hash of what changes the goal-attainment baseline: the model identity, its settings and the
+    workers' environment, whose OpenBLAS kernels move SLSQP's end point (:func:`worker_env`)."""
+    return _digest(
+        {**model_identity(cfg), "baseline": cfg.settings.get("baseline"), "worker_env": worker_env()}
+    )
+
+
+#: OpenBLAS's kernels for the workers, by machine: OpenBLAS picks its kernels by the CPU as it
+#: loads, and numpy's switch does not reach it; Nehalem's need SSE4.2, the level of numpy's own
+#: x86-64 baseline, so every CPU numpy runs on has them
+OPENBLAS_BASELINE = {"x86_64": "Nehalem", "AMD64": "Nehalem"}
+
+
+def worker_env() -> dict[str, str]:
+    """The environment the task loop's workers compute in (``study.experiments.tasks``), part of
+    the identity of what they make: numpy's baseline loops alone (every CPU-specific target of the
+    installed numpy build switched off, ``NPY_DISABLE_CPU_FEATURES``) and, on x86-64, OpenBLAS's
+    Nehalem kernels (``OPENBLAS_CORETYPE``, :data:`OPENBLAS_BASELINE`), so that a task computes
+    the same on every CPU of its architecture. A Dask cluster of the user's own must start its
+    workers with these values.
+
+    numpy picks loops by the CPU at import: its sorts (a SIMD quicksort on AVX2 and AVX-512
+    machines, which orders equal keys otherwise) and its power, exp and log (SIMD approximations
+    on AVX-512). The study's own operators and sorts do not depend on them
+    (``study.search.operators``); pymoo's feasibility split, which every survival calls (the
+    study's too), and the comparison's peers do (docs/decisions.md, "Reproducibility"); pymoo's
+    NSGA-III solves with LAPACK, and the baseline's SLSQP uses BLAS.
+    """
+    import platform
+
+    import numpy as np
+
+    simd = np.show_config(mode="dicts").get("SIMD Extensions", {})
+    targets = [*simd.get("found", []), *simd.get("not found", [])]
+    env = {"NPY_DISABLE_CPU_FEATURES": " ".join(targets)} if targets else {}
+    core = OPENBLAS_BASELINE.get(platform.machine())
+    return {**env, "OPENBLAS_CORETYPE": core} if core else env

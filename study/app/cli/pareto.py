@@ -19,7 +19,12 @@ def add_arguments(sub) -> None:
     c = sub.add_parser("pareto", help="run the NSGA-II/III campaign (Dask) into DIR/pareto ...")
     add_config(c)
     c.add_argument("--data", "--out", dest="data", default="data", help="root folder of the results")
-    c.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    c.add_argument(
+        "--scheduler", default=None,
+        help="address of an existing Dask scheduler; start its workers in the environment that "
+             "study.results.identity.worker_env() gives (else a warning: their runs may differ "
+             "on another CPU)",
+    )  # fmt: skip
     c.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
     c.set_defaults(func=run, writes=lambda a: study_folders(a.data))
