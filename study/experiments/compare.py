@@ -759,7 +759,7 @@ def run_compare(
         results.append(result)
         path = layout.compare_run(row["study"], row["algorithm"], row["seed"])
         where = {"study": row["study"], "algorithm": row["algorithm"], "seed": row["seed"]}
-        ident = {"identity": run_identity(cfg, settings, row["study"], row["algorithm"]), **where}
+        ident = {"identity": identities[(row["study"], row["algorithm"])], **where}
         archive, history = layout.compare_run_parts(row["study"], row["algorithm"], row["seed"])
         write_parquet(pd.DataFrame(F, columns=F_COLS), archive, where)
         write_parquet(hist, history, where)
@@ -767,10 +767,13 @@ def run_compare(
         return f"{row['study']} {row['algorithm']} seed {row['seed']}: {row['wall_time_s']:.0f}s"
 
     with results_lock(out):
+        # once, before any run: a file of the comparison's code edited while it runs must not
+        # give the runs made before the edit the new code's identity
+        identities = {(st, a): run_identity(cfg, settings, st, a) for st, a, _ in tasks(settings)}
         todo = []
         for st, a, s in tasks(settings):
             stored = _stored_run(layout.compare_run(st, a, s), layout.compare_run_parts(st, a, s),
-                                 run_identity(cfg, settings, st, a))  # fmt: skip
+                                 identities[(st, a)])  # fmt: skip
             if stored is None:
                 todo.append((st, a, s))
             else:
