@@ -18,9 +18,8 @@ from study.experiments.compare import (
     run_compare,
     run_one,
     settings_from,
-    statistics,
-    vargha_delaney_a,
 )
+from study.experiments.compare_stats import a12, statistics
 from study.experiments.compare_time import OWN_COST_S, expected_seconds
 from study.inputs.config import COMPARE_ALGORITHMS, COMPARE_ENGINEERING_ONLY, load_config, validate_compare
 
@@ -67,13 +66,15 @@ def test_a_smaller_budget_keeps_the_split_and_is_spent_within_one_generation(bud
         assert share == pytest.approx(budget / spent(cfg, algorithm, cfg["hybrid"], cfg[algorithm]), rel=0.05)
 
 
-def test_vargha_delaney_a_reference_values():
+def test_a12_reference_values():
     # counted by hand: 6 of 8 pairs greater, one tie -> 6.5 / 8
-    assert vargha_delaney_a([1, 2, 3, 4], [0, 2]) == pytest.approx(0.8125)
-    assert vargha_delaney_a([1, 2, 3], [2, 2, 2]) == pytest.approx(0.5)
-    assert vargha_delaney_a([5, 6], [1, 2]) == 1.0
-    assert vargha_delaney_a([1, 2], [5, 6]) == 0.0
-    assert np.isnan(vargha_delaney_a([], [1.0]))
+    assert a12([1, 2, 3, 4], [0, 2]) == pytest.approx(0.8125)
+    assert a12([1, 2, 3], [2, 2, 2]) == pytest.approx(0.5)
+    assert a12([5, 6], [1, 2]) == 1.0
+    assert a12([1, 2], [5, 6]) == 0.0
+    # x = 1: nothing; x = 2 (twice): two ties each; x = 3: above 2, 2 -> (2 + 4 / 2) / 12
+    assert a12([1, 2, 2, 3], [2, 2, 4]) == pytest.approx(4 / 12)
+    assert np.isnan(a12([], [1.0]))
 
 
 samples = st.lists(st.integers(0, 6).map(float), min_size=1, max_size=8)
@@ -81,10 +82,10 @@ samples = st.lists(st.integers(0, 6).map(float), min_size=1, max_size=8)
 
 @settings(max_examples=50, deadline=None)
 @given(samples, samples)
-def test_vargha_delaney_a_is_mann_whitney_u_over_mn(x, y):
+def test_a12_is_mann_whitney_u_over_mn(x, y):
     u = mannwhitneyu(x, y, alternative="two-sided").statistic
-    assert vargha_delaney_a(x, y) == pytest.approx(u / (len(x) * len(y)))
-    assert vargha_delaney_a(x, y) + vargha_delaney_a(y, x) == pytest.approx(1.0)
+    assert a12(x, y) == pytest.approx(u / (len(x) * len(y)))
+    assert a12(x, y) + a12(y, x) == pytest.approx(1.0)
 
 
 def test_statistics_medians_quartiles_and_effects():
@@ -268,16 +269,6 @@ def test_holm_agrees_with_statsmodels_where_installed():
     from study.experiments.compare_stats import holm
 
     np.testing.assert_allclose(holm(p), multipletests(p, method="holm")[1])
-
-
-def test_a12_against_its_definition_with_ties():
-    from study.experiments.compare_stats import a12
-
-    # x = 1: nothing; x = 2 (twice): two ties each; x = 3: above 2, 2 -> (2 + 4 / 2) / 12
-    assert a12([1, 2, 2, 3], [2, 2, 4]) == pytest.approx(4 / 12)
-    assert a12([2, 2], [2, 2, 2]) == 0.5
-    assert a12([3], [1, 2]) == 1.0 and a12([1, 2], [3]) == 0.0
-    assert np.isnan(a12([], [1.0]))
 
 
 def _runs(values: dict, indicator="hv_beyond_paper", study="paper"):

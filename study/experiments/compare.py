@@ -24,6 +24,10 @@ archive (every non-dominated feasible design it evaluated) with ``study.search.i
 at the end of the generation that reaches the budget: the ``evaluations`` column says what each
 run spent (at most one population more than the budget).
 
+This module makes the runs; what is computed over the stored runs (IGD+, the union's hypervolume,
+the summary and the pairs' tests) is :mod:`study.experiments.compare_stats`'s, outside a stored
+run's identity (``identity.COMPARE_CODE``), so that a change there re-runs nothing.
+
 Layout (generated, never committed)::
 
     data/compare/runs.parquet             one row per run: study, algorithm, seed, evaluations,
@@ -567,100 +571,6 @@ def de_phase_end(hist: pd.DataFrame, de_evaluations: int | None) -> float:
     return float(after["hv_beyond_paper"].iloc[0]) if len(after) else float("nan")
 
 
-# ---------------------------------------------------------------- statistics
-
-
-def vargha_delaney_a(x: np.ndarray, y: np.ndarray) -> float:
-    """Vargha-Delaney A of ``x`` over ``y`` (``study.experiments.compare_stats.a12``). [-]"""
-    from study.experiments.compare_stats import a12
-
-    return a12(x, y)
-
-
-#: the indicators of the summary's medians and quartiles
-SUMMARY_INDICATORS = (
-    "hv_beyond_paper", "hv_beyond_goals", "hv_beyond_union_nadir", "igd_plus", "closest_to_goals",
-)  # fmt: skip
-
-
-def statistics(runs: pd.DataFrame, indicators=SUMMARY_INDICATORS) -> pd.DataFrame:
-    """Median, quartiles per (study, algorithm, indicator) over the runs with a value, and for the
-    tested indicators (``compare_stats.BETTER``) each algorithm against each default:
-
-    - ``a_vs_<default>``: Vargha-Delaney A of the algorithm over the default (for IGD+ and
-      closest_to_goals lower is better: A < 0.5 means the algorithm is better);
-    - ``p_vs_<default>``: the two-sided Mann-Whitney U p-value (scipy);
-    - ``p_holm_vs_<default>``: Holm's adjustment over the study's pairs of that indicator;
-    - ``verdict_vs_<default>``: the default against the algorithm, "better", "worse" or "no
-      significant difference" at 0.05 after Holm.
-
-    A run without a value (IGD+ and closest_to_goals of an empty archive) counts as the worst in
-    the tests (``compare_stats.worst_filled``), not in the medians.
-    """
-    from study.experiments.compare_stats import BETTER, pairwise
-
-    indicators = [i for i in indicators if i in runs]  # results written before an indicator existed
-    pairs = pairwise(runs, COMPARE_DEFAULTS, [i for i in indicators if i in BETTER])
-    pairs = pairs.set_index(["study", "indicator", "default", "other"])
-    rows = []
-    for (study, algorithm), g in runs.groupby(["study", "algorithm"], sort=False):
-        for ind in indicators:
-            x = g[ind].to_numpy(dtype=float)
-            x = x[np.isfinite(x)]
-            row = {
-                "study": study,
-                "algorithm": algorithm,
-                "indicator": ind,
-                "runs": len(x),
-                "median": np.median(x) if len(x) else np.nan,
-                "q25": np.quantile(x, 0.25) if len(x) else np.nan,
-                "q75": np.quantile(x, 0.75) if len(x) else np.nan,
-            }
-            for d in COMPARE_DEFAULTS:
-                key = d.replace("-", "_")
-                if (study, ind, d, algorithm) in pairs.index:
-                    pr = pairs.loc[(study, ind, d, algorithm)]
-                    row[f"a_vs_{key}"] = 1.0 - pr["a12"]
-                    row[f"p_vs_{key}"] = pr["p"]
-                    row[f"p_holm_vs_{key}"] = pr["p_holm"]
-                    row[f"verdict_vs_{key}"] = pr["verdict"]
-                else:
-                    y = runs.loc[(runs["study"] == study) & (runs["algorithm"] == d), ind].to_numpy(float)
-                    row[f"a_vs_{key}"] = vargha_delaney_a(x, y[np.isfinite(y)]) if algorithm != d else 0.5
-                    row[f"p_vs_{key}"] = row[f"p_holm_vs_{key}"] = np.nan
-                    row[f"verdict_vs_{key}"] = ""
-            rows.append(row)
-    out = pd.DataFrame(rows)
-    out["iqr"] = out["q75"] - out["q25"]
-    return out
-
-
-def add_igd_plus(runs: pd.DataFrame, archives: dict) -> pd.DataFrame:
-    """IGD+ of every run against the non-dominated union of all runs' archives of its study, in
-    the normalised box beyond paper-x (``study.search.indicators.igd_plus``); and
-    ``hv_beyond_union_nadir``, the hypervolume in the box from the union's nadir (10 % beyond it,
-    capped at ``[history] nadir``, ``compare_stats.union_nadir``) to the ideal corner: the indicator the
-    engineering study's feasible designs reach (its headline)."""
-    from study.experiments.compare_stats import hv_beyond_reference, union_nadir
-    from study.search.indicators import igd_plus, igd_reference
-
-    runs = runs.copy()
-    runs["igd_plus"] = np.nan
-    runs["hv_beyond_union_nadir"] = np.nan
-    for study, g in runs.groupby("study"):
-        f_paper, ideal = archives[study]["f_paper"], archives[study]["ideal"]
-        parts = [archives[study]["F"][k] for k in g.index]
-        union = np.vstack(parts or [np.empty((0, 5))])
-        ref = igd_reference(union, f_paper, ideal)
-        nadir = union_nadir(parts, ideal, archives[study]["nadir"])
-        for k in g.index:
-            runs.loc[k, "igd_plus"] = igd_plus(archives[study]["F"][k], ref, f_paper, ideal)
-            runs.loc[k, "hv_beyond_union_nadir"] = hv_beyond_reference(archives[study]["F"][k], nadir, ideal)
-        archives[study]["reference_size"] = len(ref)
-        archives[study]["union_nadir"] = nadir.tolist()
-    return runs
-
-
 # ---------------------------------------------------------------- the comparison
 
 
@@ -743,6 +653,7 @@ def run_compare(
     """
     import os
 
+    from study.experiments.compare_stats import add_igd_plus, pairwise, statistics
     from study.experiments.compare_time import expected_seconds
     from study.experiments.tasks import Task, run_tasks
     from study.results.identity import config_hash
@@ -800,8 +711,6 @@ def run_compare(
             archives[row["study"]]["F"][k] = F
         runs = add_igd_plus(runs, archives)
         summary = statistics(runs)
-        from study.experiments.compare_stats import pairwise
-
         pairs = pairwise(runs, COMPARE_DEFAULTS)
         meta = {
             "settings": {

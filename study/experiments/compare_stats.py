@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from study.errors import InputError
+from study.inputs.config import COMPARE_DEFAULTS
 
 #: the direction of "better" of each indicator the statistics test
 BETTER = {
@@ -140,6 +141,62 @@ def pairwise(runs: pd.DataFrame, defaults, indicators=tuple(BETTER), alpha: floa
     return pd.DataFrame(rows, columns=cols)
 
 
+#: the indicators of the summary's medians and quartiles
+SUMMARY_INDICATORS = (
+    "hv_beyond_paper", "hv_beyond_goals", "hv_beyond_union_nadir", "igd_plus", "closest_to_goals",
+)  # fmt: skip
+
+
+def statistics(runs: pd.DataFrame, indicators=SUMMARY_INDICATORS, defaults=COMPARE_DEFAULTS) -> pd.DataFrame:
+    """Median, quartiles per (study, algorithm, indicator) over the runs with a value, and for the
+    tested indicators (:data:`BETTER`) each algorithm against each default:
+
+    - ``a_vs_<default>``: Vargha-Delaney A of the algorithm over the default (for IGD+ and
+      closest_to_goals lower is better: A < 0.5 means the algorithm is better);
+    - ``p_vs_<default>``: the two-sided Mann-Whitney U p-value (scipy);
+    - ``p_holm_vs_<default>``: Holm's adjustment over the study's pairs of that indicator;
+    - ``verdict_vs_<default>``: the default against the algorithm, "better", "worse" or "no
+      significant difference" at 0.05 after Holm.
+
+    A run without a value (IGD+ and closest_to_goals of an empty archive) counts as the worst in
+    the tests (:func:`worst_filled`), not in the medians.
+    """
+    indicators = [i for i in indicators if i in runs]  # results written before an indicator existed
+    pairs = pairwise(runs, defaults, [i for i in indicators if i in BETTER])
+    pairs = pairs.set_index(["study", "indicator", "default", "other"])
+    rows = []
+    for (study, algorithm), g in runs.groupby(["study", "algorithm"], sort=False):
+        for ind in indicators:
+            x = g[ind].to_numpy(dtype=float)
+            x = x[np.isfinite(x)]
+            row = {
+                "study": study,
+                "algorithm": algorithm,
+                "indicator": ind,
+                "runs": len(x),
+                "median": np.median(x) if len(x) else np.nan,
+                "q25": np.quantile(x, 0.25) if len(x) else np.nan,
+                "q75": np.quantile(x, 0.75) if len(x) else np.nan,
+            }
+            for d in defaults:
+                key = d.replace("-", "_")
+                if (study, ind, d, algorithm) in pairs.index:
+                    pr = pairs.loc[(study, ind, d, algorithm)]
+                    row[f"a_vs_{key}"] = 1.0 - pr["a12"]
+                    row[f"p_vs_{key}"] = pr["p"]
+                    row[f"p_holm_vs_{key}"] = pr["p_holm"]
+                    row[f"verdict_vs_{key}"] = pr["verdict"]
+                else:
+                    y = runs.loc[(runs["study"] == study) & (runs["algorithm"] == d), ind].to_numpy(float)
+                    row[f"a_vs_{key}"] = a12(x, y[np.isfinite(y)]) if algorithm != d else 0.5
+                    row[f"p_vs_{key}"] = row[f"p_holm_vs_{key}"] = np.nan
+                    row[f"verdict_vs_{key}"] = ""
+            rows.append(row)
+    out = pd.DataFrame(rows)
+    out["iqr"] = out["q75"] - out["q25"]
+    return out
+
+
 # ---------------------------------------------------------------- the engineering headline
 
 
@@ -177,6 +234,31 @@ def hv_beyond_reference(F, reference, ideal) -> float:
 
 
 # ---------------------------------------------------------------- empirical attainment functions
+
+
+def add_igd_plus(runs: pd.DataFrame, archives: dict) -> pd.DataFrame:
+    """IGD+ of every run against the non-dominated union of all runs' archives of its study, in
+    the normalised box beyond paper-x (``study.search.indicators.igd_plus``); and
+    ``hv_beyond_union_nadir``, the hypervolume in the box from the union's nadir (10 % beyond it,
+    capped at ``[history] nadir``, :func:`union_nadir`) to the ideal corner: the indicator the
+    engineering study's feasible designs reach (its headline)."""
+    from study.search.indicators import igd_plus, igd_reference
+
+    runs = runs.copy()
+    runs["igd_plus"] = np.nan
+    runs["hv_beyond_union_nadir"] = np.nan
+    for study, g in runs.groupby("study"):
+        f_paper, ideal = archives[study]["f_paper"], archives[study]["ideal"]
+        parts = [archives[study]["F"][k] for k in g.index]
+        union = np.vstack(parts or [np.empty((0, 5))])
+        ref = igd_reference(union, f_paper, ideal)
+        nadir = union_nadir(parts, ideal, archives[study]["nadir"])
+        for k in g.index:
+            runs.loc[k, "igd_plus"] = igd_plus(archives[study]["F"][k], ref, f_paper, ideal)
+            runs.loc[k, "hv_beyond_union_nadir"] = hv_beyond_reference(archives[study]["F"][k], nadir, ideal)
+        archives[study]["reference_size"] = len(ref)
+        archives[study]["union_nadir"] = nadir.tolist()
+    return runs
 
 
 def pair_sets(archives, pair: tuple[int, int], reference, ideal) -> tuple[np.ndarray, np.ndarray]:
