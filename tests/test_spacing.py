@@ -786,3 +786,37 @@ def test_a_growers_range_is_part_of_the_engineering_runs_identity_only(tmp_path)
     assert run_hash(other.for_study("engineering"), "nsga2") == run_hash(
         CFG.for_study("engineering"), "nsga2"
     )
+
+
+# ---------------------------------------------------------------- tools/crank_span.py
+
+
+def test_the_crank_span_continuation_bounds_l3_and_ends_at_the_adjustment_alone():
+    # tools/crank_span.py: from the adjustable crank's layout (gamma, l3) into gamma, theta1 and
+    # l3, theta1 at the design's own value; the bound's columns are |l3_S - l3| - delta, the
+    # objective the largest of them; with every l3_S at l3 the problem is the adjustment alone's
+    from checkout_tools import tool
+
+    from study.search.retune import Adjustment, SpacingProblem
+
+    span = tool("crank_span")
+    grid = [280.0, 290.0, 300.0]
+    crank, target = Adjustment(("gamma_deg", "l3_mm")), Adjustment(("gamma_deg", "theta1_deg", "l3_mm"))
+    x = near_paper(7, 3)
+    l3, g, t1 = span.L3, span.DESIGN_COLUMNS.index("gamma_deg"), span.DESIGN_COLUMNS.index("theta1_deg")
+    z = np.column_stack([x, x[:, g] + 0.1, x[:, l3] - 1.0, x[:, g] + 0.2, x[:, l3] + 0.5])  # 280, 290
+    bounded = span.Bounded(CFG, target, grid, 0.75)
+    zt = span.relaid(bounded, z, crank)
+    assert zt.shape == (3, 14 + 2 * 3)
+    np.testing.assert_array_equal(zt[:, 14:], np.column_stack(
+        [z[:, 14], x[:, t1], z[:, 15], z[:, 16], x[:, t1], z[:, 17]]))  # fmt: skip
+    F, G = bounded.evaluate_fg(zt)
+    np.testing.assert_allclose(G[:, -2:], [[1.0 - 0.75, 0.5 - 0.75]] * 3, atol=1e-12)
+    np.testing.assert_allclose(F, np.ones((3, 5)), atol=1e-12)  # the largest |l3_S - l3|
+    plain = SpacingProblem(CFG, target, grid)
+    np.testing.assert_array_equal(G[:, :-2], plain.evaluate_fg(zt)[1])
+    alone = SpacingProblem(CFG, Adjustment(("gamma_deg", "theta1_deg")), grid)
+    flat = zt.copy()
+    flat[:, [16, 19]] = x[:, [l3]]  # l3 not adjusted
+    G_alone = alone.evaluate_fg(span.relaid(alone, flat, target))[1]
+    np.testing.assert_array_equal(plain.evaluate_fg(flat)[1], G_alone)

@@ -1,0 +1,186 @@
+"""How little crank adjustment one mechanism needs to serve 200..300 mm: a continuation from the
+adjustable crank toward a cheaper adjustment (issue 27's open question, decision "From the
+adjustable crank toward the cheap adjustments").
+
+    python tools/crank_span.py OUT.json SET [SEED]
+
+SET names the cheaper adjustment A: ``gamma`` (re-phasing), ``gamma_theta1`` (and pivot B
+turned about A), ``gamma_theta1_l1`` (B anywhere). The search:
+
+1. the reach study's growth (``study.search.reach.grow``, 200..300 mm first, one retry, seeded)
+   with the adjustable crank (``gamma_deg``, ``l3_mm``), which serves 200..300 mm;
+2. its serving designs in the layout of A + ``l3_mm`` (A's other settings at the design's own
+   values), then, for a shrinking bound delta [mm], a least-violation DE (the growth's
+   directions and budget per step, tried again twice with 2 and 4 times the generations) on the
+   multi-spacing problem of 200..300 mm every 10 mm with one graded constraint more per spacing,
+   ``|l3_S - l3| - delta <= 0``, each level started from the designs the level before served;
+   a level no design serves is bisected with the last served one down to 0.125 mm;
+3. where every listed delta is served, A alone (``l3`` fixed: delta = 0 exactly).
+
+An interval served at a delta is proven by its design (every setting evaluated: every criterion,
+the path in place); a delta not served is not disproven (a heuristic search), as for the reach
+study. The runs are made in this process in the workers' environment
+(``study.results.identity.worker_env``: the tool starts itself again with it), so a seed gives
+the same numbers on every x86-64 CPU with this code.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+from study.experiments.spacing import _stop
+from study.inputs.config import load_config
+from study.model.units import DESIGN_COLUMNS, from_core
+from study.search.phases import de_phase
+from study.search.reach import ReachSettings, Tracked, directions, grow, warm
+from study.search.retune import Adjustment, SpacingProblem, check_grid, violation
+
+SETS = {
+    "gamma": ("gamma_deg",),
+    "gamma_theta1": ("gamma_deg", "theta1_deg"),
+    "gamma_theta1_l1": ("gamma_deg", "theta1_deg", "l1_mm"),
+}
+DELTAS_MM = (4.0, 3.0, 2.5, 2.0, 1.5, 1.0, 0.75, 0.5, 0.25, 0.1)  #: the bounds tried, then bisected
+RESOLUTION_MM = 0.125  #: the bisection stops when the gap to the last served bound is this
+L3 = DESIGN_COLUMNS.index("l3_mm")
+
+
+def _in_worker_env() -> None:
+    """Start this process again in the workers' environment unless it already runs in it."""
+    from study.results.identity import worker_env
+
+    env = worker_env()
+    if any(os.environ.get(k) != v for k, v in env.items()) or "NPY_ENABLE_CPU_FEATURES" in os.environ:
+        keep = {k: v for k, v in os.environ.items() if k != "NPY_ENABLE_CPU_FEATURES"}
+        os.execve(sys.executable, [sys.executable, *sys.argv], {**keep, **env})
+
+
+class Bounded(SpacingProblem):
+    """The multi-spacing problem with ``|l3_S - l3| - delta <= 0`` at every other spacing S, and
+    the span max_S |l3_S - l3| [mm] as its objective (in each of the five columns the DE's
+    directions read), so that a level's designs move toward the next bound."""
+
+    def __init__(self, cfg, adjustment: Adjustment, spacings, delta: float):
+        super().__init__(cfg, adjustment, spacings)
+        self.delta = delta
+
+    def spans(self, z: np.ndarray) -> np.ndarray:
+        """|l3_S - l3| of designs z at each other spacing. (N, n_s) [mm]"""
+        xs = self.designs(z)
+        return np.stack([np.abs(x[:, L3] - xs[0][:, L3]) for x in xs[1:]], axis=1)
+
+    def evaluate_fg(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        _, G = super().evaluate_fg(z)
+        spans = self.spans(z)
+        F = np.repeat(spans.max(axis=1)[:, None], 5, axis=1)
+        return F, np.concatenate([G, spans - self.delta], axis=1)
+
+
+def relaid(problem: SpacingProblem, z: np.ndarray, source: Adjustment) -> np.ndarray:
+    """Designs z in ``source``'s layout (same spacings) in ``problem``'s: a setting ``source``
+    has is copied, any other is the design's own value."""
+    k0, k = len(source.names), len(problem.adjustment.names)
+    out = np.empty((len(z), problem.n_var))
+    out[:, :14] = z[:, :14]
+    for j in range(len(problem.others)):
+        for i, n in enumerate(problem.adjustment.names):
+            col = 14 + j * k0 + source.names.index(n) if n in source.names else DESIGN_COLUMNS.index(n)
+            out[:, 14 + j * k + i] = z[:, col]
+    return out
+
+
+def main(out: str, name: str, seed: int = 1) -> dict:
+    """The continuation for the adjustment ``SETS[name]`` with ``seed``; written to ``out``."""
+    cfg = load_config("data/study.toml")
+    rng = np.random.default_rng(seed)
+    s = ReachSettings(seed=seed, retries=1)
+    grid = check_grid(200.0, 300.0, float(cfg["spacing"]["check_step_mm"]))
+    W = directions(cfg, s)
+    scales = W * np.asarray(cfg["hybrid"]["scales"], dtype=float)
+    t0 = time.perf_counter()
+
+    crank = Adjustment(("gamma_deg", "l3_mm"))
+    g = grow(cfg, crank, (200.0, 300.0), s, rng, first=(200.0, 300.0))
+    found = {"set": list(SETS[name]), "seed": seed, "crank_interval_mm": [g.lo, g.hi],
+             "crank_evaluations": g.evaluations, "levels": []}  # fmt: skip
+    print(f"crank: {g.lo:.0f}..{g.hi:.0f} mm, {len(g.feasible)} designs", flush=True)
+    if g.lo > 200.0 or g.hi < 300.0:
+        found["note"] = "the crank's growth did not serve 200..300 mm with this seed"
+    else:
+        target = Adjustment((*SETS[name], "l3_mm"))
+
+        bounded = Bounded(cfg, target, grid, 0.0)
+
+        def spans(z):  # the largest |l3_S - l3| of designs z [mm]
+            return bounded.spans(z).max(axis=1)
+
+        served = relaid(SpacingProblem(cfg, target, grid), g.feasible, crank)
+        found["crank_l3_span_min_mm"] = float(spans(served).min())
+        last, failed = found["crank_l3_span_min_mm"], None
+        d = next((d for d in DELTAS_MM if d < last), 0.0)
+        while d is not None:
+            alone = SpacingProblem(cfg, Adjustment(SETS[name]), grid)
+            problem = Bounded(cfg, target, grid, d) if d > 0 else alone
+            start = served[np.argsort(spans(served), kind="stable")]  # the smallest spans first
+            start = start if d > 0 else relaid(problem, start, target)
+            z0 = warm(problem, start, None, (len(W), s.pop_size), rng, extra=start)
+            weights = np.ones_like(scales) if d > 0 else scales
+            for attempt, n_gen in enumerate((s.n_gen, 2 * s.n_gen, 4 * s.n_gen), start=1):  # noqa: B007
+                tracked = Tracked(problem)
+                de_phase(tracked, z0, weights, n_gen, rng, least_violating=True)
+                if len(tracked.archive):
+                    break
+                z0 = z0.copy()
+                z0[0, 0] = tracked.closest  # the next attempt starts from the least violating too
+            ok = bool(len(tracked.archive))
+            level = {"delta_mm": d, "served": ok, "attempts": attempt, "evaluations": problem.n_evals,
+                     "closest_violation": tracked.closest_violation}  # fmt: skip
+            if ok and d > 0:
+                served = tracked.archive.X
+                last = float(spans(served).min())  # a design serving with span s proves s
+                level["smallest_span_mm"] = last
+                failed = None if failed is not None and last <= failed else failed
+            elif ok:
+                last = 0.0
+                level["serving_designs"] = len(tracked.archive.X)
+            else:
+                z = tracked.closest  # judged without the bound on l3: what else it misses
+                plain = alone if d == 0 else SpacingProblem(cfg, target, grid)
+                level["closest_l3_span_mm"] = float(spans(z[None, :])[0]) if d else 0.0
+                level["closest_other_violation"] = float(violation(plain.evaluate_fg(z[None, :])[1])[0])
+                level["closest_stop"] = _stop(plain, z)
+                failed = d
+            level["time_s"] = time.perf_counter() - t0
+            found["levels"].append(level)
+            print(json.dumps(level), flush=True)
+            if last == 0.0:
+                d = None
+            elif failed is None:  # the next bound below what is served
+                d = next((d for d in DELTAS_MM if d < last), 0.0)
+            else:  # bisect between the last served and the last failed bound
+                d = round((last + failed) / 2, 4) if last - failed > RESOLUTION_MM else None
+        found["smallest_l3_span_served_mm"] = last
+        found["largest_l3_span_not_served_mm"] = failed
+        if last > 0:
+            best = served[np.argmin(spans(served))]
+            found["design_deg"] = dict(zip(DESIGN_COLUMNS, from_core(best[:14]).tolist()))
+            found["settings_deg"] = {  # the design as set at each other spacing [mm, deg]
+                f"{sp:g}": dict(zip(DESIGN_COLUMNS, from_core(x[0]).tolist()))
+                for sp, x in zip(bounded.others, bounded.designs(best[None, :])[1:])
+            }  # fmt: skip
+    found["time_s"] = time.perf_counter() - t0
+    with open(out, "w") as fh:
+        json.dump(found, fh, indent=1)
+    return found
+
+
+if __name__ == "__main__":
+    if len(sys.argv) not in (3, 4) or sys.argv[2] not in SETS:
+        sys.exit(f"usage: python tools/crank_span.py OUT.json {{{'|'.join(SETS)}}} [SEED]")
+    _in_worker_env()
+    main(sys.argv[1], sys.argv[2], int(sys.argv[3]) if len(sys.argv) == 4 else 1)
