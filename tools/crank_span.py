@@ -2,7 +2,11 @@
 adjustable crank toward a cheaper adjustment (issue 27's open question, decision "From the
 adjustable crank toward the cheap adjustments").
 
-    python tools/crank_span.py OUT.json SET [SEED]
+    python tools/crank_span.py OUT.json SET [SEED] [--n-gen N] [--start EARLIER.npy]
+
+It writes OUT.json (every level, the smallest travel served, the design and its settings)
+and OUT.npy (the designs serving at that travel, A + l3's layout, the smallest travel
+first), from which ``--start`` goes on, e.g. with more generations per level.
 
 SET names the cheaper adjustment A: ``gamma`` (re-phasing), ``gamma_theta1`` (and pivot B
 turned about A), ``gamma_theta1_l1`` (B anywhere). The search:
@@ -13,15 +17,16 @@ turned about A), ``gamma_theta1_l1`` (B anywhere). The search:
    values), then, for a shrinking bound delta [mm], a least-violation DE (the growth's
    directions and budget per step, tried again twice with 2 and 4 times the generations) on the
    multi-spacing problem of 200..300 mm every 10 mm with one graded constraint more per spacing,
-   ``|l3_S - l3| - delta <= 0``, each level started from the designs the level before served;
-   a level no design serves is bisected with the last served one down to 0.125 mm;
-3. where every listed delta is served, A alone (``l3`` fixed: delta = 0 exactly).
+   ``|l3_S - l3| - delta <= 0``, and the travel max_S |l3_S - l3| as its objective; each level
+   starts from the designs the level before served, the smallest travel first; a level no
+   design serves is bisected with the last served one down to 0.125 mm;
+3. once every listed delta below is served, A alone (``l3`` fixed: delta = 0 exactly).
 
 An interval served at a delta is proven by its design (every setting evaluated: every criterion,
 the path in place); a delta not served is not disproven (a heuristic search), as for the reach
 study. The runs are made in this process in the workers' environment
-(``study.results.identity.worker_env``: the tool starts itself again with it), so a seed gives
-the same numbers on every x86-64 CPU with this code.
+(``study.results.identity.worker_env``: the tool starts itself again with it), numpy's and
+OpenBLAS's baseline code as the task loop's workers compute.
 """
 
 from __future__ import annotations
@@ -94,8 +99,11 @@ def relaid(problem: SpacingProblem, z: np.ndarray, source: Adjustment) -> np.nda
     return out
 
 
-def main(out: str, name: str, seed: int = 1) -> dict:
-    """The continuation for the adjustment ``SETS[name]`` with ``seed``; written to ``out``."""
+def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: str | None = None) -> dict:
+    """The continuation for the adjustment ``SETS[name]`` with ``seed``, each level's DE of
+    ``n_gen`` generations (default the growth's, ``ReachSettings.n_gen``), from the designs
+    serving 200..300 mm stored by an earlier call in ``start`` (``OUT.npy``: A + l3's layout)
+    or else from the crank's growth; written to ``out`` and its serving designs beside it."""
     cfg = load_config("data/study.toml")
     rng = np.random.default_rng(seed)
     s = ReachSettings(seed=seed, retries=1)
@@ -104,22 +112,25 @@ def main(out: str, name: str, seed: int = 1) -> dict:
     scales = W * np.asarray(cfg["hybrid"]["scales"], dtype=float)
     t0 = time.perf_counter()
 
-    crank = Adjustment(("gamma_deg", "l3_mm"))
-    g = grow(cfg, crank, (200.0, 300.0), s, rng, first=(200.0, 300.0))
-    found = {"set": list(SETS[name]), "seed": seed, "crank_interval_mm": [g.lo, g.hi],
-             "crank_evaluations": g.evaluations, "levels": []}  # fmt: skip
-    print(f"crank: {g.lo:.0f}..{g.hi:.0f} mm, {len(g.feasible)} designs", flush=True)
-    if g.lo > 200.0 or g.hi < 300.0:
+    n_gen = n_gen or s.n_gen
+    crank, target = Adjustment(("gamma_deg", "l3_mm")), Adjustment((*SETS[name], "l3_mm"))
+    found = {"set": list(SETS[name]), "seed": seed, "n_gen": n_gen, "start": start, "levels": []}
+    if start is None:
+        g = grow(cfg, crank, (200.0, 300.0), s, rng, first=(200.0, 300.0))
+        found |= {"crank_interval_mm": [g.lo, g.hi], "crank_evaluations": g.evaluations}
+        print(f"crank: {g.lo:.0f}..{g.hi:.0f} mm, {len(g.feasible)} designs", flush=True)
+        ok = g.lo <= 200.0 and g.hi >= 300.0
+        served = relaid(SpacingProblem(cfg, target, grid), g.feasible, crank) if ok else None
+    else:
+        served = np.load(start)
+    if served is None:
         found["note"] = "the crank's growth did not serve 200..300 mm with this seed"
     else:
-        target = Adjustment((*SETS[name], "l3_mm"))
-
         bounded = Bounded(cfg, target, grid, 0.0)
 
         def spans(z):  # the largest |l3_S - l3| of designs z [mm]
             return bounded.spans(z).max(axis=1)
 
-        served = relaid(SpacingProblem(cfg, target, grid), g.feasible, crank)
         found["crank_l3_span_min_mm"] = float(spans(served).min())
         last, failed = found["crank_l3_span_min_mm"], None
         d = next((d for d in DELTAS_MM if d < last), 0.0)
@@ -130,9 +141,9 @@ def main(out: str, name: str, seed: int = 1) -> dict:
             start = start if d > 0 else relaid(problem, start, target)
             z0 = warm(problem, start, None, (len(W), s.pop_size), rng, extra=start)
             weights = np.ones_like(scales) if d > 0 else scales
-            for attempt, n_gen in enumerate((s.n_gen, 2 * s.n_gen, 4 * s.n_gen), start=1):  # noqa: B007
+            for attempt, gens in enumerate((n_gen, 2 * n_gen, 4 * n_gen), start=1):  # noqa: B007
                 tracked = Tracked(problem)
-                de_phase(tracked, z0, weights, n_gen, rng, least_violating=True)
+                de_phase(tracked, z0, weights, gens, rng, least_violating=True)
                 if len(tracked.archive):
                     break
                 z0 = z0.copy()
@@ -173,6 +184,7 @@ def main(out: str, name: str, seed: int = 1) -> dict:
                 f"{sp:g}": dict(zip(DESIGN_COLUMNS, from_core(x[0]).tolist()))
                 for sp, x in zip(bounded.others, bounded.designs(best[None, :])[1:])
             }  # fmt: skip
+            np.save(os.path.splitext(out)[0] + ".npy", served[np.argsort(spans(served), kind="stable")])
     found["time_s"] = time.perf_counter() - t0
     with open(out, "w") as fh:
         json.dump(found, fh, indent=1)
@@ -180,7 +192,14 @@ def main(out: str, name: str, seed: int = 1) -> dict:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) not in (3, 4) or sys.argv[2] not in SETS:
-        sys.exit(f"usage: python tools/crank_span.py OUT.json {{{'|'.join(SETS)}}} [SEED]")
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("out", help="the result, JSON (its serving designs beside it, .npy)")
+    parser.add_argument("set", choices=SETS, help="the cheaper adjustment")
+    parser.add_argument("seed", nargs="?", type=int, default=1)
+    parser.add_argument("--n-gen", type=int, default=None, help="DE generations of each level")
+    parser.add_argument("--start", default=None, help="an earlier call's serving designs (.npy)")
+    a = parser.parse_args()
     _in_worker_env()
-    main(sys.argv[1], sys.argv[2], int(sys.argv[3]) if len(sys.argv) == 4 else 1)
+    main(a.out, a.set, a.seed, a.n_gen, a.start)

@@ -13,9 +13,12 @@ For every pair (default, other) of a study and every indicator of :data:`BETTER`
 A missing value (an empty archive has no IGD+ and no closest_to_goals) counts as the worst
 value of its indicator, never as a dropped run: a run that found no feasible design has lost.
 
-Also here, because the report and any recomputation need the same numbers: the hypervolume
-from the union's reference point (the engineering study's headline indicator) and the
-empirical attainment functions of pairs of objectives (moocore).
+Also here, because the report and any recomputation need the same numbers: the summary
+(medians, quartiles and the tests per algorithm), IGD+ against the union of the runs' archives,
+the hypervolume from the union's reference point (the engineering study's headline indicator)
+and the empirical attainment functions of pairs of objectives (moocore). Everything here works
+on stored runs and is outside a run's identity (``identity.COMPARE_CODE``): a change here runs
+nothing again.
 """
 
 from __future__ import annotations
@@ -233,9 +236,6 @@ def hv_beyond_reference(F, reference, ideal) -> float:
     return hv_in_box(np.asarray(F, dtype=float).reshape(-1, 5), reference, ideal)
 
 
-# ---------------------------------------------------------------- empirical attainment functions
-
-
 def add_igd_plus(runs: pd.DataFrame, archives: dict) -> pd.DataFrame:
     """IGD+ of every run against the non-dominated union of all runs' archives of its study, in
     the normalised box beyond paper-x (``study.search.indicators.igd_plus``); and
@@ -259,6 +259,9 @@ def add_igd_plus(runs: pd.DataFrame, archives: dict) -> pd.DataFrame:
         archives[study]["reference_size"] = len(ref)
         archives[study]["union_nadir"] = nadir.tolist()
     return runs
+
+
+# ---------------------------------------------------------------- empirical attainment functions
 
 
 def pair_sets(archives, pair: tuple[int, int], reference, ideal) -> tuple[np.ndarray, np.ndarray]:
