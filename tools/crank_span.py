@@ -18,8 +18,10 @@ turned about A), ``gamma_theta1_l1`` (B anywhere). The search:
    directions and budget per step, tried again twice with 2 and 4 times the generations) on the
    multi-spacing problem of 200..300 mm every 10 mm with one graded constraint more per spacing,
    ``|l3_S - l3| - delta <= 0``, and the travel max_S |l3_S - l3| as its objective; each level
-   starts from the designs the level before served, the smallest travel first; a level no
-   design serves is bisected with the last served one down to 0.125 mm;
+   starts from what the level before served (its archive of non-dominated designs: with the
+   travel as the one objective, the design of the smallest travel, and copies of it perturbed by
+   1 % of each variable's range, ``reach.warm``); a level no design serves is bisected with the
+   last served one down to 0.125 mm;
 3. once every listed delta below is served, A alone (``l3`` fixed: delta = 0 exactly).
 
 An interval served at a delta is proven by its design (every setting evaluated: every criterion,
