@@ -37,12 +37,14 @@ import json
 import os
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from study.experiments.spacing import _stop
 from study.inputs.config import load_config
 from study.model.units import DESIGN_COLUMNS, from_core
+from study.results.store import atomic_path, write_text_atomic
 from study.search.phases import de_phase
 from study.search.reach import ReachSettings, Tracked, directions, grow, warm
 from study.search.retune import Adjustment, SpacingProblem, check_grid, violation
@@ -124,7 +126,7 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
         ok = g.lo <= 200.0 and g.hi >= 300.0
         served = relaid(SpacingProblem(cfg, target, grid), g.feasible, crank) if ok else None
     else:
-        served = np.load(start)
+        served = _designs_from(start, SpacingProblem(cfg, target, grid).n_var, name)
     if served is None:
         found["note"] = "the crank's growth did not serve 200..300 mm with this seed"
     else:
@@ -165,8 +167,9 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
                 z = tracked.closest  # judged without the bound on l3: what else it misses
                 plain = alone if d == 0 else SpacingProblem(cfg, target, grid)
                 level["closest_l3_span_mm"] = float(spans(z[None, :])[0]) if d else 0.0
-                level["closest_other_violation"] = float(violation(plain.evaluate_fg(z[None, :])[1])[0])
-                level["closest_stop"] = _stop(plain, z)
+                other = float(violation(plain.evaluate_fg(z[None, :])[1])[0])
+                level["closest_other_violation"] = other
+                level["closest_stop"] = _stop(plain, z) if other > 0 else "the bound on l3's travel alone"
                 failed = d
             level["time_s"] = time.perf_counter() - t0
             found["levels"].append(level)
@@ -186,11 +189,28 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
                 f"{sp:g}": dict(zip(DESIGN_COLUMNS, from_core(x[0]).tolist()))
                 for sp, x in zip(bounded.others, bounded.designs(best[None, :])[1:])
             }  # fmt: skip
-            np.save(os.path.splitext(out)[0] + ".npy", served[np.argsort(spans(served), kind="stable")])
+            with atomic_path(Path(out).with_suffix(".npy")) as tmp:
+                np.save(tmp, served[np.argsort(spans(served), kind="stable")])
     found["time_s"] = time.perf_counter() - t0
-    with open(out, "w") as fh:
-        json.dump(found, fh, indent=1)
+    write_text_atomic(Path(out), json.dumps(found, indent=1))
     return found
+
+
+def _designs_from(start: str, n_var: int, name: str) -> np.ndarray:
+    """The designs an earlier call stored (``OUT.npy``), checked against ``name``'s layout."""
+    try:
+        z = np.load(start)
+    except (OSError, ValueError) as e:
+        _fail(f"cannot read the start designs {start!r}: {e}")
+    if z.ndim != 2 or z.shape[1] != n_var or not len(z):
+        _fail(f"{start!r} holds designs of shape {z.shape}, not (N, {n_var}) of {name} + l3_mm")
+    return z
+
+
+def _fail(message: str) -> None:
+    """Bad input: one line on stderr, exit 2 (as the study's command line)."""
+    print(f"crank_span: {message}", file=sys.stderr)
+    sys.exit(2)
 
 
 if __name__ == "__main__":
