@@ -61,12 +61,12 @@ L3 = DESIGN_COLUMNS.index("l3_mm")
 
 def _in_worker_env() -> None:
     """Start this process again in the workers' environment unless it already runs in it."""
-    from study.results.identity import worker_env
+    from study.experiments.tasks import worker_environ
 
-    env = worker_env()
-    if any(os.environ.get(k) != v for k, v in env.items()) or "NPY_ENABLE_CPU_FEATURES" in os.environ:
-        keep = {k: v for k, v in os.environ.items() if k != "NPY_ENABLE_CPU_FEATURES"}
-        os.execve(sys.executable, [sys.executable, *sys.argv], {**keep, **env})
+    wanted = worker_environ()
+    if any(os.environ.get(k) != v for k, v in wanted.items()):
+        env = {k: v for k, v in {**os.environ, **wanted}.items() if v is not None}
+        os.execve(sys.executable, [sys.executable, *sys.argv], env)
 
 
 class Bounded(SpacingProblem):
@@ -78,16 +78,18 @@ class Bounded(SpacingProblem):
         super().__init__(cfg, adjustment, spacings)
         self.delta = delta
 
-    def spans(self, z: np.ndarray) -> np.ndarray:
-        """|l3_S - l3| of designs z at each other spacing. (N, n_s) [mm]"""
-        xs = self.designs(z)
-        return np.stack([np.abs(x[:, L3] - xs[0][:, L3]) for x in xs[1:]], axis=1)
-
     def evaluate_fg(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         _, G = super().evaluate_fg(z)
-        spans = self.spans(z)
+        spans = l3_travels(z, self.adjustment)
         F = np.repeat(spans.max(axis=1)[:, None], 5, axis=1)
         return F, np.concatenate([G, spans - self.delta], axis=1)
+
+
+def l3_travels(z: np.ndarray, adjustment: Adjustment) -> np.ndarray:
+    """|l3_S - l3| of designs z (an adjustment with ``l3_mm``'s layout) at each other spacing S:
+    its setting columns against the design's own. (N, n_s) [mm]"""
+    k = len(adjustment.names)
+    return np.abs(z[:, 14 + adjustment.names.index("l3_mm") :: k] - z[:, [L3]])
 
 
 def relaid(problem: SpacingProblem, z: np.ndarray, source: Adjustment) -> np.ndarray:
@@ -118,28 +120,28 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
 
     n_gen = n_gen or s.n_gen
     crank, target = Adjustment(("gamma_deg", "l3_mm")), Adjustment((*SETS[name], "l3_mm"))
+    plain = SpacingProblem(cfg, target, grid)  # A + l3, without the bound on l3's travel
+    alone = SpacingProblem(cfg, Adjustment(SETS[name]), grid)
     found = {"set": list(SETS[name]), "seed": seed, "n_gen": n_gen, "start": start, "levels": []}
     if start is None:
         g = grow(cfg, crank, (200.0, 300.0), s, rng, first=(200.0, 300.0))
         found |= {"crank_interval_mm": [g.lo, g.hi], "crank_evaluations": g.evaluations}
         print(f"crank: {g.lo:.0f}..{g.hi:.0f} mm, {len(g.feasible)} designs", flush=True)
         ok = g.lo <= 200.0 and g.hi >= 300.0
-        served = relaid(SpacingProblem(cfg, target, grid), g.feasible, crank) if ok else None
+        served = relaid(plain, g.feasible, crank) if ok else None
     else:
-        served = _designs_from(start, SpacingProblem(cfg, target, grid).n_var, name)
+        served = _designs_from(start, plain.n_var, name)
     if served is None:
         found["note"] = "the crank's growth did not serve 200..300 mm with this seed"
     else:
-        bounded = Bounded(cfg, target, grid, 0.0)
 
         def spans(z):  # the largest |l3_S - l3| of designs z [mm]
-            return bounded.spans(z).max(axis=1)
+            return l3_travels(z, target).max(axis=1)
 
         found["crank_l3_span_min_mm"] = float(spans(served).min())
         last, failed = found["crank_l3_span_min_mm"], None
         d = next((d for d in DELTAS_MM if d < last), 0.0)
         while d is not None:
-            alone = SpacingProblem(cfg, Adjustment(SETS[name]), grid)
             problem = Bounded(cfg, target, grid, d) if d > 0 else alone
             start = served[np.argsort(spans(served), kind="stable")]  # the smallest spans first
             start = start if d > 0 else relaid(problem, start, target)
@@ -165,11 +167,11 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
                 level["serving_designs"] = len(tracked.archive.X)
             else:
                 z = tracked.closest  # judged without the bound on l3: what else it misses
-                plain = alone if d == 0 else SpacingProblem(cfg, target, grid)
                 level["closest_l3_span_mm"] = float(spans(z[None, :])[0]) if d else 0.0
-                other = float(violation(plain.evaluate_fg(z[None, :])[1])[0])
+                judged = alone if d == 0 else plain
+                other = float(violation(judged.evaluate_fg(z[None, :])[1])[0])
                 level["closest_other_violation"] = other
-                level["closest_stop"] = _stop(plain, z) if other > 0 else "the bound on l3's travel alone"
+                level["closest_stop"] = _stop(judged, z) if other > 0 else "the bound on l3's travel alone"
                 failed = d
             level["time_s"] = time.perf_counter() - t0
             found["levels"].append(level)
@@ -187,7 +189,7 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
             found["design_deg"] = dict(zip(DESIGN_COLUMNS, from_core(best[:14]).tolist()))
             found["settings_deg"] = {  # the design as set at each other spacing [mm, deg]
                 f"{sp:g}": dict(zip(DESIGN_COLUMNS, from_core(x[0]).tolist()))
-                for sp, x in zip(bounded.others, bounded.designs(best[None, :])[1:])
+                for sp, x in zip(plain.others, plain.designs(best[None, :])[1:])
             }  # fmt: skip
             with atomic_path(Path(out).with_suffix(".npy")) as tmp:
                 np.save(tmp, served[np.argsort(spans(served), kind="stable")])

@@ -35,9 +35,7 @@ def local_cluster(n_workers: int):
     import dask
     from dask.distributed import LocalCluster
 
-    from study.results.identity import worker_env
-
-    env = {**worker_env(), "NPY_ENABLE_CPU_FEATURES": None}
+    env = worker_environ()
     settings = {
         "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
         "distributed.worker.multiprocessing-method": "spawn",
@@ -52,6 +50,15 @@ def local_cluster(n_workers: int):
             yield cluster
     finally:
         _set_environ(before)
+
+
+def worker_environ() -> dict[str, str | None]:
+    """What a process that computes as the task loop's workers do needs in its environment:
+    :func:`~study.results.identity.worker_env`'s values, and ``NPY_ENABLE_CPU_FEATURES`` unset
+    (None), which numpy refuses beside ``NPY_DISABLE_CPU_FEATURES``."""
+    from study.results.identity import worker_env
+
+    return {**worker_env(), "NPY_ENABLE_CPU_FEATURES": None}
 
 
 def _set_environ(values: dict[str, str | None]) -> None:
