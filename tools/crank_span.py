@@ -27,7 +27,7 @@ turned about A), ``gamma_theta1_l1`` (B anywhere). The search:
 An interval served at a delta is proven by its design (every setting evaluated: every criterion,
 the path in place); a delta not served is not disproven (a heuristic search), as for the reach
 study. The runs are made in this process in the workers' environment
-(``study.results.identity.worker_env``: the tool starts itself again with it), numpy's and
+(``study.experiments.tasks.worker_environ``: the tool starts itself again with it), numpy's and
 OpenBLAS's baseline code as the task loop's workers compute.
 """
 
