@@ -16,7 +16,7 @@ from study.model.kernel import KERNEL_METRICS, evaluate_fg
 from study.model.kernel_spacing import SPACING_METRICS, SPACING_SEARCH_MM, spacing_metrics
 from study.model.metrics import evaluate
 from study.model.records import columns
-from study.model.units import to_core
+from study.model.units import DESIGN_COLUMNS, to_core
 from study.results.identity import run_hash
 from study.search.problem import MechanismProblem
 
@@ -820,3 +820,46 @@ def test_the_crank_span_continuation_bounds_l3_and_ends_at_the_adjustment_alone(
     flat[:, [16, 19]] = x[:, [l3]]  # l3 not adjusted
     G_alone = alone.evaluate_fg(span.relaid(alone, flat, target))[1]
     np.testing.assert_array_equal(plain.evaluate_fg(flat)[1], G_alone)
+
+
+def test_the_multi_spacing_problem_searches_within_the_configured_bounds(tmp_path):
+    # [bounds] theta1_deg = [0, 135]: theta1's bounds in the design's column and in each
+    # spacing's setting of it (pivot B about A adjustable), in radians; every other bound the
+    # paper's; a setting is snapped and judged within the same bounds
+    from study.search.retune import Adjustment, SpacingProblem
+
+    wide_cfg = load_config(_config_with(tmp_path, "[bounds]\ntheta1_deg = [0.0, 135.0]\n"))
+    adjustment = Adjustment(("gamma_deg", "theta1_deg"))
+    paper = SpacingProblem(CFG, adjustment, [280.0, 290.0, 300.0])
+    wide = SpacingProblem(wide_cfg, adjustment, [280.0, 290.0, 300.0])
+    t1 = DESIGN_COLUMNS.index("theta1_deg")
+    moved = [t1, 14 + 1, 14 + 2 + 1]  # the design's theta1, then theta1 at 280 and 290 mm
+    np.testing.assert_allclose(wide.xu[moved], np.radians(135.0), rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(wide.xl[moved], 0.0)
+    kept = np.setdiff1d(np.arange(paper.n_var), moved)
+    np.testing.assert_array_equal(wide.xl[kept], paper.xl[kept])
+    np.testing.assert_array_equal(wide.xu[kept], paper.xu[kept])
+    assert paper.xu[t1] == pytest.approx(np.radians(90.0))  # the paper's bound, for contrast
+    lb, ub = adjustment.bounds(wide_cfg)
+    np.testing.assert_allclose(ub, np.radians([360.0, 135.0]))
+
+
+def _config_with(tmp_path, text: str) -> Path:
+    path = tmp_path / "study.toml"
+    path.write_text(text)
+    return path
+
+
+def test_the_crank_span_refuses_a_bad_configuration_in_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    from checkout_tools import TOOLS
+
+    bad = _config_with(tmp_path, "[bounds]\ntheta1_deg = [135.0, 0.0]\n")
+    out = tmp_path / "out.json"
+    cmd = [sys.executable, str(TOOLS / "crank_span.py"), str(out), "gamma", "--config", str(bad)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 2
+    assert r.stderr.count("\n") == 1 and "theta1_deg" in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists() and not out.with_suffix(".npy").exists()

@@ -2,11 +2,14 @@
 adjustable crank toward a cheaper adjustment (issue 27's open question, decision "From the
 adjustable crank toward the cheap adjustments").
 
-    python tools/crank_span.py OUT.json SET [SEED] [--n-gen N] [--start EARLIER.npy]
+    python tools/crank_span.py OUT.json SET [SEED] [--n-gen N] [--start EARLIER.npy] [--config F]
 
 It writes OUT.json (every level, the smallest travel served, the design and its settings)
 and OUT.npy (the designs serving at that travel, A + l3's layout, the smallest travel
-first), from which ``--start`` goes on, e.g. with more generations per level.
+first; where A alone serves, its designs in A's layout, the closest to the goals first),
+from which ``--start`` goes on, e.g. with more generations per level. ``--config`` (default
+``data/study.toml``): a study configuration, e.g. one whose ``[bounds]`` widens a bound the
+designs press, to ask whether that bound is what stops the cheaper adjustment.
 
 SET names the cheaper adjustment A: ``gamma`` (re-phasing), ``gamma_theta1`` (and pivot B
 turned about A), ``gamma_theta1_l1`` (B anywhere). The search:
@@ -41,13 +44,14 @@ from pathlib import Path
 
 import numpy as np
 
+from study.errors import InputError
 from study.experiments.spacing import _stop
 from study.inputs.config import load_config
 from study.model.units import DESIGN_COLUMNS, from_core
 from study.results.store import atomic_path, write_text_atomic
 from study.search.phases import de_phase
 from study.search.reach import ReachSettings, Tracked, directions, grow, warm
-from study.search.retune import Adjustment, SpacingProblem, check_grid, violation
+from study.search.retune import Adjustment, SpacingProblem, asf, check_grid, violation
 
 SETS = {
     "gamma": ("gamma_deg",),
@@ -105,12 +109,14 @@ def relaid(problem: SpacingProblem, z: np.ndarray, source: Adjustment) -> np.nda
     return out
 
 
-def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: str | None = None) -> dict:
+def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: str | None = None,
+         config: str = "data/study.toml") -> dict:  # fmt: skip
     """The continuation for the adjustment ``SETS[name]`` with ``seed``, each level's DE of
     ``n_gen`` generations (default the growth's, ``ReachSettings.n_gen``), from the designs
     serving 200..300 mm stored by an earlier call in ``start`` (``OUT.npy``: A + l3's layout)
-    or else from the crank's growth; written to ``out`` and its serving designs beside it."""
-    cfg = load_config("data/study.toml")
+    or else from the crank's growth, with the configuration ``config`` (its ``[bounds]`` the
+    search box); written to ``out`` and its serving designs beside it."""
+    cfg = load_config(config)
     rng = np.random.default_rng(seed)
     s = ReachSettings(seed=seed, retries=1)
     grid = check_grid(200.0, 300.0, float(cfg["spacing"]["check_step_mm"]))
@@ -122,7 +128,8 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
     crank, target = Adjustment(("gamma_deg", "l3_mm")), Adjustment((*SETS[name], "l3_mm"))
     plain = SpacingProblem(cfg, target, grid)  # A + l3, without the bound on l3's travel
     alone = SpacingProblem(cfg, Adjustment(SETS[name]), grid)
-    found = {"set": list(SETS[name]), "seed": seed, "n_gen": n_gen, "start": start, "levels": []}
+    found = {"set": list(SETS[name]), "seed": seed, "n_gen": n_gen, "start": start, "config": config,
+             "bounds_deg": [list(b) for b in cfg.bounds], "levels": []}  # fmt: skip
     if start is None:
         g = grow(cfg, crank, (200.0, 300.0), s, rng, first=(200.0, 300.0))
         found |= {"crank_interval_mm": [g.lo, g.hi], "crank_evaluations": g.evaluations}
@@ -162,9 +169,9 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
                 last = float(spans(served).min())  # a design serving with span s proves s
                 level["smallest_span_mm"] = last
                 failed = None if failed is not None and last <= failed else failed
-            elif ok:
-                last = 0.0
-                level["serving_designs"] = len(tracked.archive.X)
+            elif ok:  # A alone serves: its designs, in A's layout
+                last, served = 0.0, tracked.archive.X
+                level["serving_designs"] = len(served)
             else:
                 z = tracked.closest  # judged without the bound on l3: what else it misses
                 level["closest_l3_span_mm"] = float(spans(z[None, :])[0]) if d else 0.0
@@ -184,15 +191,18 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
                 d = round((last + failed) / 2, 4) if last - failed > RESOLUTION_MM else None
         found["smallest_l3_span_served_mm"] = last
         found["largest_l3_span_not_served_mm"] = failed
-        if last > 0:
-            best = served[np.argmin(spans(served))]
-            found["design_deg"] = dict(zip(DESIGN_COLUMNS, from_core(best[:14]).tolist()))
-            found["settings_deg"] = {  # the design as set at each other spacing [mm, deg]
-                f"{sp:g}": dict(zip(DESIGN_COLUMNS, from_core(x[0]).tolist()))
-                for sp, x in zip(plain.others, plain.designs(best[None, :])[1:])
-            }  # fmt: skip
-            with atomic_path(Path(out).with_suffix(".npy")) as tmp:
-                np.save(tmp, served[np.argsort(spans(served), kind="stable")])
+        # the design reported: of the smallest travel; with A alone, the closest to the goals
+        judged = plain if last > 0 else alone
+        goals = np.asarray(cfg["hybrid"]["attainment_scales"], dtype=float)
+        key = spans(served) if last > 0 else asf(alone.evaluate_fg(served)[0], goals)
+        served = served[np.argsort(key, kind="stable")]
+        found["design_deg"] = dict(zip(DESIGN_COLUMNS, from_core(served[0, :14]).tolist()))
+        found["settings_deg"] = {  # the design as set at each other spacing [mm, deg]
+            f"{sp:g}": dict(zip(DESIGN_COLUMNS, from_core(x[0]).tolist()))
+            for sp, x in zip(judged.others, judged.designs(served[:1])[1:])
+        }  # fmt: skip
+        with atomic_path(Path(out).with_suffix(".npy")) as tmp:
+            np.save(tmp, served)
     found["time_s"] = time.perf_counter() - t0
     write_text_atomic(Path(out), json.dumps(found, indent=1))
     return found
@@ -224,6 +234,11 @@ if __name__ == "__main__":
     parser.add_argument("seed", nargs="?", type=int, default=1)
     parser.add_argument("--n-gen", type=int, default=None, help="DE generations of each level")
     parser.add_argument("--start", default=None, help="an earlier call's serving designs (.npy)")
+    parser.add_argument("--config", default="data/study.toml", help="the study configuration")
     a = parser.parse_args()
+    try:
+        load_config(a.config)  # bad input: one line, before any work
+    except InputError as e:
+        _fail(str(e))
     _in_worker_env()
-    main(a.out, a.set, a.seed, a.n_gen, a.start)
+    main(a.out, a.set, a.seed, a.n_gen, a.start, a.config)

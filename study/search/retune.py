@@ -4,7 +4,8 @@ A transplanter changes its spacing by the ratio between its ground wheel and the
 mechanism; a design then plants well at other spacings only if a cheap adjustment re-tunes it:
 the parameters named in ``[spacing] adjustable`` (by default the crank phase gamma and the angle
 theta1 of pivot B about A, which keeps the cranks' centre distance, so a gear coupling still
-meshes), the rest of the design unchanged, within the paper's bounds.
+meshes), the rest of the design unchanged, within the search bounds (``[bounds]``, by default
+the paper's).
 
 The rule (:func:`rank_key`): a setting accepted at that spacing (every dead-point constraint and
 every acceptance criterion, the drive included) beats one that is not; of two accepted settings
@@ -23,9 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from study.inputs.config import Config
-from study.inputs.designs import bounds_deg
 from study.model.kernel import KERNEL_METRICS, POSITION_METRICS, evaluate_fg
-from study.model.units import DESIGN_COLUMNS, to_core
+from study.model.units import DESIGN_COLUMNS
 from study.search.de import de_trials
 
 GAMMA = DESIGN_COLUMNS.index("gamma_deg")
@@ -49,18 +49,18 @@ class Adjustment:
         """Positions of the adjustable variables in the design vector. (k,) int"""
         return np.array([DESIGN_COLUMNS.index(n) for n in self.names], dtype=int)
 
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """The paper's bounds of the adjustable variables, core units. (k,), (k,)"""
-        lb, ub = (to_core(b) for b in bounds_deg())
+    def bounds(self, cfg: Config) -> tuple[np.ndarray, np.ndarray]:
+        """The search bounds of the adjustable variables (``cfg.bounds``), core units. (k,), (k,)"""
+        lb, ub = cfg.bounds_core()
         return lb[self.index], ub[self.index]
 
-    def apply(self, x: np.ndarray, values: np.ndarray) -> np.ndarray:
+    def apply(self, x: np.ndarray, values: np.ndarray, cfg: Config) -> np.ndarray:
         """Designs x (14,) with the adjustable variables set to ``values`` (P, k), the phase
-        snapped to the coupling's steps from x's own gamma (within the bounds). (P, 14)"""
+        snapped to the coupling's steps from x's own gamma (within ``cfg``'s bounds). (P, 14)"""
         out = np.repeat(np.asarray(x, dtype=float)[None, :], len(values), axis=0)
         out[:, self.index] = values
         if self.gamma_step > 0 and GAMMA in self.index:
-            lb, ub = (to_core(b)[GAMMA] for b in bounds_deg())
+            lb, ub = (b[GAMMA] for b in cfg.bounds_core())
             k = np.round((out[:, GAMMA] - x[GAMMA]) / self.gamma_step)
             g = x[GAMMA] + k * self.gamma_step
             g = np.where(g > ub, g - self.gamma_step, g)
@@ -192,18 +192,18 @@ def retune(
     judged where its path is on the frame too (:class:`Placement`, against the design's own)."""
     at = cfg.at_spacing(spacing_mm)
     scales = np.asarray(cfg["hybrid"]["scales"], dtype=float)
-    lb, ub = adjustment.bounds()
+    lb, ub = adjustment.bounds(cfg)
     x = np.asarray(x, dtype=float)
     own_position = position_of(cfg, x[None, :])[0]
     P = np.concatenate([x[adjustment.index][None, :], lb + rng.random((pop_size - 1, lb.size)) * (ub - lb)])
-    X = adjustment.apply(x, P)
+    X = adjustment.apply(x, P, cfg)
     P = X[:, adjustment.index]
     r = evaluate_at(at, X, own_position)
     F, G, S = r.F, r.G, r.shifts
     key = rank_key(F, G, scales)
     own_key = float(key[0])
     for _ in range(n_gen):
-        T = adjustment.apply(x, de_trials(P[None], lb, ub, rng)[0])
+        T = adjustment.apply(x, de_trials(P[None], lb, ub, rng)[0], cfg)
         t = evaluate_at(at, T, own_position)
         kt = rank_key(t.F, t.G, scales)
         better = kt <= key
@@ -232,11 +232,12 @@ class SpacingProblem:
     variables per other spacing of ``[spacing] spacings_mm``.
 
     Variables: the 14 design variables (used as they are at the configured spacing), then, for
-    each other spacing in the list's order, one value per adjustable variable (within its
-    bounds). Objectives: f1..f5 at the configured spacing. Constraints (<= 0): the dead points
-    and the acceptance margins at the configured spacing, then the same of the adjusted design
-    at each other spacing with its place on the frame (:class:`Placement`, against the
-    mechanism's own setting; graded, so pymoo sees no ties). Duck-types what
+    each other spacing in the list's order, one value per adjustable variable, all within the
+    search bounds (``cfg.bounds``: ``[bounds]`` over the paper's). Objectives: f1..f5 at the
+    configured spacing. Constraints (<= 0): the dead points and the acceptance margins at the
+    configured spacing, then the same of the adjusted design at each other spacing with its
+    place on the frame (:class:`Placement`, against the mechanism's own setting; graded, so
+    pymoo sees no ties). Duck-types what
     ``study.search.phases.de_phase`` reads (``xl``, ``xu``, ``n_var``, ``evaluate_fg``).
     """
 
@@ -249,8 +250,8 @@ class SpacingProblem:
         spacings = cfg["spacing"]["spacings_mm"] if spacings is None else spacings
         self.others = tuple(float(s) for s in spacings if abs(s - s0) > 1e-9)
         self.at = [cfg.at_spacing(s) for s in self.others]
-        lb, ub = (to_core(b) for b in bounds_deg())
-        alb, aub = self.adjustment.bounds()
+        lb, ub = cfg.bounds_core()
+        alb, aub = self.adjustment.bounds(cfg)
         k = len(self.others)
         self.xl = np.concatenate([lb, np.tile(alb, k)])
         self.xu = np.concatenate([ub, np.tile(aub, k)])
@@ -266,7 +267,7 @@ class SpacingProblem:
             x = base.copy()
             x[:, self.adjustment.index] = z[:, 14 + j * k : 14 + (j + 1) * k]
             if self.adjustment.gamma_step > 0 and GAMMA in self.adjustment.index:
-                x = np.concatenate([self.adjustment.apply(b, v[None, :]) for b, v in
+                x = np.concatenate([self.adjustment.apply(b, v[None, :], self.cfg) for b, v in
                                     zip(base, x[:, self.adjustment.index])])  # fmt: skip
             out.append(x)
         return out

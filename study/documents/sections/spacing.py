@@ -203,7 +203,10 @@ def _reach(folder, cfg) -> list[str]:
             " worst criterion at the first spacing it fails. Each interval is a lower bound: its"
             f" design is accepted at every {step:g} mm of it, but a search of this budget does not show"
             " that no design serves more, and another seed moves the intervals (decisions, \"Which"
-            " adjustment buys the range\", measures by how much).", "",
+            " adjustment buys the range\", measures by how much). A search from the crank's serving"
+            " designs toward less crank travel, and what the search box (`[bounds]`) costs re-phasing,"
+            " run outside `make all` (`tools/crank_span.py`; decisions, \"From the adjustable crank"
+            " toward the cheap adjustments\" and the section after it).", "",
             _table(pd.DataFrame(rows)), ""]  # fmt: skip
 
 
