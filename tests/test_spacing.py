@@ -5,6 +5,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
+import pandas as pd
 import pytest
 import spacing_reference as ref
 from hypothesis import given, settings
@@ -772,6 +773,24 @@ def test_a_run_with_a_growers_range_stores_each_spacings_setting_and_verdict(tmp
     task = run_task(cfg, "nsga2", 1)
     for frame in (task.front, task.archive, task.everywhere):
         assert {"gamma_at_298.5_deg", "accepted_at_304.5", "accepted_at_every_spacing"} <= set(frame.columns)
+
+
+def test_a_run_whose_archive_is_empty_is_read_beside_one_that_serves(tmp_path):
+    """A run with a range whose archive holds no design stores the same column types as one
+    that does (a criterion's name is text with no rows too), so the study's archives are read
+    as one (a run of ``range_mm = [200, 300]`` stored worst_at_200 as double and broke it)."""
+    from study.experiments.spacing import spacing_rows
+    from study.search.problem import range_problem
+
+    problem = range_problem(_with_range(tmp_path).for_study("engineering"))
+    x = to_core(named_design_deg("paper-x"))
+    z = np.concatenate([x, *[x[[13, 9]]] * 3])[None, :]
+    served = spacing_rows(problem, z)
+    for seed, rows in ((1, spacing_rows(problem, z[:0])), (2, served)):
+        (tmp_path / "archive" / f"seed={seed}").mkdir(parents=True)
+        rows.to_parquet(tmp_path / "archive" / f"seed={seed}" / "archive.parquet")
+    both = pd.read_parquet(tmp_path / "archive")
+    assert len(both) == 1 and both["worst_at_304.5"].tolist() == served["worst_at_304.5"].tolist()
 
 
 def test_a_growers_range_is_part_of_the_engineering_runs_identity_only(tmp_path):

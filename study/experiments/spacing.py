@@ -154,7 +154,8 @@ def spacing_rows(problem: SpacingProblem, z: np.ndarray) -> pd.DataFrame:
         cols.update(shift_columns(r.shifts, spacing))
         cols[f"accepted_at_{lab}"] = np.all(G <= 0, axis=1)
         cols[f"violation_at_{lab}"] = violation(G)
-        cols[f"worst_at_{lab}"] = [names[k] for k in np.argmax(G, axis=1)]
+        # text even with no designs: a run's empty archive is read beside the others' (issue 27)
+        cols[f"worst_at_{lab}"] = pd.array([names[k] for k in np.argmax(G, axis=1)], dtype="str")
     cols["accepted_at_every_spacing"] = np.all([cols[f"accepted_at_{spacing_label(round(s, 6))}"]
                                                 for s in spacings], axis=0)  # fmt: skip
     return pd.concat([df, pd.DataFrame(cols, index=df.index)], axis=1)
