@@ -625,7 +625,7 @@ def test_with_a_range_the_recommendation_serves_every_step_of_it_or_says_none_do
     serves every 10 mm of it with made settings, or its reason says that none of the candidates
     does."""
     from study.experiments.manufacture import made_recommendation
-    from study.experiments.spacing import serves_range
+    from study.experiments.spacing import range_tolerance_share, serves_range
     from study.inputs.sheet_settings import SheetSettings
     from study.model.units import DESIGN_COLUMNS
     from study.results.layout import Layout
@@ -640,9 +640,31 @@ def test_with_a_range_the_recommendation_serves_every_step_of_it_or_says_none_do
         made = rec["row"][list(DESIGN_COLUMNS)].to_numpy(dtype=float)[0]
         ok, settings = serves_range(cfg, made, SheetSettings.from_config(cfg).steps, SheetSettings().seed)
         assert ok and [r["spacing_mm"] for r in settings] == list(range_grid(cfg))
-        assert "serving 280..320 mm every 10 mm" in rec["reason"]
+        assert "at every spacing, serving 280..320 mm every 10 mm" in rec["reason"]
+        share = rec["row"]["tolerance_share"].iloc[0]  # its copies judged at every spacing
+        assert share >= cfg["robustness"]["min_share"]
+        assert share == range_tolerance_share(cfg, made, settings)
     else:
         assert "and serves 280..320 mm every 10 mm: the exact design" in rec["reason"]
+
+
+def test_the_range_tolerance_share_judges_every_copy_at_every_spacing(tmp_path):
+    """Issue 27 item 4: the copies of a made design judged at every spacing of the range with
+    its settings: with the configured spacing alone the share is ``tolerance_share``'s; more
+    spacings can only lose copies; a setting that moves c 6.5 mm (pivot B 1 deg further at
+    304.5 mm; limit 5) loses every copy."""
+    from study.experiments.sensitivity import tolerance_share
+    from study.experiments.spacing import range_tolerance_share
+
+    cfg = _with_range(tmp_path).for_study("engineering")
+    x = named_design_deg("paper-x")
+    at = [{"spacing_mm": s, "x_deg": x} for s in (298.5, 301.5, 304.5)]
+    alone = range_tolerance_share(cfg, x, [{"spacing_mm": 300.0, "x_deg": x}])
+    assert alone == pytest.approx(float(tolerance_share(x[None, :], cfg)[0]), abs=0)
+    assert 0.0 < range_tolerance_share(cfg, x, at) <= alone
+    turned = x.copy()
+    turned[9] += 1.0
+    assert range_tolerance_share(cfg, x, [*at[:2], {"spacing_mm": 304.5, "x_deg": turned}]) == 0.0
 
 
 #: a grower's range paper-x's own setting serves (accepted 298.1..304.9 mm, the path where it is)

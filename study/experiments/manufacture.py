@@ -368,7 +368,9 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
     manufactured copies accepted (``tolerance_share`` of the made values) and, where ``[spacing]
     range_mm`` is wider than the configured spacing, serves every ``check_step_mm`` of it with
     a made setting (``spacing.serves_range``, which tries the settings the engineering search
-    stored with the exact design too) is recommended, with its made setting at each spacing of
+    stored with the exact design too) and keeps that share of its copies accepted at every one
+    of them with those settings (``spacing.range_tolerance_share``: its ``tolerance_share``)
+    is recommended, with its made setting at each spacing of
     the range (``gamma_at_S_deg``, ...: the sheet's). Its
     row is the made design's, evaluated anew (``results.rows.design_frame``), with the exact
     design beside it (``exact_l1_mm``, ...), ``made_margin`` [-], ``tolerance_share`` of the made
@@ -383,7 +385,7 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
         The model, ``[robustness]`` and ``[sheet]``.
     """
     from study.experiments.sensitivity import tolerance_share
-    from study.experiments.spacing import serves_range, setting_column
+    from study.experiments.spacing import range_tolerance_share, serves_range, setting_column
     from study.model.units import DESIGN_COLUMNS
     from study.results.decide import recommend_over_studies
     from study.results.rows import design_frame
@@ -411,8 +413,10 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
         r = round_design(exact, cfg, s)
         share = float(tolerance_share(r.made[None, :], cfg)[0]) if r.made_accepted else 0.0
         serves, settings = r.made_accepted and share >= min_share, []
-        if serves and wide:
+        if serves and wide:  # served with made settings, and its copies at every spacing of the range
             serves, settings = serves_range(cfg, r.made, s.steps, s.seed, row.iloc[0])
+            share = range_tolerance_share(cfg, r.made, settings) if serves else share
+            serves = serves and share >= min_share
         if serves:
             made = design_frame(to_core(r.made)[None, :], cfg, f_paper)
             made[cols] = r.made[None, :]  # the drawing's numbers, not their round trip through radians
@@ -426,7 +430,7 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
             reason = (f"{rec['reason']}; as made: rounded to {s.step_mm:g} mm / {s.step_deg:g}° with the"
                       f" largest margin of its {r.candidates:,} floor/ceiling choices ({r.margin:.1%} of a"
                       f" limit for its tightest criterion), {share:.0%} of its copies accepted"
-                      + (f", serving {span} with made settings" if wide else "")
+                      + (f" at every spacing, serving {span} with made settings" if wide else "")
                       + (f"; {attempt} ranked before it failed as made" if attempt else ""))  # fmt: skip
             made["reason"] = reason
             return {**rec, "row": made, "reason": reason, "made": True, "tries": attempt + 1}
@@ -440,7 +444,8 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
             break
     if first is None:
         raise InputError("the fronts are empty: nothing to choose from")
-    served = f" and serves {span}" if wide else ""
-    reason = f"{first['reason']}; none of the first {tries} stays accepted as made{served}: the exact design"
+    kept = f"keeps {min_share:.0%} of its copies accepted"
+    kept += f" at every spacing and serves {span}" if wide else ""
+    reason = f"{first['reason']}; none of the first {tries} stays accepted as made, {kept}: the exact design"
     row = first["row"].assign(reason=reason)
     return {**first, "row": row, "reason": reason, "made": False, "tries": tries}

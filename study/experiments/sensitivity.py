@@ -368,10 +368,19 @@ def tolerance_share(x_deg: np.ndarray, cfg, n: int | None = None) -> np.ndarray:
     x_deg = np.atleast_2d(x_deg)
     if len(x_deg) == 0:
         return np.zeros(0)
+    e = tolerance_errors(cfg, n)  # the same copies' errors for every design
+    n = len(e)
+    X = (x_deg[:, None, :] + e[None, :, :]).reshape(-1, e.shape[1])
+    return accepted_kernel(X, cfg).reshape(len(x_deg), n).mean(axis=1)
+
+
+def tolerance_errors(cfg, n: int | None = None) -> np.ndarray:
+    """The errors of the manufactured copies :func:`tolerance_share` judges: ``n`` copies
+    (``[robustness] samples`` by default), every length within +-``length_tolerance_mm`` and every
+    angle within +-``angle_tolerance_deg`` (:func:`copy_errors` seeded with ``[robustness] seed``).
+    A copy of design x is x + e. (n, 14) [mm, deg]"""
     r = cfg["robustness"]
     n = int(r["samples"]) if n is None else n
     tol_mm, tol_deg = float(r["length_tolerance_mm"]), float(r["angle_tolerance_deg"])
     tol = np.array([tol_mm if c.endswith("_mm") else tol_deg for c in DESIGN_COLUMNS])
-    e = copy_errors(r["seed"], n) * tol  # the same copies' errors for every design
-    X = (x_deg[:, None, :] + e[None, :, :]).reshape(-1, tol.size)
-    return accepted_kernel(X, cfg).reshape(len(x_deg), n).mean(axis=1)
+    return copy_errors(r["seed"], n) * tol

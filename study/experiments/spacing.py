@@ -389,6 +389,32 @@ def made_setting(
             "placed": bool(np.all(G[0, -len(PLACEMENT) :] <= 0)), "shifts": r.shifts[best]}  # fmt: skip
 
 
+def range_tolerance_share(cfg: Config, x_made_deg: np.ndarray, settings: list[dict]) -> float:
+    """The share of manufactured copies of the made design x_made_deg (14,) [mm, deg] accepted at
+    every spacing of ``settings`` (:func:`serves_range`'s: ``spacing_mm`` and the made setting
+    ``x_deg``): the copies of ``sensitivity.tolerance_share`` (``tolerance_errors``), each judged
+    at the configured spacing (every criterion) and at each other spacing with the made setting
+    of ``[spacing] adjustable`` plus the copy's own error in it (a coupling re-phased by whole
+    steps keeps its error), where its path is on the frame against the copy's own place (issue
+    27: the design as made, at every spacing it is sold for). [-]"""
+    from study.experiments.sensitivity import accepted_kernel, accepted_of, tolerance_errors
+    from study.search.retune import evaluate_at, position_of
+
+    e = tolerance_errors(cfg)
+    X = np.asarray(x_made_deg, dtype=float)[None, :] + e
+    ok = accepted_kernel(X, cfg)
+    own = position_of(cfg, to_core(X))
+    idx = Adjustment.of(cfg).index
+    for m in settings:
+        if abs(m["spacing_mm"] - cfg.mechanism.spacing) < 1e-9:
+            continue
+        Xs = X.copy()
+        Xs[:, idx] = np.asarray(m["x_deg"], dtype=float)[idx][None, :] + e[:, idx]
+        r = evaluate_at(cfg.at_spacing(m["spacing_mm"]), to_core(Xs), own)
+        ok &= accepted_of(np.nan_to_num(r.G, nan=1.0))
+    return float(ok.mean())
+
+
 def found_setting(cfg: Config, row, spacing: float) -> np.ndarray | None:
     """The setting of ``[spacing] adjustable`` at ``spacing`` that a stored row holds (its
     ``gamma_at_S_deg``, ... columns: the engineering study's rows with a grower's range, and the
