@@ -672,9 +672,7 @@ NEAR_RANGE = "[spacing]\nrange_mm = [298.5, 304.5]\ncheck_step_mm = 3.0\n"
 
 
 def _with_range(tmp_path, text: str = NEAR_RANGE):
-    f = tmp_path / "range.toml"
-    f.write_text(text)
-    return load_config(f)
+    return load_config(_config_with(tmp_path, text))
 
 
 def test_the_engineering_search_asks_every_step_of_a_growers_range(tmp_path):
@@ -869,7 +867,7 @@ def test_the_multi_spacing_problem_searches_within_the_configured_bounds(tmp_pat
     # paper's; a setting is snapped and judged within the same bounds
     from study.search.retune import Adjustment, SpacingProblem
 
-    wide_cfg = load_config(_config_with(tmp_path, "[bounds]\ntheta1_deg = [0.0, 135.0]\n"))
+    wide_cfg = _with_range(tmp_path, "[bounds]\ntheta1_deg = [0.0, 135.0]\n")
     adjustment = Adjustment(("gamma_deg", "theta1_deg"))
     paper = SpacingProblem(CFG, adjustment, [280.0, 290.0, 300.0])
     wide = SpacingProblem(wide_cfg, adjustment, [280.0, 290.0, 300.0])

@@ -46,7 +46,7 @@ import numpy as np
 
 from study.errors import InputError
 from study.experiments.spacing import _stop
-from study.inputs.config import load_config
+from study.inputs.config import Config, load_config
 from study.model.units import DESIGN_COLUMNS, from_core
 from study.results.store import atomic_path, write_text_atomic
 from study.search.phases import de_phase
@@ -110,13 +110,13 @@ def relaid(problem: SpacingProblem, z: np.ndarray, source: Adjustment) -> np.nda
 
 
 def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: str | None = None,
-         config: str = "data/study.toml") -> dict:  # fmt: skip
+         cfg: Config | None = None) -> dict:  # fmt: skip
     """The continuation for the adjustment ``SETS[name]`` with ``seed``, each level's DE of
     ``n_gen`` generations (default the growth's, ``ReachSettings.n_gen``), from the designs
     serving 200..300 mm stored by an earlier call in ``start`` (``OUT.npy``: A + l3's layout)
-    or else from the crank's growth, with the configuration ``config`` (its ``[bounds]`` the
-    search box); written to ``out`` and its serving designs beside it."""
-    cfg = load_config(config)
+    or else from the crank's growth, with the configuration ``cfg`` (default ``data/study.toml``;
+    its ``[bounds]`` the search box); written to ``out`` and its serving designs beside it."""
+    cfg = load_config("data/study.toml") if cfg is None else cfg
     rng = np.random.default_rng(seed)
     s = ReachSettings(seed=seed, retries=1)
     grid = check_grid(200.0, 300.0, float(cfg["spacing"]["check_step_mm"]))
@@ -128,7 +128,7 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
     crank, target = Adjustment(("gamma_deg", "l3_mm")), Adjustment((*SETS[name], "l3_mm"))
     plain = SpacingProblem(cfg, target, grid)  # A + l3, without the bound on l3's travel
     alone = SpacingProblem(cfg, Adjustment(SETS[name]), grid)
-    found = {"set": list(SETS[name]), "seed": seed, "n_gen": n_gen, "start": start, "config": config,
+    found = {"set": list(SETS[name]), "seed": seed, "n_gen": n_gen, "start": start, "config": cfg.source,
              "bounds_deg": [list(b) for b in cfg.bounds], "levels": []}  # fmt: skip
     if start is None:
         g = grow(cfg, crank, (200.0, 300.0), s, rng, first=(200.0, 300.0))
@@ -236,9 +236,9 @@ if __name__ == "__main__":
     parser.add_argument("--start", default=None, help="an earlier call's serving designs (.npy)")
     parser.add_argument("--config", default="data/study.toml", help="the study configuration")
     a = parser.parse_args()
+    _in_worker_env()
     try:
-        load_config(a.config)  # bad input: one line, before any work
+        config = load_config(a.config)  # bad input: one line, before any work
     except InputError as e:
         _fail(str(e))
-    _in_worker_env()
-    main(a.out, a.set, a.seed, a.n_gen, a.start, a.config)
+    main(a.out, a.set, a.seed, a.n_gen, a.start, config)
