@@ -526,6 +526,24 @@ def test_an_optuna_trial_with_a_failed_constraint_is_an_infeasible_evaluation(cf
         assert len(t.values) == 5 and tuple(t.params[f"x{k}"] for k in range(14)) not in archived
 
 
+def test_optuna_nsga2_with_its_parents_kept_asks_what_optunas_own_asks(cfg):
+    """The kept parents (``compare_peers._parents_kept``) only save Optuna's lookups: over eight
+    generations of 50 the sampler asks for the same designs in the same order as Optuna's own."""
+    optuna = pytest.importorskip("optuna")
+    from study.experiments.compare_peers import _parents_kept, _Recorder, _run_optuna
+    from study.search.problem import make_problem
+
+    asked = []
+    for keep in (False, True):
+        problem = make_problem(cfg)
+        sampler = optuna.samplers.NSGAIISampler(population_size=50, seed=3)
+        recorder = _Recorder(problem, np.asarray(cfg["history"]["ideal"], dtype=float), 10**9)
+        study = _run_optuna(problem, _parents_kept(sampler) if keep else sampler, 400, 50, recorder)
+        asked.append(np.array([[t.params[f"x{k}"] for k in range(14)] for t in study.trials]))
+    assert asked[0].shape == (400, 14)
+    np.testing.assert_array_equal(asked[0], asked[1])
+
+
 # jmetal-nsga2 over 120 evaluations: two generations of 100, the second drawn by its operators
 # (with their own unseeded generators, as jMetalPy makes them, two runs of one seed differed there)
 @pytest.mark.parametrize("algorithm", ["opt-nsga2", "opt-tpe", "jmetal-nsga2"])
@@ -614,11 +632,11 @@ def test_a_killed_comparison_continues_with_the_runs_it_lacks(cfg, tmp_path, mon
 
 
 def test_the_expected_time_counts_optunas_own_cost_per_trial(cfg):
-    # the model's cost alone put a 60,000-trial Optuna NSGA-II run at seconds; it takes minutes
+    # the model's cost alone put a 60,000-trial Optuna NSGA-II run at seconds; it takes a minute
     s = CompareSettings(seeds=(1,), budget=1000)
     with_own, _ = expected_seconds(cfg, s, [("paper", "opt-nsga2", 1)], 1, [])
     model, _ = expected_seconds(cfg, s, [("paper", "lib-nsga2", 1)], 1, [])
-    assert with_own >= 1000 * OWN_COST_S["opt-nsga2"] > 10 * model
+    assert with_own >= 1000 * OWN_COST_S["opt-nsga2"] > 2 * model
     # TPE's own cost per trial is the study's: seconds in the paper study (5-D hypervolume subset
     # selection over its many non-dominated trials), tens of ms in the engineering study
     paper, _ = expected_seconds(cfg, s, [("paper", "opt-tpe", 1)], 1, [])

@@ -9,6 +9,7 @@ The peers see what pymoo's algorithms see: the compressed objectives
 - ``opt-nsga2``: Optuna's ``NSGAIISampler`` (its defaults: population 50, uniform crossover,
   mutation 1 / n_var) with the constraints; one generation is asked, evaluated in one
   batch and told; the last generation is cut to the budget, so a run spends exactly its budget.
+  Its parents are kept once looked up (``_parents_kept``: the same trials, in linear time).
 - ``opt-tpe``: Optuna's ``TPESampler(multivariate=True)`` with the constraints, one trial
   at a time (TPE is sequential: each trial is sampled from the ones told before it), at its own
   smaller budget (``[compare.budgets] opt-tpe``: TPE is made for expensive evaluations, a few
@@ -67,6 +68,30 @@ class _Recorder:
             self.record()
             while self.next <= self.problem.n_evals:
                 self.next = self.step if self.next == 1 else self.next + self.step
+
+
+def _parents_kept(sampler):
+    """``sampler`` (Optuna's ``NSGAIISampler``) with each generation's parents, once looked up,
+    kept: Optuna 5.1 looks them up again for every trial it samples, among every trial of the
+    study (``BaseGASampler.get_parent_population``), so a run's cost grows with the square of its
+    trials (about 3 hours per engineering run of 318,250). What it samples does not change: the
+    first lookup of a generation is Optuna's selection, in its order, and every later one gives
+    the parents in trial order, the list kept from the second lookup (completed trials do not
+    change). Test: ``tests/test_compare.py::test_optuna_nsga2_with_its_parents_kept_asks_what_...``.
+    """
+    own, kept, seen = sampler.get_parent_population, {}, set()
+
+    def get_parent_population(study, generation: int):
+        if generation in kept:
+            return kept[generation]
+        parents = own(study, generation)
+        if generation in seen:
+            kept[generation] = parents
+        seen.add(generation)
+        return parents
+
+    sampler.get_parent_population = get_parent_population
+    return sampler
 
 
 def _run_optuna(problem, sampler, budget: int, batch: int, recorder: _Recorder):
@@ -167,7 +192,7 @@ def run_peer(cfg, algorithm: str, seed: int, budget: int, every: int, ideal):
             raise InputError(f"{algorithm} needs optuna: pip install '.[compare]' ({exc})") from exc
         if algorithm == "opt-nsga2":
             batch = OPTUNA_NSGA2_POPULATION
-            sampler = optuna.samplers.NSGAIISampler(population_size=batch, seed=seed)
+            sampler = _parents_kept(optuna.samplers.NSGAIISampler(population_size=batch, seed=seed))
         else:
             batch = 1
             sampler = optuna.samplers.TPESampler(multivariate=True, seed=seed)

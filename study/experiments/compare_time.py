@@ -27,10 +27,12 @@ from study.search.problem import random_designs
 RUN_OVERHEAD = {"paper": 4.0, "engineering": 1.5}
 
 #: an algorithm's own cost per evaluation beyond such a run's, where it matters: Optuna's NSGA-II
-#: sampler asks and tells one trial at a time (3,000 trials took 38 s, 6,000 took 86 s on the
-#: 2-core machine under load, 2026-12-23: about 14 ms per trial against the model's 0.1..0.3 ms;
-#: a 60,000-trial run about 15 min); pymoo's MOEA/D evaluates one offspring per call (a
-#: 60,060-evaluation run took 773 s there, 13 ms per evaluation); Optuna's TPE samples each trial
+#: sampler asks and tells one trial at a time, with its parents kept
+#: (``compare_peers._parents_kept``): a 60,000-trial paper run took 64 s, 30,000 engineering
+#: trials 28 s, idle, 2026-12-25, about 1 ms per trial against the model's 0.03..0.08 ms (without
+#: the kept parents the cost grew with the trials: 117 s for those 30,000); pymoo's MOEA/D
+#: evaluates one offspring per call (60,060-evaluation paper runs: median 58 s over 6 seeds at
+#: nice 19 beside other jobs, 2026-12-25, about 1 ms per evaluation); Optuna's TPE samples each trial
 #: from all told before it, and in the paper study, where more than half of the trials are
 #: non-dominated in 5-D, its hypervolume subset selection grows with them: a 2,000-trial run took
 #: 2,638 s (2,518 s of it in that selection) on the 2-core machine shared with two other jobs,
@@ -43,7 +45,7 @@ RUN_OVERHEAD = {"paper": 4.0, "engineering": 1.5}
 #: NSGA-II 0.45 and 0.43 ms (a Python loop per solution, and its constrained-dominance ranking
 #: over pairs); a plain run about 0.13 ms in both. An entry is one cost, or one per study [s]
 OWN_COST_S = {
-    "opt-nsga2": 0.014, "lib-moead": 0.013, "opt-tpe": {"paper": 1.3, "engineering": 0.055},
+    "opt-nsga2": 0.001, "lib-moead": 0.001, "opt-tpe": {"paper": 1.3, "engineering": 0.055},
     "lib-smsemoa": {"paper": 0.0049, "engineering": 0.0006}, "lib-spea2": {"paper": 0.0006},
     "lib-agemoea2": {"paper": 0.00035, "engineering": 0.00015}, "lib-ctaea": {"paper": 0.0003},
     "jmetal-nsga2": 0.0003,
