@@ -228,6 +228,27 @@ def test_settings_follow_the_configuration(tmp_path):
     assert s.data == tmp_path and s.config == str(cfg)
 
 
+def test_a_configuration_with_a_wider_box_lets_its_designs_be_shown(tmp_path):
+    """The fields and sliders take the configuration's ``[bounds]``: theta1 97.2 deg (a design of
+    the wider box the spacing study searched, decisions) is refused with the paper's bounds
+    (0..90 deg) and taken with theta1 0..135 deg; a bound not given stays the paper's."""
+    from study.app.explorer.callbacks import ExplorerCallbacks
+
+    cfg = tmp_path / "study.toml"
+    cfg.write_text("[bounds]\ntheta1_deg = [0.0, 135.0]\n")
+    wide = load_settings(str(cfg), tmp_path)
+    k = DESIGN_COLUMNS.index("theta1_deg")
+    lb, ub = wide.bounds
+    assert (lb[k], ub[k]) == (0.0, 135.0) and ub[k] > UB[k]
+    others = [j for j in range(len(DESIGN_COLUMNS)) if j != k]
+    np.testing.assert_array_equal(lb[others], LB[others])
+    np.testing.assert_array_equal(ub[others], UB[others])
+    assert np.array_equal(ExplorerCallbacks(wide, {}, []).ub, ub)
+    assert parse_value("theta1_deg", "97.2", lb[k], ub[k]) == 97.2
+    with pytest.raises(InputError, match="outside the study's bounds 0..90 deg"):
+        parse_value("theta1_deg", "97.2", *(b[k] for b in DEFAULT.bounds))
+
+
 def test_settings_reject_a_missing_config(tmp_path):
     with pytest.raises(InputError, match="nope.toml"):
         load_settings(str(tmp_path / "nope.toml"))
@@ -409,7 +430,7 @@ def test_bad_value_is_reported_beside_the_field_and_the_design_stays(browser, se
     _wait(browser, lambda d: "not a number" in _field(d, 3, "x-msg").text, what="the message")
     assert "l4_mm = 'abc'" in _field(browser, 3, "x-msg").text
     _type(browser, 3, "260")
-    _wait(browser, lambda d: "outside the paper's bounds 150..250 mm" in _field(d, 3, "x-msg").text)
+    _wait(browser, lambda d: "outside the study's bounds 150..250 mm" in _field(d, 3, "x-msg").text)
     assert _text(browser, "m-height_mm") == before  # the last valid design stays shown
     assert "(edited)" not in _text(browser, "design-label")
     _type(browser, 3, "196.2")
@@ -847,7 +868,7 @@ def test_screenshot_bad_options_exit_2(args, words, tmp_path, capsys):
 def _callbacks(settings: ExplorerSettings):
     from study.app.explorer.callbacks import ExplorerCallbacks
 
-    return ExplorerCallbacks(settings, {"paper-x": named_design_deg("paper-x")}, [], bounds_deg())
+    return ExplorerCallbacks(settings, {"paper-x": named_design_deg("paper-x")}, [])
 
 
 def test_record_at_a_rate_is_the_command_lines(capsys):

@@ -12,7 +12,7 @@ in a thread, so a browser test (and ``--screenshot``) can drive it.
 
 Views
 -----
-Design view: the 14 parameters as sliders with number fields within the paper's bounds, starting at
+Design view: the 14 parameters as sliders with number fields within the study's bounds, starting at
 a named design (or a front row), the planting rate (30..120 plants/min, the crank speed; the plant
 spacing kept, as ``python -m study evaluate --rate``) and the plant spacing (150..400 mm, 2 pi
 v/omega; the rate kept, the forward speed follows, as ``--spacing``, applied after the rate); each

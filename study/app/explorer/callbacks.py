@@ -83,7 +83,7 @@ def design_change(trigger, sliders, inputs, start, opened, design, starts, lb, u
     starts : dict
         The named designs. [mm, deg]
     lb, ub : array (14,)
-        The paper's bounds. [mm, deg]
+        The study's bounds (``ExplorerSettings.bounds``). [mm, deg]
     keep : object
         What leaves a component as it is (``dash.no_update``).
 
@@ -139,15 +139,15 @@ class ExplorerCallbacks:
         The named designs of the "start from" list. [mm, deg]
     fronts : list of Front
         The stored fronts of the front view (may be empty).
-    bounds : (array, array)
-        The paper's bounds lb, ub of the 14 parameters. [mm, deg]
+
+    The fields and sliders take values within the study's bounds (``settings.bounds``).
     """
 
-    def __init__(self, settings: ExplorerSettings, starts: dict, fronts: list[Front], bounds):
+    def __init__(self, settings: ExplorerSettings, starts: dict, fronts: list[Front]):
         self.settings = settings
         self.starts = starts
         self.fronts = fronts
-        self.lb, self.ub = bounds
+        self.lb, self.ub = settings.bounds
         #: the settings at a planting rate [plants/min], then at a plant spacing [mm]
         #: (``ExplorerSettings.at``: ``at_rate``, then ``at_spacing``)
         self.rated = lru_cache(maxsize=RATES_KEPT)(settings.at)

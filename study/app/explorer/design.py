@@ -84,6 +84,13 @@ class ExplorerSettings:
         return int(self.configuration.samples)
 
     @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The sliders' and fields' bounds lb, ub, (14,) each: the configuration's search bounds
+        (``[bounds]``, the paper's where not given), so that a study searched in a wider box
+        shows its designs. [mm, deg]"""
+        return tuple(np.array(b, dtype=float) for b in self.configuration.bounds)
+
+    @property
     def acceptance(self) -> Acceptance:
         """The acceptance limits the verdicts are taken against (the configuration's). [core units]"""
         return self.configuration.acceptance
@@ -179,7 +186,8 @@ def sheet_zip(x_deg: np.ndarray, label: str, settings: ExplorerSettings) -> byte
 
 
 def parse_value(column: str, text, lb: float, ub: float, unit: str | None = None) -> float:
-    """One typed value: a finite number within ``lb..ub`` (a design value: the paper's bounds).
+    """One typed value: a finite number within ``lb..ub`` (a design value: the study's bounds,
+    ``ExplorerSettings.bounds``).
 
     ``unit`` names the bounds' unit in the message; None: mm or deg from the column's suffix.
     Raises InputError naming the field and the bad value. [mm or deg, or ``unit``]
@@ -194,7 +202,7 @@ def parse_value(column: str, text, lb: float, ub: float, unit: str | None = None
     if not math.isfinite(v):
         raise InputError(f"{column} = {text!r} is not finite")
     if not lb <= v <= ub:
-        where = "the paper's bounds" if column in DESIGN_COLUMNS else "the range"
+        where = "the study's bounds" if column in DESIGN_COLUMNS else "the range"
         raise InputError(f"{column} = {v:g} is outside {where} {lb:g}..{ub:g} {unit}")
     return v
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from study.app.explorer.design import RATE_BOUNDS, SPACING_BOUNDS, ExplorerSettings
 from study.app.explorer.fronts import Front
-from study.inputs.designs import bounds_deg, design_source
+from study.inputs.designs import design_source
 from study.model.units import DESIGN_COLUMNS
 
 #: Options of every interactive figure.
@@ -38,7 +38,7 @@ def page(settings: ExplorerSettings, starts: dict[str, np.ndarray], start: str, 
     ranges)."""
     from dash import dcc, html
 
-    lb, ub = bounds_deg()
+    lb, ub = settings.bounds
     tabs = dcc.Tabs(
         id="tabs",
         value="design",
@@ -180,7 +180,7 @@ def spacing_row(spacing: float):
 
 
 def parameter_row(k: int, lb: float, ub: float, value: float):
-    """Design parameter ``k``: its name, a slider over the paper's bounds ``lb..ub``, a text
+    """Design parameter ``k``: its name, a slider over the study's bounds ``lb..ub``, a text
     field and the message line under them. [mm or deg]"""
     from dash import dcc, html
 

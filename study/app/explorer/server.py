@@ -12,7 +12,6 @@ from study.app.explorer.design import ExplorerSettings, start_name, starting_des
 from study.app.explorer.fronts import explorer_fronts
 from study.app.explorer.layout import page
 from study.errors import InputError
-from study.inputs.designs import bounds_deg
 
 #: The folder Dash serves at ``/assets/`` (the style sheet), shipped as package data.
 ASSETS = Path(__file__).parent / "assets"
@@ -30,7 +29,7 @@ def build_app(settings: ExplorerSettings = ExplorerSettings()):
     fronts = explorer_fronts(settings.data)
     app = dash.Dash(__name__, title="study explorer", update_title=None, assets_folder=str(ASSETS))
     app.layout = page(settings, starts, start_name(starts), fronts)
-    register(app, ExplorerCallbacks(settings, starts, fronts, bounds_deg()))
+    register(app, ExplorerCallbacks(settings, starts, fronts))
     return app
 
 
