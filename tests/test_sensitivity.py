@@ -38,6 +38,32 @@ def test_sweep_centre_is_the_baseline_exactly(sw):
         np.testing.assert_array_equal(row[F].to_numpy(float), base.f[0])
 
 
+def test_the_sweeps_are_scaled_by_the_configurations_search_box(sw, tmp_path):
+    """With ``[bounds] theta1_deg = [0, 135]`` the sweeps of theta1 cover 0..135 deg (the whole
+    box) and +-span of its 135 deg; the ranking's linearised change is the derivative times 135;
+    every other parameter is swept as in the paper's box."""
+    from study.inputs.config import load_config
+
+    path = tmp_path / "study.toml"
+    path.write_text("[bounds]\ntheta1_deg = [0.0, 135.0]\n")
+    box = load_config(str(path)).bounds
+    wide = sweeps(named_design_deg("paper"), "paper", S, bounds=box)
+
+    def values(frame, span, p):
+        return frame[(frame["span"] == span) & (frame["parameter"] == p)]["value"].to_numpy()
+
+    assert (values(wide, "bounds", "theta1_deg").min(), values(wide, "bounds", "theta1_deg").max()) == (
+        0.0,
+        135.0,
+    )
+    np.testing.assert_allclose(np.ptp(values(wide, "local", "theta1_deg")), 2 * S.span * 135.0)
+    np.testing.assert_allclose(np.ptp(values(sw, "local", "theta1_deg")), 2 * S.span * 90.0)
+    np.testing.assert_array_equal(values(wide, "bounds", "l1_mm"), values(sw, "bounds", "l1_mm"))
+    loc = local_table(wide, S.points, box).set_index("parameter")
+    assert loc.loc["theta1_deg", "range_f1"] == pytest.approx(135.0 * loc.loc["theta1_deg", "d_f1"])
+    assert not loc.equals(local_table(wide, S.points).set_index("parameter"))  # the paper's 90 deg
+
+
 def test_local_sensitivity_is_a_finite_difference_of_the_model(sw):
     loc = local_table(sw, S.points).set_index("parameter")
     x0 = named_design_deg("paper")

@@ -118,14 +118,27 @@ def _frame(x_deg: np.ndarray, samples: int, model: dict | None = None) -> pd.Dat
     return df
 
 
+def search_box(bounds=None) -> tuple[np.ndarray, np.ndarray]:
+    """The bound range the sweeps and the Sobol box are scaled by: ``bounds`` (lb, ub, a
+    configuration's search bounds ``Config.bounds``), else the paper's. [mm, deg]"""
+    lb, ub = bounds_deg() if bounds is None else bounds
+    return np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
+
+
 def sweeps(
-    x0_deg: np.ndarray, name: str, s: SensitivitySettings, progress: bool = False, model: dict | None = None
+    x0_deg: np.ndarray,
+    name: str,
+    s: SensitivitySettings,
+    progress: bool = False,
+    model: dict | None = None,
+    bounds=None,
 ) -> pd.DataFrame:
     """One-at-a-time sweeps: each parameter alone over +-span of its bound range and over its
-    whole bound range, the other 13 fixed. Point (points // 2) of the local sweep is the baseline."""
+    whole bound range (:func:`search_box`), the other 13 fixed. Point (points // 2) of the local
+    sweep is the baseline."""
     from tqdm import tqdm
 
-    lb, ub = bounds_deg()
+    lb, ub = search_box(bounds)
     rng = ub - lb
     out = []
     for p in tqdm(s.parameters, desc=f"sweeps {name}", disable=not progress):
@@ -150,11 +163,12 @@ def sweeps(
     return df
 
 
-def local_table(sw: pd.DataFrame, points: int) -> pd.DataFrame:
+def local_table(sw: pd.DataFrame, points: int, bounds=None) -> pd.DataFrame:
     """Per parameter: derivative of each metric at the baseline (central difference over the
     two sweep points beside it) [metric unit per mm or deg], and the same times the parameter's
-    bound range, the linearised change across the range, to rank parameters."""
-    lb, ub = bounds_deg()
+    bound range (:func:`search_box`), the linearised change across the range, to rank
+    parameters."""
+    lb, ub = search_box(bounds)
     rows = []
     c = points // 2
     for p, g in sw[sw["span"] == "local"].groupby("parameter", sort=False):
@@ -222,7 +236,9 @@ def monte_carlo(
 SOBOL_SHRINK, SOBOL_TRIES = 0.7, 12
 
 
-def sobol(x0_deg: np.ndarray, name: str, s: SensitivitySettings, model: dict | None = None) -> pd.DataFrame:
+def sobol(
+    x0_deg: np.ndarray, name: str, s: SensitivitySettings, model: dict | None = None, bounds=None
+) -> pd.DataFrame:
     """Sobol first- and total-order indices (SALib: Saltelli sampling, Jansen/Saltelli estimator)
     of f1..f5, with their 95 % confidence intervals, over a box around the design in which every
     sample can be assembled.
@@ -240,7 +256,7 @@ def sobol(x0_deg: np.ndarray, name: str, s: SensitivitySettings, model: dict | N
 
     from study.model.kernel import evaluate_fg
 
-    lb, ub = bounds_deg()
+    lb, ub = search_box(bounds)
     span = s.span
     for _ in range(SOBOL_TRIES):
         half = span * (ub - lb)
@@ -295,22 +311,26 @@ def run_sensitivity(
     x0_deg: np.ndarray, name: str, s: SensitivitySettings, root: Path, progress: bool = True, cfg=None
 ) -> dict:
     """All analyses for one baseline design, written under root/sensitivity, with the model of
-    the study configuration ``cfg`` (``study.inputs.config.Config``; None: the paper's defaults)."""
+    the study configuration ``cfg`` (``study.inputs.config.Config``; None: the paper's defaults):
+    its model, and its search bounds as the sweeps' and the Sobol box's scale (recorded as
+    ``bounds_deg``)."""
     from study.results.store import write_parquet
 
     s.validate()
     model = cfg.model if cfg is not None else {}
+    bounds = search_box(cfg.bounds if cfg is not None else None)
     meta = {"baseline": name, "design_deg": x0_deg.tolist(), "settings": asdict(s),
+            "bounds_deg": [b.tolist() for b in bounds],
             "config": cfg.as_dict() if cfg is not None else None}  # fmt: skip
     base = root / "sensitivity"
     out = {}
-    sw = sweeps(x0_deg, name, s, progress, model)
+    sw = sweeps(x0_deg, name, s, progress, model, bounds)
     out["sweeps"] = write_parquet(sw, base / "sweeps" / f"baseline={name}" / "sweeps.parquet", meta)
     mc = monte_carlo(x0_deg, name, s, model)
     out["montecarlo"] = write_parquet(
         mc, base / "montecarlo" / f"baseline={name}" / "montecarlo.parquet", meta
     )
-    sb = sobol(x0_deg, name, s, model)
+    sb = sobol(x0_deg, name, s, model, bounds)
     out["sobol"] = write_parquet(sb, base / "sobol" / f"baseline={name}" / "sobol.parquet", meta)
     out["rounding"] = write_parquet(
         rounding(s.samples, model), base / "rounding.parquet", {"samples": s.samples, **meta}

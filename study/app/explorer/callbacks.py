@@ -129,7 +129,8 @@ def _whole_design(x: np.ndarray, label: str, lb: np.ndarray, ub: np.ndarray) -> 
 
 
 class ExplorerCallbacks:
-    """The callbacks of one page, over what it was built from.
+    """The callbacks of one page, over what it was built from. The fields and sliders take
+    values within the study's bounds (``settings.bounds``).
 
     Parameters
     ----------
@@ -139,8 +140,6 @@ class ExplorerCallbacks:
         The named designs of the "start from" list. [mm, deg]
     fronts : list of Front
         The stored fronts of the front view (may be empty).
-
-    The fields and sliders take values within the study's bounds (``settings.bounds``).
     """
 
     def __init__(self, settings: ExplorerSettings, starts: dict, fronts: list[Front]):

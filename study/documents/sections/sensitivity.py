@@ -48,7 +48,7 @@ def section(res: Results, fig_dir: Path, root: Path) -> list[str]:
         base_row = center.iloc[0].copy()
         for p in DESIGN_COLUMNS:
             base_row[p] = meta["design_deg"][DESIGN_COLUMNS.index(p)]
-        loc = local_table(sw, s["points"])
+        loc = local_table(sw, s["points"], meta.get("bounds_deg"))
         itv = intervals(sw, base_row)
         md += [
             f"### Baseline `{name}`",
