@@ -182,7 +182,7 @@ def test_the_made_rounding_keeps_the_largest_margin(cfg):
     """paper-x to 1 mm / 1 deg (issue 27 item 4): the nearest rounding is not accepted; the made
     one is (by the reference model too), and no floor/ceiling choice, of 400 drawn at random and
     of the 14 one change away from it, keeps a larger margin to the limits."""
-    from study.experiments.manufacture import margin
+    from study.experiments.sensitivity import margin
     from study.model.kernel import evaluate_fg
 
     s = SheetSettings(step_mm=1.0, step_deg=1.0)

@@ -17,7 +17,7 @@ from study.model.kernel import KERNEL_METRICS, evaluate_fg
 from study.model.kernel_spacing import SPACING_METRICS, SPACING_SEARCH_MM, spacing_metrics
 from study.model.metrics import evaluate
 from study.model.records import columns
-from study.model.units import DESIGN_COLUMNS, to_core
+from study.model.units import DESIGN_COLUMNS, from_core, to_core
 from study.results.identity import run_hash
 from study.search.problem import MechanismProblem
 
@@ -667,6 +667,55 @@ def test_the_range_tolerance_share_judges_every_copy_at_every_spacing(tmp_path):
     assert range_tolerance_share(cfg, x, [*at[:2], {"spacing_mm": 304.5, "x_deg": turned}]) == 0.0
 
 
+def test_a_made_setting_keeps_the_most_copies_accepted_then_the_largest_margin(tmp_path):
+    """Issue 27 item 4, for the settings as for the design's rounding: paper-x at 304.5 mm
+    (re-phasing and pivot B, 0.5 deg steps). Of the settings on the grid around the re-tuned one
+    (floor and ceiling, ``SETTING_STEPS_AROUND`` steps beyond), enumerated here, the made setting
+    is accepted and keeps the largest share of the copies accepted there (each copy with its own
+    error in the setting, judged against its own place), then the largest margin; the one
+    closest to the goals (the rule that chose before) keeps no more copies and less margin."""
+    import itertools
+
+    from study.experiments.sensitivity import accepted_of, margin, tolerance_errors
+    from study.experiments.spacing import SETTING_STEPS_AROUND, made_setting
+    from study.inputs.sheet_settings import SheetSettings
+    from study.search.retune import Adjustment, evaluate_at, position_of, rank_key, retune
+
+    cfg = _with_range(tmp_path)
+    x = to_core(named_design_deg("paper-x"))
+    steps, adj = SheetSettings.from_config(cfg).steps, Adjustment.of(cfg)
+    made = made_setting(cfg, x, 304.5, steps, np.random.default_rng(0))
+    tuned = from_core(retune(cfg, x, 304.5, adj, np.random.default_rng(0)).x)[adj.index]
+    around = np.arange(-SETTING_STEPS_AROUND, SETTING_STEPS_AROUND + 2)
+    grid = []
+    for values in itertools.product(
+        *[(np.floor(v / steps[j]) + around) * steps[j] for v, j in zip(tuned, adj.index)]
+    ):
+        c = from_core(x)
+        c[adj.index] = values
+        grid.append(c)
+    grid = np.array(grid)
+    at = cfg.at_spacing(304.5)
+    r = evaluate_at(at, to_core(grid), position_of(cfg, x[None, :])[0])
+    G = np.nan_to_num(r.G, nan=1.0)
+    ok, m = accepted_of(G), margin(G)
+    e = tolerance_errors(cfg)  # the copies, by their definition
+    copies = from_core(x)[None, :] + e
+    own = position_of(cfg, to_core(copies))
+
+    def share(setting):
+        c = copies.copy()
+        c[:, adj.index] = setting[adj.index] + e[:, adj.index]
+        return accepted_of(np.nan_to_num(evaluate_at(at, to_core(c), own).G, nan=1.0)).mean()
+
+    shares = np.array([share(c) if ok[k] else -1.0 for k, c in enumerate(grid)])
+    chosen = int(np.flatnonzero(np.all(grid == made["x_deg"], axis=1))[0])
+    assert made["accepted"] and ok[chosen] and shares[chosen] == shares.max()
+    assert m[chosen] == m[shares == shares.max()].max()
+    closest = int(np.argmin(rank_key(r.F, r.G, np.asarray(cfg["hybrid"]["scales"], dtype=float))))
+    assert ok[closest] and (shares[closest], m[closest]) < (shares[chosen], m[chosen])
+
+
 #: a grower's range paper-x's own setting serves (accepted 298.1..304.9 mm, the path where it is)
 NEAR_RANGE = "[spacing]\nrange_mm = [298.5, 304.5]\ncheck_step_mm = 3.0\n"
 
@@ -859,6 +908,49 @@ def test_the_crank_span_continuation_bounds_l3_and_ends_at_the_adjustment_alone(
     flat[:, [16, 19]] = x[:, [l3]]  # l3 not adjusted
     G_alone = alone.evaluate_fg(span.relaid(alone, flat, target))[1]
     np.testing.assert_array_equal(plain.evaluate_fg(flat)[1], G_alone)
+
+
+def test_the_crank_span_margin_tightens_the_search_limits_and_nothing_else():
+    # --margin 0.1: each maximum of TIGHTENED times 0.9, the transmission's minimum times 1.1;
+    # the height's and the drive's limits, the model and the goals as they were
+    from checkout_tools import tool
+
+    span = tool("crank_span")
+    t = span.tightened(CFG, 0.1)
+    a, b = CFG.acceptance, t.acceptance
+    assert b.hole_width_max == pytest.approx(0.9 * a.hole_width_max)
+    assert b.swing_abs_max == pytest.approx(0.9 * a.swing_abs_max)
+    assert b.swing_range_max == pytest.approx(0.9 * a.swing_range_max)
+    assert b.vx_max_share == pytest.approx(0.9 * a.vx_max_share)
+    assert b.min_transmission == pytest.approx(1.1 * a.min_transmission)
+    assert (b.height_max, b.drive_torque_peak_max) == (a.height_max, a.drive_torque_peak_max)
+    for key in span.TIGHTENED["spacing"]:
+        assert t["spacing"][key] == pytest.approx(0.9 * CFG["spacing"][key])
+    assert t.model == CFG.model and t.bounds == CFG.bounds
+    assert span.tightened(CFG, 0.0).acceptance == a
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--margin", "0.6"], "--margin 0.6"),
+        (["--margin", "-0.1"], "--margin -0.1"),
+        (["--made", "-1"], "--made -1"),
+    ],
+)
+def test_the_crank_span_refuses_a_bad_margin_or_count_in_one_line(tmp_path, args, words):
+    import subprocess
+    import sys
+
+    from checkout_tools import TOOLS
+
+    out = tmp_path / "out.json"
+    r = subprocess.run([sys.executable, str(TOOLS / "crank_span.py"), str(out), "gamma", *args],
+                       capture_output=True, text=True)  # fmt: skip
+    assert (
+        r.returncode == 2 and r.stderr.count("\n") == 1 and words in r.stderr and "Traceback" not in r.stderr
+    )
+    assert not out.exists()
 
 
 def test_the_multi_spacing_problem_searches_within_the_configured_bounds(tmp_path):

@@ -3,13 +3,24 @@ adjustable crank toward a cheaper adjustment (issue 27's open question, decision
 adjustable crank toward the cheap adjustments").
 
     python tools/crank_span.py OUT.json SET [SEED] [--n-gen N] [--start EARLIER.npy] [--config F]
+                               [--margin M] [--made K]
 
 It writes OUT.json (every level, the smallest travel served, the design and its settings)
 and OUT.npy (the designs serving at that travel, A + l3's layout, the smallest travel
 first; where A alone serves, its designs in A's layout, the closest to the goals first),
 from which ``--start`` goes on, e.g. with more generations per level. ``--config`` (default
 ``data/study.toml``): a study configuration, e.g. one whose ``[bounds]`` widens a bound the
-designs press, to ask whether that bound is what stops the cheaper adjustment.
+designs press, to ask whether that bound is what stops the cheaper adjustment. ``--margin M``
+(a share, 0 <= M < 0.5, default 0): the search's limits tightened by M (:func:`tightened`), so that
+its designs keep a margin for the workshop's rounding and tolerances; they are judged as made at
+the configuration's own limits.
+
+Where A alone serves, the designs as made (``--made K``, default 20; 0: not judged): the K serving
+designs whose copies stay accepted at 300 mm most often (``sensitivity.tolerance_share``), each
+rounded to the sheet's steps (``manufacture.round_design``), set at every 10 mm with made settings
+(``spacing.serves_range``, the design's own settings as the hint) and its copies judged at every
+spacing (``spacing.range_tolerance_share``), at the configuration's limits; OUT.json's ``made``
+holds the one that keeps the most copies accepted at every spacing, with its settings.
 
 SET names the cheaper adjustment A: ``gamma`` (re-phasing), ``gamma_theta1`` (and pivot B
 turned about A), ``gamma_theta1_l1`` (B anywhere). The search:
@@ -43,10 +54,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from study.errors import InputError
-from study.experiments.spacing import _stop
-from study.inputs.config import Config, load_config
+from study.experiments.manufacture import round_design
+from study.experiments.sensitivity import tolerance_share
+from study.experiments.spacing import _stop, range_tolerance_share, serves_range, setting_column
+from study.inputs.config import Config, build_config, load_config
+from study.inputs.sheet_settings import SheetSettings
 from study.model.units import DESIGN_COLUMNS, from_core
 from study.results.store import atomic_path, write_text_atomic
 from study.search.phases import de_phase
@@ -58,6 +73,15 @@ SETS = {
     "gamma_theta1": ("gamma_deg", "theta1_deg"),
     "gamma_theta1_l1": ("gamma_deg", "theta1_deg", "l1_mm"),
 }
+#: the limits ``--margin`` tightens: maxima lowered, the minimum raised, by the margin's share;
+#: the height limit (a share of the goal) and the drive's (paper-x's peak, what a motor gives)
+#: are left as they are
+TIGHTENED = {
+    "acceptance": {"swing_abs_max_deg": -1, "swing_range_max_deg": -1, "hole_width_max_mm": -1,
+                   "vx_max_share_of_forward_speed": -1, "min_transmission_deg": +1},
+    "spacing": {"receiving_shift_max_mm": -1, "receiving_turn_max_deg": -1, "lowest_shift_max_mm": -1},
+}  # fmt: skip
+MADE_CANDIDATES = 20  #: the serving designs judged as made by default (``--made``)
 DELTAS_MM = (4.0, 3.0, 2.5, 2.0, 1.5, 1.0, 0.75, 0.5, 0.25, 0.1)  #: the bounds tried, then bisected
 RESOLUTION_MM = 0.125  #: the bisection stops when the gap to the last served bound is this
 L3 = DESIGN_COLUMNS.index("l3_mm")
@@ -109,14 +133,62 @@ def relaid(problem: SpacingProblem, z: np.ndarray, source: Adjustment) -> np.nda
     return out
 
 
+def tightened(cfg: Config, margin: float) -> Config:
+    """``cfg`` with the limits of :data:`TIGHTENED` tightened by the share ``margin`` (a maximum
+    times 1 - margin, a minimum times 1 + margin); every other key as it is."""
+    raw = cfg.as_dict()
+    for section, keys in TIGHTENED.items():
+        for key, sign in keys.items():
+            raw[section][key] = float(raw[section][key]) * (1.0 + sign * margin)
+    return build_config(raw, f"{cfg.source} tightened by {margin:g}")
+
+
+def as_made(cfg: Config, name: str, served: np.ndarray, k: int) -> dict | None:
+    """Of the designs ``served`` (A alone's layout over 200..300 mm, core units), the one as made
+    that keeps the most copies accepted at every spacing, judged at ``cfg``'s limits: the ``k``
+    whose exact copies stay accepted at the configured spacing most often are rounded, set and
+    judged (module docstring). None when none of them serves as made."""
+    raw = cfg.as_dict()
+    spacing = {**raw["spacing"], "range_mm": [200.0, 300.0], "adjustable": list(SETS[name])}
+    made_cfg = build_config({**raw, "spacing": spacing}, cfg.source)
+    sheet = SheetSettings.from_config(made_cfg)
+    adjustment = Adjustment(SETS[name])
+    alone = SpacingProblem(made_cfg, adjustment, check_grid(200.0, 300.0, 10.0))
+    exact = from_core(served[:, :14])
+    share = tolerance_share(exact, made_cfg)
+    best, judged = None, []
+    for i in np.argsort(-share, kind="stable")[:k]:
+        set_at = zip(alone.others, alone.designs(served[i : i + 1])[1:])  # its own settings: the hint
+        hint = pd.Series({setting_column(n, sp): v for sp, x in set_at
+                          for n, v in zip(adjustment.names, from_core(x[0])[adjustment.index])})  # fmt: skip
+        r = round_design(exact[i], made_cfg, sheet)
+        ok, rows = (
+            serves_range(made_cfg, r.made, sheet.steps, sheet.seed, hint) if r.made_accepted else (False, [])
+        )
+        kept = range_tolerance_share(made_cfg, r.made, rows) if ok else None
+        judged.append(
+            {"exact_share_at_configured": float(share[i]), "serves_as_made": ok, "share_every_spacing": kept}
+        )
+        if ok and (best is None or kept > best["share_every_spacing"]):
+            settings = {f"{q['spacing_mm']:g}": dict(zip(DESIGN_COLUMNS, np.asarray(q["x_deg"]).tolist()))
+                        for q in rows if q["spacing_mm"] != cfg.mechanism.spacing}  # fmt: skip
+            best = {"share_every_spacing": kept, "exact_share_at_configured": float(share[i]),
+                    "design_deg": dict(zip(DESIGN_COLUMNS, r.made.tolist())),
+                    "settings_deg": settings}  # fmt: skip
+    return None if best is None else {**best, "judged": judged, "samples": int(cfg["robustness"]["samples"])}
+
+
 def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: str | None = None,
-         cfg: Config | None = None) -> dict:  # fmt: skip
+         cfg: Config | None = None, margin: float = 0.0, made: int = MADE_CANDIDATES) -> dict:  # fmt: skip
     """The continuation for the adjustment ``SETS[name]`` with ``seed``, each level's DE of
     ``n_gen`` generations (default the growth's, ``ReachSettings.n_gen``), from the designs
     serving 200..300 mm stored by an earlier call in ``start`` (``OUT.npy``: A + l3's layout)
     or else from the crank's growth, with the configuration ``cfg`` (default ``data/study.toml``;
-    its ``[bounds]`` the search box); written to ``out`` and its serving designs beside it."""
-    cfg = load_config("data/study.toml") if cfg is None else cfg
+    its ``[bounds]`` the search box), its limits tightened by ``margin`` for the search; where A
+    alone serves, ``made`` of its designs judged as made at ``cfg``'s limits (:func:`as_made`);
+    written to ``out`` and its serving designs beside it."""
+    own = load_config("data/study.toml") if cfg is None else cfg
+    cfg = tightened(own, margin) if margin else own
     rng = np.random.default_rng(seed)
     s = ReachSettings(seed=seed, retries=1)
     grid = check_grid(200.0, 300.0, float(cfg["spacing"]["check_step_mm"]))
@@ -128,8 +200,8 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
     crank, target = Adjustment(("gamma_deg", "l3_mm")), Adjustment((*SETS[name], "l3_mm"))
     plain = SpacingProblem(cfg, target, grid)  # A + l3, without the bound on l3's travel
     alone = SpacingProblem(cfg, Adjustment(SETS[name]), grid)
-    found = {"set": list(SETS[name]), "seed": seed, "n_gen": n_gen, "start": start, "config": cfg.source,
-             "bounds_deg": [list(b) for b in cfg.bounds], "levels": []}  # fmt: skip
+    found = {"set": list(SETS[name]), "seed": seed, "n_gen": n_gen, "start": start, "config": own.source,
+             "margin": margin, "bounds_deg": [list(b) for b in cfg.bounds], "levels": []}  # fmt: skip
     if start is None:
         g = grow(cfg, crank, (200.0, 300.0), s, rng, first=(200.0, 300.0))
         found |= {"crank_interval_mm": [g.lo, g.hi], "crank_evaluations": g.evaluations}
@@ -203,6 +275,20 @@ def main(out: str, name: str, seed: int = 1, n_gen: int | None = None, start: st
         }  # fmt: skip
         with atomic_path(Path(out).with_suffix(".npy")) as tmp:
             np.save(tmp, served)
+        if last == 0.0 and made > 0:
+            found["made"] = as_made(own, name, served, made)
+            print(
+                json.dumps(
+                    {
+                        "made": None
+                        if found["made"] is None
+                        else {
+                            k: found["made"][k] for k in ("share_every_spacing", "exact_share_at_configured")
+                        }
+                    }
+                ),
+                flush=True,
+            )
     found["time_s"] = time.perf_counter() - t0
     write_text_atomic(Path(out), json.dumps(found, indent=1))
     return found
@@ -235,10 +321,19 @@ if __name__ == "__main__":
     parser.add_argument("--n-gen", type=int, default=None, help="DE generations of each level")
     parser.add_argument("--start", default=None, help="an earlier call's serving designs (.npy)")
     parser.add_argument("--config", default="data/study.toml", help="the study configuration")
+    parser.add_argument(
+        "--margin", type=float, default=0.0, help="the search's limits tightened by this share"
+    )
+    parser.add_argument("--made", type=int, default=MADE_CANDIDATES, help="serving designs judged as made")
     a = parser.parse_args()
     _in_worker_env()
+    if not 0.0 <= a.margin < 0.5:  # bad input: one line, before any work
+        _fail(f"--margin {a.margin:g} must be a share in [0, 0.5)")
+    if a.made < 0:
+        _fail(f"--made {a.made} must be a count >= 0")
     try:
-        config = load_config(a.config)  # bad input: one line, before any work
+        config = load_config(a.config)
+        tightened(config, a.margin)
     except InputError as e:
         _fail(str(e))
-    main(a.out, a.set, a.seed, a.n_gen, a.start, config)
+    main(a.out, a.set, a.seed, a.n_gen, a.start, config, a.margin, a.made)

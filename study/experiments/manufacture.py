@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from study.errors import InputError
-from study.experiments.sensitivity import accepted_kernel, accepted_of, copy_errors
+from study.experiments.sensitivity import accepted_kernel, accepted_of, copy_errors, margin
 from study.inputs.sheet_settings import SheetSettings
 from study.model.kernel import evaluate_fg
 from study.model.metrics import constraint_names
@@ -99,13 +99,6 @@ class Rounding:
 
 #: at most this many floor/ceiling choices are evaluated in one kernel call (memory)
 CANDIDATE_BATCH = 1 << 14
-
-
-def margin(G: np.ndarray) -> np.ndarray:
-    """The smallest margin of designs to the limits: minus the largest graded constraint (each a
-    share of its limit: dead points, acceptance criteria, the drive). > 0: inside every limit.
-    (N,) [-]"""
-    return -np.max(np.nan_to_num(G, nan=np.inf), axis=1)
 
 
 def round_design(x_deg: np.ndarray, cfg, s: SheetSettings) -> Rounding:

@@ -373,6 +373,13 @@ def accepted_of(G: np.ndarray) -> np.ndarray:
     return np.all(G <= 0, axis=1) & np.all(G[:, :4] < 0, axis=1)
 
 
+def margin(G: np.ndarray) -> np.ndarray:
+    """The smallest margin of designs to the limits: minus the largest graded constraint (each a
+    share of its limit: dead points, acceptance criteria, the drive, the path's place on the
+    frame where G holds it). > 0: inside every limit. (N,) [-]"""
+    return -np.max(np.nan_to_num(G, nan=np.inf), axis=1)
+
+
 def tolerance_share(x_deg: np.ndarray, cfg, n: int | None = None) -> np.ndarray:
     """Share of manufactured copies of each design that stay accepted: ``n`` copies per design
     (``[robustness] samples`` by default), every length within +-``length_tolerance_mm`` and every

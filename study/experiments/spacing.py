@@ -352,21 +352,35 @@ def run_reach_study(cfg: Config, s: ReachSettings = ReachSettings(), log=None) -
 # ---------------------------------------------------------------- a made design's settings
 
 
+#: a made setting is sought this many steps beyond the floor and the ceiling of the re-tuned one,
+#: in each adjusted variable (:func:`made_setting`): there the margin, not the distance to the
+#: re-tuned value, chooses (a re-phased coupling at 0.5 deg per step: 1 deg either side; the
+#: largest margin lay within one step of floor or ceiling where it was measured, decision "The
+#: recommendation is the design as made") [-]
+SETTING_STEPS_AROUND = 2
+
+
 def made_setting(
     cfg: Config, x_made: np.ndarray, spacing: float, steps: np.ndarray, rng, own=None, found=None
 ) -> dict:
     """The setting of ``[spacing] adjustable`` a workshop makes for design x_made (14,) [mm, rad]
-    at ``spacing`` [mm]: the setting as drawn, or a floor/ceiling rounding to ``steps`` (14,)
-    [mm, deg] of the model's re-tuned setting (``retune.retune`` with ``rng``) or of ``found``
-    (the adjustable values [mm, deg] the search found with the exact design, where it stored
-    them: the engineering study with a grower's range), whichever the rule of
-    ``retune.rank_key`` prefers (never worse than as drawn), judged where its path is on the
-    frame too (against ``own``, the drawn setting's ``POSITION_METRICS``; computed when None).
-    Returns ``x_deg`` (14,) [mm, deg], ``as_drawn``, ``accepted`` (the kernel's verdict, every
-    criterion), ``placed`` (the path in place) and ``shifts`` (3,) [mm, rad, mm]."""
+    at ``spacing`` [mm]: the setting as drawn, or one on the grid of ``steps`` (14,) [mm, deg]
+    near the model's re-tuned setting (``retune.retune`` with ``rng``) or near ``found`` (the
+    adjustable values [mm, deg] the search found with the exact design, where it stored them: the
+    engineering study with a grower's range): its floor and ceiling and :data:`SETTING_STEPS_AROUND`
+    steps beyond each, in every adjusted variable. Of the accepted ones, the one that keeps the
+    most of the design's manufactured copies accepted there (the copies of
+    :func:`range_tolerance_share`, each with its own error in the setting and judged against its
+    own place on the frame: what the recommendation is judged by), then the one with the largest
+    margin to the limits (``sensitivity.margin``, the path's place included); where none is
+    accepted, the one ``retune.rank_key`` prefers (never worse than as drawn). Each is judged where
+    its path is on the frame too (against ``own``, the drawn setting's ``POSITION_METRICS``;
+    computed when None). Returns ``x_deg`` (14,) [mm, deg],
+    ``as_drawn``, ``accepted`` (the kernel's verdict, every criterion), ``placed`` (the path in
+    place) and ``shifts`` (3,) [mm, rad, mm]."""
     import itertools
 
-    from study.experiments.sensitivity import accepted_of
+    from study.experiments.sensitivity import accepted_of, margin
     from study.search.retune import PLACEMENT, evaluate_at, position_of, rank_key
 
     adj = Adjustment.of(cfg)
@@ -375,16 +389,26 @@ def made_setting(
     candidates = [from_core(x_made)]
     if abs(at.mechanism.spacing - cfg.mechanism.spacing) > 1e-9:
         tuned = from_core(retune(cfg, x_made, spacing, adj, rng).x)
+        around = np.arange(-SETTING_STEPS_AROUND, SETTING_STEPS_AROUND + 2)
         for values in [tuned[adj.index]] + ([] if found is None else [np.asarray(found, dtype=float)]):
-            ends = [(np.floor(v / steps[j]) * steps[j], np.ceil(v / steps[j]) * steps[j])
-                    for v, j in zip(values, adj.index)]  # fmt: skip
-            for rounded in itertools.product(*ends):
+            grids = [(np.floor(v / steps[j]) + around) * steps[j] for v, j in zip(values, adj.index)]
+            for rounded in itertools.product(*grids):
                 c = candidates[0].copy()
                 c[adj.index] = rounded
                 candidates.append(c)
     r = evaluate_at(at, to_core(np.array(candidates)), own)
-    best = int(np.argmin(rank_key(r.F, r.G, np.asarray(cfg["hybrid"]["scales"], dtype=float))))
-    G = np.nan_to_num(r.G[best : best + 1], nan=1.0)
+    G_all = np.nan_to_num(r.G, nan=1.0)
+    ok = accepted_of(G_all)
+    if ok.any():
+        share = np.full(len(candidates), -1.0)
+        if len(candidates) > 1:
+            copies = _copies(cfg, candidates[0])
+            for k in np.flatnonzero(ok):
+                share[k] = _copies_accepted_at(cfg, spacing, copies, candidates[k]).mean()
+        best = int(np.lexsort((-margin(G_all), -share))[0])
+    else:
+        best = int(np.argmin(rank_key(r.F, r.G, np.asarray(cfg["hybrid"]["scales"], dtype=float))))
+    G = G_all[best : best + 1]
     return {"x_deg": candidates[best], "as_drawn": best == 0, "accepted": bool(accepted_of(G)[0]),
             "placed": bool(np.all(G[0, -len(PLACEMENT) :] <= 0)), "shifts": r.shifts[best]}  # fmt: skip
 
@@ -397,22 +421,42 @@ def range_tolerance_share(cfg: Config, x_made_deg: np.ndarray, settings: list[di
     of ``[spacing] adjustable`` plus the copy's own error in it (a coupling re-phased by whole
     steps keeps its error), where its path is on the frame against the copy's own place (issue
     27: the design as made, at every spacing it is sold for). [-]"""
-    from study.experiments.sensitivity import accepted_kernel, accepted_of, tolerance_errors
-    from study.search.retune import evaluate_at, position_of
+    from study.experiments.sensitivity import accepted_kernel
+
+    copies = _copies(cfg, x_made_deg)
+    ok = accepted_kernel(copies[0], cfg)
+    for m in settings:
+        if abs(m["spacing_mm"] - cfg.mechanism.spacing) > 1e-9:
+            ok &= _copies_accepted_at(cfg, m["spacing_mm"], copies, m["x_deg"])
+    return float(ok.mean())
+
+
+def _copies(cfg: Config, x_made_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The manufactured copies of the made design x_made_deg (14,) [mm, deg] the recommendation
+    is judged by (``sensitivity.tolerance_errors``): the copies (n, 14) [mm, deg], their errors
+    (n, 14) [mm, deg] and their own places on the frame (n, 4) (``retune.position_of``)."""
+    from study.experiments.sensitivity import tolerance_errors
+    from study.search.retune import position_of
 
     e = tolerance_errors(cfg)
     X = np.asarray(x_made_deg, dtype=float)[None, :] + e
-    ok = accepted_kernel(X, cfg)
-    own = position_of(cfg, to_core(X))
+    return X, e, position_of(cfg, to_core(X))
+
+
+def _copies_accepted_at(cfg: Config, spacing: float, copies, setting_deg: np.ndarray) -> np.ndarray:
+    """Which of ``copies`` (:func:`_copies`) are accepted at ``spacing`` [mm] with the made setting
+    ``setting_deg`` (14,) [mm, deg] of ``[spacing] adjustable`` plus each copy's own error in it (a
+    coupling re-phased by whole steps keeps its error), judged where its path is on the frame
+    against the copy's own place. (n,) bool"""
+    from study.experiments.sensitivity import accepted_of
+    from study.search.retune import evaluate_at
+
+    X, e, own = copies
     idx = Adjustment.of(cfg).index
-    for m in settings:
-        if abs(m["spacing_mm"] - cfg.mechanism.spacing) < 1e-9:
-            continue
-        Xs = X.copy()
-        Xs[:, idx] = np.asarray(m["x_deg"], dtype=float)[idx][None, :] + e[:, idx]
-        r = evaluate_at(cfg.at_spacing(m["spacing_mm"]), to_core(Xs), own)
-        ok &= accepted_of(np.nan_to_num(r.G, nan=1.0))
-    return float(ok.mean())
+    Xs = X.copy()
+    Xs[:, idx] = np.asarray(setting_deg, dtype=float)[idx][None, :] + e[:, idx]
+    r = evaluate_at(cfg.at_spacing(spacing), to_core(Xs), own)
+    return accepted_of(np.nan_to_num(r.G, nan=1.0))
 
 
 def found_setting(cfg: Config, row, spacing: float) -> np.ndarray | None:
