@@ -88,6 +88,32 @@ def test_baseline_and_recommended(campaign):
     assert (np.abs(front[cols].to_numpy() - exact).max(axis=1) < 1e-12).any()
 
 
+@pytest.mark.slow
+def test_the_recommendation_is_chosen_again_when_its_configuration_changes(campaign, cfg):
+    """The stored recommendation is kept only while its fronts, its configuration and its code
+    are the same (``identity.recommendation_hash``): another sheet step (outside every run's
+    hash) runs nothing again but chooses again; the configuration back, it is chosen as before."""
+    root, _ = campaign
+    path = root / "recommended.parquet"
+    before = read_meta(path)
+    kept = path.stat().st_mtime_ns
+    assert run_campaign(cfg, root, workers=1, progress=False) == []
+    assert path.stat().st_mtime_ns == kept  # up to date: not chosen again
+    coarse = cfg.replace(sheet={**cfg["sheet"], "step_mm": 1.0})
+    assert run_campaign(coarse, root, workers=1, progress=False) == []  # no run is stale
+    after = read_meta(path)
+    assert after["recommendation_hash"] != before["recommendation_hash"]
+    assert after["inputs"] == before["inputs"]  # the same fronts
+    if "exact_l1_mm" in pd.read_parquet(path):  # made: on the coarser grid
+        assert "rounded to 1 mm" in after["recommended"]
+    run_campaign(cfg, root, workers=1, progress=False)
+    again = read_meta(path)
+    assert (again["recommendation_hash"], again["recommended"]) == (
+        before["recommendation_hash"],
+        before["recommended"],
+    )
+
+
 def test_the_recommendation_is_the_design_as_made(tmp_path):
     """Issue 27 item 4: the recommended row is the exact candidate rounded to the sheet's steps with
     the largest margin, its verdicts and tolerance share computed from the rounded values; a

@@ -273,12 +273,13 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings, found=No
     of the grower's range (``range_mm`` every ``check_step_mm``); its verdict at each (the rate
     kept), in the order of the spacings.
 
-    At each spacing the candidates are the setting as drawn and every floor/ceiling rounding to
-    the sheet's steps of the model's re-tuned setting (``study.search.retune``, seed ``s.seed``)
-    and of the setting the stored row ``found`` holds there (``spacing.found_setting``: the
-    recommendation's made settings for a grower's range);
-    the rule of ``retune.rank_key`` picks one (accepted first, then closest to the goals), so the
-    answer is never worse than the drawn setting. Every setting is judged where its path is on
+    At each spacing the setting is ``spacing.made_setting``'s: the candidates are the setting as
+    drawn and the settings on the sheet's steps near the model's re-tuned setting
+    (``study.search.retune``, seed ``s.seed``) and near the setting the stored row ``found`` holds
+    there (``spacing.found_setting``: the recommendation's made settings for a grower's range); of
+    the accepted ones, the one that keeps the most manufactured copies accepted there, then the
+    largest margin; where none is accepted, the rule of ``retune.rank_key``, so the answer is
+    never worse than the drawn setting. Every setting is judged where its path is on
     the frame too (``retune.Placement``: the receiving point and the lowest point against the
     drawn setting's). At the configured spacing: as drawn. Per spacing: the setting [mm, deg],
     ``as_drawn``, accepted (every criterion and the place on the frame), ``served`` (in the

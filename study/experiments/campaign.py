@@ -25,7 +25,7 @@ from study.experiments.tasks import Task, run_tasks
 from study.inputs.config import Config
 from study.model.records import F_COLS
 from study.model.units import DESIGN_COLUMNS
-from study.results.identity import baseline_hash, config_hash, run_hash
+from study.results.identity import baseline_hash, config_hash, recommendation_hash, run_hash
 from study.results.layout import Layout, StudyFolder
 from study.results.rows import design_frame
 from study.results.store import UnreadableResult, read_meta, read_table, results_lock, versions, write_parquet
@@ -232,9 +232,12 @@ def _up_to_date(cfg: Config, folder: StudyFolder) -> bool:
 
 
 def _recommended_up_to_date(studies: list[Config], layout: Layout) -> bool:
+    """Whether the stored recommendation was chosen from the stored fronts, with this
+    configuration and this code (``identity.recommendation_hash``)."""
     meta = _meta_or_none(layout.recommended)
     inputs = [_meta_or_none(layout.study(c.study).front) for c in studies]
-    return meta is not None and None not in inputs and meta.get("inputs") == [m["inputs"] for m in inputs]
+    return (meta is not None and None not in inputs and meta.get("inputs") == [m["inputs"] for m in inputs]
+            and meta.get("recommendation_hash") == recommendation_hash(studies[0]))  # fmt: skip
 
 
 def baseline_frame(cfg: Config) -> pd.DataFrame:
@@ -397,6 +400,7 @@ def write_recommended(studies: list[Config], layout: Layout) -> dict:
                     for m in metas},
         "inputs": [m["inputs"] for m in metas],
         "recommended": rec["reason"], "recommended_study": str(rec["row"]["study"].iloc[0]),
+        "recommendation_hash": recommendation_hash(studies[0]),
     }  # fmt: skip
     write_parquet(rec["row"], layout.recommended, {**summary, "config": studies[0].as_dict(),
                                                               "versions": versions()})  # fmt: skip

@@ -28,6 +28,10 @@ SPACING_CODE = ("experiments/spacing.py", "experiments/questions.py")
 #: change makes its stored runs stale (the workers' environment is part of a run's identity itself:
 #: :func:`worker_env`)
 COMPARE_CODE = ("experiments/compare.py", "experiments/compare_peers.py")
+#: the code of the recommendation beyond ``RUN_CODE``: how a design is chosen from the fronts,
+#: rounded, set at each spacing and judged as made; a change makes the stored recommendation stale
+RECOMMEND_CODE = ("results/decide.py", "experiments/manufacture.py", "experiments/spacing.py",
+                  "experiments/sensitivity.py")  # fmt: skip
 #: the ``[spacing]`` keys that change the engineering study's runs where it asks a grower's range
 #: (``study.search.problem.range_problem``; otherwise outside the hash, as the whole section is)
 RANGE_KEYS = ("range_mm", "check_step_mm", "adjustable", "gamma_step_deg", "receiving_shift_max_mm",
@@ -101,6 +105,13 @@ def config_hash(cfg: Config) -> str:
             "baseline": cfg.settings.get("baseline"),
         }
     )
+
+
+def recommendation_hash(cfg: Config) -> str:
+    """Hash of what changes the recommendation beyond the fronts it is chosen from: the whole
+    configuration (the rule, ``[robustness]``, ``[sheet]``'s steps, ``[spacing]``'s range...) and
+    its code (``RUN_CODE`` and ``RECOMMEND_CODE``)."""
+    return _digest({"config": cfg.as_dict(), "code": _code_digest(RUN_CODE + RECOMMEND_CODE)})
 
 
 def spacing_study_hash(cfg: Config, settings: Mapping) -> str:
