@@ -206,7 +206,9 @@ def _reach(folder, cfg) -> list[str]:
             " adjustment buys the range\", measures by how much). A search from the crank's serving"
             " designs toward less crank travel, and what the search box (`[bounds]`) costs re-phasing,"
             " run outside `make all` (`tools/crank_span.py`; decisions, \"From the adjustable crank"
-            " toward the cheap adjustments\" and the section after it).", "",
+            " toward the cheap adjustments\" and the two sections after it: with pivot B or C beyond"
+            " the paper's bounds, re-phasing alone serves 200..300 mm, and the engineering study asked"
+            " for that range recommends such a design as made).", "",
             _table(pd.DataFrame(rows)), ""]  # fmt: skip
 
 
