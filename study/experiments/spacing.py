@@ -353,10 +353,10 @@ def run_reach_study(cfg: Config, s: ReachSettings = ReachSettings(), log=None) -
 
 
 #: a made setting is sought this many steps beyond the floor and the ceiling of the re-tuned one,
-#: in each adjusted variable (:func:`made_setting`): there the margin, not the distance to the
-#: re-tuned value, chooses (a re-phased coupling at 0.5 deg per step: 1 deg either side; the
-#: largest margin lay within one step of floor or ceiling where it was measured, decision "The
-#: recommendation is the design as made") [-]
+#: in each adjusted variable (:func:`made_setting`): there the copies kept, not the distance to
+#: the re-tuned value, choose (a re-phased coupling at 0.5 deg per step: 1 deg either side; where
+#: it was measured, the choice lay within one step of the floor or the ceiling: decision
+#: "Re-phasing alone, as made, within a workshop's tolerances") [-]
 SETTING_STEPS_AROUND = 2
 
 
