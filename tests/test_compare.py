@@ -527,21 +527,30 @@ def test_an_optuna_trial_with_a_failed_constraint_is_an_infeasible_evaluation(cf
 
 
 def test_optuna_nsga2_with_its_parents_kept_asks_what_optunas_own_asks(cfg):
-    """The kept parents (``compare_peers._parents_kept``) only save Optuna's lookups: over eight
-    generations of 50 the sampler asks for the same designs in the same order as Optuna's own."""
+    """The kept parents (``compare_peers._parents_kept``) only save Optuna's lookups: over twenty
+    generations of 50 the sampler asks for the same designs in the same order as Optuna's own,
+    and Optuna's lookup runs once per generation instead of once per trial."""
     optuna = pytest.importorskip("optuna")
     from study.experiments.compare_peers import _parents_kept, _Recorder, _run_optuna
     from study.search.problem import make_problem
 
-    asked = []
+    asked, lookups = [], []
     for keep in (False, True):
         problem = make_problem(cfg)
         sampler = optuna.samplers.NSGAIISampler(population_size=50, seed=3)
+        own = sampler.get_parent_population
+        calls = []
+        sampler.get_parent_population = lambda study, generation, calls=calls, own=own: (
+            calls.append(generation) or own(study, generation)
+        )
         recorder = _Recorder(problem, np.asarray(cfg["history"]["ideal"], dtype=float), 10**9)
-        study = _run_optuna(problem, _parents_kept(sampler) if keep else sampler, 400, 50, recorder)
+        study = _run_optuna(problem, _parents_kept(sampler) if keep else sampler, 1000, 50, recorder)
         asked.append(np.array([[t.params[f"x{k}"] for k in range(14)] for t in study.trials]))
-    assert asked[0].shape == (400, 14)
+        lookups.append(calls)
+    assert asked[0].shape == (1000, 14)
     np.testing.assert_array_equal(asked[0], asked[1])
+    assert len(lookups[0]) >= 1000 - 50  # Optuna's own: once per trial after the first generation
+    assert sorted(lookups[1]) == sorted(set(lookups[0]))  # kept: once per generation
 
 
 # jmetal-nsga2 over 120 evaluations: two generations of 100, the second drawn by its operators

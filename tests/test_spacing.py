@@ -670,14 +670,15 @@ def test_the_range_tolerance_share_judges_every_copy_at_every_spacing(tmp_path):
 def test_a_made_setting_keeps_the_most_copies_accepted_then_the_largest_margin(tmp_path):
     """Issue 27 item 4, for the settings as for the design's rounding: paper-x at 304.5 mm
     (re-phasing and pivot B, 0.5 deg steps). Of the settings on the grid around the re-tuned one
-    (floor and ceiling, ``SETTING_STEPS_AROUND`` steps beyond), enumerated here, the made setting
-    is accepted and keeps the largest share of the copies accepted there (each copy with its own
-    error in the setting, judged against its own place), then the largest margin; the one
-    closest to the goals (the rule that chose before) keeps no more copies and less margin."""
+    (floor and ceiling, ``SETTING_STEPS_AROUND`` steps beyond, within the bounds), enumerated
+    here, the made setting is accepted and keeps the largest share of the copies accepted there
+    (each copy with its own error in the setting, judged against its own place; copies of the
+    seed after the recommendation's), then the largest margin; the one closest to the goals (the
+    rule that chose before) keeps no more copies and less margin."""
     import itertools
 
     from study.experiments.sensitivity import accepted_of, margin, tolerance_errors
-    from study.experiments.spacing import SETTING_STEPS_AROUND, made_setting
+    from study.experiments.spacing import SETTING_COPIES_SEED_OFFSET, SETTING_STEPS_AROUND, made_setting
     from study.inputs.sheet_settings import SheetSettings
     from study.search.retune import Adjustment, evaluate_at, position_of, rank_key, retune
 
@@ -686,11 +687,14 @@ def test_a_made_setting_keeps_the_most_copies_accepted_then_the_largest_margin(t
     steps, adj = SheetSettings.from_config(cfg).steps, Adjustment.of(cfg)
     made = made_setting(cfg, x, 304.5, steps, np.random.default_rng(0))
     tuned = from_core(retune(cfg, x, 304.5, adj, np.random.default_rng(0)).x)[adj.index]
-    around = np.arange(-SETTING_STEPS_AROUND, SETTING_STEPS_AROUND + 2)
+    k = SETTING_STEPS_AROUND
+    axes = [
+        np.arange(np.floor(v / steps[j]) - k, np.ceil(v / steps[j]) + k + 1) * steps[j]
+        for v, j in zip(tuned, adj.index)
+    ]
+    assert all(len(a) in (2 * k + 1, 2 * k + 2) for a in axes)  # inside the bounds here
     grid = []
-    for values in itertools.product(
-        *[(np.floor(v / steps[j]) + around) * steps[j] for v, j in zip(tuned, adj.index)]
-    ):
+    for values in itertools.product(*axes):
         c = from_core(x)
         c[adj.index] = values
         grid.append(c)
@@ -699,7 +703,7 @@ def test_a_made_setting_keeps_the_most_copies_accepted_then_the_largest_margin(t
     r = evaluate_at(at, to_core(grid), position_of(cfg, x[None, :])[0])
     G = np.nan_to_num(r.G, nan=1.0)
     ok, m = accepted_of(G), margin(G)
-    e = tolerance_errors(cfg)  # the copies, by their definition
+    e = tolerance_errors(cfg, seed=cfg["robustness"]["seed"] + SETTING_COPIES_SEED_OFFSET)
     copies = from_core(x)[None, :] + e
     own = position_of(cfg, to_core(copies))
 
@@ -714,6 +718,22 @@ def test_a_made_setting_keeps_the_most_copies_accepted_then_the_largest_margin(t
     assert m[chosen] == m[shares == shares.max()].max()
     closest = int(np.argmin(rank_key(r.F, r.G, np.asarray(cfg["hybrid"]["scales"], dtype=float))))
     assert ok[closest] and (shares[closest], m[closest]) < (shares[chosen], m[chosen])
+
+
+def test_a_made_setting_stays_within_the_bounds(tmp_path):
+    # theta1 in 44..45.3 deg (paper-x's 45.2 inside): the setting chosen at 304.5 mm with the
+    # paper's bounds (theta1 45.5) is not on offer, and the one chosen keeps the bound
+    from study.experiments.spacing import made_setting
+    from study.inputs.sheet_settings import SheetSettings
+
+    steps = SheetSettings.from_config(_with_range(tmp_path)).steps
+    x = to_core(named_design_deg("paper-x"))
+    t1 = DESIGN_COLUMNS.index("theta1_deg")
+    free = made_setting(_with_range(tmp_path), x, 304.5, steps, np.random.default_rng(0))
+    assert free["x_deg"][t1] > 45.3
+    narrow = _with_range(tmp_path, NEAR_RANGE + "[bounds]\ntheta1_deg = [44.0, 45.3]\n")
+    made = made_setting(narrow, x, 304.5, steps, np.random.default_rng(0))
+    assert 44.0 <= made["x_deg"][t1] <= 45.3
 
 
 #: a grower's range paper-x's own setting serves (accepted 298.1..304.9 mm, the path where it is)

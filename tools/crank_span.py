@@ -57,16 +57,16 @@ import numpy as np
 import pandas as pd
 
 from study.errors import InputError
-from study.experiments.manufacture import round_design
+from study.experiments.manufacture import judge_made
 from study.experiments.sensitivity import tolerance_share
-from study.experiments.spacing import _stop, range_tolerance_share, serves_range, setting_column
+from study.experiments.spacing import _stop, setting_column
 from study.inputs.config import Config, build_config, load_config
 from study.inputs.sheet_settings import SheetSettings
 from study.model.units import DESIGN_COLUMNS, from_core
 from study.results.store import atomic_path, write_text_atomic
 from study.search.phases import de_phase
 from study.search.reach import ReachSettings, Tracked, directions, grow, warm
-from study.search.retune import Adjustment, SpacingProblem, asf, check_grid, violation
+from study.search.retune import Adjustment, SpacingProblem, asf, check_grid, range_grid, violation
 
 SETS = {
     "gamma": ("gamma_deg",),
@@ -144,16 +144,17 @@ def tightened(cfg: Config, margin: float) -> Config:
 
 
 def as_made(cfg: Config, name: str, served: np.ndarray, k: int) -> dict | None:
-    """Of the designs ``served`` (A alone's layout over 200..300 mm, core units), the one as made
-    that keeps the most copies accepted at every spacing, judged at ``cfg``'s limits: the ``k``
-    whose exact copies stay accepted at the configured spacing most often are rounded, set and
-    judged (module docstring). None when none of them serves as made."""
+    """Of the designs ``served`` (A alone's layout over 200..300 mm every ``check_step_mm``, core
+    units), the one as made that keeps the most copies accepted at every spacing, judged at
+    ``cfg``'s limits: the ``k`` whose exact copies stay accepted at the configured spacing most
+    often, each judged as the recommendation judges a candidate (``manufacture.judge_made``, its
+    own settings as the hint). None when none of them serves as made."""
     raw = cfg.as_dict()
     spacing = {**raw["spacing"], "range_mm": [200.0, 300.0], "adjustable": list(SETS[name])}
     made_cfg = build_config({**raw, "spacing": spacing}, cfg.source)
     sheet = SheetSettings.from_config(made_cfg)
     adjustment = Adjustment(SETS[name])
-    alone = SpacingProblem(made_cfg, adjustment, check_grid(200.0, 300.0, 10.0))
+    alone = SpacingProblem(made_cfg, adjustment, range_grid(made_cfg))
     exact = from_core(served[:, :14])
     share = tolerance_share(exact, made_cfg)
     best, judged = None, []
@@ -161,19 +162,15 @@ def as_made(cfg: Config, name: str, served: np.ndarray, k: int) -> dict | None:
         set_at = zip(alone.others, alone.designs(served[i : i + 1])[1:])  # its own settings: the hint
         hint = pd.Series({setting_column(n, sp): v for sp, x in set_at
                           for n, v in zip(adjustment.names, from_core(x[0])[adjustment.index])})  # fmt: skip
-        r = round_design(exact[i], made_cfg, sheet)
-        ok, rows = (
-            serves_range(made_cfg, r.made, sheet.steps, sheet.seed, hint) if r.made_accepted else (False, [])
-        )
-        kept = range_tolerance_share(made_cfg, r.made, rows) if ok else None
-        judged.append(
-            {"exact_share_at_configured": float(share[i]), "serves_as_made": ok, "share_every_spacing": kept}
-        )
-        if ok and (best is None or kept > best["share_every_spacing"]):
+        m = judge_made(exact[i], made_cfg, sheet, hint)
+        kept = m.share if m.serves else None
+        judged.append({"exact_share_at_configured": float(share[i]), "serves_as_made": m.serves,
+                       "share_every_spacing": kept})  # fmt: skip
+        if m.serves and (best is None or kept > best["share_every_spacing"]):
             settings = {f"{q['spacing_mm']:g}": dict(zip(DESIGN_COLUMNS, np.asarray(q["x_deg"]).tolist()))
-                        for q in rows if q["spacing_mm"] != cfg.mechanism.spacing}  # fmt: skip
+                        for q in m.settings if q["spacing_mm"] != cfg.mechanism.spacing}  # fmt: skip
             best = {"share_every_spacing": kept, "exact_share_at_configured": float(share[i]),
-                    "design_deg": dict(zip(DESIGN_COLUMNS, r.made.tolist())),
+                    "design_deg": dict(zip(DESIGN_COLUMNS, m.rounding.made.tolist())),
                     "settings_deg": settings}  # fmt: skip
     return None if best is None else {**best, "judged": judged, "samples": int(cfg["robustness"]["samples"])}
 

@@ -9,7 +9,7 @@ The peers see what pymoo's algorithms see: the compressed objectives
 - ``opt-nsga2``: Optuna's ``NSGAIISampler`` (its defaults: population 50, uniform crossover,
   mutation 1 / n_var) with the constraints; one generation is asked, evaluated in one
   batch and told; the last generation is cut to the budget, so a run spends exactly its budget.
-  Its parents are kept once looked up (``_parents_kept``: the same trials, in linear time).
+  Its parents are looked up once per generation (``_parents_kept``: the same trials).
 - ``opt-tpe``: Optuna's ``TPESampler(multivariate=True)`` with the constraints, one trial
   at a time (TPE is sequential: each trial is sampled from the ones told before it), at its own
   smaller budget (``[compare.budgets] opt-tpe``: TPE is made for expensive evaluations, a few
@@ -71,23 +71,24 @@ class _Recorder:
 
 
 def _parents_kept(sampler):
-    """``sampler`` (Optuna's ``NSGAIISampler``) with each generation's parents, once looked up,
-    kept: Optuna 5.1 looks them up again for every trial it samples, among every trial of the
-    study (``BaseGASampler.get_parent_population``), so a run's cost grows with the square of its
-    trials (about 3 hours per engineering run of 318,250). What it samples does not change: the
-    first lookup of a generation is Optuna's selection, in its order, and every later one gives
-    the parents in trial order, the list kept from the second lookup (completed trials do not
-    change). Test: ``tests/test_compare.py::test_optuna_nsga2_with_its_parents_kept_asks_what_...``.
+    """``sampler`` (Optuna's ``NSGAIISampler``) with each generation's parents looked up once:
+    Optuna 5.1 looks them up again for every trial it samples, among every trial of the study
+    (``BaseGASampler.get_parent_population``), so a run's cost grew with the square of its
+    trials (hours per engineering run of 318,250). What it samples does not change: the first
+    lookup of a generation is Optuna's selection, in its order; every later one gives the same
+    trials in the study's order (a completed trial does not change), which is their trial
+    numbers' in Optuna's in-memory storage, so the kept list is the first one sorted by number.
+    Kept per study and generation. Test:
+    ``tests/test_compare.py::test_optuna_nsga2_with_its_parents_kept_asks_what_optunas_own_asks``.
     """
-    own, kept, seen = sampler.get_parent_population, {}, set()
+    own, kept = sampler.get_parent_population, {}
 
     def get_parent_population(study, generation: int):
-        if generation in kept:
-            return kept[generation]
+        key = (study._study_id, generation)
+        if key in kept:
+            return kept[key]
         parents = own(study, generation)
-        if generation in seen:
-            kept[generation] = parents
-        seen.add(generation)
+        kept[key] = sorted(parents, key=lambda t: t.number)
         return parents
 
     sampler.get_parent_population = get_parent_population

@@ -353,6 +353,38 @@ def iso2768_class(shares: dict[str, float], min_share: float) -> str | None:
 MADE_TRIES = 50
 
 
+@dataclass(frozen=True)
+class Made:
+    """One candidate as made (:func:`judge_made`)."""
+
+    rounding: Rounding  #: its rounding to the sheet's steps
+    serves: bool  #: accepted as made, and (a grower's range) served at every spacing of it
+    share: float  #: its copies accepted: at every spacing of the range where it serves it [-]
+    settings: list  #: its made setting at each spacing of the range (``spacing.serves_range``)
+
+
+def judge_made(exact: np.ndarray, cfg, s: SheetSettings, found=None, min_share: float = 0.0) -> Made:
+    """The exact design exact (14,) [mm, deg] as made: rounded by :func:`round_design`, the share
+    of its copies accepted at the configured spacing (``sensitivity.tolerance_share``); where
+    ``[spacing] range_mm`` is wider and that share reaches ``min_share``, whether it serves every
+    spacing of the range with made settings (``spacing.serves_range``, ``found``: the stored row
+    of the exact design) and the share of its copies accepted at every one
+    (``spacing.range_tolerance_share``)."""
+    from study.experiments.sensitivity import tolerance_share
+    from study.experiments.spacing import range_tolerance_share, serves_range
+    from study.search.retune import range_grid
+
+    r = round_design(exact, cfg, s)
+    share = float(tolerance_share(r.made[None, :], cfg)[0]) if r.made_accepted else 0.0
+    serves, settings = r.made_accepted, []
+    if serves and len(range_grid(cfg)) > 1:
+        if share < min_share:
+            return Made(r, False, share, [])
+        serves, settings = serves_range(cfg, r.made, s.steps, s.seed, found)
+        share = range_tolerance_share(cfg, r.made, settings) if serves else share
+    return Made(r, serves, share, settings)
+
+
 def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
     """The recommendation as the workshop makes it (issue 27 item 4): the default rule's
     candidates over the union of the global fronts (``decide.recommend_over_studies``), in its
@@ -377,8 +409,7 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
     cfg : study.inputs.config.Config
         The model, ``[robustness]`` and ``[sheet]``.
     """
-    from study.experiments.sensitivity import tolerance_share
-    from study.experiments.spacing import range_tolerance_share, serves_range, setting_column
+    from study.experiments.spacing import setting_column
     from study.model.units import DESIGN_COLUMNS
     from study.results.decide import recommend_over_studies
     from study.results.rows import design_frame
@@ -403,14 +434,9 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
             first = rec
         row = rec["row"]
         exact = row[cols].to_numpy(dtype=float)[0]
-        r = round_design(exact, cfg, s)
-        share = float(tolerance_share(r.made[None, :], cfg)[0]) if r.made_accepted else 0.0
-        serves, settings = r.made_accepted and share >= min_share, []
-        if serves and wide:  # served with made settings, and its copies at every spacing of the range
-            serves, settings = serves_range(cfg, r.made, s.steps, s.seed, row.iloc[0])
-            share = range_tolerance_share(cfg, r.made, settings) if serves else share
-            serves = serves and share >= min_share
-        if serves:
+        m = judge_made(exact, cfg, s, row.iloc[0], min_share)
+        r, share, settings = m.rounding, m.share, m.settings
+        if m.serves and share >= min_share:
             made = design_frame(to_core(r.made)[None, :], cfg, f_paper)
             made[cols] = r.made[None, :]  # the drawing's numbers, not their round trip through radians
             for m in settings:  # the made setting at each spacing of the range, for the sheet

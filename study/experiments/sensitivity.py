@@ -401,13 +401,13 @@ def tolerance_share(x_deg: np.ndarray, cfg, n: int | None = None) -> np.ndarray:
     return accepted_kernel(X, cfg).reshape(len(x_deg), n).mean(axis=1)
 
 
-def tolerance_errors(cfg, n: int | None = None) -> np.ndarray:
+def tolerance_errors(cfg, n: int | None = None, seed: int | None = None) -> np.ndarray:
     """The errors of the manufactured copies :func:`tolerance_share` judges: ``n`` copies
     (``[robustness] samples`` by default), every length within +-``length_tolerance_mm`` and every
-    angle within +-``angle_tolerance_deg`` (:func:`copy_errors` seeded with ``[robustness] seed``).
-    A copy of design x is x + e. (n, 14) [mm, deg]"""
+    angle within +-``angle_tolerance_deg`` (:func:`copy_errors` seeded with ``seed``, by default
+    ``[robustness] seed``). A copy of design x is x + e. (n, 14) [mm, deg]"""
     r = cfg["robustness"]
     n = int(r["samples"]) if n is None else n
     tol_mm, tol_deg = float(r["length_tolerance_mm"]), float(r["angle_tolerance_deg"])
     tol = np.array([tol_mm if c.endswith("_mm") else tol_deg for c in DESIGN_COLUMNS])
-    return copy_errors(r["seed"], n) * tol
+    return copy_errors(r["seed"] if seed is None else seed, n) * tol

@@ -358,6 +358,10 @@ def run_reach_study(cfg: Config, s: ReachSettings = ReachSettings(), log=None) -
 #: it was measured, the choice lay within one step of the floor or the ceiling: decision
 #: "Re-phasing alone, as made, within a workshop's tolerances") [-]
 SETTING_STEPS_AROUND = 2
+#: the copies a made setting is chosen with are drawn with ``[robustness] seed`` plus this: not
+#: the copies the recommendation is then judged by (``range_tolerance_share``), so that its share
+#: is not measured on the copies it was chosen for [-]
+SETTING_COPIES_SEED_OFFSET = 1
 
 
 def made_setting(
@@ -368,14 +372,16 @@ def made_setting(
     near the model's re-tuned setting (``retune.retune`` with ``rng``) or near ``found`` (the
     adjustable values [mm, deg] the search found with the exact design, where it stored them: the
     engineering study with a grower's range): its floor and ceiling and :data:`SETTING_STEPS_AROUND`
-    steps beyond each, in every adjusted variable. Of the accepted ones, the one that keeps the
-    most of the design's manufactured copies accepted there (the copies of
-    :func:`range_tolerance_share`, each with its own error in the setting and judged against its
-    own place on the frame: what the recommendation is judged by), then the one with the largest
-    margin to the limits (``sensitivity.margin``, the path's place included); where none is
-    accepted, the one ``retune.rank_key`` prefers (never worse than as drawn). Each is judged where
-    its path is on the frame too (against ``own``, the drawn setting's ``POSITION_METRICS``;
-    computed when None). Returns ``x_deg`` (14,) [mm, deg],
+    steps beyond each, in every adjusted variable, within ``[bounds]``. Of the accepted ones, the
+    one that keeps the most of the design's manufactured copies accepted at this spacing (copies
+    as :func:`range_tolerance_share` makes them, each with its own error in the setting and judged
+    against its own place on the frame, but drawn with the seed
+    :data:`SETTING_COPIES_SEED_OFFSET` further: the recommendation is then judged on other copies,
+    at every spacing at once), then the one with the largest margin to the limits
+    (``sensitivity.margin``, the path's place included); where none is accepted, the one
+    ``retune.rank_key`` prefers (never worse than as drawn). Each is judged where its path is on
+    the frame too (against ``own``, the drawn setting's ``POSITION_METRICS``; computed when None).
+    Returns ``x_deg`` (14,) [mm, deg],
     ``as_drawn``, ``accepted`` (the kernel's verdict, every criterion), ``placed`` (the path in
     place) and ``shifts`` (3,) [mm, rad, mm]."""
     import itertools
@@ -389,20 +395,26 @@ def made_setting(
     candidates = [from_core(x_made)]
     if abs(at.mechanism.spacing - cfg.mechanism.spacing) > 1e-9:
         tuned = from_core(retune(cfg, x_made, spacing, adj, rng).x)
-        around = np.arange(-SETTING_STEPS_AROUND, SETTING_STEPS_AROUND + 2)
+        lb, ub = (np.asarray(b, dtype=float)[adj.index] for b in cfg.bounds)
+        k = SETTING_STEPS_AROUND
         for values in [tuned[adj.index]] + ([] if found is None else [np.asarray(found, dtype=float)]):
-            grids = [(np.floor(v / steps[j]) + around) * steps[j] for v, j in zip(values, adj.index)]
+            grids = []
+            for v, j, lo, hi in zip(values, adj.index, lb, ub):
+                g = np.arange(np.floor(v / steps[j]) - k, np.ceil(v / steps[j]) + k + 1) * steps[j]
+                grids.append(g[(g >= lo) & (g <= hi)])
             for rounded in itertools.product(*grids):
                 c = candidates[0].copy()
                 c[adj.index] = rounded
                 candidates.append(c)
+        _, first = np.unique(np.array(candidates), axis=0, return_index=True)
+        candidates = [candidates[i] for i in sorted(first)]  # once each, as drawn first
     r = evaluate_at(at, to_core(np.array(candidates)), own)
     G_all = np.nan_to_num(r.G, nan=1.0)
     ok = accepted_of(G_all)
     if ok.any():
         share = np.full(len(candidates), -1.0)
         if len(candidates) > 1:
-            copies = _copies(cfg, candidates[0])
+            copies = _copies(cfg, candidates[0], int(cfg["robustness"]["seed"]) + SETTING_COPIES_SEED_OFFSET)
             for k in np.flatnonzero(ok):
                 share[k] = _copies_accepted_at(cfg, spacing, copies, candidates[k]).mean()
         best = int(np.lexsort((-margin(G_all), -share))[0])
@@ -431,14 +443,17 @@ def range_tolerance_share(cfg: Config, x_made_deg: np.ndarray, settings: list[di
     return float(ok.mean())
 
 
-def _copies(cfg: Config, x_made_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The manufactured copies of the made design x_made_deg (14,) [mm, deg] the recommendation
-    is judged by (``sensitivity.tolerance_errors``): the copies (n, 14) [mm, deg], their errors
-    (n, 14) [mm, deg] and their own places on the frame (n, 4) (``retune.position_of``)."""
+def _copies(
+    cfg: Config, x_made_deg: np.ndarray, seed: int | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The manufactured copies of the made design x_made_deg (14,) [mm, deg]
+    (``sensitivity.tolerance_errors`` with ``seed``, by default ``[robustness] seed``: the ones
+    the recommendation is judged by): the copies (n, 14) [mm, deg], their errors (n, 14) [mm, deg]
+    and their own places on the frame (n, 4) (``retune.position_of``)."""
     from study.experiments.sensitivity import tolerance_errors
     from study.search.retune import position_of
 
-    e = tolerance_errors(cfg)
+    e = tolerance_errors(cfg, seed=seed)
     X = np.asarray(x_made_deg, dtype=float)[None, :] + e
     return X, e, position_of(cfg, to_core(X))
 

@@ -31,7 +31,9 @@ COMPARE_CODE = ("experiments/compare.py", "experiments/compare_peers.py")
 #: the code of the recommendation beyond ``RUN_CODE``: how a design is chosen from the fronts,
 #: rounded, set at each spacing and judged as made; a change makes the stored recommendation stale
 RECOMMEND_CODE = ("results/decide.py", "experiments/manufacture.py", "experiments/spacing.py",
-                  "experiments/sensitivity.py")  # fmt: skip
+                  "experiments/sensitivity.py", "inputs/sheet_settings.py")  # fmt: skip
+#: the configuration's sections the recommendation does not read (``recommendation_hash``)
+NOT_RECOMMENDING = ("compare",)
 #: the ``[spacing]`` keys that change the engineering study's runs where it asks a grower's range
 #: (``study.search.problem.range_problem``; otherwise outside the hash, as the whole section is)
 RANGE_KEYS = ("range_mm", "check_step_mm", "adjustable", "gamma_step_deg", "receiving_shift_max_mm",
@@ -108,10 +110,11 @@ def config_hash(cfg: Config) -> str:
 
 
 def recommendation_hash(cfg: Config) -> str:
-    """Hash of what changes the recommendation beyond the fronts it is chosen from: the whole
-    configuration (the rule, ``[robustness]``, ``[sheet]``'s steps, ``[spacing]``'s range...) and
-    its code (``RUN_CODE`` and ``RECOMMEND_CODE``)."""
-    return _digest({"config": cfg.as_dict(), "code": _code_digest(RUN_CODE + RECOMMEND_CODE)})
+    """Hash of what changes the recommendation beyond the fronts it is chosen from: the
+    configuration (the rule, ``[robustness]``, ``[sheet]``'s steps, ``[spacing]``'s range...; not
+    :data:`NOT_RECOMMENDING`) and its code (``RUN_CODE`` and ``RECOMMEND_CODE``)."""
+    config = {k: v for k, v in cfg.as_dict().items() if k not in NOT_RECOMMENDING}
+    return _digest({"config": config, "code": _code_digest(RUN_CODE + RECOMMEND_CODE)})
 
 
 def spacing_study_hash(cfg: Config, settings: Mapping) -> str:
