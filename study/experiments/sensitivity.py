@@ -318,7 +318,7 @@ def run_sensitivity(
 
     s.validate()
     model = cfg.model if cfg is not None else {}
-    bounds = search_box(cfg.bounds if cfg is not None else None)
+    bounds = search_box(cfg.bounds_deg() if cfg is not None else None)
     meta = {"baseline": name, "design_deg": x0_deg.tolist(), "settings": asdict(s),
             "bounds_deg": [b.tolist() for b in bounds],
             "config": cfg.as_dict() if cfg is not None else None}  # fmt: skip

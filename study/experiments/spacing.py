@@ -395,7 +395,7 @@ def made_setting(
     candidates = [from_core(x_made)]
     if abs(at.mechanism.spacing - cfg.mechanism.spacing) > 1e-9:
         tuned = from_core(retune(cfg, x_made, spacing, adj, rng).x)
-        lb, ub = (np.asarray(b, dtype=float)[adj.index] for b in cfg.bounds)
+        lb, ub = (b[adj.index] for b in cfg.bounds_deg())
         k = SETTING_STEPS_AROUND
         for values in [tuned[adj.index]] + ([] if found is None else [np.asarray(found, dtype=float)]):
             grids = []

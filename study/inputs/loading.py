@@ -133,9 +133,13 @@ class Config(Mapping):
     def __len__(self) -> int:
         return len(self.settings)
 
+    def bounds_deg(self) -> tuple[np.ndarray, np.ndarray]:
+        """The search bounds lb, ub, (14,) each. [mm, deg]"""
+        return np.array(self.bounds[0], dtype=float), np.array(self.bounds[1], dtype=float)
+
     def bounds_core(self) -> tuple[np.ndarray, np.ndarray]:
         """The search bounds lb, ub in the core's units, (14,) each. [mm, rad]"""
-        return to_core(np.array(self.bounds[0])), to_core(np.array(self.bounds[1]))
+        return tuple(to_core(b) for b in self.bounds_deg())
 
     @property
     def model(self) -> dict[str, Any]:

@@ -88,7 +88,7 @@ class ExplorerSettings:
         """The sliders' and fields' bounds lb, ub, (14,) each: the configuration's search bounds
         (``[bounds]``, the paper's where not given), so that a study searched in a wider box
         shows its designs. [mm, deg]"""
-        return tuple(np.array(b, dtype=float) for b in self.configuration.bounds)
+        return self.configuration.bounds_deg()
 
     @property
     def acceptance(self) -> Acceptance:
