@@ -178,6 +178,55 @@ def test_tolerances_are_the_edges_they_claim(cfg):
     assert round(t.one_at_a_time[0] / t.resolution[0], 9) % 1 == 0  # on the stated grid
 
 
+def test_a_spacing_is_served_only_where_the_made_copies_are_kept(tmp_path):
+    """Issue 27 done-when: the sheet calls a spacing served only where >= 95 % of the design's
+    copies stay accepted there and at every spacing served before it. paper-x, its setting
+    re-tuned every 1.5 mm, copies within +-0.02 mm / +-0.02 deg (200, seed 0): served 294..304.5
+    mm; at 292.5 and 306 mm its setting is accepted but keeps about 69 % of the copies, so the
+    walk stops there (accepted alone, they would count as served)."""
+    from study.documents.sheet import spacing_settings
+    from study.inputs.config import load_config
+
+    f = tmp_path / "tight.toml"
+    f.write_text(TINY.read_text() + "\n[spacing]\ncheck_step_mm = 1.5\n[robustness]\n"
+                 "length_tolerance_mm = 0.02\nangle_tolerance_deg = 0.02\n")  # fmt: skip
+    x = to_core(named_design_deg("paper-x"))
+    rows = {
+        r["spacing_mm"]: r for r in spacing_settings(x, load_config(f), SheetSettings(tolerance_samples=200))
+    }
+    served = sorted(k for k, r in rows.items() if r["served"])
+    assert served == [294.0 + 1.5 * k for k in range(8)]
+    for end in (292.5, 306.0):
+        assert rows[end]["accepted"] and not rows[end]["served"] and rows[end]["copies_share"] < 0.95
+    for k in served:
+        assert rows[k]["accepted"] and rows[k]["copies_share"] >= 0.95
+    assert rows[294.0]["copies_share"] <= rows[300.0]["copies_share"]  # kept at every spacing before
+
+
+def test_tolerances_hold_at_every_spacing_the_design_serves(cfg):
+    """Issue 27 done-when: the sheet's tolerances keep the share at every spacing it lists as
+    served, each with its setting. paper-x with its own setting at 298.5 and 301.5 mm: each
+    tolerance at most the configured spacing's alone and the edge it claims on copies judged at
+    all three, and another spacing limits some of them; a setting that moves c 6.5 mm
+    (pivot B 1 deg further, limit 5) leaves no tolerance, and says so."""
+    s = SheetSettings(tolerance_samples=200)
+    x = named_design_deg("paper-x")
+    at = [{"spacing_mm": v, "x_deg": x} for v in (298.5, 301.5)]
+    alone, t = find_tolerances(x, cfg, s), find_tolerances(x, cfg, s, at)
+    assert t.served_mm == (298.5, 300.0, 301.5) and alone.served_mm == (300.0,)
+    assert np.all(t.one_at_a_time <= alone.one_at_a_time) and np.any(t.one_at_a_time < alone.one_at_a_time)
+    for j in range(14):
+        if not t.capped[j]:
+            assert share_one(x, j, t.one_at_a_time[j], cfg, s, at) == t.share[j] >= 0.95
+            assert share_one(x, j, t.one_at_a_time[j] + t.resolution[j], cfg, s, at) < 0.95
+            assert t.limited_at_mm[j] in t.served_mm
+    assert {t.limited_at_mm[j] for j in range(14)} - {300.0}  # another spacing limits some tolerance
+    turned = x.copy()
+    turned[DESIGN_COLUMNS.index("theta1_deg")] += 1.0
+    with pytest.raises(InputError, match="not accepted at every spacing of its settings"):
+        find_tolerances(x, cfg, s, [*at, {"spacing_mm": 304.5, "x_deg": turned}])
+
+
 def test_the_made_rounding_keeps_the_largest_margin(cfg):
     """paper-x to 1 mm / 1 deg (issue 27 item 4): the nearest rounding is not accepted; the made
     one is (by the reference model too), and no floor/ceiling choice, of 400 drawn at random and
@@ -423,9 +472,11 @@ def test_the_sheet_states_the_iso2768_class(sheet):
 
 def test_the_sheet_is_an_adjustment_table(sheet):
     """Issue 27 item 5: sheet.json's spacings walk every check_step_mm out from the configured
-    spacing through the interval served (one connected run of accepted spacings, the first
-    spacing not served beyond it on each side listed too), each with its setting, verdict and
-    shifts; the DXF carries each served setting's pivots B and C on the layer ADJUSTMENT."""
+    spacing through the interval served (one connected run of spacings accepted with at least
+    95 % of the made design's copies kept there and at every served spacing before it, the first
+    spacing not served beyond it on each side listed too), each with its setting, verdict, copies
+    kept and shifts; the DXF carries each served setting's pivots B and C on the layer
+    ADJUSTMENT."""
     import ezdxf
 
     out, data = sheet
@@ -435,11 +486,13 @@ def test_the_sheet_is_an_adjustment_table(sheet):
                 "lowest_shift_mm", "pivots_mm"} <= set(r)  # fmt: skip
         if r["served"]:
             assert r["accepted"] and r["receiving_shift_mm"] <= 5.0 and r["lowest_shift_mm"] <= 20.0
+            assert r["spacing_mm"] == 300.0 or r["copies_share"] >= 0.95
     served = sorted(r["spacing_mm"] for r in rows if r["served"])
     assert 300.0 in served and np.allclose(np.diff(served), 10.0)
     by = {r["spacing_mm"]: r for r in rows}
     for end in (served[0] - 10.0, served[-1] + 10.0):  # the walk stops at a spacing not served
-        assert end in by and not by[end]["accepted"]
+        assert end in by and not by[end]["served"]
+        assert not by[end]["accepted"] or by[end]["copies_share"] < 0.95
     adjustment = [
         e for e in ezdxf.readfile(out / "mechanism.dxf").modelspace() if e.dxf.layer == "ADJUSTMENT"
     ]

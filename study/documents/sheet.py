@@ -53,7 +53,7 @@ from study.model.columns import DRIVE_TORQUE_PEAK, F_COLUMNS, HOLE_WIDTH, SHAKIN
 from study.model.kinematics import DESIGN_VARIABLES, crank_grid, solve
 from study.model.metrics import Evaluation, evaluate, failure
 from study.model.records import VERDICTS, columns, stage_windows_deg
-from study.model.units import DESIGN_COLUMNS, to_core
+from study.model.units import DESIGN_COLUMNS, from_core, to_core
 from study.results.layout import check_output_dir
 from study.results.store import strict_json, umask_mode
 
@@ -201,8 +201,10 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
             f" ({_failure(evs['made'])}) and no floor/ceiling rounding is accepted: no sheet for it"
         )
     made = evs["made"]
-    tol = find_tolerances(r.made, cfg, s) if r.made_accepted else None
     x_made = to_core(r.made)
+    spacings = spacing_settings(x_made, cfg, s, source.row)
+    served = served_settings(r.made, spacings)
+    tol = find_tolerances(r.made, cfg, s, served) if r.made_accepted else None
     th = np.array([[float(made.metrics[key][0]) for key in POSES.values()]])
     poses = solve(x_made, th, cfg.mechanism)
     loop = solve(x_made, crank_grid(FIGURE_SAMPLES), cfg.mechanism)
@@ -210,7 +212,6 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
     depths = tuple(float(d) for d in cfg.acceptance.hole_depths)
     params = [(SYMBOLS.get(n, n), _fmt_param(j, v)) for j, (n, v) in enumerate(zip(DESIGN_VARIABLES, r.made))]
     params.append(("l10", f"{cfg.mechanism.l10:.1f} mm (duckbill GP, fixed)"))
-    spacings = spacing_settings(x_made, cfg, s, source.row)
     adjustments = {
         f"{r['spacing_mm']:g} mm: " + ", ".join(f"{SYMBOLS.get(DESIGN_VARIABLES[DESIGN_COLUMNS.index(n)], n)}"
                                                 f" {v:g}" for n, v in r["setting"].items()):
@@ -228,7 +229,7 @@ def compute_sheet(x_deg: np.ndarray, source: Source, cfg: Config, s: SheetSettin
         lowest_y=y_low, depths=depths, skeleton=sk,
         made_evaluation=evaluate(x_made, **cfg.model, samples=FIGURE_SAMPLES, acceptance=cfg.acceptance),
         dynamics=made_dynamics(x_made, cfg), spacings=spacings,
-        iso2768=iso2768_shares(r.made, cfg, s) if r.made_accepted else {},
+        iso2768=iso2768_shares(r.made, cfg, s, served) if r.made_accepted else {},
         config_source=cfg.source or "(built in code)",
     )  # fmt: skip
 
@@ -260,6 +261,20 @@ def made_dynamics(x: np.ndarray, cfg: Config) -> dict:
     }
 
 
+def served_settings(x_made_deg: np.ndarray, spacings: list[dict]) -> list[dict]:
+    """The spacings of the adjustment table (:func:`spacing_settings`) the design serves, each
+    with its made setting as a whole design: ``spacing_mm`` and ``x_deg`` (14,) [mm, deg], as
+    ``manufacture.find_tolerances`` judges the copies at them."""
+    out = []
+    for row in spacings:
+        if row["served"]:
+            x = np.array(x_made_deg, dtype=float)
+            for name, v in row["setting"].items():
+                x[DESIGN_COLUMNS.index(name)] = v
+            out.append({"spacing_mm": row["spacing_mm"], "x_deg": x})
+    return out
+
+
 #: the adjustment table walks at most this many check steps to each side of the configured spacing
 MAX_WALK_STEPS = 20
 
@@ -282,11 +297,23 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings, found=No
     never worse than the drawn setting. Every setting is judged where its path is on
     the frame too (``retune.Placement``: the receiving point and the lowest point against the
     drawn setting's). At the configured spacing: as drawn. Per spacing: the setting [mm, deg],
-    ``as_drawn``, accepted (every criterion and the place on the frame), ``served`` (in the
-    connected interval of accepted spacings around the configured one), the shifts of c and of
+    ``as_drawn``, accepted (every criterion and the place on the frame), ``copies_share`` (on the
+    walk: the share of the made design's copies, ``[robustness]`` tolerances, ``s.tolerance_samples``
+    of them seeded with ``s.seed``, accepted here and at every spacing served before it, each
+    with its setting plus the copy's own error in it: ``spacing.copies_accepted_at``),
+    ``served`` (accepted, with ``copies_share`` at least ``[robustness] min_share``, in the
+    connected interval of such spacings around the configured one: the design as made serves it,
+    issue 27; the configured spacing where accepted), the shifts of c and of
     the lowest point (``receiving_shift_mm``, ``receiving_turn_deg``, ``lowest_shift_mm``), the
     pivots B and C of the setting [mm], hole width [mm], f1..f5."""
-    from study.experiments.spacing import found_setting, made_setting, shift_columns
+    from study.experiments.sensitivity import accepted_kernel, tolerance_errors
+    from study.experiments.spacing import (
+        copies_accepted_at,
+        copies_of,
+        found_setting,
+        made_setting,
+        shift_columns,
+    )
     from study.model.kernel_spacing import SPACING_SEARCH_MM
     from study.search.retune import Adjustment, position_of, range_grid
 
@@ -308,19 +335,29 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings, found=No
         setting = {n: float(c[DESIGN_COLUMNS.index(n)]) for n in adj.names}
         return {"spacing_mm": float(spacing), "setting": setting,
                 "as_drawn": m["as_drawn"], "accepted": ev["accepted"] and m["placed"], "served": False,
+                "copies_share": None,
                 **shifts, "pivots_mm": pivots, HOLE_WIDTH: ev[HOLE_WIDTH],
                 "f": [ev[f] for f in F_COLUMNS]}  # fmt: skip
 
+    # the copies: the made design's at [robustness] tolerances, the sheet's count and seed
+    copies = copies_of(cfg, from_core(x_made), tolerance_errors(cfg, s.tolerance_samples, s.seed))
+    min_share = float(cfg["robustness"]["min_share"])
     rows = {s0: judge(s0)}
-    rows[s0]["served"] = rows[s0]["accepted"]
+    kept = accepted_kernel(copies[0], cfg)  # accepted at every spacing served so far
+    rows[s0]["served"], rows[s0]["copies_share"] = rows[s0]["accepted"], float(kept.mean())
     for direction in (-1.0, 1.0):
         serving = rows[s0]["accepted"]
         for k in range(1, MAX_WALK_STEPS + 1):
             spacing = round(s0 + direction * k * step, 6)
             if not serving or not SPACING_SEARCH_MM[0] <= spacing <= SPACING_SEARCH_MM[1]:
                 break
-            rows[spacing] = judge(spacing)
-            serving = rows[spacing]["served"] = rows[spacing]["accepted"]
+            rows[spacing] = row = judge(spacing)
+            x = from_core(x_made)
+            x[adj.index] = [row["setting"][n] for n in adj.names]
+            held = kept & copies_accepted_at(cfg, spacing, copies, x)
+            row["copies_share"] = float(held.mean())
+            serving = row["served"] = row["accepted"] and row["copies_share"] >= min_share
+            kept = held if serving else kept
     for spacing in (*cfg["spacing"]["spacings_mm"], *range_grid(cfg)):
         if float(spacing) not in rows:
             rows[float(spacing)] = judge(float(spacing))
@@ -380,6 +417,9 @@ LIMITS = {
     "a_transmission": "transmission angle",
     "a_height": "path height",
     "a_drive": "peak drive torque",
+    "receiving_shift": "receiving point c moved",
+    "receiving_turn": "duckbill at c turned",
+    "lowest_shift": "lowest point moved",
 }
 
 
@@ -566,16 +606,22 @@ def _spacing_blocks(d: SheetData, cfg: Config) -> list[tuple]:
         f" {cfg['spacing']['receiving_shift_max_mm']:g} mm and the duckbill there within"
         f" {cfg['spacing']['receiving_turn_max_deg']:g}° of the drawn setting's (the feeder), and the"
         f" lowest point within {cfg['spacing']['lowest_shift_max_mm']:g} mm in height (the depth setting)."
-        f" {reach}"
+        f" A spacing is served as made where it is accepted and at least {cfg['robustness']['min_share']:.0%}"
+        f" of {d.settings.tolerance_samples:,} copies of the made design (every length within"
+        f" ±{cfg['robustness']['length_tolerance_mm']:g} mm, every angle within"
+        f" ±{cfg['robustness']['angle_tolerance_deg']:g}°, seed {d.settings.seed}; each with its setting plus"
+        " the copy's own error in it) stay accepted there and at every spacing served nearer the"
+        f" configured one (copies kept). {reach}"
     )
     rows = [[f"{r['spacing_mm']:g}" + (" (as drawn)" if r["as_drawn"] else ""),
              *(f"{r['setting'][n]:.1f}" for n in names),
-             "**yes**" if r["accepted"] else "**no**", "yes" if r["served"] else "no",
+             "**yes**" if r["accepted"] else "**no**",
+             "" if r["copies_share"] is None else f"{r['copies_share']:.1%}", "yes" if r["served"] else "no",
              f"{r['receiving_shift_mm']:.1f}",
              f"{r['receiving_turn_deg']:.1f}", f"{r['lowest_shift_mm']:.1f}", f"{r[HOLE_WIDTH]:.2f}",
              ", ".join(f"{v:+.1f}" for v in r["f"])] for r in d.spacings]  # fmt: skip
-    head = ["spacing [mm]", *names, "accepted", "served", "c moved [mm]", "duckbill at c turned [°]",
-            "lowest point moved [mm]", "hole width [mm]", "f1..f5"]  # fmt: skip
+    head = ["spacing [mm]", *names, "accepted", "copies kept", "served", "c moved [mm]",
+            "duckbill at c turned [°]", "lowest point moved [mm]", "hole width [mm]", "f1..f5"]  # fmt: skip
     return [("h2", "Plant spacings"), ("p", words), ("table", head, rows)]
 
 
@@ -591,6 +637,7 @@ def _tolerance_blocks(d: SheetData) -> list[tuple]:
         " tolerance and below it one resolution step further. All together: every dimension made to one"
         f" common factor k = {t.factor:.3f} times its one-at-a-time tolerance keeps"
         f" {t.share_together:.1%} of the copies accepted ({t.share_together_above:.1%} at k + 0.001)."
+        + _served_words(t.served_mm)
     ))]  # fmt: skip
     rows = []
     order = np.argsort(t.one_at_a_time / np.where(t.resolution > 0, t.resolution, 1.0), kind="stable")
@@ -599,7 +646,7 @@ def _tolerance_blocks(d: SheetData) -> list[tuple]:
         one = f"± {t.one_at_a_time[j]:.3f}" + (" (or more: the search's cap)" if t.capped[j] else "")
         above = "" if t.capped[j] else f"{t.share_above[j]:.1%}"
         rows.append([SYMBOLS.get(DESIGN_VARIABLES[j], DESIGN_VARIABLES[j]), unit, f"{t.design[j]:.1f}", one,
-                     f"{t.share[j]:.1%}", above, LIMITS.get(t.limited_by[j], t.limited_by[j]),
+                     f"{t.share[j]:.1%}", above, _limit_words(t, j),
                      f"± {t.together[j]:.3f}"])  # fmt: skip
     out.append(("table", ["dimension", "unit", "as made", "one at a time", "share accepted", "one step wider",
                           "limited by", "all together"], rows))  # fmt: skip
@@ -610,6 +657,26 @@ def _tolerance_blocks(d: SheetData) -> list[tuple]:
     )))  # fmt: skip
     out.append(("p", _iso_words(d.iso2768, d.settings.min_share)))
     return out
+
+
+def _served_words(served_mm: tuple[float, ...]) -> str:
+    """What a copy is judged at: the configured spacing, or every spacing the design serves."""
+    if len(served_mm) < 2:
+        return ""
+    return (f" A copy counts as accepted only where it is accepted at every spacing the design serves"
+            f" ({', '.join(f'{v:g}' for v in served_mm)} mm), each with its setting from the table of plant"
+            " spacings plus the copy's own error in the adjusted dimensions, its path in place on the frame"
+            " against the copy's own (the shares below and the ISO 2768 shares alike).")  # fmt: skip
+
+
+def _limit_words(t: Tolerances, j: int) -> str:
+    """The constraint dimension j's tolerance is limited by, and where it is not the configured
+    spacing, the spacing at which the copies fail it."""
+    name = LIMITS.get(t.limited_by[j], t.limited_by[j])
+    at = t.limited_at_mm[j] if j < len(t.limited_at_mm) else float("nan")
+    if name and len(t.served_mm) > 1 and np.isfinite(at):
+        return f"{name} at {at:g} mm"
+    return name
 
 
 def _iso_words(shares: dict[str, float], min_share: float) -> str:
@@ -731,11 +798,13 @@ def sheet_json(d: SheetData) -> dict:
         out["tolerances"] = {
             "samples": t.samples, "seed": t.seed, "min_share": t.min_share, "factor": t.factor,
             "share_together": t.share_together, "share_together_above": t.share_together_above,
+            "served_mm": list(t.served_mm),
             "dimensions": {
                 col: {"one_at_a_time": float(t.one_at_a_time[j]), "share": float(t.share[j]),
                       "share_above": None if t.capped[j] else float(t.share_above[j]),
                       "capped": bool(t.capped[j]), "together": float(t.together[j]),
                       "limited_by": t.limited_by[j],
+                      "limited_at_mm": None if t.capped[j] else float(t.limited_at_mm[j]),
                       "resolution": float(t.resolution[j])}
                 for j, col in enumerate(DESIGN_COLUMNS)
             },

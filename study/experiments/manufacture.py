@@ -177,7 +177,12 @@ class Tolerances:
     limited_by : tuple of str
         Per dimension, the constraint the copies one resolution step wider fail most often
         (``study.model.metrics.constraint_names``: g1..g4 the dead points, a_* the acceptance
-        criteria); "" where the tolerance is capped.
+        criteria, then ``retune.PLACEMENT``: the path's place on the frame at another spacing); ""
+        where the tolerance is capped.
+    limited_at_mm : tuple of float
+        Per dimension, the spacing at which they fail it most often [mm] (nan where capped).
+    served_mm : tuple of float
+        The spacings every copy is judged at, each with its made setting [mm].
     """
 
     design: np.ndarray
@@ -193,6 +198,8 @@ class Tolerances:
     seed: int
     min_share: float
     limited_by: tuple[str, ...] = ()
+    limited_at_mm: tuple[float, ...] = ()
+    served_mm: tuple[float, ...] = ()
 
     @property
     def together(self) -> np.ndarray:
@@ -204,40 +211,78 @@ class Tolerances:
 FACTOR_RESOLUTION = 0.001
 
 
-def _shares_one(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg) -> np.ndarray:
+def _accepted(x_deg: np.ndarray, d: np.ndarray, cfg, settings: list[dict]) -> np.ndarray:
+    """Which copies x_deg + d (n, 14) [mm, deg] are accepted: at the configured spacing, and at
+    every spacing of ``settings`` with its made setting (``spacing.accepted_where_served``). (n,)"""
+    if not settings:
+        return accepted_kernel(x_deg[None, :] + d, cfg)
+    from study.experiments.spacing import accepted_where_served
+
+    return accepted_where_served(cfg, x_deg, d, settings)
+
+
+def _one_at_a_time(e: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """The deviations of the copies with one dimension j in error at a time, e[:, j] tol[j],
+    dimension-major. (14 n, 14) [mm, deg]"""
+    n, d = e.shape
+    D = np.zeros((d, n, d))
+    for j in range(d):
+        D[j, :, j] = e[:, j] * tol[j]
+    return D.reshape(-1, d)
+
+
+def _shares_one(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=()) -> np.ndarray:
     """Per dimension j: the share of copies x + e[:, j] tol[j] (only j in error) accepted. (14,)"""
     n, d = e.shape
-    X = np.repeat(np.repeat(x_deg[None, None, :], d, axis=0), n, axis=1)  # (d, n, d)
-    for j in range(d):
-        X[j, :, j] += e[:, j] * tol[j]
-    return accepted_kernel(X.reshape(-1, d), cfg).reshape(d, n).mean(axis=1)
+    return _accepted(x_deg, _one_at_a_time(e, tol), cfg, settings).reshape(d, n).mean(axis=1)
 
 
-def _limiting(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg) -> list[str]:
+def _limiting(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=()) -> list[tuple[str, float]]:
     """Per dimension j: the constraint that the copies with only j in error (at ``tol[j]``) fail
-    most often ("" where none fails). (14,)"""
+    most often, and the spacing where they fail it [mm] (("", nan) where none fails): over the
+    configured spacing and every spacing of ``settings`` with its made setting, where the path's
+    place on the frame counts too (``retune.PLACEMENT``). (14,)"""
+    from study.search.retune import PLACEMENT
+
     n, d = e.shape
-    X = np.repeat(np.repeat(x_deg[None, None, :], d, axis=0), n, axis=1)
-    for j in range(d):
-        X[j, :, j] += e[:, j] * tol[j]
-    _, G = evaluate_fg(to_core(X.reshape(-1, d)), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages,
+    D = _one_at_a_time(e, tol)
+    X = x_deg[None, :] + D
+    _, G = evaluate_fg(to_core(X), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages,
                        cfg.acceptance, mass=cfg.mass)  # fmt: skip
-    bad = G.reshape(d, n, -1) > 0
-    bad[:, :, :4] |= G.reshape(d, n, -1)[:, :, :4] >= 0
-    names = constraint_names(cfg.goals, cfg.acceptance)
-    counts = bad.sum(axis=1)
-    return [names[int(c.argmax())] if c.max() > 0 else "" for c in counts]
+    at = [(float(cfg.mechanism.spacing), G)]
+    others = [m for m in settings if abs(m["spacing_mm"] - cfg.mechanism.spacing) > 1e-9]
+    if others:
+        from study.experiments.spacing import copies_constraints_at, copies_of
+
+        copies = copies_of(cfg, x_deg, D)
+        at += [
+            (m["spacing_mm"], copies_constraints_at(cfg, m["spacing_mm"], copies, m["x_deg"])) for m in others
+        ]
+    names = [*constraint_names(cfg.goals, cfg.acceptance), *PLACEMENT]
+    counts = []  # (spacing, (d, K)) failures per dimension and constraint
+    for spacing, G in at:
+        bad = G.reshape(d, n, -1) > 0
+        bad[:, :, :4] |= G.reshape(d, n, -1)[:, :, :4] >= 0
+        counts.append((spacing, bad.sum(axis=1)))
+    out = []
+    for j in range(d):
+        spacing, c = max(((s, c[j]) for s, c in counts), key=lambda sc: sc[1].max())
+        out.append((names[int(c.argmax())], spacing) if c.max() > 0 else ("", float("nan")))
+    return out
 
 
-def _share_all(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg) -> float:
+def _share_all(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=()) -> float:
     """The share of copies x + e tol (every dimension in error) accepted. [-]"""
-    return float(accepted_kernel(x_deg[None, :] + e * tol[None, :], cfg).mean())
+    return float(_accepted(x_deg, e * tol[None, :], cfg, settings).mean())
 
 
-def find_tolerances(x_deg: np.ndarray, cfg, s: SheetSettings) -> Tolerances:
+def find_tolerances(x_deg: np.ndarray, cfg, s: SheetSettings, settings: list[dict] = ()) -> Tolerances:
     """The tolerance each dimension needs so that at least ``s.min_share`` of the manufactured
     copies stay accepted, one dimension at a time (bisection on the share, common random numbers,
-    all 14 dimensions in one kernel call per step), and the common factor of all 14 together.
+    all 14 dimensions in one kernel call per step), and the common factor of all 14 together. A
+    copy is accepted where it is accepted at the configured spacing and at every spacing of
+    ``settings`` with its made setting (``spacing.accepted_where_served``: the spacings the sheet
+    says the design serves).
 
     Parameters
     ----------
@@ -247,39 +292,43 @@ def find_tolerances(x_deg: np.ndarray, cfg, s: SheetSettings) -> Tolerances:
         Model, acceptance limits and crank samples.
     s : SheetSettings
         Copies, seed, share, resolution and cap.
+    settings : list of dict
+        ``spacing_mm`` and the made setting ``x_deg`` (14,) [mm, deg] of each spacing served
+        (``spacing.serves_range``'s); none: the configured spacing alone.
     """
     x_deg = np.asarray(x_deg, dtype=float)
-    if not accepted_kernel(x_deg[None, :], cfg)[0]:
-        raise InputError("the design is not accepted: no tolerance keeps it accepted")
+    if not _accepted(x_deg, np.zeros((1, len(x_deg))), cfg, settings)[0]:
+        where = "" if not settings else " at every spacing of its settings"
+        raise InputError(f"the design is not accepted{where}: no tolerance keeps it accepted")
     e = copy_errors(s.seed, s.tolerance_samples)
     res = s.resolutions
     # integer bisection on the grid k * res: share(lo) >= min_share > share(hi), or hi is the cap
     lo = np.zeros(len(res), dtype=np.int64)
     hi = np.floor(s.caps / res + 1e-9).astype(np.int64)
     share_lo = np.ones(len(res))
-    share_hi = _shares_one(x_deg, hi * res, e, cfg)
+    share_hi = _shares_one(x_deg, hi * res, e, cfg, settings)
     capped = share_hi >= s.min_share
     lo[capped], share_lo[capped] = hi[capped], share_hi[capped]
     while np.any(~capped & (hi - lo > 1)):
         mid = np.where(~capped & (hi - lo > 1), (lo + hi) // 2, lo)
-        share_mid = _shares_one(x_deg, mid * res, e, cfg)
+        share_mid = _shares_one(x_deg, mid * res, e, cfg, settings)
         up = ~capped & (hi - lo > 1) & (share_mid >= s.min_share)
         down = ~capped & (hi - lo > 1) & (share_mid < s.min_share)
         lo[up], share_lo[up] = mid[up], share_mid[up]
         hi[down], share_hi[down] = mid[down], share_mid[down]
     tol = lo * res
-    limited = _limiting(x_deg, np.where(capped, 0.0, hi * res), e, cfg)
-    limited = tuple("" if c else name for c, name in zip(capped, limited))
+    limited = _limiting(x_deg, np.where(capped, 0.0, hi * res), e, cfg, settings)
+    limited = [("", float("nan")) if c else at for c, at in zip(capped, limited)]
     # the common factor on its own grid, within [0, 1]
     top = round(1.0 / FACTOR_RESOLUTION)
     k_lo, k_hi = 0, top
-    s_lo, s_hi = 1.0, _share_all(x_deg, tol, e, cfg)
+    s_lo, s_hi = 1.0, _share_all(x_deg, tol, e, cfg, settings)
     if s_hi >= s.min_share:
         k_lo, s_lo = k_hi, s_hi
-        s_hi = _share_all(x_deg, tol * (1.0 + FACTOR_RESOLUTION), e, cfg)
+        s_hi = _share_all(x_deg, tol * (1.0 + FACTOR_RESOLUTION), e, cfg, settings)
     while k_hi - k_lo > 1:
         mid = (k_lo + k_hi) // 2
-        sm = _share_all(x_deg, tol * mid * FACTOR_RESOLUTION, e, cfg)
+        sm = _share_all(x_deg, tol * mid * FACTOR_RESOLUTION, e, cfg, settings)
         if sm >= s.min_share:
             k_lo, s_lo = mid, sm
         else:
@@ -289,17 +338,20 @@ def find_tolerances(x_deg: np.ndarray, cfg, s: SheetSettings) -> Tolerances:
         share_above=np.where(capped, np.nan, share_hi), capped=capped,
         factor=k_lo * FACTOR_RESOLUTION, share_together=s_lo, share_together_above=s_hi,
         resolution=res, samples=s.tolerance_samples, seed=s.seed, min_share=s.min_share,
-        limited_by=limited,
+        limited_by=tuple(name for name, _ in limited), limited_at_mm=tuple(s for _, s in limited),
+        served_mm=tuple(sorted({float(cfg.mechanism.spacing), *(m["spacing_mm"] for m in settings)})),
     )  # fmt: skip
 
 
-def share_one(x_deg: np.ndarray, j: int, tol: float, cfg, s: SheetSettings) -> float:
+def share_one(
+    x_deg: np.ndarray, j: int, tol: float, cfg, s: SheetSettings, settings: list[dict] = ()
+) -> float:
     """The share of the copies of :func:`find_tolerances` accepted with dimension ``j`` alone
-    made to +-``tol`` (the same copies' errors). [-]"""
+    made to +-``tol`` (the same copies' errors, judged at the same spacings). [-]"""
     e = copy_errors(s.seed, s.tolerance_samples)
-    X = np.repeat(np.asarray(x_deg, dtype=float)[None, :], len(e), axis=0)
-    X[:, j] += e[:, j] * tol
-    return float(accepted_kernel(X, cfg).mean())
+    d = np.zeros_like(e)
+    d[:, j] = e[:, j] * tol
+    return float(_accepted(np.asarray(x_deg, dtype=float), d, cfg, settings).mean())
 
 
 # ---------------------------------------------------------------- general tolerances (ISO 2768-1)
@@ -330,15 +382,16 @@ def iso2768_tolerances(x_deg: np.ndarray, tolerance_class: str, l10: float = 300
     return out
 
 
-def iso2768_shares(x_deg: np.ndarray, cfg, s: SheetSettings) -> dict[str, float]:
+def iso2768_shares(x_deg: np.ndarray, cfg, s: SheetSettings, settings: list[dict] = ()) -> dict[str, float]:
     """The share of manufactured copies accepted under ISO 2768-1 class f and class m: the copies'
     errors of the sheet's Monte Carlo (``copy_errors(s.seed, s.tolerance_samples)``) scaled by each
-    dimension's general tolerance. {"f": share, "m": share} [-]"""
+    dimension's general tolerance, judged at the configured spacing and at every spacing of
+    ``settings`` with its made setting (:func:`find_tolerances`). {"f": share, "m": share} [-]"""
     e = copy_errors(s.seed, s.tolerance_samples)
     x_deg = np.asarray(x_deg, dtype=float)
     l10 = float(cfg.mechanism.l10)
-    return {c: float(accepted_kernel(x_deg[None, :] + e * iso2768_tolerances(x_deg, c, l10)[None, :],
-                                     cfg).mean()) for c in ("f", "m")}  # fmt: skip
+    return {c: float(_accepted(x_deg, e * iso2768_tolerances(x_deg, c, l10)[None, :], cfg, settings).mean())
+            for c in ("f", "m")}  # fmt: skip
 
 
 def iso2768_class(shares: dict[str, float], min_share: float) -> str | None:

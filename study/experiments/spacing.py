@@ -386,7 +386,7 @@ def made_setting(
     place) and ``shifts`` (3,) [mm, rad, mm]."""
     import itertools
 
-    from study.experiments.sensitivity import accepted_of, margin
+    from study.experiments.sensitivity import accepted_of, margin, tolerance_errors
     from study.search.retune import PLACEMENT, evaluate_at, position_of, rank_key
 
     adj = Adjustment.of(cfg)
@@ -414,9 +414,10 @@ def made_setting(
     if ok.any():
         share = np.full(len(candidates), -1.0)
         if len(candidates) > 1:
-            copies = _copies(cfg, candidates[0], int(cfg["robustness"]["seed"]) + SETTING_COPIES_SEED_OFFSET)
+            seed = int(cfg["robustness"]["seed"]) + SETTING_COPIES_SEED_OFFSET
+            copies = copies_of(cfg, candidates[0], tolerance_errors(cfg, seed=seed))
             for k in np.flatnonzero(ok):
-                share[k] = _copies_accepted_at(cfg, spacing, copies, candidates[k]).mean()
+                share[k] = copies_accepted_at(cfg, spacing, copies, candidates[k]).mean()
         best = int(np.lexsort((-margin(G_all), -share))[0])
     else:
         best = int(np.argmin(rank_key(r.F, r.G, np.asarray(cfg["hybrid"]["scales"], dtype=float))))
@@ -428,50 +429,70 @@ def made_setting(
 def range_tolerance_share(cfg: Config, x_made_deg: np.ndarray, settings: list[dict]) -> float:
     """The share of manufactured copies of the made design x_made_deg (14,) [mm, deg] accepted at
     every spacing of ``settings`` (:func:`serves_range`'s: ``spacing_mm`` and the made setting
-    ``x_deg``): the copies of ``sensitivity.tolerance_share`` (``tolerance_errors``), each judged
-    at the configured spacing (every criterion) and at each other spacing with the made setting
-    of ``[spacing] adjustable`` plus the copy's own error in it (a coupling re-phased by whole
-    steps keeps its error), where its path is on the frame against the copy's own place (issue
-    27: the design as made, at every spacing it is sold for). [-]"""
+    ``x_deg``): the copies of ``sensitivity.tolerance_share`` (``tolerance_errors``), judged by
+    :func:`accepted_where_served` (issue 27: the design as made, at every spacing it is sold
+    for). [-]"""
+    from study.experiments.sensitivity import tolerance_errors
+
+    return float(accepted_where_served(cfg, x_made_deg, tolerance_errors(cfg), settings).mean())
+
+
+def accepted_where_served(
+    cfg: Config, x_made_deg: np.ndarray, d: np.ndarray, settings: list[dict] = ()
+) -> np.ndarray:
+    """Which copies x_made_deg + d (d: (n, 14) their deviations [mm, deg]) of the made design
+    x_made_deg (14,) [mm, deg] are accepted at the configured spacing (every criterion) and at each
+    other spacing of ``settings`` (``spacing_mm`` and the made setting ``x_deg`` (14,) [mm, deg])
+    with that setting of ``[spacing] adjustable`` plus the copy's own deviation in it (a coupling
+    re-phased by whole steps keeps its error), where its path is on the frame against the copy's
+    own place. Without other spacings: ``sensitivity.accepted_kernel`` of the copies. (n,) bool"""
     from study.experiments.sensitivity import accepted_kernel
 
-    copies = _copies(cfg, x_made_deg)
-    ok = accepted_kernel(copies[0], cfg)
-    for m in settings:
-        if abs(m["spacing_mm"] - cfg.mechanism.spacing) > 1e-9:
-            ok &= _copies_accepted_at(cfg, m["spacing_mm"], copies, m["x_deg"])
-    return float(ok.mean())
+    X = np.asarray(x_made_deg, dtype=float)[None, :] + d
+    ok = accepted_kernel(X, cfg)
+    others = [m for m in settings if abs(m["spacing_mm"] - cfg.mechanism.spacing) > 1e-9]
+    rows = np.flatnonzero(ok)  # a copy rejected at one spacing is not judged at the others
+    if others and len(rows):
+        copies = copies_of(cfg, x_made_deg, d[rows])
+        for m in others:
+            ok[rows] &= copies_accepted_at(cfg, m["spacing_mm"], copies, m["x_deg"])
+    return ok
 
 
-def _copies(
-    cfg: Config, x_made_deg: np.ndarray, seed: int | None = None
+def copies_of(
+    cfg: Config, x_made_deg: np.ndarray, d: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The manufactured copies of the made design x_made_deg (14,) [mm, deg]
-    (``sensitivity.tolerance_errors`` with ``seed``, by default ``[robustness] seed``: the ones
-    the recommendation is judged by): the copies (n, 14) [mm, deg], their errors (n, 14) [mm, deg]
-    and their own places on the frame (n, 4) (``retune.position_of``)."""
-    from study.experiments.sensitivity import tolerance_errors
+    """The manufactured copies x_made_deg + d of the made design x_made_deg (14,) [mm, deg], d
+    (n, 14) their deviations [mm, deg]: the copies (n, 14) [mm, deg], d, and the copies' own
+    places on the frame (n, 4) (``retune.position_of``)."""
     from study.search.retune import position_of
 
-    e = tolerance_errors(cfg, seed=seed)
-    X = np.asarray(x_made_deg, dtype=float)[None, :] + e
-    return X, e, position_of(cfg, to_core(X))
+    X = np.asarray(x_made_deg, dtype=float)[None, :] + d
+    return X, d, position_of(cfg, to_core(X))
 
 
-def _copies_accepted_at(cfg: Config, spacing: float, copies, setting_deg: np.ndarray) -> np.ndarray:
-    """Which of ``copies`` (:func:`_copies`) are accepted at ``spacing`` [mm] with the made setting
-    ``setting_deg`` (14,) [mm, deg] of ``[spacing] adjustable`` plus each copy's own error in it (a
-    coupling re-phased by whole steps keeps its error), judged where its path is on the frame
-    against the copy's own place. (n,) bool"""
+def copies_accepted_at(cfg: Config, spacing: float, copies, setting_deg: np.ndarray) -> np.ndarray:
+    """Which of ``copies`` (:func:`copies_of`) are accepted at ``spacing`` [mm] with the made setting
+    ``setting_deg`` (14,) [mm, deg] of ``[spacing] adjustable`` plus each copy's own error in it,
+    judged where its path is on the frame against the copy's own place. (n,) bool"""
     from study.experiments.sensitivity import accepted_of
+
+    return accepted_of(copies_constraints_at(cfg, spacing, copies, setting_deg))
+
+
+def copies_constraints_at(cfg: Config, spacing: float, copies, setting_deg: np.ndarray) -> np.ndarray:
+    """The constraints of ``copies`` (:func:`copies_of`: the copies, their deviations, their own
+    places) at ``spacing`` [mm] with the made setting ``setting_deg`` (14,) [mm, deg] of
+    ``[spacing] adjustable`` plus each copy's own deviation in it: the kernel's, then the
+    ``retune.PLACEMENT`` margins against each copy's own place (NaN, a copy that does not close:
+    1). (n, K + 3) [-]"""
     from study.search.retune import evaluate_at
 
     X, e, own = copies
     idx = Adjustment.of(cfg).index
     Xs = X.copy()
     Xs[:, idx] = np.asarray(setting_deg, dtype=float)[idx][None, :] + e[:, idx]
-    r = evaluate_at(cfg.at_spacing(spacing), to_core(Xs), own)
-    return accepted_of(np.nan_to_num(r.G, nan=1.0))
+    return np.nan_to_num(evaluate_at(cfg.at_spacing(spacing), to_core(Xs), own).G, nan=1.0)
 
 
 def found_setting(cfg: Config, row, spacing: float) -> np.ndarray | None:
