@@ -27,7 +27,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from study.errors import InputError
-from study.experiments.sensitivity import accepted_kernel, accepted_of, copy_errors, margin
+from study.experiments.sensitivity import accepted_of, copy_errors, margin
+from study.experiments.spacing import (
+    accepted_where_served,
+    copies_constraints_at,
+    copies_of,
+    range_tolerance_share,
+    serves_range,
+    setting_column,
+)
 from study.inputs.sheet_settings import SheetSettings
 from study.model.kernel import evaluate_fg
 from study.model.metrics import constraint_names
@@ -211,16 +219,6 @@ class Tolerances:
 FACTOR_RESOLUTION = 0.001
 
 
-def _accepted(x_deg: np.ndarray, d: np.ndarray, cfg, settings: list[dict]) -> np.ndarray:
-    """Which copies x_deg + d (n, 14) [mm, deg] are accepted: at the configured spacing, and at
-    every spacing of ``settings`` with its made setting (``spacing.accepted_where_served``). (n,)"""
-    if not settings:
-        return accepted_kernel(x_deg[None, :] + d, cfg)
-    from study.experiments.spacing import accepted_where_served
-
-    return accepted_where_served(cfg, x_deg, d, settings)
-
-
 def _one_at_a_time(e: np.ndarray, tol: np.ndarray) -> np.ndarray:
     """The deviations of the copies with one dimension j in error at a time, e[:, j] tol[j],
     dimension-major. (14 n, 14) [mm, deg]"""
@@ -234,7 +232,7 @@ def _one_at_a_time(e: np.ndarray, tol: np.ndarray) -> np.ndarray:
 def _shares_one(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=()) -> np.ndarray:
     """Per dimension j: the share of copies x + e[:, j] tol[j] (only j in error) accepted. (14,)"""
     n, d = e.shape
-    return _accepted(x_deg, _one_at_a_time(e, tol), cfg, settings).reshape(d, n).mean(axis=1)
+    return accepted_where_served(cfg, x_deg, _one_at_a_time(e, tol), settings).reshape(d, n).mean(axis=1)
 
 
 def _limiting(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=()) -> list[tuple[str, float]]:
@@ -252,8 +250,6 @@ def _limiting(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=(
     at = [(float(cfg.mechanism.spacing), G)]
     others = [m for m in settings if abs(m["spacing_mm"] - cfg.mechanism.spacing) > 1e-9]
     if others:
-        from study.experiments.spacing import copies_constraints_at, copies_of
-
         copies = copies_of(cfg, x_deg, D)
         at += [
             (m["spacing_mm"], copies_constraints_at(cfg, m["spacing_mm"], copies, m["x_deg"])) for m in others
@@ -273,7 +269,7 @@ def _limiting(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=(
 
 def _share_all(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=()) -> float:
     """The share of copies x + e tol (every dimension in error) accepted. [-]"""
-    return float(_accepted(x_deg, e * tol[None, :], cfg, settings).mean())
+    return float(accepted_where_served(cfg, x_deg, e * tol[None, :], settings).mean())
 
 
 def find_tolerances(x_deg: np.ndarray, cfg, s: SheetSettings, settings: list[dict] = ()) -> Tolerances:
@@ -297,7 +293,7 @@ def find_tolerances(x_deg: np.ndarray, cfg, s: SheetSettings, settings: list[dic
         (``spacing.serves_range``'s); none: the configured spacing alone.
     """
     x_deg = np.asarray(x_deg, dtype=float)
-    if not _accepted(x_deg, np.zeros((1, len(x_deg))), cfg, settings)[0]:
+    if not accepted_where_served(cfg, x_deg, np.zeros((1, len(x_deg))), settings)[0]:
         where = "" if not settings else " at every spacing of its settings"
         raise InputError(f"the design is not accepted{where}: no tolerance keeps it accepted")
     e = copy_errors(s.seed, s.tolerance_samples)
@@ -351,7 +347,7 @@ def share_one(
     e = copy_errors(s.seed, s.tolerance_samples)
     d = np.zeros_like(e)
     d[:, j] = e[:, j] * tol
-    return float(_accepted(np.asarray(x_deg, dtype=float), d, cfg, settings).mean())
+    return float(accepted_where_served(cfg, np.asarray(x_deg, dtype=float), d, settings).mean())
 
 
 # ---------------------------------------------------------------- general tolerances (ISO 2768-1)
@@ -390,8 +386,8 @@ def iso2768_shares(x_deg: np.ndarray, cfg, s: SheetSettings, settings: list[dict
     e = copy_errors(s.seed, s.tolerance_samples)
     x_deg = np.asarray(x_deg, dtype=float)
     l10 = float(cfg.mechanism.l10)
-    return {c: float(_accepted(x_deg, e * iso2768_tolerances(x_deg, c, l10)[None, :], cfg, settings).mean())
-            for c in ("f", "m")}  # fmt: skip
+    return {c: float(accepted_where_served(cfg, x_deg, e * iso2768_tolerances(x_deg, c, l10)[None, :],
+                                           settings).mean()) for c in ("f", "m")}  # fmt: skip
 
 
 def iso2768_class(shares: dict[str, float], min_share: float) -> str | None:
@@ -424,7 +420,6 @@ def judge_made(exact: np.ndarray, cfg, s: SheetSettings, found=None, min_share: 
     of the exact design) and the share of its copies accepted at every one
     (``spacing.range_tolerance_share``)."""
     from study.experiments.sensitivity import tolerance_share
-    from study.experiments.spacing import range_tolerance_share, serves_range
     from study.search.retune import range_grid
 
     r = round_design(exact, cfg, s)
@@ -462,7 +457,6 @@ def made_recommendation(fronts, cfg, tries: int = MADE_TRIES) -> dict:
     cfg : study.inputs.config.Config
         The model, ``[robustness]`` and ``[sheet]``.
     """
-    from study.experiments.spacing import setting_column
     from study.model.units import DESIGN_COLUMNS
     from study.results.decide import recommend_over_studies
     from study.results.rows import design_frame
