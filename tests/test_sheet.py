@@ -183,24 +183,28 @@ def test_a_spacing_is_served_only_where_the_made_copies_are_kept(tmp_path):
     copies stay accepted there and at every spacing served before it. paper-x, its setting
     re-tuned every 1.5 mm, copies within +-0.02 mm / +-0.02 deg (200, seed 0): served 294..304.5
     mm; at 292.5 and 306 mm its setting is accepted but keeps about 69 % of the copies, so the
-    walk stops there (accepted alone, they would count as served)."""
-    from study.documents.sheet import spacing_settings
+    walk stops there (accepted alone, they would count as served). The copies kept at the last
+    spacing are those accepted at every spacing served at once, counted anew by
+    ``spacing.accepted_where_served``."""
+    from study.documents.sheet import served_settings, spacing_settings
+    from study.experiments.sensitivity import tolerance_errors
+    from study.experiments.spacing import accepted_where_served
     from study.inputs.config import load_config
 
     f = tmp_path / "tight.toml"
     f.write_text(TINY.read_text() + "\n[spacing]\ncheck_step_mm = 1.5\n[robustness]\n"
                  "length_tolerance_mm = 0.02\nangle_tolerance_deg = 0.02\n")  # fmt: skip
-    x = to_core(named_design_deg("paper-x"))
-    rows = {
-        r["spacing_mm"]: r for r in spacing_settings(x, load_config(f), SheetSettings(tolerance_samples=200))
-    }
+    x, cfg = named_design_deg("paper-x"), load_config(f)
+    table = spacing_settings(to_core(x), cfg, SheetSettings(tolerance_samples=200))
+    rows = {r["spacing_mm"]: r for r in table}
     served = sorted(k for k, r in rows.items() if r["served"])
     assert served == [294.0 + 1.5 * k for k in range(8)]
     for end in (292.5, 306.0):
         assert rows[end]["accepted"] and not rows[end]["served"] and rows[end]["copies_share"] < 0.95
     for k in served:
         assert rows[k]["accepted"] and rows[k]["copies_share"] >= 0.95
-    assert rows[294.0]["copies_share"] <= rows[300.0]["copies_share"]  # kept at every spacing before
+    joint = accepted_where_served(cfg, x, tolerance_errors(cfg, 200, 0), served_settings(x, table)).mean()
+    assert joint == rows[served[-1]]["copies_share"] >= 0.95
 
 
 def test_tolerances_hold_at_every_spacing_the_design_serves(cfg):

@@ -261,18 +261,21 @@ def made_dynamics(x: np.ndarray, cfg: Config) -> dict:
     }
 
 
+def setting_design(x_made_deg: np.ndarray, setting: dict) -> np.ndarray:
+    """The made design x_made_deg (14,) [mm, deg] set to ``setting`` (an adjustment table row's:
+    variable column -> value [mm, deg]). (14,) [mm, deg]"""
+    x = np.array(x_made_deg, dtype=float)
+    for name, v in setting.items():
+        x[DESIGN_COLUMNS.index(name)] = v
+    return x
+
+
 def served_settings(x_made_deg: np.ndarray, spacings: list[dict]) -> list[dict]:
     """The spacings of the adjustment table (:func:`spacing_settings`) the design serves, each
     with its made setting as a whole design: ``spacing_mm`` and ``x_deg`` (14,) [mm, deg], as
     ``manufacture.find_tolerances`` judges the copies at them."""
-    out = []
-    for row in spacings:
-        if row["served"]:
-            x = np.array(x_made_deg, dtype=float)
-            for name, v in row["setting"].items():
-                x[DESIGN_COLUMNS.index(name)] = v
-            out.append({"spacing_mm": row["spacing_mm"], "x_deg": x})
-    return out
+    return [{"spacing_mm": r["spacing_mm"], "x_deg": setting_design(x_made_deg, r["setting"])}
+            for r in spacings if r["served"]]  # fmt: skip
 
 
 #: the adjustment table walks at most this many check steps to each side of the configured spacing
@@ -297,13 +300,15 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings, found=No
     never worse than the drawn setting. Every setting is judged where its path is on
     the frame too (``retune.Placement``: the receiving point and the lowest point against the
     drawn setting's). At the configured spacing: as drawn. Per spacing: the setting [mm, deg],
-    ``as_drawn``, accepted (every criterion and the place on the frame), ``copies_share`` (on the
-    walk: the share of the made design's copies, ``[robustness]`` tolerances, ``s.tolerance_samples``
-    of them seeded with ``s.seed``, accepted here and at every spacing served before it, each
-    with its setting plus the copy's own error in it: ``spacing.copies_accepted_at``),
+    ``as_drawn``, accepted (every criterion and the place on the frame, by the reference model and
+    the kernel alike), ``copies_share`` (on the walk: the share of the made design's copies,
+    ``[robustness]`` tolerances, ``s.tolerance_samples`` of them seeded with ``s.seed``, accepted
+    here and at every spacing served before it on the walk, which goes down first and then up,
+    each with its setting plus the copy's own error in it: ``spacing.copies_accepted_at``),
     ``served`` (accepted, with ``copies_share`` at least ``[robustness] min_share``, in the
-    connected interval of such spacings around the configured one: the design as made serves it,
-    issue 27; the configured spacing where accepted), the shifts of c and of
+    connected interval of such spacings around the configured one: the design as made serves
+    it, issue 27; the configured spacing wherever the made design is accepted, its copies' share
+    shown), the shifts of c and of
     the lowest point (``receiving_shift_mm``, ``receiving_turn_deg``, ``lowest_shift_mm``), the
     pivots B and C of the setting [mm], hole width [mm], f1..f5."""
     from study.experiments.sensitivity import accepted_kernel, tolerance_errors
@@ -334,7 +339,7 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings, found=No
         shifts = {k: float(v[0]) for k, v in shift_columns(m["shifts"][None, :]).items()}
         setting = {n: float(c[DESIGN_COLUMNS.index(n)]) for n in adj.names}
         return {"spacing_mm": float(spacing), "setting": setting,
-                "as_drawn": m["as_drawn"], "accepted": ev["accepted"] and m["placed"], "served": False,
+                "as_drawn": m["as_drawn"], "accepted": ev["accepted"] and m["accepted"], "served": False,
                 "copies_share": None,
                 **shifts, "pivots_mm": pivots, HOLE_WIDTH: ev[HOLE_WIDTH],
                 "f": [ev[f] for f in F_COLUMNS]}  # fmt: skip
@@ -343,7 +348,9 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings, found=No
     copies = copies_of(cfg, from_core(x_made), tolerance_errors(cfg, s.tolerance_samples, s.seed))
     min_share = float(cfg["robustness"]["min_share"])
     rows = {s0: judge(s0)}
-    kept = accepted_kernel(copies[0], cfg)  # accepted at every spacing served so far
+    # the copies accepted at every spacing served so far: the walk goes down, then up from where
+    # the way down left them, so the copies kept at its last spacing are kept at every one served
+    kept = accepted_kernel(copies[0], cfg)
     rows[s0]["served"], rows[s0]["copies_share"] = rows[s0]["accepted"], float(kept.mean())
     for direction in (-1.0, 1.0):
         serving = rows[s0]["accepted"]
@@ -352,8 +359,7 @@ def spacing_settings(x_made: np.ndarray, cfg: Config, s: SheetSettings, found=No
             if not serving or not SPACING_SEARCH_MM[0] <= spacing <= SPACING_SEARCH_MM[1]:
                 break
             rows[spacing] = row = judge(spacing)
-            x = from_core(x_made)
-            x[adj.index] = [row["setting"][n] for n in adj.names]
+            x = setting_design(from_core(x_made), row["setting"])
             held = kept & copies_accepted_at(cfg, spacing, copies, x)
             row["copies_share"] = float(held.mean())
             serving = row["served"] = row["accepted"] and row["copies_share"] >= min_share
@@ -606,12 +612,14 @@ def _spacing_blocks(d: SheetData, cfg: Config) -> list[tuple]:
         f" {cfg['spacing']['receiving_shift_max_mm']:g} mm and the duckbill there within"
         f" {cfg['spacing']['receiving_turn_max_deg']:g}° of the drawn setting's (the feeder), and the"
         f" lowest point within {cfg['spacing']['lowest_shift_max_mm']:g} mm in height (the depth setting)."
-        f" A spacing is served as made where it is accepted and at least {cfg['robustness']['min_share']:.0%}"
-        f" of {d.settings.tolerance_samples:,} copies of the made design (every length within"
-        f" ±{cfg['robustness']['length_tolerance_mm']:g} mm, every angle within"
+        f" Another spacing is served as made where it is accepted and at least"
+        f" {cfg['robustness']['min_share']:.0%} of {d.settings.tolerance_samples:,} copies of the made design"
+        f" (every length within ±{cfg['robustness']['length_tolerance_mm']:g} mm, every angle within"
         f" ±{cfg['robustness']['angle_tolerance_deg']:g}°, seed {d.settings.seed}; each with its setting plus"
-        " the copy's own error in it) stay accepted there and at every spacing served nearer the"
-        f" configured one (copies kept). {reach}"
+        " the copy's own error in it) stay accepted there and at every spacing served before it (copies"
+        " kept; the walk goes down first, then up, so the copies kept at its last spacing are kept at"
+        " every one served); the configured spacing is served wherever the made design is accepted."
+        f" {reach}"
     )
     rows = [[f"{r['spacing_mm']:g}" + (" (as drawn)" if r["as_drawn"] else ""),
              *(f"{r['setting'][n]:.1f}" for n in names),

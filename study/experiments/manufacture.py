@@ -236,10 +236,11 @@ def _shares_one(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings
 
 
 def _limiting(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=()) -> list[tuple[str, float]]:
-    """Per dimension j: the constraint that the copies with only j in error (at ``tol[j]``) fail
-    most often, and the spacing where they fail it [mm] (("", nan) where none fails): over the
-    configured spacing and every spacing of ``settings`` with its made setting, where the path's
-    place on the frame counts too (``retune.PLACEMENT``). (14,)"""
+    """Per dimension j: the constraint and the spacing [mm] at which the most copies with only j
+    in error (at ``tol[j]``) fail (("", nan) where none fails; ties to the configured spacing):
+    over the configured spacing and every spacing of ``settings`` with its made setting, where
+    the path's place on the frame counts too (``retune.PLACEMENT``). Each spacing's failures are
+    counted over all the copies, those another spacing rejects too. (14,)"""
     from study.search.retune import PLACEMENT
 
     n, d = e.shape
@@ -275,7 +276,8 @@ def _share_all(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=
 def find_tolerances(x_deg: np.ndarray, cfg, s: SheetSettings, settings: list[dict] = ()) -> Tolerances:
     """The tolerance each dimension needs so that at least ``s.min_share`` of the manufactured
     copies stay accepted, one dimension at a time (bisection on the share, common random numbers,
-    all 14 dimensions in one kernel call per step), and the common factor of all 14 together. A
+    all 14 dimensions in one kernel call per step and spacing), and the common factor of all 14
+    together. A
     copy is accepted where it is accepted at the configured spacing and at every spacing of
     ``settings`` with its made setting (``spacing.accepted_where_served``: the spacings the sheet
     says the design serves).
@@ -289,13 +291,15 @@ def find_tolerances(x_deg: np.ndarray, cfg, s: SheetSettings, settings: list[dic
     s : SheetSettings
         Copies, seed, share, resolution and cap.
     settings : list of dict
-        ``spacing_mm`` and the made setting ``x_deg`` (14,) [mm, deg] of each spacing served
-        (``spacing.serves_range``'s); none: the configured spacing alone.
+        ``spacing_mm`` and the made setting ``x_deg`` (14,) [mm, deg] of each spacing served,
+        every one accepted (``sheet.served_settings``: the sheet's); none: the configured spacing
+        alone.
     """
     x_deg = np.asarray(x_deg, dtype=float)
-    if not accepted_where_served(cfg, x_deg, np.zeros((1, len(x_deg))), settings)[0]:
-        where = "" if not settings else " at every spacing of its settings"
-        raise InputError(f"the design is not accepted{where}: no tolerance keeps it accepted")
+    exact = np.zeros((1, len(x_deg)))
+    for judged, where in (((), ""), (settings, " at every spacing of its settings")):
+        if not accepted_where_served(cfg, x_deg, exact, judged)[0]:
+            raise InputError(f"the design is not accepted{where}: no tolerance keeps it accepted")
     e = copy_errors(s.seed, s.tolerance_samples)
     res = s.resolutions
     # integer bisection on the grid k * res: share(lo) >= min_share > share(hi), or hi is the cap
