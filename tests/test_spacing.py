@@ -1014,3 +1014,18 @@ def test_the_crank_span_refuses_a_bad_configuration_in_one_line(tmp_path):
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "theta1_deg" in r.stderr and "Traceback" not in r.stderr
     assert not out.exists() and not out.with_suffix(".npy").exists()
+
+
+@pytest.mark.parametrize("value", ["-1", "x"])
+def test_a_bad_reach_retries_gets_one_message_and_exit_2(tmp_path, capsys, value):
+    """``python -m study spacing --reach-retries N``: N a whole number, at least 0; otherwise a
+    message naming the option, exit 2, nothing written."""
+    from study.app.cli import main
+
+    try:
+        code = main(["spacing", "--reach-retries", value, "--data", str(tmp_path / "d")])
+    except SystemExit as e:  # argparse's own refusal of a non-integer
+        code = e.code
+    err = capsys.readouterr().err
+    assert code == 2 and "--reach-retries" in err and "Traceback" not in err
+    assert not (tmp_path / "d").exists()

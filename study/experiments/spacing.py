@@ -60,9 +60,11 @@ class SpacingSettings:
     retune_pop_size: int = 24  #: DE population of one re-tuning
     retune_n_gen: int = 40  #: its generations
     pressed: float = 0.01  #: within this share of a bound's range, a design presses it [-]
-    #: the search for the widest interval each adjustment set serves, a failed step tried once more
-    #: (decisions, "The reach search fills 200..300 mm first"); None: not run
-    reach: ReachSettings | None = ReachSettings(retries=1)
+    #: the search for the widest interval each adjustment set serves, a failed step not tried again
+    #: (``python -m study spacing --reach-retries N``: N times more, each longer; decisions, "The
+    #: reach search fills 200..300 mm first": one retry nearly doubles its time and took make all
+    #: past 10 minutes); None: not run
+    reach: ReachSettings | None = ReachSettings(retries=0)
 
 
 def spacing_label(s: float) -> str:
