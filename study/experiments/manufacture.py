@@ -32,6 +32,7 @@ from study.experiments.spacing import (
     accepted_where_served,
     copies_constraints_at,
     copies_of,
+    other_spacings,
     range_tolerance_share,
     serves_range,
     setting_column,
@@ -249,7 +250,7 @@ def _limiting(x_deg: np.ndarray, tol: np.ndarray, e: np.ndarray, cfg, settings=(
     _, G = evaluate_fg(to_core(X), cfg.mechanism, cfg.goals, cfg.samples, cfg.stages,
                        cfg.acceptance, mass=cfg.mass)  # fmt: skip
     at = [(float(cfg.mechanism.spacing), G)]
-    others = [m for m in settings if abs(m["spacing_mm"] - cfg.mechanism.spacing) > 1e-9]
+    others = other_spacings(cfg, settings)
     if others:
         copies = copies_of(cfg, x_deg, D)
         at += [

@@ -452,13 +452,19 @@ def accepted_where_served(
 
     X = np.asarray(x_made_deg, dtype=float)[None, :] + d
     ok = accepted_kernel(X, cfg)
-    others = [m for m in settings if abs(m["spacing_mm"] - cfg.mechanism.spacing) > 1e-9]
+    others = other_spacings(cfg, settings)
     rows = np.flatnonzero(ok)  # a copy rejected at one spacing is not judged at the others
     if others and len(rows):
         copies = copies_of(cfg, x_made_deg, d[rows])
         for m in others:
             ok[rows] &= copies_accepted_at(cfg, m["spacing_mm"], copies, m["x_deg"])
     return ok
+
+
+def other_spacings(cfg: Config, settings: list[dict]) -> list[dict]:
+    """The made settings (``spacing_mm``, ``x_deg``) of ``settings`` at a spacing other than the
+    configured one: where a copy is judged with its setting, not as drawn."""
+    return [m for m in settings if abs(m["spacing_mm"] - cfg.mechanism.spacing) > 1e-9]
 
 
 def copies_of(
